@@ -1,0 +1,23 @@
+//! Linear time-invariant numerics on nalgebra.
+//!
+//! - [`TimeBase`]: continuous time or discrete time with its sample period (never a bare float).
+//! - [`poly`]: SISO polynomial transfer functions and their well-scaled realization.
+//! - [`statespace`]: MIMO `StateSpace {A, B, C, D}` with interconnections and frequency response.
+//! - [`minreal`]: removal of uncontrollable / unobservable parts.
+//! - [`discretize`]: zero-order hold (augmented matrix exponential) and Tustin.
+//! - [`lyapunov`]: Sylvester and Lyapunov equations (Bartels-Stewart).
+//! - [`riccati`]: continuous algebraic Riccati equation, `lqr`, `lqe`.
+//!
+//! Conventions: frequencies in rad/s; polynomial coefficients highest power first (as
+//! MATLAB and python-control); matrices are `nalgebra::DMatrix<f64>`.
+
+pub mod discretize;
+pub(crate) mod error;
+pub mod lyapunov;
+pub mod minreal;
+pub mod poly;
+pub mod riccati;
+pub mod statespace;
+
+pub use error::LtiError;
+pub use statespace::{StateSpace, TimeBase};

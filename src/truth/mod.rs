@@ -1,0 +1,1 @@
+//! Truth models of the physical substructure (the simulated rig).
