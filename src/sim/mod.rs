@@ -1,1 +1,4 @@
 //! Closed-loop simulation of a DSS test, metrics and outputs.
+
+pub mod metrics;
+pub mod output;

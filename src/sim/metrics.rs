@@ -1,0 +1,1 @@
+//! Synchronization metrics (helper fills in).
