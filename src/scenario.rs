@@ -68,3 +68,381 @@ pub fn finite(field: &str, value: f64) -> Result<(), ConfigError> {
     }
     Ok(())
 }
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::design::{DesignWeights, FChoice};
+use crate::model::qm::QmParams;
+use crate::nn::{BasisConfig, EModLaw, ParamErrorLaw};
+use crate::signal::SignalConfig;
+use crate::truth::{SensorConfig, TruthConfig};
+
+/// Why a scenario could not be loaded. Messages name the file, the key and the problem.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("cannot read scenario {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// TOML syntax, an unknown key, a wrong type (the parser's message has line and column).
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file (or `<string>`).
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A value that parsed but is not acceptable.
+    #[error("{path}: {error}")]
+    Invalid {
+        /// The file (or `<string>`).
+        path: String,
+        /// The offending key path and problem.
+        error: ConfigError,
+    },
+}
+
+/// Which plant the scenario designs for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlantKind {
+    /// The quasi-motorcycle rig of Sec. II-B, parameters in `[rig]`.
+    #[default]
+    Qm,
+    /// A general DSS given as transfer-function matrices in `[tf]`.
+    Tf,
+}
+
+/// One SISO transfer function, coefficients highest power of `s` first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TfEntry {
+    /// Numerator coefficients.
+    pub num: Vec<f64>,
+    /// Denominator coefficients (leading coefficient non-zero).
+    pub den: Vec<f64>,
+}
+
+/// A general DSS (Fig. 1) as transfer-function matrices (rows = outputs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TfPlant {
+    /// `G0` (ny x nu).
+    pub g0: Vec<Vec<TfEntry>>,
+    /// `G1` (ny x nd).
+    pub g1: Vec<Vec<TfEntry>>,
+    /// `G2` (ny x nu): the transfer system of the physical substructure.
+    pub g2: Vec<Vec<TfEntry>>,
+}
+
+/// The controllers a scenario can run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// LQR/Kalman 2-DOF controller alone, eq. (2).
+    Lqr,
+    /// LQR plus NN compensator with the e-modification law (18), Theorem 1.
+    LqrNnEmod,
+    /// LQR plus NN compensator with the parameter-error law (32), Theorem 2.
+    LqrNnParamError,
+}
+
+impl ControllerKind {
+    /// The id used in file names and tables.
+    pub fn id(&self) -> &'static str {
+        match self {
+            ControllerKind::Lqr => "lqr",
+            ControllerKind::LqrNnEmod => "lqr-nn-emod",
+            ControllerKind::LqrNnParamError => "lqr-nn-param-error",
+        }
+    }
+}
+
+/// Where law (32) takes the closed-loop state `x` of (12) from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StateEstimate {
+    /// Implementable: a dedicated observer of (12) driven by `d`, `-u_f` and the measured `y`.
+    #[default]
+    Observer,
+    /// Simulation only: the true state `[x_p; x̂]` (not measurable on a rig; the plant part is
+    /// the design model's state, available only with the `paper-linear` truth).
+    TrueState,
+}
+
+/// NN compensator settings shared by both laws.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NnSection {
+    /// Basis (16).
+    pub basis: BasisConfig,
+    /// Matching matrix `F` of laws (18) and (32).
+    pub f: FChoice,
+    /// A run whose weight norm ‖W‖_F exceeds this is stopped as diverged.
+    pub weight_bound: f64,
+    /// Source of `x` for law (32).
+    pub state_estimate: StateEstimate,
+    /// Law (18) gains.
+    pub emod: EModLaw,
+    /// Law (32) gains.
+    pub param_error: ParamErrorLaw,
+}
+
+impl Default for NnSection {
+    fn default() -> Self {
+        Self {
+            basis: BasisConfig::default(),
+            f: FChoice::default(),
+            weight_bound: 1e3,
+            state_estimate: StateEstimate::default(),
+            emod: EModLaw::default(),
+            param_error: ParamErrorLaw::default(),
+        }
+    }
+}
+
+/// Output settings.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputConfig {
+    /// Output directory; default `out/<name>`. The `--out` option overrides it.
+    pub dir: Option<PathBuf>,
+}
+
+fn default_name() -> String {
+    "paper".into()
+}
+fn default_sample_time() -> f64 {
+    1e-3
+}
+fn default_controllers() -> Vec<ControllerKind> {
+    vec![
+        ControllerKind::Lqr,
+        ControllerKind::LqrNnEmod,
+        ControllerKind::LqrNnParamError,
+    ]
+}
+
+/// A whole scenario. Every section defaults to the paper's values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name, used for the default output directory `out/<name>`.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Sample period of the controller and the numerical substructure (s). The paper does
+    /// not state it; 1 ms is typical of such rigs.
+    #[serde(default = "default_sample_time")]
+    pub sample_time: f64,
+    /// Which plant: `qm` (uses `[rig]`) or `tf` (uses `[tf]`).
+    #[serde(default)]
+    pub plant: PlantKind,
+    /// QM rig parameters (Table II).
+    #[serde(default)]
+    pub rig: QmParams,
+    /// General DSS blocks, required when `plant = "tf"`.
+    #[serde(default)]
+    pub tf: Option<TfPlant>,
+    /// Design weights (Sec. IV-A).
+    #[serde(default)]
+    pub design: DesignWeights,
+    /// Excitation.
+    #[serde(default)]
+    pub signal: SignalConfig,
+    /// Truth model of the physical substructure.
+    #[serde(default)]
+    pub truth: TruthConfig,
+    /// Sensor models (LVDTs and load cells).
+    #[serde(default)]
+    pub sensors: SensorConfig,
+    /// NN compensator settings.
+    #[serde(default)]
+    pub nn: NnSection,
+    /// Controllers to run, each on the same truth and signal.
+    #[serde(default = "default_controllers")]
+    pub controllers: Vec<ControllerKind>,
+    /// Outputs.
+    #[serde(default)]
+    pub output: OutputConfig,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        toml::from_str("").expect("an empty scenario is the paper's defaults")
+    }
+}
+
+impl Scenario {
+    /// Parses and validates a scenario from TOML text; `origin` names it in messages.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Parse`] (syntax, unknown key, wrong type; with line and column) or
+    /// [`ScenarioError::Invalid`] (key path and problem).
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let sc: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            path: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        sc.validate().map_err(|error| ScenarioError::Invalid {
+            path: origin.to_string(),
+            error,
+        })?;
+        Ok(sc)
+    }
+
+    /// Reads, parses and validates a scenario file.
+    ///
+    /// # Errors
+    /// As [`Scenario::from_toml_str`], plus [`ScenarioError::Io`] (missing file, not UTF-8).
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let text = String::from_utf8(bytes).map_err(|_| ScenarioError::Parse {
+            path: path.display().to_string(),
+            message: "not a UTF-8 text file".into(),
+        })?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Checks every value; the error names the key path.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.')
+            || self.name.starts_with('.')
+        {
+            return Err(ConfigError::new(
+                "name",
+                format!(
+                    "must be a non-empty file-name-safe word (letters, digits, - _ .), got {:?}",
+                    self.name
+                ),
+            ));
+        }
+        positive("sample_time", self.sample_time)?;
+        if self.sample_time > 0.1 {
+            return Err(ConfigError::new(
+                "sample_time",
+                format!("{} s is too coarse for a real-time DSS test (max 0.1 s)", self.sample_time),
+            ));
+        }
+        self.rig.validate().map_err(|e| e.within("rig"))?;
+        match (self.plant, &self.tf) {
+            (PlantKind::Tf, None) => {
+                return Err(ConfigError::new("tf", "required when plant = \"tf\""));
+            }
+            (PlantKind::Tf, Some(tf)) => validate_tf(tf).map_err(|e| e.within("tf"))?,
+            (PlantKind::Qm, _) => {}
+        }
+        self.design.validate().map_err(|e| e.within("design"))?;
+        self.signal.validate().map_err(|e| e.within("signal"))?;
+        self.truth.validate().map_err(|e| e.within("truth"))?;
+        self.sensors.validate().map_err(|e| e.within("sensors"))?;
+        self.nn.basis.validate().map_err(|e| e.within("nn.basis"))?;
+        self.nn.emod.validate().map_err(|e| e.within("nn.emod"))?;
+        self.nn.param_error.validate().map_err(|e| e.within("nn.param_error"))?;
+        positive("nn.weight_bound", self.nn.weight_bound)?;
+        if let FChoice::Identity { gain } = self.nn.f {
+            finite("nn.f.gain", gain)?;
+        }
+        if let FChoice::Explicit { rows } = &self.nn.f {
+            for (i, r) in rows.iter().enumerate() {
+                for (j, v) in r.iter().enumerate() {
+                    finite(&format!("nn.f.rows[{i}][{j}]"), *v)?;
+                }
+            }
+        }
+        if self.controllers.is_empty() {
+            return Err(ConfigError::new("controllers", "list at least one controller"));
+        }
+        for (i, c) in self.controllers.iter().enumerate() {
+            if self.controllers[..i].contains(c) {
+                return Err(ConfigError::new(
+                    "controllers",
+                    format!("`{}` is listed twice", c.id()),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The output directory: `output.dir`, else `out/<name>`.
+    pub fn output_dir(&self) -> PathBuf {
+        self.output
+            .dir
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("out").join(&self.name))
+    }
+}
+
+fn validate_tf(tf: &TfPlant) -> Result<(), ConfigError> {
+    let shape = |name: &str, m: &Vec<Vec<TfEntry>>| -> Result<(usize, usize), ConfigError> {
+        if m.is_empty() || m[0].is_empty() {
+            return Err(ConfigError::new(name, "must be a non-empty matrix of {num, den} entries"));
+        }
+        let cols = m[0].len();
+        for (i, row) in m.iter().enumerate() {
+            if row.len() != cols {
+                return Err(ConfigError::new(
+                    format!("{name}[{i}]"),
+                    format!("has {} entries, row 0 has {cols}", row.len()),
+                ));
+            }
+            for (j, e) in row.iter().enumerate() {
+                let at = format!("{name}[{i}][{j}]");
+                if e.den.is_empty() || e.den[0] == 0.0 {
+                    return Err(ConfigError::new(
+                        format!("{at}.den"),
+                        "must be non-empty with a non-zero leading coefficient",
+                    ));
+                }
+                for (k, v) in e.num.iter().chain(e.den.iter()).enumerate() {
+                    finite(&format!("{at} coefficient {k}"), *v)?;
+                }
+                let num_deg = e.num.iter().position(|v| *v != 0.0).map(|p| e.num.len() - 1 - p);
+                if let Some(nd) = num_deg
+                    && nd >= e.den.len() - 1
+                {
+                    return Err(ConfigError::new(
+                        at,
+                        format!(
+                            "must be strictly proper (numerator degree {nd} >= denominator degree {})",
+                            e.den.len() - 1
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok((m.len(), cols))
+    };
+    let (r0, c0) = shape("g0", &tf.g0)?;
+    let (r1, _) = shape("g1", &tf.g1)?;
+    let (r2, c2) = shape("g2", &tf.g2)?;
+    if r0 != r1 || r2 != r1 {
+        return Err(ConfigError::new(
+            "g0",
+            format!("G0, G1, G2 must have the same number of rows (outputs): {r0}, {r1}, {r2}"),
+        ));
+    }
+    if c0 != c2 {
+        return Err(ConfigError::new(
+            "g2",
+            format!("G0 and G2 must have the same number of columns (inputs u): {c0} vs {c2}"),
+        ));
+    }
+    Ok(())
+}

@@ -101,3 +101,185 @@ impl QmParams {
         Ok(())
     }
 }
+
+use nalgebra::{Complex, DMatrix};
+
+use crate::lti::{LtiError, StateSpace, TimeBase};
+
+/// The three blocks of the DSS framework (Fig. 1) for the QM single-mode substructuring,
+/// realized minimally in physical coordinates (well scaled, unlike companion forms).
+#[derive(Debug, Clone)]
+pub struct QmBlocks {
+    /// `G0 = G_I G_A`: u -> G_yf (P s^2 G_3 G_A) u, 10 states
+    /// `[y31, y32, y_b31, v_b31, y_b32, v_b32, w1, w1', w2, w2']`.
+    pub g0: StateSpace,
+    /// `G1 = G_d = diag(G_yd1, G_yd2)`: d -> wheel response, 4 states `[y1, y1' - c1/m1 d1, ...]`.
+    pub g1: StateSpace,
+    /// `G2 = G_A = diag(G_Ay1, G_Ay2)`: u -> actuator displacement, 2 states `[y31, y32]`.
+    pub g2: StateSpace,
+}
+
+impl QmParams {
+    /// Realizes `G0, G1, G2` of Sec. II-B (eqs. (3)-(10)).
+    ///
+    /// `G0 u = G_yf f` with `f = M_e s^2 [G31 G_A1 u1; G32 G_A2 u2]`, `M_e = [[P2, P3], [P3, P1]]`:
+    /// actuators `y3j' = -p y3j + g uj`, decoupled end masses
+    /// `m3j y_b3j'' = k3j (y3j - y_b3j) + c3j (y3j' - y_b3j')` and wheels driven by `+f`
+    /// (`mj wj'' + cj wj' + kj wj = fj`), so that `z1 = G1 d - G0 u` (eq. (1)).
+    pub fn blocks(&self) -> Result<QmBlocks, LtiError> {
+        let (p1, p2, p3) = self.p_coeffs();
+        let me = [[p2, p3], [p3, p1]];
+        let m3 = [self.m31(), self.m32()];
+        let tb = TimeBase::Continuous;
+
+        // G0: rows of accelerations of the end masses, a_j = r_j . x + s_j u_j.
+        let mut a0 = DMatrix::zeros(10, 10);
+        let mut b0 = DMatrix::zeros(10, 2);
+        let mut c0 = DMatrix::zeros(2, 10);
+        let mut acc_row = [[0.0; 10]; 2];
+        let mut acc_u = [0.0; 2];
+        for j in 0..2 {
+            let (g, p) = (self.actuator_gain[j], self.actuator_pole[j]);
+            let (k, c, m) = (self.k3[j], self.c3[j], m3[j]);
+            let (ia, iy, iv) = (j, 2 + 2 * j, 3 + 2 * j);
+            a0[(ia, ia)] = -p;
+            b0[(ia, j)] = g;
+            a0[(iy, iv)] = 1.0;
+            // v' = (k (y3 - yb) + c (y3' - vb)) / m with y3' = -p y3 + g u
+            acc_row[j][ia] = (k - c * p) / m;
+            acc_row[j][iy] = -k / m;
+            acc_row[j][iv] = -c / m;
+            acc_u[j] = c * g / m;
+            for col in 0..10 {
+                a0[(iv, col)] = acc_row[j][col];
+            }
+            b0[(iv, j)] = acc_u[j];
+        }
+        for j in 0..2 {
+            let (k, c, m) = (self.k_wheel[j], self.c_wheel[j], self.m_wheel[j]);
+            let (iw, iwd) = (6 + 2 * j, 7 + 2 * j);
+            a0[(iw, iwd)] = 1.0;
+            a0[(iwd, iw)] = -k / m;
+            a0[(iwd, iwd)] = -c / m;
+            // + f_j / m_j, f = M_e a
+            for i in 0..2 {
+                for col in 0..10 {
+                    a0[(iwd, col)] += me[j][i] * acc_row[i][col] / m;
+                }
+                b0[(iwd, i)] += me[j][i] * acc_u[i] / m;
+            }
+            c0[(j, iw)] = 1.0;
+        }
+        let g0 = StateSpace::new(a0, b0, c0, DMatrix::zeros(2, 2), tb)?;
+
+        let mut a1 = DMatrix::zeros(4, 4);
+        let mut b1 = DMatrix::zeros(4, 2);
+        let mut c1 = DMatrix::zeros(2, 4);
+        for j in 0..2 {
+            let (k, c, m) = (self.k_wheel[j], self.c_wheel[j], self.m_wheel[j]);
+            let (i1, i2) = (2 * j, 2 * j + 1);
+            a1[(i1, i2)] = 1.0;
+            a1[(i2, i1)] = -k / m;
+            a1[(i2, i2)] = -c / m;
+            b1[(i1, j)] = c / m;
+            b1[(i2, j)] = k / m - (c / m) * (c / m);
+            c1[(j, i1)] = 1.0;
+        }
+        let g1 = StateSpace::new(a1, b1, c1, DMatrix::zeros(2, 2), tb)?;
+
+        let mut a2 = DMatrix::zeros(2, 2);
+        let mut b2 = DMatrix::zeros(2, 2);
+        for j in 0..2 {
+            a2[(j, j)] = -self.actuator_pole[j];
+            b2[(j, j)] = self.actuator_gain[j];
+        }
+        let g2 = StateSpace::new(a2, b2, DMatrix::identity(2, 2), DMatrix::zeros(2, 2), tb)?;
+        Ok(QmBlocks { g0, g1, g2 })
+    }
+
+    /// The numerical substructure: both wheels, eqs. (3)-(4), `y_j = G_ydj d_j - G_yfj f_j`.
+    /// Inputs `[d1, d2, f1, f2]`, outputs `z1 = [y1, y2]`, states as in [`QmBlocks::g1`].
+    pub fn wheels(&self) -> Result<StateSpace, LtiError> {
+        let g1 = self.blocks()?.g1;
+        let (a, b1, c, _) = g1.into_parts();
+        let mut b = DMatrix::zeros(4, 4);
+        b.view_mut((0, 0), (4, 2)).copy_from(&b1);
+        for j in 0..2 {
+            b[(2 * j + 1, 2 + j)] = -1.0 / self.m_wheel[j];
+        }
+        StateSpace::new(a, b, c, DMatrix::zeros(2, 4), TimeBase::Continuous)
+    }
+
+    /// The linear physical substructure of the design model (actuators + decoupled end masses):
+    /// inputs `u`, outputs `[y31, y32, f31, f32]` with `f = M_e [y_b31''; y_b32'']` (eqs. (5)-(10)).
+    /// The force outputs have a direct feedthrough from `u` (damper driven by `y3j'`).
+    pub fn physical_linear(&self) -> Result<StateSpace, LtiError> {
+        let (p1, p2, p3) = self.p_coeffs();
+        let me = [[p2, p3], [p3, p1]];
+        let m3 = [self.m31(), self.m32()];
+        // states [y31, y32, y_b31, v_b31, y_b32, v_b32]
+        let mut a = DMatrix::zeros(6, 6);
+        let mut b = DMatrix::zeros(6, 2);
+        let mut acc_row = [[0.0; 6]; 2];
+        let mut acc_u = [0.0; 2];
+        for j in 0..2 {
+            let (g, p) = (self.actuator_gain[j], self.actuator_pole[j]);
+            let (k, c, m) = (self.k3[j], self.c3[j], m3[j]);
+            let (ia, iy, iv) = (j, 2 + 2 * j, 3 + 2 * j);
+            a[(ia, ia)] = -p;
+            b[(ia, j)] = g;
+            a[(iy, iv)] = 1.0;
+            acc_row[j][ia] = (k - c * p) / m;
+            acc_row[j][iy] = -k / m;
+            acc_row[j][iv] = -c / m;
+            acc_u[j] = c * g / m;
+            for col in 0..6 {
+                a[(iv, col)] = acc_row[j][col];
+            }
+            b[(iv, j)] = acc_u[j];
+        }
+        let mut c = DMatrix::zeros(4, 6);
+        let mut d = DMatrix::zeros(4, 2);
+        c[(0, 0)] = 1.0;
+        c[(1, 1)] = 1.0;
+        for j in 0..2 {
+            for i in 0..2 {
+                for col in 0..6 {
+                    c[(2 + j, col)] += me[j][i] * acc_row[i][col];
+                }
+                d[(2 + j, i)] += me[j][i] * acc_u[i];
+            }
+        }
+        StateSpace::new(a, b, c, d, TimeBase::Continuous)
+    }
+
+    /// Direct evaluation of the paper's transfer-function matrices `(G0, G1, G2)` at a complex
+    /// frequency `s` (eqs. (3)-(10)), independent of any realization: the reference for tests.
+    pub fn transfer_matrices(
+        &self,
+        s: Complex<f64>,
+    ) -> (DMatrix<Complex<f64>>, DMatrix<Complex<f64>>, DMatrix<Complex<f64>>) {
+        let (p1, p2, p3) = self.p_coeffs();
+        let m3 = [self.m31(), self.m32()];
+        let one = Complex::new(1.0, 0.0);
+        let gyd = |j: usize| {
+            (s * self.c_wheel[j] + self.k_wheel[j])
+                / (s * s * self.m_wheel[j] + s * self.c_wheel[j] + self.k_wheel[j])
+        };
+        let gyf = |j: usize| one / (s * s * self.m_wheel[j] + s * self.c_wheel[j] + self.k_wheel[j]);
+        let g3 = |j: usize| (s * self.c3[j] + self.k3[j]) / (s * s * m3[j] + s * self.c3[j] + self.k3[j]);
+        let ga = |j: usize| one * self.actuator_gain[j] / (s + self.actuator_pole[j]);
+        let pm = [[p2, p3], [p3, p1]];
+        let mut g0 = DMatrix::zeros(2, 2);
+        let mut g1 = DMatrix::zeros(2, 2);
+        let mut g2 = DMatrix::zeros(2, 2);
+        for i in 0..2 {
+            g1[(i, i)] = gyd(i);
+            g2[(i, i)] = ga(i);
+            for j in 0..2 {
+                g0[(i, j)] = gyf(i) * pm[i][j] * s * s * g3(j) * ga(j);
+            }
+        }
+        (g0, g1, g2)
+    }
+}
