@@ -134,6 +134,14 @@ pub enum LtiError {
         /// The size indexed.
         size: usize,
     },
+    /// A rank-decision tolerance that is negative or not finite.
+    #[error("{what}: tolerance must be finite and >= 0, got {tol}")]
+    BadTolerance {
+        /// The routine.
+        what: &'static str,
+        /// The tolerance given.
+        tol: f64,
+    },
 }
 
 use nalgebra::DMatrix;
