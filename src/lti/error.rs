@@ -134,6 +134,14 @@ pub enum LtiError {
         /// The size indexed.
         size: usize,
     },
+    /// A matrix that must be symmetric (a weight or covariance) is not.
+    #[error("{what} must be symmetric: relative asymmetry ||M - M^T||_F / ||M||_F = {asymmetry:e}")]
+    NotSymmetric {
+        /// The matrix.
+        what: &'static str,
+        /// `‖M - Mᵀ‖_F / ‖M‖_F`.
+        asymmetry: f64,
+    },
 }
 
 use nalgebra::DMatrix;
