@@ -134,6 +134,22 @@ pub enum LtiError {
         /// The size indexed.
         size: usize,
     },
+    /// A rank-decision tolerance that is negative or not finite.
+    #[error("{what}: tolerance must be finite and >= 0, got {tol}")]
+    BadTolerance {
+        /// The routine.
+        what: &'static str,
+        /// The tolerance given.
+        tol: f64,
+    },
+    /// A matrix that must be symmetric (a weight or covariance) is not.
+    #[error("{what} must be symmetric: relative asymmetry ||M - M^T||_F / ||M||_F = {asymmetry:e}")]
+    NotSymmetric {
+        /// The matrix.
+        what: &'static str,
+        /// `‖M - Mᵀ‖_F / ‖M‖_F`.
+        asymmetry: f64,
+    },
 }
 
 use nalgebra::DMatrix;
