@@ -1,1 +1,182 @@
 //! Adaptive NN feedforward compensators, eqs. (16)-(18) and (24)-(32).
+//!
+//! # Setting
+//! The closed loop (12) of the linear 2-DOF DSS controller is
+//! `x' = A x + B_u (-u_f) + B_d d`, `y = C x`, with `x` in `R^nx`, `u_f` in `R^nu`,
+//! `y` in `R^ny`, `d` in `R^nd`. The compensator output `u_f = W^T Phi(d)` (16),
+//! `W` in `R^{N x nu}`, is *added* by the caller to the linear control
+//! `u = K_d d + K_y y + u_f`, so it enters (12) with a minus sign.
+//!
+//! # Basis (16), Remark 6
+//! `S(v) = a / (1 + exp(-b v)) - c` (paper `a = 2`, `b = 0.01`, `c = 0.1`) applied to each
+//! excitation channel at the taps `k, k-m, ..., k-(taps-1)m` (paper: 4 taps, `m = 1`), with
+//! `v = input_scale * d_i` and `d` in metres (the paper does not state the unit of `d`
+//! inside the sigmoid). `N = nd * taps` (+1 with the optional constant bias term). The
+//! ordering is channel-major, see [`SigmoidBasis`]. The tap history is zero before the
+//! first samples, so those taps read `S(0) = a/2 - c`. The paper's "4 neurons" is read as
+//! 4 taps per channel (`N = 8` on the two-channel rig).
+//!
+//! # Laws
+//! With `Gamma = gamma I_N` (scalar gain) and `F` in `R^{nu x ny}` given:
+//! * (18), Theorem 1, e-modification: `W' = Gamma (Phi y^T F^T - sigma ||y|| W)`
+//!   (`||y||` Euclidean). Does not use `A`, `B_u`.
+//! * (32), Theorem 2, parameter error: with the filters
+//!   (24a,b) `k x_f' + x_f = x`, `k Phi_f' + Phi_f = Phi` (zero initial values),
+//!   (28a) `L' = -l L + Phi_f Phi_f^T`,
+//!   (28b) `Q' = -l Q + [(x - x_f)/k - A x_f + B_u W^T Phi_f] Phi_f^T` (`L(0) = Q(0) = 0`),
+//!   (30) `M = B_u W^T L - Q`, the law is `W' = Gamma (Phi y^T F^T - sigma M^T B_u)`.
+//!   `A`, `B_u` are the closed-loop matrices of (12) and `x` its state, supplied by the
+//!   caller every sample (an estimate on a rig; that choice is the caller's). The term
+//!   `M^T B_u` is invariant under an orthogonal change of state coordinates
+//!   (`x -> T x`, `A -> T A T^T`, `B_u -> T B_u`), not under a general similarity.
+//!
+//! # Discretization (sample period `ts`)
+//! At sample `k` the caller passes `d_k`, `y_k` (and `x_k` for law (32)). The compensator
+//! 1. pushes `d_k` into the tap history and forms `Phi_k`;
+//! 2. outputs `u_f[k] = W_k^T Phi_k`, to be applied (held) over `[k, k+1)`;
+//! 3. computes `W_{k+1} = W_k + ts W'(k)` (forward Euler), where `W'(k)` uses `Phi_k`,
+//!    `y_k`, `W_k` and, for (32), `M_k = B_u W_k^T L_k - Q_k`;
+//! 4. (law (32)) advances the filters exactly for inputs held over the sample (ZOH):
+//!    `x_f[k+1] = e^{-ts/k} x_f[k] + (1 - e^{-ts/k}) x_k`, likewise `Phi_f` with `Phi_k`;
+//!    `L[k+1] = e^{-l ts} L[k] + (1 - e^{-l ts})/l Phi_f[k] Phi_f[k]^T` and
+//!    `Q[k+1] = e^{-l ts} Q[k] + (1 - e^{-l ts})/l b_k Phi_f[k]^T` with the bracket
+//!    `b_k = (x_k - x_f[k])/k - A x_f[k] + B_u W_k^T Phi_f[k]`, i.e. everything on the
+//!    right-hand sides is the sample-`k` value (the filter state at the start of the
+//!    interval), consistent with the explicit weight update.
+//!
+//! The exact filter update matters: with the paper's `k = 1 ms` and `ts = 1 ms`, forward
+//! Euler of (24) would sit at its stability limit. The weight update is explicit, so it is
+//! stable only while `ts gamma sigma ||y||` (law 18) and
+//! `ts gamma sigma lambda_max(L) lambda_max(B_u^T B_u)` (law 32) stay well below 2; the
+//! divergence check in [`NnCompensator::step`] catches the failure.
+//!
+//! # Safety
+//! [`NnCompensator::step`] does not allocate and never panics on data. Non-finite inputs,
+//! non-finite or too large (`||W||_F > weight_bound`) updated weights are reported as
+//! [`NnStatus::Diverged`] and leave the weights and filters at their last good values.
+
+mod basis;
+mod compensator;
+mod law;
+
+pub use basis::{BasisConfig, SigmoidBasis, TapHistory};
+pub use compensator::{Divergence, NnCompensator, NnError, NnMonitor, NnStatus};
+pub use law::{EModLaw, LawConfig, ParamErrorLaw};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn law_config_serde_tags_and_unknown_fields() {
+        let l: LawConfig = toml::from_str("law = \"e-mod\"\ngamma = 2.0").unwrap();
+        assert_eq!(
+            l,
+            LawConfig::EMod(EModLaw {
+                gamma: 2.0,
+                sigma: 0.0002
+            })
+        );
+        let l: LawConfig = toml::from_str("law = \"param-error\"\nk = 0.01").unwrap();
+        assert_eq!(
+            l,
+            LawConfig::ParamError(ParamErrorLaw {
+                k: 0.01,
+                ..ParamErrorLaw::default()
+            })
+        );
+        assert!(toml::from_str::<LawConfig>("law = \"e-mod\"\nkk = 1.0").is_err());
+        assert!(toml::from_str::<LawConfig>("law = \"emod\"").is_err());
+        let b: BasisConfig = toml::from_str("taps = 2").unwrap();
+        assert_eq!(b.taps, 2);
+        assert_eq!(b.a, 2.0);
+        assert!(toml::from_str::<BasisConfig>("tapz = 2").is_err());
+    }
+
+    #[test]
+    fn validation_names_fields() {
+        let b = BasisConfig {
+            taps: 0,
+            ..BasisConfig::default()
+        };
+        assert_eq!(SigmoidBasis::new(&b, 2).unwrap_err().field, "basis.taps");
+        let b = BasisConfig {
+            tap_spacing: 0,
+            ..BasisConfig::default()
+        };
+        assert_eq!(b.validate().unwrap_err().field, "tap_spacing");
+        let b = BasisConfig {
+            b: f64::NAN,
+            ..BasisConfig::default()
+        };
+        assert_eq!(b.validate().unwrap_err().field, "b");
+        let l = ParamErrorLaw {
+            k: 0.0,
+            ..ParamErrorLaw::default()
+        };
+        assert_eq!(l.validate().unwrap_err().field, "k");
+        let l = EModLaw {
+            gamma: -1.0,
+            sigma: 0.0,
+        };
+        assert_eq!(l.validate().unwrap_err().field, "gamma");
+        assert!(
+            EModLaw {
+                gamma: 0.0,
+                sigma: 0.0
+            }
+            .validate()
+            .is_ok()
+        );
+        let basis = SigmoidBasis::new(&BasisConfig::default(), 2).unwrap();
+        let e = NnCompensator::new(
+            &basis,
+            &LawConfig::ParamError(ParamErrorLaw {
+                l: -1.0,
+                ..ParamErrorLaw::default()
+            }),
+            nalgebra::DMatrix::identity(2, 2),
+            &nalgebra::DMatrix::zeros(0, 0),
+            &nalgebra::DMatrix::zeros(0, 0),
+            1e-3,
+            1e6,
+        )
+        .unwrap_err();
+        assert_eq!(
+            e,
+            NnError::Config(crate::scenario::ConfigError::new(
+                "law.l",
+                "must be > 0, got -1"
+            ))
+        );
+    }
+
+    #[test]
+    fn paper_basis_layout() {
+        let basis = SigmoidBasis::new(&BasisConfig::default(), 2).unwrap();
+        assert_eq!(basis.n_basis(), 8);
+        let mut h = TapHistory::new(&basis);
+        let mut phi = nalgebra::DVector::zeros(8);
+        basis.eval(&h, &mut phi);
+        for v in phi.iter() {
+            assert!((v - 0.9).abs() < 1e-15); // S(0) = a/2 - c
+        }
+        h.push(&[1.0, -2.0]);
+        h.push(&[3.0, 4.0]);
+        basis.eval(&h, &mut phi);
+        let s = |v: f64| 2.0 / (1.0 + (-0.01 * v).exp()) - 0.1;
+        let want = [
+            s(3.0),
+            s(1.0),
+            s(0.0),
+            s(0.0),
+            s(4.0),
+            s(-2.0),
+            s(0.0),
+            s(0.0),
+        ];
+        for (p, w) in phi.iter().zip(want) {
+            assert!((p - w).abs() < 1e-15);
+        }
+    }
+}

@@ -1,0 +1,570 @@
+//! The sampled NN feedforward compensator: configuration, state and scratch, and the
+//! allocation-free per-sample [`NnCompensator::step`].
+
+use std::fmt;
+
+use nalgebra::{DMatrix, DVector};
+
+use super::basis::{SigmoidBasis, TapHistory};
+use super::law::LawConfig;
+use crate::scenario::ConfigError;
+
+/// Failure to build an [`NnCompensator`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NnError {
+    /// A hyper-parameter is out of range; the field is prefixed with `law.` for law
+    /// parameters, and is `ts` or `weight_bound` for the sampling arguments.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// Matrix sizes do not fit together.
+    #[error("{what}: expected {expected}, got {got}")]
+    Dimension {
+        /// The quantity whose size is wrong.
+        what: &'static str,
+        /// The size it must have.
+        expected: String,
+        /// The size it has.
+        got: String,
+    },
+    /// A matrix argument contains NaN or infinity.
+    #[error("{what} has a non-finite entry at ({row}, {col})")]
+    NonFinite {
+        /// The quantity.
+        what: &'static str,
+        /// Row of the first offending entry.
+        row: usize,
+        /// Column of the first offending entry.
+        col: usize,
+    },
+}
+
+/// Why a [`NnCompensator::step`] refused to advance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Divergence {
+    /// An input sample is NaN or infinite.
+    NonFiniteInput {
+        /// `"d"`, `"y"` or `"x"`.
+        signal: &'static str,
+        /// Index of the first offending entry.
+        index: usize,
+    },
+    /// The output `W^T Phi` overflowed.
+    NonFiniteOutput,
+    /// The updated weights contain NaN or infinity.
+    NonFiniteWeights,
+    /// The updated weights exceed the bound, `||W||_F > weight_bound`.
+    WeightBound {
+        /// Frobenius norm of the rejected update.
+        norm: f64,
+        /// The configured bound.
+        bound: f64,
+    },
+}
+
+impl fmt::Display for Divergence {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NonFiniteInput { signal, index } => {
+                write!(f, "non-finite input {signal}[{index}]")
+            }
+            Self::NonFiniteOutput => write!(f, "non-finite compensation signal u_f"),
+            Self::NonFiniteWeights => write!(f, "non-finite NN weights"),
+            Self::WeightBound { norm, bound } => {
+                write!(f, "NN weight norm {norm:e} exceeds the bound {bound:e}")
+            }
+        }
+    }
+}
+
+/// Outcome of one [`NnCompensator::step`].
+#[must_use]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NnStatus {
+    /// The sample was processed and the state advanced.
+    Ok,
+    /// The sample was rejected; the state (weights, filters) was left at its last good value.
+    /// The caller should stop this controller's run.
+    Diverged {
+        /// What went wrong.
+        reason: Divergence,
+    },
+    /// A slice argument has the wrong length (programmer error); nothing was done and
+    /// `u_f` is untouched.
+    LengthMismatch {
+        /// `"d"`, `"y"`, `"x"` or `"uf"`.
+        what: &'static str,
+        /// Required length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+}
+
+impl NnStatus {
+    /// `true` for [`NnStatus::Ok`].
+    pub fn is_ok(&self) -> bool {
+        matches!(self, Self::Ok)
+    }
+}
+
+/// Cheap and on-demand health indicators of a compensator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NnMonitor {
+    /// Frobenius norm `||W||_F` of the current weights.
+    pub weight_norm: f64,
+    /// Smallest eigenvalue of the filtered regressor matrix `L` (28a), the persistent-
+    /// excitation monitor of Remark 4. `None` for law (18), which has no `L`.
+    pub min_eig_l: Option<f64>,
+    /// Largest `|u_f,j|` output since construction or the last [`NnCompensator::reset`].
+    pub max_abs_uf: f64,
+    /// Number of samples processed (accepted steps).
+    pub steps: u64,
+}
+
+/// Fixed data of law (32): the closed-loop matrices and the exact filter coefficients.
+#[derive(Debug, Clone)]
+struct ParamErrorConfig {
+    sigma: f64,
+    k: f64,
+    /// `A` of (12), `nx x nx`.
+    a: DMatrix<f64>,
+    /// `B_u` of (12), `nx x nu`.
+    b_u: DMatrix<f64>,
+    /// `exp(-ts / k)`.
+    alpha_f: f64,
+    /// `exp(-l ts)`.
+    alpha_l: f64,
+    /// `(1 - exp(-l ts)) / l`.
+    beta_l: f64,
+}
+
+/// Filter states of law (32), eqs. (24) and (28).
+#[derive(Debug, Clone)]
+struct FilterState {
+    x_f: DVector<f64>,
+    phi_f: DVector<f64>,
+    l: DMatrix<f64>,
+    q: DMatrix<f64>,
+}
+
+/// Scratch of law (32).
+#[derive(Debug, Clone)]
+struct ParamErrorScratch {
+    x: DVector<f64>,
+    bracket: DVector<f64>,
+    w_phi_f: DVector<f64>,
+    wt_l: DMatrix<f64>,
+    m: DMatrix<f64>,
+    mt_b: DMatrix<f64>,
+}
+
+#[derive(Debug, Clone)]
+struct ParamErrorParts {
+    config: ParamErrorConfig,
+    state: FilterState,
+    scratch: ParamErrorScratch,
+}
+
+#[derive(Debug, Clone)]
+enum LawParts {
+    EMod { sigma: f64 },
+    ParamError(Box<ParamErrorParts>),
+}
+
+/// Adaptive NN feedforward compensator `u_f = W^T Phi(d)` (16) with law (18) or (32),
+/// sampled with period `ts`. See the [module docs](super) for the discretization and the
+/// per-sample semantics.
+#[derive(Debug, Clone)]
+pub struct NnCompensator {
+    // configuration
+    basis: SigmoidBasis,
+    f: DMatrix<f64>,
+    gamma: f64,
+    ts: f64,
+    weight_bound: f64,
+    nu: usize,
+    ny: usize,
+    nx: usize,
+    // state
+    history: TapHistory,
+    w: DMatrix<f64>,
+    weight_norm: f64,
+    max_abs_uf: f64,
+    steps: u64,
+    // scratch
+    phi: DVector<f64>,
+    y: DVector<f64>,
+    fy: DVector<f64>,
+    uf: DVector<f64>,
+    w_new: DMatrix<f64>,
+    // law-specific config, state and scratch
+    law: LawParts,
+}
+
+fn check_finite(what: &'static str, m: &DMatrix<f64>) -> Result<(), NnError> {
+    for (col, c) in m.column_iter().enumerate() {
+        if let Some(row) = c.iter().position(|v| !v.is_finite()) {
+            return Err(NnError::NonFinite { what, row, col });
+        }
+    }
+    Ok(())
+}
+
+fn dim_err(what: &'static str, expected: String, m: &DMatrix<f64>) -> NnError {
+    NnError::Dimension {
+        what,
+        expected,
+        got: format!("{}x{}", m.nrows(), m.ncols()),
+    }
+}
+
+/// `out = alpha * a * b + beta * out`, column by column through `gemv`, so that it never
+/// reaches nalgebra's `matrixmultiply` path (which allocates packing buffers).
+fn gemm_by_columns(
+    out: &mut DMatrix<f64>,
+    alpha: f64,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    beta: f64,
+) {
+    for j in 0..out.ncols() {
+        out.column_mut(j).gemv(alpha, a, &b.column(j), beta);
+    }
+}
+
+impl NnCompensator {
+    /// Builds a compensator with `W(0) = 0`, zero tap history and zero filter states.
+    ///
+    /// * `basis`: the validated basis (`n_d` channels, `N` functions).
+    /// * `law`: law (18) or (32); validated here (error fields prefixed `law.`).
+    /// * `f`: `F` of (18)/(32), `nu x ny`.
+    /// * `a_cl`, `b_u_cl`: `A` (`nx x nx`) and `B_u` (`nx x nu`) of the closed loop (12).
+    ///   Used by law (32) only; ignored (may be empty) for law (18).
+    /// * `ts`: sample period, s (> 0).
+    /// * `weight_bound`: largest accepted `||W||_F` (> 0; `f64::INFINITY` disables the
+    ///   bound, non-finite weights are always rejected).
+    ///
+    /// # Errors
+    /// [`NnError::Config`] for out-of-range parameters, [`NnError::Dimension`] for
+    /// inconsistent sizes (`F` empty, `A` not square, `B_u` not `nx x nu`),
+    /// [`NnError::NonFinite`] for NaN/inf entries of `F`, `A`, `B_u`.
+    pub fn new(
+        basis: &SigmoidBasis,
+        law: &LawConfig,
+        f: DMatrix<f64>,
+        a_cl: &DMatrix<f64>,
+        b_u_cl: &DMatrix<f64>,
+        ts: f64,
+        weight_bound: f64,
+    ) -> Result<Self, NnError> {
+        law.validate().map_err(|e| e.within("law"))?;
+        crate::scenario::positive("ts", ts)?;
+        if weight_bound.is_nan() || weight_bound <= 0.0 {
+            return Err(ConfigError::new(
+                "weight_bound",
+                format!("must be > 0, got {weight_bound}"),
+            )
+            .into());
+        }
+        let (nu, ny) = f.shape();
+        if nu == 0 || ny == 0 {
+            return Err(dim_err("F", "nu x ny with nu, ny >= 1".into(), &f));
+        }
+        check_finite("F", &f)?;
+        let n = basis.n_basis();
+        let (nx, law_parts) = match law {
+            LawConfig::EMod(l) => (0, LawParts::EMod { sigma: l.sigma }),
+            LawConfig::ParamError(p) => {
+                let nx = a_cl.nrows();
+                if nx == 0 || a_cl.ncols() != nx {
+                    return Err(dim_err("A", "square nx x nx, nx >= 1".into(), a_cl));
+                }
+                if b_u_cl.shape() != (nx, nu) {
+                    return Err(dim_err("B_u", format!("{nx}x{nu} (nx x nu)"), b_u_cl));
+                }
+                check_finite("A", a_cl)?;
+                check_finite("B_u", b_u_cl)?;
+                let parts = ParamErrorParts {
+                    config: ParamErrorConfig {
+                        sigma: p.sigma,
+                        k: p.k,
+                        a: a_cl.clone(),
+                        b_u: b_u_cl.clone(),
+                        alpha_f: (-ts / p.k).exp(),
+                        alpha_l: (-p.l * ts).exp(),
+                        beta_l: -(-p.l * ts).exp_m1() / p.l,
+                    },
+                    state: FilterState {
+                        x_f: DVector::zeros(nx),
+                        phi_f: DVector::zeros(n),
+                        l: DMatrix::zeros(n, n),
+                        q: DMatrix::zeros(nx, n),
+                    },
+                    scratch: ParamErrorScratch {
+                        x: DVector::zeros(nx),
+                        bracket: DVector::zeros(nx),
+                        w_phi_f: DVector::zeros(nu),
+                        wt_l: DMatrix::zeros(nu, n),
+                        m: DMatrix::zeros(nx, n),
+                        mt_b: DMatrix::zeros(n, nu),
+                    },
+                };
+                (nx, LawParts::ParamError(Box::new(parts)))
+            }
+        };
+        Ok(Self {
+            basis: basis.clone(),
+            f,
+            gamma: law.gamma(),
+            ts,
+            weight_bound,
+            nu,
+            ny,
+            nx,
+            history: TapHistory::new(basis),
+            w: DMatrix::zeros(n, nu),
+            weight_norm: 0.0,
+            max_abs_uf: 0.0,
+            steps: 0,
+            phi: DVector::zeros(n),
+            y: DVector::zeros(ny),
+            fy: DVector::zeros(nu),
+            uf: DVector::zeros(nu),
+            w_new: DMatrix::zeros(n, nu),
+            law: law_parts,
+        })
+    }
+
+    /// Processes sample `k`: pushes `d_k` into the tap history, forms `Phi_k`, writes
+    /// `u_f[k] = W_k^T Phi_k` into `uf` (to be applied over `[k, k+1)`), then advances the
+    /// weights to `W_{k+1}` and (law 32) the filters to sample `k+1`.
+    ///
+    /// `d`: excitation (`n_d`, m); `y`: DSS error (`ny`); `x`: closed-loop state of (12)
+    /// (`nx`) for law (32), ignored (may be empty) for law (18); `uf`: output (`nu`).
+    ///
+    /// Does not allocate. On a non-finite input nothing is changed and `uf` is set to 0.
+    /// If the update would make `W` non-finite or larger than `weight_bound`, `uf` keeps
+    /// this sample's output from the last good `W_k`, and `W`, the filters and the monitors
+    /// stay at their values before the call (the tap history has taken `d_k`); the status
+    /// is `Diverged`.
+    pub fn step(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
+        // --- lengths and finiteness: reject before touching anything
+        let needs_state = self.needs_state();
+        for (what, got, expected, check) in [
+            ("d", d.len(), self.basis.n_channels, true),
+            ("y", y.len(), self.ny, true),
+            ("x", x.len(), self.nx, needs_state),
+            ("uf", uf.len(), self.nu, true),
+        ] {
+            if check && got != expected {
+                return NnStatus::LengthMismatch {
+                    what,
+                    expected,
+                    got,
+                };
+            }
+        }
+        let x_used: &[f64] = if needs_state { x } else { &[] };
+        for (signal, values) in [("d", d), ("y", y), ("x", x_used)] {
+            if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+                uf.fill(0.0);
+                return NnStatus::Diverged {
+                    reason: Divergence::NonFiniteInput { signal, index },
+                };
+            }
+        }
+
+        // --- basis and output (16) from W_k
+        self.history.push(d);
+        self.basis.eval(&self.history, &mut self.phi);
+        self.uf.gemv_tr(1.0, &self.w, &self.phi, 0.0);
+        if self.uf.iter().any(|v| !v.is_finite()) {
+            uf.fill(0.0);
+            return NnStatus::Diverged {
+                reason: Divergence::NonFiniteOutput,
+            };
+        }
+        uf.copy_from_slice(self.uf.as_slice());
+
+        // --- W_{k+1} = W_k + ts * W'(k) (forward Euler) into scratch
+        self.y.copy_from_slice(y);
+        self.fy.gemv(1.0, &self.f, &self.y, 0.0);
+        let g = self.ts * self.gamma;
+        self.w_new.copy_from(&self.w);
+        match &mut self.law {
+            LawParts::EMod { sigma } => {
+                // (18): W' = gamma (Phi (F y)^T - sigma ||y|| W)
+                let decay = 1.0 - g * *sigma * self.y.norm();
+                self.w_new.ger(g, &self.phi, &self.fy, decay);
+            }
+            LawParts::ParamError(p) => {
+                let (c, s, sc) = (&p.config, &p.state, &mut p.scratch);
+                // (30): M = B_u W^T L - Q
+                sc.wt_l.gemm_tr(1.0, &self.w, &s.l, 0.0);
+                sc.m.copy_from(&s.q);
+                gemm_by_columns(&mut sc.m, 1.0, &c.b_u, &sc.wt_l, -1.0);
+                // (32): W' = gamma (Phi (F y)^T - sigma M^T B_u)
+                sc.mt_b.gemm_tr(1.0, &sc.m, &c.b_u, 0.0);
+                self.w_new.ger(g, &self.phi, &self.fy, 1.0);
+                let gs = g * c.sigma;
+                self.w_new.zip_apply(&sc.mt_b, |w, v| *w -= gs * v);
+            }
+        }
+        let norm = self.w_new.norm();
+        if !norm.is_finite() || self.w_new.iter().any(|v| !v.is_finite()) {
+            return NnStatus::Diverged {
+                reason: Divergence::NonFiniteWeights,
+            };
+        }
+        if norm > self.weight_bound {
+            return NnStatus::Diverged {
+                reason: Divergence::WeightBound {
+                    norm,
+                    bound: self.weight_bound,
+                },
+            };
+        }
+
+        // --- commit: filters of law (32) from the sample-k values, then W
+        if let LawParts::ParamError(p) = &mut self.law {
+            let (c, s, sc) = (&p.config, &mut p.state, &mut p.scratch);
+            sc.x.copy_from_slice(x);
+            // bracket of (28b): (x - x_f)/k - A x_f + B_u W_k^T Phi_f
+            let inv_k = 1.0 / c.k;
+            sc.bracket.copy_from(&sc.x);
+            sc.bracket.axpy(-inv_k, &s.x_f, inv_k);
+            sc.bracket.gemv(-1.0, &c.a, &s.x_f, 1.0);
+            sc.w_phi_f.gemv_tr(1.0, &self.w, &s.phi_f, 0.0);
+            sc.bracket.gemv(1.0, &c.b_u, &sc.w_phi_f, 1.0);
+            // (28b) exactly for the bracket and Phi_f held over the sample
+            s.q.ger(c.beta_l, &sc.bracket, &s.phi_f, c.alpha_l);
+            // (28a), written out so that L stays exactly symmetric
+            let n = s.phi_f.len();
+            for j in 0..n {
+                for i in j..n {
+                    let v = c.alpha_l * s.l[(i, j)] + c.beta_l * (s.phi_f[i] * s.phi_f[j]);
+                    s.l[(i, j)] = v;
+                    s.l[(j, i)] = v;
+                }
+            }
+            // (24a,b) exactly for x and Phi held over the sample
+            let one_minus = 1.0 - c.alpha_f;
+            s.x_f.axpy(one_minus, &sc.x, c.alpha_f);
+            s.phi_f.axpy(one_minus, &self.phi, c.alpha_f);
+        }
+        std::mem::swap(&mut self.w, &mut self.w_new);
+        self.weight_norm = norm;
+        for v in uf.iter() {
+            self.max_abs_uf = self.max_abs_uf.max(v.abs());
+        }
+        self.steps += 1;
+        NnStatus::Ok
+    }
+
+    /// `true` if [`step`](Self::step) needs the closed-loop state `x` (law (32)).
+    pub fn needs_state(&self) -> bool {
+        matches!(self.law, LawParts::ParamError(_))
+    }
+
+    /// Current weights `W` (`N x nu`).
+    pub fn weights(&self) -> &DMatrix<f64> {
+        &self.w
+    }
+
+    /// Basis vector `Phi` of the last accepted or attempted sample (zeros before the first).
+    pub fn phi(&self) -> &DVector<f64> {
+        &self.phi
+    }
+
+    /// The basis.
+    pub fn basis(&self) -> &SigmoidBasis {
+        &self.basis
+    }
+
+    /// Number of basis functions `N`.
+    pub fn n_basis(&self) -> usize {
+        self.phi.len()
+    }
+
+    /// Number of compensation outputs `nu`.
+    pub fn n_outputs(&self) -> usize {
+        self.nu
+    }
+
+    /// Sample period, s.
+    pub fn ts(&self) -> f64 {
+        self.ts
+    }
+
+    /// Filtered state `x_f` of (24a) (law (32) only).
+    pub fn x_f(&self) -> Option<&DVector<f64>> {
+        match &self.law {
+            LawParts::ParamError(p) => Some(&p.state.x_f),
+            LawParts::EMod { .. } => None,
+        }
+    }
+
+    /// Filtered basis `Phi_f` of (24b) (law (32) only).
+    pub fn phi_f(&self) -> Option<&DVector<f64>> {
+        match &self.law {
+            LawParts::ParamError(p) => Some(&p.state.phi_f),
+            LawParts::EMod { .. } => None,
+        }
+    }
+
+    /// Filtered regressor matrix `L` of (28a), `N x N` (law (32) only).
+    pub fn l_matrix(&self) -> Option<&DMatrix<f64>> {
+        match &self.law {
+            LawParts::ParamError(p) => Some(&p.state.l),
+            LawParts::EMod { .. } => None,
+        }
+    }
+
+    /// Auxiliary matrix `Q` of (28b), `nx x N` (law (32) only).
+    pub fn q_matrix(&self) -> Option<&DMatrix<f64>> {
+        match &self.law {
+            LawParts::ParamError(p) => Some(&p.state.q),
+            LawParts::EMod { .. } => None,
+        }
+    }
+
+    /// Health indicators. The smallest eigenvalue of `L` is computed here (allocates; do
+    /// not call it every sample).
+    pub fn monitor(&self) -> NnMonitor {
+        let min_eig_l = match &self.law {
+            LawParts::ParamError(p) => Some(
+                p.state
+                    .l
+                    .clone()
+                    .symmetric_eigenvalues()
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min),
+            ),
+            LawParts::EMod { .. } => None,
+        };
+        NnMonitor {
+            weight_norm: self.weight_norm,
+            min_eig_l,
+            max_abs_uf: self.max_abs_uf,
+            steps: self.steps,
+        }
+    }
+
+    /// Back to the state after construction: `W = 0`, zero tap history, zero filters and
+    /// monitors.
+    pub fn reset(&mut self) {
+        self.history.clear();
+        self.w.fill(0.0);
+        self.weight_norm = 0.0;
+        self.max_abs_uf = 0.0;
+        self.steps = 0;
+        self.phi.fill(0.0);
+        if let LawParts::ParamError(p) = &mut self.law {
+            p.state.x_f.fill(0.0);
+            p.state.phi_f.fill(0.0);
+            p.state.l.fill(0.0);
+            p.state.q.fill(0.0);
+        }
+    }
+}
