@@ -2,6 +2,8 @@
 //! closed forms, structural properties (Gamma = 0, symmetry/PSD of L, coordinate
 //! invariance) and divergence handling.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the hand computation
+
 use dss_nn::nn::{
     BasisConfig, Divergence, EModLaw, LawConfig, NnCompensator, NnStatus, ParamErrorLaw,
     SigmoidBasis,
