@@ -14,7 +14,7 @@
 
 use nalgebra::DVector;
 
-use crate::nn::{LawConfig, NnCompensator, NnStatus};
+use crate::nn::{LawConfig, NnCompensator, NnStatus, SigmoidBasis};
 use crate::scenario::{ControllerKind, PlantKind, StateEstimate};
 use crate::signal::Excitation;
 use crate::truth::PhysicalSubstructure;
@@ -167,9 +167,11 @@ pub fn run_controller(
             } else {
                 LawConfig::ParamError(sc.nn.param_error.clone())
             };
+            let basis =
+                SigmoidBasis::new(&sc.nn.basis, nd).map_err(|e| RunError::Nn(e.to_string()))?;
             Some(
                 NnCompensator::new(
-                    &sc.nn.basis,
+                    &basis,
                     &law,
                     setup.f.f.clone(),
                     &cl.a,
@@ -229,18 +231,25 @@ pub fn run_controller(
                 }
             }
             let st = nn.step(d.as_slice(), y.as_slice(), x_est.as_slice(), uf.as_mut_slice());
-            if let NnStatus::Diverged { reason } = st {
-                status = RunStatus::Diverged {
-                    t,
-                    reason: format!("NN compensator: {reason}"),
-                };
-                uf.fill(0.0);
+            match st {
+                NnStatus::Ok => {}
+                NnStatus::Diverged { reason } => {
+                    status = RunStatus::Diverged {
+                        t,
+                        reason: format!("NN compensator: {reason}"),
+                    };
+                }
+                NnStatus::LengthMismatch { what, expected, got } => {
+                    return Err(RunError::Channels(format!(
+                        "NN compensator {what}: expected {expected}, got {got}"
+                    )));
+                }
             }
             if let Some(s) = summary.as_mut() {
-                let m = nn.monitor();
-                s.max_weight_norm = s.max_weight_norm.max(m.weight_norm);
-                s.final_weight_norm = m.weight_norm;
-                s.max_abs_uf = s.max_abs_uf.max(m.max_abs_uf);
+                let w = nn.weights().norm();
+                s.max_weight_norm = s.max_weight_norm.max(w);
+                s.final_weight_norm = w;
+                s.max_abs_uf = uf.iter().fold(s.max_abs_uf, |m, v| m.max(v.abs()));
             }
         }
         u += &uf;
@@ -316,7 +325,7 @@ pub fn run_controller(
         }
     }
     if let (Some(nn), Some(s)) = (nn.as_ref(), summary.as_mut()) {
-        s.min_eig_l = nn.min_eig_l();
+        s.min_eig_l = nn.monitor().min_eig_l;
     }
     Ok(RunResult {
         controller,
