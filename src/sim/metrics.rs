@@ -1,1 +1,318 @@
-//! Synchronization metrics (helper fills in).
+//! Synchronization metrics of a DSS test (Sec. IV-B of the paper).
+//!
+//! All series are uniformly sampled with period `ts` (s): sample `k` is taken at
+//! `t_k = k ts`, `k = 0..N` (a slice of `N + 1` samples spans `N ts` seconds).
+//!
+//! | quantity | definition |
+//! |---|---|
+//! | [`ise`] | `∫_0^{N ts} y(t)^2 dt` by the trapezoid rule: `ts (y_0^2/2 + y_1^2 + … + y_{N-1}^2 + y_N^2/2)` (units of `y`² · s) |
+//! | [`running_ise`] | the same integral up to every `t_k` (cumulative, `out[0] = 0`) |
+//! | [`rms`] | `sqrt(Σ y_k^2 / (N + 1))`, the discrete mean over all samples |
+//! | [`nrms_percent`] | `100 rms(err) / rms(reference)` |
+//! | [`normalised_peak_percent`] | `100 max_k |err_k| / max_k |reference_k|` |
+//! | [`sync_delay`] | lag of `z2` behind `z1` (s) at the maximum of the normalised cross-correlation, refined to sub-sample accuracy |
+//!
+//! The trapezoid rule on `f = y^2` has error `-(T ts^2 / 12) f''(ξ)` for some `ξ` in
+//! `[0, T]`; it is exact up to rounding for `y` a sine sampled over whole periods with more
+//! than two samples per period (the sampled `cos(2ωt)` sums to zero).
+//!
+//! Sign convention of the substructuring error (eq. 1): `y = z1 - z2`, with `z1` the
+//! numerical substructure output and `z2` the physical one; `z1` is the reference of the
+//! normalised metrics in [`sync_metrics`]. A positive delay means `z2` lags `z1`.
+
+/// Default half-width (s) of the lag window searched by [`sync_metrics`].
+pub const DEFAULT_SYNC_MAX_LAG_S: f64 = 0.1;
+
+/// Failure of a metric. Messages name the quantity and the problem.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MetricsError {
+    /// A series that must have samples has none.
+    #[error("{what} is empty")]
+    Empty {
+        /// The series.
+        what: &'static str,
+    },
+    /// Two series (or a series and an output buffer) differ in length.
+    #[error("{what}: lengths differ ({a} vs {b})")]
+    LengthMismatch {
+        /// The pair of quantities.
+        what: &'static str,
+        /// First length.
+        a: usize,
+        /// Second length.
+        b: usize,
+    },
+    /// The normalising reference has zero RMS or zero peak, so the ratio is undefined.
+    #[error("{what} of the reference is zero: normalised metric undefined")]
+    ZeroReference {
+        /// "RMS" or "peak".
+        what: &'static str,
+    },
+    /// A series or the sample period is not finite.
+    #[error("{what} is not finite")]
+    NonFinite {
+        /// The quantity.
+        what: &'static str,
+    },
+    /// The sample period is not finite and positive.
+    #[error("sample period must be finite and > 0, got {0}")]
+    BadSamplePeriod(f64),
+}
+
+/// Integral squared error `∫ y^2 dt` over `[0, (len - 1) ts]` by the trapezoid rule.
+///
+/// Returns 0 for fewer than two samples (an empty interval). Non-finite samples or `ts`
+/// propagate into the result.
+pub fn ise(y: &[f64], ts: f64) -> f64 {
+    match y {
+        [] | [_] => 0.0,
+        [first, inner @ .., last] => {
+            let ends = 0.5 * (first * first + last * last);
+            let mid: f64 = inner.iter().map(|v| v * v).sum();
+            ts * (ends + mid)
+        }
+    }
+}
+
+/// Cumulative [`ise`]: `out[k] = ∫_0^{t_k} y^2 dt` (trapezoid rule), `out[0] = 0`.
+///
+/// Allocation-free; `out[len - 1]` equals `ise(y, ts)` up to summation order.
+///
+/// # Errors
+/// [`MetricsError::LengthMismatch`] if `out.len() != y.len()`.
+pub fn running_ise(y: &[f64], ts: f64, out: &mut [f64]) -> Result<(), MetricsError> {
+    if out.len() != y.len() {
+        return Err(MetricsError::LengthMismatch {
+            what: "running_ise: y and out",
+            a: y.len(),
+            b: out.len(),
+        });
+    }
+    let mut acc = 0.0;
+    let mut prev_sq = 0.0;
+    for (k, (o, v)) in out.iter_mut().zip(y).enumerate() {
+        let sq = v * v;
+        if k > 0 {
+            acc += 0.5 * ts * (prev_sq + sq);
+        }
+        *o = acc;
+        prev_sq = sq;
+    }
+    Ok(())
+}
+
+/// Root mean square over all samples, `sqrt(Σ y_k^2 / len)`; 0 for an empty slice.
+///
+/// Computed as `s sqrt(Σ (y_k/s)^2 / len)` with `s = max|y_k|`, so it neither overflows
+/// nor underflows for finite data. NaN samples propagate.
+pub fn rms(y: &[f64]) -> f64 {
+    if y.is_empty() {
+        return 0.0;
+    }
+    let s = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    if s == 0.0 || !s.is_finite() {
+        return if y.iter().any(|v| v.is_nan()) {
+            f64::NAN
+        } else {
+            s
+        };
+    }
+    let mean_sq = y.iter().map(|v| (v / s) * (v / s)).sum::<f64>() / y.len() as f64;
+    s * mean_sq.sqrt()
+}
+
+fn check_pair(err: &[f64], reference: &[f64], what: &'static str) -> Result<(), MetricsError> {
+    if reference.is_empty() {
+        return Err(MetricsError::Empty { what: "reference" });
+    }
+    if err.len() != reference.len() {
+        return Err(MetricsError::LengthMismatch {
+            what,
+            a: err.len(),
+            b: reference.len(),
+        });
+    }
+    if err.iter().any(|v| !v.is_finite()) {
+        return Err(MetricsError::NonFinite {
+            what: "error series",
+        });
+    }
+    if reference.iter().any(|v| !v.is_finite()) {
+        return Err(MetricsError::NonFinite {
+            what: "reference series",
+        });
+    }
+    Ok(())
+}
+
+/// Normalised RMS error in percent, `100 rms(err) / rms(reference)`.
+///
+/// # Errors
+/// Empty or differently sized series, non-finite samples, or a reference with zero RMS
+/// ([`MetricsError::ZeroReference`]; never returns NaN or infinity).
+pub fn nrms_percent(err: &[f64], reference: &[f64]) -> Result<f64, MetricsError> {
+    check_pair(err, reference, "nrms_percent: err and reference")?;
+    let r = rms(reference);
+    if r == 0.0 {
+        return Err(MetricsError::ZeroReference { what: "RMS" });
+    }
+    Ok(100.0 * rms(err) / r)
+}
+
+/// Normalised peak error in percent, `100 max|err| / max|reference|`.
+///
+/// # Errors
+/// As [`nrms_percent`], with [`MetricsError::ZeroReference`] for an all-zero reference.
+pub fn normalised_peak_percent(err: &[f64], reference: &[f64]) -> Result<f64, MetricsError> {
+    check_pair(err, reference, "normalised_peak_percent: err and reference")?;
+    let peak = |s: &[f64]| s.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let r = peak(reference);
+    if r == 0.0 {
+        return Err(MetricsError::ZeroReference { what: "peak" });
+    }
+    Ok(100.0 * peak(err) / r)
+}
+
+/// Delay (s) of `z2` behind `z1`, positive when `z2` lags (`z2(t) ≈ z1(t - delay)`).
+///
+/// For every integer lag `l` with `|l| ts <= max_lag` (and `|l| < len`) the normalised
+/// cross-correlation over the overlap
+/// `ρ(l) = Σ_k z1[k] z2[k+l] / sqrt(Σ_k z1[k]^2 · Σ_k z2[k+l]^2)` is formed (normalising by
+/// the overlap energies removes the bias of the shrinking overlap). The largest `ρ` (signed:
+/// the outputs are meant to be in phase) is refined by the parabola through the three
+/// neighbouring lags, `δ = (ρ_- - ρ_+) / (2 (ρ_- - 2 ρ_0 + ρ_+))`, and
+/// `delay = (l_max + δ) ts`. Cost `O(len · max_lag / ts)`.
+///
+/// Returns `None` when the delay cannot be located: lengths differ, fewer than 3 samples,
+/// `ts` or `max_lag` not finite and positive, non-finite samples, a series without energy
+/// on every overlap, fewer than three lags in the window, or the maximum on the edge of the
+/// window (the true delay may lie outside). For periodic signals choose `max_lag` below
+/// half the period, or the nearest correlation peak is ambiguous.
+pub fn sync_delay(z1: &[f64], z2: &[f64], ts: f64, max_lag: f64) -> Option<f64> {
+    let n = z1.len();
+    if n != z2.len() || n < 3 || !(ts.is_finite() && ts > 0.0) {
+        return None;
+    }
+    if !(max_lag.is_finite() && max_lag > 0.0) {
+        return None;
+    }
+    if z1.iter().chain(z2).any(|v| !v.is_finite()) {
+        return None;
+    }
+    // floor with a little slack so that max_lag = m * ts admits lag m despite rounding
+    let max_l = ((max_lag / ts) * (1.0 + 1e-12)).floor();
+    let max_l = if max_l >= (n - 1) as f64 {
+        n - 1
+    } else {
+        max_l as usize
+    };
+    if max_l == 0 {
+        return None;
+    }
+    // prefix sums of squares: energy of z[a..b] = p[b] - p[a]
+    let prefix = |z: &[f64]| {
+        let mut p = Vec::with_capacity(z.len() + 1);
+        let mut acc = 0.0;
+        p.push(0.0);
+        for v in z {
+            acc += v * v;
+            p.push(acc);
+        }
+        p
+    };
+    let p1 = prefix(z1);
+    let p2 = prefix(z2);
+    let rho = |lag: isize| -> Option<f64> {
+        // overlap: k in [k0, k1), k + lag in [0, n)
+        let (k0, k1) = if lag >= 0 {
+            (0, n - lag as usize)
+        } else {
+            (lag.unsigned_abs(), n)
+        };
+        let j0 = (k0 as isize + lag) as usize;
+        let j1 = (k1 as isize + lag) as usize;
+        let num: f64 = z1[k0..k1].iter().zip(&z2[j0..j1]).map(|(a, b)| a * b).sum();
+        let e1 = p1[k1] - p1[k0];
+        let e2 = p2[j1] - p2[j0];
+        let den = (e1 * e2).sqrt();
+        (den > 0.0).then(|| num / den)
+    };
+    let m = max_l as isize;
+    let mut values = Vec::with_capacity(2 * max_l + 1);
+    for lag in -m..=m {
+        values.push(rho(lag));
+    }
+    let (best, best_val) = values
+        .iter()
+        .enumerate()
+        .filter_map(|(i, v)| v.map(|v| (i, v)))
+        .fold(None, |acc: Option<(usize, f64)>, (i, v)| match acc {
+            Some((_, bv)) if bv >= v => acc,
+            _ => Some((i, v)),
+        })?;
+    if best == 0 || best + 1 == values.len() {
+        return None;
+    }
+    let (ym, yp) = (values[best - 1]?, values[best + 1]?);
+    let curv = ym - 2.0 * best_val + yp;
+    let delta = if curv < 0.0 {
+        (0.5 * (ym - yp) / curv).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    };
+    let lag = (best as isize - m) as f64 + delta;
+    Some(lag * ts)
+}
+
+/// Synchronization metrics of one channel, `y = z1 - z2` (eq. 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SyncMetrics {
+    /// Integral squared error `∫ y^2 dt` (trapezoid), units of `y`² · s.
+    pub ise: f64,
+    /// RMS of `y` (units of `y`).
+    pub rms: f64,
+    /// `100 rms(y) / rms(z1)`; `None` when `z1` has zero RMS.
+    pub nrms_percent: Option<f64>,
+    /// `100 max|y| / max|z1|`; `None` when `z1` is identically zero.
+    pub peak_percent: Option<f64>,
+    /// Delay of `z2` behind `z1` (s) from [`sync_delay`] with window
+    /// [`DEFAULT_SYNC_MAX_LAG_S`]; `None` when it cannot be located.
+    pub delay_s: Option<f64>,
+}
+
+/// Computes [`SyncMetrics`] of one channel with `y = z1 - z2` and `z1` as the reference.
+///
+/// # Errors
+/// [`MetricsError::BadSamplePeriod`] for `ts` not finite and positive,
+/// [`MetricsError::Empty`], [`MetricsError::LengthMismatch`] or
+/// [`MetricsError::NonFinite`] for unusable series. A zero reference is not an error:
+/// the normalised fields are then `None`.
+pub fn sync_metrics(z1: &[f64], z2: &[f64], ts: f64) -> Result<SyncMetrics, MetricsError> {
+    if !(ts.is_finite() && ts > 0.0) {
+        return Err(MetricsError::BadSamplePeriod(ts));
+    }
+    if z1.is_empty() {
+        return Err(MetricsError::Empty { what: "z1" });
+    }
+    if z1.len() != z2.len() {
+        return Err(MetricsError::LengthMismatch {
+            what: "sync_metrics: z1 and z2",
+            a: z1.len(),
+            b: z2.len(),
+        });
+    }
+    if z1.iter().any(|v| !v.is_finite()) {
+        return Err(MetricsError::NonFinite { what: "z1" });
+    }
+    if z2.iter().any(|v| !v.is_finite()) {
+        return Err(MetricsError::NonFinite { what: "z2" });
+    }
+    let y: Vec<f64> = z1.iter().zip(z2).map(|(a, b)| a - b).collect();
+    Ok(SyncMetrics {
+        ise: ise(&y, ts),
+        rms: rms(&y),
+        nrms_percent: nrms_percent(&y, z1).ok(),
+        peak_percent: normalised_peak_percent(&y, z1).ok(),
+        delay_s: sync_delay(z1, z2, ts, DEFAULT_SYNC_MAX_LAG_S),
+    })
+}
