@@ -93,7 +93,7 @@ fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool) -> Result<()> {
             eprintln!("warning: {}: {}", c.id(), r.status);
         }
         texts.push((format!("timeseries-{}.csv", c.id()), files::timeseries_csv(&r, ts)?));
-        rows.push(files::summarize(&r, ts));
+        rows.push(files::summarize(&r, ts)?);
     }
     texts.push(("summary.csv".into(), files::summary_csv(&rows)?));
     let dir = out.unwrap_or_else(|| sc.output_dir());

@@ -15,7 +15,7 @@ use nalgebra::{Complex, DMatrix};
 
 use super::metrics::{running_ise, sync_metrics};
 use super::output::write_atomic;
-use super::run::{RunResult, RunStatus};
+use super::run::RunResult;
 
 /// A file could not be written, or a value to write was not finite.
 #[derive(Debug, thiserror::Error)]
@@ -29,6 +29,9 @@ pub enum FileError {
         #[source]
         source: std::io::Error,
     },
+    /// A metric could not be computed.
+    #[error("metrics: {0}")]
+    Metrics(String),
     /// A value was NaN or infinite.
     #[error("{file}: non-finite value in column `{column}` at row {row}")]
     NonFinite {
@@ -69,7 +72,9 @@ pub fn timeseries_csv(r: &RunResult, ts: f64) -> Result<String, FileError> {
     let mut ise_cols: Vec<Vec<f64>> = Vec::with_capacity(ny);
     for y in &tr.y {
         let mut out = vec![0.0; y.len()];
-        running_ise(y, ts, &mut out);
+        if !y.is_empty() {
+            running_ise(y, ts, &mut out).map_err(|e| FileError::Metrics(e.to_string()))?;
+        }
         ise_cols.push(out);
     }
     for (i, c) in tr.d.iter().enumerate() {
@@ -122,20 +127,21 @@ pub struct SummaryRow {
     pub ise_total: f64,
     /// RMS error per channel (m).
     pub rms: Vec<f64>,
-    /// RMS error as % of the RMS of z1, per channel.
-    pub nrms_percent: Vec<f64>,
-    /// Peak error as % of the peak of z1, per channel.
-    pub peak_percent: Vec<f64>,
-    /// Synchronization delay of z2 behind z1 from the cross-correlation peak (s).
-    pub delay_s: Vec<f64>,
+    /// RMS error as % of the RMS of z1, per channel (None when z1 is zero).
+    pub nrms_percent: Vec<Option<f64>>,
+    /// Peak error as % of the peak of z1, per channel (None when z1 is zero).
+    pub peak_percent: Vec<Option<f64>>,
+    /// Synchronization delay of z2 behind z1 from the cross-correlation peak (s), None when
+    /// it cannot be located.
+    pub delay_s: Vec<Option<f64>>,
     /// Largest |u_f| (0 for `lqr`).
     pub max_abs_uf: f64,
     /// Final ‖W‖_F (0 for `lqr`).
     pub weight_norm: f64,
 }
 
-/// Computes the summary of a run.
-pub fn summarize(r: &RunResult, ts: f64) -> SummaryRow {
+/// Computes the summary of a run (over the samples it completed).
+pub fn summarize(r: &RunResult, ts: f64) -> Result<SummaryRow, FileError> {
     let tr = &r.trace;
     let ny = tr.y.len();
     let mut row = SummaryRow {
@@ -151,7 +157,16 @@ pub fn summarize(r: &RunResult, ts: f64) -> SummaryRow {
         weight_norm: r.nn.as_ref().map_or(0.0, |n| n.final_weight_norm),
     };
     for i in 0..ny {
-        let m = sync_metrics(&tr.z1[i], &tr.z2[i], ts);
+        if tr.is_empty() {
+            row.ise.push(0.0);
+            row.rms.push(0.0);
+            row.nrms_percent.push(None);
+            row.peak_percent.push(None);
+            row.delay_s.push(None);
+            continue;
+        }
+        let m = sync_metrics(&tr.z1[i], &tr.z2[i], ts)
+            .map_err(|e| FileError::Metrics(format!("{}: {e}", r.controller.id())))?;
         row.ise_total += m.ise;
         row.ise.push(m.ise);
         row.rms.push(m.rms);
@@ -159,8 +174,7 @@ pub fn summarize(r: &RunResult, ts: f64) -> SummaryRow {
         row.peak_percent.push(m.peak_percent);
         row.delay_s.push(m.delay_s);
     }
-    let _ = RunStatus::Completed;
-    row
+    Ok(row)
 }
 
 /// The CSV text of `summary.csv`.
@@ -171,7 +185,7 @@ pub fn summary_csv(rows: &[SummaryRow]) -> Result<String, FileError> {
         header.push(format!("ise_y{i}"));
     }
     header.push("ise_total".into());
-    for (name, _) in [("rms_y", 0), ("nrms_percent_y", 0), ("peak_percent_y", 0), ("delay_s_y", 0)] {
+    for name in ["rms_y", "nrms_percent_y", "peak_percent_y", "delay_s_y"] {
         for i in 1..=ny {
             header.push(format!("{name}{i}"));
         }
@@ -182,13 +196,15 @@ pub fn summary_csv(rows: &[SummaryRow]) -> Result<String, FileError> {
     out.push('\n');
     for (k, r) in rows.iter().enumerate() {
         let _ = write!(out, "{},\"{}\"", r.controller, r.status.replace('"', "'"));
-        let mut vals: Vec<(String, f64)> = Vec::new();
+        let mut vals: Vec<(String, Option<f64>)> = Vec::new();
         for (i, v) in r.ise.iter().enumerate() {
-            vals.push((format!("ise_y{}", i + 1), *v));
+            vals.push((format!("ise_y{}", i + 1), Some(*v)));
         }
-        vals.push(("ise_total".into(), r.ise_total));
+        vals.push(("ise_total".into(), Some(r.ise_total)));
+        for (i, v) in r.rms.iter().enumerate() {
+            vals.push((format!("rms_y{}", i + 1), Some(*v)));
+        }
         for (name, v) in [
-            ("rms_y", &r.rms),
             ("nrms_percent_y", &r.nrms_percent),
             ("peak_percent_y", &r.peak_percent),
             ("delay_s_y", &r.delay_s),
@@ -197,11 +213,14 @@ pub fn summary_csv(rows: &[SummaryRow]) -> Result<String, FileError> {
                 vals.push((format!("{name}{}", i + 1), *x));
             }
         }
-        vals.push(("max_abs_uf".into(), r.max_abs_uf));
-        vals.push(("weight_norm".into(), r.weight_norm));
+        vals.push(("max_abs_uf".into(), Some(r.max_abs_uf)));
+        vals.push(("weight_norm".into(), Some(r.weight_norm)));
         for (name, v) in vals {
             out.push(',');
-            num(&mut out, v, "summary.csv", &name, k + 1)?;
+            // An undefined metric (zero reference, no correlation peak) is an empty field.
+            if let Some(v) = v {
+                num(&mut out, v, "summary.csv", &name, k + 1)?;
+            }
         }
         out.push('\n');
     }
