@@ -14,7 +14,7 @@ use std::path::Path;
 use nalgebra::{Complex, DMatrix};
 
 use super::metrics::{running_ise, sync_metrics};
-use super::output::write_atomic;
+use super::output::{format_f64, write_atomic};
 use super::run::RunResult;
 
 /// A file could not be written, or a value to write was not finite.
@@ -59,7 +59,7 @@ fn num(out: &mut String, v: f64, file: &str, column: &str, row: usize) -> Result
             row,
         });
     }
-    let _ = write!(out, "{v}");
+    format_f64(v, out);
     Ok(())
 }
 
