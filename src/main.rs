@@ -81,8 +81,8 @@ fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool) -> Result<()> {
     let base = path.parent().unwrap_or(Path::new("."));
     let signal = dss_nn::signal::build_signal(&sc.signal, base)
         .with_context(|| format!("{}: signal", path.display()))?;
-    let mut truth = dss_nn::truth::build_truth(&sc.truth, &sc.sensors, &sc.rig, sc.sample_time)
-        .with_context(|| format!("{}: truth", path.display()))?;
+    let mut truth = dss_nn::sim::setup::build_truth(&sc, &setup)
+        .with_context(|| format!("{}", path.display()))?;
     let ts = sc.sample_time;
     let mut texts = Vec::new();
     let mut rows = Vec::new();

@@ -5,6 +5,7 @@
 //! [`output`] writes files atomically.
 
 pub mod files;
+pub mod linear_truth;
 pub mod lti_block;
 pub mod metrics;
 pub mod output;

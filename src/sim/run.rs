@@ -309,7 +309,7 @@ pub fn run_controller(
         model_in.rows_mut(nu, nd).copy_from(&d);
         model.advance(&model_in);
 
-        if let Err(e) = truth.advance(u.as_slice(), ts) {
+        if let Err(e) = truth.advance(u.as_slice()) {
             status = RunStatus::Diverged {
                 t: t + ts,
                 reason: format!("truth model: {e}"),

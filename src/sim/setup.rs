@@ -27,6 +27,9 @@ pub enum SetupError {
     /// The design failed.
     #[error(transparent)]
     Design(#[from] DesignError),
+    /// The truth model does not fit the plant or is invalid.
+    #[error("truth: {0}")]
+    Truth(String),
 }
 
 /// Everything derived from a scenario before any controller runs.
@@ -185,5 +188,31 @@ impl Setup {
             observer,
             design_model,
         })
+    }
+}
+
+/// Builds the truth model of a scenario: `paper-linear` / `rigid-body` for the QM rig,
+/// `dss-linear` (the plant's own `G2`) for a `tf` plant.
+///
+/// # Errors
+/// A message naming the truth section when the model does not fit the plant or is invalid.
+pub fn build_truth(
+    sc: &Scenario,
+    setup: &Setup,
+) -> Result<Box<dyn crate::truth::PhysicalSubstructure>, SetupError> {
+    use crate::truth::TruthConfig;
+    match (&sc.truth, sc.plant) {
+        (TruthConfig::DssLinear, PlantKind::Tf) => Ok(Box::new(
+            super::linear_truth::LinearTruth::new(setup.plant.g2(), &sc.sensors, sc.sample_time)
+                .map_err(DesignError::lti("dss-linear truth discretization"))?,
+        )),
+        (TruthConfig::DssLinear, PlantKind::Qm) => Err(SetupError::Truth(
+            "`truth.model = \"dss-linear\"` needs `plant = \"tf\"`; the QM rig uses \"paper-linear\" or \"rigid-body\"".into(),
+        )),
+        (_, PlantKind::Tf) => Err(SetupError::Truth(
+            "a `plant = \"tf\"` scenario needs `truth.model = \"dss-linear\"`".into(),
+        )),
+        (cfg, PlantKind::Qm) => crate::truth::build_truth(cfg, &sc.sensors, &sc.rig, sc.sample_time)
+            .map_err(|e| SetupError::Truth(e.to_string())),
     }
 }

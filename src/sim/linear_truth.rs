@@ -1,0 +1,98 @@
+//! The physical substructure of a general (`plant = "tf"`) DSS: the transfer system `G2`
+//! itself, `z2 = G2 u`, stepped exactly (ZOH of the held `u`), with the scenario's LVDT sensor
+//! model on `z2`. Such a plant has no separately measured interface force: the numerical
+//! substructure receives `u` (`z1 = G1 d - G0 u`), so the force outputs are zero.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::lti::discretize::zoh_matrices;
+use crate::lti::{LtiError, StateSpace};
+use crate::truth::{PhysicalSubstructure, SensorConfig, SensorModel, TruthError};
+
+/// `G2` as a truth model (`model = "dss-linear"`).
+#[derive(Debug)]
+pub struct LinearTruth {
+    phi: DMatrix<f64>,
+    gamma: DMatrix<f64>,
+    c: DMatrix<f64>,
+    x: DVector<f64>,
+    next: DVector<f64>,
+    u_prev: DVector<f64>,
+    ts: f64,
+    k: u64,
+    sensors: SensorModel,
+    zero_f: Vec<f64>,
+}
+
+impl LinearTruth {
+    /// Discretizes `g2` (continuous, strictly proper) at `ts`.
+    pub fn new(g2: &StateSpace, sensors: &SensorConfig, ts: f64) -> Result<Self, LtiError> {
+        let (phi, gamma) = zoh_matrices(g2.a(), g2.b(), ts)?;
+        let n = phi.nrows();
+        Ok(Self {
+            phi,
+            gamma,
+            c: g2.c().clone(),
+            x: DVector::zeros(n),
+            next: DVector::zeros(n),
+            u_prev: DVector::zeros(g2.ninputs()),
+            ts,
+            k: 0,
+            sensors: SensorModel::new(sensors),
+            zero_f: vec![0.0; g2.noutputs()],
+        })
+    }
+}
+
+impl PhysicalSubstructure for LinearTruth {
+    fn n_channels(&self) -> usize {
+        self.c.nrows()
+    }
+    fn sample_time(&self) -> f64 {
+        self.ts
+    }
+    fn time(&self) -> f64 {
+        self.k as f64 * self.ts
+    }
+    fn measure(&mut self, z2: &mut [f64], f: &mut [f64]) {
+        self.exact_outputs(z2, f);
+        self.sensors.apply(z2, &mut self.zero_f);
+        self.zero_f.fill(0.0);
+    }
+    fn exact_outputs(&self, z2: &mut [f64], f: &mut [f64]) {
+        for (i, z) in z2.iter_mut().enumerate() {
+            *z = self.c.row(i).dot(&self.x.transpose());
+        }
+        f.fill(0.0);
+    }
+    fn advance(&mut self, u: &[f64]) -> Result<(), TruthError> {
+        let t = self.time();
+        if u.len() != self.u_prev.len() {
+            return Err(TruthError::Dimension {
+                what: "advance: u",
+                expected: self.u_prev.len(),
+                got: u.len(),
+            });
+        }
+        for (channel, &value) in u.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(TruthError::NonFiniteInput { t, channel, value });
+            }
+        }
+        self.u_prev.copy_from_slice(u);
+        self.next.gemv(1.0, &self.phi, &self.x, 0.0);
+        self.next.gemv(1.0, &self.gamma, &self.u_prev, 1.0);
+        std::mem::swap(&mut self.x, &mut self.next);
+        self.k += 1;
+        if !self.x.iter().all(|v| v.is_finite()) {
+            return Err(TruthError::NonFinite { t: self.time() });
+        }
+        Ok(())
+    }
+    fn reset(&mut self) {
+        self.x.fill(0.0);
+        self.u_prev.fill(0.0);
+        self.k = 0;
+        self.sensors.reset();
+    }
+}
