@@ -32,9 +32,11 @@
 //!    in log form. Scaling is dropped once the iteration is in its quadratic phase.
 //! 3. The stable invariant subspace `null(W + I)`, `W = sign(H)`, is spanned by `[I; X]`:
 //!    `X` is the least-squares solution of `[W₁₂; W₂₂ + I] X = -[W₁₁ + I; W₂₁]` (QR).
-//! 4. Newton-Kleinman refinement (Kleinman 1968): with `A_k = A - G X`, solve
-//!    `A_kᵀ X⁺ + X⁺ A_k = -(Q + X G X)` by [`lyap`](super::lyapunov::lyap) (Bartels-Stewart)
-//!    and accept `X⁺` while the residual decreases.
+//! 4. Newton-Kleinman refinement (Kleinman 1968): with `A_k = A - G X`, the Newton step
+//!    `A_kᵀ X⁺ + X⁺ A_k = -(Q + X G X)` is solved in defect-correction form
+//!    `A_kᵀ E + E A_k = -(Aᵀ X + X A - X G X + Q)`, `X⁺ = X + E`, by
+//!    [`lyap`](super::lyapunov::lyap) (Bartels-Stewart); `X⁺` is accepted while the residual
+//!    decreases (at most 10 steps).
 //! 5. Final checks: relative residual
 //!    `‖Aᵀ X + X A - X G X + Q‖_F / (‖Q‖_F + 2 ‖A‖_F ‖X‖_F + ‖X G X‖_F)` at most
 //!    [`RESIDUAL_TOL`], and `A - G X` Hurwitz.
@@ -164,13 +166,22 @@ fn pbh_uncontrollable_mode(
     Ok(None)
 }
 
-/// Relative CARE residual `‖Aᵀ X + X A - X G X + Q‖_F / (‖Q‖_F + 2‖A‖_F‖X‖_F + ‖X G X‖_F)`
-/// with `G = B R⁻¹ Bᵀ` given explicitly.
-fn care_residual_g(a: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>, x: &DMatrix<f64>) -> f64 {
-    let xgx = x * g * x;
-    let res = a.transpose() * x + x * a - &xgx + q;
+/// CARE residual matrix `Aᵀ X + X A - X G X + Q` and its relative size
+/// `‖·‖_F / (‖Q‖_F + 2‖A‖_F‖X‖_F + ‖X G X‖_F)`, with `G = B̃ B̃ᵀ` in factored form:
+/// `X G X = (X B̃)(X B̃)ᵀ` is then accurate to `ε ‖X B̃‖²` rather than `ε ‖G‖ ‖X‖²`, which
+/// matters when `X` is large in directions `B` barely reaches.
+fn care_residual_factored(
+    a: &DMatrix<f64>,
+    bt: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    x: &DMatrix<f64>,
+) -> (DMatrix<f64>, f64) {
+    let y = x * bt;
+    let xgx = &y * y.transpose();
+    let res = symmetrized(&(a.transpose() * x + x * a - &xgx + q));
     let den = q.norm() + 2.0 * a.norm() * x.norm() + xgx.norm();
-    if den == 0.0 { 0.0 } else { res.norm() / den }
+    let rel = if den == 0.0 { 0.0 } else { res.norm() / den };
+    (res, rel)
 }
 
 /// Relative residual of the CARE `Aᵀ X + X A - X B R⁻¹ Bᵀ X + Q = 0`:
@@ -191,27 +202,26 @@ pub fn care_residual(
     check_shape("care: Q", q, n, n)?;
     check_shape("care: R", r, b.ncols(), b.ncols())?;
     check_shape("care: X", x, n, n)?;
-    let g = input_weight(b, r, "care: R")?;
-    Ok(care_residual_g(a, &g, q, x))
+    let bt = input_factor(b, r, "care: R")?;
+    Ok(care_residual_factored(a, &bt, q, x).1)
 }
 
-/// `G = B R⁻¹ Bᵀ` via the Cholesky factor of the symmetrized `R`.
-fn input_weight(
+/// `B̃ = B L⁻ᵀ` with `R = L Lᵀ` (Cholesky of the symmetrized `R`), so that
+/// `G = B R⁻¹ Bᵀ = B̃ B̃ᵀ`.
+fn input_factor(
     b: &DMatrix<f64>,
     r: &DMatrix<f64>,
     what: &'static str,
 ) -> Result<DMatrix<f64>, LtiError> {
-    let m = b.ncols();
-    if m == 0 {
-        return Ok(DMatrix::zeros(b.nrows(), b.nrows()));
+    if b.ncols() == 0 {
+        return Ok(b.clone());
     }
     let chol = symmetrized(r).cholesky().ok_or(LtiError::NotDefinite { what, kind: "" })?;
-    // G = B R⁻¹ Bᵀ = (L⁻¹ Bᵀ)ᵀ (L⁻¹ Bᵀ).
     let lb = chol
         .l()
         .solve_lower_triangular(&b.transpose())
         .ok_or(LtiError::NotDefinite { what, kind: "" })?;
-    Ok(symmetrized(&(lb.transpose() * lb)))
+    Ok(lb.transpose())
 }
 
 /// Matrix sign function of `h` with determinant scaling. Returns `sign(h)`.
@@ -323,7 +333,8 @@ pub fn care(
     check_finite("care: R", r)?;
     check_symmetric("care: Q", q)?;
     check_symmetric("care: R", r)?;
-    let g = input_weight(b, r, "care: R")?;
+    let bt = input_factor(b, r, "care: R")?;
+    let g = symmetrized(&(&bt * bt.transpose()));
     if n == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
@@ -384,23 +395,27 @@ pub fn care(
             rcond,
         })?;
     let mut x = symmetrized(&x0);
-    let mut res = care_residual_g(a, &g, &q, &x);
+    let (mut resid, mut res) = care_residual_factored(a, &bt, &q, &x);
 
     // Newton-Kleinman refinement while the residual decreases.
     for _ in 0..NEWTON_MAX_STEPS {
         if !(res > 4.0 * f64::EPSILON) {
             break;
         }
-        let ak = a - &g * &x;
-        let rhs = symmetrized(&(&q + &x * &g * &x));
-        let Ok(xn) = lyap(&ak.transpose(), &rhs) else {
+        // Defect-correction form of the Newton step: A_kᵀ E + E A_k = -Res(X), X⁺ = X + E.
+        // Equivalent to A_kᵀ X⁺ + X⁺ A_k = -(Q + X G X), but E is computed relative to the
+        // (small) residual, so rounding is not amplified by ‖G‖ ‖X‖².
+        let ak = a - &bt * (bt.transpose() * &x);
+        let Ok(e) = lyap(&ak.transpose(), &resid) else {
             break;
         };
-        let rn = care_residual_g(a, &g, &q, &xn);
+        let xn = symmetrized(&(&x + e));
+        let (resid_n, rn) = care_residual_factored(a, &bt, &q, &xn);
         if rn < res {
             let big_gain = rn < 0.5 * res;
             x = xn;
             res = rn;
+            resid = resid_n;
             if !big_gain {
                 break;
             }
@@ -416,7 +431,7 @@ pub fn care(
             tol: RESIDUAL_TOL,
         });
     }
-    let acl = a - &g * &x;
+    let acl = a - &bt * (bt.transpose() * &x);
     let max_re = eigenvalues(&acl)?
         .iter()
         .map(|l| l.re)
