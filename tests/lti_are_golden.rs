@@ -51,7 +51,10 @@ fn rel_err(x: &DMatrix<f64>, want: &DMatrix<f64>) -> f64 {
 fn assert_close(name: &str, what: &str, x: &DMatrix<f64>, want: &DMatrix<f64>) -> f64 {
     assert_eq!(x.shape(), want.shape(), "{name}: {what} shape");
     let e = rel_err(x, want);
-    assert!(e <= REL_TOL, "{name}: {what} relative error {e:e} > {REL_TOL:e}");
+    assert!(
+        e <= REL_TOL,
+        "{name}: {what} relative error {e:e} > {REL_TOL:e}"
+    );
     e
 }
 

@@ -35,7 +35,10 @@ fn eig(m: &DMatrix<f64>) -> Vec<Complex<f64>> {
 }
 
 fn max_re(m: &DMatrix<f64>) -> f64 {
-    eig(m).iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max)
+    eig(m)
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 fn min_sym_eig(x: &DMatrix<f64>) -> f64 {
@@ -57,7 +60,10 @@ fn care_rel_res(
     x: &DMatrix<f64>,
 ) -> f64 {
     let l = r.clone().cholesky().unwrap().l();
-    let bt = l.solve_lower_triangular(&b.transpose()).unwrap().transpose();
+    let bt = l
+        .solve_lower_triangular(&b.transpose())
+        .unwrap()
+        .transpose();
     let y = x * bt;
     let xgx = &y * y.transpose();
     (a.transpose() * x + x * a - &xgx + q).norm()
@@ -146,8 +152,10 @@ fn lti_are_lyap_sylvester_dlyap_random_residuals() {
         assert_eq!(x, x.transpose());
         assert!(min_sym_eig(&x) > 0.0);
     }
-    eprintln!("worst relative residuals n=2..50: lyap {:.2e}, sylvester {:.2e}, dlyap {:.2e}",
-        worst[0], worst[1], worst[2]);
+    eprintln!(
+        "worst relative residuals n=2..50: lyap {:.2e}, sylvester {:.2e}, dlyap {:.2e}",
+        worst[0], worst[1], worst[2]
+    );
 }
 
 #[test]
@@ -197,7 +205,10 @@ fn lti_are_care_random_residuals() {
         worst = worst.max(res);
         assert!(res <= 1e-11, "care n={n}: residual {res:e}");
         assert_eq!(d.s, d.s.transpose(), "care n={n}: X not symmetric");
-        assert!(min_sym_eig(&d.s) >= -1e-12 * d.s.norm(), "care n={n}: X not PSD");
+        assert!(
+            min_sym_eig(&d.s) >= -1e-12 * d.s.norm(),
+            "care n={n}: X not PSD"
+        );
         let acl = &a - &b * &d.k;
         assert!(max_re(&acl) < 0.0, "care n={n}: closed loop not Hurwitz");
         assert!(d.poles.iter().all(|p| p.re < 0.0));
@@ -232,7 +243,9 @@ fn lti_are_stabilizable_not_controllable() {
     // Uncontrollable modes are invariant under feedback: -1 and -3 stay closed-loop poles.
     for want in [-1.0, -3.0] {
         assert!(
-            d.poles.iter().any(|p| (p - Complex::new(want, 0.0)).norm() <= 1e-10),
+            d.poles
+                .iter()
+                .any(|p| (p - Complex::new(want, 0.0)).norm() <= 1e-10),
             "pole {want} missing from {:?}",
             d.poles
         );
@@ -247,12 +260,15 @@ fn lti_are_paper_shaped_uncontrollable_16() {
     let (nc, nu) = (10, 6);
     let n = nc + nu;
     let mut a = DMatrix::zeros(n, n);
-    a.view_mut((0, 0), (nc, nc)).copy_from(&randn(&mut rng, nc, nc));
-    a.view_mut((0, nc), (nc, nu)).copy_from(&randn(&mut rng, nc, nu));
+    a.view_mut((0, 0), (nc, nc))
+        .copy_from(&randn(&mut rng, nc, nc));
+    a.view_mut((0, nc), (nc, nu))
+        .copy_from(&randn(&mut rng, nc, nu));
     let a22 = random_stable(&mut rng, nu);
     a.view_mut((nc, nc), (nu, nu)).copy_from(&a22);
     let mut b = DMatrix::zeros(n, 2);
-    b.view_mut((0, 0), (nc, 2)).copy_from(&randn(&mut rng, nc, 2));
+    b.view_mut((0, 0), (nc, 2))
+        .copy_from(&randn(&mut rng, nc, 2));
     let q = DMatrix::identity(n, n);
     let r = DMatrix::identity(2, 2) * 0.25;
     let d = lqr(&a, &b, &q, &r).unwrap();

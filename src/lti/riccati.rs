@@ -35,7 +35,7 @@
 //! 4. Newton-Kleinman refinement (Kleinman 1968): with `A_k = A - G X`, the Newton step
 //!    `A_kᵀ X⁺ + X⁺ A_k = -(Q + X G X)` is solved in defect-correction form
 //!    `A_kᵀ E + E A_k = -(Aᵀ X + X A - X G X + Q)`, `X⁺ = X + E`, by
-//!    [`lyap`](super::lyapunov::lyap) (Bartels-Stewart); `X⁺` is accepted while the residual
+//!    [`lyap`] (Bartels-Stewart); `X⁺` is accepted while the residual
 //!    decreases (at most 10 steps).
 //! 5. Final checks: relative residual
 //!    `‖Aᵀ X + X A - X G X + Q‖_F / (‖Q‖_F + 2 ‖A‖_F ‖X‖_F + ‖X G X‖_F)` at most
@@ -109,14 +109,24 @@ fn symmetrized(m: &DMatrix<f64>) -> DMatrix<f64> {
 /// Smallest singular value of a complex matrix (`None` if the SVD does not converge).
 fn min_singular_value(m: DMatrix<Complex<f64>>) -> Option<f64> {
     let svd = SVD::try_new(m, false, false, f64::EPSILON, 10_000)?;
-    Some(svd.singular_values.iter().copied().fold(f64::INFINITY, f64::min))
+    Some(
+        svd.singular_values
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min),
+    )
 }
 
 fn format_mode(l: Complex<f64>) -> String {
     if l.im == 0.0 {
         format!("{:e}", l.re)
     } else {
-        format!("{:e} {} {:e}i", l.re, if l.im < 0.0 { '-' } else { '+' }, l.im.abs())
+        format!(
+            "{:e} {} {:e}i",
+            l.re,
+            if l.im < 0.0 { '-' } else { '+' },
+            l.im.abs()
+        )
     }
 }
 
@@ -216,7 +226,9 @@ fn input_factor(
     if b.ncols() == 0 {
         return Ok(b.clone());
     }
-    let chol = symmetrized(r).cholesky().ok_or(LtiError::NotDefinite { what, kind: "" })?;
+    let chol = symmetrized(r)
+        .cholesky()
+        .ok_or(LtiError::NotDefinite { what, kind: "" })?;
     let lb = chol
         .l()
         .solve_lower_triangular(&b.transpose())
@@ -241,9 +253,7 @@ fn matrix_sign(h: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiError> {
             }
             logdet += d.ln();
         }
-        let zinv = lu
-            .try_inverse()
-            .ok_or(LtiError::ImaginaryAxisEigenvalues)?;
+        let zinv = lu.try_inverse().ok_or(LtiError::ImaginaryAxisEigenvalues)?;
         let c = if scaling {
             (logdet / nn as f64).exp()
         } else {
@@ -368,7 +378,8 @@ pub fn care(
 
     // [W12; W22 + I] X = -[W11 + I; W21] (least squares, QR).
     let mut lhs = DMatrix::<f64>::zeros(2 * n, n);
-    lhs.view_mut((0, 0), (n, n)).copy_from(&w.view((0, n), (n, n)));
+    lhs.view_mut((0, 0), (n, n))
+        .copy_from(&w.view((0, n), (n, n)));
     lhs.view_mut((n, 0), (n, n))
         .copy_from(&(w.view((n, n), (n, n)) + DMatrix::<f64>::identity(n, n)));
     let mut rhs = DMatrix::<f64>::zeros(2 * n, n);
@@ -379,7 +390,9 @@ pub fn care(
     let qr = lhs.qr();
     let rr = qr.r();
     let dmax = (0..n).map(|i| rr[(i, i)].abs()).fold(0.0, f64::max);
-    let dmin = (0..n).map(|i| rr[(i, i)].abs()).fold(f64::INFINITY, f64::min);
+    let dmin = (0..n)
+        .map(|i| rr[(i, i)].abs())
+        .fold(f64::INFINITY, f64::min);
     let rcond = if dmax > 0.0 { dmin / dmax } else { 0.0 };
     if rcond <= 1e3 * f64::EPSILON {
         return Err(LtiError::Singular {
@@ -388,18 +401,16 @@ pub fn care(
         });
     }
     let qtb = qr.q().transpose() * rhs;
-    let x0 = rr
-        .solve_upper_triangular(&qtb)
-        .ok_or(LtiError::Singular {
-            what: "basis [W12; W22 + I] of the Hamiltonian's stable subspace",
-            rcond,
-        })?;
+    let x0 = rr.solve_upper_triangular(&qtb).ok_or(LtiError::Singular {
+        what: "basis [W12; W22 + I] of the Hamiltonian's stable subspace",
+        rcond,
+    })?;
     let mut x = symmetrized(&x0);
     let (mut resid, mut res) = care_residual_factored(a, &bt, &q, &x);
 
     // Newton-Kleinman refinement while the residual decreases.
     for _ in 0..NEWTON_MAX_STEPS {
-        if !(res > 4.0 * f64::EPSILON) {
+        if res.is_nan() || res <= 4.0 * f64::EPSILON {
             break;
         }
         // Defect-correction form of the Newton step: A_kᵀ E + E A_k = -Res(X), X⁺ = X + E.
@@ -424,7 +435,7 @@ pub fn care(
         }
     }
 
-    if !(res <= RESIDUAL_TOL) {
+    if res.is_nan() || res > RESIDUAL_TOL {
         return Err(LtiError::Residual {
             what: "continuous algebraic Riccati equation",
             residual: res,
@@ -436,7 +447,7 @@ pub fn care(
         .iter()
         .map(|l| l.re)
         .fold(f64::NEG_INFINITY, f64::max);
-    if !(max_re < 0.0) {
+    if max_re.is_nan() || max_re >= 0.0 {
         return Err(LtiError::Unstable {
             what: "CARE closed loop A - B R^-1 B^T X",
             real_part: max_re,
@@ -558,8 +569,13 @@ mod tests {
     #[test]
     fn scalar_integrator_lqr() {
         for &(qv, rv) in &[(1.0, 1.0), (4.0, 0.25), (1e-3, 10.0)] {
-            let d = lqr(&m(1, 1, &[0.0]), &m(1, 1, &[1.0]), &m(1, 1, &[qv]), &m(1, 1, &[rv]))
-                .unwrap();
+            let d = lqr(
+                &m(1, 1, &[0.0]),
+                &m(1, 1, &[1.0]),
+                &m(1, 1, &[qv]),
+                &m(1, 1, &[rv]),
+            )
+            .unwrap();
             let s = (qv * rv).sqrt();
             let k = (qv / rv).sqrt();
             assert!((d.s[(0, 0)] - s).abs() <= 1e-13 * s);
@@ -572,15 +588,25 @@ mod tests {
     fn unstable_scalar_with_zero_weight() {
         // A = 1, B = 1, Q = 0, R = 1: 2X - X² = 0, stabilizing X = 2 (closed loop -1),
         // although (Q, A) is not detectable.
-        let x = care(&m(1, 1, &[1.0]), &m(1, 1, &[1.0]), &m(1, 1, &[0.0]), &m(1, 1, &[1.0]))
-            .unwrap();
+        let x = care(
+            &m(1, 1, &[1.0]),
+            &m(1, 1, &[1.0]),
+            &m(1, 1, &[0.0]),
+            &m(1, 1, &[1.0]),
+        )
+        .unwrap();
         assert!((x[(0, 0)] - 2.0).abs() <= 1e-14);
     }
 
     #[test]
     fn indefinite_q_imaginary_axis_hamiltonian() {
         // A = 0, B = 1, R = 1, Q = -1: -X² - 1 = 0 has no real solution, H has eigenvalues ±i.
-        let r = care(&m(1, 1, &[0.0]), &m(1, 1, &[1.0]), &m(1, 1, &[-1.0]), &m(1, 1, &[1.0]));
+        let r = care(
+            &m(1, 1, &[0.0]),
+            &m(1, 1, &[1.0]),
+            &m(1, 1, &[-1.0]),
+            &m(1, 1, &[1.0]),
+        );
         assert_eq!(r, Err(LtiError::ImaginaryAxisEigenvalues));
     }
 }
