@@ -185,12 +185,9 @@ fn lti_ss_golden_named_transfer_functions() {
     let g = golden();
     for t in g["tfs"].as_array().unwrap() {
         let name = t["name"].as_str().unwrap();
-        let tf = TransferFunction::new(
-            &floats(&t["num"]),
-            &floats(&t["den"]),
-            TimeBase::Continuous,
-        )
-        .unwrap();
+        let tf =
+            TransferFunction::new(&floats(&t["num"]), &floats(&t["den"]), TimeBase::Continuous)
+                .unwrap();
         assert_same_roots(&tf.poles().unwrap(), &clist(&t["poles"]), 1e-10, name);
         assert_same_roots(&tf.zeros().unwrap(), &clist(&t["zeros"]), 1e-10, name);
         let ss = tf.to_ss().unwrap();
@@ -203,7 +200,11 @@ fn lti_ss_golden_named_transfer_functions() {
             assert!(e <= 1e-10, "{name} to_ss omega {}: rel err {e:e}", omega[k]);
             let direct = tf.eval(Complex::new(0.0, omega[k]));
             let e = (direct - want[(0, 0)]).norm() / want[(0, 0)].norm();
-            assert!(e <= 1e-12, "{name} tf eval omega {}: rel err {e:e}", omega[k]);
+            assert!(
+                e <= 1e-12,
+                "{name} tf eval omega {}: rel err {e:e}",
+                omega[k]
+            );
         }
         let dc = ss.dc_gain().unwrap()[(0, 0)];
         let want = t["dc_gain"].as_f64().unwrap();
