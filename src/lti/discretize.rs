@@ -17,7 +17,11 @@ use nalgebra::DMatrix;
 
 use super::LtiError;
 use super::error::{check_finite, check_square};
-use super::statespace::{StateSpace, TimeBase, inverse_checked};
+use super::statespace::{StateSpace, TimeBase, inverse_checked, norm1};
+
+/// Largest accepted 1-norm of `[A B] ts` for the ZOH exponential (its 10th power must stay
+/// below the overflow threshold).
+pub const ZOH_NORM_LIMIT: f64 = 1e25;
 
 /// Discretization method for [`StateSpace::c2d`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,6 +46,7 @@ fn check_period(ts: f64) -> Result<(), LtiError> {
 /// # Errors
 /// [`LtiError::BadSamplePeriod`] unless `ts` is finite and > 0; [`LtiError::NotSquare`],
 /// [`LtiError::Dimension`] or [`LtiError::NonFinite`] for bad `A`, `B`;
+/// [`LtiError::TooLarge`] if `‖[A B] ts‖_1 > ZOH_NORM_LIMIT`;
 /// [`LtiError::NonFinite`] (what = "ZOH matrix exponential") if the exponential overflows.
 pub fn zoh_matrices(
     a: &DMatrix<f64>,
@@ -67,6 +72,16 @@ pub fn zoh_matrices(
     let mut aug = DMatrix::zeros(n + m, n + m);
     aug.view_mut((0, 0), (n, n)).copy_from(&(a * ts));
     aug.view_mut((0, n), (n, m)).copy_from(&(b * ts));
+    // nalgebra's expm derives its squaring count from norms of powers of the matrix; an
+    // overflowing power would make that count unbounded, so such inputs are refused.
+    let norm = norm1(&aug);
+    if !(norm <= ZOH_NORM_LIMIT) {
+        return Err(LtiError::TooLarge {
+            what: "ZOH: 1-norm of [A B] ts",
+            value: norm,
+            limit: ZOH_NORM_LIMIT,
+        });
+    }
     let e = aug.exp();
     check_finite("ZOH matrix exponential", &e)?;
     Ok((

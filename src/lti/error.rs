@@ -142,6 +142,16 @@ pub enum LtiError {
         /// The tolerance given.
         tol: f64,
     },
+    /// A quantity too large for the computation to be meaningful (it would overflow).
+    #[error("{what} is {value:e}, above the limit {limit:e}")]
+    TooLarge {
+        /// The quantity.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// The limit.
+        limit: f64,
+    },
 }
 
 use nalgebra::DMatrix;
