@@ -136,6 +136,9 @@ pub enum TruthConfig {
     PaperLinear(PaperLinearConfig),
     /// One rigid body in heave and pitch with optional nonlinearities.
     RigidBody(RigidBodyConfig),
+    /// For `plant = "tf"` scenarios: the plant's own transfer system `G2`, stepped exactly
+    /// (built by `sim::setup::build_truth`, not by [`build_truth`]).
+    DssLinear,
 }
 
 impl Default for TruthConfig {
@@ -151,6 +154,7 @@ impl TruthConfig {
         match self {
             Self::PaperLinear(c) => c.validate(),
             Self::RigidBody(c) => c.validate(),
+            Self::DssLinear => Ok(()),
         }
     }
 }
@@ -175,6 +179,12 @@ pub fn build_truth(
     Ok(match cfg {
         TruthConfig::PaperLinear(c) => Box::new(PaperLinearTruth::new(c, sensors, params, ts)?),
         TruthConfig::RigidBody(c) => Box::new(RigidBodyTruth::new(c, sensors, params, ts)?),
+        TruthConfig::DssLinear => {
+            return Err(TruthError::Config(ConfigError::new(
+                "truth.model",
+                "\"dss-linear\" is the G2 of a `plant = \"tf\"` scenario and is built from the plant",
+            )));
+        }
     })
 }
 
