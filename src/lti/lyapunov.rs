@@ -60,8 +60,13 @@ pub fn real_schur(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LtiE
         return Ok((DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)));
     }
     let max_niter = 100 * n.max(10);
-    let schur =
-        Schur::try_new(m.clone(), f64::EPSILON, max_niter).ok_or(LtiError::NoConvergence {
+    // nalgebra's deflation test with eps = machine epsilon can stall on matrices whose
+    // entries span many decades; retry with a slightly looser deflation threshold (the
+    // callers check the residual of what they solve, so accuracy is still verified).
+    let schur = [f64::EPSILON, 8.0 * f64::EPSILON, 64.0 * f64::EPSILON]
+        .iter()
+        .find_map(|&eps| Schur::try_new(m.clone(), eps, max_niter))
+        .ok_or(LtiError::NoConvergence {
             what: "real Schur (implicit double-shift QR)",
             iterations: max_niter,
         })?;
@@ -87,6 +92,14 @@ pub fn real_schur(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LtiE
         });
     }
     Ok((u, t))
+}
+
+/// Parlett-Reinsch balancing with power-of-two factors: `(Ab, d)` with `Ab = D⁻¹ A D`,
+/// `D = diag(d)` (exact in floating point).
+fn balanced(a: &DMatrix<f64>) -> (DMatrix<f64>, nalgebra::DVector<f64>) {
+    let mut ab = a.clone();
+    let d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut ab);
+    (ab, d)
 }
 
 /// Diagonal blocks `(start, size)` of an upper quasi-triangular matrix: any nonzero
@@ -316,18 +329,24 @@ pub fn sylvester(
     if a.nrows() == 0 || b.nrows() == 0 {
         return Ok(DMatrix::zeros(a.nrows(), b.nrows()));
     }
-    let (u, ta) = real_schur(a)?;
-    // Bᵀ = V Tb Vᵀ  =>  B = V Tbᵀ Vᵀ, and with Y = Uᵀ X V: Ta Y + Y Tbᵀ = Uᵀ C V.
-    let (v, tb) = real_schur(&b.transpose())?;
+    // Balance both coefficients (A = Da Ab Da⁻¹, B = Db Bb Db⁻¹); with X = Da Xb Db⁻¹:
+    // Ab Xb + Xb Bb = Da⁻¹ C Db.
+    let (ab, da) = balanced(a);
+    let (bb, db) = balanced(b);
+    let cb = DMatrix::from_fn(c.nrows(), c.ncols(), |i, j| c[(i, j)] * db[j] / da[i]);
+    let (u, ta) = real_schur(&ab)?;
+    // Bbᵀ = V Tb Vᵀ  =>  Bb = V Tbᵀ Vᵀ, and with Y = Uᵀ Xb V: Ta Y + Y Tbᵀ = Uᵀ Cb V.
+    let (v, tb) = real_schur(&bb.transpose())?;
     check_separation(
         &quasi_triangular_eigenvalues(&ta),
         &quasi_triangular_eigenvalues(&tb),
-        a.norm() + b.norm(),
+        ab.norm() + bb.norm(),
         WHAT,
     )?;
-    let f = u.transpose() * c * &v;
+    let f = u.transpose() * cb * &v;
     let y = solve_quasi_triangular_sylvester(&ta, &tb, &f, WHAT)?;
-    let x = &u * y * v.transpose();
+    let xb = &u * y * v.transpose();
+    let x = DMatrix::from_fn(c.nrows(), c.ncols(), |i, j| da[i] * xb[(i, j)] / db[j]);
     residual_check(WHAT, sylvester_residual(a, b, c, &x))?;
     Ok(x)
 }
@@ -369,13 +388,19 @@ pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiError
     if n == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
-    let (u, t) = real_schur(a)?;
+    // Balance first (exact power-of-two diagonal similarity, A = D Ab D⁻¹): badly scaled
+    // closed loops (entries 1e-3..1e5) otherwise stall the QR iteration. With X = D Xb D:
+    // Ab Xb + Xb Abᵀ + D⁻¹ Q D⁻¹ = 0.
+    let (ab, dvec) = balanced(a);
+    let qb = DMatrix::from_fn(n, n, |i, j| q[(i, j)] / (dvec[i] * dvec[j]));
+    let (u, t) = real_schur(&ab)?;
     let eig = quasi_triangular_eigenvalues(&t);
-    check_separation(&eig, &eig, 2.0 * a.norm(), WHAT)?;
-    // A = U T Uᵀ, Y = Uᵀ X U:  T Y + Y Tᵀ = -Uᵀ Q U.
-    let f = -(u.transpose() * q * &u);
+    check_separation(&eig, &eig, 2.0 * ab.norm(), WHAT)?;
+    // Ab = U T Uᵀ, Y = Uᵀ Xb U:  T Y + Y Tᵀ = -Uᵀ Qb U.
+    let f = -(u.transpose() * &qb * &u);
     let y = solve_quasi_triangular_sylvester(&t, &t, &f, WHAT)?;
-    let mut x = &u * y * u.transpose();
+    let xb = &u * y * u.transpose();
+    let mut x = DMatrix::from_fn(n, n, |i, j| dvec[i] * xb[(i, j)] * dvec[j]);
     if is_symmetric(q) {
         symmetrize(&mut x);
     }
