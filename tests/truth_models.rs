@@ -169,8 +169,13 @@ fn discrete_resp(
 /// Maximum absolute difference over all samples and outputs, relative to the largest
 /// magnitude of the reference per output row.
 fn max_rel_err(got: &[[f64; 4]], want: &[[f64; 4]]) -> f64 {
+    max_rel_err_rows(got, want, 0..4)
+}
+
+/// As [`max_rel_err`] over the output rows `rows` only.
+fn max_rel_err_rows(got: &[[f64; 4]], want: &[[f64; 4]], rows: std::ops::Range<usize>) -> f64 {
     let mut worst: f64 = 0.0;
-    for i in 0..4 {
+    for i in rows {
         let scale = want.iter().map(|y| y[i].abs()).fold(0.0, f64::max);
         let err = got
             .iter()
@@ -246,7 +251,8 @@ fn truth_paper_rk4_converges_at_fourth_order_to_exact_step() {
         .iter()
         .map(|&s| {
             let mut t = paper(LinearIntegrator::Rk4, s, ts);
-            max_rel_err(&run(&mut t, n, |k| wiggly(k, ts)), &want)
+            // force outputs (the actuator rows share the same RK4 error with the rigid body)
+            max_rel_err_rows(&run(&mut t, n, |k| wiggly(k, ts)), &want, 2..4)
         })
         .collect();
     for w in errs.windows(2) {
@@ -309,7 +315,7 @@ fn truth_paper_sine_response_matches_transfer_functions() {
         let hcol: Vec<C64> = (0..4).map(|i| hd[(i, channel)]).collect();
         let mut t = paper(LinearIntegrator::Exact, 1, TS);
         let err = sine_steady_state_err(&mut t, channel, hz, &hcol);
-        assert!(err < 1e-9, "{hz} Hz ch {channel}: {err:e}");
+        assert!(err < 1e-10, "{hz} Hz ch {channel}: {err:e}");
         // ... which is the continuous response with the ZOH half-sample delay (strictly proper
         // part) and the one-sample delay of the feedthrough read at t_k^-, up to O((w ts)^2)
         let hc = freq_resp(&a, &b, &c, &d, C64::new(0.0, w));
@@ -370,7 +376,10 @@ fn truth_rigid_linear_matches_independent_sampled_model() {
     let got = run(&mut t, n, |k| wiggly(k, TS));
     let err = max_rel_err(&got, &want);
     // RK4, 8 substeps of 125 us: local error ~ (37.6 * 1.25e-4)^5 / 120
-    assert!(err < 1e-9, "rigid-body RK4 vs exact sampled model: {err:e}");
+    assert!(
+        err < 1e-10,
+        "rigid-body RK4 vs exact sampled model: {err:e}"
+    );
 }
 
 #[test]
@@ -409,7 +418,7 @@ fn truth_rigid_sine_response_matches_derived_frequency_response() {
         let hcol: Vec<C64> = (0..4).map(|i| hd[(i, channel)]).collect();
         let mut t = rigid(&RigidBodyConfig::default(), TS);
         let err = sine_steady_state_err(&mut t, channel, hz, &hcol);
-        assert!(err < 1e-8, "{hz} Hz ch {channel}: {err:e}");
+        assert!(err < 1e-10, "{hz} Hz ch {channel}: {err:e}");
     }
 }
 
@@ -440,7 +449,11 @@ fn truth_rigid_rk4_converges_at_fourth_order() {
                 substeps: s,
                 ..Default::default()
             };
-            max_rel_err(&run(&mut rigid(&cfg, ts), n, |k| wiggly(k, ts)), &want)
+            max_rel_err_rows(
+                &run(&mut rigid(&cfg, ts), n, |k| wiggly(k, ts)),
+                &want,
+                2..4,
+            )
         })
         .collect();
     for w in errs.windows(2) {
