@@ -628,15 +628,15 @@ impl RoadCsv {
             } else {
                 vals[0]
             };
-            if let Some(&prev) = t.last() {
-                if time <= prev {
-                    let what = if by_distance { "distance" } else { "time" };
-                    return Err(err(
-                        line,
-                        Some((1, first)),
-                        format!("{what} {} is not greater than the previous row's", vals[0]),
-                    ));
-                }
+            if let Some(&prev) = t.last()
+                && time <= prev
+            {
+                let what = if by_distance { "distance" } else { "time" };
+                return Err(err(
+                    line,
+                    Some((1, first)),
+                    format!("{what} {} is not greater than the previous row's", vals[0]),
+                ));
             }
             t.push(time);
             d.push(vals[1]);

@@ -8,6 +8,8 @@
 //!   here from matrices built in this file);
 //! - identities (strut force = end-mass matrix times end accelerations, energy decay).
 
+#![allow(clippy::needless_range_loop)] // channel-indexed formulas read better with j
+
 use dss_nn::model::qm::QmParams;
 use dss_nn::truth::{
     BodyState, LinearIntegrator, PaperLinearConfig, PaperLinearTruth, PhysicalSubstructure,

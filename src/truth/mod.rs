@@ -131,6 +131,7 @@ pub trait PhysicalSubstructure: Send {
 /// Which truth model simulates the physical substructure (`model = "..."`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "kebab-case")]
+#[allow(clippy::large_enum_variant)] // read once per scenario; plain variants match simply
 pub enum TruthConfig {
     /// The paper's linear design model, eqs. (5)-(10).
     PaperLinear(PaperLinearConfig),

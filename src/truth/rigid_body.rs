@@ -350,9 +350,8 @@ impl RigidBodyTruth {
     pub fn mechanical_energy(&self) -> f64 {
         let (pos, _) = self.ends(&self.x);
         let mut e = 0.5 * self.m3 * self.x[5].powi(2) + 0.5 * self.j * self.x[7].powi(2);
-        for j in 0..N_CHANNELS {
-            let d = self.x[j] - pos[j];
-            let c = &self.ch[j];
+        for ((c, &y3), &yb) in self.ch.iter().zip(&self.x[..N_CHANNELS]).zip(&pos) {
+            let d = y3 - yb;
             e += 0.5 * c.k * d * d + 0.25 * c.k_cubic * d.powi(4);
         }
         e
@@ -433,9 +432,8 @@ impl RigidBodyTruth {
         for i in 0..NX {
             x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
-        for j in 0..N_CHANNELS {
-            let s = self.ch[j].s_max;
-            x[j] = x[j].clamp(-s, s);
+        for (y3, c) in x.iter_mut().zip(&self.ch) {
+            *y3 = y3.clamp(-c.s_max, c.s_max);
         }
     }
 }
