@@ -893,6 +893,26 @@ fn truth_config_toml_and_validation_errors_name_the_key() {
     );
     assert!(parse("model = \"rigid-body\"\n[actuator]\ngian = [1.0, 1.0]").is_err());
     assert!(parse("model = \"quantum\"").is_err());
+    assert!(
+        parse("model = \"paper-linear\"\n[actuator]\nlag = [0.1, 0.1]").is_err(),
+        "rigid-body keys are not accepted by the paper-linear model"
+    );
+    // nested in a scenario file
+    #[derive(serde::Deserialize)]
+    struct Scenario {
+        truth: TruthConfig,
+        sensors: SensorConfig,
+    }
+    let sc: Scenario = toml::from_str(
+        "[truth]\nmodel = \"rigid-body\"\n[truth.actuator]\nstroke_limit = [0.01, 0.02]\n\
+         [sensors]\nseed = 5\nlvdt_noise_std = 1e-6",
+    )
+    .unwrap();
+    let TruthConfig::RigidBody(rbs) = &sc.truth else {
+        panic!("wrong model")
+    };
+    assert_eq!(rbs.actuator.stroke_limit, Some([0.01, 0.02]));
+    assert_eq!((sc.sensors.seed, sc.sensors.lvdt_noise_std), (5, 1e-6));
 
     let field = |text: &str, sensors: &SensorConfig, ts: f64| match build_truth(
         &parse(text).unwrap(),
