@@ -6,7 +6,7 @@ use std::fmt;
 use nalgebra::{DMatrix, DVector};
 
 use super::basis::{SigmoidBasis, TapHistory};
-use super::law::LawConfig;
+use super::law::{LawConfig, WeightIntegrator};
 use crate::scenario::ConfigError;
 
 /// Failure to build an [`NnCompensator`].
@@ -136,6 +136,12 @@ struct ParamErrorConfig {
     alpha_l: f64,
     /// `(1 - exp(-l ts)) / l`.
     beta_l: f64,
+    /// Semi-implicit weight step (see [`WeightIntegrator`]).
+    semi_implicit: bool,
+    /// Eigenvalues of `G = B_uᵀ B_u` (nu).
+    g_eig: DVector<f64>,
+    /// Orthonormal eigenvectors of `G` (nu x nu, columns).
+    g_vec: DMatrix<f64>,
 }
 
 /// Filter states of law (32), eqs. (24) and (28).
@@ -156,6 +162,10 @@ struct ParamErrorScratch {
     wt_l: DMatrix<f64>,
     m: DMatrix<f64>,
     mt_b: DMatrix<f64>,
+    /// Right-hand side of the semi-implicit step, in `G`'s eigenbasis (n x nu).
+    rhs: DMatrix<f64>,
+    /// `I + c lambda_j L`, factored in place (n x n).
+    chol: DMatrix<f64>,
 }
 
 #[derive(Debug, Clone)]
@@ -216,6 +226,49 @@ fn dim_err(what: &'static str, expected: String, m: &DMatrix<f64>) -> NnError {
         expected,
         got: format!("{}x{}", m.nrows(), m.ncols()),
     }
+}
+
+/// Solves `A x = b` for symmetric positive definite `A` in place: `A` is overwritten by its
+/// Cholesky factor (lower triangle), `b` by `x`. Returns false if `A` is not positive
+/// definite (numerically). Allocation-free.
+fn cholesky_solve_in_place(
+    a: &mut DMatrix<f64>,
+    b: &mut nalgebra::DVectorViewMut<'_, f64>,
+) -> bool {
+    let n = a.nrows();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in (j + 1)..n {
+            let mut v = a[(i, j)];
+            for k in 0..j {
+                v -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = v / d;
+        }
+    }
+    for i in 0..n {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= a[(i, k)] * b[k];
+        }
+        b[i] = v / a[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut v = b[i];
+        for k in (i + 1)..n {
+            v -= a[(k, i)] * b[k];
+        }
+        b[i] = v / a[(i, i)];
+    }
+    true
 }
 
 /// `out = alpha * a * b + beta * out`, column by column through `gemv`, so that it never
@@ -284,6 +337,7 @@ impl NnCompensator {
                 }
                 check_finite("A", a_cl)?;
                 check_finite("B_u", b_u_cl)?;
+                let g_eigen = (b_u_cl.transpose() * b_u_cl).symmetric_eigen();
                 let parts = ParamErrorParts {
                     config: ParamErrorConfig {
                         sigma: p.sigma,
@@ -293,6 +347,9 @@ impl NnCompensator {
                         alpha_f: (-ts / p.k).exp(),
                         alpha_l: (-p.l * ts).exp(),
                         beta_l: -(-p.l * ts).exp_m1() / p.l,
+                        semi_implicit: p.integrator == WeightIntegrator::SemiImplicit,
+                        g_eig: g_eigen.eigenvalues.clone(),
+                        g_vec: g_eigen.eigenvectors.clone(),
                     },
                     state: FilterState {
                         x_f: DVector::zeros(nx),
@@ -307,6 +364,8 @@ impl NnCompensator {
                         wt_l: DMatrix::zeros(nu, n),
                         m: DMatrix::zeros(nx, n),
                         mt_b: DMatrix::zeros(n, nu),
+                        rhs: DMatrix::zeros(n, nu),
+                        chol: DMatrix::zeros(n, n),
                     },
                 };
                 (nx, LawParts::ParamError(Box::new(parts)))
@@ -396,6 +455,41 @@ impl NnCompensator {
                 // (18): W' = gamma (Phi (F y)^T - sigma ||y|| W)
                 let decay = 1.0 - g * *sigma * self.y.norm();
                 self.w_new.ger(g, &self.phi, &self.fy, decay);
+            }
+            LawParts::ParamError(p) if p.config.semi_implicit => {
+                let (c, s, sc) = (&p.config, &p.state, &mut p.scratch);
+                // (32) with M = B_u W^T L - Q: W' = gamma (Phi (F y)^T + sigma Q^T B_u)
+                // - gamma sigma L W G, G = B_u^T B_u = V diag(lambda) V^T. Backward Euler in
+                // the last term: W+ + c L W+ G = W + g (Phi (F y)^T + sigma Q^T B_u),
+                // c = g sigma; column j of W+ V solves (I + c lambda_j L) w = (rhs V)_j.
+                sc.mt_b.gemm_tr(1.0, &s.q, &c.b_u, 0.0);
+                self.w_new.ger(g, &self.phi, &self.fy, 1.0);
+                self.w_new.zip_apply(&sc.mt_b, |w, v| *w += g * c.sigma * v);
+                gemm_by_columns(&mut sc.rhs, 1.0, &self.w_new, &c.g_vec, 0.0);
+                let cs = g * c.sigma;
+                for j in 0..self.nu {
+                    let lam = cs * c.g_eig[j];
+                    sc.chol.copy_from(&s.l);
+                    sc.chol.scale_mut(lam);
+                    for i in 0..sc.chol.nrows() {
+                        sc.chol[(i, i)] += 1.0;
+                    }
+                    if !cholesky_solve_in_place(&mut sc.chol, &mut sc.rhs.column_mut(j)) {
+                        return NnStatus::Diverged {
+                            reason: Divergence::NonFiniteWeights,
+                        };
+                    }
+                }
+                // W+ = (W+ V) V^T
+                for i in 0..self.w_new.nrows() {
+                    for jj in 0..self.nu {
+                        let mut acc = 0.0;
+                        for j in 0..self.nu {
+                            acc += sc.rhs[(i, j)] * c.g_vec[(jj, j)];
+                        }
+                        self.w_new[(i, jj)] = acc;
+                    }
+                }
             }
             LawParts::ParamError(p) => {
                 let (c, s, sc) = (&p.config, &p.state, &mut p.scratch);

@@ -51,6 +51,25 @@ pub struct ParamErrorLaw {
     pub k: f64,
     /// Forgetting rate `l` of the matrix filters (28), 1/s (> 0).
     pub l: f64,
+    /// How the weight ODE is stepped over a sample.
+    pub integrator: WeightIntegrator,
+}
+
+/// Time stepping of the weight ODE of law (32) over one sample period `ts`.
+///
+/// The parameter-error term is linear in `W`: `-gamma sigma M^T B_u = -gamma sigma (L W G -
+/// Q^T B_u)` with `G = B_u^T B_u`. Its rate `gamma sigma lambda(L) lambda(G)` depends on the
+/// state coordinates of (12) and reaches ~1e3-1e4 1/s on the QM rig, beyond forward Euler's
+/// stability limit `2 / ts`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WeightIntegrator {
+    /// Backward Euler in the `L W G` term, forward Euler in the rest (A-stable: the stiff
+    /// part relaxes instead of blowing up; the slow dynamics are those of the ODE).
+    #[default]
+    SemiImplicit,
+    /// Forward Euler `W[k+1] = W[k] + ts W'(k)` in every term (the literal discretization).
+    Euler,
 }
 
 impl Default for ParamErrorLaw {
@@ -60,6 +79,7 @@ impl Default for ParamErrorLaw {
             sigma: 1.0,
             k: 0.001,
             l: 100.0,
+            integrator: WeightIntegrator::SemiImplicit,
         }
     }
 }

@@ -61,7 +61,7 @@ mod law;
 
 pub use basis::{BasisConfig, SigmoidBasis, TapHistory};
 pub use compensator::{Divergence, NnCompensator, NnError, NnMonitor, NnStatus};
-pub use law::{EModLaw, LawConfig, ParamErrorLaw};
+pub use law::{EModLaw, LawConfig, ParamErrorLaw, WeightIntegrator};
 
 #[cfg(test)]
 mod tests {
