@@ -314,3 +314,50 @@ proptest! {
         prop_assert!(max_re(&(&a - g * &x)) < 0.0);
     }
 }
+
+/// Controller-canonical realization of `prod (s - p_i)` (entries up to ~4e12 for the 8th
+/// order case): the badly scaled kind of model NOTES.md warns about.
+fn companion(roots: &[f64]) -> DMatrix<f64> {
+    let n = roots.len();
+    let mut c = vec![1.0f64];
+    for r in roots {
+        let mut nc = vec![0.0; c.len() + 1];
+        for (i, v) in c.iter().enumerate() {
+            nc[i] += v;
+            nc[i + 1] -= v * r;
+        }
+        c = nc;
+    }
+    let mut a = DMatrix::zeros(n, n);
+    for i in 0..n - 1 {
+        a[(i, i + 1)] = 1.0;
+    }
+    for j in 0..n {
+        a[(n - 1, j)] = -c[n - j];
+    }
+    a
+}
+
+#[test]
+fn lti_are_lyap_badly_scaled_companion() {
+    // Without balancing, the Schur eigenvalues of this matrix are too inaccurate for the
+    // separation test (|λ + λ| vs 1e3 ε ‖A‖ ≈ 1.6) and lyap reported NoUniqueSolution.
+    let a = companion(&[-1.0, -3.0, -10.0, -40.0, -100.0, -200.0, -300.0, -500.0]);
+    assert!(a.amax() > 1e12);
+    let n = a.nrows();
+    let mut b = DMatrix::zeros(n, 1);
+    b[(n - 1, 0)] = 1.0;
+    for q in [DMatrix::identity(n, n), &b * b.transpose()] {
+        let x = lyap(&a, &q).unwrap();
+        let res = lyap_rel_res(&a, &q, &x);
+        assert!(res <= 1e-14, "residual {res:e}");
+        assert_eq!(x, x.transpose());
+        // X is positive definite (controllable pair): check via Cholesky, scale-free.
+        assert!(x.clone().cholesky().is_some());
+    }
+    let ad = companion(&[-0.5, -0.2, 0.1, 0.3, 0.6, -0.7, 0.05, 0.9]);
+    let x = dlyap(&ad, &DMatrix::identity(n, n)).unwrap();
+    let res = (&ad * &x * ad.transpose() - &x + DMatrix::identity(n, n)).norm()
+        / ((ad.norm().powi(2) + 1.0) * x.norm() + (n as f64).sqrt());
+    assert!(res <= 1e-13, "dlyap residual {res:e}");
+}

@@ -11,12 +11,15 @@
 //! **Beware the sign and the transpose of [`lyap`].** It solves `A X + X Aᵀ = -Q` (the
 //! controllability-Gramian form). scipy's `solve_continuous_lyapunov(a, q)` solves
 //! `A X + X Aᴴ = Q` instead, i.e. `lyap(a, q) == solve_continuous_lyapunov(a, -q)`.
-//! The observability form `Aᵀ P + P A = -Q` (as used for `P` in the paper's eq. (18)
-//! positive-real condition) is `lyap(&a.transpose(), &q)`.
+//! The observability form `Aᵀ P + P A = -Q` (the paper's Remark 1, whose `P` enters the
+//! matching condition `P B_u = Cᵀ Fᵀ` of the adaptive law) is `lyap(&a.transpose(), &q)`.
 //!
 //! # Method
 //!
-//! Bartels and Stewart (1972): reduce the coefficients to real Schur form `A = U Tₐ Uᵀ`
+//! Coefficients are first balanced (Parlett-Reinsch diagonal similarity by powers of 2, so
+//! the change of variables is exact), which keeps badly scaled realizations (controller-
+//! canonical forms with entries ~1e12) solvable; residuals are checked in the original
+//! coordinates. Then Bartels and Stewart (1972): reduce the coefficients to real Schur form `A = U Tₐ Uᵀ`
 //! (upper quasi-triangular `Tₐ`, orthogonal `U`), transform the right-hand side, solve the
 //! quasi-triangular equation block by block (1x1 and 2x2 diagonal blocks, each block
 //! equation a Kronecker system of at most 4 unknowns), and transform back. The Schur form
@@ -132,10 +135,33 @@ pub(crate) fn quasi_triangular_eigenvalues(t: &DMatrix<f64>) -> Vec<Complex<f64>
     out
 }
 
-/// Eigenvalues of a general real square matrix (via [`real_schur`]), unordered.
+/// Eigenvalues of a general real square matrix, unordered: Parlett-Reinsch balancing
+/// (a diagonal similarity by powers of 2, as LAPACK `dgeev` does by default), then
+/// [`real_schur`].
 pub(crate) fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, LtiError> {
-    let (_, t) = real_schur(m)?;
+    check_square("matrix whose eigenvalues are wanted", m)?;
+    check_finite("matrix whose eigenvalues are wanted", m)?;
+    let mut mb = m.clone();
+    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut mb);
+    let (_, t) = real_schur(&mb)?;
     Ok(quasi_triangular_eigenvalues(&t))
+}
+
+/// Parlett-Reinsch balancing `m = D m̃ D⁻¹` (`D` diagonal, powers of 2, so exact).
+/// Returns `(m̃, d)`.
+fn balanced(m: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>) {
+    let mut mb = m.clone();
+    let d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut mb);
+    (mb, d.iter().copied().collect())
+}
+
+/// `diag(l) m diag(r)` (for powers of 2 exact).
+fn scale_rows_cols(m: &DMatrix<f64>, l: &[f64], r: &[f64]) -> DMatrix<f64> {
+    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] * l[i] * r[j])
+}
+
+fn recip(d: &[f64]) -> Vec<f64> {
+    d.iter().map(|v| 1.0 / v).collect()
 }
 
 /// Solves the small dense system `k x = r` (at most 4x4) by full-pivot LU.
@@ -316,18 +342,22 @@ pub fn sylvester(
     if a.nrows() == 0 || b.nrows() == 0 {
         return Ok(DMatrix::zeros(a.nrows(), b.nrows()));
     }
-    let (u, ta) = real_schur(a)?;
-    // Bᵀ = V Tb Vᵀ  =>  B = V Tbᵀ Vᵀ, and with Y = Uᵀ X V: Ta Y + Y Tbᵀ = Uᵀ C V.
-    let (v, tb) = real_schur(&b.transpose())?;
+    // Balanced: A = Da Ã Da⁻¹, Bᵀ = Db B̃ᵀ Db⁻¹ (balancing Bᵀ), so with X̃ = Da⁻¹ X Db⁻¹:
+    // Ã X̃ + X̃ B̃ = Da⁻¹ C Db⁻¹.
+    let (ab, da) = balanced(a);
+    let (btb, db) = balanced(&b.transpose());
+    let (u, ta) = real_schur(&ab)?;
+    // B̃ᵀ = V Tb Vᵀ  =>  B̃ = V Tbᵀ Vᵀ, and with Y = Uᵀ X̃ V: Ta Y + Y Tbᵀ = Uᵀ C̃ V.
+    let (v, tb) = real_schur(&btb)?;
     check_separation(
         &quasi_triangular_eigenvalues(&ta),
         &quasi_triangular_eigenvalues(&tb),
-        a.norm() + b.norm(),
+        ab.norm() + btb.norm(),
         WHAT,
     )?;
-    let f = u.transpose() * c * &v;
+    let f = u.transpose() * scale_rows_cols(c, &recip(&da), &recip(&db)) * &v;
     let y = solve_quasi_triangular_sylvester(&ta, &tb, &f, WHAT)?;
-    let x = &u * y * v.transpose();
+    let x = scale_rows_cols(&(&u * y * v.transpose()), &da, &db);
     residual_check(WHAT, sylvester_residual(a, b, c, &x))?;
     Ok(x)
 }
@@ -369,13 +399,16 @@ pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiError
     if n == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
-    let (u, t) = real_schur(a)?;
+    // Balanced: A = D Ã D⁻¹, X̃ = D⁻¹ X D⁻¹:  Ã X̃ + X̃ Ãᵀ + D⁻¹ Q D⁻¹ = 0.
+    let (ab, d) = balanced(a);
+    let di = recip(&d);
+    let (u, t) = real_schur(&ab)?;
     let eig = quasi_triangular_eigenvalues(&t);
-    check_separation(&eig, &eig, 2.0 * a.norm(), WHAT)?;
-    // A = U T Uᵀ, Y = Uᵀ X U:  T Y + Y Tᵀ = -Uᵀ Q U.
-    let f = -(u.transpose() * q * &u);
+    check_separation(&eig, &eig, 2.0 * ab.norm(), WHAT)?;
+    // Ã = U T Uᵀ, Y = Uᵀ X̃ U:  T Y + Y Tᵀ = -Uᵀ Q̃ U.
+    let f = -(u.transpose() * scale_rows_cols(q, &di, &di) * &u);
     let y = solve_quasi_triangular_sylvester(&t, &t, &f, WHAT)?;
-    let mut x = &u * y * u.transpose();
+    let mut x = scale_rows_cols(&(&u * y * u.transpose()), &d, &d);
     if is_symmetric(q) {
         symmetrize(&mut x);
     }
@@ -416,9 +449,12 @@ pub fn dlyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiErro
     if n == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
-    let (u, t) = real_schur(a)?;
+    // Balanced: A = D Ã D⁻¹, X̃ = D⁻¹ X D⁻¹:  Ã X̃ Ãᵀ - X̃ + D⁻¹ Q D⁻¹ = 0.
+    let (ab, d) = balanced(a);
+    let di = recip(&d);
+    let (u, t) = real_schur(&ab)?;
     let eig = quasi_triangular_eigenvalues(&t);
-    let tol = SEPARATION_TOL * (1.0 + a.norm() * a.norm());
+    let tol = SEPARATION_TOL * (1.0 + ab.norm() * ab.norm());
     for li in &eig {
         for lj in &eig {
             if (li * lj - 1.0).norm() <= tol {
@@ -428,7 +464,7 @@ pub fn dlyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiErro
     }
     // T Y Tᵀ - Y = -F with F = Uᵀ Q U. Block (k, l), k and l descending:
     // Tkk Ykl Tllᵀ - Ykl = -Fkl - Σ_{(j,i) ≥ (k,l), ≠} Tkj Yji Tliᵀ.
-    let f = u.transpose() * q * &u;
+    let f = u.transpose() * scale_rows_cols(q, &di, &di) * &u;
     let blocks = schur_blocks(&t);
     let mut y = DMatrix::<f64>::zeros(n, n);
     for &(k, p) in blocks.iter().rev() {
@@ -470,7 +506,7 @@ pub fn dlyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiErro
                 .copy_from(&DMatrix::from_column_slice(p, q_, r.as_slice()));
         }
     }
-    let mut x = &u * y * u.transpose();
+    let mut x = scale_rows_cols(&(&u * y * u.transpose()), &d, &d);
     if is_symmetric(q) {
         symmetrize(&mut x);
     }

@@ -26,6 +26,9 @@
 //!    (Cholesky), `(A, B)` stabilizable (PBH test: `rank [A - λI, B] = n` for every
 //!    eigenvalue with `Re λ ≥ 0`, by complex SVD) and no unobservable mode of `(Q, A)` on the
 //!    imaginary axis (such a mode is also an imaginary-axis eigenvalue of the Hamiltonian).
+//!    The solve runs in balanced coordinates `x = D x̃` (`D` from Parlett-Reinsch balancing of
+//!    `A`, powers of 2, so exact): `Ã = D⁻¹ A D`, `B̃ = D⁻¹ B`, `Q̃ = D Q D`,
+//!    `X = D⁻¹ X̃ D⁻¹`. This keeps controller-canonical realizations (entries ~1e12) solvable.
 //! 2. Matrix sign function of the Hamiltonian `H = [[A, -G], [-Q, -Aᵀ]]`, `G = B R⁻¹ Bᵀ`,
 //!    by the Newton iteration `Z ← (Z/c + c Z⁻¹)/2` with determinant scaling
 //!    `c = |det Z|^(1/2n)` (Roberts 1971/1980; Byers 1987), `det` taken from the LU factors
@@ -37,12 +40,17 @@
 //!    `A_kᵀ E + E A_k = -(Aᵀ X + X A - X G X + Q)`, `X⁺ = X + E`, by
 //!    [`lyap`] (Bartels-Stewart); `X⁺` is accepted while the residual
 //!    decreases (at most 10 steps).
+//!    After mapping back, the same refinement runs once more in the original coordinates.
 //! 5. Final checks: relative residual
 //!    `‖Aᵀ X + X A - X G X + Q‖_F / (‖Q‖_F + 2 ‖A‖_F ‖X‖_F + ‖X G X‖_F)` at most
 //!    [`RESIDUAL_TOL`], and `A - G X` Hurwitz.
 //!
-//! Residuals of about `1e-16…1e-14` are typical for well-scaled random systems with
-//! `n ≤ 50`.
+//! `X G X` is always formed as `(X B̃)(X B̃)ᵀ` with `B̃ = B L⁻ᵀ`, `R = L Lᵀ`: forming `G`
+//! explicitly limits the attainable residual to about `ε ‖G‖ ‖X‖²`.
+//!
+//! Observed (tests): relative residuals `1e-16…1e-14` for well-conditioned random systems,
+//! up to `~4e-12` for random `n ≤ 50` systems with `‖X‖ ~ 1e8`, and agreement with scipy's
+//! `solve_continuous_are` to `≤ 6e-11` relative on the committed golden cases.
 
 use nalgebra::{Complex, DMatrix, SVD};
 
@@ -295,6 +303,98 @@ fn sorted_poles(mut p: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
     p
 }
 
+/// Newton-Kleinman refinement of an approximate CARE solution `x` (with `G = B̃ B̃ᵀ`) while
+/// the relative residual decreases; returns the final relative residual.
+fn newton_refine(
+    a: &DMatrix<f64>,
+    bt: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    x: &mut DMatrix<f64>,
+) -> f64 {
+    let (mut resid, mut res) = care_residual_factored(a, bt, q, x);
+    for _ in 0..NEWTON_MAX_STEPS {
+        if res.is_nan() || res <= 4.0 * f64::EPSILON {
+            break;
+        }
+        // Defect-correction form of the Newton step: A_kᵀ E + E A_k = -Res(X), X⁺ = X + E.
+        // Equivalent to A_kᵀ X⁺ + X⁺ A_k = -(Q + X G X), but E is computed relative to the
+        // (small) residual, so rounding is not amplified by ‖G‖ ‖X‖².
+        let ak = a - bt * (bt.transpose() * &*x);
+        let Ok(e) = lyap(&ak.transpose(), &resid) else {
+            break;
+        };
+        let xn = symmetrized(&(&*x + e));
+        let (resid_n, rn) = care_residual_factored(a, bt, q, &xn);
+        if rn < res {
+            let big_gain = rn < 0.5 * res;
+            *x = xn;
+            res = rn;
+            resid = resid_n;
+            if !big_gain {
+                break;
+            }
+        } else {
+            break;
+        }
+    }
+    res
+}
+
+/// Sign-function solution of the CARE with `G = B̃ B̃ᵀ`, then Newton-Kleinman refinement.
+fn care_sign_newton(
+    a: &DMatrix<f64>,
+    bt: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, LtiError> {
+    let n = a.nrows();
+    let g = symmetrized(&(bt * bt.transpose()));
+    // Hamiltonian H = [[A, -G], [-Q, -Aᵀ]].
+    let mut h = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    h.view_mut((0, 0), (n, n)).copy_from(a);
+    h.view_mut((0, n), (n, n)).copy_from(&(-&g));
+    h.view_mut((n, 0), (n, n)).copy_from(&(-q));
+    h.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
+    let w = matrix_sign(&h)?;
+    // sign(H) has trace 0 iff H has n eigenvalues on each side of the axis.
+    if w.trace().abs() > 0.5 {
+        return Err(LtiError::ImaginaryAxisEigenvalues);
+    }
+
+    // [W12; W22 + I] X = -[W11 + I; W21] (least squares, QR).
+    let mut lhs = DMatrix::<f64>::zeros(2 * n, n);
+    lhs.view_mut((0, 0), (n, n))
+        .copy_from(&w.view((0, n), (n, n)));
+    lhs.view_mut((n, 0), (n, n))
+        .copy_from(&(w.view((n, n), (n, n)) + DMatrix::<f64>::identity(n, n)));
+    let mut rhs = DMatrix::<f64>::zeros(2 * n, n);
+    rhs.view_mut((0, 0), (n, n))
+        .copy_from(&(-(w.view((0, 0), (n, n)) + DMatrix::<f64>::identity(n, n))));
+    rhs.view_mut((n, 0), (n, n))
+        .copy_from(&(-w.view((n, 0), (n, n))));
+    let qr = lhs.qr();
+    let rr = qr.r();
+    let dmax = (0..n).map(|i| rr[(i, i)].abs()).fold(0.0, f64::max);
+    let dmin = (0..n)
+        .map(|i| rr[(i, i)].abs())
+        .fold(f64::INFINITY, f64::min);
+    let rcond = if dmax > 0.0 { dmin / dmax } else { 0.0 };
+    if rcond <= 1e3 * f64::EPSILON {
+        return Err(LtiError::Singular {
+            what: "basis [W12; W22 + I] of the Hamiltonian's stable subspace",
+            rcond,
+        });
+    }
+    let qtb = qr.q().transpose() * rhs;
+    let x0 = rr.solve_upper_triangular(&qtb).ok_or(LtiError::Singular {
+        what: "basis [W12; W22 + I] of the Hamiltonian's stable subspace",
+        rcond,
+    })?;
+    let mut x = symmetrized(&x0);
+
+    newton_refine(a, bt, q, &mut x);
+    Ok(x)
+}
+
 /// Stabilizing solution `X` of the continuous algebraic Riccati equation
 /// **`Aᵀ X + X A - X B R⁻¹ Bᵀ X + Q = 0`** (scipy `solve_continuous_are` convention), i.e.
 /// the symmetric solution for which `A - B R⁻¹ Bᵀ X` is Hurwitz.
@@ -344,96 +444,47 @@ pub fn care(
     check_symmetric("care: Q", q)?;
     check_symmetric("care: R", r)?;
     let bt = input_factor(b, r, "care: R")?;
-    let g = symmetrized(&(&bt * bt.transpose()));
     if n == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
     let q = symmetrized(q);
 
-    let eig_a = eigenvalues(a)?;
-    if let Some(l) = pbh_uncontrollable_mode(a, b, &eig_a, false)? {
+    // PBH tests in balanced coordinates x = D x̃ (D diagonal, powers of 2): the pairs
+    // (D⁻¹ A D, D⁻¹ B) and (D Q D, D⁻¹ A D) have the same uncontrollable / unobservable
+    // modes, and norm-relative rank tolerances stay meaningful for badly scaled models.
+    let mut ab = a.clone();
+    let d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut ab);
+    let mut bb = b.clone();
+    let mut qb = q.clone();
+    for i in 0..n {
+        bb.row_mut(i).scale_mut(1.0 / d[i]);
+        qb.row_mut(i).scale_mut(d[i]);
+        qb.column_mut(i).scale_mut(d[i]);
+    }
+    let eig_a = eigenvalues(&ab)?;
+    if let Some(l) = pbh_uncontrollable_mode(&ab, &bb, &eig_a, false)? {
         return Err(LtiError::NotStabilizable {
             mode: format_mode(l),
         });
     }
     // An unobservable mode of (Q, A) on the imaginary axis (A v = iω v, Q v = 0) gives the
     // Hamiltonian eigenvector [v; 0] with eigenvalue iω: no stabilizing solution.
-    if let Some(l) = pbh_uncontrollable_mode(&a.transpose(), &q, &eig_a, true)? {
+    if let Some(l) = pbh_uncontrollable_mode(&ab.transpose(), &qb, &eig_a, true)? {
         return Err(LtiError::NotDetectable {
             mode: format_mode(l),
         });
     }
 
-    // Hamiltonian H = [[A, -G], [-Q, -Aᵀ]].
-    let mut h = DMatrix::<f64>::zeros(2 * n, 2 * n);
-    h.view_mut((0, 0), (n, n)).copy_from(a);
-    h.view_mut((0, n), (n, n)).copy_from(&(-&g));
-    h.view_mut((n, 0), (n, n)).copy_from(&(-&q));
-    h.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
-    let w = matrix_sign(&h)?;
-    // sign(H) has trace 0 iff H has n eigenvalues on each side of the axis.
-    if w.trace().abs() > 0.5 {
-        return Err(LtiError::ImaginaryAxisEigenvalues);
+    // Solve in the balanced coordinates, X = D⁻¹ X̃ D⁻¹ (exact: D holds powers of 2), then
+    // refine and check in the original coordinates.
+    let btb = input_factor(&bb, r, "care: R")?;
+    let xb = care_sign_newton(&ab, &btb, &qb)?;
+    let mut x = xb;
+    for i in 0..n {
+        x.row_mut(i).scale_mut(1.0 / d[i]);
+        x.column_mut(i).scale_mut(1.0 / d[i]);
     }
-
-    // [W12; W22 + I] X = -[W11 + I; W21] (least squares, QR).
-    let mut lhs = DMatrix::<f64>::zeros(2 * n, n);
-    lhs.view_mut((0, 0), (n, n))
-        .copy_from(&w.view((0, n), (n, n)));
-    lhs.view_mut((n, 0), (n, n))
-        .copy_from(&(w.view((n, n), (n, n)) + DMatrix::<f64>::identity(n, n)));
-    let mut rhs = DMatrix::<f64>::zeros(2 * n, n);
-    rhs.view_mut((0, 0), (n, n))
-        .copy_from(&(-(w.view((0, 0), (n, n)) + DMatrix::<f64>::identity(n, n))));
-    rhs.view_mut((n, 0), (n, n))
-        .copy_from(&(-w.view((n, 0), (n, n))));
-    let qr = lhs.qr();
-    let rr = qr.r();
-    let dmax = (0..n).map(|i| rr[(i, i)].abs()).fold(0.0, f64::max);
-    let dmin = (0..n)
-        .map(|i| rr[(i, i)].abs())
-        .fold(f64::INFINITY, f64::min);
-    let rcond = if dmax > 0.0 { dmin / dmax } else { 0.0 };
-    if rcond <= 1e3 * f64::EPSILON {
-        return Err(LtiError::Singular {
-            what: "basis [W12; W22 + I] of the Hamiltonian's stable subspace",
-            rcond,
-        });
-    }
-    let qtb = qr.q().transpose() * rhs;
-    let x0 = rr.solve_upper_triangular(&qtb).ok_or(LtiError::Singular {
-        what: "basis [W12; W22 + I] of the Hamiltonian's stable subspace",
-        rcond,
-    })?;
-    let mut x = symmetrized(&x0);
-    let (mut resid, mut res) = care_residual_factored(a, &bt, &q, &x);
-
-    // Newton-Kleinman refinement while the residual decreases.
-    for _ in 0..NEWTON_MAX_STEPS {
-        if res.is_nan() || res <= 4.0 * f64::EPSILON {
-            break;
-        }
-        // Defect-correction form of the Newton step: A_kᵀ E + E A_k = -Res(X), X⁺ = X + E.
-        // Equivalent to A_kᵀ X⁺ + X⁺ A_k = -(Q + X G X), but E is computed relative to the
-        // (small) residual, so rounding is not amplified by ‖G‖ ‖X‖².
-        let ak = a - &bt * (bt.transpose() * &x);
-        let Ok(e) = lyap(&ak.transpose(), &resid) else {
-            break;
-        };
-        let xn = symmetrized(&(&x + e));
-        let (resid_n, rn) = care_residual_factored(a, &bt, &q, &xn);
-        if rn < res {
-            let big_gain = rn < 0.5 * res;
-            x = xn;
-            res = rn;
-            resid = resid_n;
-            if !big_gain {
-                break;
-            }
-        } else {
-            break;
-        }
-    }
+    let res = newton_refine(a, &bt, &q, &mut x);
 
     if res.is_nan() || res > RESIDUAL_TOL {
         return Err(LtiError::Residual {

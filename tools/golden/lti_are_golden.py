@@ -176,6 +176,30 @@ def main():
         }
     )
 
+    # Badly scaled: controller-canonical (companion) realizations, entries up to ~4e12,
+    # ||X|| up to ~3e25 (the kind of realization NOTES.md warns about).
+    for roots in ([-2, -5, -10, -20, -30, -50], [1, -3, -10, -40, -100, -200, -300, -500]):
+        n = len(roots)
+        coeffs = np.poly(roots)
+        a = np.zeros((n, n))
+        a[:-1, 1:] = np.eye(n - 1)
+        a[-1, :] = -coeffs[1:][::-1]
+        b = np.zeros((n, 1))
+        b[-1, 0] = 1.0
+        q = np.eye(n)
+        r = np.eye(1)
+        x = sla.solve_continuous_are(a, b, q, r)
+        k, s, e = control.lqr(a, b, q, r)
+        conds, acl_norm = pole_conditioning(a - b @ k, e)
+        out["care"].append(
+            {
+                "name": f"care/companion-{n}",
+                "a": mat(a), "b": mat(b), "q": mat(q), "r": mat(r),
+                "x": mat(x), "k": mat(k), "s": mat(s), "poles": cplx(e),
+                "pole_cond": conds, "acl_norm": acl_norm,
+            }
+        )
+
     path = pathlib.Path("tests/golden/lti_are.json")
     path.write_text(json.dumps(out, indent=1) + "\n")
     print(f"wrote {path}")
