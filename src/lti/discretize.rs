@@ -75,7 +75,7 @@ pub fn zoh_matrices(
     // nalgebra's expm derives its squaring count from norms of powers of the matrix; an
     // overflowing power would make that count unbounded, so such inputs are refused.
     let norm = norm1(&aug);
-    if !(norm <= ZOH_NORM_LIMIT) {
+    if norm.is_nan() || norm > ZOH_NORM_LIMIT {
         return Err(LtiError::TooLarge {
             what: "ZOH: 1-norm of [A B] ts",
             value: norm,

@@ -550,7 +550,7 @@ impl HessenbergEvaluator {
                 r.swap_rows(k, k + 1);
             }
             let piv = w[(k, k)];
-            if !(piv.norm() > tiny) {
+            if piv.norm().is_nan() || piv.norm() <= tiny {
                 return Err(LtiError::Singular {
                     what: "sI - A at the evaluation point (point is a pole)",
                     rcond: if norm > 0.0 { piv.norm() / norm } else { 0.0 },
