@@ -494,3 +494,27 @@ fn lti_ss_poles_stability_dc_gain() {
     .unwrap();
     assert!(!d2.is_stable().unwrap());
 }
+
+#[test]
+fn lti_ss_from_tf_matrix_badly_scaled_shared_denominator() {
+    // Suspension-like entries over one denominator m s^2 + c s + k: every entry has both
+    // poles, residue matrices have rank 2, so the McMillan degree is 4 (8 states entry-wise).
+    let (m, cc, k) = (12.0, 300.0, 4.0e5);
+    let den = [m, cc, k];
+    let tf = |n: &[f64]| TransferFunction::new(n, &den, C).unwrap();
+    let entries = vec![
+        vec![tf(&[cc, k]), tf(&[k])],
+        vec![tf(&[cc, 0.0]), tf(&[cc, k])],
+    ];
+    let sys = StateSpace::from_tf_matrix(&entries).unwrap();
+    assert_eq!(sys.nstates(), 4);
+    let wn = (k / m).sqrt();
+    for w in [0.0, 1.0, 0.99 * wn, wn, 10.0 * wn] {
+        let s = c(0.0, w);
+        let got = sys.eval(s).unwrap();
+        let want = DMatrix::from_fn(2, 2, |i, j| entries[i][j].eval(s));
+        // Relative to the largest entry (entry (1,0) = c s / den vanishes at s = 0).
+        let e = rel_c(&got, &want);
+        assert!(e <= 1e-10, "at {w}: rel err {e:e}");
+    }
+}
