@@ -1,5 +1,24 @@
 //! MIMO state-space systems `x' = A x + B u, y = C x + D u` (continuous) or
 //! `x[k+1] = A x[k] + B u[k], y[k] = C x[k] + D u[k]` (discrete, period `ts` in seconds).
+//!
+//! Transfer matrix `G(s) = C (sI - A)^-1 B + D` (`z` in place of `s` for discrete systems);
+//! frequencies are angular, rad/s: `s = j omega` or `z = exp(j omega ts)`.
+//!
+//! - Interconnections (all checked for dimensions and equal time bases):
+//!   [`StateSpace::series`] (`next * self`), [`StateSpace::parallel`] (sum),
+//!   [`StateSpace::feedback`] (`u = r -/+ K y`, closed loop `(I +/- G K)^-1 G`),
+//!   [`StateSpace::append`] (block diagonal), [`StateSpace::stack_outputs`],
+//!   [`StateSpace::concat_inputs`], input/output selection and [`StateSpace::negate`].
+//!   State order of a combined system: the first operand's states, then the second's.
+//! - Coordinates: [`StateSpace::similarity`] (`x = T z`) and [`StateSpace::balance`]
+//!   (power-of-two diagonal scaling of `[A B; C 0]`, LAPACK `gebal`/MATLAB `ssbal` style).
+//! - Analysis: [`StateSpace::poles`] (real Schur form of the balanced `A`, iteration-capped),
+//!   [`StateSpace::is_stable`], [`StateSpace::dc_gain`], [`StateSpace::eval`],
+//!   [`StateSpace::freq_response`] (one Hessenberg reduction, then an O(n^2) solve per point).
+//!
+//! Singularity tests: explicit inverses (feedback loop matrix, similarity `T`, DC gain) are
+//! refused when the 1-norm reciprocal condition `1 / (‖M‖_1 ‖M^-1‖_1)` is below `n * eps`;
+//! evaluation points are refused when a pivot of `sI - H` is below `n * eps * (‖H‖_1 + |s|)` (`H` the Hessenberg form of `A`).
 
 use nalgebra::{Complex, DMatrix, Hessenberg, Schur};
 
@@ -440,7 +459,7 @@ impl StateSpace {
     ///
     /// # Errors
     /// [`LtiError::NonFinite`] for a non-finite frequency; [`LtiError::Singular`] if a pivot of
-    /// `sI - H` is below `n * eps * ||sI - H||_1` (the point is numerically a pole).
+    /// `sI - H` is below `n * eps * (‖H‖_1 + |s|)` (the point is numerically a pole).
     pub fn freq_response(&self, omega: &[f64]) -> Result<Vec<DMatrix<Complex<f64>>>, LtiError> {
         let mut ev = HessenbergEvaluator::new(self);
         omega
