@@ -406,3 +406,12 @@ fn lti_ss_zoh_huge_norm_is_refused_not_hung() {
         Err(LtiError::TooLarge { .. })
     ));
 }
+
+#[test]
+fn lti_ss_overflowing_tf_product_is_rejected_downstream() {
+    let big = TransferFunction::new(&[1e200], &[1e-200, 1.0], C).unwrap();
+    let prod = big.series(&big).unwrap();
+    assert!(prod.num().coeffs()[0].is_infinite());
+    assert!(matches!(prod.zeros(), Err(LtiError::NonFinite { .. })));
+    assert!(matches!(prod.to_ss(), Err(LtiError::NonFinite { .. })));
+}

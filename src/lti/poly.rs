@@ -52,6 +52,17 @@ impl Poly {
         }
     }
 
+    /// Strips leading zeros without checking finiteness (results of arithmetic).
+    fn from_vec_stripped(mut v: Vec<f64>) -> Poly {
+        match v.iter().position(|&c| c != 0.0) {
+            Some(first) => {
+                v.drain(..first);
+                Poly { coeffs: v }
+            }
+            None => Poly::zero(),
+        }
+    }
+
     /// The zero polynomial (coefficients `[0]`, degree 0).
     pub fn zero() -> Poly {
         Poly { coeffs: vec![0.0] }
@@ -84,8 +95,16 @@ impl Poly {
     /// included. A constant (including zero) has no roots.
     ///
     /// # Errors
-    /// [`LtiError::NoConvergence`] if the Schur iteration does not converge.
+    /// [`LtiError::NonFinite`] if a coefficient is not finite (after an overflowing
+    /// product), [`LtiError::NoConvergence`] if the Schur iteration does not converge.
     pub fn roots(&self) -> Result<Vec<Complex<f64>>, LtiError> {
+        if let Some(i) = self.coeffs.iter().position(|c| !c.is_finite()) {
+            return Err(LtiError::NonFinite {
+                what: "polynomial",
+                row: i,
+                col: 0,
+            });
+        }
         let n = self.degree();
         if n == 0 {
             return Ok(Vec::new());
@@ -111,7 +130,8 @@ impl Poly {
         Ok(roots)
     }
 
-    /// Product `self * other`.
+    /// Product `self * other`. Overflow gives non-finite coefficients, which
+    /// [`TransferFunction::to_ss`] and [`StateSpace::new`] reject.
     pub fn mul(&self, other: &Poly) -> Poly {
         if self.is_zero() || other.is_zero() {
             return Poly::zero();
@@ -122,7 +142,7 @@ impl Poly {
                 out[i + j] += x * y;
             }
         }
-        Poly::new(&out).unwrap_or_else(|_| Poly::zero())
+        Poly::from_vec_stripped(out)
     }
 
     /// Sum `self + other` (leading zeros of the result stripped; exact cancellation gives
@@ -136,7 +156,7 @@ impl Poly {
         for (k, &c) in other.coeffs.iter().rev().enumerate() {
             out[len - 1 - k] += c;
         }
-        Poly::new(&out).unwrap_or_else(|_| Poly::zero())
+        Poly::from_vec_stripped(out)
     }
 }
 

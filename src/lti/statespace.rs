@@ -18,7 +18,8 @@
 //!
 //! Singularity tests: explicit inverses (feedback loop matrix, similarity `T`, DC gain) are
 //! refused when the 1-norm reciprocal condition `1 / (‖M‖_1 ‖M^-1‖_1)` is below `n * eps`;
-//! evaluation points are refused when a pivot of `sI - H` is below `n * eps * (‖H‖_1 + |s|)` (`H` the Hessenberg form of `A`).
+//! evaluation points are refused when a pivot of `sI - H` is below
+//! `n * eps * (‖H‖_1 + |s|)` (`H` the Hessenberg form of `A`).
 
 use nalgebra::{Complex, DMatrix, Hessenberg, Schur};
 
