@@ -324,13 +324,14 @@ impl TransferFunction {
         StateSpace::new(a, b, c, DMatrix::from_element(1, 1, d0), self.time)
     }
 
-    /// A minimal, well-scaled realization: controller canonical form, common factors removed
-    /// by [`StateSpace::minreal`] (default tolerance), then [`StateSpace::balance`].
+    /// A minimal, well-scaled realization: controller canonical form, [`StateSpace::balance`],
+    /// common factors removed by [`StateSpace::minreal`] (default tolerance), balanced again.
     ///
     /// # Errors
     /// As [`StateSpace::minreal`] (non-convergence of an SVD).
     pub fn to_ss(&self) -> Result<StateSpace, LtiError> {
-        Ok(self.to_ss_canonical()?.minreal(None)?.balance())
+        // Balanced before the rank decisions of minreal too, so that they see sane norms.
+        Ok(self.to_ss_canonical()?.balance().minreal(None)?.balance())
     }
 }
 
