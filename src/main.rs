@@ -14,7 +14,11 @@ use dss_nn::sim::run::run_controller;
 use dss_nn::sim::setup::Setup;
 
 #[derive(Parser)]
-#[command(name = "dss-nn", version, about = "DSS control with adaptive NN feedforward compensation")]
+#[command(
+    name = "dss-nn",
+    version,
+    about = "DSS control with adaptive NN feedforward compensation"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -92,7 +96,10 @@ fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool) -> Result<()> {
         if let dss_nn::sim::run::RunStatus::Diverged { .. } = &r.status {
             eprintln!("warning: {}: {}", c.id(), r.status);
         }
-        texts.push((format!("timeseries-{}.csv", c.id()), files::timeseries_csv(&r, ts)?));
+        texts.push((
+            format!("timeseries-{}.csv", c.id()),
+            files::timeseries_csv(&r, ts)?,
+        ));
         rows.push(files::summarize(&r, ts)?);
     }
     texts.push(("summary.csv".into(), files::summary_csv(&rows)?));
@@ -138,7 +145,10 @@ fn cmd_design(path: &Path, out: Option<PathBuf>, freq_hz: Option<Vec<f64>>) -> R
         None => log_grid(0.1, 100.0, 61),
     };
     let (sc, setup) = load(path)?;
-    let omega: Vec<f64> = freqs.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
+    let omega: Vec<f64> = freqs
+        .iter()
+        .map(|f| 2.0 * std::f64::consts::PI * f)
+        .collect();
     let resp = |name: &str, sys: &dss_nn::lti::StateSpace| {
         sys.freq_response(&omega)
             .with_context(|| format!("frequency response of {name}"))
@@ -150,10 +160,22 @@ fn cmd_design(path: &Path, out: Option<PathBuf>, freq_hz: Option<Vec<f64>>) -> R
     let bode = files::bode_csv(
         &freqs,
         &[
-            BodeEntry { system: "K_y", response: &ky },
-            BodeEntry { system: "K_d", response: &kd },
-            BodeEntry { system: "G1", response: &g1 },
-            BodeEntry { system: "Gu", response: &gu },
+            BodeEntry {
+                system: "K_y",
+                response: &ky,
+            },
+            BodeEntry {
+                system: "K_d",
+                response: &kd,
+            },
+            BodeEntry {
+                system: "G1",
+                response: &g1,
+            },
+            BodeEntry {
+                system: "Gu",
+                response: &gu,
+            },
         ],
     )?;
     let json = design_json(&setup)?;
@@ -192,11 +214,7 @@ fn cmd_design(path: &Path, out: Option<PathBuf>, freq_hz: Option<Vec<f64>>) -> R
 }
 
 fn cplx(v: &[Complex<f64>]) -> serde_json::Value {
-    serde_json::Value::Array(
-        v.iter()
-            .map(|c| serde_json::json!([c.re, c.im]))
-            .collect(),
-    )
+    serde_json::Value::Array(v.iter().map(|c| serde_json::json!([c.re, c.im])).collect())
 }
 
 fn mat(m: &nalgebra::DMatrix<f64>) -> serde_json::Value {

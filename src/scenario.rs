@@ -337,7 +337,10 @@ impl Scenario {
         if self.sample_time > 0.1 {
             return Err(ConfigError::new(
                 "sample_time",
-                format!("{} s is too coarse for a real-time DSS test (max 0.1 s)", self.sample_time),
+                format!(
+                    "{} s is too coarse for a real-time DSS test (max 0.1 s)",
+                    self.sample_time
+                ),
             ));
         }
         self.rig.validate().map_err(|e| e.within("rig"))?;
@@ -354,7 +357,10 @@ impl Scenario {
         self.sensors.validate().map_err(|e| e.within("sensors"))?;
         self.nn.basis.validate().map_err(|e| e.within("nn.basis"))?;
         self.nn.emod.validate().map_err(|e| e.within("nn.emod"))?;
-        self.nn.param_error.validate().map_err(|e| e.within("nn.param_error"))?;
+        self.nn
+            .param_error
+            .validate()
+            .map_err(|e| e.within("nn.param_error"))?;
         positive("nn.weight_bound", self.nn.weight_bound)?;
         if let FChoice::Identity { gain } = self.nn.f {
             finite("nn.f.gain", gain)?;
@@ -367,7 +373,10 @@ impl Scenario {
             }
         }
         if self.controllers.is_empty() {
-            return Err(ConfigError::new("controllers", "list at least one controller"));
+            return Err(ConfigError::new(
+                "controllers",
+                "list at least one controller",
+            ));
         }
         for (i, c) in self.controllers.iter().enumerate() {
             if self.controllers[..i].contains(c) {
@@ -392,7 +401,10 @@ impl Scenario {
 fn validate_tf(tf: &TfPlant) -> Result<(), ConfigError> {
     let shape = |name: &str, m: &Vec<Vec<TfEntry>>| -> Result<(usize, usize), ConfigError> {
         if m.is_empty() || m[0].is_empty() {
-            return Err(ConfigError::new(name, "must be a non-empty matrix of {num, den} entries"));
+            return Err(ConfigError::new(
+                name,
+                "must be a non-empty matrix of {num, den} entries",
+            ));
         }
         let cols = m[0].len();
         for (i, row) in m.iter().enumerate() {
@@ -413,7 +425,11 @@ fn validate_tf(tf: &TfPlant) -> Result<(), ConfigError> {
                 for (k, v) in e.num.iter().chain(e.den.iter()).enumerate() {
                     finite(&format!("{at} coefficient {k}"), *v)?;
                 }
-                let num_deg = e.num.iter().position(|v| *v != 0.0).map(|p| e.num.len() - 1 - p);
+                let num_deg = e
+                    .num
+                    .iter()
+                    .position(|v| *v != 0.0)
+                    .map(|p| e.num.len() - 1 - p);
                 if let Some(nd) = num_deg
                     && nd >= e.den.len() - 1
                 {

@@ -26,7 +26,10 @@ fn cmat(v: &Value, f: usize) -> DMatrix<Complex<f64>> {
 
 /// Max over frequencies and entries of |a - b| / (|b| + 1e-9 max|b|).
 fn max_rel_dev(a: &[DMatrix<Complex<f64>>], b: &[DMatrix<Complex<f64>>]) -> f64 {
-    let scale = b.iter().flat_map(|m| m.iter().map(|c| c.norm())).fold(0.0, f64::max);
+    let scale = b
+        .iter()
+        .flat_map(|m| m.iter().map(|c| c.norm()))
+        .fold(0.0, f64::max);
     let mut worst: f64 = 0.0;
     for (x, y) in a.iter().zip(b) {
         for (u, v) in x.iter().zip(y.iter()) {
@@ -37,7 +40,10 @@ fn max_rel_dev(a: &[DMatrix<Complex<f64>>], b: &[DMatrix<Complex<f64>>]) -> f64 
 }
 
 fn omega(freq_hz: &[f64]) -> Vec<f64> {
-    freq_hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect()
+    freq_hz
+        .iter()
+        .map(|f| 2.0 * std::f64::consts::PI * f)
+        .collect()
 }
 
 fn design(p: &QmParams) -> (DssPlant, LqgDesign, ClosedLoop) {
@@ -77,7 +83,12 @@ fn qm_blocks_match_paper_transfer_functions() {
 #[test]
 fn qm_design_matches_python_control_golden() {
     let g = golden();
-    let freq: Vec<f64> = g["freq_hz"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let freq: Vec<f64> = g["freq_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
     let w = omega(&freq);
     let (plant, d, cl) = design(&QmParams::default());
     assert_eq!(d.augmented().nstates(), 16);
@@ -94,7 +105,9 @@ fn qm_design_matches_python_control_golden() {
     ];
     for (name, sys) in systems {
         let got = sys.freq_response(&w).unwrap();
-        let want: Vec<_> = (0..freq.len()).map(|f| cmat(&g["systems"][name], f)).collect();
+        let want: Vec<_> = (0..freq.len())
+            .map(|f| cmat(&g["systems"][name], f))
+            .collect();
         let dev = max_rel_dev(&got, &want);
         assert!(dev <= 1e-6, "{name}: max relative deviation {dev:e} > 1e-6");
     }
@@ -124,7 +137,9 @@ fn same_poles(a: &[Complex<f64>], b: &[Complex<f64>], tol: f64) -> Result<(), St
             .min_by(|x, y| x.1.total_cmp(&y.1))
             .unwrap();
         if dist > tol * p.norm().max(1.0) {
-            return Err(format!("pole {p} has no partner (closest at distance {dist:e})"));
+            return Err(format!(
+                "pole {p} has no partner (closest at distance {dist:e})"
+            ));
         }
         used[k] = true;
     }
@@ -139,7 +154,12 @@ fn qm_poles_match_golden_and_separation_principle() {
     same_poles(d.lqr_poles(), &poles_of(&g["poles"]["lqr"]), 1e-6).unwrap();
     same_poles(d.kalman_poles(), &poles_of(&g["poles"]["kalman"]), 1e-6).unwrap();
     // Separation: eig(A) of (12) = eig(Abar - Bbar_u K) ∪ eig(Abar - L Cbar).
-    let union: Vec<_> = d.lqr_poles().iter().chain(d.kalman_poles()).copied().collect();
+    let union: Vec<_> = d
+        .lqr_poles()
+        .iter()
+        .chain(d.kalman_poles())
+        .copied()
+        .collect();
     same_poles(cl.poles(), &union, 1e-7).unwrap();
 }
 
@@ -154,7 +174,8 @@ fn qm_high_frequency_gain_of_closed_loop() {
 fn random_similarity(sys: &StateSpace, rng: &mut StdRng) -> StateSpace {
     let n = sys.nstates();
     // Well-conditioned random T = I + 0.3 * random.
-    let t = DMatrix::identity(n, n) + DMatrix::from_fn(n, n, |_, _| 0.3 * (rng.random::<f64>() - 0.5));
+    let t =
+        DMatrix::identity(n, n) + DMatrix::from_fn(n, n, |_, _| 0.3 * (rng.random::<f64>() - 0.5));
     sys.similarity(&t).unwrap()
 }
 
@@ -171,7 +192,10 @@ fn qm_controller_responses_are_realization_independent() {
     .unwrap();
     let d2 = LqgDesign::new(&plant2, &Default::default()).unwrap();
     let (_, d1, _) = design(&p);
-    assert!((d1.k() - d2.k()).norm() > 1e-3 * d1.k().norm(), "gains should change");
+    assert!(
+        (d1.k() - d2.k()).norm() > 1e-3 * d1.k().norm(),
+        "gains should change"
+    );
     let w = omega(&[0.1, 1.0, 2.0, 5.0, 10.0, 30.0, 100.0]);
     for (a, c) in [(d1.k_y(), d2.k_y()), (d1.k_d(), d2.k_d())] {
         let dev = max_rel_dev(&a.freq_response(&w).unwrap(), &c.freq_response(&w).unwrap());
@@ -185,7 +209,10 @@ fn matching_f_residuals_are_reported() {
     let p = cl.lyapunov_p(None).unwrap();
     // P solves Aᵀ P + P A = -I.
     let res = (cl.a.transpose() * &p + &p * &cl.a + DMatrix::identity(32, 32)).norm();
-    assert!(res <= 1e-9 * (2.0 * cl.a.norm() * p.norm()), "Lyapunov residual {res:e}");
+    assert!(
+        res <= 1e-9 * (2.0 * cl.a.norm() * p.norm()),
+        "Lyapunov residual {res:e}"
+    );
     let ls = cl.matching_f(&p, &FChoice::LeastSquares).unwrap();
     let id = cl.matching_f(&p, &FChoice::Identity { gain: 1.0 }).unwrap();
     // Least squares is the best F in the Frobenius sense, so no worse than the identity.
@@ -193,7 +220,12 @@ fn matching_f_residuals_are_reported() {
     assert!(ls.residual > 0.0 && ls.residual <= 1.0);
     assert_eq!(id.f, DMatrix::identity(2, 2));
     // Explicit of the wrong shape is an error naming F.
-    let bad = cl.matching_f(&p, &FChoice::Explicit { rows: vec![vec![1.0]] });
+    let bad = cl.matching_f(
+        &p,
+        &FChoice::Explicit {
+            rows: vec![vec![1.0]],
+        },
+    );
     assert!(bad.unwrap_err().to_string().contains("F"));
     let _ = TimeBase::Continuous;
 }
@@ -205,7 +237,13 @@ fn msd_design_from_transfer_functions_matches_golden() {
     let m = &g["msd"];
     let tf = |name: &str| {
         let e = &m["transfer_functions"][name];
-        let v = |k: &str| -> Vec<f64> { e[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
+        let v = |k: &str| -> Vec<f64> {
+            e[k].as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        };
         let t = TransferFunction::new(&v("num"), &v("den"), TimeBase::Continuous).unwrap();
         StateSpace::from_tf_matrix(&[vec![t]]).unwrap()
     };
@@ -214,7 +252,12 @@ fn msd_design_from_transfer_functions_matches_golden() {
     assert_eq!(aug.block_sizes, [3, 2, 1]);
     let d = LqgDesign::new(&plant, &Default::default()).unwrap();
     let cl = ClosedLoop::new(&d).unwrap();
-    let freq: Vec<f64> = m["freq_hz"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let freq: Vec<f64> = m["freq_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
     let w = omega(&freq);
     for (name, sys) in [
         ("K_y", d.k_y()),
@@ -224,7 +267,9 @@ fn msd_design_from_transfer_functions_matches_golden() {
         ("GCL_uf", cl.g_y_neg_uf()),
     ] {
         let got = sys.freq_response(&w).unwrap();
-        let want: Vec<_> = (0..freq.len()).map(|f| cmat(&m["systems"][name], f)).collect();
+        let want: Vec<_> = (0..freq.len())
+            .map(|f| cmat(&m["systems"][name], f))
+            .collect();
         let dev = max_rel_dev(&got, &want);
         assert!(dev <= 1e-6, "msd {name}: max relative deviation {dev:e}");
     }

@@ -54,7 +54,8 @@ fn nominal_simulation_equals_independent_discrete_composition() {
     m.view_mut((ip, 0), (6, nx)).add_assign(&(&gap * &h_u));
     m.view_mut((iu, 0), (2, nx)).copy_from(&h_u);
     m.view_mut((iw, iw), (4, 4)).add_assign(&phw);
-    m.view_mut((iw, 0), (4, nx)).add_assign(&(gaw.columns(2, 2) * &h_f));
+    m.view_mut((iw, 0), (4, nx))
+        .add_assign(&(gaw.columns(2, 2) * &h_f));
     nd.view_mut((iw, 0), (4, 2)).copy_from(&gaw.columns(0, 2));
     m.view_mut((ic, ic), (nc, nc)).add_assign(&c.a);
     m.view_mut((ic, 0), (nc, nx)).add_assign(&(&c.b_y * &h_y));
@@ -72,7 +73,10 @@ fn nominal_simulation_equals_independent_discrete_composition() {
         }
         x = &m * &x + &nd * d;
     }
-    assert!(scale > 1e-5, "the error signal is not trivially small ({scale:e})");
+    assert!(
+        scale > 1e-5,
+        "the error signal is not trivially small ({scale:e})"
+    );
     assert!(
         worst <= 1e-9 * scale,
         "simulation vs composition: max |dy| = {worst:e}, max |y| = {scale:e}"

@@ -161,11 +161,7 @@ impl ClosedLoop {
     /// # Errors
     /// [`DesignError::MatchingF`] for a wrong-shaped or non-finite explicit matrix, or
     /// `Identity` with nu != ny; [`DesignError::Lti`] if `P` cannot be computed.
-    pub fn matching_f(
-        &self,
-        p: &DMatrix<f64>,
-        choice: &FChoice,
-    ) -> Result<MatchingF, DesignError> {
+    pub fn matching_f(&self, p: &DMatrix<f64>, choice: &FChoice) -> Result<MatchingF, DesignError> {
         let (nu, ny) = (self.b_u.ncols(), self.c.nrows());
         let pb = p * &self.b_u;
         let f = match choice {
@@ -176,7 +172,9 @@ impl ClosedLoop {
                     )));
                 }
                 if !gain.is_finite() {
-                    return Err(DesignError::MatchingF(format!("gain must be finite, got {gain}")));
+                    return Err(DesignError::MatchingF(format!(
+                        "gain must be finite, got {gain}"
+                    )));
                 }
                 DMatrix::identity(nu, ny) * *gain
             }

@@ -116,17 +116,14 @@ impl DssPlant {
 
     /// The augmented realization (36).
     pub fn augmented(&self) -> Augmented {
-        let (n0, n1, n2) = (
-            self.g0.nstates(),
-            self.g1.nstates(),
-            self.g2.nstates(),
-        );
+        let (n0, n1, n2) = (self.g0.nstates(), self.g1.nstates(), self.g2.nstates());
         let n = n0 + n1 + n2;
         let (nu, nd, ny) = (self.g0.ninputs(), self.g1.ninputs(), self.g1.noutputs());
         let mut a = DMatrix::zeros(n, n);
         a.view_mut((0, 0), (n0, n0)).copy_from(self.g0.a());
         a.view_mut((n0, n0), (n1, n1)).copy_from(self.g1.a());
-        a.view_mut((n0 + n1, n0 + n1), (n2, n2)).copy_from(self.g2.a());
+        a.view_mut((n0 + n1, n0 + n1), (n2, n2))
+            .copy_from(self.g2.a());
         let mut b_u = DMatrix::zeros(n, nu);
         b_u.view_mut((0, 0), (n0, nu)).copy_from(self.g0.b());
         b_u.view_mut((n0 + n1, 0), (n2, nu)).copy_from(self.g2.b());
@@ -135,7 +132,8 @@ impl DssPlant {
         let mut c = DMatrix::zeros(ny, n);
         c.view_mut((0, 0), (ny, n0)).copy_from(&(-self.g0.c()));
         c.view_mut((0, n0), (ny, n1)).copy_from(self.g1.c());
-        c.view_mut((0, n0 + n1), (ny, n2)).copy_from(&(-self.g2.c()));
+        c.view_mut((0, n0 + n1), (ny, n2))
+            .copy_from(&(-self.g2.c()));
         Augmented {
             a,
             b_u,

@@ -158,11 +158,7 @@ impl LqgDesign {
     }
     /// The whole 2-DOF controller with inputs `[d; y]`: `(A_c, [Bbar_d, L], -K, 0)`.
     pub fn controller(&self) -> StateSpace {
-        let (n, nd, ny) = (
-            self.a_c.nrows(),
-            self.aug.b_d.ncols(),
-            self.l.ncols(),
-        );
+        let (n, nd, ny) = (self.a_c.nrows(), self.aug.b_d.ncols(), self.l.ncols());
         let mut b = DMatrix::zeros(n, nd + ny);
         b.view_mut((0, 0), (n, nd)).copy_from(&self.aug.b_d);
         b.view_mut((0, nd), (n, ny)).copy_from(&self.l);

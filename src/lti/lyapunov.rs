@@ -63,11 +63,14 @@ pub fn real_schur(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LtiE
         return Ok((DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)));
     }
     let max_niter = 100 * n.max(10);
-    let schur =
-        Schur::try_new(m.clone(), f64::EPSILON, max_niter).ok_or(LtiError::NoConvergence {
-            what: "real Schur (implicit double-shift QR)",
-            iterations: max_niter,
-        })?;
+    // nalgebra's deflation test with eps = machine epsilon can stall on matrices whose
+    // entries span many decades (the 32-state closed loop (12) of the QM rig does); retry
+    // with a slightly looser deflation threshold. Callers check the residual of what they
+    // solve, so the accuracy of the result is still verified.
+    let schur = schur_with_fallback(m, max_niter).ok_or(LtiError::NoConvergence {
+        what: "real Schur (implicit double-shift QR)",
+        iterations: max_niter,
+    })?;
     let (u, mut t) = schur.unpack();
     for j in 0..n {
         for i in (j + 2)..n {
@@ -90,6 +93,17 @@ pub fn real_schur(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LtiE
         });
     }
     Ok((u, t))
+}
+
+/// nalgebra's real Schur with an iteration limit, retried with a looser deflation
+/// threshold (8 and 64 machine epsilons) when the strict one stalls.
+pub(crate) fn schur_with_fallback(
+    m: &DMatrix<f64>,
+    max_niter: usize,
+) -> Option<Schur<f64, nalgebra::Dyn>> {
+    [f64::EPSILON, 8.0 * f64::EPSILON, 64.0 * f64::EPSILON]
+        .iter()
+        .find_map(|&eps| Schur::try_new(m.clone(), eps, max_niter))
 }
 
 /// Diagonal blocks `(start, size)` of an upper quasi-triangular matrix: any nonzero

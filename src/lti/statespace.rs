@@ -707,10 +707,11 @@ pub(crate) fn eigenvalues(
         &t,
     );
     let max_iter = SCHUR_ITER_PER_STATE * n.max(1);
-    let schur = Schur::try_new(ab, f64::EPSILON, max_iter).ok_or(LtiError::NoConvergence {
-        what,
-        iterations: max_iter,
-    })?;
+    let schur =
+        super::lyapunov::schur_with_fallback(&ab, max_iter).ok_or(LtiError::NoConvergence {
+            what,
+            iterations: max_iter,
+        })?;
     Ok(schur.complex_eigenvalues().iter().copied().collect())
 }
 

@@ -258,7 +258,11 @@ impl QmParams {
     pub fn transfer_matrices(
         &self,
         s: Complex<f64>,
-    ) -> (DMatrix<Complex<f64>>, DMatrix<Complex<f64>>, DMatrix<Complex<f64>>) {
+    ) -> (
+        DMatrix<Complex<f64>>,
+        DMatrix<Complex<f64>>,
+        DMatrix<Complex<f64>>,
+    ) {
         let (p1, p2, p3) = self.p_coeffs();
         let m3 = [self.m31(), self.m32()];
         let one = Complex::new(1.0, 0.0);
@@ -266,8 +270,11 @@ impl QmParams {
             (s * self.c_wheel[j] + self.k_wheel[j])
                 / (s * s * self.m_wheel[j] + s * self.c_wheel[j] + self.k_wheel[j])
         };
-        let gyf = |j: usize| one / (s * s * self.m_wheel[j] + s * self.c_wheel[j] + self.k_wheel[j]);
-        let g3 = |j: usize| (s * self.c3[j] + self.k3[j]) / (s * s * m3[j] + s * self.c3[j] + self.k3[j]);
+        let gyf =
+            |j: usize| one / (s * s * self.m_wheel[j] + s * self.c_wheel[j] + self.k_wheel[j]);
+        let g3 = |j: usize| {
+            (s * self.c3[j] + self.k3[j]) / (s * s * m3[j] + s * self.c3[j] + self.k3[j])
+        };
         let ga = |j: usize| one * self.actuator_gain[j] / (s + self.actuator_pole[j]);
         let pm = [[p2, p3], [p3, p1]];
         let mut g0 = DMatrix::zeros(2, 2);

@@ -24,7 +24,12 @@ impl DiscreteBlock {
     }
 
     /// From discrete matrices (shapes must agree).
-    pub fn from_matrices(a: DMatrix<f64>, b: DMatrix<f64>, c: DMatrix<f64>, d: DMatrix<f64>) -> Self {
+    pub fn from_matrices(
+        a: DMatrix<f64>,
+        b: DMatrix<f64>,
+        c: DMatrix<f64>,
+        d: DMatrix<f64>,
+    ) -> Self {
         let n = a.nrows();
         Self {
             a,

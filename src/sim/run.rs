@@ -230,7 +230,12 @@ pub fn run_controller(
                     x_est.rows_mut(n_plant, nc).copy_from(&xh);
                 }
             }
-            let st = nn.step(d.as_slice(), y.as_slice(), x_est.as_slice(), uf.as_mut_slice());
+            let st = nn.step(
+                d.as_slice(),
+                y.as_slice(),
+                x_est.as_slice(),
+                uf.as_mut_slice(),
+            );
             match st {
                 NnStatus::Ok => {}
                 NnStatus::Diverged { reason } => {
@@ -239,7 +244,11 @@ pub fn run_controller(
                         reason: format!("NN compensator: {reason}"),
                     };
                 }
-                NnStatus::LengthMismatch { what, expected, got } => {
+                NnStatus::LengthMismatch {
+                    what,
+                    expected,
+                    got,
+                } => {
                     return Err(RunError::Channels(format!(
                         "NN compensator {what}: expected {expected}, got {got}"
                     )));
@@ -253,9 +262,7 @@ pub fn run_controller(
             }
         }
         u += &uf;
-        if status == RunStatus::Completed
-            && !(y.iter().chain(u.iter()).all(|v| v.is_finite()))
-        {
+        if status == RunStatus::Completed && !(y.iter().chain(u.iter()).all(|v| v.is_finite())) {
             status = RunStatus::Diverged {
                 t,
                 reason: "non-finite DSS error or control".into(),

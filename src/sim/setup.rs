@@ -3,11 +3,11 @@
 
 use nalgebra::DMatrix;
 
-use crate::design::{ClosedLoop, DesignError, DssPlant, LqgDesign, MatchingF};
 use crate::design::DiscreteController;
+use crate::design::{ClosedLoop, DesignError, DssPlant, LqgDesign, MatchingF};
+use crate::lti::poly::TransferFunction;
 use crate::lti::riccati::lqe;
 use crate::lti::{LtiError, StateSpace, TimeBase};
-use crate::lti::poly::TransferFunction;
 use crate::scenario::{PlantKind, Scenario, TfEntry};
 
 use super::lti_block::DiscreteBlock;
@@ -64,12 +64,13 @@ fn tf_matrix(name: &str, m: &[Vec<TfEntry>]) -> Result<StateSpace, SetupError> {
     for (i, row) in m.iter().enumerate() {
         let mut r = Vec::with_capacity(row.len());
         for (j, e) in row.iter().enumerate() {
-            let tf = TransferFunction::new(&e.num, &e.den, TimeBase::Continuous).map_err(|source| {
-                SetupError::Realization {
-                    block: format!("tf.{name}[{i}][{j}]"),
-                    source,
-                }
-            })?;
+            let tf =
+                TransferFunction::new(&e.num, &e.den, TimeBase::Continuous).map_err(|source| {
+                    SetupError::Realization {
+                        block: format!("tf.{name}[{i}][{j}]"),
+                        source,
+                    }
+                })?;
             r.push(tf);
         }
         rows.push(r);
