@@ -6,7 +6,7 @@
 
 use dss_nn::nn::{
     BasisConfig, Divergence, EModLaw, LawConfig, NnCompensator, NnStatus, ParamErrorLaw,
-    SigmoidBasis,
+    SigmoidBasis, WeightIntegrator,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -94,7 +94,13 @@ fn param_error_three_steps_by_hand() {
     // nx = 2, nu = ny = 1, N = 1 (nd = 1, one tap, no bias): Phi = S(d(k)).
     let b = basis(1, 1, 1, false);
     let (ts, k, l, gamma, sigma) = (0.01, 0.02, 5.0, 2.0, 0.7);
-    let law = LawConfig::ParamError(ParamErrorLaw { gamma, sigma, k, l });
+    let law = LawConfig::ParamError(ParamErrorLaw {
+        gamma,
+        sigma,
+        k,
+        l,
+        integrator: WeightIntegrator::Euler,
+    });
     let a = [[-1.0, 0.5], [0.0, -2.0]];
     let bu = [1.0, 0.5];
     let fgain = 1.5;
@@ -207,6 +213,7 @@ fn exact_filters_match_first_order_step_response() {
             sigma: 1.0,
             k,
             l: 100.0,
+            integrator: WeightIntegrator::Euler,
         });
         let a = DMatrix::from_element(1, 1, -1.0);
         let bu = DMatrix::from_element(1, 1, 1.0);
@@ -236,6 +243,7 @@ fn run_l(d_of_t: impl Fn(f64) -> [f64; 2], steps: usize) -> (NnCompensator, f64)
         sigma: 1.0,
         k: 0.01,
         l: 2.0,
+        integrator: WeightIntegrator::Euler,
     });
     let a = DMatrix::from_element(1, 1, -1.0);
     let bu = DMatrix::from_element(1, 2, 1.0);
@@ -356,6 +364,7 @@ fn coordinate_invariance() {
         sigma: 50.0,
         k: 0.01,
         l: 10.0,
+        integrator: WeightIntegrator::Euler,
     });
     let t = orthogonal(3, 7);
     assert!((&t.transpose() * &t - DMatrix::identity(3, 3)).abs().max() < 1e-14);
@@ -528,4 +537,117 @@ fn constructor_rejects_bad_dimensions() {
     )
     .unwrap_err();
     assert_eq!(e.to_string(), "A has a non-finite entry at (1, 2)");
+}
+
+#[test]
+fn param_error_semi_implicit_three_steps_by_hand() {
+    // Same setting as the Euler test; the weight step is backward Euler in the L W G term:
+    // W+ (1 + ts gamma sigma L G) = W + ts gamma (Phi F y + sigma Q^T B_u), G = B_u^T B_u.
+    let b = basis(1, 1, 1, false);
+    let (ts, k, l, gamma, sigma) = (0.01, 0.02, 5.0, 2.0, 0.7);
+    let law = LawConfig::ParamError(ParamErrorLaw {
+        gamma,
+        sigma,
+        k,
+        l,
+        integrator: WeightIntegrator::SemiImplicit,
+    });
+    let a = [[-1.0, 0.5], [0.0, -2.0]];
+    let bu = [1.0, 0.5];
+    let fgain = 1.5;
+    let am = DMatrix::from_row_slice(2, 2, &[a[0][0], a[0][1], a[1][0], a[1][1]]);
+    let bm = DMatrix::from_column_slice(2, 1, &bu);
+    let mut nn = NnCompensator::new(
+        &b,
+        &law,
+        DMatrix::from_element(1, 1, fgain),
+        &am,
+        &bm,
+        ts,
+        1e6,
+    )
+    .unwrap();
+    let ds = [1.0, -0.5, 2.0];
+    let ys = [0.4, -0.2, 0.3];
+    let xs = [[0.3, -0.2], [0.1, 0.4], [-0.2, 0.1]];
+    let af = (-ts / k).exp();
+    let al = (-l * ts).exp();
+    let bl = (1.0 - al) / l;
+    let g = bu[0] * bu[0] + bu[1] * bu[1];
+    let (mut w, mut lm, mut pf) = (0.0_f64, 0.0_f64, 0.0_f64);
+    let (mut xf, mut q) = ([0.0_f64; 2], [0.0_f64; 2]);
+    let mut uf = [0.0];
+    for step in 0..3 {
+        assert_eq!(
+            nn.step(&[ds[step]], &[ys[step]], &xs[step], &mut uf),
+            NnStatus::Ok
+        );
+        let phi = s(ds[step]);
+        assert!(close(uf[0], w * phi, 1e-15));
+        let qtb = q[0] * bu[0] + q[1] * bu[1];
+        let rhs = w + ts * gamma * (phi * ys[step] * fgain + sigma * qtb);
+        let w_next = rhs / (1.0 + ts * gamma * sigma * lm * g);
+        let x = xs[step];
+        let br = [
+            (x[0] - xf[0]) / k - (a[0][0] * xf[0] + a[0][1] * xf[1]) + bu[0] * w * pf,
+            (x[1] - xf[1]) / k - (a[1][0] * xf[0] + a[1][1] * xf[1]) + bu[1] * w * pf,
+        ];
+        q = [al * q[0] + bl * br[0] * pf, al * q[1] + bl * br[1] * pf];
+        lm = al * lm + bl * pf * pf;
+        xf = [
+            af * xf[0] + (1.0 - af) * x[0],
+            af * xf[1] + (1.0 - af) * x[1],
+        ];
+        pf = af * pf + (1.0 - af) * phi;
+        w = w_next;
+        assert!(close(nn.weights()[(0, 0)], w, 1e-14), "W at step {step}");
+    }
+    assert!(lm > 0.0);
+}
+
+#[test]
+fn param_error_semi_implicit_is_stable_where_euler_is_not() {
+    // A stiff parameter-error term: ts gamma sigma lambda(L) lambda(G) >> 2. Forward Euler
+    // blows up; the semi-implicit step stays bounded and settles.
+    let b = basis(1, 1, 1, false);
+    let am = DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, -2.0]);
+    let bm = DMatrix::from_column_slice(2, 1, &[300.0, 100.0]);
+    let run = |integrator| {
+        let law = LawConfig::ParamError(ParamErrorLaw {
+            gamma: 5.5,
+            sigma: 1.0,
+            k: 0.001,
+            l: 100.0,
+            integrator,
+        });
+        let mut nn = NnCompensator::new(
+            &b,
+            &law,
+            DMatrix::from_element(1, 1, 1.0),
+            &am,
+            &bm,
+            1e-3,
+            1e6,
+        )
+        .unwrap();
+        let mut uf = [0.0];
+        for k in 0..5000 {
+            let t = k as f64 * 1e-3;
+            let d = (2.0 * std::f64::consts::PI * 3.0 * t).sin();
+            let x = [0.01 * d, -0.02 * d];
+            if !nn.step(&[d], &[0.001 * d], &x, &mut uf).is_ok() {
+                return None;
+            }
+        }
+        Some(nn.weights()[(0, 0)])
+    };
+    // The stiffness of this case, computed: lambda(G) = 1e5, lambda(L) ~ 0.8^2 / 100.
+    assert!(1e-3 * 5.5 * 1.0 * (0.8f64 * 0.8 / 100.0) * 1e5 > 2.0);
+    assert_eq!(
+        run(WeightIntegrator::Euler),
+        None,
+        "forward Euler should diverge"
+    );
+    let w = run(WeightIntegrator::SemiImplicit).expect("semi-implicit stays bounded");
+    assert!(w.is_finite() && w.abs() < 10.0, "W = {w}");
 }

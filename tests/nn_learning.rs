@@ -10,6 +10,7 @@
 
 use dss_nn::nn::{
     BasisConfig, EModLaw, LawConfig, NnCompensator, ParamErrorLaw, SigmoidBasis, TapHistory,
+    WeightIntegrator,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -176,6 +177,7 @@ fn both_laws_learn_the_matched_disturbance() {
         sigma: 5.0,
         k: 0.01,
         l: 1.0,
+        integrator: WeightIntegrator::Euler,
     });
     let open = simulate(None, SECONDS);
     let r18 = emod_run();
@@ -210,6 +212,7 @@ fn paper_filter_constants_need_sigma_scaled_with_l() {
                 sigma,
                 k: 0.001,
                 l: 100.0,
+                integrator: WeightIntegrator::Euler,
             })),
             SECONDS,
         )

@@ -21,7 +21,7 @@
 //! evaluation points are refused when a pivot of `sI - H` is below
 //! `n * eps * (‖H‖_1 + |s|)` (`H` the Hessenberg form of `A`).
 
-use nalgebra::{Complex, DMatrix, Hessenberg, Schur};
+use nalgebra::{Complex, DMatrix, Hessenberg};
 
 use super::LtiError;
 use super::error::{check_finite, check_shape, check_square};
