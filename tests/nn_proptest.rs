@@ -34,7 +34,7 @@ proptest! {
         let cfg = BasisConfig { taps, tap_spacing: spacing, bias, b: 0.5, ..BasisConfig::default() };
         let basis = SigmoidBasis::new(&cfg, 2).unwrap();
         let law = if param_error {
-            LawConfig::ParamError(ParamErrorLaw { gamma, sigma, k, l })
+            LawConfig::ParamError(ParamErrorLaw { gamma, sigma, k, l, ..ParamErrorLaw::default() })
         } else {
             LawConfig::EMod(EModLaw { gamma, sigma })
         };

@@ -10,6 +10,8 @@ use dss_nn::lti::discretize::zoh_matrices;
 use dss_nn::scenario::{ControllerKind, Scenario};
 use dss_nn::sim::run::{RunStatus, run_controller};
 use dss_nn::sim::setup::{Setup, build_truth};
+use std::ops::AddAssign;
+
 use nalgebra::{DMatrix, DVector};
 
 fn nominal() -> Scenario {
