@@ -66,7 +66,7 @@ fn qm_blocks_match_paper_transfer_functions() {
         Complex::new(0.5, 200.0),
         Complex::new(0.0, 600.0),
     ] {
-        let (g0, g1, g2) = p.transfer_matrices(s);
+        let [g0, g1, g2] = p.transfer_matrices(s);
         for (name, sys, want) in [("G0", &b.g0, g0), ("G1", &b.g1, g1), ("G2", &b.g2, g2)] {
             let got = sys.eval(s).unwrap();
             let scale = want.iter().map(|c| c.norm()).fold(0.0, f64::max);

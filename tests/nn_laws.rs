@@ -611,7 +611,7 @@ fn param_error_semi_implicit_is_stable_where_euler_is_not() {
     // blows up; the semi-implicit step stays bounded and settles.
     let b = basis(1, 1, 1, false);
     let am = DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, -2.0]);
-    let bm = DMatrix::from_column_slice(2, 1, &[300.0, 100.0]);
+    let bm = DMatrix::from_column_slice(2, 1, &[1000.0, 300.0]);
     let run = |integrator| {
         let law = LawConfig::ParamError(ParamErrorLaw {
             gamma: 5.5,
@@ -639,15 +639,15 @@ fn param_error_semi_implicit_is_stable_where_euler_is_not() {
                 return None;
             }
         }
-        Some(nn.weights()[(0, 0)])
+        Some((nn.weights()[(0, 0)], nn.l_matrix().unwrap()[(0, 0)]))
     };
-    // The stiffness of this case, computed: lambda(G) = 1e5, lambda(L) ~ 0.8^2 / 100.
-    assert!(1e-3 * 5.5 * 1.0 * (0.8f64 * 0.8 / 100.0) * 1e5 > 2.0);
     assert_eq!(
         run(WeightIntegrator::Euler),
         None,
         "forward Euler should diverge"
     );
-    let w = run(WeightIntegrator::SemiImplicit).expect("semi-implicit stays bounded");
+    let (w, l) = run(WeightIntegrator::SemiImplicit).expect("semi-implicit stays bounded");
+    // The case is stiff: ts gamma sigma lambda(L) lambda(G) with lambda(G) = |B_u|^2 = 1.09e6.
+    assert!(1e-3 * 5.5 * l * 1.09e6 > 2.0, "not stiff: L = {l}");
     assert!(w.is_finite() && w.abs() < 10.0, "W = {w}");
 }

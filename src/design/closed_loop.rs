@@ -105,7 +105,7 @@ impl ClosedLoop {
         .map_err(DesignError::lti("closed loop (12)"))?;
         let poles = sys.poles().map_err(DesignError::lti("closed-loop poles"))?;
         let max_real_part = poles.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
-        if !(max_real_part < 0.0) {
+        if max_real_part.is_nan() || max_real_part >= 0.0 {
             return Err(DesignError::Assumption1 { max_real_part });
         }
         Ok(Self {

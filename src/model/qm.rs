@@ -255,14 +255,8 @@ impl QmParams {
 
     /// Direct evaluation of the paper's transfer-function matrices `(G0, G1, G2)` at a complex
     /// frequency `s` (eqs. (3)-(10)), independent of any realization: the reference for tests.
-    pub fn transfer_matrices(
-        &self,
-        s: Complex<f64>,
-    ) -> (
-        DMatrix<Complex<f64>>,
-        DMatrix<Complex<f64>>,
-        DMatrix<Complex<f64>>,
-    ) {
+    /// Returns `[G0, G1, G2]`.
+    pub fn transfer_matrices(&self, s: Complex<f64>) -> [DMatrix<Complex<f64>>; 3] {
         let (p1, p2, p3) = self.p_coeffs();
         let m3 = [self.m31(), self.m32()];
         let one = Complex::new(1.0, 0.0);
@@ -287,6 +281,6 @@ impl QmParams {
                 g0[(i, j)] = gyf(i) * pm[i][j] * s * s * g3(j) * ga(j);
             }
         }
-        (g0, g1, g2)
+        [g0, g1, g2]
     }
 }
