@@ -1,17 +1,12 @@
 //! `dss-nn` command-line interface: `run` a closed-loop DSS test from a scenario, or
 //! `design` the controller and write its frequency responses.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
-use nalgebra::Complex;
 
-use dss_nn::scenario::Scenario;
-use dss_nn::sim::files::{self, BodeEntry};
-use dss_nn::sim::run::run_controller;
-use dss_nn::sim::setup::Setup;
+mod cli;
 
 #[derive(Parser)]
 #[command(
@@ -58,12 +53,12 @@ fn main() -> ExitCode {
             scenario,
             out,
             quiet,
-        } => cmd_run(&scenario, out, quiet),
+        } => cli::run::cmd_run(&scenario, out, quiet),
         Command::Design {
             scenario,
             out,
             freq_hz,
-        } => cmd_design(&scenario, out, freq_hz),
+        } => cli::design::cmd_design(&scenario, out, freq_hz),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -72,187 +67,4 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
-}
-
-fn load(path: &Path) -> Result<(Scenario, Setup)> {
-    let sc = Scenario::load(path)?;
-    let setup = Setup::new(&sc).with_context(|| format!("designing {}", path.display()))?;
-    Ok((sc, setup))
-}
-
-fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool) -> Result<()> {
-    let (sc, setup) = load(path)?;
-    let base = path.parent().unwrap_or(Path::new("."));
-    let signal = dss_nn::signal::build_signal(&sc.signal, base)
-        .with_context(|| format!("{}: signal", path.display()))?;
-    let mut truth = dss_nn::sim::setup::build_truth(&sc, &setup)
-        .with_context(|| format!("{}", path.display()))?;
-    let ts = sc.sample_time;
-    let mut texts = Vec::new();
-    let mut rows = Vec::new();
-    for &c in &sc.controllers {
-        let r = run_controller(&setup, c, truth.as_mut(), signal.as_ref())
-            .with_context(|| format!("running {}", c.id()))?;
-        if let dss_nn::sim::run::RunStatus::Diverged { .. } = &r.status {
-            eprintln!("warning: {}: {}", c.id(), r.status);
-        }
-        texts.push((
-            format!("timeseries-{}.csv", c.id()),
-            files::timeseries_csv(&r, ts)?,
-        ));
-        rows.push(files::summarize(&r, ts)?);
-    }
-    texts.push(("summary.csv".into(), files::summary_csv(&rows)?));
-    let dir = out.unwrap_or_else(|| sc.output_dir());
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    for (name, text) in &texts {
-        files::write_file(&dir, name, text)?;
-    }
-    if !quiet {
-        println!("scenario {} -> {}", sc.name, dir.display());
-        println!(
-            "{:<20} {:>13} {:>13} {:>13}  status",
-            "controller", "ISE y1", "ISE y2", "ISE total"
-        );
-        for r in &rows {
-            println!(
-                "{:<20} {:>13.4e} {:>13.4e} {:>13.4e}  {}",
-                r.controller,
-                r.ise.first().copied().unwrap_or(0.0),
-                r.ise.get(1).copied().unwrap_or(0.0),
-                r.ise_total,
-                r.status
-            );
-        }
-    }
-    Ok(())
-}
-
-fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
-        .collect()
-}
-
-fn cmd_design(path: &Path, out: Option<PathBuf>, freq_hz: Option<Vec<f64>>) -> Result<()> {
-    let freqs = match freq_hz {
-        Some(f) => {
-            if f.is_empty() || f.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-                bail!("--freq-hz: frequencies must be finite and > 0, got {f:?}");
-            }
-            f
-        }
-        None => log_grid(0.1, 100.0, 61),
-    };
-    let (sc, setup) = load(path)?;
-    let omega: Vec<f64> = freqs
-        .iter()
-        .map(|f| 2.0 * std::f64::consts::PI * f)
-        .collect();
-    let resp = |name: &str, sys: &dss_nn::lti::StateSpace| {
-        sys.freq_response(&omega)
-            .with_context(|| format!("frequency response of {name}"))
-    };
-    let ky = resp("K_y", &setup.design.k_y())?;
-    let kd = resp("K_d", &setup.design.k_d())?;
-    let g1 = resp("G1", setup.plant.g1())?;
-    let gu = resp("Gu", &setup.plant.gu()?)?;
-    let bode = files::bode_csv(
-        &freqs,
-        &[
-            BodeEntry {
-                system: "K_y",
-                response: &ky,
-            },
-            BodeEntry {
-                system: "K_d",
-                response: &kd,
-            },
-            BodeEntry {
-                system: "G1",
-                response: &g1,
-            },
-            BodeEntry {
-                system: "Gu",
-                response: &gu,
-            },
-        ],
-    )?;
-    let json = design_json(&setup)?;
-    let dir = out.unwrap_or_else(|| sc.output_dir().join("design"));
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    files::write_file(&dir, "bode.csv", &bode)?;
-    files::write_file(&dir, "design.json", &json)?;
-
-    let cl = &setup.closed_loop;
-    let poles = cl.poles();
-    let slow = poles.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
-    let fast = poles.iter().map(|p| p.re).fold(f64::INFINITY, f64::min);
-    let aug = setup.design.augmented();
-    println!("scenario {} -> {}", sc.name, dir.display());
-    println!(
-        "augmented system (36): {} states (x0 {}, x1 {}, x2 {}); closed loop (12): {} states",
-        aug.nstates(),
-        aug.block_sizes[0],
-        aug.block_sizes[1],
-        aug.block_sizes[2],
-        cl.nstates()
-    );
-    println!(
-        "closed-loop poles: slowest real part {slow:.4} rad/s, fastest {fast:.4} rad/s (Assumption 1 holds)"
-    );
-    println!(
-        "matching condition P B_u = C^T F^T: relative residual {:.3e}{}",
-        setup.f.residual,
-        if setup.f.residual > 0.1 {
-            " (large: the condition is not met; F only sets the gradient direction of (18))"
-        } else {
-            ""
-        }
-    );
-    Ok(())
-}
-
-fn cplx(v: &[Complex<f64>]) -> serde_json::Value {
-    serde_json::Value::Array(v.iter().map(|c| serde_json::json!([c.re, c.im])).collect())
-}
-
-fn mat(m: &nalgebra::DMatrix<f64>) -> serde_json::Value {
-    serde_json::Value::Array(
-        (0..m.nrows())
-            .map(|i| serde_json::json!((0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()))
-            .collect(),
-    )
-}
-
-fn design_json(setup: &Setup) -> Result<String> {
-    let aug = setup.design.augmented();
-    let cl = &setup.closed_loop;
-    let mut poles = cl.poles().to_vec();
-    poles.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
-    let v = serde_json::json!({
-        "scenario": setup.scenario.name,
-        "sample_time_s": setup.scenario.sample_time,
-        "dimensions": {
-            "augmented_states": aug.nstates(),
-            "block_states": {"x0": aug.block_sizes[0], "x1": aug.block_sizes[1], "x2": aug.block_sizes[2]},
-            "closed_loop_states": cl.nstates(),
-            "inputs_u": aug.ninputs(), "excitations_d": aug.nexcitations(), "outputs_y": aug.noutputs(),
-        },
-        "closed_loop_poles": cplx(&poles),
-        "lqr_poles": cplx(setup.design.lqr_poles()),
-        "kalman_poles": cplx(setup.design.kalman_poles()),
-        "matching_residual": setup.f.residual,
-        "realization_dependent": {
-            "note": "K, L and F depend on the state coordinates of the blocks; the frequency responses of K_y, K_d and the poles do not",
-            "K": mat(setup.design.k()),
-            "L": mat(setup.design.l()),
-            "F": mat(&setup.f.f),
-        },
-    });
-    let s = serde_json::to_string_pretty(&v)?;
-    if s.contains("null") {
-        bail!("design.json would contain a non-finite value (serialized as null)");
-    }
-    Ok(s + "\n")
 }

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use dss_nn::lti::discretize::zoh_matrices;
 use dss_nn::scenario::{ControllerKind, Scenario};
-use dss_nn::sim::run::{RunStatus, run_controller};
+use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
 use dss_nn::sim::setup::{Setup, build_truth};
 use std::ops::AddAssign;
 
@@ -25,7 +25,14 @@ fn nominal_simulation_equals_independent_discrete_composition() {
     let setup = Setup::new(&sc).unwrap();
     let signal = dss_nn::signal::build_signal(&sc.signal, Path::new(".")).unwrap();
     let mut truth = build_truth(&sc, &setup).unwrap();
-    let r = run_controller(&setup, ControllerKind::Lqr, truth.as_mut(), signal.as_ref()).unwrap();
+    let r = run_controller(
+        &setup,
+        ControllerKind::Lqr,
+        truth.as_mut(),
+        signal.as_ref(),
+        &mut Quiet,
+    )
+    .unwrap();
     assert_eq!(r.status, RunStatus::Completed);
     let n = r.trace.len();
     assert_eq!(n, 20001);

@@ -131,6 +131,22 @@ pub enum RunError {
     Channels(String),
 }
 
+/// Observes a run without taking part in it (progress bars, logging).
+pub trait RunObserver {
+    /// Called every [`RunObserver::EVERY`] samples and at the end with the samples done and
+    /// the total.
+    fn progress(&mut self, _done: usize, _total: usize) {}
+}
+
+impl dyn RunObserver {
+    /// How often (in samples) [`RunObserver::progress`] is called.
+    pub const EVERY: usize = 1000;
+}
+
+/// An observer that ignores everything.
+pub struct Quiet;
+impl RunObserver for Quiet {}
+
 /// Runs `controller` on `setup` with the given truth and excitation.
 ///
 /// The truth is reset first; the same `truth` and `signal` can serve several controllers.
@@ -139,6 +155,7 @@ pub fn run_controller(
     controller: ControllerKind,
     truth: &mut dyn PhysicalSubstructure,
     signal: &dyn Excitation,
+    observer: &mut dyn RunObserver,
 ) -> Result<RunResult, RunError> {
     let sc = &setup.scenario;
     let ts = sc.sample_time;
@@ -187,8 +204,8 @@ pub fn run_controller(
     let ctrl = &setup.controller;
     let mut numerical = setup.numerical.clone();
     numerical.reset();
-    let mut observer = setup.observer.clone();
-    observer.reset();
+    let mut state_observer = setup.observer.clone();
+    state_observer.reset();
     let mut model = setup.design_model.clone();
     model.reset();
     let nc = ctrl.a.nrows();
@@ -212,6 +229,9 @@ pub fn run_controller(
     let mut summary = nn.as_ref().map(|_| NnSummary::default());
 
     for k in 0..=n_samples {
+        if k % <dyn RunObserver>::EVERY == 0 {
+            observer.progress(k, n_samples + 1);
+        }
         let t = k as f64 * ts;
         signal.eval(t, d.as_mut_slice());
         truth.measure(&mut z2, &mut f);
@@ -224,7 +244,7 @@ pub fn run_controller(
         uf.fill(0.0);
         if let Some(nn) = nn.as_mut() {
             match sc.nn.state_estimate {
-                StateEstimate::Observer => x_est.copy_from(observer.state()),
+                StateEstimate::Observer => x_est.copy_from(state_observer.state()),
                 StateEstimate::TrueState => {
                     x_est.rows_mut(0, n_plant).copy_from(model.state());
                     x_est.rows_mut(n_plant, nc).copy_from(&xh);
@@ -310,7 +330,7 @@ pub fn run_controller(
             obs_in[nd + i] = -uf[i];
         }
         obs_in.rows_mut(nd + nu, ny).copy_from(&y);
-        observer.advance(&obs_in);
+        state_observer.advance(&obs_in);
 
         model_in.rows_mut(0, nu).copy_from(&u);
         model_in.rows_mut(nu, nd).copy_from(&d);
@@ -331,6 +351,7 @@ pub fn run_controller(
             break;
         }
     }
+    observer.progress(trace.len(), n_samples + 1);
     if let (Some(nn), Some(s)) = (nn.as_ref(), summary.as_mut()) {
         s.min_eig_l = nn.monitor().min_eig_l;
     }

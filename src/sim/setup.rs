@@ -114,8 +114,16 @@ impl Setup {
     /// # Errors
     /// [`SetupError`] naming the block or design step that failed.
     pub fn new(sc: &Scenario) -> Result<Self, SetupError> {
+        Self::with_plant(sc, dss_plant(sc)?)
+    }
+
+    /// Builds the setup for a given realization of the plant blocks (e.g. a similarity
+    /// transform of [`dss_plant`]'s); everything else comes from the scenario.
+    ///
+    /// # Errors
+    /// [`SetupError`] naming the design step that failed.
+    pub fn with_plant(sc: &Scenario, plant: DssPlant) -> Result<Self, SetupError> {
         let ts = sc.sample_time;
-        let plant = dss_plant(sc)?;
         let design = LqgDesign::new(&plant, &sc.design)?;
         let closed_loop = ClosedLoop::new(&design)?;
         let p = closed_loop.lyapunov_p(None)?;

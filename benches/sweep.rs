@@ -1,0 +1,2 @@
+//! Placeholder until the owning issue adds its benchmarks.
+fn main() {}

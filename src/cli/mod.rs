@@ -1,0 +1,4 @@
+//! The subcommands of the `dss-nn` binary.
+
+pub mod design;
+pub mod run;
