@@ -1,2 +1,35 @@
-//! Placeholder until the owning issue adds its benchmarks.
-fn main() {}
+//! Design of the paper scenario: blocks -> (36) -> LQR + Kalman -> (39) -> closed loop (12)
+//! with P and F, discretization of the controller, numerical substructure and observer.
+//!
+//! `cargo bench --bench design`
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use dss_nn::design::{ClosedLoop, DssPlant, LqgDesign};
+use dss_nn::scenario::Scenario;
+use dss_nn::sim::setup::Setup;
+use std::hint::black_box;
+
+fn paper() -> Scenario {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/paper.toml");
+    Scenario::load(std::path::Path::new(path)).expect("paper scenario")
+}
+
+fn bench(c: &mut Criterion) {
+    let sc = paper();
+    let blocks = sc.rig.blocks().unwrap();
+    let plant = DssPlant::new(blocks.g0, blocks.g1, blocks.g2).unwrap();
+    let mut g = c.benchmark_group("design");
+    g.bench_function("lqg/paper", |b| {
+        b.iter(|| {
+            let d = LqgDesign::new(black_box(&plant), &sc.design).unwrap();
+            ClosedLoop::new(&d).unwrap()
+        })
+    });
+    g.bench_function("setup/paper", |b| {
+        b.iter(|| Setup::new(black_box(&sc)).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

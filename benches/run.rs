@@ -1,2 +1,43 @@
-//! Placeholder until the owning issue adds its benchmarks.
-fn main() {}
+//! Whole runs of the paper scenario (20 s at 1 kHz, rigid-body truth with 8 RK4 substeps).
+//!
+//! `cargo bench --bench run`
+
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::sim::run::{Quiet, run_controller};
+use dss_nn::sim::setup::{Setup, build_truth};
+
+fn bench(c: &mut Criterion) {
+    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/paper.toml"));
+    let sc = Scenario::load(path).unwrap();
+    let setup = Setup::new(&sc).unwrap();
+    let signal = dss_nn::signal::build_signal(&sc.signal, path.parent().unwrap()).unwrap();
+    let mut truth = build_truth(&sc, &setup).unwrap();
+    let mut g = c.benchmark_group("run");
+    g.sample_size(10);
+    for kind in [
+        ControllerKind::Lqr,
+        ControllerKind::LqrNnEmod,
+        ControllerKind::LqrNnParamError,
+    ] {
+        g.bench_function(format!("paper/{}", kind.id()), |b| {
+            b.iter(|| {
+                run_controller(&setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap()
+            })
+        });
+    }
+    g.bench_function("paper/all-three-with-design", |b| {
+        b.iter(|| {
+            let setup = Setup::new(&sc).unwrap();
+            for &kind in &sc.controllers {
+                run_controller(&setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap();
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
