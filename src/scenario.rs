@@ -313,6 +313,12 @@ impl Scenario {
             path: path.display().to_string(),
             message: "not a UTF-8 text file".into(),
         })?;
+        if text.trim().is_empty() {
+            return Err(ScenarioError::Parse {
+                path: path.display().to_string(),
+                message: "the file is empty (write at least `name = \"...\"`; every other key has a default)".into(),
+            });
+        }
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
