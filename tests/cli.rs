@@ -180,3 +180,39 @@ fn msd_tf_scenario_designs_and_runs() {
     assert!(ts.starts_with("t,d1,z1_1,z2_1,y1,u1,uf1,ise_y1\n"), "{}", &ts[..80]);
     assert_eq!(ts.lines().count(), 10_002);
 }
+
+#[test]
+fn same_scenario_and_seed_give_byte_identical_files() {
+    let dir = tmp("determinism");
+    let paper = std::fs::read_to_string(repo("configs/paper.toml")).unwrap();
+    let short = paper
+        .replace("duration = 20.0", "duration = 3.0")
+        .replace("ramp_time = 20.0", "ramp_time = 3.0");
+    std::fs::write(dir.join("s.toml"), short).unwrap();
+    let mut outputs = Vec::new();
+    for run in ["a", "b"] {
+        let o = bin()
+            .arg("run")
+            .arg(dir.join("s.toml"))
+            .arg("--quiet")
+            .arg("--out")
+            .arg(dir.join(run))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut files: Vec<_> = std::fs::read_dir(dir.join(run))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "csv"))
+            .collect();
+        files.sort();
+        outputs.push(
+            files
+                .iter()
+                .map(|p| (p.file_name().unwrap().to_owned(), std::fs::read(p).unwrap()))
+                .collect::<Vec<_>>(),
+        );
+    }
+    assert_eq!(outputs[0].len(), 4);
+    assert!(outputs[0] == outputs[1], "outputs differ between identical runs");
+}
