@@ -25,18 +25,35 @@ fn run_text(name: &str, text: &[u8]) -> (bool, String, bool) {
     std::fs::write(&file, text).unwrap();
     let out = dir.join("out");
     let o = bin()
-        .args(["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
         .output()
         .unwrap();
-    (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned(), out.exists())
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        out.exists(),
+    )
 }
 
 fn rejected(name: &str, text: &str, must_contain: &[&str]) {
     let (ok, err, out) = run_text(name, text.as_bytes());
     assert!(!ok, "{name}: accepted");
     assert!(!out, "{name}: output directory was created");
-    assert_eq!(err.lines().filter(|l| l.starts_with("Error:")).count(), 1, "{name}: {err}");
-    assert!(err.contains("scenario.toml"), "{name}: message does not name the file: {err}");
+    assert_eq!(
+        err.lines().filter(|l| l.starts_with("Error:")).count(),
+        1,
+        "{name}: {err}"
+    );
+    assert!(
+        err.contains("scenario.toml"),
+        "{name}: message does not name the file: {err}"
+    );
     for m in must_contain {
         assert!(err.contains(m), "{name}: {err:?} does not contain {m:?}");
     }
@@ -46,14 +63,26 @@ fn rejected(name: &str, text: &str, must_contain: &[&str]) {
 fn bad_scenarios_are_rejected_with_the_key_and_nothing_is_written() {
     rejected("syntax", "name = \"x\"\nsample_time = = 1\n", &["line 2"]);
     rejected("empty", "  \n", &["empty"]);
-    rejected("unknown-top", "name = \"x\"\ncolour = 3\n", &["unknown field `colour`"]);
-    rejected("unknown-rig", "[rig]\nmass = 3\n", &["unknown field `mass`"]);
+    rejected(
+        "unknown-top",
+        "name = \"x\"\ncolour = 3\n",
+        &["unknown field `colour`"],
+    );
+    rejected(
+        "unknown-rig",
+        "[rig]\nmass = 3\n",
+        &["unknown field `mass`"],
+    );
     rejected(
         "unknown-nested",
         "[truth]\nmodel = \"rigid-body\"\n[truth.body]\nmass = 2\n",
         &["unknown field `mass`"],
     );
-    rejected("unknown-nn", "[nn.emod]\ngama = 3\n", &["unknown field `gama`"]);
+    rejected(
+        "unknown-nn",
+        "[nn.emod]\ngama = 3\n",
+        &["unknown field `gama`"],
+    );
     rejected("wrong-type", "[rig]\nm3 = \"heavy\"\n", &["m3", "line 2"]);
     rejected("negative", "[rig]\nm3 = -1.0\n", &["`rig.m3`", "> 0"]);
     rejected("nan", "sample_time = nan\n", &["`sample_time`", "finite"]);
@@ -67,8 +96,16 @@ fn bad_scenarios_are_rejected_with_the_key_and_nothing_is_written() {
         "[truth]\nmodel = \"rigid-body\"\nsubsteps = 0\n",
         &["`truth.substeps`"],
     );
-    rejected("gain", "[truth]\nmodel = \"rigid-body\"\n[truth.actuator]\ngain = [40.0, -1.0]\n", &["`truth.actuator.gain[1]`"]);
-    rejected("noise", "[sensors]\nlvdt_noise_std = -1e-6\n", &["`sensors.lvdt_noise_std`"]);
+    rejected(
+        "gain",
+        "[truth]\nmodel = \"rigid-body\"\n[truth.actuator]\ngain = [40.0, -1.0]\n",
+        &["`truth.actuator.gain[1]`"],
+    );
+    rejected(
+        "noise",
+        "[sensors]\nlvdt_noise_std = -1e-6\n",
+        &["`sensors.lvdt_noise_std`"],
+    );
     rejected("taps", "[nn.basis]\ntaps = 0\n", &["`nn.basis.taps`"]);
     rejected("tf-missing", "plant = \"tf\"\n", &["`tf`"]);
     rejected(
@@ -101,7 +138,10 @@ fn binary_and_missing_files_are_rejected() {
         .unwrap();
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("nope.toml") && err.contains("cannot read"), "{err}");
+    assert!(
+        err.contains("nope.toml") && err.contains("cannot read"),
+        "{err}"
+    );
     assert!(!dir.join("out").exists());
 }
 
@@ -128,7 +168,11 @@ fn bad_road_csv_is_rejected_with_file_and_line() {
 fn design_writes_bode_and_json_for_the_listed_frequencies() {
     let dir = tmp("design");
     let o = bin()
-        .args(["design", repo("configs/paper.toml").to_str().unwrap(), "--out"])
+        .args([
+            "design",
+            repo("configs/paper.toml").to_str().unwrap(),
+            "--out",
+        ])
         .arg(&dir)
         .args(["--freq-hz", "0.1,1,10"])
         .output()
@@ -136,7 +180,10 @@ fn design_writes_bode_and_json_for_the_listed_frequencies() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let bode = std::fs::read_to_string(dir.join("bode.csv")).unwrap();
     let mut lines = bode.lines();
-    assert_eq!(lines.next().unwrap(), "system,output,input,freq_hz,magnitude,phase_deg");
+    assert_eq!(
+        lines.next().unwrap(),
+        "system,output,input,freq_hz,magnitude,phase_deg"
+    );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     // 4 systems x 2 x 2 entries x 3 frequencies.
     assert_eq!(rows.len(), 48);
@@ -146,7 +193,10 @@ fn design_writes_bode_and_json_for_the_listed_frequencies() {
         assert!(r[4].parse::<f64>().unwrap() >= 0.0);
     }
     let systems: std::collections::BTreeSet<_> = rows.iter().map(|r| r[0]).collect();
-    assert_eq!(systems.into_iter().collect::<Vec<_>>(), ["G1", "Gu", "K_d", "K_y"]);
+    assert_eq!(
+        systems.into_iter().collect::<Vec<_>>(),
+        ["G1", "Gu", "K_d", "K_y"]
+    );
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("design.json")).unwrap()).unwrap();
     assert_eq!(json["dimensions"]["augmented_states"], 16);
@@ -154,7 +204,11 @@ fn design_writes_bode_and_json_for_the_listed_frequencies() {
     assert_eq!(json["closed_loop_poles"].as_array().unwrap().len(), 32);
     assert!(json["matching_residual"].as_f64().unwrap() > 0.0);
     let bad = bin()
-        .args(["design", repo("configs/paper.toml").to_str().unwrap(), "--out"])
+        .args([
+            "design",
+            repo("configs/paper.toml").to_str().unwrap(),
+            "--out",
+        ])
         .arg(dir.join("bad"))
         .args(["--freq-hz", "1,-2"])
         .output()
@@ -168,16 +222,28 @@ fn design_writes_bode_and_json_for_the_listed_frequencies() {
 fn msd_tf_scenario_designs_and_runs() {
     let dir = tmp("msd");
     let o = bin()
-        .args(["run", repo("configs/msd.toml").to_str().unwrap(), "--quiet", "--out"])
+        .args([
+            "run",
+            repo("configs/msd.toml").to_str().unwrap(),
+            "--quiet",
+            "--out",
+        ])
         .arg(&dir)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
-    assert!(summary.starts_with("controller,status,ise_y1,ise_total,"), "{summary}");
+    assert!(
+        summary.starts_with("controller,status,ise_y1,ise_total,"),
+        "{summary}"
+    );
     assert_eq!(summary.lines().count(), 3);
     let ts = std::fs::read_to_string(dir.join("timeseries-lqr.csv")).unwrap();
-    assert!(ts.starts_with("t,d1,z1_1,z2_1,y1,u1,uf1,ise_y1\n"), "{}", &ts[..80]);
+    assert!(
+        ts.starts_with("t,d1,z1_1,z2_1,y1,u1,uf1,ise_y1\n"),
+        "{}",
+        &ts[..80]
+    );
     assert_eq!(ts.lines().count(), 10_002);
 }
 
@@ -214,5 +280,46 @@ fn same_scenario_and_seed_give_byte_identical_files() {
         );
     }
     assert_eq!(outputs[0].len(), 4);
-    assert!(outputs[0] == outputs[1], "outputs differ between identical runs");
+    assert!(
+        outputs[0] == outputs[1],
+        "outputs differ between identical runs"
+    );
+}
+
+#[test]
+fn unstabilizable_user_dss_is_a_design_error() {
+    // G1 = 1/(s - 1): the numerical substructure's states are unstable and not reachable
+    // from u, so (Abar, Bbar_u) of (36) is not stabilizable.
+    let text = "plant = \"tf\"\n[truth]\nmodel = \"dss-linear\"\n[tf]\ng1 = [[{ num = [1.0], den = [1.0, -1.0] }]]\ng0 = [[{ num = [1.0], den = [1.0, 1.0] }]]\ng2 = [[{ num = [1.0], den = [1.0, 3.0] }]]\n[signal]\nkind = \"chirp\"\ndelays = [0.0]\n";
+    let (ok, err, out) = run_text("unstabilizable", text.as_bytes());
+    assert!(!ok && !out, "{err}");
+    assert!(
+        err.contains("LQR") && err.contains("not stabilizable"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_truth_model_that_blows_up_is_a_per_controller_status() {
+    // Absurdly stiff struts with one RK4 substep: the explicit integrator is unstable.
+    let text = "controllers = [\"lqr\"]\n[signal]\nkind = \"chirp\"\nduration = 1.0\nramp_time = 1.0\n[truth]\nmodel = \"rigid-body\"\nsubsteps = 1\n[truth.strut]\nstiffness_scale = [1e6, 1e6]\n";
+    let dir = tmp("blowup");
+    std::fs::write(dir.join("scenario.toml"), text).unwrap();
+    let o = bin()
+        .arg("run")
+        .arg(dir.join("scenario.toml"))
+        .arg("--quiet")
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
+    assert!(summary.contains("lqr,\"diverged at t = "), "{summary}");
+    assert!(
+        !summary.to_lowercase().contains("nan") && !summary.contains("inf"),
+        "{summary}"
+    );
+    let ts = std::fs::read_to_string(dir.join("out/timeseries-lqr.csv")).unwrap();
+    assert!(!ts.to_lowercase().contains("nan") && !ts.contains("inf"));
 }

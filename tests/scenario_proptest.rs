@@ -9,9 +9,28 @@ use proptest::prelude::*;
 const PAPER: &str = include_str!("../configs/paper.toml");
 
 const VALUES: &[&str] = &[
-    "0", "-1", "1e400", "nan", "inf", "-inf", "\"x\"", "[]", "[1.0]", "[1.0, 2.0, 3.0]", "{}",
-    "true", "0.0", "1e-300", "18446744073709551616", "-0.0", "2.5e-3", "[nan, 1.0]",
-    "{ kind = \"least-squares\" }", "\"rigid-body\"", "\"paper-linear\"", "\"dss-linear\"",
+    "0",
+    "-1",
+    "1e400",
+    "nan",
+    "inf",
+    "-inf",
+    "\"x\"",
+    "[]",
+    "[1.0]",
+    "[1.0, 2.0, 3.0]",
+    "{}",
+    "true",
+    "0.0",
+    "1e-300",
+    "18446744073709551616",
+    "-0.0",
+    "2.5e-3",
+    "[nan, 1.0]",
+    "{ kind = \"least-squares\" }",
+    "\"rigid-body\"",
+    "\"paper-linear\"",
+    "\"dss-linear\"",
 ];
 
 #[derive(Debug, Clone)]

@@ -11,7 +11,9 @@ use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 
 fn scenario(name: &str) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("configs")
+        .join(name);
     Scenario::load(&path).unwrap()
 }
 
@@ -40,7 +42,10 @@ fn zero_learning_gain_equals_lqr_exactly() {
     for kind in [ControllerKind::LqrNnEmod, ControllerKind::LqrNnParamError] {
         let r = run(&setup, kind);
         assert_eq!(r.status, RunStatus::Completed);
-        assert!(r.trace.uf.iter().flatten().all(|v| *v == 0.0), "{kind:?}: u_f != 0");
+        assert!(
+            r.trace.uf.iter().flatten().all(|v| *v == 0.0),
+            "{kind:?}: u_f != 0"
+        );
         assert_eq!(r.trace.y, lqr.trace.y, "{kind:?}: y differs from lqr");
         assert_eq!(r.trace.u, lqr.trace.u, "{kind:?}: u differs from lqr");
         assert_eq!(r.nn.unwrap().final_weight_norm, 0.0);
@@ -69,7 +74,12 @@ fn emod_run_is_invariant_to_the_design_realization() {
     assert!((a.design.k() - b.design.k()).norm() > 1e-3 * a.design.k().norm());
     let ra = run(&a, ControllerKind::LqrNnEmod);
     let rb = run(&b, ControllerKind::LqrNnEmod);
-    let scale = ra.trace.y.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let scale = ra
+        .trace
+        .y
+        .iter()
+        .flatten()
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
     for (ya, yb) in ra.trace.y.iter().zip(&rb.trace.y) {
         for (p, q) in ya.iter().zip(yb) {
             assert!((p - q).abs() <= 1e-7 * scale, "y differs: {p} vs {q}");

@@ -282,10 +282,11 @@ pub fn run_controller(
             }
         }
         u += &uf;
-        if status == RunStatus::Completed && !(y.iter().chain(u.iter()).all(|v| v.is_finite())) {
+        // Beyond 1e100 the squares in the ISE overflow: treat as divergence, like NaN.
+        if status == RunStatus::Completed && !(y.iter().chain(u.iter()).all(|v| v.abs() < 1e100)) {
             status = RunStatus::Diverged {
                 t,
-                reason: "non-finite DSS error or control".into(),
+                reason: "DSS error or control non-finite or beyond 1e100".into(),
             };
         }
         if status != RunStatus::Completed {
