@@ -127,50 +127,25 @@ impl QmParams {
     /// `m3j y_b3j'' = k3j (y3j - y_b3j) + c3j (y3j' - y_b3j')` and wheels driven by `+f`
     /// (`mj wj'' + cj wj' + kj wj = fj`), so that `z1 = G1 d - G0 u` (eq. (1)).
     pub fn blocks(&self) -> Result<QmBlocks, LtiError> {
-        let (p1, p2, p3) = self.p_coeffs();
-        let me = [[p2, p3], [p3, p1]];
-        let m3 = [self.m31(), self.m32()];
         let tb = TimeBase::Continuous;
-
-        // G0: rows of accelerations of the end masses, a_j = r_j . x + s_j u_j.
-        let mut a0 = DMatrix::zeros(10, 10);
-        let mut b0 = DMatrix::zeros(10, 2);
-        let mut c0 = DMatrix::zeros(2, 10);
-        let mut acc_row = [[0.0; 10]; 2];
-        let mut acc_u = [0.0; 2];
-        for j in 0..2 {
-            let (g, p) = (self.actuator_gain[j], self.actuator_pole[j]);
-            let (k, c, m) = (self.k3[j], self.c3[j], m3[j]);
-            let (ia, iy, iv) = (j, 2 + 2 * j, 3 + 2 * j);
-            a0[(ia, ia)] = -p;
-            b0[(ia, j)] = g;
-            a0[(iy, iv)] = 1.0;
-            // v' = (k (y3 - yb) + c (y3' - vb)) / m with y3' = -p y3 + g u
-            acc_row[j][ia] = (k - c * p) / m;
-            acc_row[j][iy] = -k / m;
-            acc_row[j][iv] = -c / m;
-            acc_u[j] = c * g / m;
-            for col in 0..10 {
-                a0[(iv, col)] = acc_row[j][col];
-            }
-            b0[(iv, j)] = acc_u[j];
-        }
+        // G0 = G_yf (f from the linear physical substructure): forces of `physical_linear`
+        // in series with the wheels driven by +f. State order: the physical states
+        // [y31, y32, y_b31, v_b31, y_b32, v_b32], then [w1, w1', w2, w2'].
+        let forces = self.physical_linear()?.select_outputs(&[2, 3])?;
+        let mut aw = DMatrix::zeros(4, 4);
+        let mut bw = DMatrix::zeros(4, 2);
+        let mut cw = DMatrix::zeros(2, 4);
         for j in 0..2 {
             let (k, c, m) = (self.k_wheel[j], self.c_wheel[j], self.m_wheel[j]);
-            let (iw, iwd) = (6 + 2 * j, 7 + 2 * j);
-            a0[(iw, iwd)] = 1.0;
-            a0[(iwd, iw)] = -k / m;
-            a0[(iwd, iwd)] = -c / m;
-            // + f_j / m_j, f = M_e a
-            for i in 0..2 {
-                for col in 0..10 {
-                    a0[(iwd, col)] += me[j][i] * acc_row[i][col] / m;
-                }
-                b0[(iwd, i)] += me[j][i] * acc_u[i] / m;
-            }
-            c0[(j, iw)] = 1.0;
+            let (iw, iwd) = (2 * j, 2 * j + 1);
+            aw[(iw, iwd)] = 1.0;
+            aw[(iwd, iw)] = -k / m;
+            aw[(iwd, iwd)] = -c / m;
+            bw[(iwd, j)] = 1.0 / m;
+            cw[(j, iw)] = 1.0;
         }
-        let g0 = StateSpace::new(a0, b0, c0, DMatrix::zeros(2, 2), tb)?;
+        let wheels_f = StateSpace::new(aw, bw, cw, DMatrix::zeros(2, 2), tb)?;
+        let g0 = forces.series(&wheels_f)?;
 
         let mut a1 = DMatrix::zeros(4, 4);
         let mut b1 = DMatrix::zeros(4, 2);
