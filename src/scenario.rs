@@ -75,7 +75,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::design::{DesignWeights, FChoice};
 use crate::model::qm::QmParams;
-use crate::nn::{BasisConfig, EModLaw, ParamErrorLaw};
+use crate::nn::{BasisConfig, CompositeLaw, EModLaw, ParamErrorLaw};
 use crate::signal::SignalConfig;
 use crate::truth::{SensorConfig, TruthConfig};
 
@@ -152,6 +152,8 @@ pub enum ControllerKind {
     LqrNnEmod,
     /// LQR plus NN compensator with the parameter-error law (32), Theorem 2.
     LqrNnParamError,
+    /// LQR plus the filtered-regressor composite law (beyond the paper, [`crate::nn::CompositeCompensator`]).
+    LqrNnComposite,
 }
 
 impl ControllerKind {
@@ -161,6 +163,7 @@ impl ControllerKind {
             ControllerKind::Lqr => "lqr",
             ControllerKind::LqrNnEmod => "lqr-nn-emod",
             ControllerKind::LqrNnParamError => "lqr-nn-param-error",
+            ControllerKind::LqrNnComposite => "lqr-nn-composite",
         }
     }
 }
@@ -193,6 +196,9 @@ pub struct NnSection {
     pub emod: EModLaw,
     /// Law (32) gains.
     pub param_error: ParamErrorLaw,
+    /// Basis and gains of the composite law (`lqr-nn-composite`).
+    #[serde(default)]
+    pub composite: CompositeLaw,
 }
 
 impl Default for NnSection {
@@ -204,6 +210,7 @@ impl Default for NnSection {
             state_estimate: StateEstimate::default(),
             emod: EModLaw::default(),
             param_error: ParamErrorLaw::default(),
+            composite: CompositeLaw::default(),
         }
     }
 }
@@ -361,6 +368,10 @@ impl Scenario {
             .param_error
             .validate()
             .map_err(|e| e.within("nn.param_error"))?;
+        self.nn
+            .composite
+            .validate()
+            .map_err(|e| e.within("nn.composite"))?;
         positive("nn.weight_bound", self.nn.weight_bound)?;
         if let FChoice::Identity { gain } = self.nn.f {
             finite("nn.f.gain", gain)?;

@@ -211,7 +211,7 @@ pub struct NnCompensator {
     law: LawParts,
 }
 
-fn check_finite(what: &'static str, m: &DMatrix<f64>) -> Result<(), NnError> {
+pub(super) fn check_finite(what: &'static str, m: &DMatrix<f64>) -> Result<(), NnError> {
     for (col, c) in m.column_iter().enumerate() {
         if let Some(row) = c.iter().position(|v| !v.is_finite()) {
             return Err(NnError::NonFinite { what, row, col });
@@ -220,7 +220,7 @@ fn check_finite(what: &'static str, m: &DMatrix<f64>) -> Result<(), NnError> {
     Ok(())
 }
 
-fn dim_err(what: &'static str, expected: String, m: &DMatrix<f64>) -> NnError {
+pub(super) fn dim_err(what: &'static str, expected: String, m: &DMatrix<f64>) -> NnError {
     NnError::Dimension {
         what,
         expected,
@@ -231,7 +231,7 @@ fn dim_err(what: &'static str, expected: String, m: &DMatrix<f64>) -> NnError {
 /// Solves `A x = b` for symmetric positive definite `A` in place: `A` is overwritten by its
 /// Cholesky factor (lower triangle), `b` by `x`. Returns false if `A` is not positive
 /// definite (numerically). Allocation-free.
-fn cholesky_solve_in_place(
+pub(super) fn cholesky_solve_in_place(
     a: &mut DMatrix<f64>,
     b: &mut nalgebra::DVectorViewMut<'_, f64>,
 ) -> bool {
@@ -273,7 +273,7 @@ fn cholesky_solve_in_place(
 
 /// `out = alpha * a * b + beta * out`, column by column through `gemv`, so that it never
 /// reaches nalgebra's `matrixmultiply` path (which allocates packing buffers).
-fn gemm_by_columns(
+pub(super) fn gemm_by_columns(
     out: &mut DMatrix<f64>,
     alpha: f64,
     a: &DMatrix<f64>,

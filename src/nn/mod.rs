@@ -50,6 +50,9 @@
 //! `ts gamma sigma lambda_max(L) lambda_max(B_u^T B_u)` (law 32) stay well below 2; the
 //! divergence check in [`NnCompensator::step`] catches the failure.
 //!
+//! A third law beyond the paper, the filtered-regressor composite law, lives in
+//! [`CompositeCompensator`] (see its module docs).
+//!
 //! # Safety
 //! [`NnCompensator::step`] does not allocate and never panics on data. Non-finite inputs,
 //! non-finite or too large (`||W||_F > weight_bound`) updated weights are reported as
@@ -57,10 +60,12 @@
 
 mod basis;
 mod compensator;
+mod composite;
 mod law;
 
 pub use basis::{BasisConfig, SigmoidBasis, TapHistory};
 pub use compensator::{Divergence, NnCompensator, NnError, NnMonitor, NnStatus};
+pub use composite::{BasisShape, CompositeCompensator, CompositeLaw};
 pub use law::{EModLaw, LawConfig, ParamErrorLaw, WeightIntegrator};
 
 #[cfg(test)]

@@ -14,7 +14,7 @@
 
 use nalgebra::DVector;
 
-use crate::nn::{LawConfig, NnCompensator, NnStatus, SigmoidBasis};
+use crate::nn::{CompositeCompensator, LawConfig, NnCompensator, NnStatus, SigmoidBasis};
 use crate::scenario::{ControllerKind, PlantKind, StateEstimate};
 use crate::signal::Excitation;
 use crate::truth::PhysicalSubstructure;
@@ -147,6 +147,33 @@ impl dyn RunObserver {
 pub struct Quiet;
 impl RunObserver for Quiet {}
 
+/// The compensator of a run: one of the paper's laws or the composite law.
+enum Compensator {
+    Paper(NnCompensator),
+    Composite(Box<CompositeCompensator>),
+}
+
+impl Compensator {
+    fn step(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
+        match self {
+            Self::Paper(c) => c.step(d, y, x, uf),
+            Self::Composite(c) => c.step(d, y, x, uf),
+        }
+    }
+    fn weight_norm(&self) -> f64 {
+        match self {
+            Self::Paper(c) => c.weights().norm(),
+            Self::Composite(c) => c.weight_vector().norm(),
+        }
+    }
+    fn monitor(&self) -> crate::nn::NnMonitor {
+        match self {
+            Self::Paper(c) => c.monitor(),
+            Self::Composite(c) => c.monitor(),
+        }
+    }
+}
+
 /// Runs `controller` on `setup` with the given truth and excitation.
 ///
 /// The truth is reset first; the same `truth` and `signal` can serve several controllers.
@@ -186,7 +213,7 @@ pub fn run_controller(
             };
             let basis =
                 SigmoidBasis::new(&sc.nn.basis, nd).map_err(|e| RunError::Nn(e.to_string()))?;
-            Some(
+            Some(Compensator::Paper(
                 NnCompensator::new(
                     &basis,
                     &law,
@@ -197,8 +224,20 @@ pub fn run_controller(
                     sc.nn.weight_bound,
                 )
                 .map_err(|e| RunError::Nn(e.to_string()))?,
-            )
+            ))
         }
+        ControllerKind::LqrNnComposite => Some(Compensator::Composite(Box::new(
+            CompositeCompensator::new(
+                &sc.nn.composite,
+                nd,
+                &cl.a,
+                &cl.b_u,
+                &cl.c,
+                ts,
+                sc.nn.weight_bound,
+            )
+            .map_err(|e| RunError::Nn(e.to_string()))?,
+        ))),
     };
 
     let ctrl = &setup.controller;
@@ -275,7 +314,7 @@ pub fn run_controller(
                 }
             }
             if let Some(s) = summary.as_mut() {
-                let w = nn.weights().norm();
+                let w = nn.weight_norm();
                 s.max_weight_norm = s.max_weight_norm.max(w);
                 s.final_weight_norm = w;
                 s.max_abs_uf = uf.iter().fold(s.max_abs_uf, |m, v| m.max(v.abs()));

@@ -1,0 +1,639 @@
+//! Filtered-regressor composite learning law (beyond the paper): the NN output is learned as
+//! a true feedforward through the known closed-loop channel from `u_f` to `y`.
+//!
+//! # Why
+//! Law (18) correlates the *unfiltered* basis with `y`, and law (32) learns from state
+//! residuals whose `u_f` and `d` input matrices have disjoint supports in (12); with the
+//! paper's nearly constant sigmoid both act like integral action on `y`. Here the basis is
+//! normalised and spread over time, and the regressor is the basis *filtered by the plant
+//! channel it acts through* ("filtered-x", as in FxLMS), so that the learning problem is a
+//! linear least-squares problem in `w = vec(W)`.
+//!
+//! # Basis
+//! Per excitation channel `c`, taps `j = 0..taps` spaced `m = tap_spacing` samples:
+//! `Phi_{c,j}[k] = S(s d_c[k - j m]) - S(0)` with `S(v) = a / (1 + exp(-b v)) - c`,
+//! `s = input_scale` (the sigmoid is centred so that a zero excitation gives a zero basis;
+//! with `bias` the span is that of `S` itself), or `Phi_{c,j} = s d_c[k - j m]`
+//! ([`BasisShape::Linear`]). An optional constant `1` comes last. Ordering channel-major as
+//! in [`SigmoidBasis`](super::SigmoidBasis): `n = c taps + j`, bias `n = nd taps`;
+//! `N = nd taps (+1)`. Defaults: `a = 2, b = 1, c = 1` (`S(v) = tanh(v / 2)`),
+//! `input_scale = 400 /m` (`b s max|d| = 1` for the paper's 2.5 mm), 6 taps 10 ms apart.
+//!
+//! # Filtered regressor
+//! `G_yu = -C (sI - A)^{-1} B_u` is the channel from `u_f` to `y` of (12) (which is fed
+//! `-u_f`), ZOH-discretized at `ts`: `(A_d, B_d, C)` with `B_d = -∫_0^ts e^{A t} dt B_u`. With
+//! `w = vec(W)` (column-major, index `i N + n` for basis `n`, output `i`), the regressor
+//! matrix `Psi[k]` (`ny x N nu`) has the columns `psi_{n,i} = G_yu[e_i Phi_n]`, so that for
+//! constant weights `G_yu[u_f] = Psi w`. Since tap `j` is tap `0` delayed by `j m` samples
+//! (and zero before the start), `psi_{(c,j),i}[k] = psi_{(c,0),i}[k - j m]` exactly: only
+//! `nd nu` (+ `nu` for the bias) filter copies of `nx` states run, and a delay line of their
+//! outputs holds the rest. Another copy runs on the actual `u_f` sequence:
+//! `y_uf = G_yu[u_f]`, and `y0 = y - y_uf` is the error that would occur without
+//! compensation (exact for the nominal model whatever the weight history).
+//!
+//! # Learning law
+//! Exponentially windowed information (forgetting rate `l`, exact for integrands held over
+//! a sample, `alpha = e^{-l ts}`, `beta = (1 - alpha) / l`):
+//! `L[k+1] = alpha L[k] + beta Psi[k]^T Psi[k]`, `Q[k+1] = alpha Q[k] - beta Psi[k]^T y0[k]`
+//! (`L = ∫ e^{-l(t-τ)} Psi^T Psi`, `Q = -∫ e^{-l(t-τ)} Psi^T y0`), so that `L w = Q` is the
+//! windowed least-squares condition for `y0 + Psi w = 0`, and `M = L w - Q` is the weight
+//! error information (`M = L (w - w*)` when `y0 = -Psi w*`). With `L`, `Q` including sample
+//! `k`, the update is
+//!
+//! ```text
+//! w[k+1] = w[k] - ts gamma Psi[k]^T y[k] / (eps + l tr L)          (normalised gradient)
+//!               - kappa (L + (delta tr L + eps) I)^{-1} M          (regularised Newton step)
+//! ```
+//!
+//! with `kappa = 1 - e^{-rate ts}`. `l tr L` is the windowed mean of `||Psi||_F^2`, so the
+//! gradient term has the rate `gamma` (1/s) whatever the excitation level; the Newton step
+//! moves at most a fraction `kappa` of the way to the regularised least-squares solution
+//! (`(L + delta tr L I)^{-1} L` has eigenvalues in `[0, 1)`), so it too is bounded whatever the
+//! excitation level, and `w` relaxes to `L^{-1} Q` with the time constant `1 / rate` where
+//! `L` is well excited. The step is a Cholesky solve on a preallocated `N nu` square
+//! workspace.
+//!
+//! # Per-sample semantics (as [`NnCompensator::step`](super::NnCompensator::step))
+//! At sample `k`: push `d_k`, form `Phi_k`, output `u_f[k] = W_k^T Phi_k` (held over
+//! `[k, k+1)`); read `Psi[k]` and `y_uf[k]` from the filter states (driven by samples up to
+//! `k - 1`: the discrete channel has no feedthrough); update `L`, `Q`, `W`; advance the
+//! filters with `Phi_k` and `u_f[k]`.
+//!
+//! # Tuning (see `configs/paper.toml`, `[nn.composite]`)
+//! `l`: window `1/l` long enough to hold several periods of the slowest excitation
+//! frequency that matters, short enough to track a chirp (defaults `l = 2 /s`, a 0.5 s
+//! window). `rate`: how fast the Newton step follows the least-squares solution (default
+//! `rate = 50 /s`); `gamma`: the gradient correction on the measured `y`, which absorbs the
+//! part the model `G_yu` gets wrong (default `gamma = 5 /s`). Raise `rate` for faster
+//! learning, raise `delta` when `L` is poorly excited (the weights then stay closer to their
+//! last values), keep `gamma ts` well below 1.
+//!
+//! # Safety
+//! As the paper's laws: [`CompositeCompensator::step`] never allocates or panics on data;
+//! non-finite inputs, a non-finite output, non-finite weights or `||W||_F > weight_bound`
+//! are reported as [`NnStatus::Diverged`] and leave weights, filters and `L`, `Q` at their
+//! last good values. [`CompositeCompensator::monitor`] gives `||W||_F`, `max |u_f|` and the
+//! smallest eigenvalue of `L` (the persistent-excitation monitor).
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use super::basis::{BasisConfig, SigmoidBasis, TapHistory};
+use super::compensator::{
+    Divergence, NnError, NnMonitor, NnStatus, check_finite, cholesky_solve_in_place, dim_err,
+    gemm_by_columns,
+};
+use crate::lti::discretize::Discretization;
+use crate::lti::{StateSpace, TimeBase};
+use crate::scenario::{ConfigError, non_negative, positive};
+
+/// Shape of the basis functions of the composite law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BasisShape {
+    /// Centred sigmoid `S(s d) - S(0)`, `S(v) = a / (1 + exp(-b v)) - c`.
+    #[default]
+    Sigmoid,
+    /// Linear `s d` (`a`, `b`, `c` unused): the adaptive FIR special case.
+    Linear,
+}
+
+/// Scenario section `[nn.composite]`: basis and gains of the filtered-regressor composite
+/// law (module docs). `Default` gives the tuned values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CompositeLaw {
+    /// Basis shape.
+    pub shape: BasisShape,
+    /// Sigmoid bound `a` (> 0).
+    pub a: f64,
+    /// Sigmoid slope `b` (> 0).
+    pub b: f64,
+    /// Sigmoid offset `c` (finite).
+    pub c: f64,
+    /// Factor from `d` (m) to the basis argument, 1/m (> 0); set `b input_scale max|d| ≈ 1`.
+    pub input_scale: f64,
+    /// Taps per excitation channel (>= 1).
+    pub taps: usize,
+    /// Tap spacing in samples (>= 1).
+    pub tap_spacing: usize,
+    /// Append a constant basis function.
+    pub bias: bool,
+    /// Rate of the normalised gradient term, 1/s (>= 0).
+    pub gamma: f64,
+    /// Rate of the regularised Newton step on `M`, 1/s (>= 0).
+    pub rate: f64,
+    /// Forgetting rate of `L` and `Q`, 1/s (> 0).
+    pub l: f64,
+    /// Regularisation of the Newton step relative to `tr L` (>= 0).
+    pub delta: f64,
+    /// Absolute floor of the normalisers `eps + l tr L` and `delta tr L + eps` (> 0), in the
+    /// units of `L` (m^2 s per unit of `u_f`^2... i.e. `y^2 s / u_f^2`).
+    pub eps: f64,
+}
+
+impl Default for CompositeLaw {
+    fn default() -> Self {
+        Self {
+            shape: BasisShape::Sigmoid,
+            a: 2.0,
+            b: 1.0,
+            c: 1.0,
+            input_scale: 400.0,
+            taps: 6,
+            tap_spacing: 10,
+            bias: true,
+            gamma: 5.0,
+            rate: 50.0,
+            l: 2.0,
+            delta: 1e-4,
+            eps: 1e-12,
+        }
+    }
+}
+
+impl CompositeLaw {
+    /// The basis part as a [`BasisConfig`].
+    pub fn basis_config(&self) -> BasisConfig {
+        BasisConfig {
+            a: self.a,
+            b: self.b,
+            c: self.c,
+            input_scale: self.input_scale,
+            taps: self.taps,
+            tap_spacing: self.tap_spacing,
+            bias: self.bias,
+        }
+    }
+
+    /// Checks every field (bare key names).
+    ///
+    /// # Errors
+    /// Any error of [`BasisConfig::validate`]; `gamma`, `rate`, `delta` negative; `l`, `eps`
+    /// not > 0; anything not finite.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.basis_config().validate()?;
+        non_negative("gamma", self.gamma)?;
+        non_negative("rate", self.rate)?;
+        positive("l", self.l)?;
+        non_negative("delta", self.delta)?;
+        positive("eps", self.eps)
+    }
+}
+
+/// The discrete filter `G_yu` (`A_d`, `B_d`, `C`) used for the regressor.
+#[derive(Debug, Clone)]
+struct Channel {
+    ad: DMatrix<f64>,
+    bd: DMatrix<f64>,
+    c: DMatrix<f64>,
+}
+
+/// Adaptive feedforward `u_f = W^T Phi(d)` with the filtered-regressor composite law (module
+/// docs). Same `step` signature as [`NnCompensator`](super::NnCompensator).
+#[derive(Debug, Clone)]
+pub struct CompositeCompensator {
+    // configuration
+    basis: SigmoidBasis,
+    shape: BasisShape,
+    s0: f64,
+    channel: Channel,
+    ts: f64,
+    gamma: f64,
+    l: f64,
+    delta: f64,
+    eps: f64,
+    kappa: f64,
+    alpha: f64,
+    beta: f64,
+    weight_bound: f64,
+    nd: usize,
+    nu: usize,
+    ny: usize,
+    n: usize,
+    // state
+    history: TapHistory,
+    w: DVector<f64>,
+    /// Filter states: columns `c nu + i` (channel `c`, output `i`), then `nd nu + i` (bias),
+    /// then the last column `G_yu` on `u_f`. `nx x (nd nu + nu + 1)`.
+    z: DMatrix<f64>,
+    /// Ring buffer of `C z` for the channel columns, one `ny x nd nu` block per sample.
+    psi_hist: DMatrix<f64>,
+    newest: usize,
+    l_mat: DMatrix<f64>,
+    q_vec: DVector<f64>,
+    weight_norm: f64,
+    max_abs_uf: f64,
+    steps: u64,
+    // scratch
+    phi: DVector<f64>,
+    phi0: DVector<f64>,
+    cz: DMatrix<f64>,
+    z_next: DMatrix<f64>,
+    psi: DMatrix<f64>,
+    y: DVector<f64>,
+    y0: DVector<f64>,
+    uf: DVector<f64>,
+    l_new: DMatrix<f64>,
+    q_new: DVector<f64>,
+    m: DVector<f64>,
+    g: DVector<f64>,
+    chol: DMatrix<f64>,
+    w_new: DVector<f64>,
+}
+
+impl CompositeCompensator {
+    /// Builds the compensator with `W = 0` and zero filters.
+    ///
+    /// * `law`: basis and gains (validated here, fields prefixed `law.`);
+    /// * `nd`: number of excitation channels;
+    /// * `a_cl`, `b_u_cl`, `c_cl`: `A`, `B_u`, `C` of the closed loop (12) (fed `-u_f`);
+    /// * `ts`: sample period (s); `weight_bound`: largest accepted `||W||_F`.
+    ///
+    /// # Errors
+    /// [`NnError::Config`] for out-of-range parameters, [`NnError::Dimension`] for
+    /// inconsistent sizes, [`NnError::NonFinite`] for NaN/inf matrix entries, and a
+    /// [`NnError::Config`] on `ts` if the ZOH discretization fails.
+    pub fn new(
+        law: &CompositeLaw,
+        nd: usize,
+        a_cl: &DMatrix<f64>,
+        b_u_cl: &DMatrix<f64>,
+        c_cl: &DMatrix<f64>,
+        ts: f64,
+        weight_bound: f64,
+    ) -> Result<Self, NnError> {
+        law.validate().map_err(|e| e.within("law"))?;
+        crate::scenario::positive("ts", ts)?;
+        if weight_bound.is_nan() || weight_bound <= 0.0 {
+            return Err(ConfigError::new(
+                "weight_bound",
+                format!("must be > 0, got {weight_bound}"),
+            )
+            .into());
+        }
+        let basis = SigmoidBasis::new(&law.basis_config(), nd)?;
+        let nx = a_cl.nrows();
+        if nx == 0 || a_cl.ncols() != nx {
+            return Err(dim_err("A", "square nx x nx, nx >= 1".into(), a_cl));
+        }
+        let nu = b_u_cl.ncols();
+        if b_u_cl.nrows() != nx || nu == 0 {
+            return Err(dim_err("B_u", format!("{nx} x nu, nu >= 1"), b_u_cl));
+        }
+        let ny = c_cl.nrows();
+        if c_cl.ncols() != nx || ny == 0 {
+            return Err(dim_err("C", format!("ny x {nx}, ny >= 1"), c_cl));
+        }
+        check_finite("A", a_cl)?;
+        check_finite("B_u", b_u_cl)?;
+        check_finite("C", c_cl)?;
+        // G_yu = -C (sI - A)^-1 B_u: the input matrix is -B_u.
+        let sys = StateSpace::new(
+            a_cl.clone(),
+            -b_u_cl,
+            c_cl.clone(),
+            DMatrix::zeros(ny, nu),
+            TimeBase::Continuous,
+        )
+        .and_then(|s| s.c2d(ts, Discretization::Zoh))
+        .map_err(|e| ConfigError::new("ts", format!("ZOH discretization of G_yu: {e}")))?;
+        let (ad, bd, c, _) = sys.into_parts();
+        Self::from_discrete(law, basis, Channel { ad, bd, c }, ts, weight_bound)
+    }
+
+    fn from_discrete(
+        law: &CompositeLaw,
+        basis: SigmoidBasis,
+        channel: Channel,
+        ts: f64,
+        weight_bound: f64,
+    ) -> Result<Self, NnError> {
+        let nd = basis.n_channels;
+        let (nx, nu) = channel.bd.shape();
+        let ny = channel.c.nrows();
+        let n = basis.n_basis();
+        let p = n * nu;
+        let nz = nd * nu + nu + 1;
+        let hist = basis.history_len();
+        let alpha = (-law.l * ts).exp();
+        let s0 = match law.shape {
+            BasisShape::Sigmoid => basis.sigmoid(0.0),
+            BasisShape::Linear => 0.0,
+        };
+        Ok(Self {
+            history: TapHistory::new(&basis),
+            basis,
+            shape: law.shape,
+            s0,
+            channel,
+            ts,
+            gamma: law.gamma,
+            l: law.l,
+            delta: law.delta,
+            eps: law.eps,
+            kappa: -(-law.rate * ts).exp_m1(),
+            alpha,
+            beta: -(-law.l * ts).exp_m1() / law.l,
+            weight_bound,
+            nd,
+            nu,
+            ny,
+            n,
+            w: DVector::zeros(p),
+            z: DMatrix::zeros(nx, nz),
+            psi_hist: DMatrix::zeros(ny, nd * nu * hist),
+            newest: 0,
+            l_mat: DMatrix::zeros(p, p),
+            q_vec: DVector::zeros(p),
+            weight_norm: 0.0,
+            max_abs_uf: 0.0,
+            steps: 0,
+            phi: DVector::zeros(n),
+            phi0: DVector::zeros(nd),
+            cz: DMatrix::zeros(ny, nz),
+            z_next: DMatrix::zeros(nx, nz),
+            psi: DMatrix::zeros(ny, p),
+            y: DVector::zeros(ny),
+            y0: DVector::zeros(ny),
+            uf: DVector::zeros(nu),
+            l_new: DMatrix::zeros(p, p),
+            q_new: DVector::zeros(p),
+            m: DVector::zeros(p),
+            g: DVector::zeros(p),
+            chol: DMatrix::zeros(p, p),
+            w_new: DVector::zeros(p),
+        })
+    }
+
+    /// Basis value of channel `c` at lag `lag` samples.
+    fn basis_value(&self, channel: usize, lag: usize) -> f64 {
+        let d = self.history.lagged(channel, lag);
+        match self.shape {
+            BasisShape::Sigmoid => self.basis.sigmoid(d) - self.s0,
+            BasisShape::Linear => self.basis.input_scale * d,
+        }
+    }
+
+    /// Processes sample `k` (module docs): writes `u_f[k] = W_k^T Phi_k` into `uf` and
+    /// advances weights, `L`, `Q` and the filters. `x` is ignored (may be empty).
+    ///
+    /// Does not allocate. On a non-finite input nothing is changed and `uf` is set to 0; on
+    /// a rejected update (non-finite or `||W||_F > weight_bound`) `uf` keeps this sample's
+    /// output and everything but the tap history stays as before the call.
+    pub fn step(&mut self, d: &[f64], y: &[f64], _x: &[f64], uf: &mut [f64]) -> NnStatus {
+        for (what, got, expected) in [
+            ("d", d.len(), self.nd),
+            ("y", y.len(), self.ny),
+            ("uf", uf.len(), self.nu),
+        ] {
+            if got != expected {
+                return NnStatus::LengthMismatch {
+                    what,
+                    expected,
+                    got,
+                };
+            }
+        }
+        for (signal, values) in [("d", d), ("y", y)] {
+            if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+                uf.fill(0.0);
+                return NnStatus::Diverged {
+                    reason: Divergence::NonFiniteInput { signal, index },
+                };
+            }
+        }
+        let (n, nu, ny, nd) = (self.n, self.nu, self.ny, self.nd);
+        let taps = self.basis.taps;
+        let m = self.basis.tap_spacing;
+
+        // --- basis and output from W_k
+        self.history.push(d);
+        for c in 0..nd {
+            for j in 0..taps {
+                self.phi[c * taps + j] = self.basis_value(c, j * m);
+            }
+            self.phi0[c] = self.phi[c * taps];
+        }
+        if self.basis.bias {
+            self.phi[nd * taps] = 1.0;
+        }
+        for i in 0..nu {
+            self.uf[i] = self.w.rows(i * n, n).dot(&self.phi);
+        }
+        if self.uf.iter().any(|v| !v.is_finite()) {
+            uf.fill(0.0);
+            return NnStatus::Diverged {
+                reason: Divergence::NonFiniteOutput,
+            };
+        }
+        uf.copy_from_slice(self.uf.as_slice());
+
+        // --- filtered regressor Psi[k] and y0[k] from the filter states at k
+        gemm_by_columns(&mut self.cz, 1.0, &self.channel.c, &self.z, 0.0);
+        let hist = self.basis.history_len();
+        let block = nd * nu;
+        self.newest = (self.newest + 1) % hist;
+        self.psi_hist
+            .columns_mut(self.newest * block, block)
+            .copy_from(&self.cz.columns(0, block));
+        for i in 0..nu {
+            for c in 0..nd {
+                for j in 0..taps {
+                    let slot = (self.newest + hist - j * m) % hist;
+                    self.psi
+                        .column_mut(i * n + c * taps + j)
+                        .copy_from(&self.psi_hist.column(slot * block + c * nu + i));
+                }
+            }
+            if self.basis.bias {
+                self.psi
+                    .column_mut(i * n + nd * taps)
+                    .copy_from(&self.cz.column(block + i));
+            }
+        }
+        self.y.copy_from_slice(y);
+        self.y0.copy_from(&self.y);
+        self.y0 -= self.cz.column(block + nu);
+
+        // --- L, Q with sample k
+        let p = n * nu;
+        for jj in 0..p {
+            for ii in jj..p {
+                let v = self.alpha * self.l_mat[(ii, jj)]
+                    + self.beta * self.psi.column(ii).dot(&self.psi.column(jj));
+                self.l_new[(ii, jj)] = v;
+                self.l_new[(jj, ii)] = v;
+            }
+        }
+        self.q_new.copy_from(&self.q_vec);
+        self.q_new
+            .gemv_tr(-self.beta, &self.psi, &self.y0, self.alpha);
+        let tr = self.l_new.trace();
+
+        // --- weight update
+        // gradient: g = Psi^T y
+        self.g.gemv_tr(1.0, &self.psi, &self.y, 0.0);
+        self.w_new.copy_from(&self.w);
+        let mu = self.ts * self.gamma / (self.eps + self.l * tr);
+        self.w_new.axpy(-mu, &self.g, 1.0);
+        // Newton: (L + (delta tr L + eps) I) s = M = L w - Q
+        if self.kappa > 0.0 {
+            self.m.copy_from(&self.q_new);
+            self.m.gemv(1.0, &self.l_new, &self.w, -1.0);
+            self.chol.copy_from(&self.l_new);
+            let reg = self.delta * tr + self.eps;
+            for i in 0..p {
+                self.chol[(i, i)] += reg;
+            }
+            if !cholesky_solve_in_place(&mut self.chol, &mut self.m.column_mut(0)) {
+                return NnStatus::Diverged {
+                    reason: Divergence::NonFiniteWeights,
+                };
+            }
+            self.w_new.axpy(-self.kappa, &self.m, 1.0);
+        }
+        let norm = self.w_new.norm();
+        if !norm.is_finite() {
+            return NnStatus::Diverged {
+                reason: Divergence::NonFiniteWeights,
+            };
+        }
+        if norm > self.weight_bound {
+            return NnStatus::Diverged {
+                reason: Divergence::WeightBound {
+                    norm,
+                    bound: self.weight_bound,
+                },
+            };
+        }
+
+        // --- commit
+        std::mem::swap(&mut self.w, &mut self.w_new);
+        std::mem::swap(&mut self.l_mat, &mut self.l_new);
+        std::mem::swap(&mut self.q_vec, &mut self.q_new);
+        // filters: z+ = A_d z + B_d input (per column)
+        gemm_by_columns(&mut self.z_next, 1.0, &self.channel.ad, &self.z, 0.0);
+        for i in 0..nu {
+            let b = self.channel.bd.column(i);
+            for c in 0..nd {
+                self.z_next
+                    .column_mut(c * nu + i)
+                    .axpy(self.phi0[c], &b, 1.0);
+            }
+            self.z_next.column_mut(block + i).axpy(1.0, &b, 1.0);
+        }
+        self.z_next
+            .column_mut(block + nu)
+            .gemv(1.0, &self.channel.bd, &self.uf, 1.0);
+        std::mem::swap(&mut self.z, &mut self.z_next);
+        let _ = ny;
+        self.weight_norm = norm;
+        for v in uf.iter() {
+            self.max_abs_uf = self.max_abs_uf.max(v.abs());
+        }
+        self.steps += 1;
+        NnStatus::Ok
+    }
+
+    /// `false`: the composite law does not use the closed-loop state.
+    pub fn needs_state(&self) -> bool {
+        false
+    }
+
+    /// Current weights as `W` (`N x nu`); allocates.
+    pub fn weights(&self) -> DMatrix<f64> {
+        DMatrix::from_column_slice(self.n, self.nu, self.w.as_slice())
+    }
+
+    /// Current weights `w = vec(W)` (column-major).
+    pub fn weight_vector(&self) -> &DVector<f64> {
+        &self.w
+    }
+
+    /// Sets the weights (`N x nu`); with `gamma = rate = 0` they stay frozen.
+    ///
+    /// # Errors
+    /// [`NnError::Dimension`] for a wrong shape, [`NnError::NonFinite`] for NaN/inf.
+    pub fn set_weights(&mut self, w: &DMatrix<f64>) -> Result<(), NnError> {
+        if w.shape() != (self.n, self.nu) {
+            return Err(dim_err("W", format!("{}x{}", self.n, self.nu), w));
+        }
+        check_finite("W", w)?;
+        self.w.copy_from_slice(w.as_slice());
+        self.weight_norm = self.w.norm();
+        Ok(())
+    }
+
+    /// Basis vector `Phi_k` of the last sample.
+    pub fn phi(&self) -> &DVector<f64> {
+        &self.phi
+    }
+
+    /// Filtered regressor `Psi[k]` of the last sample (`ny x N nu`).
+    pub fn regressor(&self) -> &DMatrix<f64> {
+        &self.psi
+    }
+
+    /// `y0[k] = y[k] - G_yu[u_f][k]` of the last sample.
+    pub fn y0(&self) -> &DVector<f64> {
+        &self.y0
+    }
+
+    /// The windowed information matrix `L` (`N nu` square).
+    pub fn l_matrix(&self) -> &DMatrix<f64> {
+        &self.l_mat
+    }
+
+    /// The windowed vector `Q` (`N nu`).
+    pub fn q_vector(&self) -> &DVector<f64> {
+        &self.q_vec
+    }
+
+    /// Number of basis functions `N`.
+    pub fn n_basis(&self) -> usize {
+        self.n
+    }
+
+    /// Number of compensation outputs `nu`.
+    pub fn n_outputs(&self) -> usize {
+        self.nu
+    }
+
+    /// Number of states of the regressor filter `G_yu`.
+    pub fn filter_order(&self) -> usize {
+        self.channel.ad.nrows()
+    }
+
+    /// Health indicators; the smallest eigenvalue of `L` is computed here (allocates).
+    pub fn monitor(&self) -> NnMonitor {
+        let min_eig = self
+            .l_mat
+            .clone()
+            .symmetric_eigenvalues()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        NnMonitor {
+            weight_norm: self.weight_norm,
+            min_eig_l: Some(min_eig),
+            max_abs_uf: self.max_abs_uf,
+            steps: self.steps,
+        }
+    }
+
+    /// Back to the state after construction (zero weights, filters, `L`, `Q`, monitors).
+    pub fn reset(&mut self) {
+        self.history.clear();
+        self.w.fill(0.0);
+        self.z.fill(0.0);
+        self.psi_hist.fill(0.0);
+        self.newest = 0;
+        self.l_mat.fill(0.0);
+        self.q_vec.fill(0.0);
+        self.weight_norm = 0.0;
+        self.max_abs_uf = 0.0;
+        self.steps = 0;
+        self.phi.fill(0.0);
+    }
+}
