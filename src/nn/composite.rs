@@ -16,8 +16,9 @@
 //! with `bias` the span is that of `S` itself), or `Phi_{c,j} = s d_c[k - j m]`
 //! ([`BasisShape::Linear`]). An optional constant `1` comes last. Ordering channel-major as
 //! in [`SigmoidBasis`](super::SigmoidBasis): `n = c taps + j`, bias `n = nd taps`;
-//! `N = nd taps (+1)`. Defaults: `a = 2, b = 1, c = 1` (`S(v) = tanh(v / 2)`),
-//! `input_scale = 400 /m` (`b s max|d| = 1` for the paper's 2.5 mm), 6 taps 10 ms apart.
+//! `N = nd taps (+1)`. Defaults: `a = 2, b = 2, c = 1` (`S(v) = tanh(v)`),
+//! `input_scale = 400 /m` (`s max|d| = 1` for the paper's 2.5 mm, so `b s max|d| = 2`:
+//! mildly saturating), 6 taps 10 ms apart, bias on.
 //!
 //! # Filtered regressor
 //! `G_yu = -C (sI - A)^{-1} B_u` is the channel from `u_f` to `y` of (12) (which is fed
@@ -60,13 +61,16 @@
 //! filters with `Phi_k` and `u_f[k]`.
 //!
 //! # Tuning (see `configs/paper.toml`, `[nn.composite]`)
-//! `l`: window `1/l` long enough to hold several periods of the slowest excitation
-//! frequency that matters, short enough to track a chirp (defaults `l = 2 /s`, a 0.5 s
-//! window). `rate`: how fast the Newton step follows the least-squares solution (default
-//! `rate = 50 /s`); `gamma`: the gradient correction on the measured `y`, which absorbs the
-//! part the model `G_yu` gets wrong (default `gamma = 5 /s`). Raise `rate` for faster
-//! learning, raise `delta` when `L` is poorly excited (the weights then stay closer to their
-//! last values), keep `gamma ts` well below 1.
+//! Tuned on the paper chirp (`configs/paper.toml`) only. `l`: window `1/l` long enough to
+//! hold a period or more of the slowest excitation frequency that matters, short enough to
+//! track a chirp (default `l = 3 /s`; 1-10 /s gave ISE within 1.5x). `rate`: how fast the
+//! Newton step follows the least-squares solution (default `rate = 50 /s`; 10-200 /s within
+//! 5 %, but `rate = 200` with `delta = 1e-8` degrades 10x: keep `delta` >= 1e-6 when `rate`
+//! is high). `gamma`: the gradient correction on the measured `y` (default `gamma = 1 /s`;
+//! 20 /s doubles the ISE). Slope `b`: 1-3 equal within 20 %, 10 and above (saturated,
+//! sign-like basis) worse. The `bias` term matters (without it 100x worse on the rigid-body
+//! truth). Raise `delta` when `L` is poorly excited (the weights then stay closer to their
+//! last values); keep `gamma ts` well below 1.
 //!
 //! # Safety
 //! As the paper's laws: [`CompositeCompensator::step`] never allocates or panics on data;
@@ -137,16 +141,16 @@ impl Default for CompositeLaw {
         Self {
             shape: BasisShape::Sigmoid,
             a: 2.0,
-            b: 1.0,
+            b: 2.0,
             c: 1.0,
             input_scale: 400.0,
             taps: 6,
             tap_spacing: 10,
             bias: true,
-            gamma: 5.0,
+            gamma: 1.0,
             rate: 50.0,
-            l: 2.0,
-            delta: 1e-4,
+            l: 3.0,
+            delta: 1e-6,
             eps: 1e-12,
         }
     }
