@@ -1,0 +1,282 @@
+//! The composite filtered-regressor law (src/nn/composite.rs) against independent code paths:
+//! the regressor against `G_yu = -C (sI - A)^-1 B_u` discretized by the lti `c2d` path and
+//! stepped here column by column; `y0` against the disturbance that was added; frozen weights
+//! in the closed loop; and convergence of the learned weights to a known feedforward.
+
+use std::path::Path;
+
+use dss_nn::lti::discretize::Discretization;
+use dss_nn::nn::{BasisShape, CompositeCompensator, CompositeLaw, NnStatus};
+use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::signal::{Excitation, RoadIso8608, RoadIso8608Config, build_signal};
+use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
+use dss_nn::sim::setup::{Setup, build_truth};
+use nalgebra::{DMatrix, DVector};
+
+const TS: f64 = 1e-3;
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("configs").join(name)).unwrap()
+}
+
+/// Discrete `G_yu` (Ad, Bd, C) through the lti path: `-(A, B_u, C)` then ZOH.
+fn g_yu(setup: &Setup) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let g = setup
+        .closed_loop
+        .g_y_neg_uf()
+        .negate()
+        .c2d(TS, Discretization::Zoh)
+        .unwrap();
+    let (a, b, c, d) = g.into_parts();
+    assert_eq!(d.abs().max(), 0.0);
+    (a, b, c)
+}
+
+fn build(setup: &Setup, law: &CompositeLaw) -> CompositeCompensator {
+    let cl = &setup.closed_loop;
+    CompositeCompensator::new(law, 2, &cl.a, &cl.b_u, &cl.c, TS, 1e6).unwrap()
+}
+
+/// Psi[k] equals the output of an independent simulation of G_yu driven by e_i Phi_n (one
+/// copy per column, no delay-line shortcut), and y0 = y - G_yu[u_f] recovers the disturbance
+/// exactly when y = disturbance + G_yu[u_f] with fixed non-zero weights.
+#[test]
+fn regressor_and_y0_match_independent_simulation() {
+    let sc = scenario("nominal.toml");
+    let setup = Setup::new(&sc).unwrap();
+    let (ad, bd, c) = g_yu(&setup);
+    let nx = ad.nrows();
+    let law = CompositeLaw {
+        gamma: 0.0,
+        rate: 0.0,
+        ..CompositeLaw::default()
+    };
+    let mut comp = build(&setup, &law);
+    let n = comp.n_basis();
+    let p = 2 * n;
+    let w_fixed = DMatrix::from_fn(n, 2, |i, j| 1e-3 * ((i + 3 * j) as f64).sin());
+    comp.set_weights(&w_fixed).unwrap();
+    let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
+    let mut zs = vec![DVector::<f64>::zeros(nx); p];
+    let mut z_uf = DVector::<f64>::zeros(nx);
+    let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
+    let mut worst_psi = 0.0f64;
+    let mut scale_psi = 0.0f64;
+    let mut worst_y0 = 0.0f64;
+    let mut scale_y = 0.0f64;
+    for k in 0..4000 {
+        let t = k as f64 * TS;
+        signal.eval(t, &mut d);
+        let dist = [2e-4 * (7.0 * t).sin(), -1e-4 * (3.0 * t).cos()];
+        let y_uf = &c * &z_uf;
+        let y = [dist[0] + y_uf[0], dist[1] + y_uf[1]];
+        assert_eq!(comp.step(&d, &y, &[], &mut uf), NnStatus::Ok);
+        let phi = comp.phi().clone();
+        for (col, z) in zs.iter_mut().enumerate() {
+            let psi_ref = &c * &*z;
+            for r in 0..2 {
+                worst_psi = worst_psi.max((comp.regressor()[(r, col)] - psi_ref[r]).abs());
+                scale_psi = scale_psi.max(psi_ref[r].abs());
+            }
+            let (i, nb) = (col / n, col % n);
+            *z = &ad * &*z + bd.column(i) * phi[nb];
+        }
+        for r in 0..2 {
+            worst_y0 = worst_y0.max((comp.y0()[r] - dist[r]).abs());
+            scale_y = scale_y.max(dist[r].abs());
+        }
+        z_uf = &ad * &z_uf + &bd * DVector::from_column_slice(&uf);
+    }
+    assert!(scale_psi > 1e-3, "regressor not excited: {scale_psi}");
+    assert!(
+        worst_psi <= 1e-10 * scale_psi,
+        "Psi error {worst_psi:e} vs scale {scale_psi:e}"
+    );
+    assert!(
+        worst_y0 <= 1e-10 * scale_y,
+        "y0 error {worst_y0:e} vs scale {scale_y:e}"
+    );
+    // the weights stayed frozen
+    assert_eq!(comp.weights(), w_fixed);
+}
+
+/// With both gains zero the weights stay at zero, u_f = 0 and the closed loop is exactly
+/// the LQR run (same truth, same signal); y0 is then the uncompensated error itself.
+#[test]
+fn frozen_zero_weights_reproduce_lqr() {
+    let mut sc = scenario("paper.toml");
+    sc.nn.composite.gamma = 0.0;
+    sc.nn.composite.rate = 0.0;
+    if let dss_nn::signal::SignalConfig::Chirp(c) = &mut sc.signal {
+        c.duration = 3.0;
+    }
+    let setup = Setup::new(&sc).unwrap();
+    let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
+    let mut truth = build_truth(&sc, &setup).unwrap();
+    let run = |kind, truth: &mut dyn dss_nn::truth::PhysicalSubstructure| {
+        run_controller(&setup, kind, truth, signal.as_ref(), &mut Quiet).unwrap()
+    };
+    let a = run(ControllerKind::Lqr, truth.as_mut());
+    let b = run(ControllerKind::LqrNnComposite, truth.as_mut());
+    assert_eq!(b.status, RunStatus::Completed);
+    assert_eq!(a.trace.y, b.trace.y);
+    assert!(b.trace.uf.iter().flatten().all(|v| *v == 0.0));
+}
+
+/// Matched case with a linear basis: the disturbance is exactly `-G_yu[W*^T Phi(d)]` for a
+/// known `W*` (the model-inverse feedforward is then `W*` itself), the plant is the same
+/// discrete `G_yu` (independent simulation) and `d` is the ISO 8608 road. The learned
+/// weights must reach `W*` to 1e-3 relative within 30 s. (Taps 25 ms apart and `delta = 0`:
+/// with 10 ms taps the low-frequency road makes `L` ill-conditioned and the relative
+/// regularisation `delta tr L` biases the solution.)
+#[test]
+fn linear_basis_learns_model_inverse_feedforward() {
+    let sc = scenario("nominal.toml");
+    let setup = Setup::new(&sc).unwrap();
+    let (ad, bd, c) = g_yu(&setup);
+    let nx = ad.nrows();
+    let law = CompositeLaw {
+        shape: BasisShape::Linear,
+        input_scale: 43.0,
+        taps: 4,
+        tap_spacing: 25,
+        delta: 0.0,
+        ..CompositeLaw::default()
+    };
+    let mut comp = build(&setup, &law);
+    let n = comp.n_basis();
+    let w_star = DMatrix::from_fn(n, 2, |i, j| 2e-3 * (1.0 + (i as f64 + 2.0 * j as f64).cos()));
+    let road = RoadIso8608::new(&RoadIso8608Config {
+        duration: 30.0,
+        ..RoadIso8608Config::default()
+    })
+    .unwrap();
+    // The disturbance generator: G_yu driven by -W*^T Phi(d), Phi built like the law's.
+    let mut z_dist = DVector::<f64>::zeros(nx);
+    let mut z = DVector::<f64>::zeros(nx);
+    let mut hist: Vec<[f64; 2]> = Vec::new();
+    let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
+    let taps = law.taps;
+    let m = law.tap_spacing;
+    for k in 0..30_000usize {
+        road.eval(k as f64 * TS, &mut d);
+        hist.push(d);
+        let y: Vec<f64> = (&c * (&z_dist + &z)).iter().copied().collect();
+        assert_eq!(comp.step(&d, &y, &[], &mut uf), NnStatus::Ok);
+        let mut phi = DVector::<f64>::zeros(n);
+        for ch in 0..2 {
+            for j in 0..taps {
+                let v = k.checked_sub(j * m).map_or(0.0, |kk| hist[kk][ch]);
+                phi[ch * taps + j] = law.input_scale * v;
+            }
+        }
+        phi[n - 1] = 1.0;
+        let u_star = w_star.transpose() * &phi;
+        z_dist = &ad * &z_dist - &bd * u_star;
+        z = &ad * &z + &bd * DVector::from_column_slice(&uf);
+    }
+    let err = (comp.weights() - &w_star).norm() / w_star.norm();
+    assert!(err < 1e-3, "relative weight error {err:e}");
+    let mon = comp.monitor();
+    assert!(mon.min_eig_l.unwrap() > 0.0);
+}
+
+/// ISO 8608 road: averaged Welch PSD against Gd(n) in octave bands (15 %), variance against
+/// the closed form (2 %), rear delay, determinism and seed dependence.
+#[test]
+fn road_iso8608_psd_delay_determinism() {
+    let cfg = RoadIso8608Config {
+        speed: 1.0,
+        ramp_time: 0.0,
+        duration: 400.0,
+        ..RoadIso8608Config::default()
+    };
+    let gd0 = 64e-6; // class B
+    let n0 = 0.1;
+    // variance: sum over the cosines vs ∫ Gd dn = Gd0 n0^2 (1/n_min - 1/n_max)
+    let road = RoadIso8608::new(&cfg).unwrap();
+    let var_closed = gd0 * n0 * n0 * (1.0 / cfg.n_min - 1.0 / cfg.n_max);
+    assert!((road.variance() / var_closed - 1.0).abs() < 0.02);
+
+    // Welch: x sampled at dx = 0.1 m (t = x / v with v = 1), Hann segments of 512 samples
+    // (51.2 m, 0.0195 cycle/m bins), 50 % overlap, 8 seeds of 360 m each.
+    let dx = 0.1;
+    let seg = 512usize;
+    let nbins = 160; // up to 3.1 cycle/m
+    let mut psd = vec![0.0; nbins];
+    let mut count = 0usize;
+    let hann: Vec<f64> = (0..seg)
+        .map(|i| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / seg as f64).cos())
+        .collect();
+    let wss: f64 = hann.iter().map(|w| w * w).sum();
+    for seed in 0..8u64 {
+        let r = RoadIso8608::new(&RoadIso8608Config { seed, ..cfg.clone() }).unwrap();
+        let x: Vec<f64> = (0..3600).map(|i| r.profile(i as f64 * dx)).collect();
+        let mut start = 0;
+        while start + seg <= x.len() {
+            for (b, p) in psd.iter_mut().enumerate() {
+                let (mut re, mut im) = (0.0, 0.0);
+                for i in 0..seg {
+                    let ang = 2.0 * std::f64::consts::PI * (b * i) as f64 / seg as f64;
+                    let v = x[start + i] * hann[i];
+                    re += v * ang.cos();
+                    im -= v * ang.sin();
+                }
+                // one-sided PSD in m^2/(cycle/m)
+                *p += 2.0 * dx * (re * re + im * im) / wss;
+            }
+            count += 1;
+            start += seg / 2;
+        }
+    }
+    let df = 1.0 / (seg as f64 * dx);
+    for p in psd.iter_mut() {
+        *p /= count as f64;
+    }
+    // octave bands inside the band, away from its edges
+    let mut lo = 0.08;
+    while lo * 2.0 <= 2.5 {
+        let hi = lo * 2.0;
+        let (mut est, mut want, mut k) = (0.0, 0.0, 0);
+        for (b, p) in psd.iter().enumerate() {
+            let n = b as f64 * df;
+            if n >= lo && n < hi {
+                est += p;
+                want += gd0 * (n / n0).powi(-2);
+                k += 1;
+            }
+        }
+        assert!(k >= 3);
+        let ratio = est / want;
+        assert!(
+            (ratio - 1.0).abs() < 0.15,
+            "octave [{lo}, {hi}) cycle/m: PSD ratio {ratio}"
+        );
+        lo = hi;
+    }
+
+    // rear wheel = front delayed by wheelbase / speed; determinism; seeds differ
+    let r = RoadIso8608::new(&RoadIso8608Config::default()).unwrap();
+    let tau = 1.7 / 2.0;
+    assert_eq!(r.delays(), [0.0, tau]);
+    let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+    for i in 0..200 {
+        let t = 3.0 + 0.0173 * i as f64;
+        r.eval(t + tau, &mut a);
+        r.eval(t, &mut b);
+        assert!((a[1] - b[0]).abs() <= 1e-14, "{} vs {}", a[1], b[0]);
+    }
+    r.eval(0.5, &mut a);
+    assert_eq!(a[1], 0.0);
+    let r2 = RoadIso8608::new(&RoadIso8608Config::default()).unwrap();
+    let r3 = RoadIso8608::new(&RoadIso8608Config {
+        seed: 2,
+        ..RoadIso8608Config::default()
+    })
+    .unwrap();
+    r2.eval(7.3, &mut b);
+    r.eval(7.3, &mut a);
+    assert_eq!(a, b);
+    r3.eval(7.3, &mut b);
+    assert_ne!(a, b);
+}
