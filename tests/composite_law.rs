@@ -16,7 +16,12 @@ use nalgebra::{DMatrix, DVector};
 const TS: f64 = 1e-3;
 
 fn scenario(name: &str) -> Scenario {
-    Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("configs").join(name)).unwrap()
+    Scenario::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("configs")
+            .join(name),
+    )
+    .unwrap()
 }
 
 /// Discrete `G_yu` (Ad, Bd, C) through the lti path: `-(A, B_u, C)` then ZOH.
@@ -81,9 +86,9 @@ fn regressor_and_y0_match_independent_simulation() {
             let (i, nb) = (col / n, col % n);
             *z = &ad * &*z + bd.column(i) * phi[nb];
         }
-        for r in 0..2 {
-            worst_y0 = worst_y0.max((comp.y0()[r] - dist[r]).abs());
-            scale_y = scale_y.max(dist[r].abs());
+        for (r, dr) in dist.iter().enumerate() {
+            worst_y0 = worst_y0.max((comp.y0()[r] - dr).abs());
+            scale_y = scale_y.max(dr.abs());
         }
         z_uf = &ad * &z_uf + &bd * DVector::from_column_slice(&uf);
     }
@@ -145,7 +150,9 @@ fn linear_basis_learns_model_inverse_feedforward() {
     };
     let mut comp = build(&setup, &law);
     let n = comp.n_basis();
-    let w_star = DMatrix::from_fn(n, 2, |i, j| 2e-3 * (1.0 + (i as f64 + 2.0 * j as f64).cos()));
+    let w_star = DMatrix::from_fn(n, 2, |i, j| {
+        2e-3 * (1.0 + (i as f64 + 2.0 * j as f64).cos())
+    });
     let road = RoadIso8608::new(&RoadIso8608Config {
         duration: 30.0,
         ..RoadIso8608Config::default()
@@ -210,7 +217,11 @@ fn road_iso8608_psd_delay_determinism() {
         .collect();
     let wss: f64 = hann.iter().map(|w| w * w).sum();
     for seed in 0..8u64 {
-        let r = RoadIso8608::new(&RoadIso8608Config { seed, ..cfg.clone() }).unwrap();
+        let r = RoadIso8608::new(&RoadIso8608Config {
+            seed,
+            ..cfg.clone()
+        })
+        .unwrap();
         let x: Vec<f64> = (0..3600).map(|i| r.profile(i as f64 * dx)).collect();
         let mut start = 0;
         while start + seg <= x.len() {

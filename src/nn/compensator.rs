@@ -231,7 +231,7 @@ pub(super) fn dim_err(what: &'static str, expected: String, m: &DMatrix<f64>) ->
 /// Solves `A x = b` for symmetric positive definite `A` in place: `A` is overwritten by its
 /// Cholesky factor (lower triangle), `b` by `x`. Returns false if `A` is not positive
 /// definite (numerically). Allocation-free.
-pub(super) fn cholesky_solve_in_place(
+fn cholesky_solve_in_place(
     a: &mut DMatrix<f64>,
     b: &mut nalgebra::DVectorViewMut<'_, f64>,
 ) -> bool {

@@ -84,8 +84,7 @@ use serde::{Deserialize, Serialize};
 
 use super::basis::{BasisConfig, SigmoidBasis, TapHistory};
 use super::compensator::{
-    Divergence, NnError, NnMonitor, NnStatus, check_finite, cholesky_solve_in_place, dim_err,
-    gemm_by_columns,
+    Divergence, NnError, NnMonitor, NnStatus, check_finite, dim_err, gemm_by_columns,
 };
 use crate::lti::discretize::Discretization;
 use crate::lti::{StateSpace, TimeBase};
@@ -185,6 +184,55 @@ impl CompositeLaw {
     }
 }
 
+/// Solves `A x = b` for symmetric positive definite `A` (lower triangle used) in place:
+/// `A` becomes its Cholesky factor, `b` the solution. Column-oriented on the contiguous
+/// column-major storage; allocation-free. Returns false if `A` is not positive definite.
+fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
+    let n = a.nrows();
+    let s = a.as_mut_slice();
+    for j in 0..n {
+        // a[j.., j] -= sum_{k<j} a[j, k] a[j.., k]
+        for k in 0..j {
+            let ajk = s[j + k * n];
+            if ajk != 0.0 {
+                let (head, tail) = s.split_at_mut(j * n);
+                let src = &head[k * n + j..k * n + n];
+                for (dst, v) in tail[j..n].iter_mut().zip(src) {
+                    *dst -= ajk * v;
+                }
+            }
+        }
+        let d = s[j + j * n];
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        s[j + j * n] = d;
+        let inv = 1.0 / d;
+        for v in &mut s[j * n + j + 1..j * n + n] {
+            *v *= inv;
+        }
+    }
+    let x = b.as_mut_slice();
+    // forward: L z = b (column-oriented)
+    for j in 0..n {
+        let xj = x[j] / s[j + j * n];
+        x[j] = xj;
+        for i in (j + 1)..n {
+            x[i] -= s[i + j * n] * xj;
+        }
+    }
+    // backward: L^T x = z
+    for j in (0..n).rev() {
+        let mut v = x[j];
+        for i in (j + 1)..n {
+            v -= s[i + j * n] * x[i];
+        }
+        x[j] = v / s[j + j * n];
+    }
+    true
+}
+
 /// The discrete filter `G_yu` (`A_d`, `B_d`, `C`) used for the regressor.
 #[derive(Debug, Clone)]
 struct Channel {
@@ -235,6 +283,7 @@ pub struct CompositeCompensator {
     cz: DMatrix<f64>,
     z_next: DMatrix<f64>,
     psi: DMatrix<f64>,
+    psi_t: DMatrix<f64>,
     y: DVector<f64>,
     y0: DVector<f64>,
     uf: DVector<f64>,
@@ -358,6 +407,7 @@ impl CompositeCompensator {
             cz: DMatrix::zeros(ny, nz),
             z_next: DMatrix::zeros(nx, nz),
             psi: DMatrix::zeros(ny, p),
+            psi_t: DMatrix::zeros(p, ny),
             y: DVector::zeros(ny),
             y0: DVector::zeros(ny),
             uf: DVector::zeros(nu),
@@ -462,13 +512,14 @@ impl CompositeCompensator {
 
         // --- L, Q with sample k
         let p = n * nu;
-        for jj in 0..p {
-            for ii in jj..p {
-                let v = self.alpha * self.l_mat[(ii, jj)]
-                    + self.beta * self.psi.column(ii).dot(&self.psi.column(jj));
-                self.l_new[(ii, jj)] = v;
-                self.l_new[(jj, ii)] = v;
-            }
+        // L+ = alpha L + beta Psi^T Psi as rank-one updates with the rows of Psi (exactly
+        // symmetric: entry (a, b) and (b, a) are the same products)
+        self.psi_t.tr_copy_from(&self.psi);
+        self.l_new.copy_from(&self.l_mat);
+        for r in 0..ny {
+            let col = self.psi_t.column(r);
+            self.l_new
+                .ger(self.beta, &col, &col, if r == 0 { self.alpha } else { 1.0 });
         }
         self.q_new.copy_from(&self.q_vec);
         self.q_new
@@ -490,7 +541,7 @@ impl CompositeCompensator {
             for i in 0..p {
                 self.chol[(i, i)] += reg;
             }
-            if !cholesky_solve_in_place(&mut self.chol, &mut self.m.column_mut(0)) {
+            if !cholesky_solve(&mut self.chol, &mut self.m) {
                 return NnStatus::Diverged {
                     reason: Divergence::NonFiniteWeights,
                 };
@@ -531,7 +582,6 @@ impl CompositeCompensator {
             .column_mut(block + nu)
             .gemv(1.0, &self.channel.bd, &self.uf, 1.0);
         std::mem::swap(&mut self.z, &mut self.z_next);
-        let _ = ny;
         self.weight_norm = norm;
         for v in uf.iter() {
             self.max_abs_uf = self.max_abs_uf.max(v.abs());

@@ -149,7 +149,7 @@ impl RunObserver for Quiet {}
 
 /// The compensator of a run: one of the paper's laws or the composite law.
 enum Compensator {
-    Paper(NnCompensator),
+    Paper(Box<NnCompensator>),
     Composite(Box<CompositeCompensator>),
 }
 
@@ -213,7 +213,7 @@ pub fn run_controller(
             };
             let basis =
                 SigmoidBasis::new(&sc.nn.basis, nd).map_err(|e| RunError::Nn(e.to_string()))?;
-            Some(Compensator::Paper(
+            Some(Compensator::Paper(Box::new(
                 NnCompensator::new(
                     &basis,
                     &law,
@@ -224,7 +224,7 @@ pub fn run_controller(
                     sc.nn.weight_bound,
                 )
                 .map_err(|e| RunError::Nn(e.to_string()))?,
-            ))
+            )))
         }
         ControllerKind::LqrNnComposite => Some(Compensator::Composite(Box::new(
             CompositeCompensator::new(

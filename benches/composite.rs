@@ -1,0 +1,46 @@
+//! `step/lqr-nn-composite`: one sample of the composite filtered-regressor law at the default
+//! size (2 channels, 6 taps + bias: N = 13, 26 weights; G_yu of the paper closed loop, 32 states).
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use dss_nn::nn::CompositeCompensator;
+use dss_nn::scenario::Scenario;
+use dss_nn::sim::setup::Setup;
+
+fn bench(c: &mut Criterion) {
+    let sc =
+        Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml")).unwrap();
+    let setup = Setup::new(&sc).unwrap();
+    let cl = &setup.closed_loop;
+    let mut law = sc.nn.composite.clone();
+    if std::env::var("COMPOSITE_NO_NEWTON").is_ok() {
+        law.rate = 0.0;
+    }
+    let mut comp = CompositeCompensator::new(
+        &law,
+        2,
+        &cl.a,
+        &cl.b_u,
+        &cl.c,
+        sc.sample_time,
+        sc.nn.weight_bound,
+    )
+    .unwrap();
+    let mut k = 0u64;
+    let mut uf = [0.0; 2];
+    c.bench_function("step/lqr-nn-composite", |b| {
+        b.iter(|| {
+            k += 1;
+            let t = k as f64 * 1e-3;
+            let d = [2.5e-3 * (40.0 * t).sin(), 2.5e-3 * (40.0 * t + 1.0).sin()];
+            let y = [1e-5 * (40.0 * t + 0.3).sin(), 1e-5 * (40.0 * t).cos()];
+            let st = comp.step(black_box(&d), black_box(&y), &[], &mut uf);
+            black_box((st, uf))
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
