@@ -133,13 +133,13 @@ pub enum RunError {
 
 /// Observes a run without taking part in it (progress bars, logging).
 pub trait RunObserver {
-    /// Called every [`RunObserver::EVERY`] samples and at the end with the samples done and
+    /// Called every `EVERY` (1000) samples and at the end with the samples done and
     /// the total.
     fn progress(&mut self, _done: usize, _total: usize) {}
 }
 
 impl dyn RunObserver {
-    /// How often (in samples) [`RunObserver::progress`] is called.
+    /// How often (in samples) `progress` is called.
     pub const EVERY: usize = 1000;
 }
 
