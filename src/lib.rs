@@ -25,6 +25,7 @@ pub mod design;
 pub mod lti;
 pub mod model;
 pub mod nn;
+pub mod plot;
 pub mod scenario;
 pub mod signal;
 pub mod sim;

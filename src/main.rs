@@ -22,18 +22,22 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run the closed-loop test of a scenario for each listed controller and write
-    /// time series, summary and ISE CSVs.
+    /// time series and summary CSVs, PNG/SVG plots and report.md.
     Run {
         /// Scenario file (TOML), e.g. configs/paper.toml.
         scenario: PathBuf,
         /// Output directory (default: `output.dir` of the scenario, else out/<name>).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Print nothing but errors.
+        /// Print nothing but errors (no progress bars, no summary).
         #[arg(long)]
         quiet: bool,
+        /// Do not write the PNG/SVG plots.
+        #[arg(long)]
+        no_plots: bool,
     },
-    /// Design the LQR/Kalman controller of a scenario; write bode.csv and design.json.
+    /// Design the LQR/Kalman controller of a scenario; write bode.csv, design.json and
+    /// the Bode plots of K_y, K_d.
     Design {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -43,6 +47,12 @@ enum Command {
         /// Frequencies in Hz, comma separated (default: 61 points log-spaced 0.1-100 Hz).
         #[arg(long, value_delimiter = ',')]
         freq_hz: Option<Vec<f64>>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+        /// Do not write the Bode plots (bode-K.png, bode-K.svg).
+        #[arg(long)]
+        no_plots: bool,
     },
 }
 
@@ -53,12 +63,15 @@ fn main() -> ExitCode {
             scenario,
             out,
             quiet,
-        } => cli::run::cmd_run(&scenario, out, quiet),
+            no_plots,
+        } => cli::run::cmd_run(&scenario, out, quiet, !no_plots),
         Command::Design {
             scenario,
             out,
             freq_hz,
-        } => cli::design::cmd_design(&scenario, out, freq_hz),
+            quiet,
+            no_plots,
+        } => cli::design::cmd_design(&scenario, out, freq_hz, quiet, !no_plots),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,4 +1,6 @@
-//! `dss-nn design`: the LQR/Kalman design of a scenario, `bode.csv` and `design.json`.
+//! `dss-nn design`: the LQR/Kalman design of a scenario, `bode.csv`, `design.json` and
+//! (unless `--no-plots`) the Bode plots of `K_y`, `K_d` (`bode-K.png`, `bode-K.svg`, Fig. 6)
+//! on a dense log grid of 400 points over the requested frequency span.
 
 use std::path::{Path, PathBuf};
 
@@ -16,8 +18,15 @@ fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Designs the controller and writes `bode.csv`, `design.json` and a summary.
-pub fn cmd_design(path: &Path, out: Option<PathBuf>, freq_hz: Option<Vec<f64>>) -> Result<()> {
+/// Designs the controller and writes `bode.csv`, `design.json`, the Bode plots (if
+/// `plots`) and, unless `quiet`, a summary on stdout.
+pub fn cmd_design(
+    path: &Path,
+    out: Option<PathBuf>,
+    freq_hz: Option<Vec<f64>>,
+    quiet: bool,
+    plots: bool,
+) -> Result<()> {
     let freqs = match freq_hz {
         Some(f) => {
             if f.is_empty() || f.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
@@ -66,6 +75,33 @@ pub fn cmd_design(path: &Path, out: Option<PathBuf>, freq_hz: Option<Vec<f64>>) 
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     files::write_file(&dir, "bode.csv", &bode)?;
     files::write_file(&dir, "design.json", &json)?;
+    if plots {
+        let (lo, hi) = freqs
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), f| (a.min(*f), b.max(*f)));
+        let (lo, hi) = if hi > lo { (lo, hi) } else { (lo / 10.0, lo * 10.0) };
+        let dense = log_grid(lo, hi, 400);
+        let omega: Vec<f64> = dense
+            .iter()
+            .map(|f| 2.0 * std::f64::consts::PI * f)
+            .collect();
+        let ky = setup
+            .design
+            .k_y()
+            .freq_response(&omega)
+            .context("frequency response of K_y")?;
+        let kd = setup
+            .design
+            .k_d()
+            .freq_response(&omega)
+            .context("frequency response of K_d")?;
+        dss_nn::plot::figures::bode_figure(&dense, &ky, &kd)?
+            .write(&dir, "bode-K")
+            .context("plot bode-K")?;
+    }
+    if quiet {
+        return Ok(());
+    }
 
     let cl = &setup.closed_loop;
     let poles = cl.poles();

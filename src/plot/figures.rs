@@ -1,0 +1,589 @@
+//! The figures of a DSS test and of a design (the paper's Figs. 6-11).
+//!
+//! Units on the plots: displacements and DSS errors `y = z1 - z2` in mm (the traces are in
+//! m); the NN compensation `u_f` in mm of actuator demand (`u` drives the actuators
+//! `G_Ay = 43.6 / (s + 37.6)`, i.e. a displacement demand; the trace holds it in m);
+//! running ISE `∫ y_i² dt` in mm² s; time in s; frequencies in Hz; phase in degrees.
+//!
+//! | stem | content | paper |
+//! |---|---|---|
+//! | `dss-error-y<i>` | `y_i(t)`, one panel per controller, the same y axis on every panel | Figs. 7, 8 |
+//! | `compensation-<controller>` | `u_f1(t), u_f2(t)` of an NN controller, y axes shared across the NN controllers | Figs. 9, 10 |
+//! | `ise` | running ISE of each channel and of their sum, all controllers on each panel | Fig. 11 |
+//! | `error-vs-frequency` | sliding-window RMS of `y_i` against the chirp's instantaneous frequency, absolute and relative to the RMS of `d_i` | Sec. IV-B text |
+//! | `bode-K` | gain (log) and phase of every entry of `K_y` (solid) and `K_d` (dashed) | Fig. 6 |
+//!
+//! `error-vs-frequency` exists only for chirp excitations. The window (see
+//! [`error_vs_frequency_figure`]) is `T_w = min(2 / f_min, T / 4)` (two periods of the
+//! slowest frequency), stepped by `T_w / 20`; each window is placed at the frequency
+//! `f(t_c - τ_i)` of channel `i`'s delayed sweep at the window centre `t_c`. Windows that
+//! start before the channel's sweep has reached 10 % of its final amplitude are left out
+//! (the relative error there is sensor noise over a vanishing excitation).
+
+use nalgebra::{Complex, DMatrix};
+
+use super::PlotError;
+use super::chart::{Axis, Curve, Figure, LegendPosition, Panel};
+use crate::scenario::ControllerKind;
+use crate::signal::{Chirp, Excitation};
+use crate::sim::metrics::running_ise;
+use crate::sim::run::{RunResult, RunStatus};
+
+/// A figure with the file stem it is written under and a caption for the report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedFigure {
+    /// File stem (`<stem>.png`, `<stem>.svg`).
+    pub stem: String,
+    /// One-sentence caption.
+    pub caption: String,
+    /// The figure.
+    pub figure: Figure,
+}
+
+/// Colour and dash of a controller's curves, the same in every figure: `lqr` blue solid,
+/// `lqr-nn-emod` red dashed, `lqr-nn-param-error` green solid.
+pub fn controller_style(c: ControllerKind) -> ((u8, u8, u8), bool) {
+    match c {
+        ControllerKind::Lqr => ((31, 119, 180), false),
+        ControllerKind::LqrNnEmod => ((214, 39, 40), true),
+        ControllerKind::LqrNnParamError => ((44, 160, 44), false),
+    }
+}
+
+/// A readable name of a controller for titles and legends.
+pub fn controller_title(c: ControllerKind) -> &'static str {
+    match c {
+        ControllerKind::Lqr => "LQR alone",
+        ControllerKind::LqrNnEmod => "LQR + NN, law (18) (Theorem 1)",
+        ControllerKind::LqrNnParamError => "LQR + NN, law (32) (Theorem 2)",
+    }
+}
+
+fn status_note(r: &RunResult) -> String {
+    match &r.status {
+        RunStatus::Completed => String::new(),
+        RunStatus::Diverged { t, .. } => format!(" - diverged at t = {t:.3} s"),
+    }
+}
+
+fn curve(c: ControllerKind, label: bool, points: Vec<(f64, f64)>) -> Curve {
+    let (color, dashed) = controller_style(c);
+    Curve {
+        label: label.then(|| controller_title(c).to_string()),
+        points,
+        color,
+        dashed,
+    }
+}
+
+fn letter(i: usize) -> char {
+    (b'a' + (i % 26) as u8) as char
+}
+
+fn time_axis(results: &[RunResult]) -> Axis {
+    let end = results
+        .iter()
+        .filter_map(|r| r.trace.t.last().copied())
+        .fold(0.0, f64::max);
+    Axis::linear(0.0, if end > 0.0 { end } else { 1.0 })
+}
+
+fn max_abs<'a>(series: impl IntoIterator<Item = &'a Vec<f64>>) -> f64 {
+    series
+        .into_iter()
+        .flatten()
+        .filter(|v| v.is_finite())
+        .fold(0.0, |m: f64, v| m.max(v.abs()))
+}
+
+fn scaled(t: &[f64], v: &[f64], s: f64) -> Vec<(f64, f64)> {
+    t.iter().zip(v).map(|(&t, &v)| (t, v * s)).collect()
+}
+
+/// Figs. 7/8: DSS error `y_channel` (0-based) of every controller, one panel each, all
+/// panels on the same y axis.
+pub fn dss_error_figure(results: &[RunResult], channel: usize) -> Figure {
+    let ch = channel + 1;
+    let y_axis = Axis::symmetric(
+        1e3 * max_abs(results.iter().filter_map(|r| r.trace.y.get(channel))),
+    );
+    let x = time_axis(results);
+    let panels = results
+        .iter()
+        .enumerate()
+        .map(|(i, r)| Panel {
+            title: format!(
+                "({}) {}{}",
+                letter(i),
+                controller_title(r.controller),
+                status_note(r)
+            ),
+            x_label: "time t (s)".into(),
+            y_label: format!("y{ch} (mm)"),
+            x,
+            y: y_axis,
+            curves: r
+                .trace
+                .y
+                .get(channel)
+                .map(|y| vec![curve(r.controller, false, scaled(&r.trace.t, y, 1e3))])
+                .unwrap_or_default(),
+            legend: LegendPosition::UpperRight,
+        })
+        .collect::<Vec<_>>();
+    let rows = panels.len().max(1);
+    Figure {
+        title: format!("DSS error y{ch} = z1_{ch} - z2_{ch} per controller (cf. Fig. {})", 6 + ch.min(2)),
+        rows,
+        cols: 1,
+        panels,
+        size: (1200, 120 + 270 * rows as u32),
+    }
+}
+
+/// Figs. 9/10: the compensation signals `u_f` of one NN controller; `axes[j]` is the y
+/// axis of channel `j` (share it across controllers to compare them; see
+/// [`compensation_axes`]).
+pub fn compensation_figure(r: &RunResult, axes: &[Axis]) -> Figure {
+    let x = time_axis(std::slice::from_ref(r));
+    let panels: Vec<Panel> = r
+        .trace
+        .uf
+        .iter()
+        .enumerate()
+        .map(|(j, uf)| Panel {
+            title: format!("({}) compensation signal u_f{}", letter(j), j + 1),
+            x_label: "time t (s)".into(),
+            y_label: format!("u_f{} (mm demand)", j + 1),
+            x,
+            y: axes.get(j).copied().unwrap_or(Axis::symmetric(1e3 * max_abs([uf]))),
+            curves: vec![curve(r.controller, false, scaled(&r.trace.t, uf, 1e3))],
+            legend: LegendPosition::UpperRight,
+        })
+        .collect();
+    let rows = panels.len().max(1);
+    let fig = match r.controller {
+        ControllerKind::LqrNnEmod => " (cf. Fig. 9)",
+        ControllerKind::LqrNnParamError => " (cf. Fig. 10)",
+        ControllerKind::Lqr => "",
+    };
+    Figure {
+        title: format!(
+            "NN compensation, {}{}{}",
+            controller_title(r.controller),
+            status_note(r),
+            fig
+        ),
+        rows,
+        cols: 1,
+        panels,
+        size: (1200, 120 + 280 * rows as u32),
+    }
+}
+
+/// Per-channel y axes for [`compensation_figure`], symmetric and common to all
+/// `results` (those without a compensator contribute their zero `u_f`).
+pub fn compensation_axes(results: &[RunResult]) -> Vec<Axis> {
+    let nu = results.iter().map(|r| r.trace.uf.len()).max().unwrap_or(0);
+    (0..nu)
+        .map(|j| Axis::symmetric(1e3 * max_abs(results.iter().filter_map(|r| r.trace.uf.get(j)))))
+        .collect()
+}
+
+/// Fig. 11: running ISE `∫_0^t y_i² dt` of each channel and of their sum, every controller
+/// on each panel.
+///
+/// # Errors
+/// [`PlotError::Figure`] if a trace's columns have inconsistent lengths.
+pub fn ise_figure(results: &[RunResult], ts: f64) -> Result<Figure, PlotError> {
+    let ny = results.iter().map(|r| r.trace.y.len()).max().unwrap_or(0);
+    // running[r][i]: running ISE of controller r, channel i (mm^2 s); last entry the sum
+    let mut running: Vec<Vec<Vec<f64>>> = Vec::with_capacity(results.len());
+    for r in results {
+        let mut per = Vec::with_capacity(ny + 1);
+        let mut total = vec![0.0; r.trace.len()];
+        for y in &r.trace.y {
+            let mut out = vec![0.0; y.len()];
+            if !y.is_empty() {
+                running_ise(y, ts, &mut out).map_err(|e| PlotError::Figure {
+                    figure: "ise".into(),
+                    problem: format!("{}: {e}", r.controller.id()),
+                })?;
+            }
+            for (tot, v) in total.iter_mut().zip(&mut out) {
+                *v *= 1e6;
+                *tot += *v;
+            }
+            per.push(out);
+        }
+        per.push(total);
+        running.push(per);
+    }
+    let x = time_axis(results);
+    let panels = (0..=ny)
+        .map(|i| {
+            let name = if i < ny {
+                format!("y{}", i + 1)
+            } else {
+                "y1 + ... + y".to_string() + &ny.to_string()
+            };
+            let curves: Vec<Curve> = results
+                .iter()
+                .zip(&running)
+                .filter_map(|(r, per)| {
+                    let v = per.get(i)?;
+                    Some(curve(r.controller, true, scaled(&r.trace.t, v, 1.0)))
+                })
+                .collect();
+            let y = Axis::covering(
+                curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)),
+                true,
+            );
+            Panel {
+                title: if i < ny {
+                    format!("({}) running ISE of {name}", letter(i))
+                } else {
+                    format!("({}) total running ISE", letter(i))
+                },
+                x_label: "time t (s)".into(),
+                y_label: if i < ny {
+                    format!("ISE of {name} (mm² s)")
+                } else {
+                    "sum of ISEs (mm² s)".into()
+                },
+                x,
+                y,
+                curves,
+                legend: LegendPosition::UpperLeft,
+            }
+        })
+        .collect::<Vec<_>>();
+    let rows = panels.len().max(1);
+    Ok(Figure {
+        title: "Integral squared DSS error, all controllers (cf. Fig. 11)".into(),
+        rows,
+        cols: 1,
+        panels,
+        size: (1200, 120 + 270 * rows as u32),
+    })
+}
+
+/// RMS of `x` over windows of `window` samples starting at `0, step, 2 step, ...` (only
+/// whole windows): `(start index, rms)` pairs. Computed from a running sum of squares, so
+/// O(len) whatever the window.
+pub fn sliding_rms(x: &[f64], window: usize, step: usize) -> Vec<(usize, f64)> {
+    if window == 0 || step == 0 || x.len() < window {
+        return Vec::new();
+    }
+    let mut prefix = Vec::with_capacity(x.len() + 1);
+    let mut s = 0.0;
+    prefix.push(0.0);
+    for v in x {
+        s += v * v;
+        prefix.push(s);
+    }
+    (0..=x.len() - window)
+        .step_by(step)
+        .map(|k| {
+            let ss = (prefix[k + window] - prefix[k]).max(0.0);
+            (k, (ss / window as f64).sqrt())
+        })
+        .collect()
+}
+
+/// Error amplitude against the chirp's instantaneous frequency (see the module
+/// documentation for the window). Top row: RMS of `y_i` (mm); bottom row: RMS of `y_i`
+/// relative to the RMS of `d_i` over the same window (%). One column per channel, one
+/// curve per controller.
+pub fn error_vs_frequency_figure(results: &[RunResult], ts: f64, chirp: &Chirp) -> Figure {
+    let duration = chirp.duration();
+    let (fa, fb) = (chirp.frequency_hz(0.0), chirp.frequency_hz(duration));
+    let (fmin, fmax) = (fa.min(fb), fa.max(fb));
+    let tw = (2.0 / fmin).min(duration / 4.0);
+    let window = ((tw / ts).round() as usize).max(2);
+    let step = (window / 20).max(1);
+    let a_final = chirp.envelope(duration);
+    let ny = results.iter().map(|r| r.trace.y.len()).max().unwrap_or(0);
+    let delays = chirp.delays();
+    // curves[i] = (absolute, relative) for channel i
+    let mut abs_curves: Vec<Vec<Curve>> = vec![Vec::new(); ny];
+    let mut rel_curves: Vec<Vec<Curve>> = vec![Vec::new(); ny];
+    for r in results {
+        let tr = &r.trace;
+        for i in 0..tr.y.len() {
+            let tau = delays.get(i).copied().unwrap_or(0.0);
+            let ry = sliding_rms(&tr.y[i], window, step);
+            let rd = tr.d.get(i).map(|d| sliding_rms(d, window, step));
+            let mut abs = Vec::new();
+            let mut rel = Vec::new();
+            for (n, &(k, rms_y)) in ry.iter().enumerate() {
+                let t0 = tr.t[k] - tau;
+                if t0 < 0.0 || chirp.envelope(t0) < 0.1 * a_final {
+                    continue;
+                }
+                let f = chirp.frequency_hz(tr.t[k + window / 2] - tau);
+                abs.push((f, 1e3 * rms_y));
+                if let Some(rd) = &rd {
+                    let rms_d = rd[n].1;
+                    if rms_d > 0.0 {
+                        rel.push((f, 100.0 * rms_y / rms_d));
+                    }
+                }
+            }
+            abs_curves[i].push(curve(r.controller, true, abs));
+            rel_curves[i].push(curve(r.controller, true, rel));
+        }
+    }
+    let x = Axis::linear(fmin, fmax);
+    let x_label = |i: usize| {
+        format!(
+            "instantaneous chirp frequency f(t - τ{}) (Hz)",
+            i + 1
+        )
+    };
+    let mut panels = Vec::with_capacity(2 * ny);
+    for (i, curves) in abs_curves.into_iter().enumerate() {
+        let y = Axis::covering(curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)), true);
+        panels.push(Panel {
+            title: format!("({}) RMS of y{} over {tw:.2} s windows", letter(i), i + 1),
+            x_label: x_label(i),
+            y_label: format!("RMS y{} (mm)", i + 1),
+            x,
+            y,
+            curves,
+            legend: LegendPosition::UpperLeft,
+        });
+    }
+    for (i, curves) in rel_curves.into_iter().enumerate() {
+        let y = Axis::covering(curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)), true);
+        panels.push(Panel {
+            title: format!(
+                "({}) RMS of y{} relative to RMS of d{}",
+                letter(ny + i),
+                i + 1,
+                i + 1
+            ),
+            x_label: x_label(i),
+            y_label: format!("RMS y{} / RMS d{} (%)", i + 1, i + 1),
+            x,
+            y,
+            curves,
+            legend: LegendPosition::UpperLeft,
+        });
+    }
+    let cols = ny.max(1);
+    Figure {
+        title: format!(
+            "DSS error against excitation frequency (chirp {fa:.3} -> {fb:.3} Hz)"
+        ),
+        rows: 2,
+        cols,
+        panels,
+        size: (700 * cols as u32, 900),
+    }
+}
+
+/// All figures of a run: `dss-error-y<i>` per channel, `compensation-<id>` per NN
+/// controller, `ise`, and `error-vs-frequency` when `chirp` is given (chirp excitation).
+///
+/// # Errors
+/// As [`ise_figure`].
+pub fn run_figures(
+    results: &[RunResult],
+    ts: f64,
+    chirp: Option<&Chirp>,
+) -> Result<Vec<NamedFigure>, PlotError> {
+    let mut out = Vec::new();
+    let ny = results.iter().map(|r| r.trace.y.len()).max().unwrap_or(0);
+    for i in 0..ny {
+        out.push(NamedFigure {
+            stem: format!("dss-error-y{}", i + 1),
+            caption: format!(
+                "DSS error y{} over time, one panel per controller, same y axis (cf. Fig. {}).",
+                i + 1,
+                7 + i.min(1)
+            ),
+            figure: dss_error_figure(results, i),
+        });
+    }
+    let axes = compensation_axes(results);
+    for r in results.iter().filter(|r| r.nn.is_some()) {
+        out.push(NamedFigure {
+            stem: format!("compensation-{}", r.controller.id()),
+            caption: format!(
+                "NN compensation signals u_f of {}, y axes shared with the other NN controllers.",
+                controller_title(r.controller)
+            ),
+            figure: compensation_figure(r, &axes),
+        });
+    }
+    out.push(NamedFigure {
+        stem: "ise".into(),
+        caption: "Running integral squared error of each channel and in total (cf. Fig. 11)."
+            .into(),
+        figure: ise_figure(results, ts)?,
+    });
+    if let Some(c) = chirp {
+        out.push(NamedFigure {
+            stem: "error-vs-frequency".into(),
+            caption: "Sliding-window RMS of the DSS error against the chirp's instantaneous \
+                      frequency, absolute and relative to the excitation (Sec. IV-B: NN \
+                      compensation helps at low frequency)."
+                .into(),
+            figure: error_vs_frequency_figure(results, ts, c),
+        });
+    }
+    Ok(out)
+}
+
+/// Unwraps a phase sequence (degrees) so that consecutive values differ by at most 180°.
+pub fn unwrap_degrees(phase: &mut [f64]) {
+    let mut offset = 0.0;
+    for k in 1..phase.len() {
+        let prev = phase[k - 1];
+        let mut cur = phase[k] + offset;
+        while cur - prev > 180.0 {
+            cur -= 360.0;
+            offset -= 360.0;
+        }
+        while cur - prev < -180.0 {
+            cur += 360.0;
+            offset += 360.0;
+        }
+        phase[k] = cur;
+    }
+}
+
+/// Fig. 6: gain (log) and unwrapped phase of every entry `(i, j)` of `K_y` (solid) and
+/// `K_d` (dashed) over `freq_hz`. Entry `(i, j)` occupies the gain panel in row `2 i`,
+/// column `j` and the phase panel below it (the paper's layout for 2 x 2).
+///
+/// # Errors
+/// [`PlotError::Figure`] if the responses do not have one matrix per frequency, or
+/// `K_y` and `K_d` differ in shape.
+pub fn bode_figure(
+    freq_hz: &[f64],
+    k_y: &[DMatrix<Complex<f64>>],
+    k_d: &[DMatrix<Complex<f64>>],
+) -> Result<Figure, PlotError> {
+    let bad = |problem: String| PlotError::Figure {
+        figure: "bode-K".into(),
+        problem,
+    };
+    if k_y.len() != freq_hz.len() || k_d.len() != freq_hz.len() || freq_hz.is_empty() {
+        return Err(bad(format!(
+            "{} frequencies but {} K_y and {} K_d responses",
+            freq_hz.len(),
+            k_y.len(),
+            k_d.len()
+        )));
+    }
+    let shape = k_y[0].shape();
+    if k_y.iter().chain(k_d).any(|g| g.shape() != shape) {
+        return Err(bad("K_y and K_d responses differ in shape".into()));
+    }
+    let (p, m) = shape;
+    let flo = freq_hz.iter().copied().fold(f64::INFINITY, f64::min);
+    let fhi = freq_hz.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !(flo > 0.0 && fhi > flo && fhi.is_finite()) {
+        return Err(bad(format!(
+            "frequencies must be positive, finite and not all equal, got {flo} ... {fhi} Hz"
+        )));
+    }
+    let x = Axis::log(flo, fhi);
+    let blue = (31, 119, 180);
+    let red = (214, 39, 40);
+    let mut panels = vec![None; 2 * p * m];
+    for i in 0..p {
+        for j in 0..m {
+            let series = |resp: &[DMatrix<Complex<f64>>]| {
+                let mag: Vec<(f64, f64)> = freq_hz
+                    .iter()
+                    .zip(resp)
+                    .map(|(f, g)| (*f, g[(i, j)].norm()))
+                    .collect();
+                let mut ph: Vec<f64> = resp
+                    .iter()
+                    .map(|g| g[(i, j)].im.atan2(g[(i, j)].re).to_degrees())
+                    .collect();
+                unwrap_degrees(&mut ph);
+                let ph: Vec<(f64, f64)> = freq_hz.iter().copied().zip(ph).collect();
+                (mag, ph)
+            };
+            let (my, py) = series(k_y);
+            let (md, pd) = series(k_d);
+            let name = format!("{}{}", i + 1, j + 1);
+            let mk = |pts: Vec<(f64, f64)>, who: &str, color, dashed| Curve {
+                label: Some(format!("K_{who}{name}")),
+                points: pts,
+                color,
+                dashed,
+            };
+            let mag_curves = vec![mk(my, "y", blue, false), mk(md, "d", red, true)];
+            let ph_curves = vec![mk(py, "y", blue, false), mk(pd, "d", red, true)];
+            let mag_axis = Axis::log_covering(
+                mag_curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)),
+            );
+            let ph_axis =
+                Axis::covering(ph_curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)), false);
+            panels[(2 * i) * m + j] = Some(Panel {
+                title: format!("gain of K_y{name} (solid), K_d{name} (dashed)"),
+                x_label: "frequency (Hz)".into(),
+                y_label: format!("|K_{name}| (-)"),
+                x,
+                y: mag_axis,
+                curves: mag_curves,
+                legend: LegendPosition::LowerLeft,
+            });
+            panels[(2 * i + 1) * m + j] = Some(Panel {
+                title: format!("phase of K_y{name}, K_d{name}"),
+                x_label: "frequency (Hz)".into(),
+                y_label: format!("phase of K_{name} (deg)"),
+                x,
+                y: ph_axis,
+                curves: ph_curves,
+                legend: LegendPosition::LowerLeft,
+            });
+        }
+    }
+    let rows = 2 * p;
+    Ok(Figure {
+        title: "Bode plots of K_y (solid) and K_d (dashed) (cf. Fig. 6)".into(),
+        rows: rows.max(1),
+        cols: m.max(1),
+        panels: panels.into_iter().flatten().collect(),
+        size: (700 * m.max(1) as u32, 80 + 330 * rows.max(1) as u32),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sliding_rms_of_a_sine_and_a_step() {
+        // a sine with 100 samples per period: window of one period has RMS 1/sqrt(2)
+        let x: Vec<f64> = (0..1000)
+            .map(|k| (2.0 * std::f64::consts::PI * k as f64 / 100.0).sin())
+            .collect();
+        let r = sliding_rms(&x, 100, 50);
+        assert_eq!(r.len(), 19);
+        for (_, v) in &r {
+            assert!((v - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12, "{v}");
+        }
+        // a step 0 -> 2 at 10: windows of 4 from 8 see [0, 0, 2, 2] -> rms sqrt(2)
+        let s: Vec<f64> = (0..20).map(|k| if k >= 10 { 2.0 } else { 0.0 }).collect();
+        let r = sliding_rms(&s, 4, 1);
+        assert_eq!(r[8], (8, 2f64.sqrt()));
+        assert_eq!(r[0], (0, 0.0));
+        assert_eq!(r[16], (16, 2.0));
+        assert!(sliding_rms(&s, 21, 1).is_empty());
+    }
+
+    #[test]
+    fn unwrap_removes_jumps() {
+        let mut p = vec![170.0, 179.0, -178.0, -170.0, 175.0];
+        unwrap_degrees(&mut p);
+        assert_eq!(p, vec![170.0, 179.0, 182.0, 190.0, 175.0]);
+    }
+}

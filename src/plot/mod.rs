@@ -1,0 +1,83 @@
+//! Plots of a DSS test and of a design, after the paper's Figs. 6-11, and the run report.
+//!
+//! - [`chart`]: a figure description (grid of panels of curves) rendered to PNG and SVG
+//!   with plotters, decimated per pixel column, written atomically.
+//! - [`figures`]: the DSS figures: DSS errors per controller (Figs. 7, 8), NN compensation
+//!   signals (Figs. 9, 10), running ISE (Fig. 11), error amplitude against the chirp's
+//!   instantaneous frequency (the low/high-frequency claim of Sec. IV-B), and the Bode
+//!   plots of `K_y`, `K_d` (Fig. 6).
+//! - [`report`]: `report.md`, the summary table and the plots of a run as one document.
+//!
+//! Text is drawn with DejaVu Sans, bundled in the crate (`assets/fonts/DejaVuSans.ttf`,
+//! Bitstream Vera licence in `assets/fonts/LICENSE-DejaVu.txt`) and registered with
+//! plotters' `register_font` on first use, so rendering needs no system font or fontconfig.
+
+pub mod chart;
+pub mod figures;
+pub mod report;
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+pub use chart::{Axis, Curve, Figure, LegendPosition, Panel};
+
+/// The font family name the plots use (registered by [`register_fonts`]).
+pub const FONT: &str = "sans-serif";
+
+/// The bundled TTF (DejaVu Sans 2.37).
+static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// A figure could not be built, rendered or written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The bundled font was rejected by the font loader.
+    #[error("registering the bundled font DejaVu Sans failed")]
+    Font,
+    /// The figure description is inconsistent.
+    #[error("figure '{figure}': {problem}")]
+    Figure {
+        /// Figure title.
+        figure: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// plotters failed while drawing.
+    #[error("drawing figure '{figure}': {message}")]
+    Draw {
+        /// Figure title.
+        figure: String,
+        /// The backend's message.
+        message: String,
+    },
+    /// PNG encoding failed.
+    #[error("encoding figure '{figure}' as PNG: {message}")]
+    Png {
+        /// Figure title.
+        figure: String,
+        /// The encoder's message.
+        message: String,
+    },
+    /// Writing a file failed.
+    #[error("writing {}: {source}", path.display())]
+    Io {
+        /// The target file.
+        path: PathBuf,
+        /// The error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// Registers the bundled DejaVu Sans as [`FONT`] (all styles fall back to it). Idempotent
+/// and thread safe; [`Figure::render_png`] and [`Figure::render_svg`] call it.
+///
+/// # Errors
+/// [`PlotError::Font`] if the font data cannot be parsed (it is checked by a test).
+pub fn register_fonts() -> Result<(), PlotError> {
+    static DONE: OnceLock<bool> = OnceLock::new();
+    let ok = *DONE.get_or_init(|| {
+        plotters::style::register_font(FONT, plotters::style::FontStyle::Normal, DEJAVU_SANS)
+            .is_ok()
+    });
+    if ok { Ok(()) } else { Err(PlotError::Font) }
+}
