@@ -15,6 +15,8 @@
 //!   about four points per pixel column. Non-finite points are dropped.
 //! - Values outside the axis range are clamped to it (a curve never spills out of its
 //!   panel).
+//! - Solid curves are drawn segment by segment: plotters fills a wide polyline as one
+//!   polygon, which leaves holes where a dense oscillating curve doubles back.
 //! - Text uses the font registered by [`super::register_fonts`] (DejaVu Sans, bundled), so
 //!   no system font is needed. PNGs are encoded with the `png` crate from an in-memory RGB
 //!   buffer; nothing touches the file system until [`Figure::write`], which writes both
@@ -25,6 +27,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{FONT, PlotError};
 use crate::sim::output::write_atomic;
@@ -189,6 +192,58 @@ pub struct Figure {
     pub panels: Vec<Panel>,
     /// Size in pixels (PNG) or SVG user units.
     pub size: (u32, u32),
+    /// A legend for the whole figure, drawn in one row under the title (empty: none).
+    /// Use it instead of per-panel labels when the same curves appear on every panel.
+    pub legend: Vec<LegendEntry>,
+}
+
+/// One entry of a figure legend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegendEntry {
+    /// Text.
+    pub label: String,
+    /// Line colour (RGB).
+    pub color: (u8, u8, u8),
+    /// Dashed line.
+    pub dashed: bool,
+}
+
+fn draw_legend_row<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[LegendEntry],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let font = TextStyle::from((FONT, 16).into_font());
+    let sample = 34;
+    let widths: Vec<i32> = entries
+        .iter()
+        .map(|e| {
+            let (w, _) = area.estimate_text_size(&e.label, &font).unwrap_or((100, 16));
+            sample + 8 + w as i32
+        })
+        .collect();
+    let gap = 36;
+    let total: i32 = widths.iter().sum::<i32>() + gap * (entries.len() as i32 - 1).max(0);
+    let (w, h) = area.dim_in_pixel();
+    let mut x = ((w as i32 - total) / 2).max(4);
+    let y = h as i32 / 2;
+    for (e, width) in entries.iter().zip(widths) {
+        let style = RGBColor(e.color.0, e.color.1, e.color.2).stroke_width(3);
+        if e.dashed {
+            for k in 0..3 {
+                let a = x + k * 13;
+                area.draw(&PathElement::new(vec![(a, y), (a + 8, y)], style))?;
+            }
+        } else {
+            area.draw(&PathElement::new(vec![(x, y), (x + sample, y)], style))?;
+        }
+        area.draw(&Text::new(
+            e.label.clone(),
+            (x + sample + 8, y),
+            font.pos(Pos::new(HPos::Left, VPos::Center)),
+        ))?;
+        x += width + gap;
+    }
+    Ok(())
 }
 
 /// Ticks of an axis in drawing coordinates with their labels.
@@ -283,14 +338,14 @@ fn tick_label(axis: &Axis, step: f64, v: f64) -> String {
     if !(1e-4..1e5).contains(&mag) {
         return format!("{v:.1e}");
     }
-    let mut digits = (-step.log10().floor()).max(0.0) as usize;
-    if ((step / 10f64.powf(step.log10().floor())) - 2.5).abs() < 1e-9 {
-        digits += 1;
-    }
-    if v == 0.0 {
-        return "0".into();
-    }
-    format!("{v:.digits$}")
+    // the fewest decimals that show the step exactly (0.25 -> 2, 25 -> 0, 0.005 -> 3)
+    let digits = (0..12)
+        .find(|&d| {
+            let s = step * 10f64.powi(d);
+            (s - s.round()).abs() < 1e-6 * s.max(1.0)
+        })
+        .unwrap_or(12) as usize;
+    format!("{:.digits$}", if v == 0.0 { 0.0 } else { v })
 }
 
 fn trim_zeros(s: String) -> String {
@@ -451,8 +506,13 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
                 .draw_series(DashedLineSeries::new(pts, 9, 6, style))
                 .map_err(e)?
         } else {
+            // One path element per segment: plotters fills a wide polyline as a single
+            // polygon, which leaves holes where a dense curve doubles back on itself.
             chart
-                .draw_series(LineSeries::new(pts, style))
+                .draw_series(
+                    pts.windows(2)
+                        .map(|w| PathElement::new(vec![w[0], w[1]], style)),
+                )
                 .map_err(e)?
         };
         if let Some(label) = &c.label {
@@ -522,7 +582,12 @@ impl Figure {
         };
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| fail(e.to_string());
         root.fill(&WHITE).map_err(e)?;
-        let body = root.titled(&self.title, (FONT, 24)).map_err(e)?;
+        let mut body = root.titled(&self.title, (FONT, 24)).map_err(e)?;
+        if !self.legend.is_empty() {
+            let (legend, rest) = body.split_vertically(34);
+            draw_legend_row(&legend, &self.legend).map_err(e)?;
+            body = rest;
+        }
         let areas = body.split_evenly((self.rows, self.cols));
         for (area, panel) in areas.iter().zip(&self.panels) {
             draw_panel(area, panel).map_err(fail)?;
@@ -632,7 +697,7 @@ mod tests {
             .iter()
             .map(|v| tick_label(&Axis::linear(-0.0123, 0.0123), t.step, *v))
             .collect();
-        assert_eq!(labels, ["-0.010", "-0.005", "0", "0.005", "0.010"]);
+        assert_eq!(labels, ["-0.010", "-0.005", "0.000", "0.005", "0.010"]);
     }
 
     #[test]

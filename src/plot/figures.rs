@@ -8,7 +8,7 @@
 //! | stem | content | paper |
 //! |---|---|---|
 //! | `dss-error-y<i>` | `y_i(t)`, one panel per controller, the same y axis on every panel | Figs. 7, 8 |
-//! | `compensation-<controller>` | `u_f1(t), u_f2(t)` of an NN controller, y axes shared across the NN controllers | Figs. 9, 10 |
+//! | `compensation-<controller>` | `u_f1(t), u_f2(t)` of an NN controller (one y axis per figure, peaks in the titles) | Figs. 9, 10 |
 //! | `ise` | running ISE of each channel and of their sum, all controllers on each panel | Fig. 11 |
 //! | `error-vs-frequency` | sliding-window RMS of `y_i` against the chirp's instantaneous frequency, absolute and relative to the RMS of `d_i` | Sec. IV-B text |
 //! | `bode-K` | gain (log) and phase of every entry of `K_y` (solid) and `K_d` (dashed) | Fig. 6 |
@@ -23,7 +23,7 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::PlotError;
-use super::chart::{Axis, Curve, Figure, LegendPosition, Panel};
+use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use crate::scenario::ControllerKind;
 use crate::signal::{Chirp, Excitation};
 use crate::sim::metrics::running_ise;
@@ -76,6 +76,27 @@ fn curve(c: ControllerKind, label: bool, points: Vec<(f64, f64)>) -> Curve {
     }
 }
 
+/// Single-curve panels of dense oscillations: a dash pattern only hides the signal.
+fn solid(mut c: Curve) -> Curve {
+    c.dashed = false;
+    c
+}
+
+/// The figure legend of the controllers of `results` (their colours and dashes).
+pub fn controller_legend(results: &[RunResult]) -> Vec<LegendEntry> {
+    results
+        .iter()
+        .map(|r| {
+            let (color, dashed) = controller_style(r.controller);
+            LegendEntry {
+                label: controller_title(r.controller).to_string(),
+                color,
+                dashed,
+            }
+        })
+        .collect()
+}
+
 fn letter(i: usize) -> char {
     (b'a' + (i % 26) as u8) as char
 }
@@ -126,7 +147,7 @@ pub fn dss_error_figure(results: &[RunResult], channel: usize) -> Figure {
                 .trace
                 .y
                 .get(channel)
-                .map(|y| vec![curve(r.controller, false, scaled(&r.trace.t, y, 1e3))])
+                .map(|y| vec![solid(curve(r.controller, false, scaled(&r.trace.t, y, 1e3)))])
                 .unwrap_or_default(),
             legend: LegendPosition::UpperRight,
         })
@@ -138,13 +159,16 @@ pub fn dss_error_figure(results: &[RunResult], channel: usize) -> Figure {
         cols: 1,
         panels,
         size: (1200, 120 + 270 * rows as u32),
+        legend: Vec::new(),
     }
 }
 
-/// Figs. 9/10: the compensation signals `u_f` of one NN controller; `axes[j]` is the y
-/// axis of channel `j` (share it across controllers to compare them; see
-/// [`compensation_axes`]).
-pub fn compensation_figure(r: &RunResult, axes: &[Axis]) -> Figure {
+/// Figs. 9/10: the compensation signals `u_f` of one NN controller, one panel per
+/// channel, all panels on one symmetric y axis; each panel title gives the channel's peak
+/// `|u_f|` (the controllers differ by an order of magnitude, so each figure has its own
+/// scale).
+pub fn compensation_figure(r: &RunResult) -> Figure {
+    let axis = Axis::symmetric(1e3 * max_abs(&r.trace.uf));
     let x = time_axis(std::slice::from_ref(r));
     let panels: Vec<Panel> = r
         .trace
@@ -152,12 +176,17 @@ pub fn compensation_figure(r: &RunResult, axes: &[Axis]) -> Figure {
         .iter()
         .enumerate()
         .map(|(j, uf)| Panel {
-            title: format!("({}) compensation signal u_f{}", letter(j), j + 1),
+            title: format!(
+                "({}) compensation signal u_f{} (peak {:.3} mm)",
+                letter(j),
+                j + 1,
+                1e3 * max_abs([uf])
+            ),
             x_label: "time t (s)".into(),
             y_label: format!("u_f{} (mm demand)", j + 1),
             x,
-            y: axes.get(j).copied().unwrap_or(Axis::symmetric(1e3 * max_abs([uf]))),
-            curves: vec![curve(r.controller, false, scaled(&r.trace.t, uf, 1e3))],
+            y: axis,
+            curves: vec![solid(curve(r.controller, false, scaled(&r.trace.t, uf, 1e3)))],
             legend: LegendPosition::UpperRight,
         })
         .collect();
@@ -178,16 +207,8 @@ pub fn compensation_figure(r: &RunResult, axes: &[Axis]) -> Figure {
         cols: 1,
         panels,
         size: (1200, 120 + 280 * rows as u32),
+        legend: Vec::new(),
     }
-}
-
-/// Per-channel y axes for [`compensation_figure`], symmetric and common to all
-/// `results` (those without a compensator contribute their zero `u_f`).
-pub fn compensation_axes(results: &[RunResult]) -> Vec<Axis> {
-    let nu = results.iter().map(|r| r.trace.uf.len()).max().unwrap_or(0);
-    (0..nu)
-        .map(|j| Axis::symmetric(1e3 * max_abs(results.iter().filter_map(|r| r.trace.uf.get(j)))))
-        .collect()
 }
 
 /// Fig. 11: running ISE `∫_0^t y_i² dt` of each channel and of their sum, every controller
@@ -232,7 +253,7 @@ pub fn ise_figure(results: &[RunResult], ts: f64) -> Result<Figure, PlotError> {
                 .zip(&running)
                 .filter_map(|(r, per)| {
                     let v = per.get(i)?;
-                    Some(curve(r.controller, true, scaled(&r.trace.t, v, 1.0)))
+                    Some(curve(r.controller, false, scaled(&r.trace.t, v, 1.0)))
                 })
                 .collect();
             let y = Axis::covering(
@@ -264,7 +285,8 @@ pub fn ise_figure(results: &[RunResult], ts: f64) -> Result<Figure, PlotError> {
         rows,
         cols: 1,
         panels,
-        size: (1200, 120 + 270 * rows as u32),
+        size: (1200, 150 + 270 * rows as u32),
+        legend: controller_legend(results),
     })
 }
 
@@ -330,8 +352,8 @@ pub fn error_vs_frequency_figure(results: &[RunResult], ts: f64, chirp: &Chirp) 
                     }
                 }
             }
-            abs_curves[i].push(curve(r.controller, true, abs));
-            rel_curves[i].push(curve(r.controller, true, rel));
+            abs_curves[i].push(curve(r.controller, false, abs));
+            rel_curves[i].push(curve(r.controller, false, rel));
         }
     }
     let x = Axis::linear(fmin, fmax);
@@ -373,13 +395,12 @@ pub fn error_vs_frequency_figure(results: &[RunResult], ts: f64, chirp: &Chirp) 
     }
     let cols = ny.max(1);
     Figure {
-        title: format!(
-            "DSS error against excitation frequency (chirp {fa:.3} -> {fb:.3} Hz)"
-        ),
+        title: format!("DSS error against excitation frequency (chirp {fa} → {fb} Hz)"),
         rows: 2,
         cols,
         panels,
-        size: (700 * cols as u32, 900),
+        size: (700 * cols as u32, 930),
+        legend: controller_legend(results),
     }
 }
 
@@ -406,15 +427,14 @@ pub fn run_figures(
             figure: dss_error_figure(results, i),
         });
     }
-    let axes = compensation_axes(results);
     for r in results.iter().filter(|r| r.nn.is_some()) {
         out.push(NamedFigure {
             stem: format!("compensation-{}", r.controller.id()),
             caption: format!(
-                "NN compensation signals u_f of {}, y axes shared with the other NN controllers.",
+                "NN compensation signals u_f of {} (its own scale; peaks in the panel titles).",
                 controller_title(r.controller)
             ),
-            figure: compensation_figure(r, &axes),
+            figure: compensation_figure(r),
         });
     }
     out.push(NamedFigure {
@@ -513,8 +533,8 @@ pub fn bode_figure(
             let (my, py) = series(k_y);
             let (md, pd) = series(k_d);
             let name = format!("{}{}", i + 1, j + 1);
-            let mk = |pts: Vec<(f64, f64)>, who: &str, color, dashed| Curve {
-                label: Some(format!("K_{who}{name}")),
+            let mk = |pts: Vec<(f64, f64)>, _who: &str, color, dashed| Curve {
+                label: None,
                 points: pts,
                 color,
                 dashed,
@@ -552,7 +572,19 @@ pub fn bode_figure(
         rows: rows.max(1),
         cols: m.max(1),
         panels: panels.into_iter().flatten().collect(),
-        size: (700 * m.max(1) as u32, 80 + 330 * rows.max(1) as u32),
+        size: (700 * m.max(1) as u32, 110 + 330 * rows.max(1) as u32),
+        legend: vec![
+            LegendEntry {
+                label: "K_y (feedback, from y)".into(),
+                color: blue,
+                dashed: false,
+            },
+            LegendEntry {
+                label: "K_d (feedforward, from d)".into(),
+                color: red,
+                dashed: true,
+            },
+        ],
     })
 }
 

@@ -19,7 +19,7 @@ pub mod report;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-pub use chart::{Axis, Curve, Figure, LegendPosition, Panel};
+pub use chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 
 /// The font family name the plots use (registered by [`register_fonts`]).
 pub const FONT: &str = "sans-serif";
