@@ -42,14 +42,24 @@ fn run(args: &[&str]) -> Output {
 fn png_size(path: &Path) -> (u32, u32) {
     let b = std::fs::read(path).unwrap();
     assert!(b.len() > 33, "{}: too short", path.display());
-    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{}: PNG signature", path.display());
+    assert_eq!(
+        &b[..8],
+        b"\x89PNG\r\n\x1a\n",
+        "{}: PNG signature",
+        path.display()
+    );
     assert_eq!(&b[8..12], &[0, 0, 0, 13], "IHDR length");
     assert_eq!(&b[12..16], b"IHDR", "{}: first chunk", path.display());
     let w = u32::from_be_bytes(b[16..20].try_into().unwrap());
     let h = u32::from_be_bytes(b[20..24].try_into().unwrap());
     assert_eq!(b[24], 8, "bit depth");
     assert_eq!(b[25], 2, "colour type RGB");
-    assert_eq!(&b[b.len() - 8..b.len() - 4], b"IEND", "{}: IEND last", path.display());
+    assert_eq!(
+        &b[b.len() - 8..b.len() - 4],
+        b"IEND",
+        "{}: IEND last",
+        path.display()
+    );
     (w, h)
 }
 
@@ -72,9 +82,14 @@ fn coloured_pixels(path: &Path) -> usize {
 fn check_svg(path: &Path, size: (u32, u32), texts: &[&str]) {
     let s = std::fs::read_to_string(path).unwrap();
     assert!(s.contains("<svg"), "{}: no <svg", path.display());
-    assert!(s.trim_end().ends_with("</svg>"), "{}: not closed", path.display());
     assert!(
-        s.contains(&format!("width=\"{}\"", size.0)) && s.contains(&format!("height=\"{}\"", size.1)),
+        s.trim_end().ends_with("</svg>"),
+        "{}: not closed",
+        path.display()
+    );
+    assert!(
+        s.contains(&format!("width=\"{}\"", size.0))
+            && s.contains(&format!("height=\"{}\"", size.1)),
         "{}: size {size:?} not declared",
         path.display()
     );
@@ -100,19 +115,53 @@ fn plots_run_writes_valid_png_svg_and_report() {
     let out = dir.join("out");
     let o = run(&["run", sc.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     // stderr is not a terminal here: no progress bars
-    assert!(o.stderr.is_empty(), "stderr: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.stderr.is_empty(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let stdout = String::from_utf8(o.stdout).unwrap();
-    for c in ["lqr ", "lqr-nn-emod", "lqr-nn-param-error", "NRMS y1 (%)", "max |u_f|"] {
+    for c in [
+        "lqr ",
+        "lqr-nn-emod",
+        "lqr-nn-param-error",
+        "NRMS y1 (%)",
+        "max |u_f|",
+    ] {
         assert!(stdout.contains(c), "summary table lacks '{c}':\n{stdout}");
     }
     // (stem, size, texts expected in the SVG)
     let figs: [(&str, (u32, u32), &[&str]); 6] = [
-        ("dss-error-y1", (1200, 930), &["DSS error y1", "LQR alone", "time t (s)", "y1 (mm)"]),
-        ("dss-error-y2", (1200, 930), &["DSS error y2", "Theorem 2", "y2 (mm)"]),
-        ("compensation-lqr-nn-emod", (1200, 680), &["NN compensation", "u_f1", "u_f2"]),
-        ("compensation-lqr-nn-param-error", (1200, 680), &["(cf. Fig. 10)", "u_f2"]),
-        ("ise", (1200, 960), &["Integral squared DSS error", "mm² s", "LQR alone"]),
-        ("error-vs-frequency", (1400, 930), &["instantaneous chirp frequency", "RMS y2 / RMS d2 (%)"]),
+        (
+            "dss-error-y1",
+            (1200, 930),
+            &["DSS error y1", "LQR alone", "time t (s)", "y1 (mm)"],
+        ),
+        (
+            "dss-error-y2",
+            (1200, 930),
+            &["DSS error y2", "Theorem 2", "y2 (mm)"],
+        ),
+        (
+            "compensation-lqr-nn-emod",
+            (1200, 680),
+            &["NN compensation", "u_f1", "u_f2"],
+        ),
+        (
+            "compensation-lqr-nn-param-error",
+            (1200, 680),
+            &["(cf. Fig. 10)", "u_f2"],
+        ),
+        (
+            "ise",
+            (1200, 960),
+            &["Integral squared DSS error", "mm² s", "LQR alone"],
+        ),
+        (
+            "error-vs-frequency",
+            (1400, 930),
+            &["instantaneous chirp frequency", "RMS y2 / RMS d2 (%)"],
+        ),
     ];
     for (stem, size, texts) in figs {
         let png = out.join(format!("{stem}.png"));
@@ -121,16 +170,33 @@ fn plots_run_writes_valid_png_svg_and_report() {
         check_svg(&out.join(format!("{stem}.svg")), size, texts);
     }
     let all = names(&out);
-    assert_eq!(all.iter().filter(|n| n.ends_with(".png")).count(), 6, "{all:?}");
-    assert_eq!(all.iter().filter(|n| n.ends_with(".svg")).count(), 6, "{all:?}");
-    assert!(!all.iter().any(|n| n.contains(".tmp-")), "temp files left: {all:?}");
+    assert_eq!(
+        all.iter().filter(|n| n.ends_with(".png")).count(),
+        6,
+        "{all:?}"
+    );
+    assert_eq!(
+        all.iter().filter(|n| n.ends_with(".svg")).count(),
+        6,
+        "{all:?}"
+    );
+    assert!(
+        !all.iter().any(|n| n.contains(".tmp-")),
+        "temp files left: {all:?}"
+    );
 
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.starts_with("# DSS test `short`"));
     assert!(report.contains("2 s test for the plot tests"));
     for (stem, _, _) in figs {
-        assert!(report.contains(&format!("]({stem}.png)")), "report lacks {stem}.png");
-        assert!(report.contains(&format!("]({stem}.svg)")), "report lacks {stem}.svg");
+        assert!(
+            report.contains(&format!("]({stem}.png)")),
+            "report lacks {stem}.png"
+        );
+        assert!(
+            report.contains(&format!("]({stem}.svg)")),
+            "report lacks {stem}.svg"
+        );
     }
     // the table carries the summary.csv values (ISE total of lqr, as printed with 4 decimals)
     let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
@@ -159,10 +225,14 @@ fn plots_no_plots_writes_none() {
         "--no-plots",
         "--quiet",
     ]);
-    assert!(o.stdout.is_empty() && o.stderr.is_empty(), "--quiet printed something");
+    assert!(
+        o.stdout.is_empty() && o.stderr.is_empty(),
+        "--quiet printed something"
+    );
     let all = names(&out);
     assert!(
-        !all.iter().any(|n| n.ends_with(".png") || n.ends_with(".svg")),
+        !all.iter()
+            .any(|n| n.ends_with(".png") || n.ends_with(".svg")),
         "{all:?}"
     );
     for f in [
@@ -178,7 +248,14 @@ fn plots_no_plots_writes_none() {
     assert!(report.contains("--no-plots") && !report.contains(".png"));
 
     let d = dir.join("design");
-    run(&["design", sc.to_str().unwrap(), "--out", d.to_str().unwrap(), "--no-plots", "--quiet"]);
+    run(&[
+        "design",
+        sc.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+        "--no-plots",
+        "--quiet",
+    ]);
     assert_eq!(names(&d), ["bode.csv", "design.json"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -195,14 +272,22 @@ fn plots_design_writes_bode_figure() {
     check_svg(
         &d.join("bode-K.svg"),
         (1400, 1430),
-        &["Bode plots of K_y (solid) and K_d (dashed)", "gain of K_y12", "phase of K_y21", "frequency (Hz)"],
+        &[
+            "Bode plots of K_y (solid) and K_d (dashed)",
+            "gain of K_y12",
+            "phase of K_y21",
+            "frequency (Hz)",
+        ],
     );
     // the SVG draws the K_d curves dashed: plotters emits each dash as its own polyline,
     // so the red (214,39,40) polylines far outnumber the 8 panels
     let svg = std::fs::read_to_string(d.join("bode-K.svg")).unwrap();
     let red = svg.matches("stroke=\"#D62728\"").count();
     assert!(red > 100, "only {red} red strokes");
-    assert_eq!(names(&d), ["bode-K.png", "bode-K.svg", "bode.csv", "design.json"]);
+    assert_eq!(
+        names(&d),
+        ["bode-K.png", "bode-K.svg", "bode.csv", "design.json"]
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -214,7 +299,13 @@ fn plots_sine_has_no_frequency_plot_and_says_why() {
         "controllers = [\"lqr\"]\n[signal]\nkind = \"sine\"\namplitude = 1e-3\nfrequency_hz = 3.0\nduration = 1.0\n",
     );
     let out = dir.join("out");
-    run(&["run", sc.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    run(&[
+        "run",
+        sc.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
     let all = names(&out);
     let pngs: Vec<&String> = all.iter().filter(|n| n.ends_with(".png")).collect();
     assert_eq!(pngs, ["dss-error-y1.png", "dss-error-y2.png", "ise.png"]);

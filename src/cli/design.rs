@@ -78,8 +78,14 @@ pub fn cmd_design(
     if plots {
         let (lo, hi) = freqs
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), f| (a.min(*f), b.max(*f)));
-        let (lo, hi) = if hi > lo { (lo, hi) } else { (lo / 10.0, lo * 10.0) };
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), f| {
+                (a.min(*f), b.max(*f))
+            });
+        let (lo, hi) = if hi > lo {
+            (lo, hi)
+        } else {
+            (lo / 10.0, lo * 10.0)
+        };
         let dense = log_grid(lo, hi, 400);
         let omega: Vec<f64> = dense
             .iter()

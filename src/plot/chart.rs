@@ -129,7 +129,10 @@ impl Axis {
     }
 
     fn valid(&self) -> bool {
-        self.lo.is_finite() && self.hi.is_finite() && self.hi > self.lo && (!self.log || self.lo > 0.0)
+        self.lo.is_finite()
+            && self.hi.is_finite()
+            && self.hi > self.lo
+            && (!self.log || self.lo > 0.0)
     }
 }
 
@@ -217,7 +220,9 @@ fn draw_legend_row<DB: DrawingBackend>(
     let widths: Vec<i32> = entries
         .iter()
         .map(|e| {
-            let (w, _) = area.estimate_text_size(&e.label, &font).unwrap_or((100, 16));
+            let (w, _) = area
+                .estimate_text_size(&e.label, &font)
+                .unwrap_or((100, 16));
             sample + 8 + w as i32
         })
         .collect();
@@ -315,7 +320,9 @@ fn ticks(axis: &Axis) -> Ticks {
     let minor = major
         .iter()
         .map(|v| v + step / 2.0)
-        .chain(std::iter::once(major.first().copied().unwrap_or(a) - step / 2.0))
+        .chain(std::iter::once(
+            major.first().copied().unwrap_or(a) - step / 2.0,
+        ))
         .filter(|v| *v > a + eps && *v < b - eps)
         .collect();
     Ticks { major, minor, step }
@@ -674,7 +681,13 @@ mod tests {
         let pts: Vec<(f64, f64)> = (0..10_000)
             .map(|i| {
                 let x = i as f64 / 10_000.0;
-                let y = if i % 100 == 37 { 5.0 } else if i % 100 == 71 { -3.0 } else { 0.0 };
+                let y = if i % 100 == 37 {
+                    5.0
+                } else if i % 100 == 71 {
+                    -3.0
+                } else {
+                    0.0
+                };
                 (x, y)
             })
             .collect();

@@ -125,9 +125,8 @@ fn scaled(t: &[f64], v: &[f64], s: f64) -> Vec<(f64, f64)> {
 /// panels on the same y axis.
 pub fn dss_error_figure(results: &[RunResult], channel: usize) -> Figure {
     let ch = channel + 1;
-    let y_axis = Axis::symmetric(
-        1e3 * max_abs(results.iter().filter_map(|r| r.trace.y.get(channel))),
-    );
+    let y_axis =
+        Axis::symmetric(1e3 * max_abs(results.iter().filter_map(|r| r.trace.y.get(channel))));
     let x = time_axis(results);
     let panels = results
         .iter()
@@ -147,14 +146,23 @@ pub fn dss_error_figure(results: &[RunResult], channel: usize) -> Figure {
                 .trace
                 .y
                 .get(channel)
-                .map(|y| vec![solid(curve(r.controller, false, scaled(&r.trace.t, y, 1e3)))])
+                .map(|y| {
+                    vec![solid(curve(
+                        r.controller,
+                        false,
+                        scaled(&r.trace.t, y, 1e3),
+                    ))]
+                })
                 .unwrap_or_default(),
             legend: LegendPosition::UpperRight,
         })
         .collect::<Vec<_>>();
     let rows = panels.len().max(1);
     Figure {
-        title: format!("DSS error y{ch} = z1_{ch} - z2_{ch} per controller (cf. Fig. {})", 6 + ch.min(2)),
+        title: format!(
+            "DSS error y{ch} = z1_{ch} - z2_{ch} per controller (cf. Fig. {})",
+            6 + ch.min(2)
+        ),
         rows,
         cols: 1,
         panels,
@@ -186,7 +194,11 @@ pub fn compensation_figure(r: &RunResult) -> Figure {
             y_label: format!("u_f{} (mm demand)", j + 1),
             x,
             y: axis,
-            curves: vec![solid(curve(r.controller, false, scaled(&r.trace.t, uf, 1e3)))],
+            curves: vec![solid(curve(
+                r.controller,
+                false,
+                scaled(&r.trace.t, uf, 1e3),
+            ))],
             legend: LegendPosition::UpperRight,
         })
         .collect();
@@ -357,15 +369,13 @@ pub fn error_vs_frequency_figure(results: &[RunResult], ts: f64, chirp: &Chirp) 
         }
     }
     let x = Axis::linear(fmin, fmax);
-    let x_label = |i: usize| {
-        format!(
-            "instantaneous chirp frequency f(t - τ{}) (Hz)",
-            i + 1
-        )
-    };
+    let x_label = |i: usize| format!("instantaneous chirp frequency f(t - τ{}) (Hz)", i + 1);
     let mut panels = Vec::with_capacity(2 * ny);
     for (i, curves) in abs_curves.into_iter().enumerate() {
-        let y = Axis::covering(curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)), true);
+        let y = Axis::covering(
+            curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)),
+            true,
+        );
         panels.push(Panel {
             title: format!("({}) RMS of y{} over {tw:.2} s windows", letter(i), i + 1),
             x_label: x_label(i),
@@ -377,7 +387,10 @@ pub fn error_vs_frequency_figure(results: &[RunResult], ts: f64, chirp: &Chirp) 
         });
     }
     for (i, curves) in rel_curves.into_iter().enumerate() {
-        let y = Axis::covering(curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)), true);
+        let y = Axis::covering(
+            curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)),
+            true,
+        );
         panels.push(Panel {
             title: format!(
                 "({}) RMS of y{} relative to RMS of d{}",
@@ -542,10 +555,14 @@ pub fn bode_figure(
             let mag_curves = vec![mk(my, "y", blue, false), mk(md, "d", red, true)];
             let ph_curves = vec![mk(py, "y", blue, false), mk(pd, "d", red, true)];
             let mag_axis = Axis::log_covering(
-                mag_curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)),
+                mag_curves
+                    .iter()
+                    .flat_map(|c| c.points.iter().map(|p| &p.1)),
             );
-            let ph_axis =
-                Axis::covering(ph_curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)), false);
+            let ph_axis = Axis::covering(
+                ph_curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)),
+                false,
+            );
             panels[(2 * i) * m + j] = Some(Panel {
                 title: format!("gain of K_y{name} (solid), K_d{name} (dashed)"),
                 x_label: "frequency (Hz)".into(),

@@ -124,7 +124,11 @@ pub fn summary_markdown(rows: &[SummaryRow]) -> String {
         "|{}",
         h.iter()
             .enumerate()
-            .map(|(k, _)| if k == 0 || k == h.len() - 1 { "---|" } else { "---:|" })
+            .map(|(k, _)| if k == 0 || k == h.len() - 1 {
+                "---|"
+            } else {
+                "---:|"
+            })
             .collect::<String>()
     );
     for row in &cells {
