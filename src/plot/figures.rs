@@ -41,12 +41,13 @@ pub struct NamedFigure {
 }
 
 /// Colour and dash of a controller's curves, the same in every figure: `lqr` blue solid,
-/// `lqr-nn-emod` red dashed, `lqr-nn-param-error` green solid.
+/// `lqr-nn-emod` red dashed, `lqr-nn-param-error` green solid, `lqr-nn-composite` purple solid.
 pub fn controller_style(c: ControllerKind) -> ((u8, u8, u8), bool) {
     match c {
         ControllerKind::Lqr => ((31, 119, 180), false),
         ControllerKind::LqrNnEmod => ((214, 39, 40), true),
         ControllerKind::LqrNnParamError => ((44, 160, 44), false),
+        ControllerKind::LqrNnComposite => ((148, 103, 189), false),
     }
 }
 
@@ -56,6 +57,7 @@ pub fn controller_title(c: ControllerKind) -> &'static str {
         ControllerKind::Lqr => "LQR alone",
         ControllerKind::LqrNnEmod => "LQR + NN, law (18) (Theorem 1)",
         ControllerKind::LqrNnParamError => "LQR + NN, law (32) (Theorem 2)",
+        ControllerKind::LqrNnComposite => "LQR + NN, composite filtered-regressor law",
     }
 }
 
@@ -206,7 +208,7 @@ pub fn compensation_figure(r: &RunResult) -> Figure {
     let fig = match r.controller {
         ControllerKind::LqrNnEmod => " (cf. Fig. 9)",
         ControllerKind::LqrNnParamError => " (cf. Fig. 10)",
-        ControllerKind::Lqr => "",
+        ControllerKind::Lqr | ControllerKind::LqrNnComposite => "",
     };
     Figure {
         title: format!(
