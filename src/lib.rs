@@ -15,6 +15,7 @@
 //! | excitation signals | [`signal`] | Sec. IV-B |
 //! | closed-loop simulation, metrics and outputs | [`sim`] | Sec. IV-B |
 //! | scenario files | [`scenario`] | Table II defaults |
+//! | real-time controller, fixed-rate loop, simulated rig | [`realtime`] | eqs. (2), (16), (32), (39) |
 //!
 //! Units are SI throughout (m, N, kg, s); frequencies are in rad/s inside the numerics and
 //! in Hz only at the user-facing edges (scenario files, CSV outputs), where the name says so.
@@ -25,6 +26,7 @@ pub mod design;
 pub mod lti;
 pub mod model;
 pub mod nn;
+pub mod realtime;
 pub mod scenario;
 pub mod signal;
 pub mod sim;

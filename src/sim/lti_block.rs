@@ -41,6 +41,14 @@ impl DiscreteBlock {
         }
     }
 
+    /// The state matrix `A` (discrete).
+    pub fn a(&self) -> &DMatrix<f64> {
+        &self.a
+    }
+    /// The input matrix `B` (discrete).
+    pub fn b(&self) -> &DMatrix<f64> {
+        &self.b
+    }
     /// The state.
     pub fn state(&self) -> &DVector<f64> {
         &self.x

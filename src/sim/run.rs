@@ -6,16 +6,17 @@
 //! 2. the numerical substructure output `z1[k] = C_n x_n[k]` is read;
 //! 3. the DSS error `y[k] = z1[k] - z2[k]` (measured) and the control
 //!    `u[k] = -K x̂[k] + u_f[k]` are formed (`u_f` from the NN compensator, 0 for `lqr`);
-//! 4. controller, numerical substructure (driven by `d[k]` and the measured `f[k]`, held) and
-//!    observer advance one sample; the truth is integrated over `[t_k, t_k+1]` with `u[k]`
+//! 4. controller and observer advance one sample ([`DssController::step`] does 3 and 4, the
+//!    same code a real-time loop runs), the numerical substructure (driven by `d[k]` and the
+//!    measured `f[k]`, held) too; the truth is integrated over `[t_k, t_k+1]` with `u[k]`
 //!    held (zero-order hold).
 //!
 //! The loop does no I/O: it fills a [`Trace`] that writers and metrics read afterwards.
 
 use nalgebra::DVector;
 
-use crate::nn::{LawConfig, NnCompensator, NnStatus, SigmoidBasis};
-use crate::scenario::{ControllerKind, PlantKind, StateEstimate};
+use crate::realtime::{DssController, Fault, StepStatus};
+use crate::scenario::{ControllerKind, PlantKind};
 use crate::signal::Excitation;
 use crate::truth::PhysicalSubstructure;
 
@@ -176,43 +177,11 @@ pub fn run_controller(
     let n_samples = (signal.duration() / ts).round() as usize;
     truth.reset();
 
-    let mut nn = match controller {
-        ControllerKind::Lqr => None,
-        ControllerKind::LqrNnEmod | ControllerKind::LqrNnParamError => {
-            let law = if controller == ControllerKind::LqrNnEmod {
-                LawConfig::EMod(sc.nn.emod.clone())
-            } else {
-                LawConfig::ParamError(sc.nn.param_error.clone())
-            };
-            let basis =
-                SigmoidBasis::new(&sc.nn.basis, nd).map_err(|e| RunError::Nn(e.to_string()))?;
-            Some(
-                NnCompensator::new(
-                    &basis,
-                    &law,
-                    setup.f.f.clone(),
-                    &cl.a,
-                    &cl.b_u,
-                    ts,
-                    sc.nn.weight_bound,
-                )
-                .map_err(|e| RunError::Nn(e.to_string()))?,
-            )
-        }
-    };
-
-    let ctrl = &setup.controller;
+    let mut ctrl =
+        DssController::new(setup, controller).map_err(|e| RunError::Nn(e.to_string()))?;
     let mut numerical = setup.numerical.clone();
     numerical.reset();
-    let mut state_observer = setup.observer.clone();
-    state_observer.reset();
-    let mut model = setup.design_model.clone();
-    model.reset();
-    let nc = ctrl.a.nrows();
-    let n_plant = setup.closed_loop.n_plant;
 
-    let mut xh = DVector::zeros(nc);
-    let mut xh_next = DVector::zeros(nc);
     let mut d = DVector::zeros(nd);
     let mut z1 = DVector::zeros(ny);
     let mut z2 = vec![0.0; ny];
@@ -221,12 +190,9 @@ pub fn run_controller(
     let mut u = DVector::zeros(nu);
     let mut uf = DVector::zeros(nu);
     let mut num_in = DVector::zeros(numerical.ninputs());
-    let mut obs_in = DVector::zeros(nd + nu + ny);
-    let mut model_in = DVector::zeros(nu + nd);
-    let mut x_est = DVector::zeros(cl.nstates());
     let mut trace = Trace::with_channels(nd, ny, nu, n_samples + 1);
     let mut status = RunStatus::Completed;
-    let mut summary = nn.as_ref().map(|_| NnSummary::default());
+    let mut summary = ctrl.nn().map(|_| NnSummary::default());
 
     for k in 0..=n_samples {
         if k % <dyn RunObserver>::EVERY == 0 {
@@ -239,54 +205,45 @@ pub fn run_controller(
         for i in 0..ny {
             y[i] = z1[i] - z2[i];
         }
-        // u = -K x̂ (+ u_f)
-        u.gemv(1.0, &ctrl.c, &xh, 0.0);
-        uf.fill(0.0);
-        if let Some(nn) = nn.as_mut() {
-            match sc.nn.state_estimate {
-                StateEstimate::Observer => x_est.copy_from(state_observer.state()),
-                StateEstimate::TrueState => {
-                    x_est.rows_mut(0, n_plant).copy_from(model.state());
-                    x_est.rows_mut(n_plant, nc).copy_from(&xh);
-                }
-            }
-            let st = nn.step(
-                d.as_slice(),
-                y.as_slice(),
-                x_est.as_slice(),
-                uf.as_mut_slice(),
-            );
-            match st {
-                NnStatus::Ok => {}
-                NnStatus::Diverged { reason } => {
-                    status = RunStatus::Diverged {
-                        t,
-                        reason: format!("NN compensator: {reason}"),
-                    };
-                }
-                NnStatus::LengthMismatch {
-                    what,
-                    expected,
-                    got,
-                } => {
-                    return Err(RunError::Channels(format!(
-                        "NN compensator {what}: expected {expected}, got {got}"
-                    )));
-                }
-            }
-            if let Some(s) = summary.as_mut() {
-                let w = nn.weights().norm();
-                s.max_weight_norm = s.max_weight_norm.max(w);
-                s.final_weight_norm = w;
-                s.max_abs_uf = uf.iter().fold(s.max_abs_uf, |m, v| m.max(v.abs()));
-            }
+        // u[k] = -K x̂[k] + u_f[k]; the controller (and NN, observer) advance to k + 1.
+        let st = ctrl.step(
+            d.as_slice(),
+            y.as_slice(),
+            u.as_mut_slice(),
+            uf.as_mut_slice(),
+        );
+        if let (Some(nn), Some(s)) = (ctrl.nn(), summary.as_mut()) {
+            let w = nn.weights().norm();
+            s.max_weight_norm = s.max_weight_norm.max(w);
+            s.final_weight_norm = w;
+            s.max_abs_uf = uf.iter().fold(s.max_abs_uf, |m, v| m.max(v.abs()));
         }
-        u += &uf;
-        if status == RunStatus::Completed && !(y.iter().chain(u.iter()).all(|v| v.is_finite())) {
-            status = RunStatus::Diverged {
-                t,
-                reason: "non-finite DSS error or control".into(),
-            };
+        let mut state_fault = false;
+        match st {
+            StepStatus::Ok => {}
+            StepStatus::Diverged {
+                fault: Fault::NonFiniteState,
+            } => state_fault = true,
+            StepStatus::Diverged {
+                fault: Fault::Nn(reason),
+            } => {
+                status = RunStatus::Diverged {
+                    t,
+                    reason: format!("NN compensator: {reason}"),
+                };
+            }
+            StepStatus::NonFiniteInput { .. }
+            | StepStatus::Diverged {
+                fault: Fault::NonFiniteControl,
+            } => {
+                status = RunStatus::Diverged {
+                    t,
+                    reason: format!("non-finite DSS error or control ({st})"),
+                };
+            }
+            StepStatus::LengthMismatch { .. } => {
+                return Err(RunError::Channels(format!("controller: {st}")));
+            }
         }
         if status != RunStatus::Completed {
             break;
@@ -308,12 +265,7 @@ pub fn run_controller(
             break;
         }
 
-        // Advance everything over [t_k, t_k+1] with inputs held.
-        xh_next.gemv(1.0, &ctrl.a, &xh, 0.0);
-        xh_next.gemv(1.0, &ctrl.b_d, &d, 1.0);
-        xh_next.gemv(1.0, &ctrl.b_y, &y, 1.0);
-        std::mem::swap(&mut xh, &mut xh_next);
-
+        // Advance the rig over [t_k, t_k+1] with inputs held.
         num_in.rows_mut(0, nd).copy_from(&d);
         match sc.plant {
             PlantKind::Qm => {
@@ -325,17 +277,6 @@ pub fn run_controller(
         }
         numerical.advance(&num_in);
 
-        obs_in.rows_mut(0, nd).copy_from(&d);
-        for i in 0..nu {
-            obs_in[nd + i] = -uf[i];
-        }
-        obs_in.rows_mut(nd + nu, ny).copy_from(&y);
-        state_observer.advance(&obs_in);
-
-        model_in.rows_mut(0, nu).copy_from(&u);
-        model_in.rows_mut(nu, nd).copy_from(&d);
-        model.advance(&model_in);
-
         if let Err(e) = truth.advance(u.as_slice()) {
             status = RunStatus::Diverged {
                 t: t + ts,
@@ -343,7 +284,7 @@ pub fn run_controller(
             };
             break;
         }
-        if !numerical.is_finite() || !xh.iter().all(|v| v.is_finite()) {
+        if state_fault || !numerical.is_finite() {
             status = RunStatus::Diverged {
                 t: t + ts,
                 reason: "non-finite controller or numerical-substructure state".into(),
@@ -352,7 +293,7 @@ pub fn run_controller(
         }
     }
     observer.progress(trace.len(), n_samples + 1);
-    if let (Some(nn), Some(s)) = (nn.as_ref(), summary.as_mut()) {
+    if let (Some(nn), Some(s)) = (ctrl.nn(), summary.as_mut()) {
         s.min_eig_l = nn.monitor().min_eig_l;
     }
     Ok(RunResult {

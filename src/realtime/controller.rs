@@ -1,0 +1,459 @@
+//! The per-sample DSS controller: discretized 2-DOF controller (39), optional NN compensator
+//! and, for law (32), the closed-loop state source.
+
+use std::fmt;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::nn::{Divergence, LawConfig, NnCompensator, NnError, NnStatus, SigmoidBasis};
+use crate::scenario::{ControllerKind, StateEstimate};
+use crate::sim::setup::Setup;
+
+/// Failure to build a [`DssController`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ControllerError {
+    /// The NN compensator (basis, law parameters, `F`) could not be built.
+    #[error("NN compensator: {0}")]
+    Nn(#[from] NnError),
+}
+
+/// Why a step was not a plain success.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Fault {
+    /// The NN compensator rejected its update (weights non-finite or above the bound, or
+    /// `Wᵀ Φ` overflowed); its weights and filters stay at the last good values.
+    Nn(Divergence),
+    /// `u[k]` would be non-finite (overflow of `-K x̂ + u_f`).
+    NonFiniteControl,
+    /// The advanced controller or state-source state would be non-finite (overflow).
+    NonFiniteState,
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Nn(d) => write!(f, "NN compensator: {d}"),
+            Self::NonFiniteControl => write!(f, "non-finite control u"),
+            Self::NonFiniteState => write!(f, "non-finite controller or observer state"),
+        }
+    }
+}
+
+/// Outcome of one [`DssController::step`].
+#[must_use]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepStatus {
+    /// `u[k]` was computed and the controller advanced to `k + 1`.
+    Ok,
+    /// An input sample (`d`, `y`, `z1` or `z2`) is NaN or infinite. Nothing advanced; `u`
+    /// and `u_f` hold the last good output (zero before the first good step).
+    NonFiniteInput {
+        /// `"d"`, `"y"`, `"z1"` or `"z2"`.
+        signal: &'static str,
+        /// Index of the first offending entry.
+        index: usize,
+    },
+    /// A fault; see [`Fault`] for what advanced and what was output:
+    /// [`Fault::Nn`]: `u = -K x̂ + u_f` with `u_f` from the last good weights (0 on an
+    /// overflowed output), the linear controller and the state source advanced;
+    /// [`Fault::NonFiniteControl`]: the last good `u`, `u_f` are output, the linear
+    /// controller and state source did not advance (the NN may have);
+    /// [`Fault::NonFiniteState`]: `u[k]` is output, the state stays at sample `k`.
+    Diverged {
+        /// What went wrong.
+        fault: Fault,
+    },
+    /// A slice has the wrong length (programmer error): nothing was done, outputs untouched.
+    LengthMismatch {
+        /// `"d"`, `"y"`, `"z1"`, `"z2"`, `"u"` or `"uf"`.
+        what: &'static str,
+        /// Required length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+}
+
+impl StepStatus {
+    /// `true` for [`StepStatus::Ok`].
+    pub fn is_ok(&self) -> bool {
+        matches!(self, Self::Ok)
+    }
+}
+
+impl fmt::Display for StepStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Ok => write!(f, "ok"),
+            Self::NonFiniteInput { signal, index } => {
+                write!(f, "non-finite input {signal}[{index}]")
+            }
+            Self::Diverged { fault } => write!(f, "{fault}"),
+            Self::LengthMismatch {
+                what,
+                expected,
+                got,
+            } => write!(f, "{what}: expected length {expected}, got {got}"),
+        }
+    }
+}
+
+/// Where law (32) takes the closed-loop state `x = [x_p; x̂]` of (12) from: a discrete LTI
+/// block `x_s[k+1] = A_s x_s[k] + B_s v[k]` stepped alongside the controller.
+#[derive(Debug, Clone)]
+struct StateSource {
+    estimate: StateEstimate,
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    x: DVector<f64>,
+    next: DVector<f64>,
+    /// Input `v[k]`: observer `[d; -u_f; y]`, design model `[u; d]`.
+    input: DVector<f64>,
+}
+
+/// The DSS controller of one [`ControllerKind`], stepped once per sample.
+///
+/// Per sample `k` ([`step`](Self::step)), in this order:
+/// 1. `u_lin = -K x̂[k]` (the output matrix of (39), strictly proper: no `d[k]`, `y[k]` term);
+/// 2. with a compensator: `u_f[k] = W_kᵀ Φ(d[k..])` and the weight/filter update to `k + 1`
+///    ([`NnCompensator::step`]); law (32) is given `x[k]` from the state source: the observer
+///    of (12) (`state_estimate = "observer"`, state `x̃[k]`) or `[x_m[k]; x̂[k]]` with the design
+///    model (36) driven by `[u; d]` (`"true-state"`);
+/// 3. `u[k] = u_lin + u_f[k]`;
+/// 4. `x̂[k+1] = A x̂[k] + B_d d[k] + B_y y[k]`, then the state source:
+///    observer `x̃[k+1] = A_o x̃[k] + B_o [d[k]; -u_f[k]; y[k]]`, or design model
+///    `x_m[k+1] = A_m x_m[k] + B_m [u[k]; d[k]]`.
+///
+/// The matrices are the ZOH discretizations of [`Setup`]. Everything is preallocated at
+/// construction: `step` does not allocate, lock, or do I/O, and is deterministic (the same
+/// inputs give bit-identical outputs). The state source is only stepped for law (32), the
+/// only consumer of `x`.
+#[derive(Debug, Clone)]
+pub struct DssController {
+    kind: ControllerKind,
+    ts: f64,
+    nd: usize,
+    ny: usize,
+    nu: usize,
+    // (39)
+    a: DMatrix<f64>,
+    b_d: DMatrix<f64>,
+    b_y: DMatrix<f64>,
+    c: DMatrix<f64>,
+    nn: Option<NnCompensator>,
+    source: Option<StateSource>,
+    // state
+    xh: DVector<f64>,
+    u_last: DVector<f64>,
+    uf_last: DVector<f64>,
+    steps: u64,
+    // scratch
+    xh_next: DVector<f64>,
+    u: DVector<f64>,
+    uf: DVector<f64>,
+    x_est: DVector<f64>,
+    y_buf: Vec<f64>,
+}
+
+impl DssController {
+    /// Builds the controller `kind` from a setup: the discretized controller (39), and for the
+    /// NN kinds the compensator with the scenario's basis, law, `F` and weight bound; for
+    /// law (32) the state source chosen by `scenario.nn.state_estimate`.
+    ///
+    /// # Errors
+    /// [`ControllerError::Nn`] when the compensator cannot be built (invalid basis or law
+    /// parameters, sizes of `F`).
+    pub fn new(setup: &Setup, kind: ControllerKind) -> Result<Self, ControllerError> {
+        let sc = &setup.scenario;
+        let cl = &setup.closed_loop;
+        let ctrl = &setup.controller;
+        let (nu, nd, ny) = (cl.b_u.ncols(), cl.b_d.ncols(), cl.c.nrows());
+        let nc = ctrl.a.nrows();
+        let law = match kind {
+            ControllerKind::Lqr => None,
+            ControllerKind::LqrNnEmod => Some(LawConfig::EMod(sc.nn.emod.clone())),
+            ControllerKind::LqrNnParamError => {
+                Some(LawConfig::ParamError(sc.nn.param_error.clone()))
+            }
+        };
+        let nn = match &law {
+            None => None,
+            Some(law) => {
+                let basis = SigmoidBasis::new(&sc.nn.basis, nd).map_err(NnError::from)?;
+                Some(NnCompensator::new(
+                    &basis,
+                    law,
+                    setup.f.f.clone(),
+                    &cl.a,
+                    &cl.b_u,
+                    sc.sample_time,
+                    sc.nn.weight_bound,
+                )?)
+            }
+        };
+        let source = match &nn {
+            Some(nn) if nn.needs_state() => {
+                let block = match sc.nn.state_estimate {
+                    StateEstimate::Observer => &setup.observer,
+                    StateEstimate::TrueState => &setup.design_model,
+                };
+                let n = block.a().nrows();
+                Some(StateSource {
+                    estimate: sc.nn.state_estimate,
+                    a: block.a().clone(),
+                    b: block.b().clone(),
+                    x: DVector::zeros(n),
+                    next: DVector::zeros(n),
+                    input: DVector::zeros(block.ninputs()),
+                })
+            }
+            _ => None,
+        };
+        Ok(Self {
+            kind,
+            ts: ctrl.ts,
+            nd,
+            ny,
+            nu,
+            a: ctrl.a.clone(),
+            b_d: ctrl.b_d.clone(),
+            b_y: ctrl.b_y.clone(),
+            c: ctrl.c.clone(),
+            nn,
+            source,
+            xh: DVector::zeros(nc),
+            u_last: DVector::zeros(nu),
+            uf_last: DVector::zeros(nu),
+            steps: 0,
+            xh_next: DVector::zeros(nc),
+            u: DVector::zeros(nu),
+            uf: DVector::zeros(nu),
+            x_est: DVector::zeros(cl.nstates()),
+            y_buf: vec![0.0; ny],
+        })
+    }
+
+    /// One sample: writes `u[k] = -K x̂[k] + u_f[k]` into `u` and `u_f[k]` into `uf` (0 for
+    /// `lqr`) and advances to `k + 1` (see the type docs for the order and
+    /// [`StepStatus`] for what happens on bad data).
+    ///
+    /// `d`: excitation (`nd`, m); `y = z1 - z2`: DSS error (`ny`, m); `u`, `uf`: outputs
+    /// (`nu`).
+    pub fn step(&mut self, d: &[f64], y: &[f64], u: &mut [f64], uf: &mut [f64]) -> StepStatus {
+        for (what, got, expected) in [
+            ("d", d.len(), self.nd),
+            ("y", y.len(), self.ny),
+            ("u", u.len(), self.nu),
+            ("uf", uf.len(), self.nu),
+        ] {
+            if got != expected {
+                return StepStatus::LengthMismatch {
+                    what,
+                    expected,
+                    got,
+                };
+            }
+        }
+        for (signal, values) in [("d", d), ("y", y)] {
+            if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+                self.hold(u, uf);
+                return StepStatus::NonFiniteInput { signal, index };
+            }
+        }
+        self.step_checked(d, y, u, uf)
+    }
+
+    /// [`step`](Self::step) from the measured outputs: `y = z1 - z2` (`z1` numerical,
+    /// `z2` physical substructure, `ny` each).
+    pub fn step_measured(
+        &mut self,
+        d: &[f64],
+        z1: &[f64],
+        z2: &[f64],
+        u: &mut [f64],
+        uf: &mut [f64],
+    ) -> StepStatus {
+        for (what, got) in [("z1", z1.len()), ("z2", z2.len())] {
+            if got != self.ny {
+                return StepStatus::LengthMismatch {
+                    what,
+                    expected: self.ny,
+                    got,
+                };
+            }
+        }
+        for (signal, values) in [("z1", z1), ("z2", z2)] {
+            if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+                if u.len() == self.nu && uf.len() == self.nu {
+                    self.hold(u, uf);
+                }
+                return StepStatus::NonFiniteInput { signal, index };
+            }
+        }
+        let mut y = std::mem::take(&mut self.y_buf);
+        for ((yi, a), b) in y.iter_mut().zip(z1).zip(z2) {
+            *yi = a - b;
+        }
+        let st = self.step(d, &y, u, uf);
+        self.y_buf = y;
+        st
+    }
+
+    fn hold(&self, u: &mut [f64], uf: &mut [f64]) {
+        u.copy_from_slice(self.u_last.as_slice());
+        uf.copy_from_slice(self.uf_last.as_slice());
+    }
+
+    /// The step proper; lengths checked, `d`, `y` finite.
+    fn step_checked(&mut self, d: &[f64], y: &[f64], u: &mut [f64], uf: &mut [f64]) -> StepStatus {
+        let d_v = nalgebra::DVectorView::from_slice(d, self.nd);
+        let y_v = nalgebra::DVectorView::from_slice(y, self.ny);
+        // 1. u = -K x̂[k]
+        self.u.gemv(1.0, &self.c, &self.xh, 0.0);
+        // 2. u_f[k] and the NN update
+        self.uf.fill(0.0);
+        let mut fault = None;
+        if let Some(nn) = self.nn.as_mut() {
+            if let Some(src) = &self.source {
+                match src.estimate {
+                    StateEstimate::Observer => self.x_est.copy_from(&src.x),
+                    StateEstimate::TrueState => {
+                        let np = src.x.len();
+                        self.x_est.rows_mut(0, np).copy_from(&src.x);
+                        let nc = self.xh.len();
+                        self.x_est.rows_mut(np, nc).copy_from(&self.xh);
+                    }
+                }
+            }
+            match nn.step(d, y, self.x_est.as_slice(), self.uf.as_mut_slice()) {
+                NnStatus::Ok => {}
+                NnStatus::Diverged { reason } => fault = Some(Fault::Nn(reason)),
+                // Lengths are consistent by construction; keep the state if not.
+                NnStatus::LengthMismatch { .. } => {
+                    self.hold(u, uf);
+                    return StepStatus::Diverged {
+                        fault: Fault::NonFiniteControl,
+                    };
+                }
+            }
+        }
+        // 3. u[k] = u_lin + u_f[k]
+        self.u += &self.uf;
+        if self.u.iter().any(|v| !v.is_finite()) {
+            self.hold(u, uf);
+            return StepStatus::Diverged {
+                fault: Fault::NonFiniteControl,
+            };
+        }
+        u.copy_from_slice(self.u.as_slice());
+        uf.copy_from_slice(self.uf.as_slice());
+        // 4. advance (39) and the state source, committing only finite states
+        self.xh_next.gemv(1.0, &self.a, &self.xh, 0.0);
+        self.xh_next.gemv(1.0, &self.b_d, &d_v, 1.0);
+        self.xh_next.gemv(1.0, &self.b_y, &y_v, 1.0);
+        let mut finite = self.xh_next.iter().all(|v| v.is_finite());
+        if let Some(src) = self.source.as_mut() {
+            let (nd, nu, ny) = (self.nd, self.nu, self.ny);
+            match src.estimate {
+                StateEstimate::Observer => {
+                    src.input.rows_mut(0, nd).copy_from(&d_v);
+                    for i in 0..nu {
+                        src.input[nd + i] = -self.uf[i];
+                    }
+                    src.input.rows_mut(nd + nu, ny).copy_from(&y_v);
+                }
+                StateEstimate::TrueState => {
+                    src.input.rows_mut(0, nu).copy_from(&self.u);
+                    src.input.rows_mut(nu, nd).copy_from(&d_v);
+                }
+            }
+            src.next.gemv(1.0, &src.a, &src.x, 0.0);
+            src.next.gemv(1.0, &src.b, &src.input, 1.0);
+            finite &= src.next.iter().all(|v| v.is_finite());
+            if finite {
+                std::mem::swap(&mut src.x, &mut src.next);
+            }
+        }
+        if !finite {
+            return StepStatus::Diverged {
+                fault: Fault::NonFiniteState,
+            };
+        }
+        std::mem::swap(&mut self.xh, &mut self.xh_next);
+        self.u_last.copy_from(&self.u);
+        self.uf_last.copy_from(&self.uf);
+        self.steps += 1;
+        match fault {
+            None => StepStatus::Ok,
+            Some(fault) => StepStatus::Diverged { fault },
+        }
+    }
+
+    /// Back to the state after construction: `x̂ = 0`, state source 0, NN reset (`W = 0`,
+    /// zero taps and filters), last output 0.
+    pub fn reset(&mut self) {
+        self.xh.fill(0.0);
+        if let Some(src) = self.source.as_mut() {
+            src.x.fill(0.0);
+        }
+        if let Some(nn) = self.nn.as_mut() {
+            nn.reset();
+        }
+        self.u_last.fill(0.0);
+        self.uf_last.fill(0.0);
+        self.steps = 0;
+    }
+
+    /// The controller kind.
+    pub fn kind(&self) -> ControllerKind {
+        self.kind
+    }
+    /// Sample period (s).
+    pub fn ts(&self) -> f64 {
+        self.ts
+    }
+    /// Number of excitation channels `nd`.
+    pub fn n_excitation(&self) -> usize {
+        self.nd
+    }
+    /// Number of DSS error channels `ny`.
+    pub fn n_error(&self) -> usize {
+        self.ny
+    }
+    /// Number of control channels `nu`.
+    pub fn n_control(&self) -> usize {
+        self.nu
+    }
+    /// Number of committed steps since construction or [`reset`](Self::reset).
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// The controller state `x̂[k]` of (39).
+    pub fn controller_state(&self) -> &DVector<f64> {
+        &self.xh
+    }
+    /// The state-source state (observer `x̃[k]` of (12), or design-model state), law (32) only.
+    pub fn source_state(&self) -> Option<&DVector<f64>> {
+        self.source.as_ref().map(|s| &s.x)
+    }
+    /// The last good `u` (zero before the first step).
+    pub fn last_u(&self) -> &DVector<f64> {
+        &self.u_last
+    }
+    /// The last good `u_f` (zero before the first step and for `lqr`).
+    pub fn last_uf(&self) -> &DVector<f64> {
+        &self.uf_last
+    }
+    /// The NN compensator (weights `W`, filters `x_f`, `Φ_f`, `L`, `Q`, monitors), if any.
+    pub fn nn(&self) -> Option<&NnCompensator> {
+        self.nn.as_ref()
+    }
+    /// NN weights `W` (`N x nu`), if any.
+    pub fn weights(&self) -> Option<&DMatrix<f64>> {
+        self.nn.as_ref().map(|n| n.weights())
+    }
+    /// Filtered regressor matrix `L` of (28a), law (32) only.
+    pub fn l_matrix(&self) -> Option<&DMatrix<f64>> {
+        self.nn.as_ref().and_then(|n| n.l_matrix())
+    }
+}
