@@ -1,0 +1,92 @@
+//! `DssController::step` / `step_measured` perform no heap allocation (counting global
+//! allocator), for all three controller kinds and both law-(32) state sources, over many
+//! steps including rejected (non-finite) inputs and a weight-bound fault.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use dss_nn::realtime::DssController;
+use dss_nn::scenario::{ControllerKind, Scenario, StateEstimate};
+use dss_nn::sim::setup::Setup;
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count_step_allocs(c: &mut DssController) -> (usize, usize) {
+    let (mut u, mut uf) = ([0.0; 2], [0.0; 2]);
+    let mut not_ok = 0;
+    let before = ALLOCS.load(Ordering::SeqCst);
+    for k in 0..5000 {
+        let t = k as f64 * 1e-3;
+        let d = [2e-3 * (30.0 * t).sin(), 2e-3 * (20.0 * t).cos()];
+        let mut y = [1e-4 * (50.0 * t).sin(), -1e-4 * (40.0 * t).cos()];
+        if k % 997 == 0 {
+            y[1] = f64::NAN;
+        }
+        let st = if k % 2 == 0 {
+            c.step(&d, &y, &mut u, &mut uf)
+        } else {
+            let z2 = [0.5 * y[0], 0.5 * y[1]];
+            c.step_measured(&d, &[1.5 * y[0], 1.5 * y[1]], &z2, &mut u, &mut uf)
+        };
+        not_ok += usize::from(!st.is_ok());
+        std::hint::black_box(&u);
+    }
+    (ALLOCS.load(Ordering::SeqCst) - before, not_ok)
+}
+
+#[test]
+fn step_does_not_allocate() {
+    // the counter does see allocations
+    let c0 = ALLOCS.load(Ordering::SeqCst);
+    let v = std::hint::black_box(vec![1.0_f64; 3]);
+    assert!(ALLOCS.load(Ordering::SeqCst) > c0 && v.len() == 3);
+
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml");
+    let base = Scenario::load(&path).unwrap();
+    for (estimate, bound) in [
+        (StateEstimate::Observer, 1e3),
+        (StateEstimate::TrueState, 1e3),
+        (StateEstimate::Observer, 1e-9), // every NN update rejected: the fault path
+    ] {
+        let mut sc = base.clone();
+        sc.nn.state_estimate = estimate;
+        sc.nn.weight_bound = bound;
+        let setup = Setup::new(&sc).unwrap();
+        for kind in [
+            ControllerKind::Lqr,
+            ControllerKind::LqrNnEmod,
+            ControllerKind::LqrNnParamError,
+        ] {
+            let mut c = DssController::new(&setup, kind).unwrap();
+            let (allocs, not_ok) = count_step_allocs(&mut c);
+            assert_eq!(allocs, 0, "{} ({estimate:?}, bound {bound}) allocated", kind.id());
+            // 6 NaN samples rejected (k = 0, 997, ..., 4985); all others Ok unless the bound bites
+            if bound > 1.0 || kind == ControllerKind::Lqr {
+                assert_eq!(not_ok, 6, "{}", kind.id());
+            } else {
+                assert_eq!(not_ok, 5000, "{}", kind.id());
+            }
+            c.reset();
+            assert_eq!(count_step_allocs(&mut c).0, 0, "{} after reset", kind.id());
+        }
+    }
+}
