@@ -1,59 +1,142 @@
+//! Per-sample cost of the real-time controller.
+//!
+//! - `step/<kind>`: [`DssController::step`] at the paper size (configs/paper.toml: 16-state
+//!   controller (39), 32-state observer of (12) for law (32), N = 8), fed a recorded-like
+//!   input sequence (chirp `d` of 2.5 mm, `y` of 0.1 mm) cycling over 4096 samples.
+//! - `scaling/nn-emod/N=..`, `scaling/nn-param-error/N=..`: the same with `taps = N / 2`.
+//! - `scaling/param-error-law/nx=..`: [`NnCompensator::step`] of law (32) alone for synthetic
+//!   closed loops of `nx` states (`nu = ny = nd = 2`, N = 8): cost against the state dimension.
+//! - `scaling/controller-gemv/n=..`: the linear part of (39) (`u = C x̂`,
+//!   `x̂+ = A x̂ + B_d d + B_y y`) for `n` states, DMatrix gemv.
+//! - `kernel/ctrl16/{dmatrix,smatrix}`, `kernel/obs32/{dmatrix,smatrix}`: preallocated
+//!   DMatrix + gemv against fixed-size SMatrix for the paper's controller and observer sizes.
+//!
+//! Run: `cargo bench --bench step -- step` (the three paper-size ids only).
+
 use std::hint::black_box;
+use std::path::Path;
+
 use criterion::{Criterion, criterion_group, criterion_main};
+use dss_nn::nn::{BasisConfig, LawConfig, NnCompensator, ParamErrorLaw, SigmoidBasis};
+use dss_nn::realtime::DssController;
+use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::sim::setup::Setup;
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
+const KINDS: [ControllerKind; 3] = [
+    ControllerKind::Lqr,
+    ControllerKind::LqrNnEmod,
+    ControllerKind::LqrNnParamError,
+];
 
-#[inline]
-fn mv(y: &mut [f64], a: &[f64], x: &[f64], acc: bool) {
-    let m = y.len();
-    let mut cols = a.chunks_exact(m).zip(x);
-    if !acc {
-        if let Some((col, &v)) = cols.next() {
-            for (yi, ai) in y.iter_mut().zip(col) { *yi = ai * v; }
-        }
-    }
-    for (col, &v) in cols {
-        for (yi, ai) in y.iter_mut().zip(col) { *yi = ai * v + *yi; }
+/// 4096 samples of (d, y) at 1 kHz resembling the paper test.
+fn inputs() -> Vec<([f64; 2], [f64; 2])> {
+    (0..4096)
+        .map(|k| {
+            let t = k as f64 * 1e-3;
+            let ph = 2.0 * std::f64::consts::PI * 6.0 * t;
+            (
+                [2.5e-3 * ph.sin(), 2.5e-3 * (ph - 1.0).sin()],
+                [1e-4 * (ph + 0.3).sin(), 1e-4 * (ph - 0.7).sin()],
+            )
+        })
+        .collect()
+}
+
+fn bench_controller(c: &mut Criterion, id: &str, ctrl: &mut DssController) {
+    let inp = inputs();
+    let (mut u, mut uf) = ([0.0; 2], [0.0; 2]);
+    let mut k = 0;
+    let mut faults = 0u64;
+    c.bench_function(id, |b| {
+        b.iter(|| {
+            let (d, y) = &inp[k & 4095];
+            k += 1;
+            let st = ctrl.step(black_box(d), black_box(y), &mut u, &mut uf);
+            faults += u64::from(!st.is_ok());
+            black_box(&u);
+        })
+    });
+    if faults > 0 {
+        eprintln!("warning: {id}: {faults} steps were not Ok (the timing includes fault paths)");
     }
 }
 
-/// Column-axpy order, 4 columns per pass (same per-entry operation order as one at a time).
-#[inline]
-fn mv4(y: &mut [f64], a: &[f64], x: &[f64], acc: bool) {
-    let m = y.len();
-    let n = x.len();
-    let mut j = 0;
-    if !acc {
-        if n == 0 { y.fill(0.0); return; }
-        let col = &a[..m];
-        let v = x[0];
-        for (yi, ai) in y.iter_mut().zip(col) { *yi = ai * v; }
-        j = 1;
-    }
-    while j + 4 <= n {
-        let (c0, c1, c2, c3) = (&a[j*m..(j+1)*m], &a[(j+1)*m..(j+2)*m], &a[(j+2)*m..(j+3)*m], &a[(j+3)*m..(j+4)*m]);
-        let (v0, v1, v2, v3) = (x[j], x[j+1], x[j+2], x[j+3]);
-        for i in 0..m {
-            let mut t = y[i];
-            t = c0[i] * v0 + t;
-            t = c1[i] * v1 + t;
-            t = c2[i] * v2 + t;
-            t = c3[i] * v3 + t;
-            y[i] = t;
-        }
-        j += 4;
-    }
-    while j < n {
-        let col = &a[j*m..(j+1)*m];
-        let v = x[j];
-        for (yi, ai) in y.iter_mut().zip(col) { *yi = ai * v + *yi; }
-        j += 1;
+fn paper() -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml");
+    Scenario::load(&path).expect("configs/paper.toml loads")
+}
+
+fn step(c: &mut Criterion) {
+    let sc = paper();
+    let setup = Setup::new(&sc).expect("paper design");
+    for kind in KINDS {
+        let mut ctrl = DssController::new(&setup, kind).expect("controller");
+        bench_controller(c, &format!("step/{}", kind.id()), &mut ctrl);
     }
 }
 
-fn bench(c: &mut Criterion) {
+fn scaling(c: &mut Criterion) {
+    let base = paper();
+    for n in [4, 8, 16, 32] {
+        let mut sc = base.clone();
+        sc.nn.basis.taps = n / 2;
+        let setup = Setup::new(&sc).expect("paper design");
+        for (kind, name) in [
+            (ControllerKind::LqrNnEmod, "nn-emod"),
+            (ControllerKind::LqrNnParamError, "nn-param-error"),
+        ] {
+            let mut ctrl = DssController::new(&setup, kind).expect("controller");
+            bench_controller(c, &format!("scaling/{name}/N={n}"), &mut ctrl);
+        }
+    }
+    // law (32) alone against the closed-loop state dimension
+    let basis = SigmoidBasis::new(&BasisConfig::default(), 2).expect("basis");
+    let law = LawConfig::ParamError(ParamErrorLaw::default());
+    let inp = inputs();
+    for nx in [16, 32, 64, 128] {
+        let a = DMatrix::from_fn(nx, nx, |i, j| if i == j { -50.0 } else { 0.01 });
+        let bu = DMatrix::from_fn(nx, 2, |i, j| ((i + j) % 3) as f64 * 0.1);
+        let mut nn = NnCompensator::new(&basis, &law, DMatrix::identity(2, 2), &a, &bu, 1e-3, 1e9)
+            .expect("compensator");
+        let x: Vec<f64> = (0..nx).map(|i| 1e-4 * (i as f64).sin()).collect();
+        let mut uf = [0.0; 2];
+        let mut k = 0;
+        c.bench_function(&format!("scaling/param-error-law/nx={nx}"), |b| {
+            b.iter(|| {
+                let (d, y) = &inp[k & 4095];
+                k += 1;
+                let _ = nn.step(black_box(d), black_box(y), black_box(&x), &mut uf);
+            })
+        });
+    }
+    for n in [16, 32, 64, 128] {
+        let f = |i: usize, j: usize| ((i * 7 + j * 3) % 11) as f64 * 0.001 - 0.005;
+        let (a, bd, by, cc) = (
+            DMatrix::from_fn(n, n, f),
+            DMatrix::from_fn(n, 2, f),
+            DMatrix::from_fn(n, 2, f),
+            DMatrix::from_fn(2, n, f),
+        );
+        let mut x = DVector::from_fn(n, |i, _| i as f64 * 0.1);
+        let mut xn = DVector::zeros(n);
+        let mut u = DVector::zeros(2);
+        let (d, y) = (DVector::from_element(2, 0.1), DVector::from_element(2, 0.2));
+        c.bench_function(&format!("scaling/controller-gemv/n={n}"), |b| {
+            b.iter(|| {
+                u.gemv(1.0, &cc, &x, 0.0);
+                xn.gemv(1.0, &a, &x, 0.0);
+                xn.gemv(1.0, &bd, black_box(&d), 1.0);
+                xn.gemv(1.0, &by, black_box(&y), 1.0);
+                std::mem::swap(&mut x, &mut xn);
+                black_box(&u);
+            })
+        });
+    }
+}
+
+fn kernel(c: &mut Criterion) {
     let f = |i: usize, j: usize| ((i * 7 + j * 3) % 11) as f64 * 0.01 - 0.05;
-    // controller 16
     let a = DMatrix::from_fn(16, 16, f);
     let bd = DMatrix::from_fn(16, 2, f);
     let by = DMatrix::from_fn(16, 2, f);
@@ -63,14 +146,16 @@ fn bench(c: &mut Criterion) {
     let mut u = DVector::zeros(2);
     let d = DVector::from_element(2, 0.1);
     let y = DVector::from_element(2, 0.2);
-    c.bench_function("kernel/ctrl16/dmatrix", |b| b.iter(|| {
-        u.gemv(1.0, &cc, &x, 0.0);
-        xn.gemv(1.0, &a, &x, 0.0);
-        xn.gemv(1.0, &bd, black_box(&d), 1.0);
-        xn.gemv(1.0, &by, black_box(&y), 1.0);
-        std::mem::swap(&mut x, &mut xn);
-        black_box(&u);
-    }));
+    c.bench_function("kernel/ctrl16/dmatrix", |b| {
+        b.iter(|| {
+            u.gemv(1.0, &cc, &x, 0.0);
+            xn.gemv(1.0, &a, &x, 0.0);
+            xn.gemv(1.0, &bd, black_box(&d), 1.0);
+            xn.gemv(1.0, &by, black_box(&y), 1.0);
+            std::mem::swap(&mut x, &mut xn);
+            black_box(&u);
+        })
+    });
     let sa = SMatrix::<f64, 16, 16>::from_fn(f);
     let sbd = SMatrix::<f64, 16, 2>::from_fn(f);
     let sby = SMatrix::<f64, 16, 2>::from_fn(f);
@@ -80,66 +165,46 @@ fn bench(c: &mut Criterion) {
     let mut su = SVector::<f64, 2>::zeros();
     let sd = SVector::<f64, 2>::from_element(0.1);
     let sy = SVector::<f64, 2>::from_element(0.2);
-    c.bench_function("kernel/ctrl16/smatrix", |b| b.iter(|| {
-        su.gemv(1.0, &scc, &sx, 0.0);
-        sxn.gemv(1.0, &sa, &sx, 0.0);
-        sxn.gemv(1.0, &sbd, black_box(&sd), 1.0);
-        sxn.gemv(1.0, &sby, black_box(&sy), 1.0);
-        std::mem::swap(&mut sx, &mut sxn);
-        black_box(&su);
-    }));
+    c.bench_function("kernel/ctrl16/smatrix", |b| {
+        b.iter(|| {
+            su.gemv(1.0, &scc, &sx, 0.0);
+            sxn.gemv(1.0, &sa, &sx, 0.0);
+            sxn.gemv(1.0, &sbd, black_box(&sd), 1.0);
+            sxn.gemv(1.0, &sby, black_box(&sy), 1.0);
+            std::mem::swap(&mut sx, &mut sxn);
+            black_box(&su);
+        })
+    });
     let oa = DMatrix::from_fn(32, 32, f);
     let ob = DMatrix::from_fn(32, 6, f);
     let mut ox = DVector::from_fn(32, |i, _| i as f64 * 0.1);
     let mut oxn = DVector::zeros(32);
     let oi = DVector::from_element(6, 0.1);
-    c.bench_function("kernel/obs32/dmatrix", |b| b.iter(|| {
-        oxn.gemv(1.0, &oa, &ox, 0.0);
-        oxn.gemv(1.0, &ob, black_box(&oi), 1.0);
-        std::mem::swap(&mut ox, &mut oxn);
-    }));
+    c.bench_function("kernel/obs32/dmatrix", |b| {
+        b.iter(|| {
+            oxn.gemv(1.0, &oa, &ox, 0.0);
+            oxn.gemv(1.0, &ob, black_box(&oi), 1.0);
+            std::mem::swap(&mut ox, &mut oxn);
+        })
+    });
     let soa = SMatrix::<f64, 32, 32>::from_fn(f);
     let sob = SMatrix::<f64, 32, 6>::from_fn(f);
     let mut sox = SVector::<f64, 32>::from_fn(|i, _| i as f64 * 0.1);
     let mut soxn = SVector::<f64, 32>::zeros();
     let soi = SVector::<f64, 6>::from_element(0.1);
-    c.bench_function("kernel/obs32/smatrix", |b| b.iter(|| {
-        soxn.gemv(1.0, &soa, &sox, 0.0);
-        soxn.gemv(1.0, &sob, black_box(&soi), 1.0);
-        std::mem::swap(&mut sox, &mut soxn);
-    }));
-
-    c.bench_function("kernel/ctrl16/slice", |b| b.iter(|| {
-        mv(u.as_mut_slice(), cc.as_slice(), x.as_slice(), false);
-        mv(xn.as_mut_slice(), a.as_slice(), x.as_slice(), false);
-        mv(xn.as_mut_slice(), bd.as_slice(), black_box(d.as_slice()), true);
-        mv(xn.as_mut_slice(), by.as_slice(), black_box(y.as_slice()), true);
-        std::mem::swap(&mut x, &mut xn);
-        black_box(&u);
-    }));
-    c.bench_function("kernel/obs32/slice", |b| b.iter(|| {
-        mv(oxn.as_mut_slice(), oa.as_slice(), ox.as_slice(), false);
-        mv(oxn.as_mut_slice(), ob.as_slice(), black_box(oi.as_slice()), true);
-        std::mem::swap(&mut ox, &mut oxn);
-    }));
-
-    c.bench_function("kernel/ctrl16/slice4", |b| b.iter(|| {
-        mv4(u.as_mut_slice(), cc.as_slice(), x.as_slice(), false);
-        mv4(xn.as_mut_slice(), a.as_slice(), x.as_slice(), false);
-        mv4(xn.as_mut_slice(), bd.as_slice(), black_box(d.as_slice()), true);
-        mv4(xn.as_mut_slice(), by.as_slice(), black_box(y.as_slice()), true);
-        std::mem::swap(&mut x, &mut xn);
-        black_box(&u);
-    }));
-    c.bench_function("kernel/obs32/slice4", |b| b.iter(|| {
-        mv4(oxn.as_mut_slice(), oa.as_slice(), ox.as_slice(), false);
-        mv4(oxn.as_mut_slice(), ob.as_slice(), black_box(oi.as_slice()), true);
-        std::mem::swap(&mut ox, &mut oxn);
-    }));
+    c.bench_function("kernel/obs32/smatrix", |b| {
+        b.iter(|| {
+            soxn.gemv(1.0, &soa, &sox, 0.0);
+            soxn.gemv(1.0, &sob, black_box(&soi), 1.0);
+            std::mem::swap(&mut sox, &mut soxn);
+        })
+    });
 }
+
 criterion_group! {
     name = benches;
+    // no plots: criterion's plotters backend needs system fonts this machine does not have
     config = Criterion::default().without_plots();
-    targets = bench
+    targets = step, scaling, kernel
 }
 criterion_main!(benches);

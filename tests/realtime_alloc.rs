@@ -78,7 +78,12 @@ fn step_does_not_allocate() {
         ] {
             let mut c = DssController::new(&setup, kind).unwrap();
             let (allocs, not_ok) = count_step_allocs(&mut c);
-            assert_eq!(allocs, 0, "{} ({estimate:?}, bound {bound}) allocated", kind.id());
+            assert_eq!(
+                allocs,
+                0,
+                "{} ({estimate:?}, bound {bound}) allocated",
+                kind.id()
+            );
             // 6 NaN samples rejected (k = 0, 997, ..., 4985); all others Ok unless the bound bites
             if bound > 1.0 || kind == ControllerKind::Lqr {
                 assert_eq!(not_ok, 6, "{}", kind.id());

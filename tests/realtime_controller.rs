@@ -66,7 +66,12 @@ fn replay_of_recorded_d_y_gives_recorded_u_uf_exactly() {
                 let y = [tr.y[0][k], tr.y[1][k]];
                 assert_eq!(c.step(&d, &y, &mut u, &mut uf), StepStatus::Ok);
                 for i in 0..2 {
-                    assert_eq!(u[i].to_bits(), tr.u[i][k].to_bits(), "{} u k={k}", kind.id());
+                    assert_eq!(
+                        u[i].to_bits(),
+                        tr.u[i][k].to_bits(),
+                        "{} u k={k}",
+                        kind.id()
+                    );
                     assert_eq!(uf[i].to_bits(), tr.uf[i][k].to_bits(), "{} uf", kind.id());
                     max_uf = max_uf.max(uf[i].abs());
                 }
@@ -92,7 +97,8 @@ fn rig_io_loop_and_fixed_rate_runner_reproduce_the_simulation() {
         // plain loop through RigIo + step_measured
         let mut rg = rig(&sc, &setup, n);
         let mut c = DssController::new(&setup, kind).unwrap();
-        let (mut d, mut z1, mut z2, mut u, mut uf) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
+        let (mut d, mut z1, mut z2, mut u, mut uf) =
+            ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
         for k in 0..n as u64 {
             rg.read(k, &mut d, &mut z1, &mut z2).unwrap();
             assert!(c.step_measured(&d, &z1, &z2, &mut u, &mut uf).is_ok());
@@ -105,12 +111,8 @@ fn rig_io_loop_and_fixed_rate_runner_reproduce_the_simulation() {
         // the same through the fixed-rate runner at 1 kHz (timing does not enter the numbers)
         let mut rg = rig(&sc, &setup, n);
         c.reset();
-        let mut runner = FixedRateRunner::new(
-            RunnerConfig::new(Duration::from_millis(1), n),
-            2,
-            2,
-            2,
-        );
+        let mut runner =
+            FixedRateRunner::new(RunnerConfig::new(Duration::from_millis(1), n), 2, 2, 2);
         let rep = runner.run(&mut c, &mut rg).unwrap();
         assert_eq!(rep.cycles, n);
         assert_eq!(rep.first_fault, None);
@@ -130,7 +132,12 @@ fn drive(c: &mut DssController, n: usize) -> Vec<[u64; 4]> {
             let d = [2e-3 * (30.0 * t).sin(), 2e-3 * (20.0 * t).cos()];
             let y = [1e-4 * (50.0 * t).sin(), -1e-4 * (40.0 * t).cos()];
             assert!(c.step(&d, &y, &mut u, &mut uf).is_ok());
-            [u[0].to_bits(), u[1].to_bits(), uf[0].to_bits(), uf[1].to_bits()]
+            [
+                u[0].to_bits(),
+                u[1].to_bits(),
+                uf[0].to_bits(),
+                uf[1].to_bits(),
+            ]
         })
         .collect()
 }
@@ -186,7 +193,10 @@ fn non_finite_input_keeps_state_and_holds_the_last_output() {
         let z = [0.0; 2];
         assert_eq!(
             c.step_measured(&z, &[0.0, f64::NAN], &z, &mut u, &mut uf),
-            StepStatus::NonFiniteInput { signal: "z1", index: 1 }
+            StepStatus::NonFiniteInput {
+                signal: "z1",
+                index: 1
+            }
         );
         assert_eq!(c.controller_state(), &xh);
         assert_eq!(c.weights().cloned(), w);
@@ -203,7 +213,11 @@ fn non_finite_input_keeps_state_and_holds_the_last_output() {
         let mut u3 = [5.0; 2];
         assert_eq!(
             c.step(&[0.0; 3], &y, &mut u3, &mut uf),
-            StepStatus::LengthMismatch { what: "d", expected: 2, got: 3 }
+            StepStatus::LengthMismatch {
+                what: "d",
+                expected: 2,
+                got: 3
+            }
         );
         assert_eq!(u3, [5.0; 2]);
     }

@@ -134,9 +134,7 @@ impl RigIo for SimulatedRig {
                 }
             }
             PlantKind::Tf => {
-                for i in 0..nu {
-                    self.num_in[nd + i] = u[i];
-                }
+                self.num_in.rows_mut(nd, nu).copy_from_slice(u);
             }
         }
         self.numerical.advance(&self.num_in);

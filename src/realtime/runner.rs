@@ -37,8 +37,13 @@ pub trait RigIo {
     fn n_control(&self) -> usize;
     /// Reads sample `k`: excitation `d[k]`, numerical-substructure output `z1[k]` and measured
     /// physical-substructure output `z2[k]` (m).
-    fn read(&mut self, k: u64, d: &mut [f64], z1: &mut [f64], z2: &mut [f64])
-    -> Result<(), Self::Error>;
+    fn read(
+        &mut self,
+        k: u64,
+        d: &mut [f64],
+        z1: &mut [f64],
+        z2: &mut [f64],
+    ) -> Result<(), Self::Error>;
     /// Writes the control `u[k]`, to be held until the next write.
     fn write(&mut self, k: u64, u: &[f64]) -> Result<(), Self::Error>;
 }
@@ -240,7 +245,8 @@ impl FixedRateRunner {
             if end > next {
                 misses += 1;
             }
-            self.lateness_ns.push(nanos(start.saturating_duration_since(deadline)));
+            self.lateness_ns
+                .push(nanos(start.saturating_duration_since(deadline)));
             self.step_ns.push(nanos(s1 - s0));
             self.cycle_ns.push(nanos(end - start));
             deadline = next;
