@@ -134,7 +134,7 @@ pub enum RunError {
 
 /// Observes a run without taking part in it (progress bars, logging).
 pub trait RunObserver {
-    /// Called every [`RunObserver::EVERY`] samples and at the end with the samples done and
+    /// Called every `<dyn RunObserver>::EVERY` samples and at the end with the samples done and
     /// the total.
     fn progress(&mut self, _done: usize, _total: usize) {}
 }
