@@ -68,6 +68,68 @@ pub use compensator::{Divergence, NnCompensator, NnError, NnMonitor, NnStatus};
 pub use composite::{BasisShape, CompositeCompensator, CompositeLaw};
 pub use law::{EModLaw, LawConfig, ParamErrorLaw, WeightIntegrator};
 
+/// A feedforward compensator of any law: the paper's (18)/(32) or the composite
+/// filtered-regressor law. All share the per-sample contract of [`NnCompensator::step`].
+#[derive(Debug, Clone)]
+pub enum Compensator {
+    /// Law (18) or (32).
+    Paper(Box<NnCompensator>),
+    /// The composite filtered-regressor law ([`CompositeCompensator`]).
+    Composite(Box<CompositeCompensator>),
+}
+
+impl Compensator {
+    /// One sample (see [`NnCompensator::step`]); `x` is used by law (32) only.
+    pub fn step(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
+        match self {
+            Self::Paper(c) => c.step(d, y, x, uf),
+            Self::Composite(c) => c.step(d, y, x, uf),
+        }
+    }
+    /// True when [`Compensator::step`] needs the closed-loop state `x` (law (32)).
+    pub fn needs_state(&self) -> bool {
+        match self {
+            Self::Paper(c) => c.needs_state(),
+            Self::Composite(c) => c.needs_state(),
+        }
+    }
+    /// Back to `W = 0` and zero filters.
+    pub fn reset(&mut self) {
+        match self {
+            Self::Paper(c) => c.reset(),
+            Self::Composite(c) => c.reset(),
+        }
+    }
+    /// `‖W‖_F` (cheap).
+    pub fn weight_norm(&self) -> f64 {
+        match self {
+            Self::Paper(c) => c.weights().norm(),
+            Self::Composite(c) => c.weight_vector().norm(),
+        }
+    }
+    /// Monitors, including the smallest eigenvalue of `L` (allocates; not for the hot path).
+    pub fn monitor(&self) -> NnMonitor {
+        match self {
+            Self::Paper(c) => c.monitor(),
+            Self::Composite(c) => c.monitor(),
+        }
+    }
+    /// The paper-law compensator, if this is one.
+    pub fn paper(&self) -> Option<&NnCompensator> {
+        match self {
+            Self::Paper(c) => Some(c),
+            Self::Composite(_) => None,
+        }
+    }
+    /// The composite compensator, if this is one.
+    pub fn composite(&self) -> Option<&CompositeCompensator> {
+        match self {
+            Self::Paper(_) => None,
+            Self::Composite(c) => Some(c),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
