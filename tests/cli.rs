@@ -279,7 +279,8 @@ fn same_scenario_and_seed_give_byte_identical_files() {
                 .collect::<Vec<_>>(),
         );
     }
-    assert_eq!(outputs[0].len(), 4);
+    // One time series per controller of configs/paper.toml, plus summary.csv.
+    assert_eq!(outputs[0].len(), 5);
     assert!(
         outputs[0] == outputs[1],
         "outputs differ between identical runs"

@@ -465,10 +465,16 @@ impl DssController {
     /// NN weights `W` (`N x nu`) of the paper's laws (18)/(32); `None` for `lqr` and for the
     /// composite law (use `nn()` and [`CompositeCompensator::weight_vector`]).
     pub fn weights(&self) -> Option<&DMatrix<f64>> {
-        self.nn.as_ref().and_then(|n| n.paper()).map(|n| n.weights())
+        self.nn
+            .as_ref()
+            .and_then(|n| n.paper())
+            .map(|n| n.weights())
     }
     /// Filtered regressor matrix `L` of (28a), law (32) only.
     pub fn l_matrix(&self) -> Option<&DMatrix<f64>> {
-        self.nn.as_ref().and_then(|n| n.paper()).and_then(|n| n.l_matrix())
+        self.nn
+            .as_ref()
+            .and_then(|n| n.paper())
+            .and_then(|n| n.l_matrix())
     }
 }

@@ -245,6 +245,13 @@ pub fn run_controller(
                 return Err(RunError::Channels(format!("controller: {st}")));
             }
         }
+        // Finite but beyond 1e100, the squares in the ISE overflow: a divergence like NaN.
+        if status == RunStatus::Completed && !y.iter().chain(u.iter()).all(|v| v.abs() < 1e100) {
+            status = RunStatus::Diverged {
+                t,
+                reason: "DSS error or control beyond 1e100".into(),
+            };
+        }
         if status != RunStatus::Completed {
             break;
         }
