@@ -114,7 +114,7 @@ proptest! {
 fn the_paper_scenario_itself_is_valid() {
     let sc = Scenario::from_toml_str(PAPER, "paper.toml").unwrap();
     assert_eq!(sc.name, "paper");
-    assert_eq!(sc.controllers.len(), 3);
+    assert_eq!(sc.controllers.len(), 4);
 }
 
 #[test]
