@@ -1,4 +1,5 @@
 //! The subcommands of the `dss-nn` binary.
 
 pub mod design;
+pub mod interrupt;
 pub mod run;

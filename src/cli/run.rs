@@ -54,6 +54,26 @@ impl RunObserver for BarObserver {
         self.0.set_length(total as u64);
         self.0.set_position(done as u64);
     }
+    fn should_stop(&self) -> bool {
+        super::interrupt::requested()
+    }
+}
+
+/// Stops between two files when Ctrl-C arrived, saying what was completed.
+fn check_interrupt(dir: &Path, written: &[String]) -> Result<()> {
+    if super::interrupt::requested() {
+        anyhow::bail!(
+            "interrupted: {} complete file(s) written to {} ({}); nothing else was touched",
+            written.len(),
+            dir.display(),
+            if written.is_empty() {
+                "none".to_string()
+            } else {
+                written.join(", ")
+            }
+        );
+    }
+    Ok(())
 }
 
 /// Runs every controller of the scenario and writes the CSVs, the plots (if `plots`) and
@@ -88,8 +108,11 @@ pub fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool, plots: bool) -> R
     texts.push(("summary.csv".into(), files::summary_csv(&rows)?));
     let dir = out.unwrap_or_else(|| sc.output_dir());
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut written = Vec::new();
     for (name, text) in &texts {
+        check_interrupt(&dir, &written)?;
         files::write_file(&dir, name, text)?;
+        written.push(name.clone());
     }
 
     let mut notes = Vec::new();
@@ -110,9 +133,11 @@ pub fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool, plots: bool) -> R
         let bar = progress_bar(progress, "plots", "figures");
         bar.set_length(figs.len() as u64);
         for f in &figs {
+            check_interrupt(&dir, &written)?;
             f.figure
                 .write(&dir, &f.stem)
                 .with_context(|| format!("plot {}", f.stem))?;
+            written.push(format!("{}.png/.svg", f.stem));
             bar.inc(1);
         }
         bar.finish_and_clear();

@@ -130,13 +130,24 @@ pub enum RunError {
     /// Channel counts of the parts do not fit.
     #[error("channel counts do not fit: {0}")]
     Channels(String),
+    /// The observer asked to stop (e.g. Ctrl-C) at time `t`.
+    #[error("interrupted at t = {t} s")]
+    Interrupted {
+        /// Simulated time reached (s).
+        t: f64,
+    },
 }
 
-/// Observes a run without taking part in it (progress bars, logging).
+/// Observes a run without taking part in it (progress bars, logging, interruption).
 pub trait RunObserver {
     /// Called every `<dyn RunObserver>::EVERY` samples and at the end with the samples done and
     /// the total.
     fn progress(&mut self, _done: usize, _total: usize) {}
+    /// Polled every `EVERY` samples; `true` stops the run with [`RunError::Interrupted`]
+    /// (nothing of an interrupted run is returned, so nothing half-done can be written).
+    fn should_stop(&self) -> bool {
+        false
+    }
 }
 
 impl dyn RunObserver {
@@ -197,6 +208,9 @@ pub fn run_controller(
     for k in 0..=n_samples {
         if k % <dyn RunObserver>::EVERY == 0 {
             observer.progress(k, n_samples + 1);
+            if observer.should_stop() {
+                return Err(RunError::Interrupted { t: k as f64 * ts });
+            }
         }
         let t = k as f64 * ts;
         signal.eval(t, d.as_mut_slice());

@@ -1,0 +1,51 @@
+//! Ctrl-C (SIGINT) and SIGTERM during `run` stop it cleanly: exit code 130, a message, and no
+//! output (the files are only written after all runs, each atomically).
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn interrupted_run(signal: &str) {
+    let dir = std::env::temp_dir().join(format!("dss-nn-int-{}-{signal}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper-60s.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dss-nn"))
+        .arg("run")
+        .arg(&cfg)
+        .arg("--quiet")
+        .arg("--out")
+        .arg(&dir)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let t0 = Instant::now();
+    let ok = Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    assert!(
+        t0.elapsed() < Duration::from_secs(5),
+        "did not stop promptly"
+    );
+    assert!(
+        !dir.exists(),
+        "an interrupted run must not leave an output directory"
+    );
+}
+
+#[test]
+fn sigint_stops_run_without_output() {
+    interrupted_run("INT");
+}
+
+#[test]
+fn sigterm_stops_run_without_output() {
+    interrupted_run("TERM");
+}
