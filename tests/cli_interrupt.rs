@@ -9,7 +9,7 @@ fn interrupted_run(signal: &str) {
     let dir = std::env::temp_dir().join(format!("dss-nn-int-{}-{signal}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper-60s.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_dss-nn"))
+    let child = Command::new(env!("CARGO_BIN_EXE_dss-nn"))
         .arg("run")
         .arg(&cfg)
         .arg("--quiet")
