@@ -15,6 +15,7 @@
 //! | excitation signals | [`signal`] | Sec. IV-B |
 //! | closed-loop simulation, metrics and outputs | [`sim`] | Sec. IV-B |
 //! | scenario files | [`scenario`] | Table II defaults |
+//! | robustness sweeps (Monte Carlo over uncertain rigs) | [`sweep`] | - |
 //!
 //! Units are SI throughout (m, N, kg, s); frequencies are in rad/s inside the numerics and
 //! in Hz only at the user-facing edges (scenario files, CSV outputs), where the name says so.
@@ -28,4 +29,5 @@ pub mod nn;
 pub mod scenario;
 pub mod signal;
 pub mod sim;
+pub mod sweep;
 pub mod truth;

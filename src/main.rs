@@ -44,6 +44,40 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         freq_hz: Option<Vec<f64>>,
     },
+    /// Robustness sweep: every controller on every sample of the scenario's `[sweep]`
+    /// section (in parallel); writes sweep.csv, sweep-summary.csv and the ISE CDF plot.
+    Sweep {
+        /// Scenario file (TOML) with a `[sweep]` section, e.g. configs/paper-sweep.toml.
+        scenario: PathBuf,
+        /// Output directory (default: out/<name>/sweep).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Number of samples (overrides `sweep.samples`).
+        #[arg(long)]
+        samples: Option<usize>,
+        /// Run only shard i of n (1-based): the samples k with k mod n = i - 1.
+        #[arg(long, value_name = "i/n")]
+        shard: Option<String>,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar and no table.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Merge the output directories of the shards of a sweep into the files of the whole
+    /// sweep (identical to an unsharded run).
+    Merge {
+        /// Shard output directories (all n of them).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -59,6 +93,22 @@ fn main() -> ExitCode {
             out,
             freq_hz,
         } => cli::design::cmd_design(&scenario, out, freq_hz),
+        Command::Sweep {
+            scenario,
+            out,
+            samples,
+            shard,
+            threads,
+            quiet,
+        } => cli::sweep::cmd_sweep(cli::sweep::SweepArgs {
+            scenario,
+            out,
+            samples,
+            shard,
+            threads,
+            quiet,
+        }),
+        Command::Merge { dirs, out, quiet } => cli::sweep::cmd_merge(&dirs, &out, quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

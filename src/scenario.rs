@@ -274,6 +274,9 @@ pub struct Scenario {
     /// Outputs.
     #[serde(default)]
     pub output: OutputConfig,
+    /// Robustness sweep over uncertain truth/sensor/signal parameters (`dss-nn sweep`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<crate::sweep::SweepConfig>,
 }
 
 impl Default for Scenario {
@@ -385,6 +388,9 @@ impl Scenario {
                     format!("`{}` is listed twice", c.id()),
                 ));
             }
+        }
+        if let Some(sweep) = &self.sweep {
+            sweep.validate(self).map_err(|e| e.within("sweep"))?;
         }
         Ok(())
     }

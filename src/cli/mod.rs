@@ -2,3 +2,4 @@
 
 pub mod design;
 pub mod run;
+pub mod sweep;

@@ -1,0 +1,206 @@
+//! Running a sweep: every controller on every sample of a shard, samples in parallel.
+//!
+//! The design ([`Setup`]) depends only on the parts of the scenario a sweep cannot sample
+//! (rig, design weights, sample time, NN settings), so one setup serves every sample; each
+//! sample builds its own truth model and signal from its sampled scenario and runs the
+//! controllers one after the other on them, exactly as `dss-nn run` does
+//! ([`crate::sim::run::run_controller`], then [`crate::sim::files::summarize`]).
+//!
+//! Samples are distributed over the current rayon thread pool (install a pool with the wanted
+//! thread count around the call). A sample's rows depend only on the setup, the scenario and
+//! its index, and the rows are collected in sample order, so the result is the same for any
+//! thread count. A sample that fails (invalid sampled scenario, truth or signal that cannot
+//! be built, a metric that cannot be computed, even a panic) becomes `failed` rows; a run that
+//! stops early becomes a `diverged` row; neither stops the sweep.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+use super::table::{SampleStatus, SweepRow, SweepTable, metric_columns, metrics_of};
+use super::{Shard, SweepConfig};
+use crate::scenario::{ConfigError, Scenario};
+use crate::signal::build_signal;
+use crate::sim::files::summarize;
+use crate::sim::run::{Quiet, RunStatus, run_controller};
+use crate::sim::setup::{Setup, build_truth};
+
+/// Why a sweep (or a merge) could not produce its files. Failures of single samples are
+/// not errors: they are recorded in the rows.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The scenario has no `[sweep]` section or an invalid one.
+    #[error("sweep configuration: {0}")]
+    Config(#[from] ConfigError),
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A `sweep.csv` could not be parsed.
+    #[error("{}, line {line}: {problem}", path.display())]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// What is wrong.
+        problem: String,
+    },
+    /// A value to write is NaN or infinite.
+    #[error("non-finite value in column `{column}` at row {row}")]
+    NonFinite {
+        /// The column.
+        column: String,
+        /// 1-based data row.
+        row: usize,
+    },
+    /// Shard directories that do not form one complete sweep.
+    #[error("merge: {0}")]
+    Merge(String),
+    /// The plot could not be drawn.
+    #[error("plot {}: {message}", path.display())]
+    Plot {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+}
+
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".into()
+    }
+}
+
+/// The rows of sample `k`, one per controller of `setup.scenario` in its order.
+///
+/// `setup` must be built from the scenario `cfg` belongs to; `base_dir` resolves a road
+/// file of the signal (the scenario file's directory).
+pub fn run_sample(setup: &Setup, cfg: &SweepConfig, base_dir: &Path, k: usize) -> Vec<SweepRow> {
+    let base = &setup.scenario;
+    let ny = setup.closed_loop.c.nrows();
+    let n_metrics = metric_columns(ny).len();
+    let (values, sampled) = cfg.sample(base, k);
+    let row = |c: &str, status, metrics: Vec<Option<f64>>, detail: String| SweepRow {
+        sample: k,
+        controller: c.to_string(),
+        values: values.clone(),
+        status,
+        metrics,
+        detail,
+    };
+    let failed_all = |detail: String| -> Vec<SweepRow> {
+        base.controllers
+            .iter()
+            .map(|c| {
+                row(
+                    c.id(),
+                    SampleStatus::Failed,
+                    vec![None; n_metrics],
+                    detail.clone(),
+                )
+            })
+            .collect()
+    };
+    let sc = match sampled {
+        Ok(sc) => sc,
+        Err(e) => return failed_all(format!("sampled scenario: {e}")),
+    };
+    let work = || -> Result<Vec<SweepRow>, String> {
+        let signal = build_signal(&sc.signal, base_dir).map_err(|e| e.to_string())?;
+        let mut truth = build_truth(&sc, setup).map_err(|e| e.to_string())?;
+        let mut rows = Vec::with_capacity(sc.controllers.len());
+        for &c in &sc.controllers {
+            let run = match run_controller(setup, c, truth.as_mut(), signal.as_ref(), &mut Quiet) {
+                Ok(r) => r,
+                Err(e) => {
+                    rows.push(row(
+                        c.id(),
+                        SampleStatus::Failed,
+                        vec![None; n_metrics],
+                        e.to_string(),
+                    ));
+                    continue;
+                }
+            };
+            if let RunStatus::Diverged { .. } = run.status {
+                rows.push(row(
+                    c.id(),
+                    SampleStatus::Diverged,
+                    vec![None; n_metrics],
+                    run.status.to_string(),
+                ));
+                continue;
+            }
+            match summarize(&run, sc.sample_time) {
+                Ok(s) => {
+                    let m = metrics_of(&s);
+                    if m.iter().flatten().all(|v| v.is_finite()) {
+                        rows.push(row(c.id(), SampleStatus::Ok, m, String::new()));
+                    } else {
+                        rows.push(row(
+                            c.id(),
+                            SampleStatus::Failed,
+                            vec![None; n_metrics],
+                            "non-finite metric".into(),
+                        ));
+                    }
+                }
+                Err(e) => rows.push(row(
+                    c.id(),
+                    SampleStatus::Failed,
+                    vec![None; n_metrics],
+                    e.to_string(),
+                )),
+            }
+        }
+        Ok(rows)
+    };
+    match catch_unwind(AssertUnwindSafe(work)) {
+        Ok(Ok(rows)) => rows,
+        Ok(Err(e)) => failed_all(e),
+        Err(p) => failed_all(format!("panic: {}", panic_message(p.as_ref()))),
+    }
+}
+
+/// Runs shard `shard` of the sweep `cfg` of `setup.scenario` on the current rayon pool;
+/// `progress` is called once per finished sample (from worker threads).
+///
+/// # Errors
+/// [`SweepError::Config`] when `cfg` does not fit the scenario.
+pub fn run_sweep(
+    setup: &Setup,
+    cfg: &SweepConfig,
+    base_dir: &Path,
+    shard: Shard,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SweepTable, SweepError> {
+    let sc: &Scenario = &setup.scenario;
+    cfg.validate(sc).map_err(|e| e.within("sweep"))?;
+    let samples = shard.samples(cfg.samples);
+    let rows: Vec<Vec<SweepRow>> = samples
+        .par_iter()
+        .map(|&k| {
+            let r = run_sample(setup, cfg, base_dir, k);
+            progress();
+            r
+        })
+        .collect();
+    Ok(SweepTable {
+        columns: cfg.columns(),
+        n_outputs: setup.closed_loop.c.nrows(),
+        controllers: sc.controllers.iter().map(|c| c.id().to_string()).collect(),
+        rows: rows.into_iter().flatten().collect(),
+    })
+}
