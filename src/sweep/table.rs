@@ -256,7 +256,7 @@ impl SweepTable {
         };
         let columns: Vec<String> = h[2..status_at].iter().map(|s| s.to_string()).collect();
         let n_metrics = h.len() - status_at - 2;
-        if n_metrics < 3 || (n_metrics - 3) % 5 != 0 {
+        if n_metrics < 3 || !(n_metrics - 3).is_multiple_of(5) {
             return Err(err(
                 1,
                 format!("{n_metrics} metric columns do not fit 5 n + 3"),
