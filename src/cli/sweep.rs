@@ -99,13 +99,20 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     let dir = args.out.unwrap_or_else(|| sc.output_dir().join("sweep"));
     let manifest = Manifest::new(&sc, &cfg, shard, &table);
     write_dir(&dir, &table, &manifest)?;
-    for r in table.rows.iter().filter(|r| !r.detail.is_empty()) {
+    let bad: Vec<_> = table.rows.iter().filter(|r| !r.detail.is_empty()).collect();
+    for r in bad.iter().take(10) {
         eprintln!(
             "warning: sample {} {}: {} ({})",
             r.sample,
             r.controller,
             r.status.as_str(),
             r.detail
+        );
+    }
+    if bad.len() > 10 {
+        eprintln!(
+            "warning: {} more rows not ok (see the detail column of sweep.csv)",
+            bad.len() - 10
         );
     }
     if !args.quiet {
