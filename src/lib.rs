@@ -16,6 +16,7 @@
 //! | closed-loop simulation, metrics and outputs | [`sim`] | Sec. IV-B |
 //! | scenario files | [`scenario`] | Table II defaults |
 //! | real-time controller, fixed-rate loop, simulated rig | [`realtime`] | eqs. (2), (16), (32), (39) |
+//! | robustness sweeps (Monte Carlo over uncertain rigs) | [`sweep`] | - |
 //!
 //! Units are SI throughout (m, N, kg, s); frequencies are in rad/s inside the numerics and
 //! in Hz only at the user-facing edges (scenario files, CSV outputs), where the name says so.
@@ -31,4 +32,5 @@ pub mod realtime;
 pub mod scenario;
 pub mod signal;
 pub mod sim;
+pub mod sweep;
 pub mod truth;

@@ -1024,3 +1024,26 @@ fn truth_advance_reports_bad_inputs_and_non_finite_state() {
         }
     }
 }
+
+/// Regression (found by the paper sweep): an actuator lag shorter than the RK4 substep made
+/// the explicit integration of the lag unstable (the truth blew up at t = 0.042 s for
+/// lag = 0.027 ms, 8 substeps at 1 ms). The lag is now advanced in closed form.
+#[test]
+fn regression_short_actuator_lag_is_stable_and_exact() {
+    for lag in [2.7e-5, 1e-6, 1e-9] {
+        let mut cfg = RigidBodyConfig::default();
+        cfg.actuator.lag = [lag, lag];
+        let mut t = rigid(&cfg, 1e-3);
+        let y = run(&mut t, 2000, |k| wiggly(k, 1e-3));
+        let peak = y.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(peak.is_finite() && peak < 1e4, "lag {lag}: peak {peak:e}");
+        // A vanishing lag approaches the lag-free model; for lag << substep the first RK4
+        // stage still sees the previous command, a first-order-in-h difference (~1e-3).
+        let mut t0 = rigid(&RigidBodyConfig::default(), 1e-3);
+        let y0 = run(&mut t0, 2000, |k| wiggly(k, 1e-3));
+        if lag <= 1e-6 {
+            let err = max_rel_err(&y, &y0);
+            assert!(err < 2e-3, "lag {lag}: {err:e}");
+        }
+    }
+}

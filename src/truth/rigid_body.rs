@@ -218,6 +218,8 @@ struct Channel {
     gain: f64,
     pole: f64,
     lag: f64,
+    /// `exp(-h / (2 lag))` and `exp(-h / lag)` for the RK4 substep `h` (1 without lag).
+    lag_decay: [f64; 2],
     v_max: f64,
     s_max: f64,
 }
@@ -263,6 +265,8 @@ impl RigidBodyTruth {
         let inf = [f64::INFINITY; 2];
         let v_max = a.velocity_limit.unwrap_or(inf);
         let s_max = a.stroke_limit.unwrap_or(inf);
+        let h = ts / cfg.substeps as f64;
+        let decay = |lag: f64, t: f64| if lag > 0.0 { (-t / lag).exp() } else { 1.0 };
         let ch = std::array::from_fn(|j| Channel {
             k: params.k3[j] * s.stiffness_scale[j],
             k_cubic: s.cubic_stiffness[j],
@@ -272,6 +276,7 @@ impl RigidBodyTruth {
             gain: gain[j],
             pole: pole[j],
             lag: a.lag[j],
+            lag_decay: [decay(a.lag[j], 0.5 * h), decay(a.lag[j], h)],
             v_max: v_max[j],
             s_max: s_max[j],
         });
@@ -366,8 +371,13 @@ impl RigidBodyTruth {
     }
 
     fn actuator_velocity(&self, x: &State, u: &[f64; N_CHANNELS], j: usize) -> f64 {
+        let w = if self.ch[j].lag > 0.0 { x[2 + j] } else { u[j] };
+        self.actuator_velocity_with(x, w, j)
+    }
+
+    /// `y3j'` for the valve command `w` (the lag output, or `u` without lag).
+    fn actuator_velocity_with(&self, x: &State, w: f64, j: usize) -> f64 {
         let c = &self.ch[j];
-        let w = if c.lag > 0.0 { x[2 + j] } else { u[j] };
         let v = (-c.pole * x[j] + c.gain * w).clamp(-c.v_max, c.v_max);
         if (x[j] >= c.s_max && v > 0.0) || (x[j] <= -c.s_max && v < 0.0) {
             0.0
@@ -404,17 +414,13 @@ impl RigidBodyTruth {
         self.forces_with(x, &v3)
     }
 
-    fn derivative(&self, x: &State, u: &[f64; N_CHANNELS]) -> State {
-        let v3: [f64; 2] = std::array::from_fn(|j| self.actuator_velocity(x, u, j));
+    /// State derivative with the lag outputs `w` given: the lag states themselves are
+    /// advanced in closed form by [`Self::rk4_substep`] (their derivative is left 0 here).
+    fn derivative(&self, x: &State, w: &[f64; N_CHANNELS]) -> State {
+        let v3: [f64; 2] = std::array::from_fn(|j| self.actuator_velocity_with(x, w[j], j));
         let f = self.forces_with(x, &v3);
         let mut dx = [0.0; NX];
-        for j in 0..N_CHANNELS {
-            dx[j] = v3[j];
-            let c = &self.ch[j];
-            if c.lag > 0.0 {
-                dx[2 + j] = (u[j] - x[2 + j]) / c.lag;
-            }
-        }
+        dx[..N_CHANNELS].copy_from_slice(&v3);
         dx[4] = x[5];
         dx[5] = (f[0] + f[1]) / self.m3;
         dx[6] = x[7];
@@ -422,15 +428,40 @@ impl RigidBodyTruth {
         dx
     }
 
+    /// One RK4 substep of length `h` with `u` held. The lag `tau w' = u - w` sees only the
+    /// held `u`, so it is advanced exactly, `w(s) = u + (w0 - u) e^(-s/tau)`, and its
+    /// values at the stage times feed the RK4 stages: stable for any `tau > 0` (explicit RK4
+    /// on the lag alone would need `h < 2.785 tau`).
     fn rk4_substep(&self, x: &mut State, u: &[f64; N_CHANNELS], h: f64) {
+        let w_at = |stage: usize| -> [f64; N_CHANNELS] {
+            std::array::from_fn(|j| {
+                let c = &self.ch[j];
+                if c.lag > 0.0 {
+                    let decay = if stage == 0 {
+                        1.0
+                    } else {
+                        c.lag_decay[stage - 1]
+                    };
+                    u[j] + (x[2 + j] - u[j]) * decay
+                } else {
+                    u[j]
+                }
+            })
+        };
+        let (w0, w_half, w_end) = (w_at(0), w_at(1), w_at(2));
         let stage =
             |x: &State, k: &State, a: f64| -> State { std::array::from_fn(|i| x[i] + a * k[i]) };
-        let k1 = self.derivative(x, u);
-        let k2 = self.derivative(&stage(x, &k1, 0.5 * h), u);
-        let k3 = self.derivative(&stage(x, &k2, 0.5 * h), u);
-        let k4 = self.derivative(&stage(x, &k3, h), u);
+        let k1 = self.derivative(x, &w0);
+        let k2 = self.derivative(&stage(x, &k1, 0.5 * h), &w_half);
+        let k3 = self.derivative(&stage(x, &k2, 0.5 * h), &w_half);
+        let k4 = self.derivative(&stage(x, &k3, h), &w_end);
         for i in 0..NX {
             x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+        for j in 0..N_CHANNELS {
+            if self.ch[j].lag > 0.0 {
+                x[2 + j] = w_end[j];
+            }
         }
         for (y3, c) in x.iter_mut().zip(&self.ch) {
             *y3 = y3.clamp(-c.s_max, c.s_max);
