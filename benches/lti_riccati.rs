@@ -50,5 +50,11 @@ fn bench_lyap(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_care, bench_lyap);
+// No HTML plots: criterion's plotters backend would look for a system font, and this crate
+// enables plotters' ab_glyph backend without registering one for criterion.
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = bench_care, bench_lyap
+}
 criterion_main!(benches);

@@ -39,5 +39,11 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+// No HTML plots: criterion's plotters backend would look for a system font, and this crate
+// enables plotters' ab_glyph backend without registering one for criterion.
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = bench
+}
 criterion_main!(benches);
