@@ -82,11 +82,12 @@ fn sweep_rows_equal_dss_nn_run_on_the_sampled_scenarios() {
     ]);
     let table = SweepTable::from_csv(
         &std::fs::read_to_string(out.join("sweep.csv")).unwrap(),
-        &[
-            "lqr".into(),
-            "lqr-nn-emod".into(),
-            "lqr-nn-param-error".into(),
-        ],
+        &Scenario::load(&sc_path)
+            .unwrap()
+            .controllers
+            .iter()
+            .map(|c| c.id().to_string())
+            .collect::<Vec<_>>(),
         &out,
     )
     .unwrap();
@@ -105,7 +106,7 @@ fn sweep_rows_equal_dss_nn_run_on_the_sampled_scenarios() {
         let header: Vec<&str> = lines.next().unwrap().split(',').collect();
         for (ci, line) in lines.enumerate() {
             let fields: Vec<&str> = line.split(',').collect();
-            let row = &table.rows[3 * k + ci];
+            let row = &table.rows[base.controllers.len() * k + ci];
             assert_eq!(fields[0], row.controller);
             // summary.csv: controller,status,<metrics>; every metric equal to the bit.
             assert_eq!(fields[1], "\"ok\"");
@@ -128,6 +129,7 @@ fn sweep_rows_equal_dss_nn_run_on_the_sampled_scenarios() {
 fn merged_shards_equal_the_unsharded_run_byte_for_byte_for_any_thread_count() {
     let d = tmp("merge");
     let sc = scenario_file(&d, |t| t);
+    let nc = Scenario::load(&sc).unwrap().controllers.len();
     let n = "7";
     let (full1, full2) = (d.join("full-t1"), d.join("full-t2"));
     ok(&[
@@ -193,7 +195,7 @@ fn merged_shards_equal_the_unsharded_run_byte_for_byte_for_any_thread_count() {
     };
     assert_eq!(
         shards.iter().map(|p| rows(p)).collect::<Vec<_>>(),
-        [9, 6, 6]
+        [3 * nc, 2 * nc, 2 * nc]
     );
     let merged = d.join("merged");
     ok(&[
@@ -297,10 +299,11 @@ fn merged_shards_equal_the_unsharded_run_byte_for_byte_for_any_thread_count() {
         "--out",
         s(&d.join("x")),
     ]);
-    assert!(
-        e.contains("holds 4 rows, shard 2/3 of 7 samples x 3 controllers needs 6"),
-        "{e}"
+    let want = format!(
+        "holds 4 rows, shard 2/3 of 7 samples x {nc} controllers needs {}",
+        2 * nc
     );
+    assert!(e.contains(&want), "{e}");
 }
 
 #[test]

@@ -45,7 +45,8 @@ fn sweep_rows_equal_individual_runs_of_the_sampled_scenarios() {
     let sc = short_sweep(4);
     let table = sweep(&sc, Shard::ALL, 2);
     let cfg = sc.sweep.clone().unwrap();
-    assert_eq!(table.rows.len(), 4 * 3);
+    let nc = sc.controllers.len();
+    assert_eq!(table.rows.len(), 4 * nc);
     for k in 0..4 {
         let (draws, sampled) = cfg.sample(&sc, k);
         let sk = sampled.unwrap();
@@ -64,7 +65,7 @@ fn sweep_rows_equal_individual_runs_of_the_sampled_scenarios() {
         let mut truth = build_truth(&sk, &setup).unwrap();
         for (ci, &c) in sk.controllers.iter().enumerate() {
             let r = run_controller(&setup, c, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap();
-            let row = &table.rows[3 * k + ci];
+            let row = &table.rows[nc * k + ci];
             assert_eq!((row.sample, row.controller.as_str()), (k, c.id()));
             assert_eq!(row.values, draws);
             assert_eq!(row.status, SampleStatus::Ok, "{}", row.detail);
@@ -84,7 +85,12 @@ fn thread_count_and_sharding_do_not_change_rows() {
     assert_eq!(one.to_csv().unwrap(), two.to_csv().unwrap());
     let s2 = sweep(&sc, Shard { index: 2, count: 2 }, 1);
     let samples: Vec<usize> = s2.rows.iter().map(|r| r.sample).collect();
-    assert_eq!(samples, vec![1, 1, 1, 3, 3, 3]);
+    let nc = sc.controllers.len();
+    let want: Vec<usize> = [1, 3]
+        .iter()
+        .flat_map(|&k| std::iter::repeat_n(k, nc))
+        .collect();
+    assert_eq!(samples, want);
     for r in &s2.rows {
         let full = one
             .rows
