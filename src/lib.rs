@@ -21,7 +21,7 @@
 //! Units are SI throughout (m, N, kg, s); frequencies are in rad/s inside the numerics and
 //! in Hz only at the user-facing edges (scenario files, CSV outputs), where the name says so.
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 pub mod design;
 pub mod lti;

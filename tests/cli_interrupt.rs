@@ -1,16 +1,19 @@
-//! Ctrl-C (SIGINT) and SIGTERM during `run` stop it cleanly: exit code 130, a message, and no
-//! output (the files are only written after all runs, each atomically).
+//! Ctrl-C (SIGINT) and SIGTERM during `run` or `sweep` stop them cleanly: exit code 130, a
+//! message, and no output (the files are only written after all runs, each atomically).
 
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn interrupted_run(signal: &str) {
-    let dir = std::env::temp_dir().join(format!("dss-nn-int-{}-{signal}", std::process::id()));
+fn interrupted(command: &str, config: &str, signal: &str) {
+    let dir = std::env::temp_dir().join(format!(
+        "dss-nn-int-{}-{command}-{signal}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&dir);
-    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper-60s.toml");
+    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join(config);
     let child = Command::new(env!("CARGO_BIN_EXE_dss-nn"))
-        .arg("run")
+        .arg(command)
         .arg(&cfg)
         .arg("--quiet")
         .arg("--out")
@@ -36,16 +39,21 @@ fn interrupted_run(signal: &str) {
     );
     assert!(
         !dir.exists(),
-        "an interrupted run must not leave an output directory"
+        "an interrupted {command} must not leave output"
     );
 }
 
 #[test]
 fn sigint_stops_run_without_output() {
-    interrupted_run("INT");
+    interrupted("run", "configs/paper-60s.toml", "INT");
 }
 
 #[test]
 fn sigterm_stops_run_without_output() {
-    interrupted_run("TERM");
+    interrupted("run", "configs/paper-60s.toml", "TERM");
+}
+
+#[test]
+fn sigint_stops_sweep_without_output() {
+    interrupted("sweep", "configs/paper-sweep.toml", "INT");
 }

@@ -93,7 +93,19 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     let pool = builder.build().context("starting the worker threads")?;
     let pb = progress_bar(shard.samples(cfg.samples).len() as u64, args.quiet);
     let table = pool
-        .install(|| run_sweep(&setup, &cfg, base, shard, &|| pb.inc(1)))
+        .install(|| {
+            run_sweep(&setup, &cfg, base, shard, &|| {
+                pb.inc(1);
+                // Ctrl-C: nothing has been written yet (the files come after all samples).
+                if super::interrupt::requested() {
+                    eprintln!(
+                        "Error: interrupted: no sweep file was written; rerun the sweep, or run it \
+                         in slices with --shard i/n (each shard is deterministic) and merge them"
+                    );
+                    std::process::exit(super::interrupt::EXIT_CODE.into());
+                }
+            })
+        })
         .with_context(|| format!("{}", args.scenario.display()))?;
     pb.finish_and_clear();
     let dir = args.out.unwrap_or_else(|| sc.output_dir().join("sweep"));

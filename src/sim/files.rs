@@ -138,6 +138,9 @@ pub struct SummaryRow {
     pub max_abs_uf: f64,
     /// Final ‖W‖_F (0 for `lqr`).
     pub weight_norm: f64,
+    /// Smallest eigenvalue of the filtered regressor matrix `L` at the end (the persistent
+    /// excitation monitor of Remark 4; None for `lqr` and law (18), which have no `L`).
+    pub min_eig_l: Option<f64>,
 }
 
 /// Computes the summary of a run (over the samples it completed).
@@ -155,6 +158,7 @@ pub fn summarize(r: &RunResult, ts: f64) -> Result<SummaryRow, FileError> {
         delay_s: Vec::new(),
         max_abs_uf: r.nn.as_ref().map_or(0.0, |n| n.max_abs_uf),
         weight_norm: r.nn.as_ref().map_or(0.0, |n| n.final_weight_norm),
+        min_eig_l: r.nn.as_ref().and_then(|n| n.min_eig_l),
     };
     for i in 0..ny {
         if tr.is_empty() {
@@ -192,6 +196,7 @@ pub fn summary_csv(rows: &[SummaryRow]) -> Result<String, FileError> {
     }
     header.push("max_abs_uf".into());
     header.push("weight_norm".into());
+    header.push("min_eig_l".into());
     let mut out = header.join(",");
     out.push('\n');
     for (k, r) in rows.iter().enumerate() {
@@ -215,6 +220,7 @@ pub fn summary_csv(rows: &[SummaryRow]) -> Result<String, FileError> {
         }
         vals.push(("max_abs_uf".into(), Some(r.max_abs_uf)));
         vals.push(("weight_norm".into(), Some(r.weight_norm)));
+        vals.push(("min_eig_l".into(), r.min_eig_l));
         for (name, v) in vals {
             out.push(',');
             // An undefined metric (zero reference, no correlation peak) is an empty field.

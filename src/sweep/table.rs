@@ -4,7 +4,7 @@
 //! - `sweep.csv`: one row per sample and controller, sorted by sample index, then by the
 //!   scenario's controller order:
 //!   `sample,controller,<param columns>,status,ise_y1..,ise_total,rms_y..,nrms_percent_y..,
-//!   peak_percent_y..,delay_s_y..,max_abs_uf,weight_norm,detail` (the metric columns and units
+//!   peak_percent_y..,delay_s_y..,max_abs_uf,weight_norm,min_eig_l,detail` (the metric columns and units
 //!   of `summary.csv`, see [`crate::sim::files`]). A parameter column is named by its path,
 //!   with `/nominal` appended when it is relative (it then holds the factor). `status` is `ok`,
 //!   `diverged` (the run stopped early) or `failed` (the sample could not be run, e.g. its
@@ -125,6 +125,7 @@ pub fn metric_columns(n_outputs: usize) -> Vec<String> {
     }
     v.push("max_abs_uf".into());
     v.push("weight_norm".into());
+    v.push("min_eig_l".into());
     v
 }
 
@@ -138,6 +139,7 @@ pub fn metrics_of(r: &SummaryRow) -> Vec<Option<f64>> {
     v.extend(r.delay_s.iter().copied());
     v.push(Some(r.max_abs_uf));
     v.push(Some(r.weight_norm));
+    v.push(r.min_eig_l);
     v
 }
 
@@ -256,13 +258,15 @@ impl SweepTable {
         };
         let columns: Vec<String> = h[2..status_at].iter().map(|s| s.to_string()).collect();
         let n_metrics = h.len() - status_at - 2;
-        if n_metrics < 3 || !(n_metrics - 3).is_multiple_of(5) {
+        // Per output: ise, rms, nrms, peak, delay; plus ise_total, max_abs_uf, weight_norm,
+        // min_eig_l.
+        if n_metrics < 4 || !(n_metrics - 4).is_multiple_of(5) {
             return Err(err(
                 1,
-                format!("{n_metrics} metric columns do not fit 5 n + 3"),
+                format!("{n_metrics} metric columns do not fit 5 n + 4"),
             ));
         }
-        let n_outputs = (n_metrics - 3) / 5;
+        let n_outputs = (n_metrics - 4) / 5;
         let metrics = metric_columns(n_outputs);
         if h[status_at + 1..h.len() - 1]
             != metrics.iter().map(String::as_str).collect::<Vec<_>>()[..]
