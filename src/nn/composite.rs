@@ -82,11 +82,12 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::basis::{BasisConfig, SigmoidBasis, TapHistory};
+use super::basis::{BasisConfig, SigmoidBasis};
 use super::compensator::{
     Divergence, NnError, NnMonitor, NnStatus, check_finite, dim_err, gemm_by_columns,
 };
 use crate::lti::discretize::Discretization;
+use crate::lti::lyapunov::real_schur;
 use crate::lti::{StateSpace, TimeBase};
 use crate::scenario::{ConfigError, non_negative, positive};
 
@@ -122,6 +123,21 @@ pub struct CompositeLaw {
     pub tap_spacing: usize,
     /// Append a constant basis function.
     pub bias: bool,
+    /// Taps per rate channel (0: no rate channels); spaced `tap_spacing` like the
+    /// displacement taps.
+    pub rate_taps: usize,
+    /// Factor from the excitation rate `d'` (m/s) to the basis argument, s/m (> 0 when
+    /// `rate_taps > 0`); `b rate_scale max|d'| >> 1` makes the rate basis sign-like.
+    pub rate_scale: f64,
+    /// Spacing of the rate taps in samples (>= 1; 0 means `tap_spacing`).
+    pub rate_tap_spacing: usize,
+    /// Lag `m_v` (samples, >= 1) of the backward difference `(d[k] - d[k - m_v]) / (m_v ts)`.
+    pub rate_lag: usize,
+    /// Also append `|Phi_v|` for every rate tap (even part: damping asymmetry).
+    pub rate_abs: bool,
+    /// Corner frequency (Hz, > 0) of the two-pole low-pass applied to the rate basis
+    /// channels (band-limits a sign-like basis); `inf` = no filter.
+    pub rate_cutoff_hz: f64,
     /// Rate of the normalised gradient term, 1/s (>= 0).
     pub gamma: f64,
     /// Rate of the regularised Newton step on `M`, 1/s (>= 0).
@@ -146,6 +162,12 @@ impl Default for CompositeLaw {
             taps: 6,
             tap_spacing: 10,
             bias: true,
+            rate_taps: 0,
+            rate_scale: 1.0,
+            rate_tap_spacing: 0,
+            rate_lag: 1,
+            rate_abs: false,
+            rate_cutoff_hz: f64::INFINITY,
             gamma: 1.0,
             rate: 50.0,
             l: 3.0,
@@ -176,6 +198,18 @@ impl CompositeLaw {
     /// not > 0; anything not finite.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.basis_config().validate()?;
+        if self.rate_taps > 0 {
+            positive("rate_scale", self.rate_scale)?;
+        }
+        if self.rate_cutoff_hz.is_nan() || self.rate_cutoff_hz <= 0.0 {
+            return Err(ConfigError::new(
+                "rate_cutoff_hz",
+                format!("must be > 0 (inf: no filter), got {}", self.rate_cutoff_hz),
+            ));
+        }
+        if self.rate_lag == 0 {
+            return Err(ConfigError::new("rate_lag", "must be >= 1, got 0"));
+        }
         non_negative("gamma", self.gamma)?;
         non_negative("rate", self.rate)?;
         positive("l", self.l)?;
@@ -233,12 +267,55 @@ fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
     true
 }
 
-/// The discrete filter `G_yu` (`A_d`, `B_d`, `C`) used for the regressor.
+/// The discrete filter `G_yu` used for the regressor, in real Schur coordinates: `A_d` is
+/// upper quasi-triangular (zero below the first subdiagonal), so `A_d z` costs about half a
+/// dense product.
 #[derive(Debug, Clone)]
 struct Channel {
     ad: DMatrix<f64>,
     bd: DMatrix<f64>,
     c: DMatrix<f64>,
+}
+
+impl Channel {
+    /// `out = A_d z` column by column, using the quasi-triangular structure.
+    fn advance(&self, z: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+        let nx = self.ad.nrows();
+        let a = self.ad.as_slice();
+        for (zc, oc) in z
+            .as_slice()
+            .chunks_exact(nx)
+            .zip(out.as_mut_slice().chunks_exact_mut(nx))
+        {
+            oc.fill(0.0);
+            for (j, &zj) in zc.iter().enumerate() {
+                let rows = (j + 2).min(nx);
+                for (o, aij) in oc[..rows].iter_mut().zip(&a[j * nx..j * nx + rows]) {
+                    *o += aij * zj;
+                }
+            }
+        }
+    }
+}
+
+/// What a basis channel is made of (module docs, "Basis").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Feature {
+    /// `S(s d_c) - S(0)`.
+    Displacement(usize),
+    /// `S(s_v v_c) - S(0)`.
+    Rate(usize),
+    /// `|S(s_v v_c) - S(0)|`.
+    AbsRate(usize),
+}
+
+/// One basis channel: its feature, the index of its tap 0 in `Phi` and its number of taps.
+#[derive(Debug, Clone, Copy)]
+struct Group {
+    feature: Feature,
+    offset: usize,
+    taps: usize,
+    spacing: usize,
 }
 
 /// Adaptive feedforward `u_f = W^T Phi(d)` with the filtered-regressor composite law (module
@@ -249,6 +326,12 @@ pub struct CompositeCompensator {
     basis: SigmoidBasis,
     shape: BasisShape,
     s0: f64,
+    rate_scale: f64,
+    rate_lag: usize,
+    /// Smoothing factor `1 - exp(-2 pi f_c ts)` of each of the two rate low-pass poles.
+    rate_lp: f64,
+    groups: Vec<Group>,
+    hist: usize,
     channel: Channel,
     ts: f64,
     gamma: f64,
@@ -264,12 +347,19 @@ pub struct CompositeCompensator {
     ny: usize,
     n: usize,
     // state
-    history: TapHistory,
+    /// Raw excitation, `nd x (rate_lag + 1)` ring buffer, column `d_newest` is `d[k]`.
+    d_hist: DMatrix<f64>,
+    d_newest: usize,
+    /// Tap-0 basis values per basis channel, `n_groups x hist` ring buffer (slot `newest`).
+    phi0_hist: DMatrix<f64>,
+    /// Two low-pass states per basis channel (used by the rate channels), `n_groups x 2`.
+    lp: DMatrix<f64>,
     w: DVector<f64>,
-    /// Filter states: columns `c nu + i` (channel `c`, output `i`), then `nd nu + i` (bias),
-    /// then the last column `G_yu` on `u_f`. `nx x (nd nu + nu + 1)`.
+    /// Filter states: columns `q nu + i` (basis channel `q`, output `i`), then
+    /// `n_groups nu + i` (bias), then the last column `G_yu` on `u_f`.
     z: DMatrix<f64>,
-    /// Ring buffer of `C z` for the channel columns, one `ny x nd nu` block per sample.
+    /// Ring buffer of `C z` for the basis-channel columns, one `ny x n_groups nu` block per
+    /// sample.
     psi_hist: DMatrix<f64>,
     newest: usize,
     l_mat: DMatrix<f64>,
@@ -303,10 +393,14 @@ impl CompositeCompensator {
     /// * `a_cl`, `b_u_cl`, `c_cl`: `A`, `B_u`, `C` of the closed loop (12) (fed `-u_f`);
     /// * `ts`: sample period (s); `weight_bound`: largest accepted `||W||_F`.
     ///
+    /// `G_yu` is reduced to a minimal realization and brought to real Schur form (both by
+    /// orthogonal transformations: the transfer function is unchanged up to rounding).
+    ///
     /// # Errors
     /// [`NnError::Config`] for out-of-range parameters, [`NnError::Dimension`] for
     /// inconsistent sizes, [`NnError::NonFinite`] for NaN/inf matrix entries, and a
-    /// [`NnError::Config`] on `ts` if the ZOH discretization fails.
+    /// [`NnError::Config`] on `ts` if the ZOH discretization (or the minimal realization or
+    /// Schur form of `G_yu`) fails.
     pub fn new(
         law: &CompositeLaw,
         nd: usize,
@@ -349,10 +443,18 @@ impl CompositeCompensator {
             DMatrix::zeros(ny, nu),
             TimeBase::Continuous,
         )
+        .and_then(|s| s.minreal(None))
         .and_then(|s| s.c2d(ts, Discretization::Zoh))
         .map_err(|e| ConfigError::new("ts", format!("ZOH discretization of G_yu: {e}")))?;
         let (ad, bd, c, _) = sys.into_parts();
-        Self::from_discrete(law, basis, Channel { ad, bd, c }, ts, weight_bound)
+        let (u, t) = real_schur(&ad)
+            .map_err(|e| ConfigError::new("ts", format!("Schur form of G_yu: {e}")))?;
+        let channel = Channel {
+            ad: t,
+            bd: u.tr_mul(&bd),
+            c: c * &u,
+        };
+        Self::from_discrete(law, basis, channel, ts, weight_bound)
     }
 
     fn from_discrete(
@@ -365,20 +467,59 @@ impl CompositeCompensator {
         let nd = basis.n_channels;
         let (nx, nu) = channel.bd.shape();
         let ny = channel.c.nrows();
-        let n = basis.n_basis();
+        let rate_spacing = if law.rate_tap_spacing == 0 {
+            law.tap_spacing
+        } else {
+            law.rate_tap_spacing
+        };
+        let mut groups = Vec::new();
+        let mut offset = 0;
+        let mut push = |feature, taps, spacing| {
+            groups.push(Group {
+                feature,
+                offset,
+                taps,
+                spacing,
+            });
+            offset += taps;
+        };
+        for c in 0..nd {
+            push(Feature::Displacement(c), law.taps, law.tap_spacing);
+        }
+        if law.rate_taps > 0 {
+            for c in 0..nd {
+                push(Feature::Rate(c), law.rate_taps, rate_spacing);
+            }
+            if law.rate_abs {
+                for c in 0..nd {
+                    push(Feature::AbsRate(c), law.rate_taps, rate_spacing);
+                }
+            }
+        }
+        let n = offset + usize::from(law.bias);
+        let nq = groups.len();
         let p = n * nu;
-        let nz = nd * nu + nu + 1;
-        let hist = basis.history_len();
+        let nz = nq * nu + nu + 1;
+        let hist = groups
+            .iter()
+            .map(|g| (g.taps - 1) * g.spacing + 1)
+            .max()
+            .unwrap_or(1);
         let alpha = (-law.l * ts).exp();
         let s0 = match law.shape {
-            BasisShape::Sigmoid => basis.sigmoid(0.0),
+            BasisShape::Sigmoid => basis.a / 2.0 - basis.c,
             BasisShape::Linear => 0.0,
         };
         Ok(Self {
-            history: TapHistory::new(&basis),
             basis,
             shape: law.shape,
             s0,
+            rate_scale: law.rate_scale,
+            rate_lag: law.rate_lag,
+            rate_lp: -(-2.0 * std::f64::consts::PI * law.rate_cutoff_hz * ts).exp_m1(),
+            lp: DMatrix::zeros(nq, 2),
+            groups,
+            hist,
             channel,
             ts,
             gamma: law.gamma,
@@ -393,9 +534,12 @@ impl CompositeCompensator {
             nu,
             ny,
             n,
+            d_hist: DMatrix::zeros(nd, law.rate_lag + 1),
+            d_newest: 0,
+            phi0_hist: DMatrix::zeros(nq, hist),
             w: DVector::zeros(p),
             z: DMatrix::zeros(nx, nz),
-            psi_hist: DMatrix::zeros(ny, nd * nu * hist),
+            psi_hist: DMatrix::zeros(ny, nq * nu * hist),
             newest: 0,
             l_mat: DMatrix::zeros(p, p),
             q_vec: DVector::zeros(p),
@@ -403,7 +547,7 @@ impl CompositeCompensator {
             max_abs_uf: 0.0,
             steps: 0,
             phi: DVector::zeros(n),
-            phi0: DVector::zeros(nd),
+            phi0: DVector::zeros(nq),
             cz: DMatrix::zeros(ny, nz),
             z_next: DMatrix::zeros(nx, nz),
             psi: DMatrix::zeros(ny, p),
@@ -420,12 +564,30 @@ impl CompositeCompensator {
         })
     }
 
-    /// Basis value of channel `c` at lag `lag` samples.
-    fn basis_value(&self, channel: usize, lag: usize) -> f64 {
-        let d = self.history.lagged(channel, lag);
+    /// Centred basis function of the argument `v` (already scaled).
+    fn shape_fn(&self, v: f64) -> f64 {
         match self.shape {
-            BasisShape::Sigmoid => self.basis.sigmoid(d) - self.s0,
-            BasisShape::Linear => self.basis.input_scale * d,
+            BasisShape::Sigmoid => {
+                self.basis.a / (1.0 + (-self.basis.b * v).exp()) - self.basis.c - self.s0
+            }
+            BasisShape::Linear => v,
+        }
+    }
+
+    /// Tap-0 value of a basis channel for the current excitation history.
+    fn feature_value(&self, feature: Feature) -> f64 {
+        let lag = self.rate_lag;
+        let len = lag + 1;
+        let rate = |c: usize| {
+            let old = self.d_hist[(c, (self.d_newest + len - lag) % len)];
+            self.rate_scale * (self.d_hist[(c, self.d_newest)] - old) / (lag as f64 * self.ts)
+        };
+        match feature {
+            Feature::Displacement(c) => {
+                self.shape_fn(self.basis.input_scale * self.d_hist[(c, self.d_newest)])
+            }
+            Feature::Rate(c) => self.shape_fn(rate(c)),
+            Feature::AbsRate(c) => self.shape_fn(rate(c)).abs(),
         }
     }
 
@@ -434,7 +596,8 @@ impl CompositeCompensator {
     ///
     /// Does not allocate. On a non-finite input nothing is changed and `uf` is set to 0; on
     /// a rejected update (non-finite or `||W||_F > weight_bound`) `uf` keeps this sample's
-    /// output and everything but the tap history stays as before the call.
+    /// output and everything but the excitation and basis histories stays as before the
+    /// call.
     pub fn step(&mut self, d: &[f64], y: &[f64], _x: &[f64], uf: &mut [f64]) -> NnStatus {
         for (what, got, expected) in [
             ("d", d.len(), self.nd),
@@ -457,20 +620,34 @@ impl CompositeCompensator {
                 };
             }
         }
-        let (n, nu, ny, nd) = (self.n, self.nu, self.ny, self.nd);
-        let taps = self.basis.taps;
-        let m = self.basis.tap_spacing;
+        let (n, nu, ny) = (self.n, self.nu, self.ny);
+        let hist = self.hist;
+        let nq = self.groups.len();
 
         // --- basis and output from W_k
-        self.history.push(d);
-        for c in 0..nd {
-            for j in 0..taps {
-                self.phi[c * taps + j] = self.basis_value(c, j * m);
+        self.d_newest = (self.d_newest + 1) % (self.rate_lag + 1);
+        for (c, &dc) in d.iter().enumerate() {
+            self.d_hist[(c, self.d_newest)] = dc;
+        }
+        self.newest = (self.newest + 1) % hist;
+        for q in 0..nq {
+            let g = self.groups[q];
+            let mut v = self.feature_value(g.feature);
+            if !matches!(g.feature, Feature::Displacement(_)) && self.rate_lp < 1.0 {
+                let a = self.rate_lp;
+                self.lp[(q, 0)] += a * (v - self.lp[(q, 0)]);
+                self.lp[(q, 1)] += a * (self.lp[(q, 0)] - self.lp[(q, 1)]);
+                v = self.lp[(q, 1)];
             }
-            self.phi0[c] = self.phi[c * taps];
+            self.phi0[q] = v;
+            self.phi0_hist[(q, self.newest)] = v;
+            for j in 0..g.taps {
+                let slot = (self.newest + hist - j * g.spacing) % hist;
+                self.phi[g.offset + j] = self.phi0_hist[(q, slot)];
+            }
         }
         if self.basis.bias {
-            self.phi[nd * taps] = 1.0;
+            self.phi[n - 1] = 1.0;
         }
         for i in 0..nu {
             self.uf[i] = self.w.rows(i * n, n).dot(&self.phi);
@@ -485,24 +662,22 @@ impl CompositeCompensator {
 
         // --- filtered regressor Psi[k] and y0[k] from the filter states at k
         gemm_by_columns(&mut self.cz, 1.0, &self.channel.c, &self.z, 0.0);
-        let hist = self.basis.history_len();
-        let block = nd * nu;
-        self.newest = (self.newest + 1) % hist;
+        let block = nq * nu;
         self.psi_hist
             .columns_mut(self.newest * block, block)
             .copy_from(&self.cz.columns(0, block));
         for i in 0..nu {
-            for c in 0..nd {
-                for j in 0..taps {
-                    let slot = (self.newest + hist - j * m) % hist;
+            for (q, g) in self.groups.iter().enumerate() {
+                for j in 0..g.taps {
+                    let slot = (self.newest + hist - j * g.spacing) % hist;
                     self.psi
-                        .column_mut(i * n + c * taps + j)
-                        .copy_from(&self.psi_hist.column(slot * block + c * nu + i));
+                        .column_mut(i * n + g.offset + j)
+                        .copy_from(&self.psi_hist.column(slot * block + q * nu + i));
                 }
             }
             if self.basis.bias {
                 self.psi
-                    .column_mut(i * n + nd * taps)
+                    .column_mut(i * n + n - 1)
                     .copy_from(&self.cz.column(block + i));
             }
         }
@@ -568,13 +743,13 @@ impl CompositeCompensator {
         std::mem::swap(&mut self.l_mat, &mut self.l_new);
         std::mem::swap(&mut self.q_vec, &mut self.q_new);
         // filters: z+ = A_d z + B_d input (per column)
-        gemm_by_columns(&mut self.z_next, 1.0, &self.channel.ad, &self.z, 0.0);
+        self.channel.advance(&self.z, &mut self.z_next);
         for i in 0..nu {
             let b = self.channel.bd.column(i);
-            for c in 0..nd {
+            for q in 0..nq {
                 self.z_next
-                    .column_mut(c * nu + i)
-                    .axpy(self.phi0[c], &b, 1.0);
+                    .column_mut(q * nu + i)
+                    .axpy(self.phi0[q], &b, 1.0);
             }
             self.z_next.column_mut(block + i).axpy(1.0, &b, 1.0);
         }
@@ -678,7 +853,10 @@ impl CompositeCompensator {
 
     /// Back to the state after construction (zero weights, filters, `L`, `Q`, monitors).
     pub fn reset(&mut self) {
-        self.history.clear();
+        self.d_hist.fill(0.0);
+        self.d_newest = 0;
+        self.phi0_hist.fill(0.0);
+        self.lp.fill(0.0);
         self.w.fill(0.0);
         self.z.fill(0.0);
         self.psi_hist.fill(0.0);
