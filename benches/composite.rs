@@ -1,5 +1,6 @@
 //! `step/lqr-nn-composite`: one sample of the composite filtered-regressor law at the default
-//! size (2 channels, 6 taps + bias: N = 13, 26 weights; G_yu of the paper closed loop, 32 states).
+//! size (2 channels, 6 displacement + 6 rate taps + bias: N = 25, 50 weights; G_yu of the
+//! paper closed loop, 32 states, minimal 26).
 
 use std::hint::black_box;
 use std::path::Path;

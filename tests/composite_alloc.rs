@@ -1,5 +1,6 @@
 //! `CompositeCompensator::step` allocates nothing (counting global allocator), at the
-//! paper size (G_yu of the 32-state closed loop, N = 13, 26 weights).
+//! paper size (G_yu of the 32-state closed loop, 6 displacement and 6 rate taps per channel plus the
+//! bias: N = 25, 50 weights).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;

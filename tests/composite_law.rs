@@ -105,6 +105,133 @@ fn regressor_and_y0_match_independent_simulation() {
     assert_eq!(comp.weights(), w_fixed);
 }
 
+/// Rate channels (and their `|.|` part) against code written here: the basis values from the
+/// raw excitation history (`tanh` of the scaled displacement and of the scaled backward
+/// difference `(d[k] - d[k - m_v]) / (m_v ts)`, zero before the start), and the regressor
+/// columns against one independent `G_yu` simulation per column driven by those values (no
+/// delay-line shortcut, no shared state with the law). Uneven tap counts and spacings so that
+/// a wrong offset or slot shows.
+#[test]
+fn rate_channel_regressor_matches_independent_simulation() {
+    let sc = scenario("nominal.toml");
+    let setup = Setup::new(&sc).unwrap();
+    let (ad, bd, c) = g_yu(&setup);
+    let nx = ad.nrows();
+    let law = CompositeLaw {
+        gamma: 0.0,
+        rate: 0.0,
+        taps: 2,
+        tap_spacing: 7,
+        rate_taps: 3,
+        rate_tap_spacing: 4,
+        rate_lag: 2,
+        rate_scale: 30.0,
+        rate_abs: true,
+        ..CompositeLaw::default()
+    };
+    let mut comp = build(&setup, &law);
+    let n = comp.n_basis();
+    assert_eq!(n, 2 * (2 + 3 + 3) + 1);
+    let p = 2 * n;
+    let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
+    let mut hist: Vec<[f64; 2]> = Vec::new();
+    let lagged = |hist: &Vec<[f64; 2]>, k: usize, lag: usize, ch: usize| {
+        k.checked_sub(lag).map_or(0.0, |kk| hist[kk][ch])
+    };
+    let mut zs = vec![DVector::<f64>::zeros(nx); p];
+    let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
+    let (mut worst_phi, mut worst_psi, mut scale_psi, mut scale_rate) =
+        (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for k in 0..4000usize {
+        signal.eval(k as f64 * TS, &mut d);
+        hist.push(d);
+        assert_eq!(comp.step(&d, &[0.0, 0.0], &[], &mut uf), NnStatus::Ok);
+        // the basis from the raw history
+        let mut phi = DVector::<f64>::zeros(n);
+        for ch in 0..2 {
+            for j in 0..2 {
+                phi[ch * 2 + j] = (law.input_scale * lagged(&hist, k, 7 * j, ch)).tanh();
+            }
+            for j in 0..3 {
+                // the rate at k - 4 j is zero before the start (both samples before it)
+                let v = if k >= 4 * j {
+                    (lagged(&hist, k, 4 * j, ch) - lagged(&hist, k, 4 * j + 2, ch)) / (2.0 * TS)
+                } else {
+                    0.0
+                };
+                let r = (law.rate_scale * v).tanh();
+                phi[4 + ch * 3 + j] = r;
+                phi[10 + ch * 3 + j] = r.abs();
+                scale_rate = scale_rate.max(r.abs());
+            }
+        }
+        phi[n - 1] = 1.0;
+        for (a, b) in comp.phi().iter().zip(phi.iter()) {
+            worst_phi = worst_phi.max((a - b).abs());
+        }
+        for (col, z) in zs.iter_mut().enumerate() {
+            let psi_ref = &c * &*z;
+            for r in 0..2 {
+                worst_psi = worst_psi.max((comp.regressor()[(r, col)] - psi_ref[r]).abs());
+                scale_psi = scale_psi.max(psi_ref[r].abs());
+            }
+            let (i, nb) = (col / n, col % n);
+            *z = &ad * &*z + bd.column(i) * phi[nb];
+        }
+    }
+    assert!(scale_rate > 0.3, "rate basis not excited: {scale_rate}");
+    assert!(worst_phi <= 1e-12, "basis error {worst_phi:e}");
+    assert!(scale_psi > 1e-3, "regressor not excited: {scale_psi}");
+    assert!(
+        worst_psi <= 1e-10 * scale_psi,
+        "Psi error {worst_psi:e} vs scale {scale_psi:e}"
+    );
+}
+
+/// Rate parameters are validated with their names.
+#[test]
+fn rate_parameters_are_validated() {
+    let sc = scenario("nominal.toml");
+    let setup = Setup::new(&sc).unwrap();
+    let cl = &setup.closed_loop;
+    for (law, field) in [
+        (
+            CompositeLaw {
+                rate_scale: 0.0,
+                ..CompositeLaw::default()
+            },
+            "rate_scale",
+        ),
+        (
+            CompositeLaw {
+                rate_scale: f64::NAN,
+                ..CompositeLaw::default()
+            },
+            "rate_scale",
+        ),
+        (
+            CompositeLaw {
+                rate_lag: 0,
+                ..CompositeLaw::default()
+            },
+            "rate_lag",
+        ),
+    ] {
+        let err = CompositeCompensator::new(&law, 2, &cl.a, &cl.b_u, &cl.c, TS, 1e6)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(field), "{field}: {err}");
+    }
+    // no rate channels: the rate scale is not used and not checked
+    let law = CompositeLaw {
+        rate_taps: 0,
+        rate_scale: 0.0,
+        ..CompositeLaw::default()
+    };
+    let comp = CompositeCompensator::new(&law, 2, &cl.a, &cl.b_u, &cl.c, TS, 1e6).unwrap();
+    assert_eq!(comp.n_basis(), 2 * 6 + 1);
+}
+
 /// With both gains zero the weights stay at zero, u_f = 0 and the closed loop is exactly
 /// the LQR run (same truth, same signal); y0 is then the uncompensated error itself.
 #[test]
@@ -146,6 +273,7 @@ fn linear_basis_learns_model_inverse_feedforward() {
         taps: 4,
         tap_spacing: 25,
         delta: 0.0,
+        rate_taps: 0,
         ..CompositeLaw::default()
     };
     let mut comp = build(&setup, &law);

@@ -10,15 +10,28 @@
 //! linear least-squares problem in `w = vec(W)`.
 //!
 //! # Basis
-//! Per excitation channel `c`, taps `j = 0..taps` spaced `m = tap_spacing` samples:
-//! `Phi_{c,j}[k] = S(s d_c[k - j m]) - S(0)` with `S(v) = a / (1 + exp(-b v)) - c`,
-//! `s = input_scale` (the sigmoid is centred so that a zero excitation gives a zero basis;
-//! with `bias` the span is that of `S` itself), or `Phi_{c,j} = s d_c[k - j m]`
-//! ([`BasisShape::Linear`]). An optional constant `1` comes last. Ordering channel-major as
-//! in [`SigmoidBasis`](super::SigmoidBasis): `n = c taps + j`, bias `n = nd taps`;
-//! `N = nd taps (+1)`. Defaults: `a = 2, b = 2, c = 1` (`S(v) = tanh(v)`),
-//! `input_scale = 400 /m` (`s max|d| = 1` for the paper's 2.5 mm, so `b s max|d| = 2`:
-//! mildly saturating), 6 taps 10 ms apart, bias on.
+//! Basis channels `q`, each a scalar signal `phi_q[k]` (zero before the first sample) read at
+//! `taps_q` taps spaced `m_q` samples: `Phi_{q,j}[k] = phi_q[k - j m_q]`. With the centred
+//! sigmoid `S0(v) = S(v) - S(0)`, `S(v) = a / (1 + exp(-b v)) - c`:
+//! - displacement, per excitation channel `c` (`taps`, `m = tap_spacing`):
+//!   `phi = S0(s d_c[k])`, `s = input_scale` (1/m);
+//! - rate, per excitation channel (`rate_taps > 0`; `rate_taps` taps spaced
+//!   `rate_tap_spacing`, 0 = `tap_spacing`): `phi = S0(s_v v_c[k])` with the backward
+//!   difference `v_c[k] = (d_c[k] - d_c[k - m_v]) / (m_v ts)` (m/s, `d = 0` before the start),
+//!   `s_v = rate_scale` (s/m), `m_v = rate_lag`. Velocity-dependent forces of the rig (strut
+//!   damping, Coulomb friction `F_c tanh(v / v_f)`) are functions of a rate; `S0` of `d` alone
+//!   cannot represent them;
+//! - with `rate_abs`, the even part `|S0(s_v v_c[k])|` per excitation channel, same taps as
+//!   the rate (compression/rebound damping asymmetry `c v + c' |v|`).
+//!
+//! [`BasisShape::Linear`] replaces `S0(x)` by `x` (`a`, `b`, `c` unused). An optional constant
+//! `1` comes last. Order: displacement channels (`n = c taps + j`), then rate channels
+//! (`n = nd taps + c rate_taps + j`), then the `|.|` channels, then the bias;
+//! `N = nd (taps + rate_taps (1 + rate_abs)) (+1)`. Defaults: `a = 2, b = 2, c = 1`
+//! (`S(v) = tanh(v)`), `input_scale = 400 /m` (`s max|d| = 1` for the paper's 2.5 mm:
+//! mildly saturating), 6 taps 10 ms apart, 6 rate taps 10 ms apart with `m_v = 1` and
+//! `rate_scale = 20 s/m` (`s_v max|d'| ≈ 1` for the paper chirp's 0.049 m/s), no `|.|`
+//! channels, bias on (`N = 25`, 50 weights).
 //!
 //! # Filtered regressor
 //! `G_yu = -C (sI - A)^{-1} B_u` is the channel from `u_f` to `y` of (12) (which is fed
@@ -26,9 +39,12 @@
 //! `w = vec(W)` (column-major, index `i N + n` for basis `n`, output `i`), the regressor
 //! matrix `Psi[k]` (`ny x N nu`) has the columns `psi_{n,i} = G_yu[e_i Phi_n]`, so that for
 //! constant weights `G_yu[u_f] = Psi w`. Since tap `j` is tap `0` delayed by `j m` samples
-//! (and zero before the start), `psi_{(c,j),i}[k] = psi_{(c,0),i}[k - j m]` exactly: only
-//! `nd nu` (+ `nu` for the bias) filter copies of `nx` states run, and a delay line of their
-//! outputs holds the rest. Another copy runs on the actual `u_f` sequence:
+//! of the same channel signal (zero before the start), `psi_{(q,j),i}[k] =
+//! psi_{(q,0),i}[k - j m_q]` exactly, for the rate channels as for the displacement channels:
+//! only `n_q nu` (+ `nu` for the bias) filter copies of `nx` states run, and a delay line of
+//! their outputs holds the rest. `G_yu` is first reduced to a minimal realization (26 of 32
+//! states for the paper loop) and brought to real Schur form by orthogonal transformations,
+//! so `A_d z` is a quasi-triangular product. Another copy runs on the actual `u_f` sequence:
 //! `y_uf = G_yu[u_f]`, and `y0 = y - y_uf` is the error that would occur without
 //! compensation (exact for the nominal model whatever the weight history).
 //!
@@ -71,6 +87,19 @@
 //! sign-like basis) worse. The `bias` term matters (without it 100x worse on the rigid-body
 //! truth). Raise `delta` when `L` is poorly excited (the weights then stay closer to their
 //! last values); keep `gamma ts` well below 1.
+//!
+//! Rate channels: set `rate_scale max|d'| ≈ 1` (like `input_scale max|d| ≈ 1`; `max|d'|` of
+//! the excitation, e.g. `2 pi f A` for a sine). On the paper chirp (ISE of `y`, 20 s):
+//! no rate channels 2.98e-8, `rate_scale` 10 / 20 / 30 / 40: 2.96 / 2.37 / 2.32 / 2.72e-8,
+//! and from about 45 the ISE rises steeply (45: 1.8e-7, 50: 2.7e-7, 300: 1.2e-5, 1000:
+//! 1.4e-3: the learning loop goes unstable). With `rate = 20`, `rate_lag = 3`,
+//! `input_scale = 300` the chirp reached 1.94e-8 at `rate_scale = 35`, but the same law
+//! diverged (at ~39 Hz, after 17 s) on the 60 s chirp: a sign-like rate basis has harmonics
+//! at 30-50 Hz, where the nominal `G_yu` misses the rig's extra actuator lag and I/O delay,
+//! and the least-squares iteration through `y0` then diverges there. Keep `s_v max|d'|`
+//! near 1, well below that edge. `rate_abs` (the `|.|` channels) was unstable in the same
+//! way (ISE 3e-3 at `rate_scale = 100`); `rate_taps` 3-6 and `rate_tap_spacing` 1-10
+//! samples changed the ISE by less than 15 %.
 //!
 //! # Safety
 //! As the paper's laws: [`CompositeCompensator::step`] never allocates or panics on data;
@@ -123,11 +152,10 @@ pub struct CompositeLaw {
     pub tap_spacing: usize,
     /// Append a constant basis function.
     pub bias: bool,
-    /// Taps per rate channel (0: no rate channels); spaced `tap_spacing` like the
-    /// displacement taps.
+    /// Taps per rate channel (0: no rate channels), spaced `rate_tap_spacing`.
     pub rate_taps: usize,
     /// Factor from the excitation rate `d'` (m/s) to the basis argument, s/m (> 0 when
-    /// `rate_taps > 0`); `b rate_scale max|d'| >> 1` makes the rate basis sign-like.
+    /// `rate_taps > 0`); set `rate_scale max|d'| ≈ 1` (module docs, "Tuning").
     pub rate_scale: f64,
     /// Spacing of the rate taps in samples (>= 1; 0 means `tap_spacing`).
     pub rate_tap_spacing: usize,
@@ -135,9 +163,6 @@ pub struct CompositeLaw {
     pub rate_lag: usize,
     /// Also append `|Phi_v|` for every rate tap (even part: damping asymmetry).
     pub rate_abs: bool,
-    /// Corner frequency (Hz, > 0) of the two-pole low-pass applied to the rate basis
-    /// channels (band-limits a sign-like basis); `inf` = no filter.
-    pub rate_cutoff_hz: f64,
     /// Rate of the normalised gradient term, 1/s (>= 0).
     pub gamma: f64,
     /// Rate of the regularised Newton step on `M`, 1/s (>= 0).
@@ -162,12 +187,11 @@ impl Default for CompositeLaw {
             taps: 6,
             tap_spacing: 10,
             bias: true,
-            rate_taps: 0,
-            rate_scale: 1.0,
+            rate_taps: 6,
+            rate_scale: 20.0,
             rate_tap_spacing: 0,
             rate_lag: 1,
             rate_abs: false,
-            rate_cutoff_hz: f64::INFINITY,
             gamma: 1.0,
             rate: 50.0,
             l: 3.0,
@@ -200,12 +224,6 @@ impl CompositeLaw {
         self.basis_config().validate()?;
         if self.rate_taps > 0 {
             positive("rate_scale", self.rate_scale)?;
-        }
-        if self.rate_cutoff_hz.is_nan() || self.rate_cutoff_hz <= 0.0 {
-            return Err(ConfigError::new(
-                "rate_cutoff_hz",
-                format!("must be > 0 (inf: no filter), got {}", self.rate_cutoff_hz),
-            ));
         }
         if self.rate_lag == 0 {
             return Err(ConfigError::new("rate_lag", "must be >= 1, got 0"));
@@ -328,8 +346,6 @@ pub struct CompositeCompensator {
     s0: f64,
     rate_scale: f64,
     rate_lag: usize,
-    /// Smoothing factor `1 - exp(-2 pi f_c ts)` of each of the two rate low-pass poles.
-    rate_lp: f64,
     groups: Vec<Group>,
     hist: usize,
     channel: Channel,
@@ -352,8 +368,6 @@ pub struct CompositeCompensator {
     d_newest: usize,
     /// Tap-0 basis values per basis channel, `n_groups x hist` ring buffer (slot `newest`).
     phi0_hist: DMatrix<f64>,
-    /// Two low-pass states per basis channel (used by the rate channels), `n_groups x 2`.
-    lp: DMatrix<f64>,
     w: DVector<f64>,
     /// Filter states: columns `q nu + i` (basis channel `q`, output `i`), then
     /// `n_groups nu + i` (bias), then the last column `G_yu` on `u_f`.
@@ -516,8 +530,6 @@ impl CompositeCompensator {
             s0,
             rate_scale: law.rate_scale,
             rate_lag: law.rate_lag,
-            rate_lp: -(-2.0 * std::f64::consts::PI * law.rate_cutoff_hz * ts).exp_m1(),
-            lp: DMatrix::zeros(nq, 2),
             groups,
             hist,
             channel,
@@ -632,13 +644,7 @@ impl CompositeCompensator {
         self.newest = (self.newest + 1) % hist;
         for q in 0..nq {
             let g = self.groups[q];
-            let mut v = self.feature_value(g.feature);
-            if !matches!(g.feature, Feature::Displacement(_)) && self.rate_lp < 1.0 {
-                let a = self.rate_lp;
-                self.lp[(q, 0)] += a * (v - self.lp[(q, 0)]);
-                self.lp[(q, 1)] += a * (self.lp[(q, 0)] - self.lp[(q, 1)]);
-                v = self.lp[(q, 1)];
-            }
+            let v = self.feature_value(g.feature);
             self.phi0[q] = v;
             self.phi0_hist[(q, self.newest)] = v;
             for j in 0..g.taps {
@@ -856,7 +862,6 @@ impl CompositeCompensator {
         self.d_hist.fill(0.0);
         self.d_newest = 0;
         self.phi0_hist.fill(0.0);
-        self.lp.fill(0.0);
         self.w.fill(0.0);
         self.z.fill(0.0);
         self.psi_hist.fill(0.0);
