@@ -19,6 +19,13 @@ fn bench(c: &mut Criterion) {
     if std::env::var("COMPOSITE_NO_NEWTON").is_ok() {
         law.rate = 0.0;
     }
+    // COMPOSITE_RATE_TAPS=0: the displacement-only basis (N = 13, 26 weights)
+    if let Some(t) = std::env::var("COMPOSITE_RATE_TAPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        law.rate_taps = t;
+    }
     let mut comp = CompositeCompensator::new(
         &law,
         2,

@@ -101,6 +101,11 @@
 //! way (ISE 3e-3 at `rate_scale = 100`); `rate_taps` 3-6 and `rate_tap_spacing` 1-10
 //! samples changed the ISE by less than 15 %.
 //!
+//! Cost (`cargo bench --bench composite`, 2-core machine at load ~2): the rate channels
+//! double the weights (26 -> 50) and the Cholesky solve of the Newton step dominates:
+//! about 14 us per step with them, 4.7 us with `rate_taps = 0` (4.5 us with rate channels and
+//! `rate = 0`). Set `rate_taps = 0` where the step budget is tighter than that.
+//!
 //! # Safety
 //! As the paper's laws: [`CompositeCompensator::step`] never allocates or panics on data;
 //! non-finite inputs, a non-finite output, non-finite weights or `||W||_F > weight_bound`
