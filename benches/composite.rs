@@ -1,5 +1,6 @@
 //! `step/lqr-nn-composite`: one sample of the composite filtered-regressor law at the default
-//! size (2 channels, 6 taps + bias: N = 13, 26 weights; G_yu of the paper closed loop, 32 states).
+//! size (2 channels, 6 displacement + 6 rate taps + bias: N = 25, 50 weights; G_yu of the
+//! paper closed loop, 32 states, minimal 26).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -17,6 +18,13 @@ fn bench(c: &mut Criterion) {
     let mut law = sc.nn.composite.clone();
     if std::env::var("COMPOSITE_NO_NEWTON").is_ok() {
         law.rate = 0.0;
+    }
+    // COMPOSITE_RATE_TAPS=0: the displacement-only basis (N = 13, 26 weights)
+    if let Some(t) = std::env::var("COMPOSITE_RATE_TAPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        law.rate_taps = t;
     }
     let mut comp = CompositeCompensator::new(
         &law,
