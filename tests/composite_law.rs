@@ -198,6 +198,7 @@ fn rate_parameters_are_validated() {
         (
             CompositeLaw {
                 rate_scale: 0.0,
+                rate_taps: 6,
                 ..CompositeLaw::default()
             },
             "rate_scale",
@@ -205,6 +206,7 @@ fn rate_parameters_are_validated() {
         (
             CompositeLaw {
                 rate_scale: f64::NAN,
+                rate_taps: 6,
                 ..CompositeLaw::default()
             },
             "rate_scale",
@@ -212,6 +214,7 @@ fn rate_parameters_are_validated() {
         (
             CompositeLaw {
                 rate_lag: 0,
+                rate_taps: 6,
                 ..CompositeLaw::default()
             },
             "rate_lag",

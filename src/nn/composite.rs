@@ -29,9 +29,12 @@
 //! (`n = nd taps + c rate_taps + j`), then the `|.|` channels, then the bias;
 //! `N = nd (taps + rate_taps (1 + rate_abs)) (+1)`. Defaults: `a = 2, b = 2, c = 1`
 //! (`S(v) = tanh(v)`), `input_scale = 400 /m` (`s max|d| = 1` for the paper's 2.5 mm:
-//! mildly saturating), 6 taps 10 ms apart, 6 rate taps 10 ms apart with `m_v = 1` and
-//! `rate_scale = 20 s/m` (`s_v max|d'| ≈ 1` for the paper chirp's 0.049 m/s), no `|.|`
-//! channels, bias on (`N = 25`, 50 weights).
+//! mildly saturating), 6 taps 10 ms apart, bias on, no rate channels (`N = 13`, 26 weights).
+//! Rate channels (`rate_taps = 6`, `rate_scale = 20 s/m`, i.e. `s_v max|d'| ≈ 1` for the paper
+//! chirp's 0.049 m/s) lower the paper chirp's ISE by a further 20 % but make the law fragile on
+//! uncertain rigs: on the 40 rigs of `configs/paper-sweep.toml` 6 runs grew to ISE 3e-4..3e-3
+//! (sign-like bases have 30-50 Hz harmonics where the nominal `G_yu` misses the rig's lag
+//! and delay), and the step costs 14 µs instead of 4.7 µs. They are therefore off by default.
 //!
 //! # Filtered regressor
 //! `G_yu = -C (sI - A)^{-1} B_u` is the channel from `u_f` to `y` of (12) (which is fed
@@ -192,7 +195,7 @@ impl Default for CompositeLaw {
             taps: 6,
             tap_spacing: 10,
             bias: true,
-            rate_taps: 6,
+            rate_taps: 0,
             rate_scale: 20.0,
             rate_tap_spacing: 0,
             rate_lag: 1,
