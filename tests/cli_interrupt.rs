@@ -23,9 +23,10 @@ fn interrupted(command: &str, config: &str, signal: &str) {
         .unwrap();
     std::thread::sleep(Duration::from_millis(300));
     let t0 = Instant::now();
-    let ok = Command::new("kill")
-        .arg(format!("-{signal}"))
-        .arg(child.id().to_string())
+    // The shell's builtin `kill` (no procps needed).
+    let ok = Command::new("sh")
+        .arg("-c")
+        .arg(format!("kill -{signal} {}", child.id()))
         .status()
         .unwrap();
     assert!(ok.success());
