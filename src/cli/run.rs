@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
 
 use dss_nn::plot::{figures, report};
 use dss_nn::scenario::Scenario;
@@ -83,18 +84,40 @@ pub fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool, plots: bool) -> R
     let base = path.parent().unwrap_or(Path::new("."));
     let signal = dss_nn::signal::build_signal(&sc.signal, base)
         .with_context(|| format!("{}: signal", path.display()))?;
-    let mut truth = dss_nn::sim::setup::build_truth(&sc, &setup)
-        .with_context(|| format!("{}", path.display()))?;
+    // Fail early on a truth that does not fit the plant, before any run starts.
+    dss_nn::sim::setup::build_truth(&sc, &setup).with_context(|| format!("{}", path.display()))?;
     let ts = sc.sample_time;
     let progress = show_progress(quiet);
     let mut texts = Vec::new();
     let mut rows = Vec::new();
     let mut results = Vec::new();
-    for &c in &sc.controllers {
-        let mut obs = BarObserver(progress_bar(progress, c.id(), "samples"));
-        let r = run_controller(&setup, c, truth.as_mut(), signal.as_ref(), &mut obs)
-            .with_context(|| format!("running {}", c.id()))?;
-        obs.0.finish();
+    // The controllers run in parallel, each on its own copy of the same truth (same seed):
+    // the runs are independent, so the results are those of sequential runs, bit for bit.
+    let multi = indicatif::MultiProgress::new();
+    if !progress {
+        multi.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    let bars: Vec<ProgressBar> = sc
+        .controllers
+        .iter()
+        .map(|c| multi.add(progress_bar(progress, c.id(), "samples")))
+        .collect();
+    let runs: Vec<Result<dss_nn::sim::run::RunResult>> = sc
+        .controllers
+        .par_iter()
+        .zip(bars.par_iter())
+        .map(|(&c, bar)| {
+            let mut truth = dss_nn::sim::setup::build_truth(&sc, &setup)
+                .with_context(|| format!("{}", path.display()))?;
+            let mut obs = BarObserver(bar.clone());
+            let r = run_controller(&setup, c, truth.as_mut(), signal.as_ref(), &mut obs)
+                .with_context(|| format!("running {}", c.id()))?;
+            obs.0.finish();
+            Ok(r)
+        })
+        .collect();
+    for (r, &c) in runs.into_iter().zip(&sc.controllers) {
+        let r = r?;
         if let dss_nn::sim::run::RunStatus::Diverged { .. } = &r.status {
             eprintln!("warning: {}: {}", c.id(), r.status);
         }
