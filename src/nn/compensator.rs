@@ -130,6 +130,10 @@ struct ParamErrorConfig {
     a: DMatrix<f64>,
     /// `B_u` of (12), `nx x nu`.
     b_u: DMatrix<f64>,
+    /// Rows of `B_u` that take part in products: `B_u` is zero below this row (for (12),
+    /// the lower half `n..2n`), rounded up to a multiple of 8 (the block of [`dot`]) so that
+    /// skipping the zero rows leaves every sum bit-identical (capped at `nx`).
+    bu_rows: usize,
     /// `exp(-ts / k)`.
     alpha_f: f64,
     /// `exp(-l ts)`.
@@ -228,47 +232,109 @@ pub(super) fn dim_err(what: &'static str, expected: String, m: &DMatrix<f64>) ->
     }
 }
 
-/// Solves `A x = b` for symmetric positive definite `A` in place: `A` is overwritten by its
-/// Cholesky factor (lower triangle), `b` by `x`. Returns false if `A` is not positive
-/// definite (numerically). Allocation-free.
-fn cholesky_solve_in_place(
-    a: &mut DMatrix<f64>,
-    b: &mut nalgebra::DVectorViewMut<'_, f64>,
-) -> bool {
-    let n = a.nrows();
+/// Solves `A x = b` for symmetric positive definite `A` (`n x n`, column-major slice) in
+/// place: the lower triangle of `A` is overwritten by its Cholesky factor (only the lower
+/// triangle is read), `b` by `x`. Returns false if `A` is not positive definite
+/// (numerically). Allocation-free.
+fn cholesky_solve_in_place(a: &mut [f64], b: &mut [f64]) -> bool {
+    // The paper's N = 8 (and other small sizes) with the size known at compile time: the
+    // loops unroll and the bounds checks go; the arithmetic is the same.
+    match b.len() {
+        4 => cholesky_solve_sized(a, b, 4),
+        8 => cholesky_solve_sized(a, b, 8),
+        16 => cholesky_solve_sized(a, b, 16),
+        n => cholesky_solve_sized(a, b, n),
+    }
+}
+
+#[inline(always)]
+fn cholesky_solve_sized(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    let (a, b) = (&mut a[..n * n], &mut b[..n]);
     for j in 0..n {
-        let mut d = a[(j, j)];
+        let mut d = a[j * n + j];
         for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
+            d -= a[k * n + j] * a[k * n + j];
         }
         if d.is_nan() || d <= 0.0 {
             return false;
         }
         let d = d.sqrt();
-        a[(j, j)] = d;
+        a[j * n + j] = d;
         for i in (j + 1)..n {
-            let mut v = a[(i, j)];
+            let mut v = a[j * n + i];
             for k in 0..j {
-                v -= a[(i, k)] * a[(j, k)];
+                v -= a[k * n + i] * a[k * n + j];
             }
-            a[(i, j)] = v / d;
+            a[j * n + i] = v / d;
         }
     }
     for i in 0..n {
         let mut v = b[i];
         for k in 0..i {
-            v -= a[(i, k)] * b[k];
+            v -= a[k * n + i] * b[k];
         }
-        b[i] = v / a[(i, i)];
+        b[i] = v / a[i * n + i];
     }
     for i in (0..n).rev() {
         let mut v = b[i];
         for k in (i + 1)..n {
-            v -= a[(k, i)] * b[k];
+            v -= a[i * n + k] * b[k];
         }
-        b[i] = v / a[(i, i)];
+        b[i] = v / a[i * n + i];
     }
     true
+}
+
+/// The dot product `aᵀ b` (equal lengths) with the 8-accumulator blocking of nalgebra's
+/// `dot`, so that it is bit-identical to it.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    debug_assert_eq!(a.len(), b.len());
+    let mut acc = [0.0; 8];
+    let mut ca = a.chunks_exact(8);
+    let mut cb = b.chunks_exact(8);
+    for (xa, xb) in (&mut ca).zip(&mut cb) {
+        for k in 0..8 {
+            acc[k] += xa[k] * xb[k];
+        }
+    }
+    let mut res = 0.0;
+    res += acc[0] + acc[4];
+    res += acc[1] + acc[5];
+    res += acc[2] + acc[6];
+    res += acc[3] + acc[7];
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        res += x * y;
+    }
+    res
+}
+
+/// `y += alpha A x` for a column-major `A` (`y.len() x x.len()`), one axpy per column in
+/// column order (the order of nalgebra's `gemv` with `beta = 1`; bit-identical to it for
+/// `alpha = ±1`).
+#[inline]
+fn gemv_acc(y: &mut [f64], alpha: f64, a: &[f64], x: &[f64]) {
+    let n = y.len();
+    debug_assert_eq!(a.len(), n * x.len());
+    if n == 0 {
+        return;
+    }
+    for (col, &xj) in a.chunks_exact(n).zip(x) {
+        let v = alpha * xj;
+        for (yi, &aij) in y.iter_mut().zip(col) {
+            *yi += aij * v;
+        }
+    }
+}
+
+/// Number of leading rows of `m` that contain a nonzero entry (rows below are all zero),
+/// rounded up to a multiple of 8 and capped at `m.nrows()`.
+fn nonzero_rows(m: &DMatrix<f64>) -> usize {
+    let last = (0..m.nrows())
+        .rev()
+        .find(|&i| m.row(i).iter().any(|&v| v != 0.0))
+        .map_or(0, |i| i + 1);
+    last.div_ceil(8).saturating_mul(8).min(m.nrows())
 }
 
 /// `out = alpha * a * b + beta * out`, column by column through `gemv`, so that it never
@@ -344,6 +410,7 @@ impl NnCompensator {
                         k: p.k,
                         a: a_cl.clone(),
                         b_u: b_u_cl.clone(),
+                        bu_rows: nonzero_rows(b_u_cl),
                         alpha_f: (-ts / p.k).exp(),
                         alpha_l: (-p.l * ts).exp(),
                         beta_l: -(-p.l * ts).exp_m1() / p.l,
@@ -462,32 +529,57 @@ impl NnCompensator {
                 // - gamma sigma L W G, G = B_u^T B_u = V diag(lambda) V^T. Backward Euler in
                 // the last term: W+ + c L W+ G = W + g (Phi (F y)^T + sigma Q^T B_u),
                 // c = g sigma; column j of W+ V solves (I + c lambda_j L) w = (rhs V)_j.
-                sc.mt_b.gemm_tr(1.0, &s.q, &c.b_u, 0.0);
-                self.w_new.ger(g, &self.phi, &self.fy, 1.0);
-                self.w_new.zip_apply(&sc.mt_b, |w, v| *w += g * c.sigma * v);
-                gemm_by_columns(&mut sc.rhs, 1.0, &self.w_new, &c.g_vec, 0.0);
-                let cs = g * c.sigma;
-                for j in 0..self.nu {
-                    let lam = cs * c.g_eig[j];
-                    sc.chol.copy_from(&s.l);
-                    sc.chol.scale_mut(lam);
-                    for i in 0..sc.chol.nrows() {
-                        sc.chol[(i, i)] += 1.0;
+                let (nx, n, nu, r) = (self.nx, self.phi.len(), self.nu, c.bu_rows);
+                let (q, bu) = (s.q.as_slice(), c.b_u.as_slice());
+                let (phi, fy) = (self.phi.as_slice(), self.fy.as_slice());
+                let gsig = g * c.sigma;
+                // W+ = W + g Phi (F y)^T + g sigma Q^T B_u (rows of B_u below r are zero)
+                let w_new = self.w_new.as_mut_slice();
+                for j in 0..nu {
+                    let a = g * fy[j];
+                    let bu_j = &bu[j * nx..j * nx + r];
+                    for i in 0..n {
+                        let wij = &mut w_new[j * n + i];
+                        *wij += a * phi[i];
+                        *wij += gsig * dot(&q[i * nx..i * nx + r], bu_j);
                     }
-                    if !cholesky_solve_in_place(&mut sc.chol, &mut sc.rhs.column_mut(j)) {
+                }
+                // rhs = W+ V
+                let rhs = sc.rhs.as_mut_slice();
+                rhs.fill(0.0);
+                for j in 0..nu {
+                    gemv_acc(
+                        &mut rhs[j * n..(j + 1) * n],
+                        1.0,
+                        w_new,
+                        &c.g_vec.as_slice()[j * nu..(j + 1) * nu],
+                    );
+                }
+                let (l, chol) = (s.l.as_slice(), sc.chol.as_mut_slice());
+                for j in 0..nu {
+                    let lam = gsig * c.g_eig[j];
+                    // lower triangle of I + lam L
+                    for jj in 0..n {
+                        for i in jj..n {
+                            chol[jj * n + i] = l[jj * n + i] * lam;
+                        }
+                        chol[jj * n + jj] += 1.0;
+                    }
+                    if !cholesky_solve_in_place(chol, &mut rhs[j * n..(j + 1) * n]) {
                         return NnStatus::Diverged {
                             reason: Divergence::NonFiniteWeights,
                         };
                     }
                 }
                 // W+ = (W+ V) V^T
-                for i in 0..self.w_new.nrows() {
-                    for jj in 0..self.nu {
+                let v = c.g_vec.as_slice();
+                for i in 0..n {
+                    for jj in 0..nu {
                         let mut acc = 0.0;
-                        for j in 0..self.nu {
-                            acc += sc.rhs[(i, j)] * c.g_vec[(jj, j)];
+                        for j in 0..nu {
+                            acc += rhs[j * n + i] * v[j * nu + jj];
                         }
-                        self.w_new[(i, jj)] = acc;
+                        w_new[jj * n + i] = acc;
                     }
                 }
             }
@@ -523,15 +615,34 @@ impl NnCompensator {
         if let LawParts::ParamError(p) = &mut self.law {
             let (c, s, sc) = (&p.config, &mut p.state, &mut p.scratch);
             sc.x.copy_from_slice(x);
+            let (nx, r) = (self.nx, c.bu_rows);
             // bracket of (28b): (x - x_f)/k - A x_f + B_u W_k^T Phi_f
             let inv_k = 1.0 / c.k;
-            sc.bracket.copy_from(&sc.x);
-            sc.bracket.axpy(-inv_k, &s.x_f, inv_k);
-            sc.bracket.gemv(-1.0, &c.a, &s.x_f, 1.0);
-            sc.w_phi_f.gemv_tr(1.0, &self.w, &s.phi_f, 0.0);
-            sc.bracket.gemv(1.0, &c.b_u, &sc.w_phi_f, 1.0);
+            let br = sc.bracket.as_mut_slice();
+            for ((b, &xi), &xfi) in br.iter_mut().zip(x).zip(s.x_f.as_slice()) {
+                *b = -inv_k * xfi + inv_k * xi;
+            }
+            gemv_acc(br, -1.0, c.a.as_slice(), s.x_f.as_slice());
+            let n = s.phi_f.len();
+            let (w, phi_f) = (self.w.as_slice(), s.phi_f.as_slice());
+            for (j, wpf) in sc.w_phi_f.as_mut_slice().iter_mut().enumerate() {
+                *wpf = dot(&w[j * n..(j + 1) * n], phi_f);
+            }
+            // rows of B_u below r are zero
+            let bu = c.b_u.as_slice();
+            for (j, &wpf) in sc.w_phi_f.as_slice().iter().enumerate() {
+                for (b, &bij) in br[..r].iter_mut().zip(&bu[j * nx..j * nx + r]) {
+                    *b += bij * wpf;
+                }
+            }
             // (28b) exactly for the bracket and Phi_f held over the sample
-            s.q.ger(c.beta_l, &sc.bracket, &s.phi_f, c.alpha_l);
+            let q = s.q.as_mut_slice();
+            for (qj, &pfj) in q.chunks_exact_mut(nx).zip(phi_f) {
+                let a = c.beta_l * pfj;
+                for (qij, &bi) in qj.iter_mut().zip(br.iter()) {
+                    *qij = a * bi + c.alpha_l * *qij;
+                }
+            }
             // (28a), written out so that L stays exactly symmetric
             let n = s.phi_f.len();
             for j in 0..n {

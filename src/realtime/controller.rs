@@ -319,11 +319,14 @@ impl DssController {
     }
 
     /// The step proper; lengths checked, `d`, `y` finite.
+    ///
+    /// The products run over the column-major slices ([`gemv_acc`]) in the same order as
+    /// nalgebra's `gemv` (column by column), so the results are bit-identical to it.
     fn step_checked(&mut self, d: &[f64], y: &[f64], u: &mut [f64], uf: &mut [f64]) -> StepStatus {
-        let d_v = nalgebra::DVectorView::from_slice(d, self.nd);
-        let y_v = nalgebra::DVectorView::from_slice(y, self.ny);
         // 1. u = -K x̂[k]
-        self.u.gemv(1.0, &self.c, &self.xh, 0.0);
+        let u_s = self.u.as_mut_slice();
+        u_s.fill(0.0);
+        gemv_acc(u_s, self.c.as_slice(), self.xh.as_slice());
         // 2. u_f[k] and the NN update
         self.uf.fill(0.0);
         let mut fault = None;
@@ -333,9 +336,9 @@ impl DssController {
                     StateEstimate::Observer => self.x_est.copy_from(&src.x),
                     StateEstimate::TrueState => {
                         let np = src.x.len();
-                        self.x_est.rows_mut(0, np).copy_from(&src.x);
-                        let nc = self.xh.len();
-                        self.x_est.rows_mut(np, nc).copy_from(&self.xh);
+                        let xe = self.x_est.as_mut_slice();
+                        xe[..np].copy_from_slice(src.x.as_slice());
+                        xe[np..].copy_from_slice(self.xh.as_slice());
                     }
                 }
             }
@@ -352,8 +355,12 @@ impl DssController {
             }
         }
         // 3. u[k] = u_lin + u_f[k]
-        self.u += &self.uf;
-        if self.u.iter().any(|v| !v.is_finite()) {
+        let mut u_finite = true;
+        for (ui, &fi) in self.u.as_mut_slice().iter_mut().zip(self.uf.as_slice()) {
+            *ui += fi;
+            u_finite &= ui.is_finite();
+        }
+        if !u_finite {
             self.hold(u, uf);
             return StepStatus::Diverged {
                 fault: Fault::NonFiniteControl,
@@ -362,28 +369,33 @@ impl DssController {
         u.copy_from_slice(self.u.as_slice());
         uf.copy_from_slice(self.uf.as_slice());
         // 4. advance (39) and the state source, committing only finite states
-        self.xh_next.gemv(1.0, &self.a, &self.xh, 0.0);
-        self.xh_next.gemv(1.0, &self.b_d, &d_v, 1.0);
-        self.xh_next.gemv(1.0, &self.b_y, &y_v, 1.0);
-        let mut finite = self.xh_next.iter().all(|v| v.is_finite());
+        let xn = self.xh_next.as_mut_slice();
+        xn.fill(0.0);
+        gemv_acc(xn, self.a.as_slice(), self.xh.as_slice());
+        gemv_acc(xn, self.b_d.as_slice(), d);
+        gemv_acc(xn, self.b_y.as_slice(), y);
+        let mut finite = xn.iter().all(|v| v.is_finite());
         if let Some(src) = self.source.as_mut() {
-            let (nd, nu, ny) = (self.nd, self.nu, self.ny);
+            let (nd, nu) = (self.nd, self.nu);
+            let input = src.input.as_mut_slice();
             match src.estimate {
                 StateEstimate::Observer => {
-                    src.input.rows_mut(0, nd).copy_from(&d_v);
-                    for i in 0..nu {
-                        src.input[nd + i] = -self.uf[i];
+                    input[..nd].copy_from_slice(d);
+                    for (v, &f) in input[nd..nd + nu].iter_mut().zip(self.uf.as_slice()) {
+                        *v = -f;
                     }
-                    src.input.rows_mut(nd + nu, ny).copy_from(&y_v);
+                    input[nd + nu..].copy_from_slice(y);
                 }
                 StateEstimate::TrueState => {
-                    src.input.rows_mut(0, nu).copy_from(&self.u);
-                    src.input.rows_mut(nu, nd).copy_from(&d_v);
+                    input[..nu].copy_from_slice(self.u.as_slice());
+                    input[nu..].copy_from_slice(d);
                 }
             }
-            src.next.gemv(1.0, &src.a, &src.x, 0.0);
-            src.next.gemv(1.0, &src.b, &src.input, 1.0);
-            finite &= src.next.iter().all(|v| v.is_finite());
+            let next = src.next.as_mut_slice();
+            next.fill(0.0);
+            gemv_acc(next, src.a.as_slice(), src.x.as_slice());
+            gemv_acc(next, src.b.as_slice(), input);
+            finite &= next.iter().all(|v| v.is_finite());
             if finite {
                 std::mem::swap(&mut src.x, &mut src.next);
             }
@@ -476,5 +488,22 @@ impl DssController {
             .as_ref()
             .and_then(|n| n.paper())
             .and_then(|n| n.l_matrix())
+    }
+}
+
+/// `y += A x` for a column-major `A` (`y.len() x x.len()`, as `DMatrix::as_slice`): one
+/// axpy per column, in column order (the order of nalgebra's `gemv`, so the sums are the
+/// same bit for bit). Plain slice loops: no strides, no bounds checks in the inner loop.
+#[inline]
+fn gemv_acc(y: &mut [f64], a: &[f64], x: &[f64]) {
+    let n = y.len();
+    debug_assert_eq!(a.len(), n * x.len());
+    if n == 0 {
+        return;
+    }
+    for (col, &xj) in a.chunks_exact(n).zip(x) {
+        for (yi, &aij) in y.iter_mut().zip(col) {
+            *yi += aij * xj;
+        }
     }
 }
