@@ -309,22 +309,61 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     res
 }
 
-/// `y += alpha A x` for a column-major `A` (`y.len() x x.len()`), one axpy per column in
-/// column order (the order of nalgebra's `gemv` with `beta = 1`; bit-identical to it for
-/// `alpha = ±1`).
+/// One term `alpha A x` of [`gemv_acc`]: `alpha`, column-major `A` (`y.len() x x.len()`, as
+/// `DMatrix::as_slice`) and `x`.
+type GemvTerm<'a> = (f64, &'a [f64], &'a [f64]);
+
+/// `y += Σ_t alpha_t A_t x_t`, for every entry of `y` accumulated term by term and column by
+/// column (the order of successive nalgebra `gemv` calls with `beta = 1`, so the sums are
+/// the same bit for bit when `alpha = ±1`). Rows are processed in register blocks of 16, 8
+/// and 4 over plain slices: `y` is loaded and stored once per block, not once per column.
 #[inline]
-fn gemv_acc(y: &mut [f64], alpha: f64, a: &[f64], x: &[f64]) {
+fn gemv_acc(y: &mut [f64], terms: &[GemvTerm<'_>]) {
     let n = y.len();
-    debug_assert_eq!(a.len(), n * x.len());
-    if n == 0 {
-        return;
+    for &(_, a, x) in terms {
+        debug_assert_eq!(a.len(), n * x.len());
     }
-    for (col, &xj) in a.chunks_exact(n).zip(x) {
-        let v = alpha * xj;
-        for (yi, &aij) in y.iter_mut().zip(col) {
-            *yi += aij * v;
+    let mut i0 = 0;
+    while n - i0 >= 16 {
+        gemv_block::<16>(y, i0, terms);
+        i0 += 16;
+    }
+    if n - i0 >= 8 {
+        gemv_block::<8>(y, i0, terms);
+        i0 += 8;
+    }
+    if n - i0 >= 4 {
+        gemv_block::<4>(y, i0, terms);
+        i0 += 4;
+    }
+    for i in i0..n {
+        let mut s = y[i];
+        for &(alpha, a, x) in terms {
+            for (j, &xj) in x.iter().enumerate() {
+                s += a[j * n + i] * (alpha * xj);
+            }
+        }
+        y[i] = s;
+    }
+}
+
+/// Rows `i0..i0 + B` of [`gemv_acc`].
+#[inline(always)]
+fn gemv_block<const B: usize>(y: &mut [f64], i0: usize, terms: &[GemvTerm<'_>]) {
+    let n = y.len();
+    let yb = &mut y[i0..i0 + B];
+    let mut acc = [0.0; B];
+    acc.copy_from_slice(yb);
+    for &(alpha, a, x) in terms {
+        for (col, &xj) in a.chunks_exact(n).zip(x) {
+            let v = alpha * xj;
+            let c = &col[i0..i0 + B];
+            for k in 0..B {
+                acc[k] += c[k] * v;
+            }
         }
     }
+    yb.copy_from_slice(&acc);
 }
 
 /// Number of leading rows of `m` that contain a nonzero entry (rows below are all zero),
@@ -550,9 +589,7 @@ impl NnCompensator {
                 for j in 0..nu {
                     gemv_acc(
                         &mut rhs[j * n..(j + 1) * n],
-                        1.0,
-                        w_new,
-                        &c.g_vec.as_slice()[j * nu..(j + 1) * nu],
+                        &[(1.0, w_new, &c.g_vec.as_slice()[j * nu..(j + 1) * nu])],
                     );
                 }
                 let (l, chol) = (s.l.as_slice(), sc.chol.as_mut_slice());
@@ -615,26 +652,25 @@ impl NnCompensator {
         if let LawParts::ParamError(p) = &mut self.law {
             let (c, s, sc) = (&p.config, &mut p.state, &mut p.scratch);
             sc.x.copy_from_slice(x);
-            let (nx, r) = (self.nx, c.bu_rows);
+            let nx = self.nx;
             // bracket of (28b): (x - x_f)/k - A x_f + B_u W_k^T Phi_f
             let inv_k = 1.0 / c.k;
             let br = sc.bracket.as_mut_slice();
             for ((b, &xi), &xfi) in br.iter_mut().zip(x).zip(s.x_f.as_slice()) {
                 *b = -inv_k * xfi + inv_k * xi;
             }
-            gemv_acc(br, -1.0, c.a.as_slice(), s.x_f.as_slice());
             let n = s.phi_f.len();
             let (w, phi_f) = (self.w.as_slice(), s.phi_f.as_slice());
             for (j, wpf) in sc.w_phi_f.as_mut_slice().iter_mut().enumerate() {
                 *wpf = dot(&w[j * n..(j + 1) * n], phi_f);
             }
-            // rows of B_u below r are zero
-            let bu = c.b_u.as_slice();
-            for (j, &wpf) in sc.w_phi_f.as_slice().iter().enumerate() {
-                for (b, &bij) in br[..r].iter_mut().zip(&bu[j * nx..j * nx + r]) {
-                    *b += bij * wpf;
-                }
-            }
+            gemv_acc(
+                br,
+                &[
+                    (-1.0, c.a.as_slice(), s.x_f.as_slice()),
+                    (1.0, c.b_u.as_slice(), sc.w_phi_f.as_slice()),
+                ],
+            );
             // (28b) exactly for the bracket and Phi_f held over the sample
             let q = s.q.as_mut_slice();
             for (qj, &pfj) in q.chunks_exact_mut(nx).zip(phi_f) {

@@ -321,12 +321,12 @@ impl DssController {
     /// The step proper; lengths checked, `d`, `y` finite.
     ///
     /// The products run over the column-major slices ([`gemv_acc`]) in the same order as
-    /// nalgebra's `gemv` (column by column), so the results are bit-identical to it.
+    /// nalgebra's `gemv` (term by term, column by column), so the results are bit-identical to it.
     fn step_checked(&mut self, d: &[f64], y: &[f64], u: &mut [f64], uf: &mut [f64]) -> StepStatus {
         // 1. u = -K x̂[k]
         let u_s = self.u.as_mut_slice();
         u_s.fill(0.0);
-        gemv_acc(u_s, self.c.as_slice(), self.xh.as_slice());
+        gemv_acc(u_s, &[(1.0, self.c.as_slice(), self.xh.as_slice())]);
         // 2. u_f[k] and the NN update
         self.uf.fill(0.0);
         let mut fault = None;
@@ -371,9 +371,14 @@ impl DssController {
         // 4. advance (39) and the state source, committing only finite states
         let xn = self.xh_next.as_mut_slice();
         xn.fill(0.0);
-        gemv_acc(xn, self.a.as_slice(), self.xh.as_slice());
-        gemv_acc(xn, self.b_d.as_slice(), d);
-        gemv_acc(xn, self.b_y.as_slice(), y);
+        gemv_acc(
+            xn,
+            &[
+                (1.0, self.a.as_slice(), self.xh.as_slice()),
+                (1.0, self.b_d.as_slice(), d),
+                (1.0, self.b_y.as_slice(), y),
+            ],
+        );
         let mut finite = xn.iter().all(|v| v.is_finite());
         if let Some(src) = self.source.as_mut() {
             let (nd, nu) = (self.nd, self.nu);
@@ -393,8 +398,13 @@ impl DssController {
             }
             let next = src.next.as_mut_slice();
             next.fill(0.0);
-            gemv_acc(next, src.a.as_slice(), src.x.as_slice());
-            gemv_acc(next, src.b.as_slice(), input);
+            gemv_acc(
+                next,
+                &[
+                    (1.0, src.a.as_slice(), src.x.as_slice()),
+                    (1.0, src.b.as_slice(), input),
+                ],
+            );
             finite &= next.iter().all(|v| v.is_finite());
             if finite {
                 std::mem::swap(&mut src.x, &mut src.next);
@@ -491,19 +501,59 @@ impl DssController {
     }
 }
 
-/// `y += A x` for a column-major `A` (`y.len() x x.len()`, as `DMatrix::as_slice`): one
-/// axpy per column, in column order (the order of nalgebra's `gemv`, so the sums are the
-/// same bit for bit). Plain slice loops: no strides, no bounds checks in the inner loop.
+/// One term `alpha A x` of [`gemv_acc`]: `alpha`, column-major `A` (`y.len() x x.len()`, as
+/// `DMatrix::as_slice`) and `x`.
+type GemvTerm<'a> = (f64, &'a [f64], &'a [f64]);
+
+/// `y += Σ_t alpha_t A_t x_t`, for every entry of `y` accumulated term by term and column by
+/// column (the order of successive nalgebra `gemv` calls with `beta = 1`, so the sums are
+/// the same bit for bit when `alpha = ±1`). Rows are processed in register blocks of 16, 8
+/// and 4 over plain slices: `y` is loaded and stored once per block, not once per column.
 #[inline]
-fn gemv_acc(y: &mut [f64], a: &[f64], x: &[f64]) {
+fn gemv_acc(y: &mut [f64], terms: &[GemvTerm<'_>]) {
     let n = y.len();
-    debug_assert_eq!(a.len(), n * x.len());
-    if n == 0 {
-        return;
+    for &(_, a, x) in terms {
+        debug_assert_eq!(a.len(), n * x.len());
     }
-    for (col, &xj) in a.chunks_exact(n).zip(x) {
-        for (yi, &aij) in y.iter_mut().zip(col) {
-            *yi += aij * xj;
+    let mut i0 = 0;
+    while n - i0 >= 16 {
+        gemv_block::<16>(y, i0, terms);
+        i0 += 16;
+    }
+    if n - i0 >= 8 {
+        gemv_block::<8>(y, i0, terms);
+        i0 += 8;
+    }
+    if n - i0 >= 4 {
+        gemv_block::<4>(y, i0, terms);
+        i0 += 4;
+    }
+    for i in i0..n {
+        let mut s = y[i];
+        for &(alpha, a, x) in terms {
+            for (j, &xj) in x.iter().enumerate() {
+                s += a[j * n + i] * (alpha * xj);
+            }
+        }
+        y[i] = s;
+    }
+}
+
+/// Rows `i0..i0 + B` of [`gemv_acc`].
+#[inline(always)]
+fn gemv_block<const B: usize>(y: &mut [f64], i0: usize, terms: &[GemvTerm<'_>]) {
+    let n = y.len();
+    let yb = &mut y[i0..i0 + B];
+    let mut acc = [0.0; B];
+    acc.copy_from_slice(yb);
+    for &(alpha, a, x) in terms {
+        for (col, &xj) in a.chunks_exact(n).zip(x) {
+            let v = alpha * xj;
+            let c = &col[i0..i0 + B];
+            for k in 0..B {
+                acc[k] += c[k] * v;
+            }
         }
     }
+    yb.copy_from_slice(&acc);
 }
