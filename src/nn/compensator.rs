@@ -168,7 +168,7 @@ struct ParamErrorScratch {
     mt_b: DMatrix<f64>,
     /// Right-hand side of the semi-implicit step, in `G`'s eigenbasis (n x nu).
     rhs: DMatrix<f64>,
-    /// `I + c lambda_j L`, factored in place (n x n).
+    /// `I + c lambda_j L` for `j = 0..nu` side by side, factored in place (n x n nu).
     chol: DMatrix<f64>,
 }
 
@@ -232,55 +232,75 @@ pub(super) fn dim_err(what: &'static str, expected: String, m: &DMatrix<f64>) ->
     }
 }
 
-/// Solves `A x = b` for symmetric positive definite `A` (`n x n`, column-major slice) in
-/// place: the lower triangle of `A` is overwritten by its Cholesky factor (only the lower
-/// triangle is read), `b` by `x`. Returns false if `A` is not positive definite
-/// (numerically). Allocation-free.
-fn cholesky_solve_in_place(a: &mut [f64], b: &mut [f64]) -> bool {
-    // The paper's N = 8 (and other small sizes) with the size known at compile time: the
-    // loops unroll and the bounds checks go; the arithmetic is the same.
-    match b.len() {
-        4 => cholesky_solve_sized(a, b, 4),
-        8 => cholesky_solve_sized(a, b, 8),
-        16 => cholesky_solve_sized(a, b, 16),
-        n => cholesky_solve_sized(a, b, n),
+/// Solves `A_s x_s = b_s`, `s = 0..m`, for symmetric positive definite `A_s` (`n x n`,
+/// column-major, stored one after the other in `a`; `b` holds the `m` right-hand sides of
+/// length `n`) in place: the lower triangle of each `A_s` is overwritten by its Cholesky
+/// factor (only the lower triangle is read), `b_s` by `x_s`. The `m` systems are worked on
+/// column by column together, so that their (latency-bound) recurrences overlap; each
+/// system sees exactly the arithmetic of a lone Cholesky solve. Returns false if some
+/// `A_s` is not positive definite (numerically). Allocation-free.
+fn cholesky_solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    if n == 0 {
+        return true;
+    }
+    let m = b.len() / n;
+    debug_assert_eq!(b.len(), m * n);
+    debug_assert_eq!(a.len(), m * n * n);
+    // The paper's N = 8, nu = 2 (and other small sizes) with the sizes known at compile
+    // time: the loops unroll and the bounds checks go; the arithmetic is the same.
+    match (n, m) {
+        (8, 1) => cholesky_solve_sized(a, b, 8, 1),
+        (8, 2) => cholesky_solve_sized(a, b, 8, 2),
+        (4, 2) => cholesky_solve_sized(a, b, 4, 2),
+        (16, 2) => cholesky_solve_sized(a, b, 16, 2),
+        (n, m) => cholesky_solve_sized(a, b, n, m),
     }
 }
 
 #[inline(always)]
-fn cholesky_solve_sized(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
-    let (a, b) = (&mut a[..n * n], &mut b[..n]);
+fn cholesky_solve_sized(a: &mut [f64], b: &mut [f64], n: usize, m: usize) -> bool {
+    let nn = n * n;
+    let (a, b) = (&mut a[..m * nn], &mut b[..m * n]);
     for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[k * n + j] * a[k * n + j];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in (j + 1)..n {
-            let mut v = a[j * n + i];
+        for s in 0..m {
+            let a = &mut a[s * nn..(s + 1) * nn];
+            let mut d = a[j * n + j];
             for k in 0..j {
-                v -= a[k * n + i] * a[k * n + j];
+                d -= a[k * n + j] * a[k * n + j];
             }
-            a[j * n + i] = v / d;
+            if d.is_nan() || d <= 0.0 {
+                return false;
+            }
+            let d = d.sqrt();
+            a[j * n + j] = d;
+            for i in (j + 1)..n {
+                let mut v = a[j * n + i];
+                for k in 0..j {
+                    v -= a[k * n + i] * a[k * n + j];
+                }
+                a[j * n + i] = v / d;
+            }
         }
     }
     for i in 0..n {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= a[k * n + i] * b[k];
+        for s in 0..m {
+            let (a, b) = (&a[s * nn..(s + 1) * nn], &mut b[s * n..(s + 1) * n]);
+            let mut v = b[i];
+            for k in 0..i {
+                v -= a[k * n + i] * b[k];
+            }
+            b[i] = v / a[i * n + i];
         }
-        b[i] = v / a[i * n + i];
     }
     for i in (0..n).rev() {
-        let mut v = b[i];
-        for k in (i + 1)..n {
-            v -= a[i * n + k] * b[k];
+        for s in 0..m {
+            let (a, b) = (&a[s * nn..(s + 1) * nn], &mut b[s * n..(s + 1) * n]);
+            let mut v = b[i];
+            for k in (i + 1)..n {
+                v -= a[i * n + k] * b[k];
+            }
+            b[i] = v / a[i * n + i];
         }
-        b[i] = v / a[i * n + i];
     }
     true
 }
@@ -471,7 +491,7 @@ impl NnCompensator {
                         m: DMatrix::zeros(nx, n),
                         mt_b: DMatrix::zeros(n, nu),
                         rhs: DMatrix::zeros(n, nu),
-                        chol: DMatrix::zeros(n, n),
+                        chol: DMatrix::zeros(n, n * nu),
                     },
                 };
                 (nx, LawParts::ParamError(Box::new(parts)))
@@ -593,20 +613,20 @@ impl NnCompensator {
                     );
                 }
                 let (l, chol) = (s.l.as_slice(), sc.chol.as_mut_slice());
-                for j in 0..nu {
+                for (j, chol_j) in chol.chunks_exact_mut(n * n).enumerate() {
                     let lam = gsig * c.g_eig[j];
                     // lower triangle of I + lam L
                     for jj in 0..n {
                         for i in jj..n {
-                            chol[jj * n + i] = l[jj * n + i] * lam;
+                            chol_j[jj * n + i] = l[jj * n + i] * lam;
                         }
-                        chol[jj * n + jj] += 1.0;
+                        chol_j[jj * n + jj] += 1.0;
                     }
-                    if !cholesky_solve_in_place(chol, &mut rhs[j * n..(j + 1) * n]) {
-                        return NnStatus::Diverged {
-                            reason: Divergence::NonFiniteWeights,
-                        };
-                    }
+                }
+                if !cholesky_solve_in_place(chol, rhs, n) {
+                    return NnStatus::Diverged {
+                        reason: Divergence::NonFiniteWeights,
+                    };
                 }
                 // W+ = (W+ V) V^T
                 let v = c.g_vec.as_slice();
