@@ -509,8 +509,29 @@ type GemvTerm<'a> = (f64, &'a [f64], &'a [f64]);
 /// column (the order of successive nalgebra `gemv` calls with `beta = 1`, so the sums are
 /// the same bit for bit when `alpha = ±1`). Rows are processed in register blocks of 16, 8
 /// and 4 over plain slices: `y` is loaded and stored once per block, not once per column.
+/// On x86-64 CPUs with AVX the same code is run compiled for AVX (4 lanes instead of
+/// SSE2's 2; no FMA, so the roundings are the same).
 #[inline]
 fn gemv_acc(y: &mut [f64], terms: &[GemvTerm<'_>]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX, the only feature `gemv_acc_avx` is compiled for.
+        unsafe { gemv_acc_avx(y, terms) };
+        return;
+    }
+    gemv_acc_portable(y, terms);
+}
+
+/// [`gemv_acc_portable`] compiled for AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn gemv_acc_avx(y: &mut [f64], terms: &[GemvTerm<'_>]) {
+    gemv_acc_portable(y, terms);
+}
+
+/// The body of [`gemv_acc`], for the baseline target.
+#[inline(always)]
+fn gemv_acc_portable(y: &mut [f64], terms: &[GemvTerm<'_>]) {
     let n = y.len();
     for &(_, a, x) in terms {
         debug_assert_eq!(a.len(), n * x.len());
