@@ -554,6 +554,24 @@ impl NnCompensator {
     /// stay at their values before the call (the tap history has taken `d_k`); the status
     /// is `Diverged`.
     pub fn step(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU supports AVX, the only feature `step_avx` is compiled for.
+            return unsafe { self.step_avx(d, y, x, uf) };
+        }
+        self.step_portable(d, y, x, uf)
+    }
+
+    /// [`step_portable`](Self::step_portable) compiled for AVX (no FMA: the same roundings).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn step_avx(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
+        self.step_portable(d, y, x, uf)
+    }
+
+    /// The body of [`step`](Self::step), for the baseline target.
+    #[inline(always)]
+    fn step_portable(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
         // --- lengths and finiteness: reject before touching anything
         let needs_state = self.needs_state();
         for (what, got, expected, check) in [
