@@ -656,10 +656,11 @@ impl NnCompensator {
                     let lam = gsig * c.g_eig[j];
                     // lower triangle of I + lam L
                     for jj in 0..n {
-                        for i in jj..n {
-                            chol_j[jj * n + i] = l[jj * n + i] * lam;
+                        let (l_col, c_col) = (&l[jj * n..(jj + 1) * n], &mut chol_j[jj * n..]);
+                        c_col[jj] = l_col[jj] * lam + 1.0;
+                        for (cij, &lij) in c_col[jj + 1..n].iter_mut().zip(&l_col[jj + 1..]) {
+                            *cij = lij * lam;
                         }
-                        chol_j[jj * n + jj] += 1.0;
                     }
                 }
                 if !cholesky_solve_in_place(chol, rhs, n) {
