@@ -130,6 +130,10 @@ struct ParamErrorConfig {
     a: DMatrix<f64>,
     /// `B_u` of (12), `nx x nu`.
     b_u: DMatrix<f64>,
+    /// Rows of `B_u` that take part in products: `B_u` is zero below this row (for (12),
+    /// the lower half `n..2n`), rounded up to a multiple of 8 (the block of [`dot`]) so that
+    /// skipping the zero rows leaves every sum bit-identical (capped at `nx`).
+    bu_rows: usize,
     /// `exp(-ts / k)`.
     alpha_f: f64,
     /// `exp(-l ts)`.
@@ -164,7 +168,7 @@ struct ParamErrorScratch {
     mt_b: DMatrix<f64>,
     /// Right-hand side of the semi-implicit step, in `G`'s eigenbasis (n x nu).
     rhs: DMatrix<f64>,
-    /// `I + c lambda_j L`, factored in place (n x n).
+    /// `I + c lambda_j L` for `j = 0..nu` side by side, factored in place (n x n nu).
     chol: DMatrix<f64>,
 }
 
@@ -228,47 +232,189 @@ pub(super) fn dim_err(what: &'static str, expected: String, m: &DMatrix<f64>) ->
     }
 }
 
-/// Solves `A x = b` for symmetric positive definite `A` in place: `A` is overwritten by its
-/// Cholesky factor (lower triangle), `b` by `x`. Returns false if `A` is not positive
-/// definite (numerically). Allocation-free.
-fn cholesky_solve_in_place(
-    a: &mut DMatrix<f64>,
-    b: &mut nalgebra::DVectorViewMut<'_, f64>,
-) -> bool {
-    let n = a.nrows();
+/// Solves `A_s x_s = b_s`, `s = 0..m`, for symmetric positive definite `A_s` (`n x n`,
+/// column-major, stored one after the other in `a`; `b` holds the `m` right-hand sides of
+/// length `n`) in place: the lower triangle of each `A_s` is overwritten by its Cholesky
+/// factor (only the lower triangle is read), `b_s` by `x_s`. The `m` systems are worked on
+/// column by column together, so that their (latency-bound) recurrences overlap; each
+/// system sees exactly the arithmetic of a lone Cholesky solve. Returns false if some
+/// `A_s` is not positive definite (numerically). Allocation-free.
+fn cholesky_solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    if n == 0 {
+        return true;
+    }
+    let m = b.len() / n;
+    debug_assert_eq!(b.len(), m * n);
+    debug_assert_eq!(a.len(), m * n * n);
+    // The paper's N = 8, nu = 2 (and other small sizes) with the sizes known at compile
+    // time: the loops unroll and the bounds checks go; the arithmetic is the same.
+    match (n, m) {
+        (8, 1) => cholesky_solve_sized(a, b, 8, 1),
+        (8, 2) => cholesky_solve_sized(a, b, 8, 2),
+        (4, 2) => cholesky_solve_sized(a, b, 4, 2),
+        (16, 2) => cholesky_solve_sized(a, b, 16, 2),
+        (n, m) => cholesky_solve_sized(a, b, n, m),
+    }
+}
+
+#[inline(always)]
+fn cholesky_solve_sized(a: &mut [f64], b: &mut [f64], n: usize, m: usize) -> bool {
+    let nn = n * n;
+    let (a, b) = (&mut a[..m * nn], &mut b[..m * n]);
     for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in (j + 1)..n {
-            let mut v = a[(i, j)];
+        for s in 0..m {
+            let a = &mut a[s * nn..(s + 1) * nn];
+            let mut d = a[j * n + j];
             for k in 0..j {
-                v -= a[(i, k)] * a[(j, k)];
+                d -= a[k * n + j] * a[k * n + j];
             }
-            a[(i, j)] = v / d;
+            if d.is_nan() || d <= 0.0 {
+                return false;
+            }
+            let d = d.sqrt();
+            a[j * n + j] = d;
+            for i in (j + 1)..n {
+                let mut v = a[j * n + i];
+                for k in 0..j {
+                    v -= a[k * n + i] * a[k * n + j];
+                }
+                a[j * n + i] = v / d;
+            }
         }
     }
     for i in 0..n {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= a[(i, k)] * b[k];
+        for s in 0..m {
+            let (a, b) = (&a[s * nn..(s + 1) * nn], &mut b[s * n..(s + 1) * n]);
+            let mut v = b[i];
+            for k in 0..i {
+                v -= a[k * n + i] * b[k];
+            }
+            b[i] = v / a[i * n + i];
         }
-        b[i] = v / a[(i, i)];
     }
     for i in (0..n).rev() {
-        let mut v = b[i];
-        for k in (i + 1)..n {
-            v -= a[(k, i)] * b[k];
+        for s in 0..m {
+            let (a, b) = (&a[s * nn..(s + 1) * nn], &mut b[s * n..(s + 1) * n]);
+            let mut v = b[i];
+            for k in (i + 1)..n {
+                v -= a[i * n + k] * b[k];
+            }
+            b[i] = v / a[i * n + i];
         }
-        b[i] = v / a[(i, i)];
     }
     true
+}
+
+/// The dot product `aᵀ b` (equal lengths) with the 8-accumulator blocking of nalgebra's
+/// `dot`, so that it is bit-identical to it.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    debug_assert_eq!(a.len(), b.len());
+    let mut acc = [0.0; 8];
+    let mut ca = a.chunks_exact(8);
+    let mut cb = b.chunks_exact(8);
+    for (xa, xb) in (&mut ca).zip(&mut cb) {
+        for k in 0..8 {
+            acc[k] += xa[k] * xb[k];
+        }
+    }
+    let mut res = 0.0;
+    res += acc[0] + acc[4];
+    res += acc[1] + acc[5];
+    res += acc[2] + acc[6];
+    res += acc[3] + acc[7];
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        res += x * y;
+    }
+    res
+}
+
+/// One term `alpha A x` of [`gemv_acc`]: `alpha`, column-major `A` (`y.len() x x.len()`, as
+/// `DMatrix::as_slice`) and `x`.
+type GemvTerm<'a> = (f64, &'a [f64], &'a [f64]);
+
+/// `y += Σ_t alpha_t A_t x_t`, for every entry of `y` accumulated term by term and column by
+/// column (the order of successive nalgebra `gemv` calls with `beta = 1`, so the sums are
+/// the same bit for bit when `alpha = ±1`). Rows are processed in register blocks of 16, 8
+/// and 4 over plain slices: `y` is loaded and stored once per block, not once per column.
+/// On x86-64 CPUs with AVX the same code is run compiled for AVX (4 lanes instead of
+/// SSE2's 2; no FMA, so the roundings are the same).
+#[inline]
+fn gemv_acc(y: &mut [f64], terms: &[GemvTerm<'_>]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX, the only feature `gemv_acc_avx` is compiled for.
+        unsafe { gemv_acc_avx(y, terms) };
+        return;
+    }
+    gemv_acc_portable(y, terms);
+}
+
+/// [`gemv_acc_portable`] compiled for AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn gemv_acc_avx(y: &mut [f64], terms: &[GemvTerm<'_>]) {
+    gemv_acc_portable(y, terms);
+}
+
+/// The body of [`gemv_acc`], for the baseline target.
+#[inline(always)]
+fn gemv_acc_portable(y: &mut [f64], terms: &[GemvTerm<'_>]) {
+    let n = y.len();
+    for &(_, a, x) in terms {
+        debug_assert_eq!(a.len(), n * x.len());
+    }
+    let mut i0 = 0;
+    while n - i0 >= 16 {
+        gemv_block::<16>(y, i0, terms);
+        i0 += 16;
+    }
+    if n - i0 >= 8 {
+        gemv_block::<8>(y, i0, terms);
+        i0 += 8;
+    }
+    if n - i0 >= 4 {
+        gemv_block::<4>(y, i0, terms);
+        i0 += 4;
+    }
+    for i in i0..n {
+        let mut s = y[i];
+        for &(alpha, a, x) in terms {
+            for (j, &xj) in x.iter().enumerate() {
+                s += a[j * n + i] * (alpha * xj);
+            }
+        }
+        y[i] = s;
+    }
+}
+
+/// Rows `i0..i0 + B` of [`gemv_acc`].
+#[inline(always)]
+fn gemv_block<const B: usize>(y: &mut [f64], i0: usize, terms: &[GemvTerm<'_>]) {
+    let n = y.len();
+    let yb = &mut y[i0..i0 + B];
+    let mut acc = [0.0; B];
+    acc.copy_from_slice(yb);
+    for &(alpha, a, x) in terms {
+        for (col, &xj) in a.chunks_exact(n).zip(x) {
+            let v = alpha * xj;
+            let c = &col[i0..i0 + B];
+            for k in 0..B {
+                acc[k] += c[k] * v;
+            }
+        }
+    }
+    yb.copy_from_slice(&acc);
+}
+
+/// Number of leading rows of `m` that contain a nonzero entry (rows below are all zero),
+/// rounded up to a multiple of 8 and capped at `m.nrows()`.
+fn nonzero_rows(m: &DMatrix<f64>) -> usize {
+    let last = (0..m.nrows())
+        .rev()
+        .find(|&i| m.row(i).iter().any(|&v| v != 0.0))
+        .map_or(0, |i| i + 1);
+    last.div_ceil(8).saturating_mul(8).min(m.nrows())
 }
 
 /// `out = alpha * a * b + beta * out`, column by column through `gemv`, so that it never
@@ -344,6 +490,7 @@ impl NnCompensator {
                         k: p.k,
                         a: a_cl.clone(),
                         b_u: b_u_cl.clone(),
+                        bu_rows: nonzero_rows(b_u_cl),
                         alpha_f: (-ts / p.k).exp(),
                         alpha_l: (-p.l * ts).exp(),
                         beta_l: -(-p.l * ts).exp_m1() / p.l,
@@ -365,7 +512,7 @@ impl NnCompensator {
                         m: DMatrix::zeros(nx, n),
                         mt_b: DMatrix::zeros(n, nu),
                         rhs: DMatrix::zeros(n, nu),
-                        chol: DMatrix::zeros(n, n),
+                        chol: DMatrix::zeros(n, n * nu),
                     },
                 };
                 (nx, LawParts::ParamError(Box::new(parts)))
@@ -407,6 +554,24 @@ impl NnCompensator {
     /// stay at their values before the call (the tap history has taken `d_k`); the status
     /// is `Diverged`.
     pub fn step(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU supports AVX, the only feature `step_avx` is compiled for.
+            return unsafe { self.step_avx(d, y, x, uf) };
+        }
+        self.step_portable(d, y, x, uf)
+    }
+
+    /// [`step_portable`](Self::step_portable) compiled for AVX (no FMA: the same roundings).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn step_avx(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
+        self.step_portable(d, y, x, uf)
+    }
+
+    /// The body of [`step`](Self::step), for the baseline target.
+    #[inline(always)]
+    fn step_portable(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
         // --- lengths and finiteness: reject before touching anything
         let needs_state = self.needs_state();
         for (what, got, expected, check) in [
@@ -462,32 +627,56 @@ impl NnCompensator {
                 // - gamma sigma L W G, G = B_u^T B_u = V diag(lambda) V^T. Backward Euler in
                 // the last term: W+ + c L W+ G = W + g (Phi (F y)^T + sigma Q^T B_u),
                 // c = g sigma; column j of W+ V solves (I + c lambda_j L) w = (rhs V)_j.
-                sc.mt_b.gemm_tr(1.0, &s.q, &c.b_u, 0.0);
-                self.w_new.ger(g, &self.phi, &self.fy, 1.0);
-                self.w_new.zip_apply(&sc.mt_b, |w, v| *w += g * c.sigma * v);
-                gemm_by_columns(&mut sc.rhs, 1.0, &self.w_new, &c.g_vec, 0.0);
-                let cs = g * c.sigma;
-                for j in 0..self.nu {
-                    let lam = cs * c.g_eig[j];
-                    sc.chol.copy_from(&s.l);
-                    sc.chol.scale_mut(lam);
-                    for i in 0..sc.chol.nrows() {
-                        sc.chol[(i, i)] += 1.0;
-                    }
-                    if !cholesky_solve_in_place(&mut sc.chol, &mut sc.rhs.column_mut(j)) {
-                        return NnStatus::Diverged {
-                            reason: Divergence::NonFiniteWeights,
-                        };
+                let (nx, n, nu, r) = (self.nx, self.phi.len(), self.nu, c.bu_rows);
+                let (q, bu) = (s.q.as_slice(), c.b_u.as_slice());
+                let (phi, fy) = (self.phi.as_slice(), self.fy.as_slice());
+                let gsig = g * c.sigma;
+                // W+ = W + g Phi (F y)^T + g sigma Q^T B_u (rows of B_u below r are zero)
+                let w_new = self.w_new.as_mut_slice();
+                for j in 0..nu {
+                    let a = g * fy[j];
+                    let bu_j = &bu[j * nx..j * nx + r];
+                    for i in 0..n {
+                        let wij = &mut w_new[j * n + i];
+                        *wij += a * phi[i];
+                        *wij += gsig * dot(&q[i * nx..i * nx + r], bu_j);
                     }
                 }
-                // W+ = (W+ V) V^T
-                for i in 0..self.w_new.nrows() {
-                    for jj in 0..self.nu {
-                        let mut acc = 0.0;
-                        for j in 0..self.nu {
-                            acc += sc.rhs[(i, j)] * c.g_vec[(jj, j)];
+                // rhs = W+ V
+                let rhs = sc.rhs.as_mut_slice();
+                rhs.fill(0.0);
+                for j in 0..nu {
+                    gemv_acc(
+                        &mut rhs[j * n..(j + 1) * n],
+                        &[(1.0, w_new, &c.g_vec.as_slice()[j * nu..(j + 1) * nu])],
+                    );
+                }
+                let (l, chol) = (s.l.as_slice(), sc.chol.as_mut_slice());
+                for (j, chol_j) in chol.chunks_exact_mut(n * n).enumerate() {
+                    let lam = gsig * c.g_eig[j];
+                    // lower triangle of I + lam L
+                    for jj in 0..n {
+                        let (l_col, c_col) = (&l[jj * n..(jj + 1) * n], &mut chol_j[jj * n..]);
+                        c_col[jj] = l_col[jj] * lam + 1.0;
+                        for (cij, &lij) in c_col[jj + 1..n].iter_mut().zip(&l_col[jj + 1..]) {
+                            *cij = lij * lam;
                         }
-                        self.w_new[(i, jj)] = acc;
+                    }
+                }
+                if !cholesky_solve_in_place(chol, rhs, n) {
+                    return NnStatus::Diverged {
+                        reason: Divergence::NonFiniteWeights,
+                    };
+                }
+                // W+ = (W+ V) V^T
+                let v = c.g_vec.as_slice();
+                for i in 0..n {
+                    for jj in 0..nu {
+                        let mut acc = 0.0;
+                        for j in 0..nu {
+                            acc += rhs[j * n + i] * v[j * nu + jj];
+                        }
+                        w_new[jj * n + i] = acc;
                     }
                 }
             }
@@ -523,15 +712,33 @@ impl NnCompensator {
         if let LawParts::ParamError(p) = &mut self.law {
             let (c, s, sc) = (&p.config, &mut p.state, &mut p.scratch);
             sc.x.copy_from_slice(x);
+            let nx = self.nx;
             // bracket of (28b): (x - x_f)/k - A x_f + B_u W_k^T Phi_f
             let inv_k = 1.0 / c.k;
-            sc.bracket.copy_from(&sc.x);
-            sc.bracket.axpy(-inv_k, &s.x_f, inv_k);
-            sc.bracket.gemv(-1.0, &c.a, &s.x_f, 1.0);
-            sc.w_phi_f.gemv_tr(1.0, &self.w, &s.phi_f, 0.0);
-            sc.bracket.gemv(1.0, &c.b_u, &sc.w_phi_f, 1.0);
+            let br = sc.bracket.as_mut_slice();
+            for ((b, &xi), &xfi) in br.iter_mut().zip(x).zip(s.x_f.as_slice()) {
+                *b = -inv_k * xfi + inv_k * xi;
+            }
+            let n = s.phi_f.len();
+            let (w, phi_f) = (self.w.as_slice(), s.phi_f.as_slice());
+            for (j, wpf) in sc.w_phi_f.as_mut_slice().iter_mut().enumerate() {
+                *wpf = dot(&w[j * n..(j + 1) * n], phi_f);
+            }
+            gemv_acc(
+                br,
+                &[
+                    (-1.0, c.a.as_slice(), s.x_f.as_slice()),
+                    (1.0, c.b_u.as_slice(), sc.w_phi_f.as_slice()),
+                ],
+            );
             // (28b) exactly for the bracket and Phi_f held over the sample
-            s.q.ger(c.beta_l, &sc.bracket, &s.phi_f, c.alpha_l);
+            let q = s.q.as_mut_slice();
+            for (qj, &pfj) in q.chunks_exact_mut(nx).zip(phi_f) {
+                let a = c.beta_l * pfj;
+                for (qij, &bi) in qj.iter_mut().zip(br.iter()) {
+                    *qij = a * bi + c.alpha_l * *qij;
+                }
+            }
             // (28a), written out so that L stays exactly symmetric
             let n = s.phi_f.len();
             for j in 0..n {

@@ -319,11 +319,14 @@ impl DssController {
     }
 
     /// The step proper; lengths checked, `d`, `y` finite.
+    ///
+    /// The products run over the column-major slices ([`gemv_acc`]) in the same order as
+    /// nalgebra's `gemv` (term by term, column by column), so the results are bit-identical to it.
     fn step_checked(&mut self, d: &[f64], y: &[f64], u: &mut [f64], uf: &mut [f64]) -> StepStatus {
-        let d_v = nalgebra::DVectorView::from_slice(d, self.nd);
-        let y_v = nalgebra::DVectorView::from_slice(y, self.ny);
         // 1. u = -K x̂[k]
-        self.u.gemv(1.0, &self.c, &self.xh, 0.0);
+        let u_s = self.u.as_mut_slice();
+        u_s.fill(0.0);
+        gemv_acc(u_s, &[(1.0, self.c.as_slice(), self.xh.as_slice())]);
         // 2. u_f[k] and the NN update
         self.uf.fill(0.0);
         let mut fault = None;
@@ -333,9 +336,9 @@ impl DssController {
                     StateEstimate::Observer => self.x_est.copy_from(&src.x),
                     StateEstimate::TrueState => {
                         let np = src.x.len();
-                        self.x_est.rows_mut(0, np).copy_from(&src.x);
-                        let nc = self.xh.len();
-                        self.x_est.rows_mut(np, nc).copy_from(&self.xh);
+                        let xe = self.x_est.as_mut_slice();
+                        xe[..np].copy_from_slice(src.x.as_slice());
+                        xe[np..].copy_from_slice(self.xh.as_slice());
                     }
                 }
             }
@@ -352,8 +355,12 @@ impl DssController {
             }
         }
         // 3. u[k] = u_lin + u_f[k]
-        self.u += &self.uf;
-        if self.u.iter().any(|v| !v.is_finite()) {
+        let mut u_finite = true;
+        for (ui, &fi) in self.u.as_mut_slice().iter_mut().zip(self.uf.as_slice()) {
+            *ui += fi;
+            u_finite &= ui.is_finite();
+        }
+        if !u_finite {
             self.hold(u, uf);
             return StepStatus::Diverged {
                 fault: Fault::NonFiniteControl,
@@ -362,28 +369,43 @@ impl DssController {
         u.copy_from_slice(self.u.as_slice());
         uf.copy_from_slice(self.uf.as_slice());
         // 4. advance (39) and the state source, committing only finite states
-        self.xh_next.gemv(1.0, &self.a, &self.xh, 0.0);
-        self.xh_next.gemv(1.0, &self.b_d, &d_v, 1.0);
-        self.xh_next.gemv(1.0, &self.b_y, &y_v, 1.0);
-        let mut finite = self.xh_next.iter().all(|v| v.is_finite());
+        let xn = self.xh_next.as_mut_slice();
+        xn.fill(0.0);
+        gemv_acc(
+            xn,
+            &[
+                (1.0, self.a.as_slice(), self.xh.as_slice()),
+                (1.0, self.b_d.as_slice(), d),
+                (1.0, self.b_y.as_slice(), y),
+            ],
+        );
+        let mut finite = xn.iter().all(|v| v.is_finite());
         if let Some(src) = self.source.as_mut() {
-            let (nd, nu, ny) = (self.nd, self.nu, self.ny);
+            let (nd, nu) = (self.nd, self.nu);
+            let input = src.input.as_mut_slice();
             match src.estimate {
                 StateEstimate::Observer => {
-                    src.input.rows_mut(0, nd).copy_from(&d_v);
-                    for i in 0..nu {
-                        src.input[nd + i] = -self.uf[i];
+                    input[..nd].copy_from_slice(d);
+                    for (v, &f) in input[nd..nd + nu].iter_mut().zip(self.uf.as_slice()) {
+                        *v = -f;
                     }
-                    src.input.rows_mut(nd + nu, ny).copy_from(&y_v);
+                    input[nd + nu..].copy_from_slice(y);
                 }
                 StateEstimate::TrueState => {
-                    src.input.rows_mut(0, nu).copy_from(&self.u);
-                    src.input.rows_mut(nu, nd).copy_from(&d_v);
+                    input[..nu].copy_from_slice(self.u.as_slice());
+                    input[nu..].copy_from_slice(d);
                 }
             }
-            src.next.gemv(1.0, &src.a, &src.x, 0.0);
-            src.next.gemv(1.0, &src.b, &src.input, 1.0);
-            finite &= src.next.iter().all(|v| v.is_finite());
+            let next = src.next.as_mut_slice();
+            next.fill(0.0);
+            gemv_acc(
+                next,
+                &[
+                    (1.0, src.a.as_slice(), src.x.as_slice()),
+                    (1.0, src.b.as_slice(), input),
+                ],
+            );
+            finite &= next.iter().all(|v| v.is_finite());
             if finite {
                 std::mem::swap(&mut src.x, &mut src.next);
             }
@@ -477,4 +499,82 @@ impl DssController {
             .and_then(|n| n.paper())
             .and_then(|n| n.l_matrix())
     }
+}
+
+/// One term `alpha A x` of [`gemv_acc`]: `alpha`, column-major `A` (`y.len() x x.len()`, as
+/// `DMatrix::as_slice`) and `x`.
+type GemvTerm<'a> = (f64, &'a [f64], &'a [f64]);
+
+/// `y += Σ_t alpha_t A_t x_t`, for every entry of `y` accumulated term by term and column by
+/// column (the order of successive nalgebra `gemv` calls with `beta = 1`, so the sums are
+/// the same bit for bit when `alpha = ±1`). Rows are processed in register blocks of 16, 8
+/// and 4 over plain slices: `y` is loaded and stored once per block, not once per column.
+/// On x86-64 CPUs with AVX the same code is run compiled for AVX (4 lanes instead of
+/// SSE2's 2; no FMA, so the roundings are the same).
+#[inline]
+fn gemv_acc(y: &mut [f64], terms: &[GemvTerm<'_>]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX, the only feature `gemv_acc_avx` is compiled for.
+        unsafe { gemv_acc_avx(y, terms) };
+        return;
+    }
+    gemv_acc_portable(y, terms);
+}
+
+/// [`gemv_acc_portable`] compiled for AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn gemv_acc_avx(y: &mut [f64], terms: &[GemvTerm<'_>]) {
+    gemv_acc_portable(y, terms);
+}
+
+/// The body of [`gemv_acc`], for the baseline target.
+#[inline(always)]
+fn gemv_acc_portable(y: &mut [f64], terms: &[GemvTerm<'_>]) {
+    let n = y.len();
+    for &(_, a, x) in terms {
+        debug_assert_eq!(a.len(), n * x.len());
+    }
+    let mut i0 = 0;
+    while n - i0 >= 16 {
+        gemv_block::<16>(y, i0, terms);
+        i0 += 16;
+    }
+    if n - i0 >= 8 {
+        gemv_block::<8>(y, i0, terms);
+        i0 += 8;
+    }
+    if n - i0 >= 4 {
+        gemv_block::<4>(y, i0, terms);
+        i0 += 4;
+    }
+    for i in i0..n {
+        let mut s = y[i];
+        for &(alpha, a, x) in terms {
+            for (j, &xj) in x.iter().enumerate() {
+                s += a[j * n + i] * (alpha * xj);
+            }
+        }
+        y[i] = s;
+    }
+}
+
+/// Rows `i0..i0 + B` of [`gemv_acc`].
+#[inline(always)]
+fn gemv_block<const B: usize>(y: &mut [f64], i0: usize, terms: &[GemvTerm<'_>]) {
+    let n = y.len();
+    let yb = &mut y[i0..i0 + B];
+    let mut acc = [0.0; B];
+    acc.copy_from_slice(yb);
+    for &(alpha, a, x) in terms {
+        for (col, &xj) in a.chunks_exact(n).zip(x) {
+            let v = alpha * xj;
+            let c = &col[i0..i0 + B];
+            for k in 0..B {
+                acc[k] += c[k] * v;
+            }
+        }
+    }
+    yb.copy_from_slice(&acc);
 }
