@@ -181,7 +181,8 @@ pub fn normalised_peak_percent(err: &[f64], reference: &[f64]) -> Result<f64, Me
 /// the overlap energies removes the bias of the shrinking overlap). The largest `ρ` (signed:
 /// the outputs are meant to be in phase) is refined by the parabola through the three
 /// neighbouring lags, `δ = (ρ_- - ρ_+) / (2 (ρ_- - 2 ρ_0 + ρ_+))`, and
-/// `delay = (l_max + δ) ts`. Cost `O(len · max_lag / ts)`.
+/// `delay = (l_max + δ) ts`. Cost `O(len · max_lag / ts)`; allocates `O(len)` workspace
+/// (an offline metric, not for the per-sample loop).
 ///
 /// Returns `None` when the delay cannot be located: lengths differ, fewer than 3 samples,
 /// `ts` or `max_lag` not finite and positive, non-finite samples, a series without energy

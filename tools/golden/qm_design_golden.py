@@ -45,7 +45,9 @@ against direct transfer-function evaluation):
 JSON layout (same for the top level and for "msd")
 --------------------------------------------------
     {
-      "description": str, "generator": {"script", "numpy", "scipy", "control"},
+      "generator": {"script", "numpy", "scipy", "control", "seed"},   # top level only
+      "msd": {...the same layout for the SISO case...},               # top level only
+      "description": str,
       "parameters": {name: value, ...},               # SI units
       "transfer_functions": {...}                      # msd only: {"G1": {"num": [...],
                                                        #  "den": [...]}, "G0": ..., "G2": ...}
