@@ -13,6 +13,7 @@
 
 pub mod discretize;
 pub(crate) mod error;
+pub(crate) mod kernel;
 pub mod lyapunov;
 pub mod minreal;
 pub mod poly;

@@ -433,14 +433,7 @@ impl CompositeCompensator {
         weight_bound: f64,
     ) -> Result<Self, NnError> {
         law.validate().map_err(|e| e.within("law"))?;
-        crate::scenario::positive("ts", ts)?;
-        if weight_bound.is_nan() || weight_bound <= 0.0 {
-            return Err(ConfigError::new(
-                "weight_bound",
-                format!("must be > 0, got {weight_bound}"),
-            )
-            .into());
-        }
+        super::compensator::check_ts_and_bound(ts, weight_bound)?;
         let basis = SigmoidBasis::new(&law.basis_config(), nd)?;
         let nx = a_cl.nrows();
         if nx == 0 || a_cl.ncols() != nx {

@@ -5,6 +5,7 @@ use std::fmt;
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::lti::kernel::gemv_acc;
 use crate::nn::{
     Compensator, CompositeCompensator, Divergence, LawConfig, NnCompensator, NnError, NnStatus,
     SigmoidBasis,
@@ -499,82 +500,4 @@ impl DssController {
             .and_then(|n| n.paper())
             .and_then(|n| n.l_matrix())
     }
-}
-
-/// One term `alpha A x` of [`gemv_acc`]: `alpha`, column-major `A` (`y.len() x x.len()`, as
-/// `DMatrix::as_slice`) and `x`.
-type GemvTerm<'a> = (f64, &'a [f64], &'a [f64]);
-
-/// `y += Σ_t alpha_t A_t x_t`, for every entry of `y` accumulated term by term and column by
-/// column (the order of successive nalgebra `gemv` calls with `beta = 1`, so the sums are
-/// the same bit for bit when `alpha = ±1`). Rows are processed in register blocks of 16, 8
-/// and 4 over plain slices: `y` is loaded and stored once per block, not once per column.
-/// On x86-64 CPUs with AVX the same code is run compiled for AVX (4 lanes instead of
-/// SSE2's 2; no FMA, so the roundings are the same).
-#[inline]
-fn gemv_acc(y: &mut [f64], terms: &[GemvTerm<'_>]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU supports AVX, the only feature `gemv_acc_avx` is compiled for.
-        unsafe { gemv_acc_avx(y, terms) };
-        return;
-    }
-    gemv_acc_portable(y, terms);
-}
-
-/// [`gemv_acc_portable`] compiled for AVX.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-fn gemv_acc_avx(y: &mut [f64], terms: &[GemvTerm<'_>]) {
-    gemv_acc_portable(y, terms);
-}
-
-/// The body of [`gemv_acc`], for the baseline target.
-#[inline(always)]
-fn gemv_acc_portable(y: &mut [f64], terms: &[GemvTerm<'_>]) {
-    let n = y.len();
-    for &(_, a, x) in terms {
-        debug_assert_eq!(a.len(), n * x.len());
-    }
-    let mut i0 = 0;
-    while n - i0 >= 16 {
-        gemv_block::<16>(y, i0, terms);
-        i0 += 16;
-    }
-    if n - i0 >= 8 {
-        gemv_block::<8>(y, i0, terms);
-        i0 += 8;
-    }
-    if n - i0 >= 4 {
-        gemv_block::<4>(y, i0, terms);
-        i0 += 4;
-    }
-    for i in i0..n {
-        let mut s = y[i];
-        for &(alpha, a, x) in terms {
-            for (j, &xj) in x.iter().enumerate() {
-                s += a[j * n + i] * (alpha * xj);
-            }
-        }
-        y[i] = s;
-    }
-}
-
-/// Rows `i0..i0 + B` of [`gemv_acc`].
-#[inline(always)]
-fn gemv_block<const B: usize>(y: &mut [f64], i0: usize, terms: &[GemvTerm<'_>]) {
-    let n = y.len();
-    let yb = &mut y[i0..i0 + B];
-    let mut acc = [0.0; B];
-    acc.copy_from_slice(yb);
-    for &(alpha, a, x) in terms {
-        for (col, &xj) in a.chunks_exact(n).zip(x) {
-            let v = alpha * xj;
-            let c = &col[i0..i0 + B];
-            for k in 0..B {
-                acc[k] += c[k] * v;
-            }
-        }
-    }
-    yb.copy_from_slice(&acc);
 }
