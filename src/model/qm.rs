@@ -228,6 +228,83 @@ impl QmParams {
         StateSpace::new(a, b, c, d, TimeBase::Continuous)
     }
 
+    /// The emulated system's strut velocities under perfect synchronization (`z2 = z1`): both
+    /// wheels (eqs. (3)-(4)) carrying the body of Table II as one rigid body (mass `m3`,
+    /// pitch inertia `J`) on the two struts, without the actuators. Inputs `d` (m), outputs
+    /// `v_j = w_j' - y_b3j'` (m/s, the strut base's velocity relative to the body end:
+    /// positive when the strut compresses).
+    ///
+    /// States `[w1, x1, w2, x2, y_b31, v_b31, y_b32, v_b32]` with `w_j' = x_j + (c_j/m_j) d_j`
+    /// (the tyre damper's `d'` absorbed as in [`QmBlocks::g1`]); strut forces
+    /// `F_j = k3j (w_j - y_b3j) + c3j (w_j' - y_b3j')`,
+    /// `m_j w_j'' = k_j (d_j - w_j) + c_j (d_j' - w_j') - F_j` and
+    /// `M_e [y_b31''; y_b32''] = F` with the end-point inertia `M_e = [[P2, P3], [P3, P1]]` of
+    /// eqs. (5)-(6), which is exactly the rigid body seen at its two ends. (The design model's
+    /// `G0` decouples the ends into `m31`, `m32`; here the coupling is kept, since the point
+    /// is to predict when the real struts' friction and damping switch.) Used by the
+    /// composite law's velocity channels.
+    pub fn strut_velocity_model(&self) -> Result<StateSpace, LtiError> {
+        let (p1, p2, p3) = self.p_coeffs();
+        let det = p2 * p1 - p3 * p3;
+        let me_inv = [[p1 / det, -p3 / det], [-p3 / det, p2 / det]];
+        let nx = 8;
+        let ncol = nx + 2;
+        // Rows over [states | d] of w_j', F_j and y_b3j''.
+        let mut wd = [vec![0.0; ncol], vec![0.0; ncol]];
+        let mut force = [vec![0.0; ncol], vec![0.0; ncol]];
+        for j in 0..2 {
+            let (cw, mw) = (self.c_wheel[j], self.m_wheel[j]);
+            let (iw, ix, iy, iv) = (2 * j, 2 * j + 1, 4 + 2 * j, 5 + 2 * j);
+            wd[j][ix] = 1.0;
+            wd[j][nx + j] = cw / mw;
+            let (k3, c3) = (self.k3[j], self.c3[j]);
+            for col in 0..ncol {
+                force[j][col] = c3 * wd[j][col];
+            }
+            force[j][iw] += k3;
+            force[j][iy] -= k3;
+            force[j][iv] -= c3;
+        }
+        let mut a = DMatrix::zeros(nx, nx);
+        let mut b = DMatrix::zeros(nx, 2);
+        let mut c = DMatrix::zeros(2, nx);
+        let mut d = DMatrix::zeros(2, 2);
+        for j in 0..2 {
+            let (kw, cw, mw) = (self.k_wheel[j], self.c_wheel[j], self.m_wheel[j]);
+            let (iw, ix, iy, iv) = (2 * j, 2 * j + 1, 4 + 2 * j, 5 + 2 * j);
+            // w' = x + (c/m) d
+            a[(iw, ix)] = 1.0;
+            b[(iw, j)] = cw / mw;
+            // x' = w'' - (c/m) d' = (k d - k w - c x - (c^2/m) d - F) / m
+            a[(ix, iw)] = -kw / mw;
+            a[(ix, ix)] = -cw / mw;
+            b[(ix, j)] = kw / mw - (cw / mw) * (cw / mw);
+            for col in 0..nx {
+                a[(ix, col)] -= force[j][col] / mw;
+            }
+            for col in 0..2 {
+                b[(ix, col)] -= force[j][nx + col] / mw;
+            }
+            // y_b' = v_b, v_b' = (M_e^-1 F)_j
+            a[(iy, iv)] = 1.0;
+            for i in 0..2 {
+                for col in 0..nx {
+                    a[(iv, col)] += me_inv[j][i] * force[i][col];
+                }
+                for col in 0..2 {
+                    b[(iv, col)] += me_inv[j][i] * force[i][nx + col];
+                }
+            }
+            // v_j = w_j' - v_b3j
+            for col in 0..nx {
+                c[(j, col)] = wd[j][col];
+            }
+            c[(j, iv)] -= 1.0;
+            d[(j, j)] = wd[j][nx + j];
+        }
+        StateSpace::new(a, b, c, d, TimeBase::Continuous)
+    }
+
     /// Direct evaluation of the paper's transfer-function matrices `(G0, G1, G2)` at a complex
     /// frequency `s` (eqs. (3)-(10)), independent of any realization: the reference for tests.
     /// Returns `[G0, G1, G2]`.

@@ -171,6 +171,24 @@ pub struct CompositeLaw {
     pub rate_lag: usize,
     /// Also append `|Phi_v|` for every rate tap (even part: damping asymmetry).
     pub rate_abs: bool,
+    /// Taps per velocity channel (0: none), spaced `velocity_tap_spacing`. A velocity
+    /// channel is `S0(s_w v_c)` of the strut velocity `v_c` predicted from `d` by the
+    /// emulated system's model (module docs); it needs such a model (QM plant).
+    pub velocity_taps: usize,
+    /// Factor from the predicted strut velocity (m/s) to the basis argument, s/m (> 0 when
+    /// `velocity_taps > 0`).
+    pub velocity_scale: f64,
+    /// Spacing of the velocity taps in samples (0 means `tap_spacing`).
+    pub velocity_tap_spacing: usize,
+    /// Cut-off (Hz) of the critically damped second-order low-pass applied to every rate and
+    /// velocity channel after `S0` (0: none). Keeps the harmonics of these sign-like channels
+    /// out of the band where the nominal `G_yu` is unreliable.
+    pub channel_cutoff_hz: f64,
+    /// Cut-off (Hz) of the critically damped second-order low-pass applied to the regressor
+    /// `Psi`, to `y0` and to `y` before they enter `L`, `Q` and the gradient (0: none). The
+    /// least-squares fit then weights only the band below it: above it the nominal `G_yu`
+    /// is unreliable (rig lag and delay) and the iteration through `y0` may diverge there.
+    pub error_cutoff_hz: f64,
     /// Rate of the normalised gradient term, 1/s (>= 0).
     pub gamma: f64,
     /// Rate of the regularised Newton step on `M`, 1/s (>= 0).
@@ -200,6 +218,11 @@ impl Default for CompositeLaw {
             rate_tap_spacing: 0,
             rate_lag: 1,
             rate_abs: false,
+            velocity_taps: 0,
+            velocity_scale: 100.0,
+            velocity_tap_spacing: 0,
+            channel_cutoff_hz: 0.0,
+            error_cutoff_hz: 0.0,
             gamma: 1.0,
             rate: 50.0,
             l: 3.0,
@@ -233,6 +256,11 @@ impl CompositeLaw {
         if self.rate_taps > 0 {
             positive("rate_scale", self.rate_scale)?;
         }
+        if self.velocity_taps > 0 {
+            positive("velocity_scale", self.velocity_scale)?;
+        }
+        non_negative("channel_cutoff_hz", self.channel_cutoff_hz)?;
+        non_negative("error_cutoff_hz", self.error_cutoff_hz)?;
         if self.rate_lag == 0 {
             return Err(ConfigError::new("rate_lag", "must be >= 1, got 0"));
         }
@@ -333,6 +361,55 @@ enum Feature {
     Rate(usize),
     /// `|S(s_v v_c) - S(0)|`.
     AbsRate(usize),
+    /// Low-passed `S(s_w v_c) - S(0)` of the model's strut velocity `v_c`.
+    Velocity(usize),
+}
+
+/// The low-pass of the learning signals (`error_cutoff_hz`): two exact first-order sections
+/// `s+ = p s + (1 - p) x` in cascade, on every entry of `Psi`, `y0` and `y`.
+#[derive(Debug, Clone)]
+struct ErrorFilter {
+    pole: f64,
+    /// States: `[section 1 | section 2]` of `Psi` (`ny x 2p`), `y0` and `y` (`ny x 2`).
+    psi: DMatrix<f64>,
+    y0: DMatrix<f64>,
+    y: DMatrix<f64>,
+    /// The states after this sample, committed with the weights.
+    psi_new: DMatrix<f64>,
+    y0_new: DMatrix<f64>,
+    y_new: DMatrix<f64>,
+}
+
+impl ErrorFilter {
+    /// Filters `x` (`ny x cols`) in place, from the states `s` into `s_new`.
+    fn apply(pole: f64, s: &DMatrix<f64>, s_new: &mut DMatrix<f64>, x: &mut [f64]) {
+        let cols = s.ncols() / 2;
+        let ny = s.nrows();
+        for c in 0..cols {
+            for r in 0..ny {
+                let v = x[c * ny + r];
+                let s1 = pole * s[(r, c)] + (1.0 - pole) * v;
+                let s2 = pole * s[(r, cols + c)] + (1.0 - pole) * s1;
+                s_new[(r, c)] = s1;
+                s_new[(r, cols + c)] = s2;
+                x[c * ny + r] = s2;
+            }
+        }
+    }
+}
+
+/// The strut-velocity predictor of the velocity channels: a ZOH-discretized model from `d`
+/// to the strut velocities, and the critically damped low-pass of each channel.
+#[derive(Debug, Clone)]
+struct VelocityModel {
+    ad: DMatrix<f64>,
+    bd: DMatrix<f64>,
+    c: DMatrix<f64>,
+    d: DMatrix<f64>,
+    x: DVector<f64>,
+    x_next: DVector<f64>,
+    /// This sample's channel values (after `S0`).
+    out: DVector<f64>,
 }
 
 /// One basis channel: its feature, the index of its tap 0 in `Phi` and its number of taps.
@@ -357,6 +434,13 @@ pub struct CompositeCompensator {
     groups: Vec<Group>,
     hist: usize,
     channel: Channel,
+    velocity: Option<VelocityModel>,
+    velocity_scale: f64,
+    /// Low-pass pole `e^{-w_c ts}` of the rate and velocity channels (0: none).
+    channel_pole: f64,
+    /// Low-pass states per basis channel, `n_groups x 2` (first and second section).
+    channel_lp: DMatrix<f64>,
+    error_filter: Option<ErrorFilter>,
     ts: f64,
     gamma: f64,
     l: f64,
@@ -432,6 +516,28 @@ impl CompositeCompensator {
         ts: f64,
         weight_bound: f64,
     ) -> Result<Self, NnError> {
+        Self::with_velocity_model(law, nd, a_cl, b_u_cl, c_cl, ts, weight_bound, None)
+    }
+
+    /// As [`new`](Self::new), with the strut-velocity model of the velocity channels: a
+    /// continuous-time [`StateSpace`] from the `nd` excitations to `nd` strut velocities
+    /// (m/s), e.g. [`QmParams::strut_velocity_model`](crate::model::qm::QmParams::strut_velocity_model).
+    ///
+    /// # Errors
+    /// As [`new`](Self::new); a [`NnError::Config`] on `law.velocity_taps` when
+    /// `velocity_taps > 0` and no model is given, and [`NnError::Dimension`] when the model
+    /// is not `nd x nd`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_velocity_model(
+        law: &CompositeLaw,
+        nd: usize,
+        a_cl: &DMatrix<f64>,
+        b_u_cl: &DMatrix<f64>,
+        c_cl: &DMatrix<f64>,
+        ts: f64,
+        weight_bound: f64,
+        velocity_model: Option<&StateSpace>,
+    ) -> Result<Self, NnError> {
         law.validate().map_err(|e| e.within("law"))?;
         super::compensator::check_ts_and_bound(ts, weight_bound)?;
         let basis = SigmoidBasis::new(&law.basis_config(), nd)?;
@@ -469,7 +575,45 @@ impl CompositeCompensator {
             bd: u.tr_mul(&bd),
             c: c * &u,
         };
-        Self::from_discrete(law, basis, channel, ts, weight_bound)
+        let velocity = match (law.velocity_taps, velocity_model) {
+            (0, _) => None,
+            (_, None) => {
+                return Err(ConfigError::new(
+                    "law.velocity_taps",
+                    "velocity channels need a strut-velocity model (plant = \"qm\")",
+                )
+                .into());
+            }
+            (_, Some(model)) => {
+                if model.ninputs() != nd || model.noutputs() != nd {
+                    return Err(dim_err(
+                        "velocity model D",
+                        format!("{nd} x {nd}"),
+                        model.d(),
+                    ));
+                }
+                let disc = model.c2d(ts, Discretization::Zoh).map_err(|e| {
+                    ConfigError::new(
+                        "law.velocity_taps",
+                        format!("ZOH discretization of the strut-velocity model: {e}"),
+                    )
+                })?;
+                let (ad, bd, c, d) = disc.into_parts();
+                let n = ad.nrows();
+                Some(VelocityModel {
+                    ad,
+                    bd,
+                    c,
+                    d,
+                    x: DVector::zeros(n),
+                    x_next: DVector::zeros(n),
+                    out: DVector::zeros(nd),
+                })
+            }
+        };
+        let mut comp = Self::from_discrete(law, basis, channel, ts, weight_bound)?;
+        comp.velocity = velocity;
+        Ok(comp)
     }
 
     fn from_discrete(
@@ -511,6 +655,16 @@ impl CompositeCompensator {
                 }
             }
         }
+        if law.velocity_taps > 0 {
+            let spacing = if law.velocity_tap_spacing == 0 {
+                law.tap_spacing
+            } else {
+                law.velocity_tap_spacing
+            };
+            for c in 0..nd {
+                push(Feature::Velocity(c), law.velocity_taps, spacing);
+            }
+        }
         let n = offset + usize::from(law.bias);
         let nq = groups.len();
         let p = n * nu;
@@ -534,6 +688,23 @@ impl CompositeCompensator {
             groups,
             hist,
             channel,
+            velocity: None,
+            velocity_scale: law.velocity_scale,
+            channel_pole: if law.channel_cutoff_hz > 0.0 {
+                (-2.0 * std::f64::consts::PI * law.channel_cutoff_hz * ts).exp()
+            } else {
+                0.0
+            },
+            channel_lp: DMatrix::zeros(nq, 2),
+            error_filter: (law.error_cutoff_hz > 0.0).then(|| ErrorFilter {
+                pole: (-2.0 * std::f64::consts::PI * law.error_cutoff_hz * ts).exp(),
+                psi: DMatrix::zeros(ny, 2 * n * nu),
+                y0: DMatrix::zeros(ny, 2),
+                y: DMatrix::zeros(ny, 2),
+                psi_new: DMatrix::zeros(ny, 2 * n * nu),
+                y0_new: DMatrix::zeros(ny, 2),
+                y_new: DMatrix::zeros(ny, 2),
+            }),
             ts,
             gamma: law.gamma,
             l: law.l,
@@ -601,6 +772,7 @@ impl CompositeCompensator {
             }
             Feature::Rate(c) => self.shape_fn(rate(c)),
             Feature::AbsRate(c) => self.shape_fn(rate(c)).abs(),
+            Feature::Velocity(c) => self.velocity.as_ref().map_or(0.0, |v| v.out[c]),
         }
     }
 
@@ -643,9 +815,42 @@ impl CompositeCompensator {
             self.d_hist[(c, self.d_newest)] = dc;
         }
         self.newest = (self.newest + 1) % hist;
+        if let Some(mut vm) = self.velocity.take() {
+            // v[k] = C x + D d_k, then x+ = A x + B d_k; S0 and the low-pass per channel.
+            let nv = vm.x.len();
+            for c in 0..self.nd {
+                let mut v = 0.0;
+                for (i, xi) in vm.x.iter().enumerate() {
+                    v += vm.c[(c, i)] * xi;
+                }
+                for (i, di) in d.iter().enumerate() {
+                    v += vm.d[(c, i)] * di;
+                }
+                vm.out[c] = self.shape_fn(self.velocity_scale * v);
+            }
+            for r in 0..nv {
+                let mut v = 0.0;
+                for (i, xi) in vm.x.iter().enumerate() {
+                    v += vm.ad[(r, i)] * xi;
+                }
+                for (i, di) in d.iter().enumerate() {
+                    v += vm.bd[(r, i)] * di;
+                }
+                vm.x_next[r] = v;
+            }
+            std::mem::swap(&mut vm.x, &mut vm.x_next);
+            self.velocity = Some(vm);
+        }
         for q in 0..nq {
             let g = self.groups[q];
-            let v = self.feature_value(g.feature);
+            let mut v = self.feature_value(g.feature);
+            let p = self.channel_pole;
+            if p > 0.0 && !matches!(g.feature, Feature::Displacement(_)) {
+                // critically damped low-pass of the sign-like channels
+                self.channel_lp[(q, 0)] = p * self.channel_lp[(q, 0)] + (1.0 - p) * v;
+                self.channel_lp[(q, 1)] = p * self.channel_lp[(q, 1)] + (1.0 - p) * self.channel_lp[(q, 0)];
+                v = self.channel_lp[(q, 1)];
+            }
             self.phi0[q] = v;
             self.phi0_hist[(q, self.newest)] = v;
             for j in 0..g.taps {
@@ -691,6 +896,11 @@ impl CompositeCompensator {
         self.y.copy_from_slice(y);
         self.y0.copy_from(&self.y);
         self.y0 -= self.cz.column(block + nu);
+        if let Some(ef) = self.error_filter.as_mut() {
+            ErrorFilter::apply(ef.pole, &ef.psi, &mut ef.psi_new, self.psi.as_mut_slice());
+            ErrorFilter::apply(ef.pole, &ef.y0, &mut ef.y0_new, self.y0.as_mut_slice());
+            ErrorFilter::apply(ef.pole, &ef.y, &mut ef.y_new, self.y.as_mut_slice());
+        }
 
         // --- L, Q with sample k
         let p = n * nu;
@@ -746,6 +956,11 @@ impl CompositeCompensator {
         }
 
         // --- commit
+        if let Some(ef) = self.error_filter.as_mut() {
+            std::mem::swap(&mut ef.psi, &mut ef.psi_new);
+            std::mem::swap(&mut ef.y0, &mut ef.y0_new);
+            std::mem::swap(&mut ef.y, &mut ef.y_new);
+        }
         std::mem::swap(&mut self.w, &mut self.w_new);
         std::mem::swap(&mut self.l_mat, &mut self.l_new);
         std::mem::swap(&mut self.q_vec, &mut self.q_new);

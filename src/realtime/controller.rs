@@ -10,7 +10,7 @@ use crate::nn::{
     Compensator, CompositeCompensator, Divergence, LawConfig, NnCompensator, NnError, NnStatus,
     SigmoidBasis,
 };
-use crate::scenario::{ControllerKind, StateEstimate};
+use crate::scenario::{ConfigError, ControllerKind, PlantKind, StateEstimate};
 use crate::sim::setup::Setup;
 
 /// Failure to build a [`DssController`].
@@ -182,15 +182,27 @@ impl DssController {
         };
         let nn = match &law {
             None if kind == ControllerKind::LqrNnComposite => {
-                Some(Compensator::Composite(Box::new(CompositeCompensator::new(
-                    &sc.nn.composite,
-                    nd,
-                    &cl.a,
-                    &cl.b_u,
-                    &cl.c,
-                    sc.sample_time,
-                    sc.nn.weight_bound,
-                )?)))
+                // Velocity channels predict the strut velocity with the emulated QM model.
+                let velocity = match sc.plant {
+                    PlantKind::Qm if sc.nn.composite.velocity_taps > 0 => Some(
+                        sc.rig
+                            .strut_velocity_model()
+                            .map_err(|e| NnError::Config(ConfigError::new("rig", e.to_string())))?,
+                    ),
+                    _ => None,
+                };
+                Some(Compensator::Composite(Box::new(
+                    CompositeCompensator::with_velocity_model(
+                        &sc.nn.composite,
+                        nd,
+                        &cl.a,
+                        &cl.b_u,
+                        &cl.c,
+                        sc.sample_time,
+                        sc.nn.weight_bound,
+                        velocity.as_ref(),
+                    )?,
+                )))
             }
             None => None,
             Some(law) => {
