@@ -26,7 +26,15 @@ fn bench(c: &mut Criterion) {
     {
         law.rate_taps = t;
     }
-    let mut comp = CompositeCompensator::new(
+    // COMPOSITE_VELOCITY_TAPS=0: without the velocity channels
+    if let Some(t) = std::env::var("COMPOSITE_VELOCITY_TAPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        law.velocity_taps = t;
+    }
+    let velocity = sc.rig.strut_velocity_model().unwrap();
+    let mut comp = CompositeCompensator::with_velocity_model(
         &law,
         2,
         &cl.a,
@@ -34,6 +42,7 @@ fn bench(c: &mut Criterion) {
         &cl.c,
         sc.sample_time,
         sc.nn.weight_bound,
+        Some(&velocity),
     )
     .unwrap();
     let mut k = 0u64;

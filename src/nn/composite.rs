@@ -193,6 +193,11 @@ pub struct CompositeLaw {
     pub gamma: f64,
     /// Rate of the regularised Newton step on `M`, 1/s (>= 0).
     pub rate: f64,
+    /// Samples over which one Cholesky factorization of the Newton matrix is spread (>= 1):
+    /// the step then solves with a factor up to `2 newton_slices - 1` samples old, and its
+    /// cost per sample is about `1 / newton_slices` of a factorization plus two triangular
+    /// solves. 1 factors every sample.
+    pub newton_slices: usize,
     /// Forgetting rate of `L` and `Q`, 1/s (> 0).
     pub l: f64,
     /// Regularisation of the Newton step relative to `tr L` (>= 0).
@@ -218,14 +223,15 @@ impl Default for CompositeLaw {
             rate_tap_spacing: 0,
             rate_lag: 1,
             rate_abs: false,
-            velocity_taps: 0,
-            velocity_scale: 100.0,
-            velocity_tap_spacing: 0,
-            channel_cutoff_hz: 0.0,
-            error_cutoff_hz: 0.0,
+            velocity_taps: 2,
+            velocity_scale: 300.0,
+            velocity_tap_spacing: 20,
+            channel_cutoff_hz: 12.0,
+            error_cutoff_hz: 20.0,
             gamma: 1.0,
             rate: 50.0,
-            l: 3.0,
+            newton_slices: 1,
+            l: 4.0,
             delta: 1e-6,
             eps: 1e-12,
         }
@@ -264,6 +270,9 @@ impl CompositeLaw {
         if self.rate_lag == 0 {
             return Err(ConfigError::new("rate_lag", "must be >= 1, got 0"));
         }
+        if self.newton_slices == 0 {
+            return Err(ConfigError::new("newton_slices", "must be >= 1, got 0"));
+        }
         non_negative("gamma", self.gamma)?;
         non_negative("rate", self.rate)?;
         positive("l", self.l)?;
@@ -272,13 +281,14 @@ impl CompositeLaw {
     }
 }
 
-/// Solves `A x = b` for symmetric positive definite `A` (lower triangle used) in place:
-/// `A` becomes its Cholesky factor, `b` the solution. Column-oriented on the contiguous
-/// column-major storage; allocation-free. Returns false if `A` is not positive definite.
-fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
+/// Left-looking Cholesky factorization of columns `j0..j1` of the symmetric positive definite
+/// `A` (lower triangle used), in place, on the contiguous column-major storage: column `j`
+/// becomes column `j` of the factor once columns `0..j` are. Allocation-free. Returns false
+/// if a pivot is not positive (or NaN).
+fn cholesky_columns(a: &mut DMatrix<f64>, j0: usize, j1: usize) -> bool {
     let n = a.nrows();
     let s = a.as_mut_slice();
-    for j in 0..n {
+    for j in j0..j1 {
         // a[j.., j] -= sum_{k<j} a[j, k] a[j.., k]
         for k in 0..j {
             let ajk = s[j + k * n];
@@ -301,8 +311,16 @@ fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
             *v *= inv;
         }
     }
+    true
+}
+
+/// Solves `F F^T x = b` in place for the lower-triangular Cholesky factor `F` (column
+/// oriented, allocation-free).
+fn cholesky_solve_factored(f: &DMatrix<f64>, b: &mut DVector<f64>) {
+    let n = f.nrows();
+    let s = f.as_slice();
     let x = b.as_mut_slice();
-    // forward: L z = b (column-oriented)
+    // forward: F z = b
     for j in 0..n {
         let xj = x[j] / s[j + j * n];
         x[j] = xj;
@@ -310,7 +328,7 @@ fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
             x[i] -= s[i + j * n] * xj;
         }
     }
-    // backward: L^T x = z
+    // backward: F^T x = z
     for j in (0..n).rev() {
         let mut v = x[j];
         for i in (j + 1)..n {
@@ -318,7 +336,28 @@ fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
         }
         x[j] = v / s[j + j * n];
     }
-    true
+}
+
+/// Boundaries `0 = b_0 < ... < b_K = n` splitting the columns of an `n x n` left-looking
+/// Cholesky factorization into `K` slices of about equal work (column `j` costs about
+/// `(j + 1) (n - j)` multiply-adds).
+fn cholesky_slices(n: usize, k: usize) -> Vec<usize> {
+    let work = |j: usize| ((j + 1) * (n - j)) as f64;
+    let total: f64 = (0..n).map(work).sum();
+    let mut bounds = vec![0];
+    let mut acc = 0.0;
+    for j in 0..n {
+        acc += work(j);
+        let slice = bounds.len();
+        if slice < k && acc >= total * slice as f64 / k as f64 {
+            bounds.push(j + 1);
+        }
+    }
+    while bounds.len() < k {
+        bounds.push(n);
+    }
+    bounds.push(n);
+    bounds
 }
 
 /// The discrete filter `G_yu` used for the regressor, in real Schur coordinates: `A_d` is
@@ -381,8 +420,8 @@ struct ErrorFilter {
 }
 
 impl ErrorFilter {
-    /// Filters `x` (`ny x cols`) in place, from the states `s` into `s_new`.
-    fn apply(pole: f64, s: &DMatrix<f64>, s_new: &mut DMatrix<f64>, x: &mut [f64]) {
+    /// Filters `x` (`ny x cols`, column-major) into `out`, from the states `s` into `s_new`.
+    fn apply(pole: f64, s: &DMatrix<f64>, s_new: &mut DMatrix<f64>, x: &[f64], out: &mut [f64]) {
         let cols = s.ncols() / 2;
         let ny = s.nrows();
         for c in 0..cols {
@@ -392,9 +431,16 @@ impl ErrorFilter {
                 let s2 = pole * s[(r, cols + c)] + (1.0 - pole) * s1;
                 s_new[(r, c)] = s1;
                 s_new[(r, cols + c)] = s2;
-                x[c * ny + r] = s2;
+                out[c * ny + r] = s2;
             }
         }
+    }
+
+    /// Zero states.
+    fn reset(&mut self) {
+        self.psi.fill(0.0);
+        self.y0.fill(0.0);
+        self.y.fill(0.0);
     }
 }
 
@@ -480,6 +526,10 @@ pub struct CompositeCompensator {
     z_next: DMatrix<f64>,
     psi: DMatrix<f64>,
     psi_t: DMatrix<f64>,
+    /// `Psi`, `y0`, `y` as used for learning (low-passed when `error_cutoff_hz > 0`).
+    psi_l: DMatrix<f64>,
+    y0_l: DVector<f64>,
+    y_l: DVector<f64>,
     y: DVector<f64>,
     y0: DVector<f64>,
     uf: DVector<f64>,
@@ -487,7 +537,16 @@ pub struct CompositeCompensator {
     q_new: DVector<f64>,
     m: DVector<f64>,
     g: DVector<f64>,
-    chol: DMatrix<f64>,
+    /// Latest complete Cholesky factor of `L + (delta tr L + eps) I` (lower triangle).
+    fact: DMatrix<f64>,
+    fact_ready: bool,
+    /// Trace of the matrix `fact` factors, and of the one `fact_work` is factoring.
+    fact_trace: f64,
+    work_trace: f64,
+    /// Factorization in progress, one slice of columns per sample.
+    fact_work: DMatrix<f64>,
+    slices: Vec<usize>,
+    slice: usize,
     w_new: DVector<f64>,
 }
 
@@ -736,6 +795,9 @@ impl CompositeCompensator {
             z_next: DMatrix::zeros(nx, nz),
             psi: DMatrix::zeros(ny, p),
             psi_t: DMatrix::zeros(p, ny),
+            psi_l: DMatrix::zeros(ny, p),
+            y0_l: DVector::zeros(ny),
+            y_l: DVector::zeros(ny),
             y: DVector::zeros(ny),
             y0: DVector::zeros(ny),
             uf: DVector::zeros(nu),
@@ -743,7 +805,13 @@ impl CompositeCompensator {
             q_new: DVector::zeros(p),
             m: DVector::zeros(p),
             g: DVector::zeros(p),
-            chol: DMatrix::zeros(p, p),
+            fact: DMatrix::zeros(p, p),
+            fact_ready: false,
+            fact_trace: 0.0,
+            work_trace: 0.0,
+            fact_work: DMatrix::zeros(p, p),
+            slices: cholesky_slices(p, law.newton_slices.min(p).max(1)),
+            slice: 0,
             w_new: DVector::zeros(p),
         })
     }
@@ -896,17 +964,27 @@ impl CompositeCompensator {
         self.y.copy_from_slice(y);
         self.y0.copy_from(&self.y);
         self.y0 -= self.cz.column(block + nu);
+        // the learning signals: low-passed copies when error_cutoff_hz > 0
         if let Some(ef) = self.error_filter.as_mut() {
-            ErrorFilter::apply(ef.pole, &ef.psi, &mut ef.psi_new, self.psi.as_mut_slice());
-            ErrorFilter::apply(ef.pole, &ef.y0, &mut ef.y0_new, self.y0.as_mut_slice());
-            ErrorFilter::apply(ef.pole, &ef.y, &mut ef.y_new, self.y.as_mut_slice());
+            let (psi, y0, y) = (
+                self.psi_l.as_mut_slice(),
+                self.y0_l.as_mut_slice(),
+                self.y_l.as_mut_slice(),
+            );
+            ErrorFilter::apply(ef.pole, &ef.psi, &mut ef.psi_new, self.psi.as_slice(), psi);
+            ErrorFilter::apply(ef.pole, &ef.y0, &mut ef.y0_new, self.y0.as_slice(), y0);
+            ErrorFilter::apply(ef.pole, &ef.y, &mut ef.y_new, self.y.as_slice(), y);
+        } else {
+            self.psi_l.copy_from(&self.psi);
+            self.y0_l.copy_from(&self.y0);
+            self.y_l.copy_from(&self.y);
         }
 
         // --- L, Q with sample k
         let p = n * nu;
         // L+ = alpha L + beta Psi^T Psi as rank-one updates with the rows of Psi (exactly
         // symmetric: entry (a, b) and (b, a) are the same products)
-        self.psi_t.tr_copy_from(&self.psi);
+        self.psi_t.tr_copy_from(&self.psi_l);
         self.l_new.copy_from(&self.l_mat);
         for r in 0..ny {
             let col = self.psi_t.column(r);
@@ -915,12 +993,12 @@ impl CompositeCompensator {
         }
         self.q_new.copy_from(&self.q_vec);
         self.q_new
-            .gemv_tr(-self.beta, &self.psi, &self.y0, self.alpha);
+            .gemv_tr(-self.beta, &self.psi_l, &self.y0_l, self.alpha);
         let tr = self.l_new.trace();
 
         // --- weight update
         // gradient: g = Psi^T y
-        self.g.gemv_tr(1.0, &self.psi, &self.y, 0.0);
+        self.g.gemv_tr(1.0, &self.psi_l, &self.y_l, 0.0);
         self.w_new.copy_from(&self.w);
         let mu = self.ts * self.gamma / (self.eps + self.l * tr);
         self.w_new.axpy(-mu, &self.g, 1.0);
@@ -928,17 +1006,37 @@ impl CompositeCompensator {
         if self.kappa > 0.0 {
             self.m.copy_from(&self.q_new);
             self.m.gemv(1.0, &self.l_new, &self.w, -1.0);
-            self.chol.copy_from(&self.l_new);
+            // time-sliced factorization: a snapshot of L + reg I is factored over
+            // `newton_slices` samples; the solve uses the latest complete factor
             let reg = self.delta * tr + self.eps;
-            for i in 0..p {
-                self.chol[(i, i)] += reg;
+            if self.slice == 0 {
+                self.fact_work.copy_from(&self.l_new);
+                for i in 0..p {
+                    self.fact_work[(i, i)] += reg;
+                }
+                self.work_trace = tr + p as f64 * reg;
             }
-            if !cholesky_solve(&mut self.chol, &mut self.m) {
+            let (j0, j1) = (self.slices[self.slice], self.slices[self.slice + 1]);
+            if !cholesky_columns(&mut self.fact_work, j0, j1) {
                 return NnStatus::Diverged {
                     reason: Divergence::NonFiniteWeights,
                 };
             }
-            self.w_new.axpy(-self.kappa, &self.m, 1.0);
+            self.slice += 1;
+            if self.slice + 1 == self.slices.len() {
+                std::mem::swap(&mut self.fact, &mut self.fact_work);
+                self.fact_trace = self.work_trace;
+                self.fact_ready = true;
+                self.slice = 0;
+            }
+            if self.fact_ready {
+                // a stale factor is rescaled by the growth of the trace since its snapshot
+                // (the excitation level changes fast at the start and along a ramp), so
+                // that the step stays a fraction of the way to the least-squares solution
+                cholesky_solve_factored(&self.fact, &mut self.m);
+                let scale = self.fact_trace / (tr + p as f64 * reg);
+                self.w_new.axpy(-self.kappa * scale, &self.m, 1.0);
+            }
         }
         let norm = self.w_new.norm();
         if !norm.is_finite() {
@@ -1088,5 +1186,17 @@ impl CompositeCompensator {
         self.max_abs_uf = 0.0;
         self.steps = 0;
         self.phi.fill(0.0);
+        if let Some(vm) = self.velocity.as_mut() {
+            vm.x.fill(0.0);
+            vm.out.fill(0.0);
+        }
+        self.channel_lp.fill(0.0);
+        if let Some(ef) = self.error_filter.as_mut() {
+            ef.reset();
+        }
+        self.fact_ready = false;
+        self.slice = 0;
+        self.fact_trace = 0.0;
+        self.work_trace = 0.0;
     }
 }
