@@ -381,6 +381,16 @@ impl Scenario {
             .composite
             .validate()
             .map_err(|e| e.within("nn.composite"))?;
+        if self.plant == PlantKind::Tf
+            && self.nn.composite.velocity_taps > 0
+            && self.controllers.contains(&ControllerKind::LqrNnComposite)
+        {
+            return Err(ConfigError::new(
+                "nn.composite.velocity_taps",
+                "velocity channels predict the QM struts' velocity and need plant = \"qm\"; \
+                 set velocity_taps = 0 for a transfer-function plant",
+            ));
+        }
         positive("nn.weight_bound", self.nn.weight_bound)?;
         if let FChoice::Identity { gain } = self.nn.f {
             finite("nn.f.gain", gain)?;

@@ -36,15 +36,34 @@ fn composite_step_does_not_allocate() {
         Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml")).unwrap();
     let setup = Setup::new(&sc).unwrap();
     let cl = &setup.closed_loop;
-    let mut comp =
-        CompositeCompensator::new(&sc.nn.composite, 2, &cl.a, &cl.b_u, &cl.c, 1e-3, 1e3).unwrap();
-    let mut uf = [0.0; 2];
-    let before = ALLOCS.load(Ordering::SeqCst);
-    for k in 0..500 {
-        let t = k as f64 * 1e-3;
-        let d = [2e-3 * (30.0 * t).sin(), 2e-3 * (30.0 * t + 1.0).sin()];
-        let y = [1e-5 * (30.0 * t).cos(), 1e-5 * (30.0 * t).sin()];
-        assert_eq!(comp.step(&d, &y, &[], &mut uf), NnStatus::Ok);
+    // the default law: velocity channels (strut-velocity model), low-passed learning signals;
+    // and with the Newton factorization sliced over 3 samples
+    let velocity = sc.rig.strut_velocity_model().unwrap();
+    let sliced = dss_nn::nn::CompositeLaw {
+        newton_slices: 3,
+        ..sc.nn.composite.clone()
+    };
+    for law in [&sc.nn.composite, &sliced] {
+        let mut comp = CompositeCompensator::with_velocity_model(
+            law,
+            2,
+            &cl.a,
+            &cl.b_u,
+            &cl.c,
+            1e-3,
+            1e3,
+            Some(&velocity),
+        )
+        .unwrap();
+        let mut uf = [0.0; 2];
+        let before = ALLOCS.load(Ordering::SeqCst);
+        for k in 0..500 {
+            let t = k as f64 * 1e-3;
+            let d = [2e-3 * (30.0 * t).sin(), 2e-3 * (30.0 * t + 1.0).sin()];
+            let y = [1e-5 * (30.0 * t).cos(), 1e-5 * (30.0 * t).sin()];
+            assert_eq!(comp.step(&d, &y, &[], &mut uf), NnStatus::Ok);
+        }
+        assert_eq!(ALLOCS.load(Ordering::SeqCst) - before, 0);
+        assert!(comp.weight_vector().norm() > 0.0, "the law did not learn");
     }
-    assert_eq!(ALLOCS.load(Ordering::SeqCst) - before, 0);
 }

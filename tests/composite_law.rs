@@ -37,9 +37,21 @@ fn g_yu(setup: &Setup) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     (a, b, c)
 }
 
+/// The compensator as the controller builds it: with the scenario rig's strut-velocity model.
 fn build(setup: &Setup, law: &CompositeLaw) -> CompositeCompensator {
     let cl = &setup.closed_loop;
-    CompositeCompensator::new(law, 2, &cl.a, &cl.b_u, &cl.c, TS, 1e6).unwrap()
+    let velocity = setup.scenario.rig.strut_velocity_model().unwrap();
+    CompositeCompensator::with_velocity_model(
+        law,
+        2,
+        &cl.a,
+        &cl.b_u,
+        &cl.c,
+        TS,
+        1e6,
+        Some(&velocity),
+    )
+    .unwrap()
 }
 
 /// Psi[k] equals the output of an independent simulation of G_yu driven by e_i Phi_n (one
@@ -127,6 +139,8 @@ fn rate_channel_regressor_matches_independent_simulation() {
         rate_lag: 2,
         rate_scale: 30.0,
         rate_abs: true,
+        velocity_taps: 0,
+        channel_cutoff_hz: 0.0,
         ..CompositeLaw::default()
     };
     let mut comp = build(&setup, &law);
@@ -231,8 +245,8 @@ fn rate_parameters_are_validated() {
         rate_scale: 0.0,
         ..CompositeLaw::default()
     };
-    let comp = CompositeCompensator::new(&law, 2, &cl.a, &cl.b_u, &cl.c, TS, 1e6).unwrap();
-    assert_eq!(comp.n_basis(), 2 * 6 + 1);
+    let comp = build(&setup, &law);
+    assert_eq!(comp.n_basis(), 2 * (6 + 2) + 1);
 }
 
 /// With both gains zero the weights stay at zero, u_f = 0 and the closed loop is exactly
@@ -277,6 +291,7 @@ fn linear_basis_learns_model_inverse_feedforward() {
         tap_spacing: 25,
         delta: 0.0,
         rate_taps: 0,
+        velocity_taps: 0,
         ..CompositeLaw::default()
     };
     let mut comp = build(&setup, &law);

@@ -916,7 +916,8 @@ impl CompositeCompensator {
             if p > 0.0 && !matches!(g.feature, Feature::Displacement(_)) {
                 // critically damped low-pass of the sign-like channels
                 self.channel_lp[(q, 0)] = p * self.channel_lp[(q, 0)] + (1.0 - p) * v;
-                self.channel_lp[(q, 1)] = p * self.channel_lp[(q, 1)] + (1.0 - p) * self.channel_lp[(q, 0)];
+                self.channel_lp[(q, 1)] =
+                    p * self.channel_lp[(q, 1)] + (1.0 - p) * self.channel_lp[(q, 0)];
                 v = self.channel_lp[(q, 1)];
             }
             self.phi0[q] = v;
