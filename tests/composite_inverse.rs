@@ -24,18 +24,24 @@
 //!    composition of tests/sim_nominal.rs, which that test checks against the simulation to
 //!    1e-9): `G_d`, `G_f` from `d[k]`, `u_f[k]` to `y[k]`.
 //!
-//! Why the law must reach `H*_d` (not `H*`) and how close: at a constant-weight fixed point
-//! the Newton step gives `L w = Q`, i.e. the windowed `Psi^T (y0 + Psi w) = 0`; `y0 + Psi w
-//! = y` (the measured error) since `y0 = y - G_yu[u_f]` uses the same model `G_yu` as
-//! `Psi`. With one complex gain per output per frequency the system is square, so `y = 0` at
-//! both excitation frequencies: the real sampled loop's inverse, whatever the mismatch
+//! Why the law must reach `H*_d` (not `H*`): at a constant-weight fixed point the Newton
+//! step gives `L w = Q`, i.e. the windowed `Psi^T (y0 + Psi w) = 0`, and with constant
+//! weights `Psi w = G_yu[u_f]`, so `y0 + Psi w = y` (the measured error): `y0 = y -
+//! G_yu[u_f]` uses the same model `G_yu` as `Psi`, so the model cancels. With one complex
+//! gain per output per frequency the system is square, hence `y = 0` at both excitation
+//! frequencies: the fixed point is the real sampled loop's inverse, whatever the mismatch
 //! between the law's `G_yu` (ZOH of the continuous (12)) and the sampled-data channel.
-//! `delta` shifts no fixed point (it only slows the step). In the sinusoidal steady state the
-//! remaining error is convergence (`e^{-l t}` memory of the ramp, the `1/rate` lag), so the
-//! tolerance on `H*_d` is tight. `H*` differs from `H*_d` by the sampling: held `d`, `f`,
-//! `u` and the ZOH-discretized controller, each an `O(w ts / 2)` effect (0.022 rad at 7 Hz,
-//! 1 kHz); its tolerance is derived from that bound, and the measured `|H*_d - H*|` is
-//! checked to lie inside it (so the tolerance is not just loose).
+//! `delta` shifts no fixed point (it only slows the step). In the sinusoidal steady state
+//! after the ramp what remains is convergence (`e^{-l t}` memory of the ramp) and rounding,
+//! so the tolerance on `H*_d` is tight (first test). `H*` differs from `H*_d` by the
+//! sampling (held `u`, `d`, `f`, ZOH-discretized controller), an `O(ts)` effect: the second
+//! test shows the learned FIR tends to `H*` as `ts -> 0` at first order, with a third-order
+//! Richardson extrapolation matching `H*` to 1e-4.
+//!
+//! Measured (`cargo test --release --test composite_inverse -- --nocapture`): learned vs
+//! `H*_d` 2.7e-14 (3 Hz), 4.7e-14 (7 Hz); `u_f` vs `u_f*` 4.5e-14 relative RMS; ISE of the
+//! last 5 s 5.9e-34 against 1.2e-6 (LQR); gap to `H*` at 1 kHz 2.0 % (3 Hz) and 7.5 % (7 Hz),
+//! extrapolated to `ts = 0` 5.3e-6 and 2.7e-5. Both tests together run in about 1 s.
 
 use std::f64::consts::PI;
 use std::ops::AddAssign;
@@ -61,7 +67,9 @@ const PHASE: [f64; 2] = [0.3, -1.1];
 const RAMP: f64 = 1.0;
 const DURATION: f64 = 20.0;
 const TAPS: usize = 2;
-const SPACING: usize = 50;
+/// Tap spacing (s): 54 deg of phase at 3 Hz, 126 deg at 7 Hz between the two taps, so the
+/// 2x2 real system per output and frequency is well conditioned.
+const TAP_DELAY: f64 = 0.05;
 const SCALE: f64 = 400.0;
 
 /// `d_c(t) = A e(t) sin(w_c t + p_c)` with the raised-cosine ramp `e` over `[0, RAMP]`.
@@ -92,16 +100,18 @@ impl Excitation for TwoSines {
     }
 }
 
-fn setup() -> Setup {
+/// The nominal scenario at sample period `ts` with the linear-basis composite law.
+fn setup(ts: f64) -> Setup {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/nominal.toml");
     let mut sc = Scenario::load(&path).unwrap();
     assert_eq!(sc.sample_time, TS);
     assert_eq!(sc.plant, PlantKind::Qm);
+    sc.sample_time = ts;
     sc.nn.composite = CompositeLaw {
         shape: BasisShape::Linear,
         input_scale: SCALE,
         taps: TAPS,
-        tap_spacing: SPACING,
+        tap_spacing: spacing(ts),
         bias: false,
         rate_taps: 0,
         ..CompositeLaw::default()
@@ -109,15 +119,21 @@ fn setup() -> Setup {
     Setup::new(&sc).unwrap()
 }
 
-/// The loop of `run_controller` (src/sim/run.rs), written out so that the controller (and its
-/// learned weights) is still there at the end. Returns the controller and the `y`, `u_f`
-/// traces (checked against `run_controller`'s below).
+/// Tap spacing in samples at `ts`.
+fn spacing(ts: f64) -> usize {
+    (TAP_DELAY / ts).round() as usize
+}
+
+/// The loop of `run_controller` (src/sim/run.rs) written out, so that the controller (and
+/// its learned weights) is still there at the end. Returns the controller and the `y`, `u_f`
+/// traces (checked against `run_controller`'s by the caller).
 fn run_loop(
     setup: &Setup,
     truth: &mut dyn PhysicalSubstructure,
     signal: &dyn Excitation,
-) -> (DssController, [Vec<f64>; 2], [Vec<f64>; 2]) {
-    let n_samples = (signal.duration() / TS).round() as usize;
+) -> (DssController, Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    let ts = setup.scenario.sample_time;
+    let n_samples = (signal.duration() / ts).round() as usize;
     truth.reset();
     let mut ctrl = DssController::new(setup, ControllerKind::LqrNnComposite).unwrap();
     let mut numerical = setup.numerical.clone();
@@ -126,9 +142,9 @@ fn run_loop(
     let mut z1 = DVector::zeros(2);
     let (mut z2, mut f, mut y, mut u, mut uf) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
     let mut num_in = DVector::zeros(numerical.ninputs());
-    let (mut ys, mut ufs): ([Vec<f64>; 2], [Vec<f64>; 2]) = Default::default();
+    let (mut ys, mut ufs) = (vec![Vec::new(); 2], vec![Vec::new(); 2]);
     for k in 0..=n_samples {
-        signal.eval(k as f64 * TS, d.as_mut_slice());
+        signal.eval(k as f64 * ts, d.as_mut_slice());
         truth.measure(&mut z2, &mut f);
         numerical.output(&num_in, &mut z1);
         for i in 0..2 {
@@ -142,6 +158,7 @@ fn run_loop(
         if k == n_samples {
             break;
         }
+        // QM plant: the numerical substructure is driven by [d; f], f held.
         num_in.rows_mut(0, 2).copy_from(&d);
         num_in[2] = f[0];
         num_in[3] = f[1];
@@ -151,11 +168,44 @@ fn run_loop(
     (ctrl, ys, ufs)
 }
 
+/// One learning run in the real simulation at `ts`: the LQR-only and composite traces of
+/// `run_controller` and the composite law's final `W` (`2 TAPS x 2`).
+struct Learned {
+    lqr: Trace,
+    composite: Trace,
+    w: DMatrix<f64>,
+}
+
+fn learn(setup: &Setup) -> Learned {
+    let sc = &setup.scenario;
+    let mut truth = build_truth(sc, setup).unwrap();
+    let mut run = |kind| {
+        let r = run_controller(setup, kind, truth.as_mut(), &TwoSines, &mut Quiet).unwrap();
+        assert_eq!(r.status, RunStatus::Completed, "{kind:?}");
+        assert_eq!(
+            r.trace.len(),
+            (DURATION / sc.sample_time).round() as usize + 1
+        );
+        r.trace
+    };
+    let lqr = run(ControllerKind::Lqr);
+    let composite = run(ControllerKind::LqrNnComposite);
+    // The same loop written out here gives bit-identical traces, so its final weights are
+    // those of the simulation.
+    let (ctrl, ys, ufs) = run_loop(setup, truth.as_mut(), &TwoSines);
+    assert_eq!(composite.y, ys);
+    assert_eq!(composite.uf, ufs);
+    let w = ctrl.nn().and_then(|nn| nn.composite()).unwrap().weights();
+    assert_eq!(w.shape(), (2 * TAPS, 2));
+    Learned { lqr, composite, w }
+}
+
 /// The sampled-data loop as `X[k+1] = M X[k] + N_d d[k] + N_f u_f[k]`, `y[k] = H_y X[k]`,
 /// `X = [x_phys (6), u_prev (2), x_w (4), x_c]`, `u[k] = C_c x_c[k] + u_f[k]` (as in
 /// tests/sim_nominal.rs, from `QmParams::physical_linear`, `QmParams::wheels` and the
 /// discretized controller (39)).
 struct Composition {
+    ts: f64,
     m: DMatrix<f64>,
     n_d: DMatrix<f64>,
     n_f: DMatrix<f64>,
@@ -164,17 +214,19 @@ struct Composition {
 
 fn composition(setup: &Setup) -> Composition {
     let sc = &setup.scenario;
+    let ts = sc.sample_time;
     let (ap, bp, cp, dp) = sc.rig.physical_linear().unwrap().into_parts();
-    let (php, gap) = zoh_matrices(&ap, &bp, TS).unwrap();
+    let (php, gap) = zoh_matrices(&ap, &bp, ts).unwrap();
     let (aw, bw, cw, _) = sc.rig.wheels().unwrap().into_parts();
-    let (phw, gaw) = zoh_matrices(&aw, &bw, TS).unwrap();
+    let (phw, gaw) = zoh_matrices(&aw, &bw, ts).unwrap();
     let c = &setup.controller;
     let nc = c.a.nrows();
     let (ip, iu, iw, ic) = (0, 6, 8, 12);
     let nx = ic + nc;
+    // z2 = Cp[0..2] x_p; f = Cp[2..4] x_p + Dp[2..4] u_prev; z1 = Cw x_w; y = z1 - z2.
     let mut h_y = DMatrix::zeros(2, nx);
     let mut h_f = DMatrix::zeros(2, nx);
-    let mut h_u = DMatrix::zeros(2, nx);
+    let mut h_u = DMatrix::zeros(2, nx); // u without u_f
     h_y.view_mut((0, iw), (2, 4)).copy_from(&cw);
     h_y.view_mut((0, ip), (2, 6)).copy_from(&(-cp.rows(0, 2)));
     h_f.view_mut((0, ip), (2, 6)).copy_from(&cp.rows(2, 2));
@@ -196,7 +248,13 @@ fn composition(setup: &Setup) -> Composition {
     m.view_mut((ic, ic), (nc, nc)).add_assign(&c.a);
     m.view_mut((ic, 0), (nc, nx)).add_assign(&(&c.b_y * &h_y));
     n_d.view_mut((ic, 0), (nc, 2)).add_assign(&c.b_d);
-    Composition { m, n_d, n_f, h_y }
+    Composition {
+        ts,
+        m,
+        n_d,
+        n_f,
+        h_y,
+    }
 }
 
 fn complex(m: &DMatrix<f64>) -> DMatrix<C64> {
@@ -206,9 +264,8 @@ fn complex(m: &DMatrix<f64>) -> DMatrix<C64> {
 /// `H*_d(e^{j w ts}) = -G_f^{-1} G_d` of the composition.
 fn sampled_inverse(comp: &Composition, omega: f64) -> DMatrix<C64> {
     let n = comp.m.nrows();
-    let z = C64::from_polar(1.0, omega * TS);
-    let zi_m = DMatrix::<C64>::identity(n, n) * z - complex(&comp.m);
-    let lu = zi_m.lu();
+    let z = C64::from_polar(1.0, omega * comp.ts);
+    let lu = (DMatrix::<C64>::identity(n, n) * z - complex(&comp.m)).lu();
     let h = complex(&comp.h_y);
     let g_d = &h * lu.solve(&complex(&comp.n_d)).unwrap();
     let g_f = &h * lu.solve(&complex(&comp.n_f)).unwrap();
@@ -223,26 +280,34 @@ fn continuous_inverse(setup: &Setup, omega: f64) -> DMatrix<C64> {
     g_neg_uf.lu().solve(&g_yd).unwrap()
 }
 
-/// Column `c` of the learned FIR's response at `omega` (module docs).
-fn learned_column(w: &DMatrix<f64>, c: usize, omega: f64) -> [C64; 2] {
+/// Column `c` of a 2x2 matrix.
+fn column(h: &DMatrix<C64>, c: usize) -> [C64; 2] {
+    [h[(0, c)], h[(1, c)]]
+}
+
+/// Column `c` of the learned FIR's response at `omega` (module docs), taps `m` samples of
+/// `ts` apart.
+fn learned_column(w: &DMatrix<f64>, c: usize, omega: f64, ts: f64) -> [C64; 2] {
+    let m = spacing(ts);
     let mut h = [C64::new(0.0, 0.0); 2];
     for (i, hi) in h.iter_mut().enumerate() {
         for j in 0..TAPS {
-            let delay = C64::from_polar(1.0, -omega * (j * SPACING) as f64 * TS);
+            let delay = C64::from_polar(1.0, -omega * (j * m) as f64 * ts);
             *hi += delay * (SCALE * w[(c * TAPS + j, i)]);
         }
     }
     h
 }
 
-/// `|a - b| / |b|` over the two entries of a column.
-fn col_rel_err(a: &[C64; 2], b: &DMatrix<C64>, c: usize) -> f64 {
-    let num = ((a[0] - b[(0, c)]).norm_sqr() + (a[1] - b[(1, c)]).norm_sqr()).sqrt();
-    let den = (b[(0, c)].norm_sqr() + b[(1, c)].norm_sqr()).sqrt();
+/// `||a - b|| / ||b||` of two columns.
+fn rel_err(a: &[C64; 2], b: &[C64; 2]) -> f64 {
+    let num = ((a[0] - b[0]).norm_sqr() + (a[1] - b[1]).norm_sqr()).sqrt();
+    let den = (b[0].norm_sqr() + b[1].norm_sqr()).sqrt();
     num / den
 }
 
-/// Steady-state `u_f*[k] = sum_c Im(H[:, c] A e^{j (w_c t_k + p_c)})` for `t_k >= RAMP`.
+/// Steady-state `u_f*(t) = sum_c Im(H_c[:, c] A e^{j (w_c t + p_c)})` (`t >= RAMP`), `H_c`
+/// the inverse at `w_c`.
 fn steady_uf(h: &[DMatrix<C64>; 2], t: f64) -> [f64; 2] {
     let mut out = [0.0; 2];
     for (c, hc) in h.iter().enumerate() {
@@ -254,100 +319,145 @@ fn steady_uf(h: &[DMatrix<C64>; 2], t: f64) -> [f64; 2] {
     out
 }
 
-fn end_ise(y: &[Vec<f64>], from: usize) -> f64 {
-    y.iter().map(|yi| ise(&yi[from..], TS)).sum()
-}
-
-#[test]
-fn linear_basis_in_sampled_loop_learns_model_inverse_feedforward() {
-    let setup = setup();
-    let sc = &setup.scenario;
-    let signal = TwoSines;
-    let mut truth = build_truth(sc, &setup).unwrap();
-
-    // The real simulation, LQR alone and with the composite law.
-    let lqr = run_controller(
-        &setup,
-        ControllerKind::Lqr,
-        truth.as_mut(),
-        &signal,
-        &mut Quiet,
-    )
-    .unwrap();
-    let comp_run = run_controller(
-        &setup,
-        ControllerKind::LqrNnComposite,
-        truth.as_mut(),
-        &signal,
-        &mut Quiet,
-    )
-    .unwrap();
-    assert_eq!(lqr.status, RunStatus::Completed);
-    assert_eq!(comp_run.status, RunStatus::Completed);
-    let n = comp_run.trace.len();
-    assert_eq!(n, 20_001);
-
-    // The same loop written out here: bit-identical traces, so its final weights are those
-    // of the simulation above.
-    let (ctrl, ys, ufs) = run_loop(&setup, truth.as_mut(), &signal);
-    let trace: &Trace = &comp_run.trace;
-    assert_eq!(trace.y, ys.to_vec());
-    assert_eq!(trace.uf, ufs.to_vec());
-    let law = ctrl.nn().and_then(|nn| nn.composite()).unwrap();
-    let w = law.weights();
-    assert_eq!(w.shape(), (2 * TAPS, 2));
-
-    let comp = composition(&setup);
-    let h_d = [
-        sampled_inverse(&comp, TwoSines::omega(0)),
-        sampled_inverse(&comp, TwoSines::omega(1)),
-    ];
-    let h_c = [
-        continuous_inverse(&setup, TwoSines::omega(0)),
-        continuous_inverse(&setup, TwoSines::omega(1)),
-    ];
-    for c in 0..2 {
-        let omega = TwoSines::omega(c);
-        let h_w = learned_column(&w, c, omega);
-        let e_d = col_rel_err(&h_w, &h_d[c], c);
-        let e_c = col_rel_err(&h_w, &h_c[c], c);
-        let ref_gap = {
-            let col: [C64; 2] = [h_d[c][(0, c)], h_d[c][(1, c)]];
-            col_rel_err(&col, &h_c[c], c)
-        };
-        eprintln!(
-            "channel {c} ({} Hz): learned {h_w:?}\n  H*_d {:?} {:?}\n  H* {:?} {:?}\n  err vs H*_d {e_d:e}, vs H* {e_c:e}, |H*_d - H*|/|H*| {ref_gap:e}",
-            FREQ_HZ[c],
-            h_d[c][(0, c)],
-            h_d[c][(1, c)],
-            h_c[c][(0, c)],
-            h_c[c][(1, c)]
-        );
-    }
-
-    // u_f over the last second against the steady-state u_f* of H*_d and H*.
-    let from = n - 1000;
-    let (mut e2_d, mut e2_c, mut r2) = (0.0, 0.0, 0.0);
-    for k in from..n {
-        let t = trace.t[k];
-        let ud = steady_uf(&h_d, t);
-        let uc = steady_uf(&h_c, t);
-        for i in 0..2 {
-            let v = trace.uf[i][k];
-            e2_d += (v - ud[i]).powi(2);
-            e2_c += (v - uc[i]).powi(2);
-            r2 += ud[i] * ud[i];
+/// Relative RMS of `u_f - u_f*` over samples `from..` of a trace.
+fn uf_rel_rms(trace: &Trace, h: &[DMatrix<C64>; 2], from: usize) -> f64 {
+    let (mut e2, mut r2) = (0.0, 0.0);
+    for k in from..trace.len() {
+        let want = steady_uf(h, trace.t[k]);
+        for (i, wi) in want.iter().enumerate() {
+            e2 += (trace.uf[i][k] - wi).powi(2);
+            r2 += wi * wi;
         }
     }
-    let rel_d = (e2_d / r2).sqrt();
-    let rel_c = (e2_c / r2).sqrt();
-    eprintln!("u_f rel RMS vs H*_d {rel_d:e}, vs H* {rel_c:e}");
+    (e2 / r2).sqrt()
+}
 
-    let from5 = n - 5000;
-    let ise_lqr = end_ise(&lqr.trace.y, from5);
-    let ise_comp = end_ise(&trace.y, from5);
-    eprintln!(
-        "ISE last 5 s: lqr {ise_lqr:e}, composite {ise_comp:e}, ratio {:e}",
-        ise_lqr / ise_comp
+/// ISE of `y` summed over the channels, samples `from..`.
+fn end_ise(y: &[Vec<f64>], from: usize, ts: f64) -> f64 {
+    y.iter().map(|yi| ise(&yi[from..], ts)).sum()
+}
+
+/// Main check at the scenario's 1 kHz: in the real sampled loop the learned FIR equals the
+/// sampled-data inverse `H*_d` at both excitation frequencies, `u_f` over the last second is
+/// the steady-state `u_f*`, and the DSS error vanishes (ISE of the last 5 s against LQR).
+///
+/// Tolerances: `H*_d` and `u_f*` 1e-9 relative. After the 1 s ramp the excitation is two
+/// pure sinusoids, the law's memory of the ramp decays as `e^{-l t}` (`l = 3 /s`: 1e-25
+/// after 19 s) and its Newton step relaxes with `rate = 50 /s`, so what is left is rounding
+/// (measured 5e-14); 1e-9 leaves a margin of 1e4 for other platforms' rounding. ISE: with
+/// `y = 0` in steady state the composite ISE is rounding-level (measured 6e-34 m^2 s against
+/// 1.2e-6 for LQR); asserted at <= 1e-12 of LQR's.
+#[test]
+fn linear_basis_in_sampled_loop_learns_sampled_data_inverse() {
+    let setup = setup(TS);
+    let learned = learn(&setup);
+    let comp = composition(&setup);
+    let h_d = [0, 1].map(|c| sampled_inverse(&comp, TwoSines::omega(c)));
+    for (c, hd) in h_d.iter().enumerate() {
+        let h_w = learned_column(&learned.w, c, TwoSines::omega(c), TS);
+        let err = rel_err(&h_w, &column(hd, c));
+        eprintln!(
+            "{} Hz: learned {h_w:?}, H*_d {:?}, rel err {err:e}",
+            FREQ_HZ[c],
+            column(hd, c)
+        );
+        assert!(
+            err <= 1e-9,
+            "channel {c} ({} Hz): learned FIR {h_w:?} vs H*_d {:?}: rel err {err:e}",
+            FREQ_HZ[c],
+            column(hd, c)
+        );
+        // not trivially small: the feedforward is O(0.4) (u_f per unit s d)
+        assert!(h_w[c].norm() > 0.3, "{h_w:?}");
+    }
+
+    let n = learned.composite.len();
+    let rel = uf_rel_rms(&learned.composite, &h_d, n - 1000);
+    eprintln!("u_f last second vs u_f*(H*_d): rel RMS {rel:e}");
+    assert!(rel <= 1e-9, "u_f vs steady-state u_f*: rel RMS {rel:e}");
+
+    let from = n - 5000;
+    let ise_lqr = end_ise(&learned.lqr.y, from, TS);
+    let ise_comp = end_ise(&learned.composite.y, from, TS);
+    eprintln!("ISE last 5 s: lqr {ise_lqr:e}, composite {ise_comp:e}");
+    assert!(ise_lqr > 1e-7, "LQR error not trivially small: {ise_lqr:e}");
+    assert!(
+        ise_comp <= 1e-12 * ise_lqr,
+        "ISE last 5 s: composite {ise_comp:e} vs lqr {ise_lqr:e}"
     );
+}
+
+/// Against the continuous model inverse `H*` of (12): the learned FIR differs from it by the
+/// sampling alone, a smooth function of `ts` that vanishes at `ts = 0`. Learning runs in the
+/// real simulation at 1, 2 and 4 kHz (same tap delay in seconds):
+///
+/// - at every rate the learned FIR is the sampled-data inverse `H*_d(ts)` (1e-9, as above);
+/// - the gap `|H_w - H*| / |H*|` is first order in `ts`: each halving of `ts` halves it
+///   (ratio within 2 +- 0.25; measured 2.19, 2.09 at 3 Hz and 2.06, 2.03 at 7 Hz). A limit
+///   other than `H*` would leave a constant gap (ratio -> 1);
+/// - the three-point Richardson extrapolation `(H_w(ts) - 6 H_w(ts/2) + 8 H_w(ts/4)) / 3` to
+///   `ts = 0` matches `H*` to 1e-4 relative (measured 5.3e-6 at 3 Hz, 2.7e-5 at 7 Hz, against
+///   gaps of 2.0 % and 7.5 % at 1 kHz, and 5.0e-4 / 1.1e-3 for the two-point extrapolation
+///   of the finest pair, which cancels the `ts` term only): it passes only if the `ts` and
+///   `ts^2` terms cancel, i.e. if the limit is `H*`.
+///
+/// At 1 kHz the gap (2.0 % at 3 Hz, 7.5 % at 7 Hz) is 2.1 and 3.4 times the half-sample
+/// phase `w ts / 2` of a single ZOH: `u`, `d` (into the wheels and the controller) and `f`
+/// (into the wheels) are all held, and the controller (39) is a ZOH discretization.
+#[test]
+fn learned_feedforward_converges_to_continuous_inverse_as_ts_shrinks() {
+    let tss = [TS, TS / 2.0, TS / 4.0];
+    let runs = tss.map(|ts| {
+        let setup = setup(ts);
+        let l = learn(&setup);
+        (setup, l)
+    });
+    for (c, hz) in FREQ_HZ.iter().enumerate() {
+        let omega = TwoSines::omega(c);
+        let h_c = column(&continuous_inverse(&runs[0].0, omega), c);
+        let mut h_w = Vec::new();
+        for ((setup, l), ts) in runs.iter().zip(tss) {
+            let h = learned_column(&l.w, c, omega, ts);
+            let hd = column(&sampled_inverse(&composition(setup), omega), c);
+            let err = rel_err(&h, &hd);
+            assert!(
+                err <= 1e-9,
+                "{} Hz, ts {ts:e}: learned vs H*_d rel err {err:e}",
+                hz
+            );
+            h_w.push(h);
+        }
+        let gaps: Vec<f64> = h_w.iter().map(|h| rel_err(h, &h_c)).collect();
+        let comb =
+            |a: [f64; 3]| [0, 1].map(|i| h_w[0][i] * a[0] + h_w[1][i] * a[1] + h_w[2][i] * a[2]);
+        let r2 = rel_err(&comb([0.0, -1.0, 2.0]), &h_c);
+        let r3 = rel_err(&comb([1.0 / 3.0, -2.0, 8.0 / 3.0]), &h_c);
+        eprintln!(
+            "{} Hz: gap to H* {gaps:?}, halving ratios {:.4} {:.4}; 2-point extrapolation {r2:e}, 3-point {r3:e}",
+            hz,
+            gaps[0] / gaps[1],
+            gaps[1] / gaps[2],
+        );
+        assert!(
+            gaps[0] > 0.01,
+            "{} Hz: the 1 kHz gap {:e} is resolved",
+            hz,
+            gaps[0]
+        );
+        for k in 0..2 {
+            let ratio = gaps[k] / gaps[k + 1];
+            assert!(
+                (ratio - 2.0).abs() <= 0.25,
+                "{} Hz: gap ratio {ratio} at ts {:e} -> {:e} (gaps {gaps:?})",
+                hz,
+                tss[k],
+                tss[k + 1]
+            );
+        }
+        assert!(
+            r3 <= 1e-4,
+            "{} Hz: extrapolated to ts = 0, rel err to H* {r3:e} (gaps {gaps:?})",
+            hz
+        );
+    }
 }
