@@ -114,6 +114,7 @@ fn setup(ts: f64) -> Setup {
         tap_spacing: spacing(ts),
         bias: false,
         rate_taps: 0,
+        velocity_taps: 0,
         ..CompositeLaw::default()
     };
     Setup::new(&sc).unwrap()
