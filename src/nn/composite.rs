@@ -285,20 +285,37 @@ impl CompositeLaw {
 /// `A` (lower triangle used), in place, on the contiguous column-major storage: column `j`
 /// becomes column `j` of the factor once columns `0..j` are. Allocation-free. Returns false
 /// if a pivot is not positive (or NaN).
+#[inline(always)]
 fn cholesky_columns(a: &mut DMatrix<f64>, j0: usize, j1: usize) -> bool {
     let n = a.nrows();
     let s = a.as_mut_slice();
     for j in j0..j1 {
-        // a[j.., j] -= sum_{k<j} a[j, k] a[j.., k]
-        for k in 0..j {
-            let ajk = s[j + k * n];
-            if ajk != 0.0 {
-                let (head, tail) = s.split_at_mut(j * n);
-                let src = &head[k * n + j..k * n + n];
-                for (dst, v) in tail[j..n].iter_mut().zip(src) {
-                    *dst -= ajk * v;
-                }
+        // a[j.., j] -= sum_{k<j} a[j, k] a[j.., k], four columns k per pass over a[j.., j]
+        let (head, tail) = s.split_at_mut(j * n);
+        let dst = &mut tail[j..n];
+        let mut k = 0;
+        while k + 4 <= j {
+            let c = [
+                head[j + k * n],
+                head[j + (k + 1) * n],
+                head[j + (k + 2) * n],
+                head[j + (k + 3) * n],
+            ];
+            let s0 = &head[k * n + j..k * n + n];
+            let s1 = &head[(k + 1) * n + j..(k + 1) * n + n];
+            let s2 = &head[(k + 2) * n + j..(k + 2) * n + n];
+            let s3 = &head[(k + 3) * n + j..(k + 3) * n + n];
+            for ((((d, a0), a1), a2), a3) in dst.iter_mut().zip(s0).zip(s1).zip(s2).zip(s3) {
+                *d -= c[0] * a0 + c[1] * a1 + c[2] * a2 + c[3] * a3;
             }
+            k += 4;
+        }
+        while k < j {
+            let c = head[j + k * n];
+            for (d, a) in dst.iter_mut().zip(&head[k * n + j..k * n + n]) {
+                *d -= c * a;
+            }
+            k += 1;
         }
         let d = s[j + j * n];
         if d.is_nan() || d <= 0.0 {
@@ -316,6 +333,7 @@ fn cholesky_columns(a: &mut DMatrix<f64>, j0: usize, j1: usize) -> bool {
 
 /// Solves `F F^T x = b` in place for the lower-triangular Cholesky factor `F` (column
 /// oriented, allocation-free).
+#[inline(always)]
 fn cholesky_solve_factored(f: &DMatrix<f64>, b: &mut DVector<f64>) {
     let n = f.nrows();
     let s = f.as_slice();
@@ -372,6 +390,7 @@ struct Channel {
 
 impl Channel {
     /// `out = A_d z` column by column, using the quasi-triangular structure.
+    #[inline(always)]
     fn advance(&self, z: &DMatrix<f64>, out: &mut DMatrix<f64>) {
         let nx = self.ad.nrows();
         let a = self.ad.as_slice();
@@ -421,6 +440,7 @@ struct ErrorFilter {
 
 impl ErrorFilter {
     /// Filters `x` (`ny x cols`, column-major) into `out`, from the states `s` into `s_new`.
+    #[inline(always)]
     fn apply(pole: f64, s: &DMatrix<f64>, s_new: &mut DMatrix<f64>, x: &[f64], out: &mut [f64]) {
         let cols = s.ncols() / 2;
         let ny = s.nrows();
@@ -851,7 +871,26 @@ impl CompositeCompensator {
     /// a rejected update (non-finite or `||W||_F > weight_bound`) `uf` keeps this sample's
     /// output and everything but the excitation and basis histories stays as before the
     /// call.
-    pub fn step(&mut self, d: &[f64], y: &[f64], _x: &[f64], uf: &mut [f64]) -> NnStatus {
+    pub fn step(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU supports AVX, the only feature `step_avx` is compiled for.
+            return unsafe { self.step_avx(d, y, x, uf) };
+        }
+        self.step_body(d, y, x, uf)
+    }
+
+    /// [`step`](Self::step) compiled for AVX (4 lanes instead of SSE2's 2; no FMA, so the
+    /// roundings are those of the baseline build).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn step_avx(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
+        self.step_body(d, y, x, uf)
+    }
+
+    /// The body of [`step`](Self::step), for the baseline target.
+    #[inline(always)]
+    fn step_body(&mut self, d: &[f64], y: &[f64], _x: &[f64], uf: &mut [f64]) -> NnStatus {
         for (what, got, expected) in [
             ("d", d.len(), self.nd),
             ("y", y.len(), self.ny),
@@ -983,14 +1022,14 @@ impl CompositeCompensator {
 
         // --- L, Q with sample k
         let p = n * nu;
-        // L+ = alpha L + beta Psi^T Psi as rank-one updates with the rows of Psi (exactly
-        // symmetric: entry (a, b) and (b, a) are the same products)
+        // L+ = alpha L + beta Psi^T Psi as rank-one updates with the rows of Psi, on the
+        // lower triangle only (all that the Newton step and the monitor read)
         self.psi_t.tr_copy_from(&self.psi_l);
         self.l_new.copy_from(&self.l_mat);
         for r in 0..ny {
             let col = self.psi_t.column(r);
             self.l_new
-                .ger(self.beta, &col, &col, if r == 0 { self.alpha } else { 1.0 });
+                .syger(self.beta, &col, &col, if r == 0 { self.alpha } else { 1.0 });
         }
         self.q_new.copy_from(&self.q_vec);
         self.q_new
@@ -1006,7 +1045,7 @@ impl CompositeCompensator {
         // Newton: (L + (delta tr L + eps) I) s = M = L w - Q
         if self.kappa > 0.0 {
             self.m.copy_from(&self.q_new);
-            self.m.gemv(1.0, &self.l_new, &self.w, -1.0);
+            self.m.sygemv(1.0, &self.l_new, &self.w, -1.0);
             // time-sliced factorization: a snapshot of L + reg I is factored over
             // `newton_slices` samples; the solve uses the latest complete factor
             let reg = self.delta * tr + self.eps;
@@ -1130,9 +1169,13 @@ impl CompositeCompensator {
         &self.y0
     }
 
-    /// The windowed information matrix `L` (`N nu` square).
-    pub fn l_matrix(&self) -> &DMatrix<f64> {
-        &self.l_mat
+    /// The windowed information matrix `L` (`N nu` square; allocates: only its lower
+    /// triangle is stored).
+    pub fn l_matrix(&self) -> DMatrix<f64> {
+        // only the lower triangle is kept up to date
+        let mut l = self.l_mat.clone();
+        l.fill_upper_triangle_with_lower_triangle();
+        l
     }
 
     /// The windowed vector `Q` (`N nu`).
@@ -1158,8 +1201,7 @@ impl CompositeCompensator {
     /// Health indicators; the smallest eigenvalue of `L` is computed here (allocates).
     pub fn monitor(&self) -> NnMonitor {
         let min_eig = self
-            .l_mat
-            .clone()
+            .l_matrix()
             .symmetric_eigenvalues()
             .iter()
             .copied()
