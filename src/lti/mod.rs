@@ -6,11 +6,13 @@
 //! - [`minreal`]: removal of uncontrollable / unobservable parts.
 //! - [`discretize`]: zero-order hold (augmented matrix exponential) and Tustin.
 //! - [`lyapunov`]: Sylvester and Lyapunov equations (Bartels-Stewart).
+//! - [`balred`]: Hankel singular values and square-root balanced truncation.
 //! - [`riccati`]: continuous algebraic Riccati equation, `lqr`, `lqe`.
 //!
 //! Conventions: frequencies in rad/s; polynomial coefficients highest power first (as
 //! MATLAB and python-control); matrices are `nalgebra::DMatrix<f64>`.
 
+pub mod balred;
 pub mod discretize;
 pub(crate) mod error;
 pub(crate) mod kernel;
