@@ -61,10 +61,7 @@ fn gramians(sys: &StateSpace) -> (DMatrix<f64>, DMatrix<f64>) {
     let bbt = b * b.transpose();
     let ctc = c.transpose() * c;
     match sys.time() {
-        TimeBase::Continuous => (
-            lyap(a, &bbt).unwrap(),
-            lyap(&a.transpose(), &ctc).unwrap(),
-        ),
+        TimeBase::Continuous => (lyap(a, &bbt).unwrap(), lyap(&a.transpose(), &ctc).unwrap()),
         TimeBase::Discrete { .. } => (
             dlyap(a, &bbt).unwrap(),
             dlyap(&a.transpose(), &ctc).unwrap(),
@@ -145,7 +142,11 @@ fn first_order_continuous_closed_form() {
         let hsv = hsvd(&sys).unwrap();
         let want = (b * c).abs() / (2.0 * a);
         let rel = (hsv[0] - want).abs() / want;
-        assert!(rel <= 1e-14, "a = {a}: hsv {} vs {want}, rel {rel:e}", hsv[0]);
+        assert!(
+            rel <= 1e-14,
+            "a = {a}: hsv {} vs {want}, rel {rel:e}",
+            hsv[0]
+        );
         let red = balred(&sys, 1).unwrap();
         let (wc, wo) = gramians(&red.sys);
         assert!((wc[(0, 0)] - want).abs() <= 1e-12 * want, "Wc {wc}");
@@ -195,19 +196,27 @@ fn first_order_discrete_closed_form() {
         let hsv = hsvd(&sys).unwrap();
         let want = (b * c).abs() / (1.0 - a * a);
         let rel = (hsv[0] - want).abs() / want;
-        assert!(rel <= 1e-12, "a = {a}: hsv {} vs {want}, rel {rel:e}", hsv[0]);
+        assert!(
+            rel <= 1e-12,
+            "a = {a}: hsv {} vs {want}, rel {rel:e}",
+            hsv[0]
+        );
     }
 }
 
-/// Gramians of the order-r balanced truncation are diag(hsv_1..r) (and of r = n the full
-/// balanced realization).
+/// Gramians of the order-r continuous balanced truncation are diag(hsv_1..r); for discrete
+/// systems only the full-order balanced realization (r = n) has this property.
 #[test]
 fn balanced_realization_has_equal_diagonal_gramians() {
     let mut rng = StdRng::seed_from_u64(0xba1a);
     let mut worst: f64 = 0.0;
     for time in [TimeBase::Continuous, TimeBase::Discrete { ts: TS }] {
         let sys = random_sys(&mut rng, 7, 2, 3, time);
-        for r in [7, 4, 2] {
+        let orders: &[usize] = match time {
+            TimeBase::Continuous => &[7, 4, 2],
+            TimeBase::Discrete { .. } => &[7],
+        };
+        for &r in orders {
             let red = balred(&sys, r).unwrap();
             assert_eq!(red.sys.nstates(), r);
             assert_eq!(red.sys.d(), sys.d());
@@ -263,7 +272,8 @@ fn add_hidden_mode(rng: &mut StdRng, sys: &StateSpace, uncontrollable: bool) -> 
         // x_{n} is driven by nobody, but feeds the other states and the output.
         let col = randn(rng, n, 1);
         a.view_mut((0, n), (n, 1)).copy_from(&col);
-        c.column_mut(n).copy_from(&randn(rng, sys.noutputs(), 1).column(0));
+        c.column_mut(n)
+            .copy_from(&randn(rng, sys.noutputs(), 1).column(0));
     } else {
         // x_{n} is driven by the states and the input, but nobody sees it.
         let row = randn(rng, 1, n);
@@ -306,7 +316,9 @@ fn hidden_mode_adds_zero_hsv_and_truncation_removes_it() {
                  extra hsv / hsv[0] = {zero:e}, truncated freq resp rel err {err:e}"
             );
             assert!(rel <= 1e-9, "kept HSVs changed by {rel:e}");
-            assert!(zero <= 1e-6, "extra HSV {zero:e} of hsv[0] is not ~0");
+            assert!(zero <= 1e-15, "extra HSV {zero:e} of hsv[0] is not ~0");
+            // Keeping the zero HSV is refused.
+            assert!(matches!(balred(&big, 7), Err(LtiError::Dimension { .. })));
             assert!(err <= 1e-9, "truncated response differs by {err:e}");
         }
     }
@@ -331,9 +343,23 @@ fn check_error_bound(time: TimeBase, seed: u64) {
             TimeBase::Discrete { ts } => linspace(0.0, std::f64::consts::PI / ts, 3000),
         };
         let hsv = hsvd(&sys).unwrap();
-        for r in [1, n / 4, n / 2, n - 2] {
+        // Orders whose bound is at least 1e-6 hsv[0], so that the rounding of G - G_r on the
+        // grid (~1e-15 ||G||) is negligible against the 1e-9 relative slack: 1, n/4, n/2 and
+        // the largest such order.
+        let r_max = (1..n)
+            .rev()
+            .find(|&r| 2.0 * hsv.iter().skip(r).sum::<f64>() >= 1e-6 * hsv[0])
+            .unwrap();
+        let mut orders = vec![1, n / 4, n / 2, r_max, n - 1];
+        orders.retain(|&r| r <= r_max || (r == n - 1 && hsv[r] >= 1e-6 * hsv[0]));
+        orders.dedup();
+        println!("{time} n = {n}: orders {orders:?}");
+        for r in orders {
             let red = balred(&sys, r).unwrap();
-            assert!(red.sys.is_stable().unwrap(), "{time} n = {n} r = {r}: unstable");
+            assert!(
+                red.sys.is_stable().unwrap(),
+                "{time} n = {n} r = {r}: unstable"
+            );
             let bound = 2.0 * hsv.iter().skip(r).sum::<f64>();
             assert!((red.error_bound - bound).abs() <= 1e-14 * bound);
             let (coarse, _) = grid_err(&sys, &red.sys, &grid);
@@ -350,6 +376,18 @@ fn check_error_bound(time: TimeBase, seed: u64) {
                 "{time} n = {n} r = {r}: estimate {est:e} < hsv[r+1] {:e}",
                 hsv[r]
             );
+            println!(
+                "  r = {r}: est/bound {:.6}, est/hsv_(r+1) {:.4}",
+                est / bound,
+                est / hsv[r]
+            );
+            if time == TimeBase::Continuous && r == n - 1 {
+                // Glover (1984): discarding only sigma_n (simple) gives exactly 2 sigma_n.
+                assert!(
+                    (est / bound - 1.0).abs() <= 1e-6,
+                    "n = {n}: ||G - G_(n-1)|| {est:e} vs 2 hsv_n {bound:e}"
+                );
+            }
             ratios_hi.push(est / bound);
             ratios_lo.push(est / hsv[r]);
         }
@@ -432,16 +470,25 @@ fn golden_hsv_scipy() {
             .collect();
         let hsv = hsvd(&sys).unwrap();
         assert_eq!(hsv.len(), want.len());
+        // Tolerance 1e-8 sigma_i + 4 eps sigma_1^2 / sigma_i: 1e-8 relative wherever the
+        // problem allows it, plus the conditioning of sigma_i as a function of the Gramians
+        // (errors eps ||W|| perturb sigma_i^2 by ~eps sigma_1^2), which binds only below
+        // ~1e-4 sigma_1 and which the scipy reference has as well (module docs, "Accuracy").
         let mut worst: f64 = 0.0;
         for (i, (&h, &w)) in hsv.iter().zip(&want).enumerate() {
             let rel = (h - w).abs() / w;
             println!("{} hsv[{i}] = {h:e} want {w:e} rel {rel:e}", cs["name"]);
             if w > 1e-10 * want[0] {
-                worst = worst.max(rel);
-                assert!(rel <= 1e-8, "{}: hsv[{i}] {h:e} vs {w:e}", cs["name"]);
+                let tol = 1e-8 * w + 4.0 * f64::EPSILON * want[0] * want[0] / w;
+                worst = worst.max((h - w).abs() / tol);
+                assert!(
+                    (h - w).abs() <= tol,
+                    "{}: hsv[{i}] {h:e} vs {w:e}",
+                    cs["name"]
+                );
             }
         }
-        println!("{}: max rel err {worst:e}", cs["name"]);
+        println!("{}: max |err| / tol = {worst:.3}", cs["name"]);
     }
 }
 
@@ -465,7 +512,10 @@ fn unstable_systems_are_refused() {
             e => panic!("wrong error {e:?}"),
         }
         let msg = err.to_string();
-        assert!(msg.contains("not stable") && msg.contains("Re s < 0"), "{msg}");
+        assert!(
+            msg.contains("not stable") && msg.contains("Re s < 0"),
+            "{msg}"
+        );
     }
     // A pole exactly at s = 0 (integrator) is not asymptotically stable either.
     let integ = StateSpace::new(
@@ -509,7 +559,10 @@ fn bad_orders_are_refused() {
             e => panic!("wrong error {e:?}"),
         }
         let msg = err.to_string();
-        assert!(msg.contains("balred: order") && msg.contains("1..=4"), "{msg}");
+        assert!(
+            msg.contains("balred: order") && msg.contains("1..=4"),
+            "{msg}"
+        );
     }
     assert!(balred(&sys, 4).is_ok());
 }

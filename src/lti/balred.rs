@@ -21,16 +21,20 @@
 //! # Square-root algorithm
 //!
 //! 1. Factor `W_c = L_c L_cᵀ`, `W_o = L_o L_oᵀ` by symmetric eigendecompositions
-//!    `W = Q Λ Qᵀ`, `L = Q Λ₊^{1/2}` with the (rounding-level) negative eigenvalues clipped
-//!    to zero, so that semidefinite Gramians of non-minimal systems are handled.
+//!    `W = Q Λ Qᵀ`, `L = Q Λ₊^{1/2}`, where eigenvalues at the rounding level of the Gramian
+//!    (`λ ≤ n eps λ_max`, including the slightly negative ones) are set to zero, so that
+//!    semidefinite Gramians of non-minimal systems are handled and an uncontrollable or
+//!    unobservable direction gives an HSV at the `eps` level, not at `sqrt(eps)`.
 //! 2. SVD `L_oᵀ L_c = U Σ Vᵀ`; `Σ = diag(σ_1, …, σ_n)` are the HSVs.
 //! 3. For the kept order `r`: `T = L_c V_r Σ_r^{-1/2}` (n x r),
 //!    `T_i = Σ_r^{-1/2} U_rᵀ L_oᵀ` (r x n), so `T_i T = I_r`, and
 //!    `A_r = T_i A T`, `B_r = T_i B`, `C_r = C T`, `D_r = D`.
 //!
-//! The reduced system is balanced: its Gramians are both `diag(σ_1, …, σ_r)` (the
-//! truncation of a balanced realization is balanced), and it is asymptotically stable when
-//! `σ_r > σ_{r+1}`. It never forms `W_c W_o` or inverts a Gramian, so it works for
+//! For `r = n` the result is a balanced realization (both Gramians `diag(σ_1, …, σ_n)`).
+//! In continuous time the truncation of a balanced realization is again balanced (Gramians
+//! `diag(σ_1, …, σ_r)`); in discrete time it is in general *not* (the `(1,1)` block of the
+//! Stein equation keeps a term `A_12 Σ_2 A_12ᵀ`). In both time bases the reduced system is
+//! asymptotically stable when `σ_r > σ_{r+1}` (Pernebo and Silverman 1982). It never forms `W_c W_o` or inverts a Gramian, so it works for
 //! non-minimal systems as long as the *kept* HSVs are nonzero; [`balred`] refuses an order
 //! whose last kept HSV is at or below [`HSV_ZERO_TOL`]` · σ_1` (where `Σ_r^{-1/2}` would
 //! amplify rounding noise into the reduced model).
@@ -45,10 +49,10 @@
 //! the lower bound holding for *every* order-`r` approximation. [`Balanced::error_bound`]
 //! is the upper bound. Because `D` is kept, `G - G_r` is strictly proper.
 //!
-//! Accuracy: the Gramians carry absolute errors near `eps ‖W‖`, so a zero HSV is computed as a
-//! value of order `sqrt(eps) σ_1` or smaller (the square-root factor of an `eps`-level
-//! eigenvalue), and small HSVs have absolute errors of that size; HSVs well above it are
-//! accurate to a few hundred `eps` relative on well-conditioned problems.
+//! Accuracy: the Gramians carry absolute errors near `eps ‖W‖`, which perturb `σ_i²` by about
+//! `eps σ_1²`, i.e. `σ_i` by about `eps σ_1² / σ_i` (the same holds for any Gramian-based
+//! reference such as scipy). HSVs near `σ_1` are accurate to a few hundred `eps` relative;
+//! an HSV below about `sqrt(eps) σ_1 ≈ 1.5e-8 σ_1` has no correct digits guaranteed.
 //!
 //! # Example
 //! ```
@@ -82,9 +86,9 @@ use super::lyapunov::{dlyap, lyap};
 use super::statespace::{StateSpace, TimeBase};
 
 /// A kept Hankel singular value at or below `HSV_ZERO_TOL · σ_1` counts as numerically zero:
-/// [`balred`] refuses to keep it. `1e-12` sits well above the noise level of the HSVs of
-/// uncontrollable/unobservable states relative to `σ_1` in the tests (`~1e-16..1e-8`
-/// depending on the conditioning), hmm - see the module docs on accuracy.
+/// [`balred`] refuses to keep it (`Σ_r^{-1/2}` would amplify rounding noise by more than
+/// `1e6`). Uncontrollable or unobservable states give HSVs at or below `1e-20 σ_1` in the
+/// tests, far below this threshold.
 pub const HSV_ZERO_TOL: f64 = 1e-12;
 
 /// Cap on the iterations of the symmetric eigensolver and the SVD, per state.
@@ -150,8 +154,13 @@ fn psd_factor(what: &'static str, w: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiE
         },
     )?;
     let mut l = eig.eigenvectors;
+    let lam_max = eig.eigenvalues.iter().fold(0.0, |acc: f64, &x| acc.max(x));
+    let floor = (n as f64) * f64::EPSILON * lam_max;
     for (j, lam) in eig.eigenvalues.iter().enumerate() {
-        let s = lam.max(0.0).sqrt();
+        // Eigenvalues at the rounding level of the Gramian (|λ| <= n eps λ_max, including
+        // the negative ones) are zero: keeping their square roots (~sqrt(eps)) would turn
+        // an uncontrollable/unobservable direction into a spurious HSV ~ sqrt(eps) σ_1.
+        let s = if *lam > floor { lam.sqrt() } else { 0.0 };
         l.column_mut(j).scale_mut(s);
     }
     if l.iter().any(|x| !x.is_finite()) {
@@ -173,8 +182,14 @@ fn square_root(sys: &StateSpace) -> Result<SquareRoot, LtiError> {
         TimeBase::Continuous => (lyap(a, &bbt)?, lyap(&at, &ctc)?),
         TimeBase::Discrete { .. } => (dlyap(a, &bbt)?, dlyap(&at, &ctc)?),
     };
-    let lc = psd_factor("balred/hsvd: eigendecomposition of the controllability Gramian", &wc)?;
-    let lo = psd_factor("balred/hsvd: eigendecomposition of the observability Gramian", &wo)?;
+    let lc = psd_factor(
+        "balred/hsvd: eigendecomposition of the controllability Gramian",
+        &wc,
+    )?;
+    let lo = psd_factor(
+        "balred/hsvd: eigendecomposition of the observability Gramian",
+        &wo,
+    )?;
     let n = sys.nstates();
     let max_iter = ITER_PER_STATE * n.max(2);
     let m = lo.transpose() * &lc;
