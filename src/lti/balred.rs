@@ -75,9 +75,6 @@
 //! assert_eq!(red.sys.d()[(0, 0)], 0.5); // D is kept
 //! assert!((red.error_bound - 2.0 * hsv[1]).abs() < 1e-15);
 //! ```
-//!
-//! [`lyap`]: super::lyapunov::lyap
-//! [`dlyap`]: super::lyapunov::dlyap
 
 use nalgebra::{DMatrix, DVector, SVD, SymmetricEigen};
 
@@ -222,9 +219,8 @@ fn square_root(sys: &StateSpace) -> Result<SquareRoot, LtiError> {
 ///
 /// # Errors
 /// [`LtiError::Unstable`] if a pole has `Re s ≥ 0` (continuous) or `|z| ≥ 1` (discrete);
-/// errors of [`StateSpace::poles`], [`lyap`](super::lyapunov::lyap) /
-/// [`dlyap`](super::lyapunov::dlyap) (e.g. [`LtiError::Residual`]); [`LtiError::NoConvergence`]
-/// if the eigensolver or the SVD does not converge.
+/// errors of [`StateSpace::poles`], [`lyap`] / [`dlyap`] (e.g. [`LtiError::Residual`]);
+/// [`LtiError::NoConvergence`] if the eigensolver or the SVD does not converge.
 pub fn hsvd(sys: &StateSpace) -> Result<DVector<f64>, LtiError> {
     if sys.nstates() == 0 {
         return Ok(DVector::zeros(0));
@@ -252,7 +248,7 @@ pub fn balred(sys: &StateSpace, order: usize) -> Result<Balanced, LtiError> {
     let sr = square_root(sys)?;
     let hsv = &sr.hsv;
     let zero = HSV_ZERO_TOL * hsv[0];
-    if !(hsv[order - 1] > zero) {
+    if hsv[order - 1] <= zero || hsv[order - 1].is_nan() {
         let max_ok = hsv.iter().take_while(|&&s| s > zero).count();
         return Err(LtiError::Dimension {
             what: "balred: order (kept Hankel singular values must be numerically nonzero)",
