@@ -15,7 +15,7 @@
 //! (solved by [`lyap`] / [`dlyap`]). The Hankel singular values (HSVs) are
 //! `σ_i = sqrt(λ_i(W_c W_o))`, sorted descending `σ_1 ≥ … ≥ σ_n ≥ 0`. They are invariant
 //! under state transformations; a state that is uncontrollable or unobservable gives
-//! `σ_i = 0` (numerically: a value near `sqrt(eps) σ_1` or below, see below). `D` does not
+//! `σ_i = 0` (numerically: a value at the `eps σ_1` level, see step 1 below). `D` does not
 //! enter them.
 //!
 //! # Square-root algorithm
@@ -34,8 +34,9 @@
 //! In continuous time the truncation of a balanced realization is again balanced (Gramians
 //! `diag(σ_1, …, σ_r)`); in discrete time it is in general *not* (the `(1,1)` block of the
 //! Stein equation keeps a term `A_12 Σ_2 A_12ᵀ`). In both time bases the reduced system is
-//! asymptotically stable when `σ_r > σ_{r+1}` (Pernebo and Silverman 1982). It never forms `W_c W_o` or inverts a Gramian, so it works for
-//! non-minimal systems as long as the *kept* HSVs are nonzero; [`balred`] refuses an order
+//! asymptotically stable when `σ_r > σ_{r+1}` (Pernebo and Silverman 1982).
+//!
+//! The method never forms `W_c W_o` or inverts a Gramian, so it works for non-minimal systems as long as the *kept* HSVs are nonzero; [`balred`] refuses an order
 //! whose last kept HSV is at or below [`HSV_ZERO_TOL`]` · σ_1` (where `Σ_r^{-1/2}` would
 //! amplify rounding noise into the reduced model).
 //!
@@ -47,7 +48,10 @@
 //! `σ_{r+1} ≤ ‖G - G_r‖_∞ ≤ 2 (σ_{r+1} + … + σ_n)`,
 //!
 //! the lower bound holding for *every* order-`r` approximation. [`Balanced::error_bound`]
-//! is the upper bound. Because `D` is kept, `G - G_r` is strictly proper.
+//! is the upper bound. `‖·‖_∞` is the peak over `s = jω` (continuous) or `z = e^{jω ts}`
+//! (discrete, `ω` in rad/s, `ts` in s) of the largest singular value. In continuous time,
+//! discarding a single (simple) `σ_n` gives exactly `‖G - G_{n-1}‖_∞ = 2 σ_n` (Glover 1984).
+//! Because `D` is kept, `G - G_r` is strictly proper (continuous time).
 //!
 //! Accuracy: the Gramians carry absolute errors near `eps ‖W‖`, which perturb `σ_i²` by about
 //! `eps σ_1²`, i.e. `σ_i` by about `eps σ_1² / σ_i` (the same holds for any Gramian-based
