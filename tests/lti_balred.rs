@@ -246,11 +246,20 @@ fn hsv_invariant_under_similarity() {
         let sys2 = sys.similarity(&t).unwrap();
         let (h1, h2) = (hsvd(&sys).unwrap(), hsvd(&sys2).unwrap());
         println!("{time}: hsv {h1:?}");
-        let rel = max_rel_diff(&h2, &h1);
-        worst = worst.max(rel);
-        assert!(rel <= 1e-9, "{time}: rel {rel:e}\n{h1}\n{h2}");
+        // 1e-9 relative, plus the conditioning term 4 eps sigma_1^2 / sigma_i of an HSV as a
+        // function of the Gramians (module docs, "Accuracy"; it dominates below ~1e-3 sigma_1).
+        for (i, (&x, &y)) in h2.iter().zip(h1.iter()).enumerate() {
+            let tol = 1e-9 * y + 4.0 * f64::EPSILON * h1[0] * h1[0] / y;
+            println!(
+                "  hsv[{i}] = {y:e}: rel change {:e}, |err|/tol {:.3}",
+                (x - y).abs() / y,
+                (x - y).abs() / tol
+            );
+            worst = worst.max((x - y).abs() / tol);
+            assert!((x - y).abs() <= tol, "{time}: hsv[{i}] {x:e} vs {y:e}");
+        }
     }
-    println!("similarity invariance: max rel HSV change {worst:e}");
+    println!("similarity invariance: max |err| / tol = {worst:.3}");
 }
 
 /// Appends a stable mode that is uncontrollable (`uncontrollable = true`) or unobservable,
