@@ -16,6 +16,9 @@ fn bench(c: &mut Criterion) {
     let setup = Setup::new(&sc).unwrap();
     let cl = &setup.closed_loop;
     let mut law = sc.nn.composite.clone();
+    if let Ok(k) = std::env::var("COMPOSITE_SLICES") {
+        law.newton_slices = k.parse().unwrap();
+    }
     if std::env::var("COMPOSITE_NO_NEWTON").is_ok() {
         law.rate = 0.0;
     }

@@ -65,6 +65,7 @@ fn regressor_and_y0_match_independent_simulation() {
     let nx = ad.nrows();
     let law = CompositeLaw {
         gamma: 0.0,
+        filter_tol: 0.0,
         rate: 0.0,
         ..CompositeLaw::default()
     };
@@ -131,6 +132,7 @@ fn rate_channel_regressor_matches_independent_simulation() {
     let nx = ad.nrows();
     let law = CompositeLaw {
         gamma: 0.0,
+        filter_tol: 0.0,
         rate: 0.0,
         taps: 2,
         tap_spacing: 7,

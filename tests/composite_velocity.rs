@@ -151,6 +151,7 @@ fn velocity_channel_regressor_matches_independent_simulation() {
     let nx = ad.nrows();
     let law = CompositeLaw {
         gamma: 0.0,
+        filter_tol: 0.0,
         rate: 0.0,
         taps: 2,
         tap_spacing: 7,
@@ -384,4 +385,79 @@ fn velocity_channels_need_a_model() {
     assert!(err.contains("nn.composite.velocity_taps"), "{err}");
     let ok = format!("{text}\n[nn.composite]\nvelocity_taps = 0\n");
     Scenario::from_toml_str(&ok, "msd.toml").unwrap();
+}
+
+/// Balanced truncation of the regressor filter (`filter_tol`, default 1e-3): on the paper
+/// loop the minimal 26-state `G_yu` becomes 12 states (the Hankel singular values drop by
+/// 160x after the 12th); the regressor stays within 1e-4 of its peak of the full filter's
+/// (measured 1.3e-5; the H-infinity error bound is 1e-3 of the largest HSV), and the full
+/// closed-loop run on the rigid-body rig (paper chirp, 8 s) changes its ISE by less than
+/// 0.5 % (measured < 0.1 %).
+#[test]
+fn balanced_truncation_of_the_regressor_filter_keeps_results() {
+    use dss_nn::scenario::ControllerKind;
+    use dss_nn::sim::metrics::ise;
+    use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
+    use dss_nn::sim::setup::build_truth;
+
+    let sc = scenario("paper.toml");
+    let setup = Setup::new(&sc).unwrap();
+    let full_law = CompositeLaw {
+        filter_tol: 0.0,
+        ..sc.nn.composite.clone()
+    };
+    let mut full = build(&setup, &full_law);
+    let mut reduced = build(&setup, &sc.nn.composite);
+    assert_eq!(full.filter_order(), 26);
+    assert_eq!(reduced.filter_order(), 12);
+    // same weights, same inputs: compare the regressors sample by sample
+    let w = DMatrix::from_fn(full.n_basis(), 2, |i, j| 1e-3 * ((2 * i + j) as f64).cos());
+    full.set_weights(&w).unwrap();
+    reduced.set_weights(&w).unwrap();
+    let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
+    let (mut d, mut u1, mut u2) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+    let (mut worst, mut peak) = (0.0f64, 0.0f64);
+    for k in 0..3000usize {
+        signal.eval(10.0 + k as f64 * TS, &mut d);
+        full.step(&d, &[0.0, 0.0], &[], &mut u1);
+        reduced.step(&d, &[0.0, 0.0], &[], &mut u2);
+        let diff = (full.regressor() - reduced.regressor()).abs().max();
+        worst = worst.max(diff);
+        peak = peak.max(full.regressor().abs().max());
+    }
+    assert!(peak > 1e-2, "regressor not excited: {peak}");
+    assert!(
+        worst < 1e-4 * peak,
+        "truncated regressor: {worst:e} of peak {peak:e}"
+    );
+
+    let run = |law: &CompositeLaw| {
+        let mut sc = sc.clone();
+        sc.nn.composite = law.clone();
+        if let dss_nn::signal::SignalConfig::Chirp(c) = &mut sc.signal {
+            c.duration = 8.0;
+            c.ramp_time = 8.0;
+        }
+        let setup = Setup::new(&sc).unwrap();
+        let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
+        let mut truth = build_truth(&sc, &setup).unwrap();
+        let r = run_controller(
+            &setup,
+            ControllerKind::LqrNnComposite,
+            truth.as_mut(),
+            signal.as_ref(),
+            &mut Quiet,
+        )
+        .unwrap();
+        assert_eq!(r.status, RunStatus::Completed);
+        assert_eq!(r.trace.y[0].len(), 8001);
+        r.trace.y.iter().map(|y| ise(y, TS)).sum::<f64>()
+    };
+    let (ise_full, ise_reduced) = (run(&full_law), run(&sc.nn.composite));
+    let rel = (ise_reduced - ise_full).abs() / ise_full;
+    assert!(ise_full > 1e-10 && ise_full < 1e-7, "ISE {ise_full:e}");
+    assert!(
+        rel < 5e-3,
+        "ISE full {ise_full:e}, reduced {ise_reduced:e} ({rel:e})"
+    );
 }

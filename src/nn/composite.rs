@@ -123,6 +123,7 @@ use super::basis::{BasisConfig, SigmoidBasis};
 use super::compensator::{
     Divergence, NnError, NnMonitor, NnStatus, check_finite, dim_err, gemm_by_columns,
 };
+use crate::lti::balred::{balred, hsvd, order_for_tolerance};
 use crate::lti::discretize::Discretization;
 use crate::lti::lyapunov::real_schur;
 use crate::lti::{StateSpace, TimeBase};
@@ -189,6 +190,10 @@ pub struct CompositeLaw {
     /// least-squares fit then weights only the band below it: above it the nominal `G_yu`
     /// is unreliable (rig lag and delay) and the iteration through `y0` may diverge there.
     pub error_cutoff_hz: f64,
+    /// Balanced truncation of the regressor filter `G_yu` (>= 0): the smallest order whose
+    /// H-infinity error bound `2 sum(discarded Hankel singular values)` is at most
+    /// `filter_tol` times the largest one. 0 keeps the minimal realization.
+    pub filter_tol: f64,
     /// Rate of the normalised gradient term, 1/s (>= 0).
     pub gamma: f64,
     /// Rate of the regularised Newton step on `M`, 1/s (>= 0).
@@ -228,6 +233,7 @@ impl Default for CompositeLaw {
             velocity_tap_spacing: 20,
             channel_cutoff_hz: 12.0,
             error_cutoff_hz: 20.0,
+            filter_tol: 1e-3,
             gamma: 1.0,
             rate: 50.0,
             newton_slices: 1,
@@ -267,6 +273,7 @@ impl CompositeLaw {
         }
         non_negative("channel_cutoff_hz", self.channel_cutoff_hz)?;
         non_negative("error_cutoff_hz", self.error_cutoff_hz)?;
+        non_negative("filter_tol", self.filter_tol)?;
         if self.rate_lag == 0 {
             return Err(ConfigError::new("rate_lag", "must be >= 1, got 0"));
         }
@@ -286,7 +293,12 @@ impl CompositeLaw {
 /// becomes column `j` of the factor once columns `0..j` are. Allocation-free. Returns false
 /// if a pivot is not positive (or NaN).
 #[inline(always)]
-fn cholesky_columns(a: &mut DMatrix<f64>, j0: usize, j1: usize) -> bool {
+fn cholesky_columns(
+    a: &mut DMatrix<f64>,
+    inv_diag: &mut DVector<f64>,
+    j0: usize,
+    j1: usize,
+) -> bool {
     let n = a.nrows();
     let s = a.as_mut_slice();
     for j in j0..j1 {
@@ -324,6 +336,7 @@ fn cholesky_columns(a: &mut DMatrix<f64>, j0: usize, j1: usize) -> bool {
         let d = d.sqrt();
         s[j + j * n] = d;
         let inv = 1.0 / d;
+        inv_diag[j] = inv;
         for v in &mut s[j * n + j + 1..j * n + n] {
             *v *= inv;
         }
@@ -331,28 +344,78 @@ fn cholesky_columns(a: &mut DMatrix<f64>, j0: usize, j1: usize) -> bool {
     true
 }
 
-/// Solves `F F^T x = b` in place for the lower-triangular Cholesky factor `F` (column
-/// oriented, allocation-free).
+/// Solves `F F^T x = b` in place for the lower-triangular Cholesky factor `F` with the
+/// reciprocals of its diagonal in `inv_diag` (column oriented, allocation-free).
 #[inline(always)]
-fn cholesky_solve_factored(f: &DMatrix<f64>, b: &mut DVector<f64>) {
+fn cholesky_solve_factored(f: &DMatrix<f64>, inv_diag: &DVector<f64>, b: &mut DVector<f64>) {
     let n = f.nrows();
     let s = f.as_slice();
     let x = b.as_mut_slice();
     // forward: F z = b
     for j in 0..n {
-        let xj = x[j] / s[j + j * n];
+        let xj = x[j] * inv_diag[j];
         x[j] = xj;
-        for i in (j + 1)..n {
-            x[i] -= s[i + j * n] * xj;
+        for (xi, f) in x[j + 1..n].iter_mut().zip(&s[j * n + j + 1..j * n + n]) {
+            *xi -= f * xj;
         }
     }
-    // backward: F^T x = z
+    // backward: F^T x = z; the dot product of column j with x in four partial sums (a
+    // single running sum would be one long dependency chain)
     for j in (0..n).rev() {
-        let mut v = x[j];
-        for i in (j + 1)..n {
-            v -= s[i + j * n] * x[i];
+        let col = &s[j * n + j + 1..j * n + n];
+        let xs = &x[j + 1..n];
+        let mut acc = [0.0f64; 4];
+        let mut ci = col.chunks_exact(4);
+        let mut xi = xs.chunks_exact(4);
+        for (c, v) in (&mut ci).zip(&mut xi) {
+            for l in 0..4 {
+                acc[l] += c[l] * v[l];
+            }
         }
-        x[j] = v / s[j + j * n];
+        let mut tail = 0.0;
+        for (c, v) in ci.remainder().iter().zip(xi.remainder()) {
+            tail += c * v;
+        }
+        let dot = (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail;
+        x[j] = (x[j] - dot) * inv_diag[j];
+    }
+}
+
+/// `m = L w - q` for symmetric `L` of which only the lower triangle is read: one pass over
+/// the columns, a dot product (four partial sums) and an axpy per column (allocation-free).
+#[inline(always)]
+fn symmetric_lower_mul(l: &DMatrix<f64>, w: &DVector<f64>, q: &DVector<f64>, m: &mut DVector<f64>) {
+    let n = l.nrows();
+    let s = l.as_slice();
+    let w = w.as_slice();
+    let m = m.as_mut_slice();
+    for (mi, qi) in m.iter_mut().zip(q.iter()) {
+        *mi = -qi;
+    }
+    for c in 0..n {
+        let col = &s[c * n + c + 1..c * n + n];
+        let wc = w[c];
+        // below-diagonal part of column c: contributes to m[c] (row c of the upper
+        // triangle) and to m[c+1..] (the column itself)
+        let mut acc = [0.0f64; 4];
+        let mut tail = 0.0;
+        {
+            let ws = &w[c + 1..n];
+            let mut ci = col.chunks_exact(4);
+            let mut wi = ws.chunks_exact(4);
+            for (a, b) in (&mut ci).zip(&mut wi) {
+                for k in 0..4 {
+                    acc[k] += a[k] * b[k];
+                }
+            }
+            for (a, b) in ci.remainder().iter().zip(wi.remainder()) {
+                tail += a * b;
+            }
+        }
+        for (mi, a) in m[c + 1..n].iter_mut().zip(col) {
+            *mi += a * wc;
+        }
+        m[c] += s[c * n + c] * wc + ((acc[0] + acc[1]) + (acc[2] + acc[3]) + tail);
     }
 }
 
@@ -565,6 +628,9 @@ pub struct CompositeCompensator {
     work_trace: f64,
     /// Factorization in progress, one slice of columns per sample.
     fact_work: DMatrix<f64>,
+    /// Reciprocals of the diagonals of `fact` and `fact_work`.
+    fact_inv: DVector<f64>,
+    work_inv: DVector<f64>,
     slices: Vec<usize>,
     slice: usize,
     w_new: DVector<f64>,
@@ -644,8 +710,31 @@ impl CompositeCompensator {
             TimeBase::Continuous,
         )
         .and_then(|s| s.minreal(None))
-        .and_then(|s| s.c2d(ts, Discretization::Zoh))
-        .map_err(|e| ConfigError::new("ts", format!("ZOH discretization of G_yu: {e}")))?;
+        .map_err(|e| ConfigError::new("ts", format!("minimal realization of G_yu: {e}")))?;
+        // balanced truncation: the smallest order whose H-infinity error bound
+        // 2 sum(discarded HSVs) is at most filter_tol times the largest HSV
+        let sys = if law.filter_tol > 0.0 {
+            let hsv = hsvd(&sys).map_err(|e| {
+                ConfigError::new(
+                    "law.filter_tol",
+                    format!("Hankel singular values of G_yu: {e}"),
+                )
+            })?;
+            let order = order_for_tolerance(&hsv, law.filter_tol);
+            balred(&sys, order)
+                .map_err(|e| {
+                    ConfigError::new(
+                        "law.filter_tol",
+                        format!("balanced truncation of G_yu: {e}"),
+                    )
+                })?
+                .sys
+        } else {
+            sys
+        };
+        let sys = sys
+            .c2d(ts, Discretization::Zoh)
+            .map_err(|e| ConfigError::new("ts", format!("ZOH discretization of G_yu: {e}")))?;
         let (ad, bd, c, _) = sys.into_parts();
         let (u, t) = real_schur(&ad)
             .map_err(|e| ConfigError::new("ts", format!("Schur form of G_yu: {e}")))?;
@@ -830,6 +919,8 @@ impl CompositeCompensator {
             fact_trace: 0.0,
             work_trace: 0.0,
             fact_work: DMatrix::zeros(p, p),
+            fact_inv: DVector::zeros(p),
+            work_inv: DVector::zeros(p),
             slices: cholesky_slices(p, law.newton_slices.min(p).max(1)),
             slice: 0,
             w_new: DVector::zeros(p),
@@ -1044,8 +1135,7 @@ impl CompositeCompensator {
         self.w_new.axpy(-mu, &self.g, 1.0);
         // Newton: (L + (delta tr L + eps) I) s = M = L w - Q
         if self.kappa > 0.0 {
-            self.m.copy_from(&self.q_new);
-            self.m.sygemv(1.0, &self.l_new, &self.w, -1.0);
+            symmetric_lower_mul(&self.l_new, &self.w, &self.q_new, &mut self.m);
             // time-sliced factorization: a snapshot of L + reg I is factored over
             // `newton_slices` samples; the solve uses the latest complete factor
             let reg = self.delta * tr + self.eps;
@@ -1057,7 +1147,7 @@ impl CompositeCompensator {
                 self.work_trace = tr + p as f64 * reg;
             }
             let (j0, j1) = (self.slices[self.slice], self.slices[self.slice + 1]);
-            if !cholesky_columns(&mut self.fact_work, j0, j1) {
+            if !cholesky_columns(&mut self.fact_work, &mut self.work_inv, j0, j1) {
                 return NnStatus::Diverged {
                     reason: Divergence::NonFiniteWeights,
                 };
@@ -1065,6 +1155,7 @@ impl CompositeCompensator {
             self.slice += 1;
             if self.slice + 1 == self.slices.len() {
                 std::mem::swap(&mut self.fact, &mut self.fact_work);
+                std::mem::swap(&mut self.fact_inv, &mut self.work_inv);
                 self.fact_trace = self.work_trace;
                 self.fact_ready = true;
                 self.slice = 0;
@@ -1073,7 +1164,7 @@ impl CompositeCompensator {
                 // a stale factor is rescaled by the growth of the trace since its snapshot
                 // (the excitation level changes fast at the start and along a ramp), so
                 // that the step stays a fraction of the way to the least-squares solution
-                cholesky_solve_factored(&self.fact, &mut self.m);
+                cholesky_solve_factored(&self.fact, &self.fact_inv, &mut self.m);
                 let scale = self.fact_trace / (tr + p as f64 * reg);
                 self.w_new.axpy(-self.kappa * scale, &self.m, 1.0);
             }
