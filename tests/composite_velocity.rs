@@ -419,8 +419,8 @@ fn balanced_truncation_of_the_regressor_filter_keeps_results() {
     let (mut worst, mut peak) = (0.0f64, 0.0f64);
     for k in 0..3000usize {
         signal.eval(10.0 + k as f64 * TS, &mut d);
-        full.step(&d, &[0.0, 0.0], &[], &mut u1);
-        reduced.step(&d, &[0.0, 0.0], &[], &mut u2);
+        assert_eq!(full.step(&d, &[0.0, 0.0], &[], &mut u1), NnStatus::Ok);
+        assert_eq!(reduced.step(&d, &[0.0, 0.0], &[], &mut u2), NnStatus::Ok);
         let diff = (full.regressor() - reduced.regressor()).abs().max();
         worst = worst.max(diff);
         peak = peak.max(full.regressor().abs().max());
