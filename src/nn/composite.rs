@@ -18,23 +18,31 @@
 //! - rate, per excitation channel (`rate_taps > 0`; `rate_taps` taps spaced
 //!   `rate_tap_spacing`, 0 = `tap_spacing`): `phi = S0(s_v v_c[k])` with the backward
 //!   difference `v_c[k] = (d_c[k] - d_c[k - m_v]) / (m_v ts)` (m/s, `d = 0` before the start),
-//!   `s_v = rate_scale` (s/m), `m_v = rate_lag`. Velocity-dependent forces of the rig (strut
-//!   damping, Coulomb friction `F_c tanh(v / v_f)`) are functions of a rate; `S0` of `d` alone
-//!   cannot represent them;
+//!   `s_v = rate_scale` (s/m), `m_v = rate_lag`;
 //! - with `rate_abs`, the even part `|S0(s_v v_c[k])|` per excitation channel, same taps as
-//!   the rate (compression/rebound damping asymmetry `c v + c' |v|`).
+//!   the rate (compression/rebound damping asymmetry `c v + c' |v|`);
+//! - velocity, per excitation channel (`velocity_taps > 0`, spaced `velocity_tap_spacing`,
+//!   0 = `tap_spacing`): `phi = S0(s_w w_c[k])`, `s_w = velocity_scale` (s/m), where `w_c` is
+//!   the strut velocity that a model of the emulated system predicts from `d` (for the QM rig
+//!   [`QmParams::strut_velocity_model`](crate::model::qm::QmParams::strut_velocity_model): the
+//!   Table II body as one rigid body on the two struts, ZOH-discretized here:
+//!   `w[k] = C x[k] + D d[k]`, `x[k+1] = A x[k] + B d[k]`). The rig's strut friction
+//!   `F_c tanh(w / w_f)` and its compression/rebound damping switch with the sign of the
+//!   *strut* velocity, which near the body modes is far from the road's rate `d'`.
+//!
+//! The rate and velocity channels are sign-like; with `channel_cutoff_hz > 0` each is passed
+//! after `S0` through the critically damped low-pass `(p / (s + p))^2`,
+//! `p = 2 pi channel_cutoff_hz`, as two exact first-order sections
+//! `s+ = e^{-p ts} s + (1 - e^{-p ts}) x` (the displacement channels are not filtered).
 //!
 //! [`BasisShape::Linear`] replaces `S0(x)` by `x` (`a`, `b`, `c` unused). An optional constant
 //! `1` comes last. Order: displacement channels (`n = c taps + j`), then rate channels
-//! (`n = nd taps + c rate_taps + j`), then the `|.|` channels, then the bias;
-//! `N = nd (taps + rate_taps (1 + rate_abs)) (+1)`. Defaults: `a = 2, b = 2, c = 1`
-//! (`S(v) = tanh(v)`), `input_scale = 400 /m` (`s max|d| = 1` for the paper's 2.5 mm:
-//! mildly saturating), 6 taps 10 ms apart, bias on, no rate channels (`N = 13`, 26 weights).
-//! Rate channels (`rate_taps = 6`, `rate_scale = 20 s/m`, i.e. `s_v max|d'| ≈ 1` for the paper
-//! chirp's 0.049 m/s) lower the paper chirp's ISE by a further 20 % but make the law fragile on
-//! uncertain rigs: on the 40 rigs of `configs/paper-sweep.toml` 6 runs grew to ISE 3e-4..3e-3
-//! (sign-like bases have 30-50 Hz harmonics where the nominal `G_yu` misses the rig's lag
-//! and delay), and the step costs 14 µs instead of 4.7 µs. They are therefore off by default.
+//! (`n = nd taps + c rate_taps + j`), then the `|.|` channels, then the velocity channels,
+//! then the bias; `N = nd (taps + rate_taps (1 + rate_abs) + velocity_taps) (+1)`. Defaults:
+//! `a = 2, b = 2, c = 1` (`S(v) = tanh(v)`), `input_scale = 400 /m` (`s max|d| = 1` for the
+//! paper's 2.5 mm: mildly saturating), 6 taps 10 ms apart, 2 velocity taps 20 ms apart with
+//! `velocity_scale = 300 s/m` (switching within ~3 mm/s of zero velocity) low-passed at
+//! 12 Hz, bias on, no rate channels (`N = 17`, 34 weights).
 //!
 //! # Filtered regressor
 //! `G_yu = -C (sI - A)^{-1} B_u` is the channel from `u_f` to `y` of (12) (which is fed
@@ -46,12 +54,23 @@
 //! psi_{(q,0),i}[k - j m_q]` exactly, for the rate channels as for the displacement channels:
 //! only `n_q nu` (+ `nu` for the bias) filter copies of `nx` states run, and a delay line of
 //! their outputs holds the rest. `G_yu` is first reduced to a minimal realization (26 of 32
-//! states for the paper loop) and brought to real Schur form by orthogonal transformations,
-//! so `A_d z` is a quasi-triangular product. Another copy runs on the actual `u_f` sequence:
+//! states for the paper loop), then by balanced truncation ([`balred`]) to the smallest order
+//! whose H-infinity error bound `2 sum(discarded Hankel singular values)` is at most
+//! `filter_tol` (default 1e-3) times the largest one (12 states for the paper loop: the
+//! HSVs drop 160x after the 12th; `filter_tol = 0` keeps the minimal realization), and
+//! brought to real Schur form by orthogonal transformations, so `A_d z` is a quasi-triangular
+//! product. Another copy runs on the actual `u_f` sequence:
 //! `y_uf = G_yu[u_f]`, and `y0 = y - y_uf` is the error that would occur without
 //! compensation (exact for the nominal model whatever the weight history).
 //!
 //! # Learning law
+//! With `error_cutoff_hz > 0` the learning signals `Psi`, `y0` and `y` below are first passed,
+//! entry by entry, through the same critically damped second-order low-pass as the channels
+//! (cut-off `error_cutoff_hz`, default 20 Hz): the fit then weights only the band where the
+//! nominal `G_yu` is trustworthy. Filtering both sides of `y0 + Psi w = 0` by the same linear
+//! filter keeps its solution for constant weights. ([`regressor`](CompositeCompensator::regressor)
+//! and [`y0`](CompositeCompensator::y0) return the unfiltered signals.)
+//!
 //! Exponentially windowed information (forgetting rate `l`, exact for integrands held over
 //! a sample, `alpha = e^{-l ts}`, `beta = (1 - alpha) / l`):
 //! `L[k+1] = alpha L[k] + beta Psi[k]^T Psi[k]`, `Q[k+1] = alpha Q[k] - beta Psi[k]^T y0[k]`
@@ -71,7 +90,12 @@
 //! (`(L + delta tr L I)^{-1} L` has eigenvalues in `[0, 1)`), so it too is bounded whatever the
 //! excitation level, and `w` relaxes to `L^{-1} Q` with the time constant `1 / rate` where
 //! `L` is well excited. The step is a Cholesky solve on a preallocated `N nu` square
-//! workspace.
+//! workspace. With `newton_slices = K > 1` the factorization of a snapshot of
+//! `L + (delta tr L + eps) I` is spread over `K` samples (column slices of equal work) and the
+//! step solves with the latest complete factor, rescaled by the ratio of the snapshot's trace
+//! to the current one (so that a stale factor of a smaller `L`, at the start or along a ramp,
+//! cannot overshoot); `K = 1` (default) factors the current matrix every sample. Only the
+//! lower triangle of `L` is stored.
 //!
 //! # Per-sample semantics (as [`NnCompensator::step`](super::NnCompensator::step))
 //! At sample `k`: push `d_k`, form `Phi_k`, output `u_f[k] = W_k^T Phi_k` (held over
@@ -80,34 +104,36 @@
 //! filters with `Phi_k` and `u_f[k]`.
 //!
 //! # Tuning (see `configs/paper.toml`, `[nn.composite]`)
-//! Tuned on the paper chirp (`configs/paper.toml`) only. `l`: window `1/l` long enough to
-//! hold a period or more of the slowest excitation frequency that matters, short enough to
-//! track a chirp (default `l = 3 /s`; 1-10 /s gave ISE within 1.5x). `rate`: how fast the
-//! Newton step follows the least-squares solution (default `rate = 50 /s`; 10-200 /s within
-//! 5 %, but `rate = 200` with `delta = 1e-8` degrades 10x: keep `delta` >= 1e-6 when `rate`
-//! is high). `gamma`: the gradient correction on the measured `y` (default `gamma = 1 /s`;
-//! 20 /s doubles the ISE). Slope `b`: 1-3 equal within 20 %, 10 and above (saturated,
-//! sign-like basis) worse. The `bias` term matters (without it 100x worse on the rigid-body
-//! truth). Raise `delta` when `L` is poorly excited (the weights then stay closer to their
-//! last values); keep `gamma ts` well below 1.
+//! Tuned on the paper chirp (`configs/paper.toml`) only, with candidate bases screened on the
+//! 40 rigs of `configs/paper-sweep.toml`. Paper-chirp ISE of `y` (20 s, m^2 s) of the default:
+//! 1.80e-8 (1.76-1.88e-8 over sensor seeds 1-6). `l`: window `1/l` long enough to hold a period
+//! or more of the slowest excitation frequency that matters, short enough to track a chirp
+//! (default `l = 4 /s`; 3 / 5: 2.0 / 1.7e-8, but with `l = 5` the sweep's worst ratio to `lqr`
+//! is 0.13 instead of 0.088). `rate`: how fast the Newton step follows the least-squares
+//! solution (default 50 /s; 30 and 100 within 6 %; keep `delta >= 1e-6` when `rate` is high). `gamma`: the gradient correction
+//! on the measured `y` (default 1 /s; 0.3-3 within 10 %). Slope `b`: 1-3 equal within 20 %,
+//! 10 and above (saturated, sign-like displacement basis) worse. The `bias` term matters
+//! (without it 100x worse on the rigid-body truth). Raise `delta` when `L` is poorly excited.
 //!
-//! Rate channels: set `rate_scale max|d'| ≈ 1` (like `input_scale max|d| ≈ 1`; `max|d'|` of
-//! the excitation, e.g. `2 pi f A` for a sine). On the paper chirp (ISE of `y`, 20 s):
-//! no rate channels 2.98e-8, `rate_scale` 10 / 20 / 30 / 40: 2.96 / 2.37 / 2.32 / 2.72e-8,
-//! and from about 45 the ISE rises steeply (45: 1.8e-7, 50: 2.7e-7, 300: 1.2e-5, 1000:
-//! 1.4e-3: the learning loop goes unstable). With `rate = 20`, `rate_lag = 3`,
-//! `input_scale = 300` the chirp reached 1.94e-8 at `rate_scale = 35`, but the same law
-//! diverged (at ~39 Hz, after 17 s) on the 60 s chirp: a sign-like rate basis has harmonics
-//! at 30-50 Hz, where the nominal `G_yu` misses the rig's extra actuator lag and I/O delay,
-//! and the least-squares iteration through `y0` then diverges there. Keep `s_v max|d'|`
-//! near 1, well below that edge. `rate_abs` (the `|.|` channels) was unstable in the same
-//! way (ISE 3e-3 at `rate_scale = 100`); `rate_taps` 3-6 and `rate_tap_spacing` 1-10
-//! samples changed the ISE by less than 15 %.
+//! Velocity channels: `velocity_scale` 100 / 300 / 1000 s/m gave 2.1 / 2.0 / 2.3e-8 (with the
+//! 20-sample spacing and `l = 3`); `velocity_tap_spacing` 5 / 10 / 20 / 30 samples: 2.2 / 2.2
+//! / 2.0 / 2.4e-8; 3 taps instead of 2 were worse on rigs with 2 samples of I/O delay and 3 ms
+//! of valve lag (the sweep's hard cases). `channel_cutoff_hz` 8-20 Hz within 15 % and
+//! `error_cutoff_hz` 15-30 Hz within 10 % on the chirp. Without the error low-pass the sweep's
+//! worst ratio to `lqr` rose from 0.088 to 0.41; without either low-pass, sharp channels
+//! (`velocity_scale` 100-300) raised the chirp ISE 100-250x.
 //!
-//! Cost (`cargo bench --bench composite`, 2-core machine at load ~2): the rate channels
-//! double the weights (26 -> 50) and the Cholesky solve of the Newton step dominates:
-//! about 14 us per step with them, 4.7 us with `rate_taps = 0` (4.5 us with rate channels and
-//! `rate = 0`). Set `rate_taps = 0` where the step budget is tighter than that.
+//! Rate channels (off by default): sign-like bases of `d'` have harmonics at 30-50 Hz, where
+//! the nominal `G_yu` misses the rig's extra actuator lag and I/O delay; the least-squares
+//! iteration through `y0` then grows an oscillation at the third harmonic of the excitation.
+//! With `rate_scale = 40`, 6 taps and the error low-pass the chirp reached 1.80e-8 too, but 7
+//! of the 40 sweep rigs (all with 2 samples of delay and >= 2 ms lag) went to ISE ~3e-3; a
+//! channel low-pass at 5-15 Hz keeps such a rig bounded but gives back the gain on the chirp
+//! (2.4-2.9e-8). Keep `rate_scale max|d'|` near 1 if they are used.
+//!
+//! Cost (`cargo bench --bench composite`, 2-core machine, step compiled for AVX at run time):
+//! 5.3 us per step at the default size (34 weights, 12-state filter), 3.6 us without the
+//! velocity channels (26 weights); `newton_slices = 2` saves ~0.4 us.
 //!
 //! # Safety
 //! As the paper's laws: [`CompositeCompensator::step`] never allocates or panics on data;
