@@ -670,14 +670,22 @@ impl CompositeCompensator {
     /// * `a_cl`, `b_u_cl`, `c_cl`: `A`, `B_u`, `C` of the closed loop (12) (fed `-u_f`);
     /// * `ts`: sample period (s); `weight_bound`: largest accepted `||W||_F`.
     ///
-    /// `G_yu` is reduced to a minimal realization and brought to real Schur form (both by
-    /// orthogonal transformations: the transfer function is unchanged up to rounding).
+    /// `G_yu` is reduced to a minimal realization, truncated by balanced truncation
+    /// (`law.filter_tol`) and brought to real Schur form (the minimal realization and the
+    /// Schur form by orthogonal transformations: the transfer function is unchanged up to
+    /// rounding; the truncation error is bounded as in the module docs).
+    ///
+    /// This constructor has no strut-velocity model, so it refuses `law.velocity_taps > 0`,
+    /// which the default law has: use [`with_velocity_model`](Self::with_velocity_model)
+    /// (as [`DssController`](crate::realtime::DssController) does for the QM plant) or set
+    /// `velocity_taps = 0`.
     ///
     /// # Errors
-    /// [`NnError::Config`] for out-of-range parameters, [`NnError::Dimension`] for
-    /// inconsistent sizes, [`NnError::NonFinite`] for NaN/inf matrix entries, and a
-    /// [`NnError::Config`] on `ts` if the ZOH discretization (or the minimal realization or
-    /// Schur form of `G_yu`) fails.
+    /// [`NnError::Config`] for out-of-range parameters (and on `law.velocity_taps` as above),
+    /// [`NnError::Dimension`] for inconsistent sizes, [`NnError::NonFinite`] for NaN/inf
+    /// matrix entries, a [`NnError::Config`] on `law.filter_tol` if the balanced truncation
+    /// fails, and on `ts` if the ZOH discretization (or the minimal realization or Schur form
+    /// of `G_yu`) fails.
     pub fn new(
         law: &CompositeLaw,
         nd: usize,
