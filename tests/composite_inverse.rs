@@ -43,11 +43,12 @@
 //! last 5 s 5.9e-34 against 1.2e-6 (LQR); gap to `H*` at 1 kHz 2.0 % (3 Hz) and 7.5 % (7 Hz),
 //! extrapolated to `ts = 0` 5.3e-6 and 2.7e-5. Both tests together run in about 1 s.
 
+mod common;
+
 use std::f64::consts::PI;
-use std::ops::AddAssign;
 use std::path::Path;
 
-use dss_nn::lti::discretize::zoh_matrices;
+use common::{Composition, composition};
 use dss_nn::nn::{BasisShape, CompositeLaw};
 use dss_nn::realtime::DssController;
 use dss_nn::scenario::{ControllerKind, PlantKind, Scenario};
@@ -199,63 +200,6 @@ fn learn(setup: &Setup) -> Learned {
     let w = ctrl.nn().and_then(|nn| nn.composite()).unwrap().weights();
     assert_eq!(w.shape(), (2 * TAPS, 2));
     Learned { lqr, composite, w }
-}
-
-/// The sampled-data loop as `X[k+1] = M X[k] + N_d d[k] + N_f u_f[k]`, `y[k] = H_y X[k]`,
-/// `X = [x_phys (6), u_prev (2), x_w (4), x_c]`, `u[k] = C_c x_c[k] + u_f[k]` (as in
-/// tests/sim_nominal.rs, from `QmParams::physical_linear`, `QmParams::wheels` and the
-/// discretized controller (39)).
-struct Composition {
-    ts: f64,
-    m: DMatrix<f64>,
-    n_d: DMatrix<f64>,
-    n_f: DMatrix<f64>,
-    h_y: DMatrix<f64>,
-}
-
-fn composition(setup: &Setup) -> Composition {
-    let sc = &setup.scenario;
-    let ts = sc.sample_time;
-    let (ap, bp, cp, dp) = sc.rig.physical_linear().unwrap().into_parts();
-    let (php, gap) = zoh_matrices(&ap, &bp, ts).unwrap();
-    let (aw, bw, cw, _) = sc.rig.wheels().unwrap().into_parts();
-    let (phw, gaw) = zoh_matrices(&aw, &bw, ts).unwrap();
-    let c = &setup.controller;
-    let nc = c.a.nrows();
-    let (ip, iu, iw, ic) = (0, 6, 8, 12);
-    let nx = ic + nc;
-    // z2 = Cp[0..2] x_p; f = Cp[2..4] x_p + Dp[2..4] u_prev; z1 = Cw x_w; y = z1 - z2.
-    let mut h_y = DMatrix::zeros(2, nx);
-    let mut h_f = DMatrix::zeros(2, nx);
-    let mut h_u = DMatrix::zeros(2, nx); // u without u_f
-    h_y.view_mut((0, iw), (2, 4)).copy_from(&cw);
-    h_y.view_mut((0, ip), (2, 6)).copy_from(&(-cp.rows(0, 2)));
-    h_f.view_mut((0, ip), (2, 6)).copy_from(&cp.rows(2, 2));
-    h_f.view_mut((0, iu), (2, 2)).copy_from(&dp.rows(2, 2));
-    h_u.view_mut((0, ic), (2, nc)).copy_from(&c.c);
-    let mut m = DMatrix::zeros(nx, nx);
-    let mut n_d = DMatrix::zeros(nx, 2);
-    let mut n_f = DMatrix::zeros(nx, 2);
-    m.view_mut((ip, ip), (6, 6)).copy_from(&php);
-    m.view_mut((ip, 0), (6, nx)).add_assign(&(&gap * &h_u));
-    n_f.view_mut((ip, 0), (6, 2)).copy_from(&gap);
-    m.view_mut((iu, 0), (2, nx)).copy_from(&h_u);
-    n_f.view_mut((iu, 0), (2, 2))
-        .copy_from(&DMatrix::identity(2, 2));
-    m.view_mut((iw, iw), (4, 4)).add_assign(&phw);
-    m.view_mut((iw, 0), (4, nx))
-        .add_assign(&(gaw.columns(2, 2) * &h_f));
-    n_d.view_mut((iw, 0), (4, 2)).copy_from(&gaw.columns(0, 2));
-    m.view_mut((ic, ic), (nc, nc)).add_assign(&c.a);
-    m.view_mut((ic, 0), (nc, nx)).add_assign(&(&c.b_y * &h_y));
-    n_d.view_mut((ic, 0), (nc, 2)).add_assign(&c.b_d);
-    Composition {
-        ts,
-        m,
-        n_d,
-        n_f,
-        h_y,
-    }
 }
 
 fn complex(m: &DMatrix<f64>) -> DMatrix<C64> {

@@ -3,11 +3,13 @@
 //! stepped here column by column; `y0` against the disturbance that was added; frozen weights
 //! in the closed loop; and convergence of the learned weights to a known feedforward.
 
+mod common;
+
 use std::path::Path;
 
-use dss_nn::lti::discretize::Discretization;
+use common::scenario;
 use dss_nn::nn::{BasisShape, CompositeCompensator, CompositeLaw, NnStatus};
-use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::scenario::ControllerKind;
 use dss_nn::signal::{Excitation, RoadIso8608, RoadIso8608Config, build_signal};
 use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
 use dss_nn::sim::setup::{Setup, build_truth};
@@ -15,43 +17,12 @@ use nalgebra::{DMatrix, DVector};
 
 const TS: f64 = 1e-3;
 
-fn scenario(name: &str) -> Scenario {
-    Scenario::load(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("configs")
-            .join(name),
-    )
-    .unwrap()
-}
-
-/// Discrete `G_yu` (Ad, Bd, C) through the lti path: `-(A, B_u, C)` then ZOH.
 fn g_yu(setup: &Setup) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
-    let g = setup
-        .closed_loop
-        .g_y_neg_uf()
-        .negate()
-        .c2d(TS, Discretization::Zoh)
-        .unwrap();
-    let (a, b, c, d) = g.into_parts();
-    assert_eq!(d.abs().max(), 0.0);
-    (a, b, c)
+    common::g_yu(setup, TS)
 }
 
-/// The compensator as the controller builds it: with the scenario rig's strut-velocity model.
 fn build(setup: &Setup, law: &CompositeLaw) -> CompositeCompensator {
-    let cl = &setup.closed_loop;
-    let velocity = setup.scenario.rig.strut_velocity_model().unwrap();
-    CompositeCompensator::with_velocity_model(
-        law,
-        2,
-        &cl.a,
-        &cl.b_u,
-        &cl.c,
-        TS,
-        1e6,
-        Some(&velocity),
-    )
-    .unwrap()
+    common::composite(setup, law, TS)
 }
 
 /// Psi[k] equals the output of an independent simulation of G_yu driven by e_i Phi_n (one
@@ -284,8 +255,6 @@ fn frozen_zero_weights_reproduce_lqr() {
 fn linear_basis_learns_model_inverse_feedforward() {
     let sc = scenario("nominal.toml");
     let setup = Setup::new(&sc).unwrap();
-    let (ad, bd, c) = g_yu(&setup);
-    let nx = ad.nrows();
     let law = CompositeLaw {
         shape: BasisShape::Linear,
         input_scale: 43.0,
@@ -296,44 +265,8 @@ fn linear_basis_learns_model_inverse_feedforward() {
         velocity_taps: 0,
         ..CompositeLaw::default()
     };
-    let mut comp = build(&setup, &law);
-    let n = comp.n_basis();
-    let w_star = DMatrix::from_fn(n, 2, |i, j| {
-        2e-3 * (1.0 + (i as f64 + 2.0 * j as f64).cos())
-    });
-    let road = RoadIso8608::new(&RoadIso8608Config {
-        duration: 30.0,
-        ..RoadIso8608Config::default()
-    })
-    .unwrap();
-    // The disturbance generator: G_yu driven by -W*^T Phi(d), Phi built like the law's.
-    let mut z_dist = DVector::<f64>::zeros(nx);
-    let mut z = DVector::<f64>::zeros(nx);
-    let mut hist: Vec<[f64; 2]> = Vec::new();
-    let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
-    let taps = law.taps;
-    let m = law.tap_spacing;
-    for k in 0..30_000usize {
-        road.eval(k as f64 * TS, &mut d);
-        hist.push(d);
-        let y: Vec<f64> = (&c * (&z_dist + &z)).iter().copied().collect();
-        assert_eq!(comp.step(&d, &y, &[], &mut uf), NnStatus::Ok);
-        let mut phi = DVector::<f64>::zeros(n);
-        for ch in 0..2 {
-            for j in 0..taps {
-                let v = k.checked_sub(j * m).map_or(0.0, |kk| hist[kk][ch]);
-                phi[ch * taps + j] = law.input_scale * v;
-            }
-        }
-        phi[n - 1] = 1.0;
-        let u_star = w_star.transpose() * &phi;
-        z_dist = &ad * &z_dist - &bd * u_star;
-        z = &ad * &z + &bd * DVector::from_column_slice(&uf);
-    }
-    let err = (comp.weights() - &w_star).norm() / w_star.norm();
+    let err = common::matched_case_weight_error(&setup, &law);
     assert!(err < 1e-3, "relative weight error {err:e}");
-    let mon = comp.monitor();
-    assert!(mon.min_eig_l.unwrap() > 0.0);
 }
 
 /// ISO 8608 road: averaged Welch PSD against Gd(n) in octave bands (15 %), variance against

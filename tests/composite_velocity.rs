@@ -5,54 +5,28 @@
 //! against hand-filtered sums, and the sliced Newton step against the known weights of a
 //! matched case.
 
+mod common;
+
 use std::path::Path;
 
+use common::scenario;
 use dss_nn::lti::discretize::Discretization;
 use dss_nn::model::qm::QmParams;
 use dss_nn::nn::{BasisShape, CompositeCompensator, CompositeLaw, NnStatus};
 use dss_nn::scenario::Scenario;
-use dss_nn::signal::{Excitation, RoadIso8608, RoadIso8608Config, build_signal};
+use dss_nn::signal::build_signal;
 use dss_nn::sim::setup::Setup;
 use nalgebra::Complex;
 use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 
 const TS: f64 = 1e-3;
 
-fn scenario(name: &str) -> Scenario {
-    Scenario::load(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("configs")
-            .join(name),
-    )
-    .unwrap()
+fn g_yu(setup: &Setup) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    common::g_yu(setup, TS)
 }
 
 fn build(setup: &Setup, law: &CompositeLaw) -> CompositeCompensator {
-    let cl = &setup.closed_loop;
-    let velocity = setup.scenario.rig.strut_velocity_model().unwrap();
-    CompositeCompensator::with_velocity_model(
-        law,
-        2,
-        &cl.a,
-        &cl.b_u,
-        &cl.c,
-        TS,
-        1e6,
-        Some(&velocity),
-    )
-    .unwrap()
-}
-
-/// Discrete `G_yu` (Ad, Bd, C) through the lti path: `-(A, B_u, C)` then ZOH.
-fn g_yu(setup: &Setup) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
-    let g = setup
-        .closed_loop
-        .g_y_neg_uf()
-        .negate()
-        .c2d(TS, Discretization::Zoh)
-        .unwrap();
-    let (a, b, c, _) = g.into_parts();
-    (a, b, c)
+    common::composite(setup, law, TS)
 }
 
 /// Strut velocities of the emulated rigid-body QM from the equations of motion at `s`:
@@ -301,13 +275,6 @@ fn learning_signals_are_low_passed_before_l_and_q() {
 fn sliced_newton_step_converges_to_known_weights() {
     let sc = scenario("nominal.toml");
     let setup = Setup::new(&sc).unwrap();
-    let (ad, bd, c) = g_yu(&setup);
-    let nx = ad.nrows();
-    let road = RoadIso8608::new(&RoadIso8608Config {
-        duration: 30.0,
-        ..RoadIso8608Config::default()
-    })
-    .unwrap();
     for slices in [1, 3, 8] {
         let law = CompositeLaw {
             shape: BasisShape::Linear,
@@ -319,33 +286,7 @@ fn sliced_newton_step_converges_to_known_weights() {
             newton_slices: slices,
             ..CompositeLaw::default()
         };
-        let mut comp = build(&setup, &law);
-        let n = comp.n_basis();
-        let w_star = DMatrix::from_fn(n, 2, |i, j| {
-            2e-3 * (1.0 + (i as f64 + 2.0 * j as f64).cos())
-        });
-        let mut z_dist = DVector::<f64>::zeros(nx);
-        let mut z = DVector::<f64>::zeros(nx);
-        let mut hist: Vec<[f64; 2]> = Vec::new();
-        let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
-        for k in 0..30_000usize {
-            road.eval(k as f64 * TS, &mut d);
-            hist.push(d);
-            let y: Vec<f64> = (&c * (&z_dist + &z)).iter().copied().collect();
-            assert_eq!(comp.step(&d, &y, &[], &mut uf), NnStatus::Ok);
-            let mut phi = DVector::<f64>::zeros(n);
-            for ch in 0..2 {
-                for j in 0..4 {
-                    let v = k.checked_sub(j * 25).map_or(0.0, |kk| hist[kk][ch]);
-                    phi[ch * 4 + j] = 43.0 * v;
-                }
-            }
-            phi[n - 1] = 1.0;
-            let u_star = w_star.transpose() * &phi;
-            z_dist = &ad * &z_dist - &bd * u_star;
-            z = &ad * &z + &bd * DVector::from_column_slice(&uf);
-        }
-        let err = (comp.weights() - &w_star).norm() / w_star.norm();
+        let err = common::matched_case_weight_error(&setup, &law);
         assert!(
             err < 1e-3,
             "newton_slices = {slices}: relative weight error {err:e}"
