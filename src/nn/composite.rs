@@ -445,6 +445,19 @@ fn symmetric_lower_mul(l: &DMatrix<f64>, w: &DVector<f64>, q: &DVector<f64>, m: 
     }
 }
 
+/// Slot of the entry `back` samples before slot `newest` of a ring buffer of length `len`
+/// (`back < len`): a compare instead of an integer division (the per-sample step reads
+/// dozens of taps).
+#[inline(always)]
+fn ring_slot(newest: usize, back: usize, len: usize) -> usize {
+    debug_assert!(back < len && newest < len);
+    if newest >= back {
+        newest - back
+    } else {
+        newest + len - back
+    }
+}
+
 /// Boundaries `0 = b_0 < ... < b_K = n` splitting the columns of an `n x n` left-looking
 /// Cholesky factorization into `K` slices of about equal work (column `j` costs about
 /// `(j + 1) (n - j)` multiply-adds).
@@ -976,7 +989,7 @@ impl CompositeCompensator {
         let lag = self.rate_lag;
         let len = lag + 1;
         let rate = |c: usize| {
-            let old = self.d_hist[(c, (self.d_newest + len - lag) % len)];
+            let old = self.d_hist[(c, ring_slot(self.d_newest, lag, len))];
             self.rate_scale * (self.d_hist[(c, self.d_newest)] - old) / (lag as f64 * self.ts)
         };
         match feature {
@@ -1087,7 +1100,7 @@ impl CompositeCompensator {
             self.phi0[q] = v;
             self.phi0_hist[(q, self.newest)] = v;
             for j in 0..g.taps {
-                let slot = (self.newest + hist - j * g.spacing) % hist;
+                let slot = ring_slot(self.newest, j * g.spacing, hist);
                 self.phi[g.offset + j] = self.phi0_hist[(q, slot)];
             }
         }
@@ -1114,7 +1127,7 @@ impl CompositeCompensator {
         for i in 0..nu {
             for (q, g) in self.groups.iter().enumerate() {
                 for j in 0..g.taps {
-                    let slot = (self.newest + hist - j * g.spacing) % hist;
+                    let slot = ring_slot(self.newest, j * g.spacing, hist);
                     self.psi
                         .column_mut(i * n + g.offset + j)
                         .copy_from(&self.psi_hist.column(slot * block + q * nu + i));
