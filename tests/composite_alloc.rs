@@ -1,34 +1,16 @@
 //! `CompositeCompensator::step` allocates nothing (counting global allocator), at the
-//! paper size (G_yu of the 32-state closed loop, 6 displacement and 6 rate taps per channel plus the
-//! bias: N = 25, 50 weights).
+//! default size (12-state truncated G_yu of the paper closed loop, 6 displacement and 2
+//! velocity taps per channel plus the bias: N = 17, 34 weights), exact and sliced Newton step.
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use dss_nn::nn::{CompositeCompensator, NnStatus};
 use dss_nn::scenario::Scenario;
 use dss_nn::sim::setup::Setup;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 #[test]
 fn composite_step_does_not_allocate() {
@@ -56,14 +38,14 @@ fn composite_step_does_not_allocate() {
         )
         .unwrap();
         let mut uf = [0.0; 2];
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = allocations();
         for k in 0..500 {
             let t = k as f64 * 1e-3;
             let d = [2e-3 * (30.0 * t).sin(), 2e-3 * (30.0 * t + 1.0).sin()];
             let y = [1e-5 * (30.0 * t).cos(), 1e-5 * (30.0 * t).sin()];
             assert_eq!(comp.step(&d, &y, &[], &mut uf), NnStatus::Ok);
         }
-        assert_eq!(ALLOCS.load(Ordering::SeqCst) - before, 0);
+        assert_eq!(allocations() - before, 0);
         assert!(comp.weight_vector().norm() > 0.0, "the law did not learn");
     }
 }

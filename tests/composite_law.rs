@@ -42,15 +42,12 @@ fn regressor_and_y0_match_independent_simulation() {
     };
     let mut comp = build(&setup, &law);
     let n = comp.n_basis();
-    let p = 2 * n;
     let w_fixed = DMatrix::from_fn(n, 2, |i, j| 1e-3 * ((i + 3 * j) as f64).sin());
     comp.set_weights(&w_fixed).unwrap();
     let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
-    let mut zs = vec![DVector::<f64>::zeros(nx); p];
+    let mut psi_ref = common::PsiReference::new(&setup, TS, n);
     let mut z_uf = DVector::<f64>::zeros(nx);
     let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
-    let mut worst_psi = 0.0f64;
-    let mut scale_psi = 0.0f64;
     let mut worst_y0 = 0.0f64;
     let mut scale_y = 0.0f64;
     for k in 0..4000 {
@@ -61,26 +58,14 @@ fn regressor_and_y0_match_independent_simulation() {
         let y = [dist[0] + y_uf[0], dist[1] + y_uf[1]];
         assert_eq!(comp.step(&d, &y, &[], &mut uf), NnStatus::Ok);
         let phi = comp.phi().clone();
-        for (col, z) in zs.iter_mut().enumerate() {
-            let psi_ref = &c * &*z;
-            for r in 0..2 {
-                worst_psi = worst_psi.max((comp.regressor()[(r, col)] - psi_ref[r]).abs());
-                scale_psi = scale_psi.max(psi_ref[r].abs());
-            }
-            let (i, nb) = (col / n, col % n);
-            *z = &ad * &*z + bd.column(i) * phi[nb];
-        }
+        psi_ref.compare_and_advance(comp.regressor(), &phi);
         for (r, dr) in dist.iter().enumerate() {
             worst_y0 = worst_y0.max((comp.y0()[r] - dr).abs());
             scale_y = scale_y.max(dr.abs());
         }
         z_uf = &ad * &z_uf + &bd * DVector::from_column_slice(&uf);
     }
-    assert!(scale_psi > 1e-3, "regressor not excited: {scale_psi}");
-    assert!(
-        worst_psi <= 1e-10 * scale_psi,
-        "Psi error {worst_psi:e} vs scale {scale_psi:e}"
-    );
+    psi_ref.assert_matches();
     assert!(
         worst_y0 <= 1e-10 * scale_y,
         "y0 error {worst_y0:e} vs scale {scale_y:e}"
@@ -99,8 +84,6 @@ fn regressor_and_y0_match_independent_simulation() {
 fn rate_channel_regressor_matches_independent_simulation() {
     let sc = scenario("nominal.toml");
     let setup = Setup::new(&sc).unwrap();
-    let (ad, bd, c) = g_yu(&setup);
-    let nx = ad.nrows();
     let law = CompositeLaw {
         gamma: 0.0,
         filter_tol: 0.0,
@@ -119,16 +102,14 @@ fn rate_channel_regressor_matches_independent_simulation() {
     let mut comp = build(&setup, &law);
     let n = comp.n_basis();
     assert_eq!(n, 2 * (2 + 3 + 3) + 1);
-    let p = 2 * n;
     let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
     let mut hist: Vec<[f64; 2]> = Vec::new();
     let lagged = |hist: &Vec<[f64; 2]>, k: usize, lag: usize, ch: usize| {
         k.checked_sub(lag).map_or(0.0, |kk| hist[kk][ch])
     };
-    let mut zs = vec![DVector::<f64>::zeros(nx); p];
+    let mut psi_ref = common::PsiReference::new(&setup, TS, n);
     let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
-    let (mut worst_phi, mut worst_psi, mut scale_psi, mut scale_rate) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut worst_phi, mut scale_rate) = (0.0f64, 0.0f64);
     for k in 0..4000usize {
         signal.eval(k as f64 * TS, &mut d);
         hist.push(d);
@@ -156,23 +137,11 @@ fn rate_channel_regressor_matches_independent_simulation() {
         for (a, b) in comp.phi().iter().zip(phi.iter()) {
             worst_phi = worst_phi.max((a - b).abs());
         }
-        for (col, z) in zs.iter_mut().enumerate() {
-            let psi_ref = &c * &*z;
-            for r in 0..2 {
-                worst_psi = worst_psi.max((comp.regressor()[(r, col)] - psi_ref[r]).abs());
-                scale_psi = scale_psi.max(psi_ref[r].abs());
-            }
-            let (i, nb) = (col / n, col % n);
-            *z = &ad * &*z + bd.column(i) * phi[nb];
-        }
+        psi_ref.compare_and_advance(comp.regressor(), &phi);
     }
     assert!(scale_rate > 0.3, "rate basis not excited: {scale_rate}");
     assert!(worst_phi <= 1e-12, "basis error {worst_phi:e}");
-    assert!(scale_psi > 1e-3, "regressor not excited: {scale_psi}");
-    assert!(
-        worst_psi <= 1e-10 * scale_psi,
-        "Psi error {worst_psi:e} vs scale {scale_psi:e}"
-    );
+    psi_ref.assert_matches();
 }
 
 /// Rate parameters are validated with their names.

@@ -21,10 +21,6 @@ use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 
 const TS: f64 = 1e-3;
 
-fn g_yu(setup: &Setup) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
-    common::g_yu(setup, TS)
-}
-
 fn build(setup: &Setup, law: &CompositeLaw) -> CompositeCompensator {
     common::composite(setup, law, TS)
 }
@@ -121,8 +117,6 @@ fn strut_velocity_model_matches_rigid_body_equations() {
 fn velocity_channel_regressor_matches_independent_simulation() {
     let sc = scenario("paper.toml");
     let setup = Setup::new(&sc).unwrap();
-    let (ad, bd, c) = g_yu(&setup);
-    let nx = ad.nrows();
     let law = CompositeLaw {
         gamma: 0.0,
         filter_tol: 0.0,
@@ -138,7 +132,6 @@ fn velocity_channel_regressor_matches_independent_simulation() {
     let mut comp = build(&setup, &law);
     let n = comp.n_basis();
     assert_eq!(n, 2 * (2 + 3) + 1);
-    let p = 2 * n;
     let vmodel = sc
         .rig
         .strut_velocity_model()
@@ -152,10 +145,9 @@ fn velocity_channel_regressor_matches_independent_simulation() {
     let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
     let mut hist: Vec<[f64; 2]> = Vec::new();
     let mut vhist: Vec<[f64; 2]> = Vec::new();
-    let mut zs = vec![DVector::<f64>::zeros(nx); p];
+    let mut psi_ref = common::PsiReference::new(&setup, TS, n);
     let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
-    let (mut worst_phi, mut worst_psi, mut scale_psi, mut scale_v) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut worst_phi, mut scale_v) = (0.0f64, 0.0f64);
     for k in 0..3000usize {
         // from 9 s on: amplitude large enough for the velocity channels to saturate
         signal.eval(9.0 + k as f64 * TS, &mut d);
@@ -189,23 +181,11 @@ fn velocity_channel_regressor_matches_independent_simulation() {
         for (a, b) in comp.phi().iter().zip(phi.iter()) {
             worst_phi = worst_phi.max((a - b).abs());
         }
-        for (col, z) in zs.iter_mut().enumerate() {
-            let psi_ref = &c * &*z;
-            for r in 0..2 {
-                worst_psi = worst_psi.max((comp.regressor()[(r, col)] - psi_ref[r]).abs());
-                scale_psi = scale_psi.max(psi_ref[r].abs());
-            }
-            let (i, nb) = (col / n, col % n);
-            *z = &ad * &*z + bd.column(i) * phi[nb];
-        }
+        psi_ref.compare_and_advance(comp.regressor(), &phi);
     }
     assert!(scale_v > 0.9, "velocity channel not saturating: {scale_v}");
     assert!(worst_phi <= 1e-12, "basis error {worst_phi:e}");
-    assert!(scale_psi > 1e-3, "regressor not excited: {scale_psi}");
-    assert!(
-        worst_psi <= 1e-10 * scale_psi,
-        "Psi error {worst_psi:e} vs scale {scale_psi:e}"
-    );
+    psi_ref.assert_matches();
 }
 
 /// With `error_cutoff_hz > 0`, `L` and `Q` are the windowed sums of the low-passed `Psi`

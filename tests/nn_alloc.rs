@@ -2,31 +2,12 @@
 //! rig's sizes (nx = 32, nu = ny = nd = 2, N = 8) and at sizes above nalgebra's
 //! `matrixmultiply` threshold (nu = 6, N = 12).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use dss_nn::nn::{BasisConfig, EModLaw, LawConfig, NnCompensator, ParamErrorLaw, SigmoidBasis};
 use nalgebra::DMatrix;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 fn check(nx: usize, nu: usize, nd: usize, taps: usize, law: LawConfig) {
     let cfg = BasisConfig {
@@ -44,22 +25,22 @@ fn check(nx: usize, nu: usize, nd: usize, taps: usize, law: LawConfig) {
     let x = vec![0.2; nx];
     let y_nan = vec![f64::NAN; nu];
     let mut uf = vec![0.0; nu];
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocations();
     for _ in 0..100 {
         assert!(nn.step(&d, &y, &x, &mut uf).is_ok());
     }
     // a rejected sample must not allocate either
     assert!(!nn.step(&d, &y_nan, &x, &mut uf).is_ok());
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = allocations();
     assert_eq!(after - before, 0, "step allocated");
 }
 
 #[test]
 fn step_does_not_allocate() {
     // the counter does see allocations
-    let c0 = ALLOCS.load(Ordering::SeqCst);
+    let c0 = allocations();
     let v = std::hint::black_box(vec![1.0_f64; 3]);
-    assert!(ALLOCS.load(Ordering::SeqCst) > c0 && v.len() == 3);
+    assert!(allocations() > c0 && v.len() == 3);
     for law in [
         LawConfig::EMod(EModLaw::default()),
         LawConfig::ParamError(ParamErrorLaw::default()),

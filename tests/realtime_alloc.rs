@@ -2,38 +2,20 @@
 //! allocator), for all three controller kinds and both law-(32) state sources, over many
 //! steps including rejected (non-finite) inputs and a weight-bound fault.
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use dss_nn::realtime::DssController;
 use dss_nn::scenario::{ControllerKind, Scenario, StateEstimate};
 use dss_nn::sim::setup::Setup;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 fn count_step_allocs(c: &mut DssController) -> (usize, usize) {
     let (mut u, mut uf) = ([0.0; 2], [0.0; 2]);
     let mut not_ok = 0;
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocations();
     for k in 0..5000 {
         let t = k as f64 * 1e-3;
         let d = [2e-3 * (30.0 * t).sin(), 2e-3 * (20.0 * t).cos()];
@@ -50,15 +32,15 @@ fn count_step_allocs(c: &mut DssController) -> (usize, usize) {
         not_ok += usize::from(!st.is_ok());
         std::hint::black_box(&u);
     }
-    (ALLOCS.load(Ordering::SeqCst) - before, not_ok)
+    (allocations() - before, not_ok)
 }
 
 #[test]
 fn step_does_not_allocate() {
     // the counter does see allocations
-    let c0 = ALLOCS.load(Ordering::SeqCst);
+    let c0 = allocations();
     let v = std::hint::black_box(vec![1.0_f64; 3]);
-    assert!(ALLOCS.load(Ordering::SeqCst) > c0 && v.len() == 3);
+    assert!(allocations() > c0 && v.len() == 3);
 
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml");
     let base = Scenario::load(&path).unwrap();

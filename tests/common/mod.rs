@@ -161,3 +161,60 @@ pub fn composition(setup: &Setup) -> Composition {
         h_y,
     }
 }
+
+/// Independent reference for the composite law's regressor: one simulation of the discrete
+/// `G_yu` per regressor column `i N + n`, driven by `e_i Phi_n` (no delay-line shortcut, no
+/// state shared with the law).
+pub struct PsiReference {
+    ad: DMatrix<f64>,
+    bd: DMatrix<f64>,
+    c: DMatrix<f64>,
+    n: usize,
+    zs: Vec<DVector<f64>>,
+    /// Largest `|Psi_law - Psi_ref|` so far.
+    pub worst: f64,
+    /// Largest `|Psi_ref|` so far.
+    pub scale: f64,
+}
+
+impl PsiReference {
+    /// `n` basis functions, 2 outputs, `G_yu` at `ts` through the lti path.
+    pub fn new(setup: &Setup, ts: f64, n: usize) -> Self {
+        let (ad, bd, c) = g_yu(setup, ts);
+        let zs = vec![DVector::zeros(ad.nrows()); 2 * n];
+        Self {
+            ad,
+            bd,
+            c,
+            n,
+            zs,
+            worst: 0.0,
+            scale: 0.0,
+        }
+    }
+
+    /// Compares the law's `Psi[k]` with the reference outputs, then advances the reference
+    /// with this sample's basis `phi`.
+    pub fn compare_and_advance(&mut self, regressor: &DMatrix<f64>, phi: &DVector<f64>) {
+        for (col, z) in self.zs.iter_mut().enumerate() {
+            let psi_ref = &self.c * &*z;
+            for r in 0..2 {
+                self.worst = self.worst.max((regressor[(r, col)] - psi_ref[r]).abs());
+                self.scale = self.scale.max(psi_ref[r].abs());
+            }
+            let (i, nb) = (col / self.n, col % self.n);
+            *z = &self.ad * &*z + self.bd.column(i) * phi[nb];
+        }
+    }
+
+    /// The regressor was excited (peak > 1e-3) and matched to 1e-10 of its peak.
+    pub fn assert_matches(&self) {
+        assert!(self.scale > 1e-3, "regressor not excited: {}", self.scale);
+        assert!(
+            self.worst <= 1e-10 * self.scale,
+            "Psi error {:e} vs scale {:e}",
+            self.worst,
+            self.scale
+        );
+    }
+}
