@@ -23,6 +23,7 @@
 
 #![deny(missing_docs)]
 
+pub mod config;
 pub mod design;
 pub mod lti;
 pub mod model;

@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{ConfigError, finite, non_negative, positive};
+use crate::config::{ConfigError, finite, non_negative, positive};
 
 /// Delays of the paper's test: `d2` lags `d1` by 0.85 s (1.7 m wheelbase at 2 m/s).
 pub const PAPER_DELAYS: [f64; 2] = [0.0, 0.85];

@@ -18,10 +18,10 @@ use nalgebra::{Complex, DMatrix};
 use serde::{Deserialize, Serialize};
 
 use super::{Augmented, DesignError, DssPlant};
+use crate::config::{ConfigError, positive};
 use crate::lti::discretize::Discretization;
 use crate::lti::riccati::{lqe, lqr};
 use crate::lti::{StateSpace, TimeBase};
-use crate::scenario::{ConfigError, positive};
 
 /// Design weights of Sec. IV-A.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

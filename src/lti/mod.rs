@@ -13,6 +13,7 @@
 //! MATLAB and python-control); matrices are `nalgebra::DMatrix<f64>`.
 
 pub mod balred;
+pub mod block;
 pub mod discretize;
 pub(crate) mod error;
 pub(crate) mod kernel;
@@ -22,5 +23,6 @@ pub mod poly;
 pub mod riccati;
 pub mod statespace;
 
+pub use block::DiscreteBlock;
 pub use error::LtiError;
 pub use statespace::{StateSpace, TimeBase};

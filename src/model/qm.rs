@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{ConfigError, positive};
+use crate::config::{ConfigError, positive};
 
 /// QM rig parameters (Table II) and the identified actuators of eqs. (9)-(10).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

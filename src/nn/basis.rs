@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{ConfigError, finite, positive};
+use crate::config::{ConfigError, finite, positive};
 
 /// Scenario description of the basis `Phi(d)` (eq. (16), Remark 6). `Default` gives the
 /// paper's values (Sec. IV-A): `a = 2`, `b = 0.01`, `c = 0.1`, 4 taps per channel at a

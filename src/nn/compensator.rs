@@ -7,8 +7,8 @@ use nalgebra::{DMatrix, DVector};
 
 use super::basis::{SigmoidBasis, TapHistory};
 use super::law::{LawConfig, WeightIntegrator};
+use crate::config::ConfigError;
 use crate::lti::kernel::gemv_acc;
-use crate::scenario::ConfigError;
 
 /// Failure to build an [`NnCompensator`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -218,7 +218,7 @@ pub struct NnCompensator {
 
 /// Checks the sample period (> 0) and the weight bound (> 0; `INFINITY` allowed).
 pub(super) fn check_ts_and_bound(ts: f64, weight_bound: f64) -> Result<(), NnError> {
-    crate::scenario::positive("ts", ts)?;
+    crate::config::positive("ts", ts)?;
     if weight_bound.is_nan() || weight_bound <= 0.0 {
         return Err(
             ConfigError::new("weight_bound", format!("must be > 0, got {weight_bound}")).into(),

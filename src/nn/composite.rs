@@ -149,11 +149,11 @@ use super::basis::{BasisConfig, SigmoidBasis};
 use super::compensator::{
     Divergence, NnError, NnMonitor, NnStatus, check_finite, dim_err, gemm_by_columns,
 };
+use crate::config::{ConfigError, non_negative, positive};
 use crate::lti::balred::{balred, hsvd, order_for_tolerance};
 use crate::lti::discretize::Discretization;
 use crate::lti::lyapunov::real_schur;
 use crate::lti::{StateSpace, TimeBase};
-use crate::scenario::{ConfigError, non_negative, positive};
 
 /// Shape of the basis functions of the composite law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{ConfigError, non_negative, positive};
+use crate::config::{ConfigError, non_negative, positive};
 
 /// Law (18), Theorem 1 (e-modification):
 /// `W' = Gamma (Phi y^T F^T - sigma ||y|| W)`, `Gamma = gamma I_N`.

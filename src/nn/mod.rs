@@ -211,7 +211,7 @@ mod tests {
         .unwrap_err();
         assert_eq!(
             e,
-            NnError::Config(crate::scenario::ConfigError::new(
+            NnError::Config(crate::config::ConfigError::new(
                 "law.l",
                 "must be > 0, got -1"
             ))

@@ -10,9 +10,9 @@
 use nalgebra::DVector;
 
 use super::runner::RigIo;
+use crate::lti::DiscreteBlock;
 use crate::scenario::PlantKind;
 use crate::signal::Excitation;
-use crate::sim::lti_block::DiscreteBlock;
 use crate::sim::setup::Setup;
 use crate::truth::{PhysicalSubstructure, TruthError};
 

@@ -6,7 +6,6 @@
 
 pub mod files;
 pub mod linear_truth;
-pub mod lti_block;
 pub mod metrics;
 pub mod output;
 pub mod run;

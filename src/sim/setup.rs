@@ -10,7 +10,7 @@ use crate::lti::riccati::lqe;
 use crate::lti::{LtiError, StateSpace, TimeBase};
 use crate::scenario::{PlantKind, Scenario, TfEntry};
 
-use super::lti_block::DiscreteBlock;
+use crate::lti::DiscreteBlock;
 
 /// Why a scenario could not be turned into a runnable setup.
 #[derive(Debug, thiserror::Error)]

@@ -63,7 +63,8 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{ConfigError, Scenario};
+use crate::config::ConfigError;
+use crate::scenario::Scenario;
 use crate::signal::SignalConfig;
 use crate::truth::{N_CHANNELS, TruthConfig};
 
@@ -533,8 +534,8 @@ impl SweepConfig {
                 ));
             }
             if let Some(u) = &p.uniform {
-                crate::scenario::finite(&at("uniform.lo"), u.lo)?;
-                crate::scenario::finite(&at("uniform.hi"), u.hi)?;
+                crate::config::finite(&at("uniform.lo"), u.lo)?;
+                crate::config::finite(&at("uniform.hi"), u.hi)?;
                 if u.hi < u.lo {
                     return Err(ConfigError::new(
                         at("uniform"),
@@ -558,8 +559,8 @@ impl SweepConfig {
                         format!("`{}` is an integer: use `choice` or `uniform`", p.path),
                     ));
                 }
-                crate::scenario::finite(&at("normal.mean"), nd.mean)?;
-                crate::scenario::non_negative(&at("normal.std"), nd.std)?;
+                crate::config::finite(&at("normal.mean"), nd.mean)?;
+                crate::config::non_negative(&at("normal.std"), nd.std)?;
                 let lo = nd.lo.unwrap_or(f64::NEG_INFINITY);
                 let hi = nd.hi.unwrap_or(f64::INFINITY);
                 if lo.is_nan() || hi.is_nan() || !(lo <= nd.mean && nd.mean <= hi) {
@@ -590,7 +591,7 @@ impl SweepConfig {
                     ));
                 }
                 for (j, v) in c.iter().enumerate() {
-                    crate::scenario::finite(&at(&format!("choice[{j}]")), *v)?;
+                    crate::config::finite(&at(&format!("choice[{j}]")), *v)?;
                     if kind == ParamKind::Integer && !is_count(*v) {
                         return Err(ConfigError::new(
                             at(&format!("choice[{j}]")),

@@ -20,7 +20,8 @@ use rayon::prelude::*;
 
 use super::table::{SampleStatus, SweepRow, SweepTable, metric_columns, metrics_of};
 use super::{Shard, SweepConfig};
-use crate::scenario::{ConfigError, Scenario};
+use crate::config::ConfigError;
+use crate::scenario::Scenario;
 use crate::signal::build_signal;
 use crate::sim::files::summarize;
 use crate::sim::run::{Quiet, RunStatus, run_controller};

@@ -39,8 +39,8 @@ pub mod sensor;
 
 use serde::{Deserialize, Serialize};
 
+use crate::config::{ConfigError, positive};
 use crate::model::qm::QmParams;
-use crate::scenario::{ConfigError, positive};
 
 pub use paper_linear::{
     LinearIntegrator, PaperLinearConfig, PaperLinearTruth, paper_linear_matrices,

@@ -23,8 +23,8 @@ use super::{
     N_CHANNELS, PhysicalSubstructure, SensorConfig, SensorModel, TruthError, check_input,
     check_outputs,
 };
+use crate::config::{ConfigError, positive};
 use crate::model::qm::QmParams;
-use crate::scenario::{ConfigError, positive};
 
 const NX: usize = 6;
 

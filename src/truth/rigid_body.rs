@@ -31,8 +31,8 @@ use super::{
     N_CHANNELS, PhysicalSubstructure, SensorConfig, SensorModel, TruthError, check_input,
     check_outputs,
 };
+use crate::config::{ConfigError, non_negative, positive};
 use crate::model::qm::QmParams;
-use crate::scenario::{ConfigError, non_negative, positive};
 
 const NX: usize = 8;
 type State = [f64; NX];

@@ -11,7 +11,7 @@ use rand::rngs::StdRng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{ConfigError, non_negative};
+use crate::config::{ConfigError, non_negative};
 
 /// Sensor noise and quantisation (default: ideal sensors).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -2,8 +2,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::lti::discretize::Discretization;
-use crate::lti::{LtiError, StateSpace};
+use super::discretize::Discretization;
+use super::{LtiError, StateSpace};
 
 /// A discrete LTI system with its state and a scratch vector: stepping allocates nothing.
 #[derive(Debug, Clone)]
