@@ -143,12 +143,12 @@ fn run_loop(
     let mut d = DVector::zeros(2);
     let mut z1 = DVector::zeros(2);
     let (mut z2, mut f, mut y, mut u, mut uf) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
-    let mut num_in = DVector::zeros(numerical.ninputs());
+    let mut num_in = DVector::zeros(numerical.n_inputs());
     let (mut ys, mut ufs) = (vec![Vec::new(); 2], vec![Vec::new(); 2]);
     for k in 0..=n_samples {
         signal.eval(k as f64 * ts, d.as_mut_slice());
         truth.measure(&mut z2, &mut f);
-        numerical.output(&num_in, &mut z1);
+        numerical.output(num_in.as_slice(), z1.as_mut_slice());
         for i in 0..2 {
             y[i] = z1[i] - z2[i];
         }
@@ -164,7 +164,7 @@ fn run_loop(
         num_in.rows_mut(0, 2).copy_from(&d);
         num_in[2] = f[0];
         num_in[3] = f[1];
-        numerical.advance(&num_in);
+        numerical.advance(num_in.as_slice());
         truth.advance(&u).unwrap();
     }
     (ctrl, ys, ufs)

@@ -5,6 +5,7 @@ use std::fmt;
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::lti::DiscreteBlock;
 use crate::lti::kernel::gemv_acc;
 use crate::nn::{
     Compensator, CompositeCompensator, Divergence, LawConfig, NnCompensator, NnError, NnStatus,
@@ -107,10 +108,7 @@ impl fmt::Display for StepStatus {
 #[derive(Debug, Clone)]
 struct StateSource {
     estimate: StateEstimate,
-    a: DMatrix<f64>,
-    b: DMatrix<f64>,
-    x: DVector<f64>,
-    next: DVector<f64>,
+    block: DiscreteBlock,
     /// Input `v[k]`: observer `[d; -u_f; y]`, design model `[u; d]`.
     input: DVector<f64>,
 }
@@ -224,14 +222,12 @@ impl DssController {
                     StateEstimate::Observer => &setup.observer,
                     StateEstimate::TrueState => &setup.design_model,
                 };
-                let n = block.a().nrows();
+                let mut block = block.clone();
+                block.reset();
                 Some(StateSource {
                     estimate: sc.nn.state_estimate,
-                    a: block.a().clone(),
-                    b: block.b().clone(),
-                    x: DVector::zeros(n),
-                    next: DVector::zeros(n),
-                    input: DVector::zeros(block.ninputs()),
+                    input: DVector::zeros(block.n_inputs()),
+                    block,
                 })
             }
             _ => None,
@@ -346,11 +342,12 @@ impl DssController {
         if let Some(nn) = self.nn.as_mut() {
             if let Some(src) = &self.source {
                 match src.estimate {
-                    StateEstimate::Observer => self.x_est.copy_from(&src.x),
+                    StateEstimate::Observer => self.x_est.copy_from(src.block.state()),
                     StateEstimate::TrueState => {
-                        let np = src.x.len();
+                        let xs = src.block.state().as_slice();
+                        let np = xs.len();
                         let xe = self.x_est.as_mut_slice();
-                        xe[..np].copy_from_slice(src.x.as_slice());
+                        xe[..np].copy_from_slice(xs);
                         xe[np..].copy_from_slice(self.xh.as_slice());
                     }
                 }
@@ -409,18 +406,9 @@ impl DssController {
                     input[nu..].copy_from_slice(d);
                 }
             }
-            let next = src.next.as_mut_slice();
-            next.fill(0.0);
-            gemv_acc(
-                next,
-                &[
-                    (1.0, src.a.as_slice(), src.x.as_slice()),
-                    (1.0, src.b.as_slice(), input),
-                ],
-            );
-            finite &= next.iter().all(|v| v.is_finite());
+            finite &= src.block.stage(input);
             if finite {
-                std::mem::swap(&mut src.x, &mut src.next);
+                src.block.commit();
             }
         }
         if !finite {
@@ -443,7 +431,7 @@ impl DssController {
     pub fn reset(&mut self) {
         self.xh.fill(0.0);
         if let Some(src) = self.source.as_mut() {
-            src.x.fill(0.0);
+            src.block.reset();
         }
         if let Some(nn) = self.nn.as_mut() {
             nn.reset();
@@ -483,7 +471,7 @@ impl DssController {
     }
     /// The state-source state (observer `x̃[k]` of (12), or design-model state), law (32) only.
     pub fn source_state(&self) -> Option<&DVector<f64>> {
-        self.source.as_ref().map(|s| &s.x)
+        self.source.as_ref().map(|s| s.block.state())
     }
     /// The last good `u` (zero before the first step).
     pub fn last_u(&self) -> &DVector<f64> {

@@ -51,7 +51,7 @@ impl SimulatedRig {
         truth.reset();
         let mut numerical = setup.numerical.clone();
         numerical.reset();
-        let num_in = DVector::zeros(numerical.ninputs());
+        let num_in = DVector::zeros(numerical.n_inputs());
         let cols = |n: usize| (0..n).map(|_| Vec::with_capacity(capacity)).collect();
         Self {
             truth,
@@ -114,7 +114,8 @@ impl RigIo for SimulatedRig {
         self.signal.eval(t, self.d.as_mut_slice());
         d.copy_from_slice(self.d.as_slice());
         self.truth.measure(z2, &mut self.f);
-        self.numerical.output(&self.num_in, &mut self.z1);
+        self.numerical
+            .output(self.num_in.as_slice(), self.z1.as_mut_slice());
         z1.copy_from_slice(self.z1.as_slice());
         if self.y_rec.first().is_some_and(|c| c.len() < self.capacity) {
             for (i, col) in self.y_rec.iter_mut().enumerate() {
@@ -137,7 +138,7 @@ impl RigIo for SimulatedRig {
                 self.num_in.rows_mut(nd, nu).copy_from_slice(u);
             }
         }
-        self.numerical.advance(&self.num_in);
+        self.numerical.advance(self.num_in.as_slice());
         if self.u_rec.first().is_some_and(|c| c.len() < self.capacity) {
             for (i, col) in self.u_rec.iter_mut().enumerate() {
                 col.push(u[i]);

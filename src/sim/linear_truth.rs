@@ -6,17 +6,13 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::lti::discretize::zoh_matrices;
-use crate::lti::{LtiError, StateSpace};
+use crate::lti::{DiscreteBlock, LtiError, StateSpace};
 use crate::truth::{PhysicalSubstructure, SensorConfig, SensorModel, TruthError};
 
 /// `G2` as a truth model (`model = "dss-linear"`).
 #[derive(Debug)]
 pub struct LinearTruth {
-    phi: DMatrix<f64>,
-    gamma: DMatrix<f64>,
-    c: DMatrix<f64>,
-    x: DVector<f64>,
-    next: DVector<f64>,
+    block: DiscreteBlock,
     u_prev: DVector<f64>,
     ts: f64,
     k: u64,
@@ -28,13 +24,9 @@ impl LinearTruth {
     /// Discretizes `g2` (continuous, strictly proper) at `ts`.
     pub fn new(g2: &StateSpace, sensors: &SensorConfig, ts: f64) -> Result<Self, LtiError> {
         let (phi, gamma) = zoh_matrices(g2.a(), g2.b(), ts)?;
-        let n = phi.nrows();
+        let d = DMatrix::zeros(g2.noutputs(), g2.ninputs());
         Ok(Self {
-            phi,
-            gamma,
-            c: g2.c().clone(),
-            x: DVector::zeros(n),
-            next: DVector::zeros(n),
+            block: DiscreteBlock::from_matrices(phi, gamma, g2.c().clone(), d),
             u_prev: DVector::zeros(g2.ninputs()),
             ts,
             k: 0,
@@ -46,7 +38,7 @@ impl LinearTruth {
 
 impl PhysicalSubstructure for LinearTruth {
     fn n_channels(&self) -> usize {
-        self.c.nrows()
+        self.block.n_outputs()
     }
     fn sample_time(&self) -> f64 {
         self.ts
@@ -60,9 +52,7 @@ impl PhysicalSubstructure for LinearTruth {
         self.zero_f.fill(0.0);
     }
     fn exact_outputs(&self, z2: &mut [f64], f: &mut [f64]) {
-        for (i, z) in z2.iter_mut().enumerate() {
-            *z = self.c.row(i).dot(&self.x.transpose());
-        }
+        self.block.state_output(z2);
         f.fill(0.0);
     }
     fn advance(&mut self, u: &[f64]) -> Result<(), TruthError> {
@@ -80,17 +70,15 @@ impl PhysicalSubstructure for LinearTruth {
             }
         }
         self.u_prev.copy_from_slice(u);
-        self.next.gemv(1.0, &self.phi, &self.x, 0.0);
-        self.next.gemv(1.0, &self.gamma, &self.u_prev, 1.0);
-        std::mem::swap(&mut self.x, &mut self.next);
+        self.block.advance(self.u_prev.as_slice());
         self.k += 1;
-        if !self.x.iter().all(|v| v.is_finite()) {
+        if !self.block.is_finite() {
             return Err(TruthError::NonFinite { t: self.time() });
         }
         Ok(())
     }
     fn reset(&mut self) {
-        self.x.fill(0.0);
+        self.block.reset();
         self.u_prev.fill(0.0);
         self.k = 0;
         self.sensors.reset();

@@ -200,7 +200,7 @@ pub fn run_controller(
     let mut y = DVector::zeros(ny);
     let mut u = DVector::zeros(nu);
     let mut uf = DVector::zeros(nu);
-    let mut num_in = DVector::zeros(numerical.ninputs());
+    let mut num_in = DVector::zeros(numerical.n_inputs());
     let mut trace = Trace::with_channels(nd, ny, nu, n_samples + 1);
     let mut status = RunStatus::Completed;
     let mut summary = ctrl.nn().map(|_| NnSummary::default());
@@ -215,7 +215,7 @@ pub fn run_controller(
         let t = k as f64 * ts;
         signal.eval(t, d.as_mut_slice());
         truth.measure(&mut z2, &mut f);
-        numerical.output(&num_in, &mut z1);
+        numerical.output(num_in.as_slice(), z1.as_mut_slice());
         for i in 0..ny {
             y[i] = z1[i] - z2[i];
         }
@@ -296,7 +296,7 @@ pub fn run_controller(
             }
             PlantKind::Tf => num_in.rows_mut(nd, nu).copy_from(&u),
         }
-        numerical.advance(&num_in);
+        numerical.advance(num_in.as_slice());
 
         if let Err(e) = truth.advance(u.as_slice()) {
             status = RunStatus::Diverged {
