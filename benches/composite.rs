@@ -1,6 +1,11 @@
-//! `step/lqr-nn-composite`: one sample of the composite filtered-regressor law at the default
-//! size (2 channels, 6 displacement + 6 rate taps + bias: N = 25, 50 weights; G_yu of the
-//! paper closed loop, 32 states, minimal 26).
+//! `compensator/lqr-nn-composite`: one sample of the composite filtered-regressor compensator
+//! alone at the default size of configs/paper.toml (2 channels: 6 displacement taps, 2
+//! velocity-channel taps and a bias per wheel, 34 weights; the nominal `G_yu` of the paper
+//! closed loop, 32 states, minimal 26, balanced-truncated to 12). The whole controller step
+//! with this compensator is `step/lqr-nn-composite` in `benches/step.rs`.
+//!
+//! `cargo bench --bench composite` (knobs: `COMPOSITE_SLICES`, `COMPOSITE_NO_NEWTON`,
+//! `COMPOSITE_RATE_TAPS`, `COMPOSITE_VELOCITY_TAPS`, see below).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -50,7 +55,7 @@ fn bench(c: &mut Criterion) {
     .unwrap();
     let mut k = 0u64;
     let mut uf = [0.0; 2];
-    c.bench_function("step/lqr-nn-composite", |b| {
+    c.bench_function("compensator/lqr-nn-composite", |b| {
         b.iter(|| {
             k += 1;
             let t = k as f64 * 1e-3;

@@ -1,4 +1,6 @@
-//! Whole runs of the paper scenario (20 s at 1 kHz, rigid-body truth with 8 RK4 substeps).
+//! Whole runs of the paper scenario (20 s at 1 kHz, rigid-body truth with 8 RK4 substeps):
+//! `run/paper/<kind>` one controller, `run/paper/all-with-design` the design and every
+//! controller of configs/paper.toml (four), sequentially.
 //!
 //! `cargo bench --bench run`
 
@@ -7,14 +9,14 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use dss_nn::scenario::{ControllerKind, Scenario};
 use dss_nn::sim::run::{Quiet, run_controller};
-use dss_nn::sim::setup::{Setup, build_truth};
+use dss_nn::sim::setup::Setup;
 
 fn bench(c: &mut Criterion) {
     let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/paper.toml"));
     let sc = Scenario::load(path).unwrap();
     let setup = Setup::new(&sc).unwrap();
     let signal = dss_nn::signal::build_signal(&sc.signal, path.parent().unwrap()).unwrap();
-    let mut truth = build_truth(&sc, &setup).unwrap();
+    let mut truth = setup.truth().unwrap();
     let mut g = c.benchmark_group("run");
     g.sample_size(10);
     for kind in [
@@ -28,7 +30,7 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
-    g.bench_function("paper/all-three-with-design", |b| {
+    g.bench_function("paper/all-with-design", |b| {
         b.iter(|| {
             let setup = Setup::new(&sc).unwrap();
             for &kind in &sc.controllers {

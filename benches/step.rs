@@ -1,8 +1,11 @@
 //! Per-sample cost of the real-time controller.
 //!
-//! - `step/<kind>`: [`DssController::step`] at the paper size (configs/paper.toml: 16-state
-//!   controller (39), 32-state observer of (12) for law (32), N = 8), fed a recorded-like
-//!   input sequence (chirp `d` of 2.5 mm, `y` of 0.1 mm) cycling over 4096 samples.
+//! - `step/<kind>`: the whole [`DssController::step`] (linear controller (39), compensator,
+//!   state source) at the paper size (configs/paper.toml: 16-state controller (39), 32-state
+//!   observer of (12) for law (32), N = 8; the composite law with its default basis and
+//!   12-state regressor filter), fed a recorded-like input sequence (chirp `d` of 2.5 mm, `y`
+//!   of 0.1 mm) cycling over 4096 samples. The composite compensator alone is
+//!   `compensator/lqr-nn-composite` in `benches/composite.rs`.
 //! - `scaling/nn-emod/N=..`, `scaling/nn-param-error/N=..`: the same with `taps = N / 2`.
 //! - `scaling/param-error-law/nx=..`: [`NnCompensator::step`] of law (32) alone for synthetic
 //!   closed loops of `nx` states (`nu = ny = nd = 2`, N = 8): cost against the state dimension.
@@ -11,22 +14,23 @@
 //! - `kernel/ctrl16/{dmatrix,smatrix}`, `kernel/obs32/{dmatrix,smatrix}`: preallocated
 //!   DMatrix + gemv against fixed-size SMatrix for the paper's controller and observer sizes.
 //!
-//! Run: `cargo bench --bench step -- step` (the three paper-size ids only).
+//! Run: `cargo bench --bench step -- step/` (the four paper-size ids only).
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use dss_nn::controller::DssController;
 use dss_nn::nn::{BasisConfig, LawConfig, NnCompensator, ParamErrorLaw, SigmoidBasis};
-use dss_nn::realtime::DssController;
 use dss_nn::scenario::{ControllerKind, Scenario};
 use dss_nn::sim::setup::Setup;
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
-const KINDS: [ControllerKind; 3] = [
+const KINDS: [ControllerKind; 4] = [
     ControllerKind::Lqr,
     ControllerKind::LqrNnEmod,
     ControllerKind::LqrNnParamError,
+    ControllerKind::LqrNnComposite,
 ];
 
 /// 4096 samples of (d, y) at 1 kHz resembling the paper test.
@@ -71,7 +75,7 @@ fn step(c: &mut Criterion) {
     let sc = paper();
     let setup = Setup::new(&sc).expect("paper design");
     for kind in KINDS {
-        let mut ctrl = DssController::new(&setup, kind).expect("controller");
+        let mut ctrl = setup.controller(kind).expect("controller");
         bench_controller(c, &format!("step/{}", kind.id()), &mut ctrl);
     }
 }
@@ -86,7 +90,7 @@ fn scaling(c: &mut Criterion) {
             (ControllerKind::LqrNnEmod, "nn-emod"),
             (ControllerKind::LqrNnParamError, "nn-param-error"),
         ] {
-            let mut ctrl = DssController::new(&setup, kind).expect("controller");
+            let mut ctrl = setup.controller(kind).expect("controller");
             bench_controller(c, &format!("scaling/{name}/N={n}"), &mut ctrl);
         }
     }

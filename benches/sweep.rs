@@ -1,5 +1,5 @@
 //! Parallel efficiency of a robustness sweep: a 40-sample sweep of configs/paper-sweep.toml
-//! (3 controllers per sample) on 1 and on 2 threads. Efficiency = t(1) / (2 t(2)).
+//! (the 4 controllers of the scenario per sample) on 1 and on 2 threads. Efficiency = t(1) / (2 t(2)).
 //!
 //! Each iteration is a whole sweep, so the chirp is shortened to `DSS_SWEEP_BENCH_SECONDS`
 //! (default 5 s instead of 20 s; the work per sample scales with it, the parallel structure

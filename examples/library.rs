@@ -1,5 +1,6 @@
-//! Using dss-nn from your own code: load a scenario, design the controller, and step it in a
-//! loop against the simulated rig (no wall-clock timing), then print the ISE.
+//! Using dss-nn from your own code: load a scenario, design the controller, and run it
+//! against the simulated rig through the sample loop (no wall-clock timing), with an
+//! observer of your own next to the recorder, then print the ISE.
 //!
 //! ```text
 //! cargo run --release --example library
@@ -8,39 +9,51 @@
 use std::path::Path;
 
 use anyhow::Result;
-use dss_nn::realtime::{DssController, RigIo, SimulatedRig, StepStatus};
 use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::sim::executor::{Executor, RunObserver, Sample};
 use dss_nn::sim::metrics::ise;
-use dss_nn::sim::setup::{Setup, build_truth};
+use dss_nn::sim::rig::SimRig;
+use dss_nn::sim::setup::Setup;
+use dss_nn::sim::trace::Recorder;
+
+/// An observer of your own: the largest |y| seen.
+#[derive(Default)]
+struct PeakError(f64);
+
+impl RunObserver for PeakError {
+    fn sample(&mut self, s: &Sample<'_>) {
+        self.0 = s.y.iter().fold(self.0, |m, v| m.max(v.abs()));
+    }
+}
 
 fn main() -> Result<()> {
     // A scenario from a file (or `Scenario::default()`: the paper's values, built in code).
-    let sc = Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml"))?;
-    // Design (36)-(39), closed loop (12), observer, discretization.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml");
+    let sc = Scenario::load(&path)?;
+    // Design (36)-(39), closed loop (12), observer, discretization: built once.
     let setup = Setup::new(&sc)?;
     let ts = sc.sample_time;
+    let signal = setup.signal(path.parent().unwrap_or(Path::new(".")))?;
+    let mut truth = setup.truth()?;
     for kind in [ControllerKind::Lqr, ControllerKind::LqrNnEmod] {
-        let mut ctrl = DssController::new(&setup, kind)?;
-        let signal = dss_nn::signal::build_signal(&sc.signal, Path::new("."))?;
-        let mut rig = SimulatedRig::new(&setup, build_truth(&sc, &setup)?, signal, 0);
-        let n = rig.signal_samples();
-        let (mut d, mut z1, mut z2, mut u, mut uf) =
-            ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
-        let mut y_front = Vec::with_capacity(n);
-        for k in 0..n as u64 {
-            rig.read(k, &mut d, &mut z1, &mut z2)?;
-            match ctrl.step_measured(&d, &z1, &z2, &mut u, &mut uf) {
-                StepStatus::Ok => {}
-                other => anyhow::bail!("{} at sample {k}: {other}", kind.id()),
-            }
-            rig.write(k, &u)?;
-            y_front.push(z1[0] - z2[0]);
-        }
+        let mut ctrl = setup.controller(kind)?;
+        // The rig resets the truth: one truth and one signal serve every controller.
+        let mut rig = SimRig::new(&setup, truth.as_mut(), signal.as_ref());
+        let n = rig.signal_samples() - 1;
+        let mut recorder = Recorder::new(ts, 2, 2, 2, n + 1);
+        let mut peak = PeakError::default();
+        let outcome = Executor::new(&mut rig, &mut ctrl, n)
+            .observe(&mut recorder)
+            .observe(&mut peak)
+            .run()?;
+        let y = &recorder.trace.y;
         println!(
-            "{:<12} ISE y1 = {:.4e} m^2 s over {:.1} s, final ||W||_F = {:.3e}",
+            "{:<12} {}: ISE y1 = {:.4e} m^2 s over {:.1} s, max |y| = {:.3e} m, final ||W||_F = {:.3e}",
             kind.id(),
-            ise(&y_front, ts),
-            (n - 1) as f64 * ts,
+            outcome.status,
+            ise(&y[0], ts),
+            n as f64 * ts,
+            peak.0,
             ctrl.weights().map_or(0.0, |w| w.norm())
         );
     }

@@ -11,10 +11,11 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use dss_nn::realtime::{DssController, FixedRateRunner, RunnerConfig, SimulatedRig};
+use dss_nn::realtime::{FixedRateRunner, RunnerConfig};
 use dss_nn::scenario::Scenario;
 use dss_nn::sim::metrics::{ise, rms};
-use dss_nn::sim::setup::{Setup, build_truth};
+use dss_nn::sim::rig::SimRig;
+use dss_nn::sim::setup::Setup;
 
 fn main() -> Result<()> {
     let mut args = std::env::args().skip(1);
@@ -34,7 +35,7 @@ fn main() -> Result<()> {
         "{}: {seconds} s at {:.0} Hz per controller (the signal lasts {} s)",
         path.display(),
         1.0 / ts,
-        dss_nn::signal::build_signal(&sc.signal, base)?.duration()
+        setup.signal(base)?.duration()
     );
     println!(
         "{:<20} {:>7} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>11} {:>11}",
@@ -52,10 +53,10 @@ fn main() -> Result<()> {
     );
     for &kind in &sc.controllers {
         let cycles = (seconds / ts).round() as usize;
-        let signal = dss_nn::signal::build_signal(&sc.signal, base)?;
-        let truth = build_truth(&sc, &setup)?;
-        let mut rig = SimulatedRig::new(&setup, truth, signal, cycles);
-        let mut ctrl = DssController::new(&setup, kind)?;
+        let signal = setup.signal(base)?;
+        let mut truth = setup.truth()?;
+        let mut rig = SimRig::with_record(&setup, truth.as_mut(), signal.as_ref(), cycles);
+        let mut ctrl = setup.controller(kind)?;
         let mut runner = FixedRateRunner::new(
             RunnerConfig::new(Duration::from_secs_f64(ts), cycles),
             ctrl.n_excitation(),

@@ -24,6 +24,7 @@
 #![deny(missing_docs)]
 
 pub mod config;
+pub mod controller;
 pub mod design;
 pub mod lti;
 pub mod model;

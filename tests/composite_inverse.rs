@@ -49,13 +49,13 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use common::{Composition, composition};
+use dss_nn::controller::DssController;
 use dss_nn::nn::{BasisShape, CompositeLaw};
-use dss_nn::realtime::DssController;
 use dss_nn::scenario::{ControllerKind, PlantKind, Scenario};
 use dss_nn::signal::Excitation;
 use dss_nn::sim::metrics::ise;
 use dss_nn::sim::run::{Quiet, RunStatus, Trace, run_controller};
-use dss_nn::sim::setup::{Setup, build_truth};
+use dss_nn::sim::setup::Setup;
 use dss_nn::truth::PhysicalSubstructure;
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -137,7 +137,7 @@ fn run_loop(
     let ts = setup.scenario.sample_time;
     let n_samples = (signal.duration() / ts).round() as usize;
     truth.reset();
-    let mut ctrl = DssController::new(setup, ControllerKind::LqrNnComposite).unwrap();
+    let mut ctrl = setup.controller(ControllerKind::LqrNnComposite).unwrap();
     let mut numerical = setup.numerical.clone();
     numerical.reset();
     let mut d = DVector::zeros(2);
@@ -180,7 +180,7 @@ struct Learned {
 
 fn learn(setup: &Setup) -> Learned {
     let sc = &setup.scenario;
-    let mut truth = build_truth(sc, setup).unwrap();
+    let mut truth = setup.truth().unwrap();
     let mut run = |kind| {
         let r = run_controller(setup, kind, truth.as_mut(), &TwoSines, &mut Quiet).unwrap();
         assert_eq!(r.status, RunStatus::Completed, "{kind:?}");

@@ -12,7 +12,7 @@ use dss_nn::nn::{BasisShape, CompositeCompensator, CompositeLaw, NnStatus};
 use dss_nn::scenario::ControllerKind;
 use dss_nn::signal::{Excitation, RoadIso8608, RoadIso8608Config, build_signal};
 use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
-use dss_nn::sim::setup::{Setup, build_truth};
+use dss_nn::sim::setup::Setup;
 use nalgebra::{DMatrix, DVector};
 
 const TS: f64 = 1e-3;
@@ -203,7 +203,7 @@ fn frozen_zero_weights_reproduce_lqr() {
     }
     let setup = Setup::new(&sc).unwrap();
     let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
-    let mut truth = build_truth(&sc, &setup).unwrap();
+    let mut truth = setup.truth().unwrap();
     let run = |kind, truth: &mut dyn dss_nn::truth::PhysicalSubstructure| {
         run_controller(&setup, kind, truth, signal.as_ref(), &mut Quiet).unwrap()
     };

@@ -319,7 +319,6 @@ fn balanced_truncation_of_the_regressor_filter_keeps_results() {
     use dss_nn::scenario::ControllerKind;
     use dss_nn::sim::metrics::ise;
     use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
-    use dss_nn::sim::setup::build_truth;
 
     let sc = scenario("paper.toml");
     let setup = Setup::new(&sc).unwrap();
@@ -361,7 +360,7 @@ fn balanced_truncation_of_the_regressor_filter_keeps_results() {
         }
         let setup = Setup::new(&sc).unwrap();
         let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
-        let mut truth = build_truth(&sc, &setup).unwrap();
+        let mut truth = setup.truth().unwrap();
         let r = run_controller(
             &setup,
             ControllerKind::LqrNnComposite,

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use dss_nn::realtime::DssController;
+use dss_nn::controller::DssController;
 use dss_nn::scenario::{ControllerKind, Scenario, StateEstimate};
 use dss_nn::sim::setup::Setup;
 
@@ -58,7 +58,7 @@ fn step_does_not_allocate() {
             ControllerKind::LqrNnEmod,
             ControllerKind::LqrNnParamError,
         ] {
-            let mut c = DssController::new(&setup, kind).unwrap();
+            let mut c = setup.controller(kind).unwrap();
             let (allocs, not_ok) = count_step_allocs(&mut c);
             assert_eq!(
                 allocs,

@@ -6,19 +6,20 @@
 use std::path::Path;
 use std::time::Duration;
 
+use dss_nn::controller::{DssController, Fault, StepStatus};
 use dss_nn::nn::Divergence;
-use dss_nn::realtime::{
-    DssController, Fault, FixedRateRunner, RigIo, RunnerConfig, SimulatedRig, StepStatus,
-};
+use dss_nn::realtime::{FixedRateRunner, RigIo, RunnerConfig};
 use dss_nn::scenario::{ControllerKind, Scenario, StateEstimate};
 use dss_nn::signal::{SignalConfig, build_signal};
+use dss_nn::sim::rig::SimRig;
 use dss_nn::sim::run::{Quiet, RunResult, RunStatus, run_controller};
-use dss_nn::sim::setup::{Setup, build_truth};
+use dss_nn::sim::setup::Setup;
 
-const KINDS: [ControllerKind; 3] = [
+const KINDS: [ControllerKind; 4] = [
     ControllerKind::Lqr,
     ControllerKind::LqrNnEmod,
     ControllerKind::LqrNnParamError,
+    ControllerKind::LqrNnComposite,
 ];
 
 /// configs/nominal.toml (paper-linear truth, ideal sensors), shortened to `duration` s.
@@ -36,16 +37,10 @@ fn nominal(duration: f64) -> Scenario {
 
 fn simulate(sc: &Scenario, setup: &Setup, kind: ControllerKind) -> RunResult {
     let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
-    let mut truth = build_truth(sc, setup).unwrap();
+    let mut truth = setup.truth().unwrap();
     let r = run_controller(setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap();
     assert_eq!(r.status, RunStatus::Completed, "{}", kind.id());
     r
-}
-
-fn rig(sc: &Scenario, setup: &Setup, capacity: usize) -> SimulatedRig {
-    let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
-    let truth = build_truth(sc, setup).unwrap();
-    SimulatedRig::new(setup, truth, signal, capacity)
 }
 
 #[test]
@@ -58,7 +53,7 @@ fn replay_of_recorded_d_y_gives_recorded_u_uf_exactly() {
             let r = simulate(&sc, &setup, kind);
             let tr = &r.trace;
             assert_eq!(tr.len(), 3001);
-            let mut c = DssController::new(&setup, kind).unwrap();
+            let mut c = setup.controller(kind).unwrap();
             let (mut u, mut uf) = ([0.0; 2], [0.0; 2]);
             let mut max_uf: f64 = 0.0;
             for k in 0..tr.len() {
@@ -95,8 +90,10 @@ fn rig_io_loop_and_fixed_rate_runner_reproduce_the_simulation() {
         let r = simulate(&sc, &setup, kind);
         let n = r.trace.len();
         // plain loop through RigIo + step_measured
-        let mut rg = rig(&sc, &setup, n);
-        let mut c = DssController::new(&setup, kind).unwrap();
+        let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
+        let mut truth = setup.truth().unwrap();
+        let mut rg = SimRig::with_record(&setup, truth.as_mut(), signal.as_ref(), n);
+        let mut c = setup.controller(kind).unwrap();
         let (mut d, mut z1, mut z2, mut u, mut uf) =
             ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
         for k in 0..n as u64 {
@@ -109,7 +106,7 @@ fn rig_io_loop_and_fixed_rate_runner_reproduce_the_simulation() {
             assert_eq!(rg.u()[i], r.trace.u[i], "{} u", kind.id());
         }
         // the same through the fixed-rate runner at 1 kHz (timing does not enter the numbers)
-        let mut rg = rig(&sc, &setup, n);
+        let mut rg = SimRig::with_record(&setup, truth.as_mut(), signal.as_ref(), n);
         c.reset();
         let mut runner =
             FixedRateRunner::new(RunnerConfig::new(Duration::from_millis(1), n), 2, 2, 2);
@@ -147,8 +144,8 @@ fn reset_reproduces_and_runs_are_deterministic() {
     let sc = nominal(1.0);
     let setup = Setup::new(&sc).unwrap();
     for kind in KINDS {
-        let mut a = DssController::new(&setup, kind).unwrap();
-        let mut b = DssController::new(&setup, kind).unwrap();
+        let mut a = setup.controller(kind).unwrap();
+        let mut b = setup.controller(kind).unwrap();
         let first = drive(&mut a, 2000);
         assert_eq!(first, drive(&mut b, 2000), "{}: two controllers", kind.id());
         assert_eq!(a.steps(), 2000);
@@ -168,8 +165,8 @@ fn non_finite_input_keeps_state_and_holds_the_last_output() {
     let sc = nominal(1.0);
     let setup = Setup::new(&sc).unwrap();
     for kind in KINDS {
-        let mut c = DssController::new(&setup, kind).unwrap();
-        let mut reference = DssController::new(&setup, kind).unwrap();
+        let mut c = setup.controller(kind).unwrap();
+        let mut reference = setup.controller(kind).unwrap();
         drive(&mut c, 500);
         drive(&mut reference, 500);
         let xh = c.controller_state().clone();
@@ -229,8 +226,8 @@ fn weight_bound_fault_freezes_weights_and_linear_part_continues() {
     sc.nn.weight_bound = 1e-9;
     let setup = Setup::new(&sc).unwrap();
     for kind in [ControllerKind::LqrNnEmod, ControllerKind::LqrNnParamError] {
-        let mut c = DssController::new(&setup, kind).unwrap();
-        let mut lqr = DssController::new(&setup, ControllerKind::Lqr).unwrap();
+        let mut c = setup.controller(kind).unwrap();
+        let mut lqr = setup.controller(ControllerKind::Lqr).unwrap();
         let (mut u, mut uf, mut ul, mut ufl) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
         let (d, y) = ([1e-3, 1e-3], [1e-3, 1e-3]);
         for _ in 0..3 {
@@ -251,4 +248,72 @@ fn weight_bound_fault_freezes_weights_and_linear_part_continues() {
         }
         assert_eq!(c.controller_state(), lqr.controller_state());
     }
+}
+
+#[test]
+fn controller_parts_are_checked_once_at_build() {
+    use dss_nn::controller::{ControllerError, StateSource};
+    let sc = nominal(0.5);
+    let setup = Setup::new(&sc).unwrap();
+    let parts = |e: ControllerError| match e {
+        ControllerError::Parts { kind, problem } => (kind, problem),
+        other => panic!("expected a parts error, got {other}"),
+    };
+    // the compensator of law (32), taken from a built controller
+    let pe = setup.controller(ControllerKind::LqrNnParamError).unwrap();
+    let nn = pe.nn().cloned().unwrap();
+    let emod = setup
+        .controller(ControllerKind::LqrNnEmod)
+        .unwrap()
+        .nn()
+        .cloned()
+        .unwrap();
+    let lin = &setup.controller;
+    let (kind, problem) =
+        parts(DssController::new(ControllerKind::Lqr, lin, Some(emod.clone()), None).unwrap_err());
+    assert_eq!(kind, "lqr");
+    assert!(problem.contains("no NN compensator"), "{problem}");
+    let (kind, problem) =
+        parts(DssController::new(ControllerKind::LqrNnEmod, lin, None, None).unwrap_err());
+    assert_eq!(kind, "lqr-nn-emod");
+    assert!(problem.contains("needs its compensator"), "{problem}");
+    let (_, problem) = parts(
+        DssController::new(ControllerKind::LqrNnParamError, lin, Some(nn.clone()), None)
+            .unwrap_err(),
+    );
+    assert!(problem.contains("needs a state source"), "{problem}");
+    let observer = StateSource::new(StateEstimate::Observer, &setup.observer);
+    let (_, problem) = parts(
+        DssController::new(
+            ControllerKind::LqrNnEmod,
+            lin,
+            Some(emod),
+            Some(observer.clone()),
+        )
+        .unwrap_err(),
+    );
+    assert!(problem.contains("only used by law (32)"), "{problem}");
+    // the design model takes [u; d] (4 inputs), the observer [d; -u_f; y] (6)
+    let wrong = StateSource::new(StateEstimate::Observer, &setup.design_model);
+    let (_, problem) = parts(
+        DssController::new(
+            ControllerKind::LqrNnParamError,
+            lin,
+            Some(nn.clone()),
+            Some(wrong),
+        )
+        .unwrap_err(),
+    );
+    assert!(problem.contains("has 4 inputs, expected 6"), "{problem}");
+    // the right parts give the controller Setup builds, step for step
+    let mut a = DssController::new(
+        ControllerKind::LqrNnParamError,
+        lin,
+        Some(nn),
+        Some(observer),
+    )
+    .unwrap();
+    let mut b = setup.controller(ControllerKind::LqrNnParamError).unwrap();
+    assert_eq!(drive(&mut a, 300), drive(&mut b, 300));
+    assert!(a.weights().is_some_and(|w| w.norm() > 0.0));
 }

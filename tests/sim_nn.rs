@@ -6,7 +6,7 @@ use dss_nn::design::DssPlant;
 use dss_nn::scenario::{ControllerKind, Scenario};
 use dss_nn::sim::files::{summarize, summary_csv};
 use dss_nn::sim::run::{Quiet, RunResult, RunStatus, run_controller};
-use dss_nn::sim::setup::{Setup, build_truth, dss_plant};
+use dss_nn::sim::setup::{Setup, dss_plant};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 
@@ -28,7 +28,7 @@ fn short(mut sc: Scenario, seconds: f64) -> Scenario {
 fn run(setup: &Setup, kind: ControllerKind) -> RunResult {
     let sc = &setup.scenario;
     let signal = dss_nn::signal::build_signal(&sc.signal, Path::new(".")).unwrap();
-    let mut truth = build_truth(sc, setup).unwrap();
+    let mut truth = setup.truth().unwrap();
     run_controller(setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap()
 }
 

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use dss_nn::scenario::{ControllerKind, Scenario};
 use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
-use dss_nn::sim::setup::{Setup, build_truth};
+use dss_nn::sim::setup::Setup;
 
 use common::{Composition, composition};
 use nalgebra::{DMatrix, DVector};
@@ -43,7 +43,7 @@ fn nominal_simulation_equals_independent_discrete_composition() {
     let sc = nominal();
     let setup = Setup::new(&sc).unwrap();
     let signal = dss_nn::signal::build_signal(&sc.signal, Path::new(".")).unwrap();
-    let mut truth = build_truth(&sc, &setup).unwrap();
+    let mut truth = setup.truth().unwrap();
     let r = run_controller(
         &setup,
         ControllerKind::Lqr,
@@ -75,7 +75,7 @@ fn compensator_sign_matches_closed_loop_12() {
     let sc = nominal();
     let setup = Setup::new(&sc).unwrap();
     let signal = dss_nn::signal::build_signal(&sc.signal, Path::new(".")).unwrap();
-    let mut truth = build_truth(&sc, &setup).unwrap();
+    let mut truth = setup.truth().unwrap();
     let r = run_controller(
         &setup,
         ControllerKind::LqrNnEmod,

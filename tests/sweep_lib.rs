@@ -8,7 +8,7 @@ use dss_nn::scenario::{Scenario, ScenarioError};
 use dss_nn::signal::{SignalConfig, build_signal};
 use dss_nn::sim::files::summarize;
 use dss_nn::sim::run::{Quiet, run_controller};
-use dss_nn::sim::setup::{Setup, build_truth};
+use dss_nn::sim::setup::Setup;
 use dss_nn::sweep::table::{SampleStatus, SweepRow, SweepTable, metric_columns, metrics_of};
 use dss_nn::sweep::{Shard, SweepConfig, run_sweep};
 use dss_nn::truth::TruthConfig;
@@ -62,7 +62,7 @@ fn sweep_rows_equal_individual_runs_of_the_sampled_scenarios() {
         // An independent run: its own design, truth and signal, as `dss-nn run` does.
         let setup = Setup::new(&sk).unwrap();
         let signal = build_signal(&sk.signal, Path::new("configs")).unwrap();
-        let mut truth = build_truth(&sk, &setup).unwrap();
+        let mut truth = setup.truth_of(&sk).unwrap();
         for (ci, &c) in sk.controllers.iter().enumerate() {
             let r = run_controller(&setup, c, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap();
             let row = &table.rows[nc * k + ci];

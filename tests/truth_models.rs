@@ -13,8 +13,8 @@
 use dss_nn::model::qm::QmParams;
 use dss_nn::truth::{
     BodyState, LinearIntegrator, PaperLinearConfig, PaperLinearTruth, PhysicalSubstructure,
-    RigidBodyConfig, RigidBodyTruth, SensorConfig, TruthConfig, TruthError, build_truth,
-    paper_linear_matrices,
+    RigidBodyConfig, RigidBodyTruth, SensorConfig, TruthConfig, TruthError, TruthPlant,
+    build_truth, paper_linear_matrices,
 };
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -774,10 +774,10 @@ fn truth_sensor_noise_is_seeded_and_has_configured_std() {
     let p = params();
     let cfg = TruthConfig::default();
     let n = 40_000;
-    let mut a = build_truth(&cfg, &noisy_sensors(7), &p, TS).unwrap();
-    let mut b = build_truth(&cfg, &noisy_sensors(7), &p, TS).unwrap();
-    let mut c = build_truth(&cfg, &noisy_sensors(8), &p, TS).unwrap();
-    let mut exact = build_truth(&cfg, &SensorConfig::default(), &p, TS).unwrap();
+    let mut a = build_truth(&cfg, &noisy_sensors(7), TruthPlant::Qm(&p), TS).unwrap();
+    let mut b = build_truth(&cfg, &noisy_sensors(7), TruthPlant::Qm(&p), TS).unwrap();
+    let mut c = build_truth(&cfg, &noisy_sensors(8), TruthPlant::Qm(&p), TS).unwrap();
+    let mut exact = build_truth(&cfg, &SensorConfig::default(), TruthPlant::Qm(&p), TS).unwrap();
     let (ya, yb, yc) = (
         measure_run(a.as_mut(), n),
         measure_run(b.as_mut(), n),
@@ -826,7 +826,7 @@ fn truth_sensor_quantisation_to_multiples_of_quantum() {
         TruthConfig::default(),
         TruthConfig::PaperLinear(PaperLinearConfig::default()),
     ] {
-        let mut t = build_truth(&cfg, &sensors, &p, TS).unwrap();
+        let mut t = build_truth(&cfg, &sensors, TruthPlant::Qm(&p), TS).unwrap();
         let y = measure_run(t.as_mut(), 3000);
         let q = [5e-6, 5e-6, 2.0, 2.0];
         let mut distinct = [0usize; 4];
@@ -917,7 +917,7 @@ fn truth_config_toml_and_validation_errors_name_the_key() {
     let field = |text: &str, sensors: &SensorConfig, ts: f64| match build_truth(
         &parse(text).unwrap(),
         sensors,
-        &p,
+        TruthPlant::Qm(&p),
         ts,
     ) {
         Err(TruthError::Config(e)) => e.field,
@@ -976,7 +976,7 @@ fn truth_config_toml_and_validation_errors_name_the_key() {
     assert_eq!(field("model = \"paper-linear\"", &s, f64::NAN), "ts");
     let mut bad_rig = p.clone();
     bad_rig.c3[1] = -1.0;
-    match build_truth(&TruthConfig::default(), &s, &bad_rig, TS) {
+    match build_truth(&TruthConfig::default(), &s, TruthPlant::Qm(&bad_rig), TS) {
         Err(TruthError::Config(e)) => assert_eq!(e.field, "rig.c3[1]"),
         _ => panic!("bad rig accepted"),
     }
@@ -989,7 +989,7 @@ fn truth_advance_reports_bad_inputs_and_non_finite_state() {
         TruthConfig::default(),
         TruthConfig::PaperLinear(PaperLinearConfig::default()),
     ] {
-        let mut t = build_truth(&cfg, &SensorConfig::default(), &p, TS).unwrap();
+        let mut t = build_truth(&cfg, &SensorConfig::default(), TruthPlant::Qm(&p), TS).unwrap();
         assert!(matches!(
             t.advance(&[1.0]),
             Err(TruthError::Dimension {

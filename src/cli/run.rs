@@ -82,10 +82,13 @@ fn check_interrupt(dir: &Path, written: &[String]) -> Result<()> {
 pub fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool, plots: bool) -> Result<()> {
     let (sc, setup) = load(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
-    let signal = dss_nn::signal::build_signal(&sc.signal, base)
-        .with_context(|| format!("{}: signal", path.display()))?;
+    let signal = setup
+        .signal(base)
+        .with_context(|| format!("{}", path.display()))?;
     // Fail early on a truth that does not fit the plant, before any run starts.
-    dss_nn::sim::setup::build_truth(&sc, &setup).with_context(|| format!("{}", path.display()))?;
+    setup
+        .truth()
+        .with_context(|| format!("{}", path.display()))?;
     let ts = sc.sample_time;
     let progress = show_progress(quiet);
     let mut texts = Vec::new();
@@ -107,7 +110,8 @@ pub fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool, plots: bool) -> R
         .par_iter()
         .zip(bars.par_iter())
         .map(|(&c, bar)| {
-            let mut truth = dss_nn::sim::setup::build_truth(&sc, &setup)
+            let mut truth = setup
+                .truth()
                 .with_context(|| format!("{}", path.display()))?;
             let mut obs = BarObserver(bar.clone());
             let r = run_controller(&setup, c, truth.as_mut(), signal.as_ref(), &mut obs)

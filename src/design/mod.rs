@@ -3,12 +3,14 @@
 //! Data flow: [`DssPlant`] (`G0, G1, G2`, eq. (1)) -> [`Augmented`] (eq. (36)) ->
 //! [`LqgDesign`] (LQR gain `K`, Kalman gain `L`, controller-observer (37)-(39)) ->
 //! [`ClosedLoop`] (eq. (12)) with its Lyapunov matrix `P` and the matching matrix `F` used by
-//! the NN laws (18) and (32).
+//! the NN laws (18) and (32); the state sources of law (32) (observer of (12), design model
+//! (36)) in [`ClosedLoop::observer`] and [`LqgDesign::design_model`].
 
 mod closed_loop;
 mod dss;
 mod error;
 mod lqg;
+mod observer;
 
 pub use closed_loop::{ClosedLoop, FChoice, MatchingF};
 pub use dss::{Augmented, DssPlant};

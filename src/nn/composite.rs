@@ -690,7 +690,7 @@ impl CompositeCompensator {
     ///
     /// This constructor has no strut-velocity model, so it refuses `law.velocity_taps > 0`,
     /// which the default law has: use [`with_velocity_model`](Self::with_velocity_model)
-    /// (as [`DssController`](crate::realtime::DssController) does for the QM plant) or set
+    /// (as [`Setup::controller`](crate::sim::setup::Setup::controller) does for the QM plant) or set
     /// `velocity_taps = 0`.
     ///
     /// # Errors

@@ -22,7 +22,7 @@
 
 use std::time::{Duration, Instant};
 
-use super::controller::{DssController, StepStatus};
+use crate::controller::{DssController, StepStatus};
 
 /// Rig I/O for one sample. Implementations should not block longer than necessary and
 /// should not allocate on the success path.

@@ -2,6 +2,7 @@
 //! controllers and outputs. Every section has paper defaults (Table II, Sec. IV).
 
 pub use crate::config::{ConfigError, finite, non_negative, positive};
+pub use crate::controller::{ControllerKind, StateEstimate};
 
 use std::path::{Path, PathBuf};
 
@@ -74,44 +75,6 @@ pub struct TfPlant {
     pub g1: Vec<Vec<TfEntry>>,
     /// `G2` (ny x nu): the transfer system of the physical substructure.
     pub g2: Vec<Vec<TfEntry>>,
-}
-
-/// The controllers a scenario can run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ControllerKind {
-    /// LQR/Kalman 2-DOF controller alone, eq. (2).
-    Lqr,
-    /// LQR plus NN compensator with the e-modification law (18), Theorem 1.
-    LqrNnEmod,
-    /// LQR plus NN compensator with the parameter-error law (32), Theorem 2.
-    LqrNnParamError,
-    /// LQR plus the filtered-regressor composite law (beyond the paper, [`crate::nn::CompositeCompensator`]).
-    LqrNnComposite,
-}
-
-impl ControllerKind {
-    /// The id used in file names and tables.
-    pub fn id(&self) -> &'static str {
-        match self {
-            ControllerKind::Lqr => "lqr",
-            ControllerKind::LqrNnEmod => "lqr-nn-emod",
-            ControllerKind::LqrNnParamError => "lqr-nn-param-error",
-            ControllerKind::LqrNnComposite => "lqr-nn-composite",
-        }
-    }
-}
-
-/// Where law (32) takes the closed-loop state `x` of (12) from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum StateEstimate {
-    /// Implementable: a dedicated observer of (12) driven by `d`, `-u_f` and the measured `y`.
-    #[default]
-    Observer,
-    /// Simulation only: the true state `[x_p; x̂]` (not measurable on a rig; the plant part is
-    /// the design model's state, available only with the `paper-linear` truth).
-    TrueState,
 }
 
 /// NN compensator settings shared by both laws.

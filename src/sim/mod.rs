@@ -1,12 +1,20 @@
-//! Closed-loop simulation of a DSS test, metrics and outputs.
+//! Closed-loop simulation of a DSS test: the factory of a run, the simulated rig, the sample
+//! loop and its observers, metrics and outputs.
 //!
-//! [`setup`] turns a scenario into the design and the discretized blocks, [`run`] steps the
-//! sampled-data loop for one controller, [`metrics`] computes synchronization measures and
-//! [`output`] writes files atomically.
+//! Data flow of one run: [`setup`] turns a validated scenario into the design, the
+//! discretized blocks and the parts of a run (controller, truth, signal); [`rig`] steps the
+//! rig side of a sample (signal -> truth -> numerical substructure); [`executor`] runs the
+//! sample loop with observers, of which [`trace`]'s recorder fills the [`Trace`]; [`run`]
+//! puts these together for one controller; [`metrics`] computes synchronization measures
+//! and [`files`] writes the CSV files through [`output`]'s atomic writer.
 
+pub mod executor;
 pub mod files;
-pub mod linear_truth;
 pub mod metrics;
 pub mod output;
+pub mod rig;
 pub mod run;
 pub mod setup;
+pub mod trace;
+
+pub use trace::Trace;

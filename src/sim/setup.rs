@@ -1,16 +1,30 @@
-//! From a validated scenario to everything a run needs: plant blocks, design (36)-(39),
-//! closed loop (12) with `P` and `F`, the discretized controller and numerical substructure.
+//! The factory of a run: from a validated scenario to everything a run needs, built once.
+//!
+//! [`Setup::new`] forms the plant blocks `G0, G1, G2` (eq. (1)), the design (36)-(39), the
+//! closed loop (12) with `P` and `F`, and the ZOH discretizations of the controller, the
+//! numerical substructure and the state sources of law (32). From it come the parts of a
+//! run: [`Setup::controller`] (a [`DssController`] of any kind), [`Setup::truth`] (the
+//! simulated physical substructure) and [`Setup::signal`] (the excitation). Nothing
+//! downstream reads the scenario's sections again.
+
+use std::path::Path;
 
 use nalgebra::DMatrix;
 
+use crate::config::ConfigError;
+use crate::controller::{ControllerKind, DssController, StateEstimate, StateSource};
 use crate::design::DiscreteController;
 use crate::design::{ClosedLoop, DesignError, DssPlant, LqgDesign, MatchingF};
 use crate::lti::poly::TransferFunction;
-use crate::lti::riccati::lqe;
-use crate::lti::{LtiError, StateSpace, TimeBase};
+use crate::lti::{DiscreteBlock, LtiError, StateSpace, TimeBase};
+use crate::nn::{
+    Compensator, CompositeCompensator, LawConfig, NnCompensator, NnError, SigmoidBasis,
+};
 use crate::scenario::{PlantKind, Scenario, TfEntry};
+use crate::signal::{Excitation, build_signal};
+use crate::truth::{PhysicalSubstructure, TruthPlant, build_truth};
 
-use crate::lti::DiscreteBlock;
+use super::rig::Coupling;
 
 /// Why a scenario could not be turned into a runnable setup.
 #[derive(Debug, thiserror::Error)]
@@ -30,6 +44,12 @@ pub enum SetupError {
     /// The truth model does not fit the plant or is invalid.
     #[error("truth: {0}")]
     Truth(String),
+    /// The excitation could not be built (e.g. a road CSV that cannot be read).
+    #[error("signal: {0}")]
+    Signal(String),
+    /// The controller could not be built from the design parts.
+    #[error(transparent)]
+    Controller(#[from] crate::controller::ControllerError),
 }
 
 /// Everything derived from a scenario before any controller runs.
@@ -143,47 +163,11 @@ impl Setup {
                 .map_err(DesignError::lti("numerical substructure [G1, -G0]"))?,
         };
         let numerical = disc("numerical substructure discretization", &numerical_ct)?;
-
-        // Observer of (12): process noise through B_u (where (15) puts the uncertainty).
-        let cl = &closed_loop;
-        let (nx, nu, nd, ny) = (cl.nstates(), cl.b_u.ncols(), cl.b_d.ncols(), cl.c.nrows());
-        let w = &sc.design;
-        let obs = lqe(
-            &cl.a,
-            &cl.b_u,
-            &cl.c,
-            &(DMatrix::identity(nu, nu) * w.kalman_qn),
-            &(DMatrix::identity(ny, ny) * w.kalman_rn),
-        )
-        .map_err(DesignError::Kalman)?;
-        let mut bo = DMatrix::zeros(nx, nd + nu + ny);
-        bo.view_mut((0, 0), (nx, nd)).copy_from(&cl.b_d);
-        bo.view_mut((0, nd), (nx, nu)).copy_from(&cl.b_u);
-        bo.view_mut((0, nd + nu), (nx, ny)).copy_from(&obs.l);
-        let obs_ct = StateSpace::new(
-            &cl.a - &obs.l * &cl.c,
-            bo,
-            DMatrix::identity(nx, nx),
-            DMatrix::zeros(nx, nd + nu + ny),
-            TimeBase::Continuous,
-        )
-        .map_err(DesignError::lti("observer of (12)"))?;
-        let observer = disc("observer of (12) discretization", &obs_ct)?;
-
-        let aug = design.augmented();
-        let n = aug.nstates();
-        let mut bm = DMatrix::zeros(n, nu + nd);
-        bm.view_mut((0, 0), (n, nu)).copy_from(&aug.b_u);
-        bm.view_mut((0, nu), (n, nd)).copy_from(&aug.b_d);
-        let model_ct = StateSpace::new(
-            aug.a.clone(),
-            bm,
-            DMatrix::identity(n, n),
-            DMatrix::zeros(n, nu + nd),
-            TimeBase::Continuous,
-        )
-        .map_err(DesignError::lti("design model (36)"))?;
-        let design_model = disc("design model (36) discretization", &model_ct)?;
+        let observer = disc(
+            "observer of (12) discretization",
+            &closed_loop.observer(&sc.design)?,
+        )?;
+        let design_model = disc("design model (36) discretization", &design.design_model()?)?;
 
         Ok(Self {
             scenario: sc.clone(),
@@ -200,28 +184,124 @@ impl Setup {
     }
 }
 
-/// Builds the truth model of a scenario: `paper-linear` / `rigid-body` for the QM rig,
-/// `dss-linear` (the plant's own `G2`) for a `tf` plant.
-///
-/// # Errors
-/// A message naming the truth section when the model does not fit the plant or is invalid.
-pub fn build_truth(
-    sc: &Scenario,
-    setup: &Setup,
-) -> Result<Box<dyn crate::truth::PhysicalSubstructure>, SetupError> {
-    use crate::truth::TruthConfig;
-    match (&sc.truth, sc.plant) {
-        (TruthConfig::DssLinear, PlantKind::Tf) => Ok(Box::new(
-            super::linear_truth::LinearTruth::new(setup.plant.g2(), &sc.sensors, sc.sample_time)
-                .map_err(DesignError::lti("dss-linear truth discretization"))?,
-        )),
-        (TruthConfig::DssLinear, PlantKind::Qm) => Err(SetupError::Truth(
-            "`truth.model = \"dss-linear\"` needs `plant = \"tf\"`; the QM rig uses \"paper-linear\" or \"rigid-body\"".into(),
-        )),
-        (_, PlantKind::Tf) => Err(SetupError::Truth(
-            "a `plant = \"tf\"` scenario needs `truth.model = \"dss-linear\"`".into(),
-        )),
-        (cfg, PlantKind::Qm) => crate::truth::build_truth(cfg, &sc.sensors, &sc.rig, sc.sample_time)
-            .map_err(|e| SetupError::Truth(e.to_string())),
+impl Setup {
+    /// The controller `kind`: the discretized controller (39), and for the NN kinds the
+    /// compensator with the scenario's basis, law, `F` and weight bound (the composite law
+    /// with the strut-velocity model of the QM when it has velocity channels); for law (32)
+    /// the state source chosen by `nn.state_estimate`.
+    ///
+    /// # Errors
+    /// [`SetupError::Controller`] when the compensator cannot be built (invalid basis or law
+    /// parameters, sizes of `F`) or the parts do not fit.
+    pub fn controller(&self, kind: ControllerKind) -> Result<DssController, SetupError> {
+        use crate::controller::ControllerError;
+        let sc = &self.scenario;
+        let cl = &self.closed_loop;
+        let nd = cl.b_d.ncols();
+        let nn_error = |e: NnError| SetupError::Controller(ControllerError::Nn(e));
+        let law = match kind {
+            ControllerKind::Lqr => None,
+            ControllerKind::LqrNnEmod => Some(LawConfig::EMod(sc.nn.emod.clone())),
+            ControllerKind::LqrNnParamError => {
+                Some(LawConfig::ParamError(sc.nn.param_error.clone()))
+            }
+            ControllerKind::LqrNnComposite => {
+                // Velocity channels predict the strut velocity with the emulated QM model.
+                let velocity = match sc.plant {
+                    PlantKind::Qm if sc.nn.composite.velocity_taps > 0 => {
+                        Some(sc.rig.strut_velocity_model().map_err(|e| {
+                            nn_error(NnError::Config(ConfigError::new("rig", e.to_string())))
+                        })?)
+                    }
+                    _ => None,
+                };
+                let comp = CompositeCompensator::with_velocity_model(
+                    &sc.nn.composite,
+                    nd,
+                    &cl.a,
+                    &cl.b_u,
+                    &cl.c,
+                    sc.sample_time,
+                    sc.nn.weight_bound,
+                    velocity.as_ref(),
+                )
+                .map_err(nn_error)?;
+                let nn = Compensator::Composite(Box::new(comp));
+                return Ok(DssController::new(kind, &self.controller, Some(nn), None)?);
+            }
+        };
+        let nn = match &law {
+            None => None,
+            Some(law) => {
+                let basis =
+                    SigmoidBasis::new(&sc.nn.basis, nd).map_err(|e| nn_error(NnError::from(e)))?;
+                Some(Compensator::Paper(Box::new(
+                    NnCompensator::new(
+                        &basis,
+                        law,
+                        self.f.f.clone(),
+                        &cl.a,
+                        &cl.b_u,
+                        sc.sample_time,
+                        sc.nn.weight_bound,
+                    )
+                    .map_err(nn_error)?,
+                )))
+            }
+        };
+        let source = match &nn {
+            Some(nn) if nn.needs_state() => Some(match sc.nn.state_estimate {
+                StateEstimate::Observer => {
+                    StateSource::new(StateEstimate::Observer, &self.observer)
+                }
+                StateEstimate::TrueState => {
+                    StateSource::new(StateEstimate::TrueState, &self.design_model)
+                }
+            }),
+            _ => None,
+        };
+        Ok(DssController::new(kind, &self.controller, nn, source)?)
+    }
+
+    /// The truth model of the scenario: `paper-linear` / `rigid-body` for the QM rig,
+    /// `dss-linear` (the plant's own `G2`) for a `tf` plant.
+    ///
+    /// # Errors
+    /// [`SetupError::Truth`] naming the truth section when the model does not fit the plant
+    /// or is invalid.
+    pub fn truth(&self) -> Result<Box<dyn PhysicalSubstructure>, SetupError> {
+        self.truth_of(&self.scenario)
+    }
+
+    /// The truth model of another scenario `sc` (its `truth`, `sensors`, `rig` and sample
+    /// time) for this setup's plant: a sweep sample's perturbed rig under the nominal design.
+    ///
+    /// # Errors
+    /// As [`Setup::truth`].
+    pub fn truth_of(&self, sc: &Scenario) -> Result<Box<dyn PhysicalSubstructure>, SetupError> {
+        let plant = match sc.plant {
+            PlantKind::Qm => TruthPlant::Qm(&sc.rig),
+            PlantKind::Tf => TruthPlant::Dss(self.plant.g2()),
+        };
+        build_truth(&sc.truth, &sc.sensors, plant, sc.sample_time)
+            .map_err(|e| SetupError::Truth(e.to_string()))
+    }
+
+    /// The excitation of the scenario; relative paths (a road CSV) are resolved against
+    /// `base_dir`, the scenario file's directory.
+    ///
+    /// # Errors
+    /// [`SetupError::Signal`] when the signal cannot be built.
+    pub fn signal(&self, base_dir: &Path) -> Result<Box<dyn Excitation>, SetupError> {
+        build_signal(&self.scenario.signal, base_dir).map_err(|e| SetupError::Signal(e.to_string()))
+    }
+
+    /// What the numerical substructure receives besides `d`: the measured interface force
+    /// (QM) or the control `u` (`tf` plants, `z1 = G1 d - G0 u`).
+    pub fn coupling(&self) -> Coupling {
+        match self.scenario.plant {
+            PlantKind::Qm => Coupling::Force,
+            PlantKind::Tf => Coupling::Control,
+        }
     }
 }

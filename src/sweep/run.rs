@@ -25,7 +25,7 @@ use crate::scenario::Scenario;
 use crate::signal::build_signal;
 use crate::sim::files::summarize;
 use crate::sim::run::{Quiet, RunStatus, run_controller};
-use crate::sim::setup::{Setup, build_truth};
+use crate::sim::setup::Setup;
 
 /// Why a sweep (or a merge) could not produce its files. Failures of single samples are
 /// not errors: they are recorded in the rows.
@@ -120,7 +120,7 @@ pub fn run_sample(setup: &Setup, cfg: &SweepConfig, base_dir: &Path, k: usize) -
     };
     let work = || -> Result<Vec<SweepRow>, String> {
         let signal = build_signal(&sc.signal, base_dir).map_err(|e| e.to_string())?;
-        let mut truth = build_truth(&sc, setup).map_err(|e| e.to_string())?;
+        let mut truth = setup.truth_of(&sc).map_err(|e| e.to_string())?;
         let mut rows = Vec::with_capacity(sc.controllers.len());
         for &c in &sc.controllers {
             let run = match run_controller(setup, c, truth.as_mut(), signal.as_ref(), &mut Quiet) {

@@ -30,9 +30,13 @@
 //! - [`RigidBodyTruth`] (`model = "rigid-body"`, the default): one rigid body in heave and pitch
 //!   with optional strut and actuator nonlinearities, stepped by fixed-step RK4.
 //!
-//! Both add the sensor model of [`SensorConfig`] (seeded Gaussian noise and quantisation) to
+//! - [`LinearTruth`] (`model = "dss-linear"`): the transfer system `G2` of a general
+//!   (`plant = "tf"`) DSS itself, stepped exactly.
+//!
+//! All add the sensor model of [`SensorConfig`] (seeded Gaussian noise and quantisation) to
 //! the measured outputs only.
 
+pub mod dss_linear;
 pub mod paper_linear;
 pub mod rigid_body;
 pub mod sensor;
@@ -40,7 +44,10 @@ pub mod sensor;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{ConfigError, positive};
+use crate::lti::StateSpace;
 use crate::model::qm::QmParams;
+
+pub use dss_linear::LinearTruth;
 
 pub use paper_linear::{
     LinearIntegrator, PaperLinearConfig, PaperLinearTruth, paper_linear_matrices,
@@ -59,6 +66,9 @@ pub enum TruthError {
     /// A configuration value is invalid (the key path is named).
     #[error("invalid truth configuration: {0}")]
     Config(#[from] ConfigError),
+    /// The truth model does not fit the plant (e.g. `dss-linear` for the QM rig).
+    #[error("{0}")]
+    Plant(String),
     /// The state became NaN or infinite during the step that ended at `t`.
     #[error("truth state became non-finite in the step ending at t = {t} s")]
     NonFinite {
@@ -160,19 +170,44 @@ impl TruthConfig {
     }
 }
 
-/// Builds the truth model selected by `cfg` for the rig `params` and the sample period `ts`.
+/// The plant a truth model is built for: the QM rig's parameters, or the transfer system
+/// `G2` of a general DSS (`plant = "tf"`).
+#[derive(Debug, Clone, Copy)]
+pub enum TruthPlant<'a> {
+    /// The QM rig (Table II parameters): `paper-linear` or `rigid-body`.
+    Qm(&'a QmParams),
+    /// A general DSS: its `G2` (continuous, strictly proper), for `dss-linear`.
+    Dss(&'a StateSpace),
+}
+
+/// Builds the truth model selected by `cfg` for `plant` and the sample period `ts`: the one
+/// constructor of every truth model.
 ///
 /// Validation errors name the full key path with the section prefixes `truth.`, `sensors.`
 /// and `rig.` (e.g. `truth.actuator.gain[0]`); the sample period is named `ts`.
 ///
 /// # Errors
-/// [`TruthError::Config`] for an invalid value.
+/// [`TruthError::Config`] for an invalid value, [`TruthError::Plant`] when the model does not
+/// fit the plant (`dss-linear` for the QM rig, a QM model for a `tf` plant).
 pub fn build_truth(
     cfg: &TruthConfig,
     sensors: &SensorConfig,
-    params: &QmParams,
+    plant: TruthPlant<'_>,
     ts: f64,
 ) -> Result<Box<dyn PhysicalSubstructure>, TruthError> {
+    let params = match plant {
+        TruthPlant::Dss(g2) => {
+            return match cfg {
+                TruthConfig::DssLinear => Ok(Box::new(LinearTruth::new(g2, sensors, ts).map_err(
+                    |e| TruthError::Plant(format!("dss-linear truth discretization: {e}")),
+                )?)),
+                _ => Err(TruthError::Plant(
+                    "a `plant = \"tf\"` scenario needs `truth.model = \"dss-linear\"`".into(),
+                )),
+            };
+        }
+        TruthPlant::Qm(params) => params,
+    };
     positive("ts", ts)?;
     params.validate().map_err(|e| e.within("rig"))?;
     sensors.validate().map_err(|e| e.within("sensors"))?;
@@ -181,10 +216,9 @@ pub fn build_truth(
         TruthConfig::PaperLinear(c) => Box::new(PaperLinearTruth::new(c, sensors, params, ts)?),
         TruthConfig::RigidBody(c) => Box::new(RigidBodyTruth::new(c, sensors, params, ts)?),
         TruthConfig::DssLinear => {
-            return Err(TruthError::Config(ConfigError::new(
-                "truth.model",
-                "\"dss-linear\" is the G2 of a `plant = \"tf\"` scenario and is built from the plant",
-            )));
+            return Err(TruthError::Plant(
+                "`truth.model = \"dss-linear\"` needs `plant = \"tf\"`; the QM rig uses \"paper-linear\" or \"rigid-body\"".into(),
+            ));
         }
     })
 }

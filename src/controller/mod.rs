@@ -1,124 +1,38 @@
-//! The per-sample DSS controller: discretized 2-DOF controller (39), optional NN compensator
-//! and, for law (32), the closed-loop state source.
+//! The per-sample DSS controller: the discretized 2-DOF controller (39), the optional NN
+//! compensator (16) with law (18), (32) or the composite law, and for law (32) the source of
+//! the closed-loop state of (12).
+//!
+//! - [`DssController`]: `x̂[k+1] = A x̂[k] + B_d d[k] + B_y y[k]`, `u[k] = -K x̂[k] + u_f[k]`
+//!   (eq. (2) plus the compensation). Built from design parts (validated once), stepped
+//!   without allocation; the simulation ([`crate::sim`]) and the fixed-rate loop of a rig
+//!   ([`crate::realtime`]) step the same object, so both share one implementation.
+//! - [`StepStatus`], [`Fault`]: what a step reports on bad data or divergence.
+//! - [`ControllerKind`], [`StateEstimate`]: the names scenarios use.
+//!
+//! Sign conventions are those of [`crate::nn`]: `u_f` is *added* to the linear control and
+//! enters the closed loop (12) as `-u_f`. `y = z1 - z2` (numerical minus physical output, m).
+//! Time in seconds.
 
-use std::fmt;
+mod kind;
+mod source;
+mod status;
+
+pub use kind::{ControllerKind, StateEstimate};
+pub use source::StateSource;
+pub use status::{ControllerError, Fault, StepStatus};
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::lti::DiscreteBlock;
+use crate::design::DiscreteController;
 use crate::lti::kernel::gemv_acc;
-use crate::nn::{
-    Compensator, CompositeCompensator, Divergence, LawConfig, NnCompensator, NnError, NnStatus,
-    SigmoidBasis,
-};
-use crate::scenario::{ConfigError, ControllerKind, PlantKind, StateEstimate};
-use crate::sim::setup::Setup;
-
-/// Failure to build a [`DssController`].
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ControllerError {
-    /// The NN compensator (basis, law parameters, `F`) could not be built.
-    #[error("NN compensator: {0}")]
-    Nn(#[from] NnError),
-}
-
-/// Why a step was not a plain success.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Fault {
-    /// The NN compensator rejected its update (weights non-finite or above the bound, or
-    /// `Wᵀ Φ` overflowed); its weights and filters stay at the last good values.
-    Nn(Divergence),
-    /// `u[k]` would be non-finite (overflow of `-K x̂ + u_f`).
-    NonFiniteControl,
-    /// The advanced controller or state-source state would be non-finite (overflow).
-    NonFiniteState,
-}
-
-impl fmt::Display for Fault {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Nn(d) => write!(f, "NN compensator: {d}"),
-            Self::NonFiniteControl => write!(f, "non-finite control u"),
-            Self::NonFiniteState => write!(f, "non-finite controller or observer state"),
-        }
-    }
-}
-
-/// Outcome of one [`DssController::step`].
-#[must_use]
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum StepStatus {
-    /// `u[k]` was computed and the controller advanced to `k + 1`.
-    Ok,
-    /// An input sample (`d`, `y`, `z1` or `z2`) is NaN or infinite. Nothing advanced; `u`
-    /// and `u_f` hold the last good output (zero before the first good step).
-    NonFiniteInput {
-        /// `"d"`, `"y"`, `"z1"` or `"z2"`.
-        signal: &'static str,
-        /// Index of the first offending entry.
-        index: usize,
-    },
-    /// A fault; see [`Fault`] for what advanced and what was output:
-    /// [`Fault::Nn`]: `u = -K x̂ + u_f` with `u_f` from the last good weights (0 on an
-    /// overflowed output), the linear controller and the state source advanced;
-    /// [`Fault::NonFiniteControl`]: the last good `u`, `u_f` are output, the linear
-    /// controller and state source did not advance (the NN may have);
-    /// [`Fault::NonFiniteState`]: `u[k]` is output, the state stays at sample `k`.
-    Diverged {
-        /// What went wrong.
-        fault: Fault,
-    },
-    /// A slice has the wrong length (programmer error): nothing was done, outputs untouched.
-    LengthMismatch {
-        /// `"d"`, `"y"`, `"z1"`, `"z2"`, `"u"` or `"uf"`.
-        what: &'static str,
-        /// Required length.
-        expected: usize,
-        /// Given length.
-        got: usize,
-    },
-}
-
-impl StepStatus {
-    /// `true` for [`StepStatus::Ok`].
-    pub fn is_ok(&self) -> bool {
-        matches!(self, Self::Ok)
-    }
-}
-
-impl fmt::Display for StepStatus {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Ok => write!(f, "ok"),
-            Self::NonFiniteInput { signal, index } => {
-                write!(f, "non-finite input {signal}[{index}]")
-            }
-            Self::Diverged { fault } => write!(f, "{fault}"),
-            Self::LengthMismatch {
-                what,
-                expected,
-                got,
-            } => write!(f, "{what}: expected length {expected}, got {got}"),
-        }
-    }
-}
-
-/// Where law (32) takes the closed-loop state `x = [x_p; x̂]` of (12) from: a discrete LTI
-/// block `x_s[k+1] = A_s x_s[k] + B_s v[k]` stepped alongside the controller.
-#[derive(Debug, Clone)]
-struct StateSource {
-    estimate: StateEstimate,
-    block: DiscreteBlock,
-    /// Input `v[k]`: observer `[d; -u_f; y]`, design model `[u; d]`.
-    input: DVector<f64>,
-}
+use crate::nn::{Compensator, NnStatus};
 
 /// The DSS controller of one [`ControllerKind`], stepped once per sample.
 ///
 /// Per sample `k` ([`step`](Self::step)), in this order:
 /// 1. `u_lin = -K x̂[k]` (the output matrix of (39), strictly proper: no `d[k]`, `y[k]` term);
 /// 2. with a compensator: `u_f[k] = W_kᵀ Φ(d[k..])` and the weight/filter update to `k + 1`
-///    ([`NnCompensator::step`]); law (32) is given `x[k]` from the state source: the observer
+///    ([`NnCompensator::step`](crate::nn::NnCompensator::step)); law (32) is given `x[k]` from the state source: the observer
 ///    of (12) (`state_estimate = "observer"`, state `x̃[k]`) or `[x_m[k]; x̂[k]]` with the design
 ///    model (36) driven by `[u; d]` (`"true-state"`);
 /// 3. `u[k] = u_lin + u_f[k]`;
@@ -126,7 +40,8 @@ struct StateSource {
 ///    observer `x̃[k+1] = A_o x̃[k] + B_o [d[k]; -u_f[k]; y[k]]`, or design model
 ///    `x_m[k+1] = A_m x_m[k] + B_m [u[k]; d[k]]`.
 ///
-/// The matrices are the ZOH discretizations of [`Setup`]. Everything is preallocated at
+/// The matrices are the ZOH discretizations of the design ([`crate::sim::setup::Setup`]
+/// builds every part from a scenario). Everything is preallocated at
 /// construction: `step` does not allocate, lock, or do I/O, and is deterministic (the same
 /// inputs give bit-identical outputs). The state source is only stepped for law (32), the
 /// only consumer of `x`.
@@ -158,90 +73,80 @@ pub struct DssController {
 }
 
 impl DssController {
-    /// Builds the controller `kind` from a setup: the discretized controller (39), and for the
-    /// NN kinds the compensator with the scenario's basis, law, `F` and weight bound; for
-    /// law (32) the state source chosen by `scenario.nn.state_estimate`.
+    /// Builds the controller `kind` from its design parts: the discretized controller (39),
+    /// the NN compensator (none for `lqr`) and, when the compensator needs the closed-loop
+    /// state (law (32)), its [`StateSource`]. Everything the step needs is checked here,
+    /// once; [`step`](Self::step) cannot fail on a consistent controller.
     ///
     /// # Errors
-    /// [`ControllerError::Nn`] when the compensator cannot be built (invalid basis or law
-    /// parameters, sizes of `F`).
-    pub fn new(setup: &Setup, kind: ControllerKind) -> Result<Self, ControllerError> {
-        let sc = &setup.scenario;
-        let cl = &setup.closed_loop;
-        let ctrl = &setup.controller;
-        let (nu, nd, ny) = (cl.b_u.ncols(), cl.b_d.ncols(), cl.c.nrows());
-        let nc = ctrl.a.nrows();
-        let law = match kind {
-            ControllerKind::Lqr | ControllerKind::LqrNnComposite => None,
-            ControllerKind::LqrNnEmod => Some(LawConfig::EMod(sc.nn.emod.clone())),
-            ControllerKind::LqrNnParamError => {
-                Some(LawConfig::ParamError(sc.nn.param_error.clone()))
-            }
+    /// [`ControllerError::Parts`] when the parts do not fit `kind` or each other (a
+    /// compensator for `lqr` or none for an NN kind, a missing or superfluous state source,
+    /// channel counts of the state source that do not match the controller).
+    pub fn new(
+        kind: ControllerKind,
+        linear: &DiscreteController,
+        nn: Option<Compensator>,
+        source: Option<StateSource>,
+    ) -> Result<Self, ControllerError> {
+        let parts = |problem: String| ControllerError::Parts {
+            kind: kind.id(),
+            problem,
         };
-        let nn = match &law {
-            None if kind == ControllerKind::LqrNnComposite => {
-                // Velocity channels predict the strut velocity with the emulated QM model.
-                let velocity = match sc.plant {
-                    PlantKind::Qm if sc.nn.composite.velocity_taps > 0 => Some(
-                        sc.rig
-                            .strut_velocity_model()
-                            .map_err(|e| NnError::Config(ConfigError::new("rig", e.to_string())))?,
-                    ),
-                    _ => None,
+        let (nc, nd, ny, nu) = (
+            linear.a.nrows(),
+            linear.b_d.ncols(),
+            linear.b_y.ncols(),
+            linear.c.nrows(),
+        );
+        match (kind, &nn) {
+            (ControllerKind::Lqr, Some(_)) => {
+                return Err(parts("`lqr` takes no NN compensator".into()));
+            }
+            (ControllerKind::Lqr, None) => {}
+            (_, None) => return Err(parts("an NN controller needs its compensator".into())),
+            (_, Some(_)) => {}
+        }
+        let needs_state = nn.as_ref().is_some_and(|n| n.needs_state());
+        // Length of x for law (32): the observer estimates all of (12); the design model
+        // gives the plant part, the controller state x̂ the rest.
+        let mut n_x = 0;
+        match (&source, needs_state) {
+            (None, true) => return Err(parts("law (32) needs a state source".into())),
+            (Some(_), false) => {
+                return Err(parts(
+                    "a state source is only used by law (32) (its compensator needs no state)"
+                        .into(),
+                ));
+            }
+            (None, false) => {}
+            (Some(src), true) => {
+                let inputs = match src.estimate {
+                    StateEstimate::Observer => nd + nu + ny,
+                    StateEstimate::TrueState => nu + nd,
                 };
-                Some(Compensator::Composite(Box::new(
-                    CompositeCompensator::with_velocity_model(
-                        &sc.nn.composite,
-                        nd,
-                        &cl.a,
-                        &cl.b_u,
-                        &cl.c,
-                        sc.sample_time,
-                        sc.nn.weight_bound,
-                        velocity.as_ref(),
-                    )?,
-                )))
-            }
-            None => None,
-            Some(law) => {
-                let basis = SigmoidBasis::new(&sc.nn.basis, nd).map_err(NnError::from)?;
-                Some(Compensator::Paper(Box::new(NnCompensator::new(
-                    &basis,
-                    law,
-                    setup.f.f.clone(),
-                    &cl.a,
-                    &cl.b_u,
-                    sc.sample_time,
-                    sc.nn.weight_bound,
-                )?)))
-            }
-        };
-        let source = match &nn {
-            Some(nn) if nn.needs_state() => {
-                let block = match sc.nn.state_estimate {
-                    StateEstimate::Observer => &setup.observer,
-                    StateEstimate::TrueState => &setup.design_model,
+                if src.block.n_inputs() != inputs {
+                    return Err(parts(format!(
+                        "the {:?} state source has {} inputs, expected {inputs}",
+                        src.estimate,
+                        src.block.n_inputs()
+                    )));
+                }
+                n_x = match src.estimate {
+                    StateEstimate::Observer => src.block.n_states(),
+                    StateEstimate::TrueState => src.block.n_states() + nc,
                 };
-                let mut block = block.clone();
-                block.reset();
-                Some(StateSource {
-                    estimate: sc.nn.state_estimate,
-                    input: DVector::zeros(block.n_inputs()),
-                    block,
-                })
             }
-            _ => None,
-        };
+        }
         Ok(Self {
             kind,
-            ts: ctrl.ts,
+            ts: linear.ts,
             nd,
             ny,
             nu,
-            a: ctrl.a.clone(),
-            b_d: ctrl.b_d.clone(),
-            b_y: ctrl.b_y.clone(),
-            c: ctrl.c.clone(),
+            a: linear.a.clone(),
+            b_d: linear.b_d.clone(),
+            b_y: linear.b_y.clone(),
+            c: linear.c.clone(),
             nn,
             source,
             xh: DVector::zeros(nc),
@@ -251,7 +156,7 @@ impl DssController {
             xh_next: DVector::zeros(nc),
             u: DVector::zeros(nu),
             uf: DVector::zeros(nu),
-            x_est: DVector::zeros(cl.nstates()),
+            x_est: DVector::zeros(n_x),
             y_buf: vec![0.0; ny],
         })
     }
@@ -486,7 +391,7 @@ impl DssController {
         self.nn.as_ref()
     }
     /// NN weights `W` (`N x nu`) of the paper's laws (18)/(32); `None` for `lqr` and for the
-    /// composite law (use `nn()` and [`CompositeCompensator::weight_vector`]).
+    /// composite law (use `nn()` and [`CompositeCompensator::weight_vector`](crate::nn::CompositeCompensator::weight_vector)).
     pub fn weights(&self) -> Option<&DMatrix<f64>> {
         self.nn
             .as_ref()

@@ -5,9 +5,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::{PhysicalSubstructure, SensorConfig, SensorModel, TruthError};
 use crate::lti::discretize::zoh_matrices;
 use crate::lti::{DiscreteBlock, LtiError, StateSpace};
-use crate::truth::{PhysicalSubstructure, SensorConfig, SensorModel, TruthError};
 
 /// `G2` as a truth model (`model = "dss-linear"`).
 #[derive(Debug)]

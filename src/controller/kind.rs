@@ -1,0 +1,42 @@
+//! Which controller runs, and where law (32) takes the closed-loop state from: the names a
+//! scenario's `controllers = [...]` and `nn.state_estimate` use.
+
+use serde::{Deserialize, Serialize};
+
+/// The controllers a scenario can run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// LQR/Kalman 2-DOF controller alone, eq. (2).
+    Lqr,
+    /// LQR plus NN compensator with the e-modification law (18), Theorem 1.
+    LqrNnEmod,
+    /// LQR plus NN compensator with the parameter-error law (32), Theorem 2.
+    LqrNnParamError,
+    /// LQR plus the filtered-regressor composite law (beyond the paper, [`crate::nn::CompositeCompensator`]).
+    LqrNnComposite,
+}
+
+impl ControllerKind {
+    /// The id used in file names and tables.
+    pub fn id(&self) -> &'static str {
+        match self {
+            ControllerKind::Lqr => "lqr",
+            ControllerKind::LqrNnEmod => "lqr-nn-emod",
+            ControllerKind::LqrNnParamError => "lqr-nn-param-error",
+            ControllerKind::LqrNnComposite => "lqr-nn-composite",
+        }
+    }
+}
+
+/// Where law (32) takes the closed-loop state `x` of (12) from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StateEstimate {
+    /// Implementable: a dedicated observer of (12) driven by `d`, `-u_f` and the measured `y`.
+    #[default]
+    Observer,
+    /// Simulation only: the true state `[x_p; x̂]` (not measurable on a rig; the plant part is
+    /// the design model's state, available only with the `paper-linear` truth).
+    TrueState,
+}

@@ -1,0 +1,247 @@
+//! The sampled-data DSS test loop (Sec. IV-B) as an executor with observers (after argmin's
+//! `Executor`): the loop owns the order of the steps and the termination rules; what is done
+//! with each sample (recording a [`Trace`](super::Trace), progress bars, interruption) is an
+//! observer's business.
+//!
+//! Each sample `k` (period `ts`, `t_k = k ts`, `k = 0..=N`):
+//! 1. the rig is read ([`SimRig`], [`RigIo::read`]): `d[k]`, the numerical substructure's
+//!    `z1[k]` and the physical substructure's measured `z2[k]` (with sensor noise);
+//! 2. the DSS error `y[k] = z1[k] - z2[k]` and the control `u[k] = -K x̂[k] + u_f[k]` are
+//!    formed and the controller advances ([`DssController::step`], the same code a real-time
+//!    loop runs);
+//! 3. a sample whose step was good is handed to the observers ([`RunObserver::sample`]);
+//! 4. unless `k = N`, `u[k]` is written to the rig ([`RigIo::write`]): the numerical
+//!    substructure and the truth advance over `[t_k, t_{k+1}]` with their inputs held.
+//!
+//! A run stops early, with [`RunStatus::Diverged`], on a diverging NN, a non-finite or
+//! overflowing (beyond `1e100`) error or control, a failing truth model or a non-finite
+//! controller or numerical-substructure state. The loop does no I/O.
+
+use crate::controller::{DssController, Fault, StepStatus};
+use crate::realtime::RigIo;
+
+use super::rig::{RigError, SimRig};
+use super::run::{NnSummary, RunError, RunStatus};
+
+/// One good sample of a run, as the observers see it (SI units: m, s).
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    /// Sample index `k`.
+    pub k: usize,
+    /// `t_k = k ts` (s).
+    pub t: f64,
+    /// Excitation `d[k]`.
+    pub d: &'a [f64],
+    /// Numerical-substructure output `z1[k]`.
+    pub z1: &'a [f64],
+    /// Measured physical-substructure output `z2[k]`.
+    pub z2: &'a [f64],
+    /// DSS error `y[k] = z1[k] - z2[k]`.
+    pub y: &'a [f64],
+    /// Control `u[k]`.
+    pub u: &'a [f64],
+    /// NN compensation `u_f[k]`.
+    pub uf: &'a [f64],
+}
+
+/// Observes a run without taking part in it (recording, progress bars, interruption).
+pub trait RunObserver {
+    /// Called every `<dyn RunObserver>::EVERY` samples and at the end with the samples done and
+    /// the total.
+    fn progress(&mut self, _done: usize, _total: usize) {}
+    /// Polled every `EVERY` samples; `true` stops the run with [`RunError::Interrupted`]
+    /// (nothing of an interrupted run is returned, so nothing half-done can be written).
+    fn should_stop(&self) -> bool {
+        false
+    }
+    /// Called with every sample the run keeps (a sample whose step diverged is not kept).
+    fn sample(&mut self, _s: &Sample<'_>) {}
+}
+
+impl dyn RunObserver {
+    /// How often (in samples) [`RunObserver::progress`] is called.
+    pub const EVERY: usize = 1000;
+}
+
+/// An observer that ignores everything.
+pub struct Quiet;
+impl RunObserver for Quiet {}
+
+/// How a run ended and what its NN compensator did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Completed, or where and why it stopped.
+    pub status: RunStatus,
+    /// NN monitors (None without a compensator).
+    pub nn: Option<NnSummary>,
+}
+
+/// The loop of one controller on one simulated rig (module docs).
+pub struct Executor<'r, 'a> {
+    rig: &'r mut SimRig<'a>,
+    ctrl: &'r mut DssController,
+    n_samples: usize,
+    observers: Vec<&'r mut dyn RunObserver>,
+}
+
+impl<'r, 'a> Executor<'r, 'a> {
+    /// A loop over samples `k = 0..=n_samples` (`N = n_samples`).
+    pub fn new(rig: &'r mut SimRig<'a>, ctrl: &'r mut DssController, n_samples: usize) -> Self {
+        Self {
+            rig,
+            ctrl,
+            n_samples,
+            observers: Vec::new(),
+        }
+    }
+
+    /// Adds an observer; observers are called in the order they were added.
+    pub fn observe(mut self, observer: &'r mut dyn RunObserver) -> Self {
+        self.observers.push(observer);
+        self
+    }
+
+    /// Runs the loop.
+    ///
+    /// # Errors
+    /// [`RunError::Channels`] when the controller and the rig do not fit,
+    /// [`RunError::Interrupted`] when an observer asked to stop. A divergence is not an
+    /// error: it is the [`Outcome`]'s status.
+    pub fn run(mut self) -> Result<Outcome, RunError> {
+        let (rig, ctrl, n) = (&mut *self.rig, &mut *self.ctrl, self.n_samples);
+        let ts = rig.ts();
+        let (nd, ny, nu) = (rig.n_excitation(), rig.n_error(), rig.n_control());
+        for (what, c, r) in [
+            ("excitation", ctrl.n_excitation(), nd),
+            ("error", ctrl.n_error(), ny),
+            ("control", ctrl.n_control(), nu),
+        ] {
+            if c != r {
+                return Err(RunError::Channels(format!(
+                    "controller has {c} {what} channels, the rig {r}"
+                )));
+            }
+        }
+        let mut d = vec![0.0; nd];
+        let (mut z1, mut z2, mut y) = (vec![0.0; ny], vec![0.0; ny], vec![0.0; ny]);
+        let (mut u, mut uf) = (vec![0.0; nu], vec![0.0; nu]);
+        let mut status = RunStatus::Completed;
+        let mut summary = ctrl.nn().map(|_| NnSummary::default());
+        let mut done = 0;
+
+        for k in 0..=n {
+            if k % <dyn RunObserver>::EVERY == 0 {
+                for o in self.observers.iter_mut() {
+                    o.progress(k, n + 1);
+                }
+                if self.observers.iter().any(|o| o.should_stop()) {
+                    return Err(RunError::Interrupted { t: k as f64 * ts });
+                }
+            }
+            let t = k as f64 * ts;
+            // The simulated rig's read cannot fail.
+            if let Err(e) = rig.read(k as u64, &mut d, &mut z1, &mut z2) {
+                status = RunStatus::Diverged {
+                    t,
+                    reason: e.to_string(),
+                };
+                break;
+            }
+            for i in 0..ny {
+                y[i] = z1[i] - z2[i];
+            }
+            // u[k] = -K x̂[k] + u_f[k]; the controller (and NN, observer) advance to k + 1.
+            let st = ctrl.step(&d, &y, &mut u, &mut uf);
+            if let (Some(nn), Some(s)) = (ctrl.nn(), summary.as_mut()) {
+                let w = nn.weight_norm();
+                s.max_weight_norm = s.max_weight_norm.max(w);
+                s.final_weight_norm = w;
+                s.max_abs_uf = uf.iter().fold(s.max_abs_uf, |m, v| m.max(v.abs()));
+            }
+            let mut state_fault = false;
+            match st {
+                StepStatus::Ok => {}
+                StepStatus::Diverged {
+                    fault: Fault::NonFiniteState,
+                } => state_fault = true,
+                StepStatus::Diverged {
+                    fault: Fault::Nn(reason),
+                } => {
+                    status = RunStatus::Diverged {
+                        t,
+                        reason: format!("NN compensator: {reason}"),
+                    };
+                }
+                StepStatus::NonFiniteInput { .. }
+                | StepStatus::Diverged {
+                    fault: Fault::NonFiniteControl,
+                } => {
+                    status = RunStatus::Diverged {
+                        t,
+                        reason: format!("non-finite DSS error or control ({st})"),
+                    };
+                }
+                StepStatus::LengthMismatch { .. } => {
+                    return Err(RunError::Channels(format!("controller: {st}")));
+                }
+            }
+            // Finite but beyond 1e100, the squares in the ISE overflow: a divergence like NaN.
+            if status == RunStatus::Completed && !y.iter().chain(u.iter()).all(|v| v.abs() < 1e100)
+            {
+                status = RunStatus::Diverged {
+                    t,
+                    reason: "DSS error or control beyond 1e100".into(),
+                };
+            }
+            if status != RunStatus::Completed {
+                break;
+            }
+            let sample = Sample {
+                k,
+                t,
+                d: &d,
+                z1: &z1,
+                z2: &z2,
+                y: &y,
+                u: &u,
+                uf: &uf,
+            };
+            for o in self.observers.iter_mut() {
+                o.sample(&sample);
+            }
+            done = k + 1;
+            if k == n {
+                break;
+            }
+            // Advance the rig over [t_k, t_k+1] with inputs held.
+            match rig.write(k as u64, &u) {
+                Err(RigError::Truth(e)) => {
+                    status = RunStatus::Diverged {
+                        t: t + ts,
+                        reason: format!("truth model: {e}"),
+                    };
+                    break;
+                }
+                Err(RigError::NonFiniteNumerical) => state_fault = true,
+                Ok(()) => {}
+            }
+            if state_fault {
+                status = RunStatus::Diverged {
+                    t: t + ts,
+                    reason: "non-finite controller or numerical-substructure state".into(),
+                };
+                break;
+            }
+        }
+        for o in self.observers.iter_mut() {
+            o.progress(done, n + 1);
+        }
+        if let (Some(nn), Some(s)) = (ctrl.nn(), summary.as_mut()) {
+            s.min_eig_l = nn.monitor().min_eig_l;
+        }
+        Ok(Outcome {
+            status,
+            nn: summary,
+        })
+    }
+}
