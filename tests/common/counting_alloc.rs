@@ -1,6 +1,7 @@
-//! A counting global allocator for the allocation-free tests: include it with
-//! `#[path = "common/counting_alloc.rs"] mod counting_alloc;` and compare [`allocations`]
-//! before and after the code under test. Deallocations are not counted; reallocations are.
+//! A counting global allocator for the allocation-free tests: included once, by
+//! `tests/alloc/main.rs` (`#[path = "../common/counting_alloc.rs"] mod counting_alloc;`), whose
+//! only test compares [`allocations`] before and after the code under test. Deallocations
+//! are not counted; reallocations are.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -8,7 +8,7 @@ use dss_nn::lti::{StateSpace, TimeBase};
 use nalgebra::{Complex, DMatrix};
 use serde_json::Value;
 
-const GOLDEN: &str = include_str!("golden/lti_ss.json");
+const GOLDEN: &str = include_str!("../golden/lti_ss.json");
 
 fn golden() -> Value {
     serde_json::from_str(GOLDEN).expect("golden JSON parses")

@@ -6,7 +6,7 @@ use dss_nn::scenario::Scenario;
 use dss_nn::sim::setup::Setup;
 use proptest::prelude::*;
 
-const PAPER: &str = include_str!("../configs/paper.toml");
+const PAPER: &str = include_str!("../../configs/paper.toml");
 
 const VALUES: &[&str] = &[
     "0",

@@ -21,7 +21,7 @@
 //!    `H* = G_y,-uf^{-1} G_yd` (= `-G_y,uf^{-1} G_yd` with `G_y,uf = -G_y,-uf`);
 //! 2. the sampled-data model inverse `H*_d = -G_f(z)^{-1} G_d(z)`, `z = e^{j w ts}`, of the
 //!    loop as one discrete linear system composed from the ZOH-discretized blocks (the
-//!    composition of tests/sim_nominal.rs, which that test checks against the simulation to
+//!    composition of tests/sim/sim_nominal.rs, which that test checks against the simulation to
 //!    1e-9): `G_d`, `G_f` from `d[k]`, `u_f[k]` to `y[k]`.
 //!
 //! Why the law must reach `H*_d` (not `H*`): at a constant-weight fixed point the Newton
@@ -43,12 +43,10 @@
 //! last 5 s 5.9e-34 against 1.2e-6 (LQR); gap to `H*` at 1 kHz 2.0 % (3 Hz) and 7.5 % (7 Hz),
 //! extrapolated to `ts = 0` 5.3e-6 and 2.7e-5. Both tests together run in about 1 s.
 
-mod common;
-
 use std::f64::consts::PI;
 use std::path::Path;
 
-use common::{Composition, composition};
+use crate::common::{Composition, composition};
 use dss_nn::nn::{BasisShape, CompositeLaw};
 use dss_nn::realtime::DssController;
 use dss_nn::scenario::{ControllerKind, PlantKind, Scenario};

@@ -8,12 +8,10 @@ use dss_nn::nn::{CompositeCompensator, NnStatus};
 use dss_nn::scenario::Scenario;
 use dss_nn::sim::setup::Setup;
 
-#[path = "common/counting_alloc.rs"]
-mod counting_alloc;
-use counting_alloc::allocations;
+use crate::counting_alloc::allocations;
 
-#[test]
-fn composite_step_does_not_allocate() {
+/// Run by the binary's single test, one check after another (see `main.rs`).
+pub fn composite_step_does_not_allocate() {
     let sc =
         Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml")).unwrap();
     let setup = Setup::new(&sc).unwrap();

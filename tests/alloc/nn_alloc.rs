@@ -5,9 +5,7 @@
 use dss_nn::nn::{BasisConfig, EModLaw, LawConfig, NnCompensator, ParamErrorLaw, SigmoidBasis};
 use nalgebra::DMatrix;
 
-#[path = "common/counting_alloc.rs"]
-mod counting_alloc;
-use counting_alloc::allocations;
+use crate::counting_alloc::allocations;
 
 fn check(nx: usize, nu: usize, nd: usize, taps: usize, law: LawConfig) {
     let cfg = BasisConfig {
@@ -35,8 +33,8 @@ fn check(nx: usize, nu: usize, nd: usize, taps: usize, law: LawConfig) {
     assert_eq!(after - before, 0, "step allocated");
 }
 
-#[test]
-fn step_does_not_allocate() {
+/// Run by the binary's single test, one check after another (see `main.rs`).
+pub fn step_does_not_allocate() {
     // the counter does see allocations
     let c0 = allocations();
     let v = std::hint::black_box(vec![1.0_f64; 3]);

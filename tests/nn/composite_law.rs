@@ -3,11 +3,9 @@
 //! stepped here column by column; `y0` against the disturbance that was added; frozen weights
 //! in the closed loop; and convergence of the learned weights to a known feedforward.
 
-mod common;
-
 use std::path::Path;
 
-use common::scenario;
+use crate::common::scenario;
 use dss_nn::nn::{BasisShape, CompositeCompensator, CompositeLaw, NnStatus};
 use dss_nn::scenario::ControllerKind;
 use dss_nn::signal::{Excitation, RoadIso8608, RoadIso8608Config, build_signal};
@@ -18,11 +16,11 @@ use nalgebra::{DMatrix, DVector};
 const TS: f64 = 1e-3;
 
 fn g_yu(setup: &Setup) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
-    common::g_yu(setup, TS)
+    crate::common::g_yu(setup, TS)
 }
 
 fn build(setup: &Setup, law: &CompositeLaw) -> CompositeCompensator {
-    common::composite(setup, law, TS)
+    crate::common::composite(setup, law, TS)
 }
 
 /// Psi[k] equals the output of an independent simulation of G_yu driven by e_i Phi_n (one
@@ -45,7 +43,7 @@ fn regressor_and_y0_match_independent_simulation() {
     let w_fixed = DMatrix::from_fn(n, 2, |i, j| 1e-3 * ((i + 3 * j) as f64).sin());
     comp.set_weights(&w_fixed).unwrap();
     let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
-    let mut psi_ref = common::PsiReference::new(&setup, TS, n);
+    let mut psi_ref = crate::common::PsiReference::new(&setup, TS, n);
     let mut z_uf = DVector::<f64>::zeros(nx);
     let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
     let mut worst_y0 = 0.0f64;
@@ -107,7 +105,7 @@ fn rate_channel_regressor_matches_independent_simulation() {
     let lagged = |hist: &Vec<[f64; 2]>, k: usize, lag: usize, ch: usize| {
         k.checked_sub(lag).map_or(0.0, |kk| hist[kk][ch])
     };
-    let mut psi_ref = common::PsiReference::new(&setup, TS, n);
+    let mut psi_ref = crate::common::PsiReference::new(&setup, TS, n);
     let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
     let (mut worst_phi, mut scale_rate) = (0.0f64, 0.0f64);
     for k in 0..4000usize {
@@ -234,7 +232,7 @@ fn linear_basis_learns_model_inverse_feedforward() {
         velocity_taps: 0,
         ..CompositeLaw::default()
     };
-    let err = common::matched_case_weight_error(&setup, &law);
+    let err = crate::common::matched_case_weight_error(&setup, &law);
     assert!(err < 1e-3, "relative weight error {err:e}");
 }
 

@@ -4,15 +4,13 @@
 //! ZOH-discretized design-model blocks (`QmParams::physical_linear`, `QmParams::wheels`, the
 //! discretized controller (39)), iterated as `X[k+1] = M X[k] + N d[k]`.
 
-mod common;
-
 use std::path::Path;
 
 use dss_nn::scenario::{ControllerKind, Scenario};
 use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
 use dss_nn::sim::setup::{Setup, build_truth};
 
-use common::{Composition, composition};
+use crate::common::{Composition, composition};
 use nalgebra::{DMatrix, DVector};
 
 fn nominal() -> Scenario {

@@ -12,7 +12,7 @@ use rand::rngs::StdRng;
 use rand_distr::{Distribution, StandardNormal};
 use serde_json::Value;
 
-const GOLDEN: &str = include_str!("golden/lti_balred.json");
+const GOLDEN: &str = include_str!("../golden/lti_balred.json");
 const TS: f64 = 0.01;
 
 fn m(r: usize, c: usize, v: &[f64]) -> DMatrix<f64> {

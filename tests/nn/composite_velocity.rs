@@ -5,11 +5,9 @@
 //! against hand-filtered sums, and the sliced Newton step against the known weights of a
 //! matched case.
 
-mod common;
-
 use std::path::Path;
 
-use common::scenario;
+use crate::common::scenario;
 use dss_nn::lti::discretize::Discretization;
 use dss_nn::model::qm::QmParams;
 use dss_nn::nn::{BasisShape, CompositeCompensator, CompositeLaw, NnStatus};
@@ -22,7 +20,7 @@ use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 const TS: f64 = 1e-3;
 
 fn build(setup: &Setup, law: &CompositeLaw) -> CompositeCompensator {
-    common::composite(setup, law, TS)
+    crate::common::composite(setup, law, TS)
 }
 
 /// Strut velocities of the emulated rigid-body QM from the equations of motion at `s`:
@@ -145,7 +143,7 @@ fn velocity_channel_regressor_matches_independent_simulation() {
     let signal = build_signal(&sc.signal, Path::new(".")).unwrap();
     let mut hist: Vec<[f64; 2]> = Vec::new();
     let mut vhist: Vec<[f64; 2]> = Vec::new();
-    let mut psi_ref = common::PsiReference::new(&setup, TS, n);
+    let mut psi_ref = crate::common::PsiReference::new(&setup, TS, n);
     let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
     let (mut worst_phi, mut scale_v) = (0.0f64, 0.0f64);
     for k in 0..3000usize {
@@ -249,7 +247,7 @@ fn learning_signals_are_low_passed_before_l_and_q() {
 }
 
 /// The time-sliced Newton factorization (`newton_slices` = 1, 3, 8) in the matched case of
-/// tests/composite_law.rs (`y = G_yu[u_f - W*^T Phi]` simulated here, linear basis, road
+/// tests/nn/composite_law.rs (`y = G_yu[u_f - W*^T Phi]` simulated here, linear basis, road
 /// input): the learned weights reach `W*` to 1e-3 relative within 30 s whatever the slicing.
 #[test]
 fn sliced_newton_step_converges_to_known_weights() {
@@ -266,7 +264,7 @@ fn sliced_newton_step_converges_to_known_weights() {
             newton_slices: slices,
             ..CompositeLaw::default()
         };
-        let err = common::matched_case_weight_error(&setup, &law);
+        let err = crate::common::matched_case_weight_error(&setup, &law);
         assert!(
             err < 1e-3,
             "newton_slices = {slices}: relative weight error {err:e}"

@@ -8,9 +8,7 @@ use dss_nn::realtime::DssController;
 use dss_nn::scenario::{ControllerKind, Scenario, StateEstimate};
 use dss_nn::sim::setup::Setup;
 
-#[path = "common/counting_alloc.rs"]
-mod counting_alloc;
-use counting_alloc::allocations;
+use crate::counting_alloc::allocations;
 
 fn count_step_allocs(c: &mut DssController) -> (usize, usize) {
     let (mut u, mut uf) = ([0.0; 2], [0.0; 2]);
@@ -35,8 +33,8 @@ fn count_step_allocs(c: &mut DssController) -> (usize, usize) {
     (allocations() - before, not_ok)
 }
 
-#[test]
-fn step_does_not_allocate() {
+/// Run by the binary's single test, one check after another (see `main.rs`).
+pub fn step_does_not_allocate() {
     // the counter does see allocations
     let c0 = allocations();
     let v = std::hint::black_box(vec![1.0_f64; 3]);

@@ -1,0 +1,5 @@
+//! The QM DSS design (Sec. II-B, IV-A): block realizations, the augmented system (36), the
+//! LQR/Kalman controller (39) and the closed loop (12), against the paper's transfer functions,
+//! identities and python-control golden values (`tests/golden/qm_design.json`).
+
+mod design_qm;

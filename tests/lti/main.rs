@@ -1,0 +1,13 @@
+//! The LTI core (`dss_nn::lti`) from outside: state-space construction, c2d, frequency
+//! response, interconnections and realizations (closed forms, identities, python-control /
+//! scipy golden values in `tests/golden/`, typed errors); the Lyapunov, Sylvester and Riccati
+//! solvers, LQR and LQE (golden values, residual identities under proptest, errors); and
+//! balanced truncation (Gramians, Hankel singular values, the H∞ error bound).
+
+mod lti_are_errors;
+mod lti_are_golden;
+mod lti_are_residuals;
+mod lti_balred;
+mod lti_ss_errors;
+mod lti_ss_golden;
+mod lti_ss_identities;
