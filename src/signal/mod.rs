@@ -1,0 +1,154 @@
+//! Excitation signals `d(t)` (road displacement under the wheels, m), paper Sec. IV-B.
+//!
+//! Every signal has one channel per wheel; channel `j` is the base signal delayed by
+//! `tau_j` (s) and is zero before its delay: `d_j(t) = s(t - tau_j)`, `s(t) = 0` for `t < 0`.
+//! The delays are either given directly (`delays = [0.0, 0.85]`) or derived from the
+//! wheelbase and the vehicle speed (`wheelbase = 1.7`, `speed = 2.0` give
+//! `[0, wheelbase / speed] = [0, 0.85]`), the rear wheel meeting the road profile later.
+//!
+//! - [`Chirp`] (`kind = "chirp"`, the paper's test): linear sine sweep with a linear amplitude
+//!   ramp, `s(t) = A(t) sin(phi(t))`, `phi(t) = 2 pi (f0 t + (f1 - f0) t^2 / (2 T))`,
+//!   instantaneous frequency `f(t) = f0 + (f1 - f0) t / T` (Hz), `A(t) = A min(t / T_r, 1)`.
+//!   Paper values: `f0 = 10 Hz`, `f1 = 2 Hz`, `T = 20 s`, `A = 2.5e-3 m`, `T_r = 20 s`.
+//!   For `t > T` the frequency stays at `f1` (phase continuous).
+//! - [`Sine`] (`kind = "sine"`): `s(t) = A sin(2 pi f t + phase)`.
+//! - [`Step`] (`kind = "step"`): `s(t) = A` for `t >= t_step`, else 0.
+//! - [`RoadCsv`] (`kind = "road-csv"`): a measured profile from a CSV file with a header and the
+//!   columns `t,d` (time in s) or `x,d` (distance in m, `t = x / speed`); linear interpolation,
+//!   zero before the first sample, the last value held after the end. Front wheel `d1`, rear
+//!   wheel `d2` delayed by `wheelbase / speed`.
+//!
+//! - [`RoadIso8608`] (`kind = "road-iso8608"`): a random road profile of ISO 8608 roughness
+//!   class A-H (see its docs), seeded and deterministic; rear wheel delayed by
+//!   `wheelbase / speed`.
+//!
+//! The form of the paper's chirp (sine, linear sweep, linear ramp) is not stated in the paper;
+//! this is the natural reading (see `NOTES.md`).
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::ConfigError;
+
+mod chirp;
+mod delay;
+mod iso8608;
+mod road_csv;
+mod sine;
+mod step;
+
+pub use chirp::{Chirp, ChirpConfig};
+pub use delay::PAPER_DELAYS;
+pub use iso8608::{ISO8608_N0, RoadIso8608, RoadIso8608Config, RoughnessClass};
+pub use road_csv::{RoadCsv, RoadCsvConfig};
+pub use sine::{Sine, SineConfig};
+pub use step::{Step, StepConfig};
+
+/// A multichannel excitation signal `d(t)`.
+pub trait Excitation: Send + Sync {
+    /// Number of channels (wheels).
+    fn n_channels(&self) -> usize;
+
+    /// Writes `d(t)` (m) into `out`.
+    ///
+    /// # Panics
+    /// If `out.len() != self.n_channels()`.
+    fn eval(&self, t: f64, out: &mut [f64]);
+
+    /// Nominal test duration (s).
+    fn duration(&self) -> f64;
+}
+
+/// Errors of signal construction.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SignalError {
+    /// An invalid configuration value (the key path is named).
+    #[error("invalid signal configuration: {0}")]
+    Config(#[from] ConfigError),
+    /// The road file cannot be read.
+    #[error("cannot read road profile {}: {message}", .path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating-system message.
+        message: String,
+    },
+    /// The road file has invalid content.
+    #[error("road profile {}, line {line}{}: {problem}", .path.display(), column_suffix(.column))]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: u64,
+        /// 1-based column number and column name, where one is at fault.
+        column: Option<(usize, String)>,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
+fn column_suffix(column: &Option<(usize, String)>) -> String {
+    match column {
+        Some((i, name)) => format!(", column {i} (`{name}`)"),
+        None => String::new(),
+    }
+}
+
+/// Which excitation drives the test (`kind = "..."`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum SignalConfig {
+    /// Linear sine sweep with amplitude ramp (the paper's test).
+    Chirp(ChirpConfig),
+    /// Sinusoid.
+    Sine(SineConfig),
+    /// Step.
+    Step(StepConfig),
+    /// Road profile from a CSV file.
+    RoadCsv(RoadCsvConfig),
+    /// Random road profile after ISO 8608.
+    RoadIso8608(RoadIso8608Config),
+}
+
+impl Default for SignalConfig {
+    fn default() -> Self {
+        Self::Chirp(ChirpConfig::default())
+    }
+}
+
+impl SignalConfig {
+    /// Checks every value; key paths are relative to the signal section (e.g. `f0_hz`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        match self {
+            Self::Chirp(c) => c.validate(),
+            Self::Sine(c) => c.validate(),
+            Self::Step(c) => c.validate(),
+            Self::RoadCsv(c) => c.validate(),
+            Self::RoadIso8608(c) => c.validate(),
+        }
+    }
+}
+
+/// Builds the signal; a road file path is resolved relative to `base_dir` (the scenario
+/// file's directory). Configuration errors name the key with the prefix `signal.`.
+///
+/// # Errors
+/// [`SignalError::Config`] for invalid values, [`SignalError::Io`] / [`SignalError::Csv`]
+/// for an unreadable or invalid road file.
+pub fn build_signal(
+    cfg: &SignalConfig,
+    base_dir: &Path,
+) -> Result<Box<dyn Excitation>, SignalError> {
+    let prefix = |e: ConfigError| SignalError::Config(e.within("signal"));
+    Ok(match cfg {
+        SignalConfig::Chirp(c) => Box::new(Chirp::new(c).map_err(prefix)?),
+        SignalConfig::Sine(c) => Box::new(Sine::new(c).map_err(prefix)?),
+        SignalConfig::Step(c) => Box::new(Step::new(c).map_err(prefix)?),
+        SignalConfig::RoadCsv(c) => {
+            c.validate().map_err(prefix)?;
+            Box::new(RoadCsv::from_file(&base_dir.join(&c.path), c)?)
+        }
+        SignalConfig::RoadIso8608(c) => Box::new(RoadIso8608::new(c).map_err(prefix)?),
+    })
+}

@@ -1,0 +1,220 @@
+//! A measured road profile from a CSV file (`kind = "road-csv"`): columns `t,d` (time in s)
+//! or `x,d` (distance in m, `t = x / speed`), linearly interpolated, zero before the first
+//! sample, the last value held after the end; the rear wheel lags by `wheelbase / speed`.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{ConfigError, positive};
+
+use super::{Excitation, SignalError};
+
+/// Configuration of [`RoadCsv`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoadCsvConfig {
+    /// CSV file, relative to the scenario file's directory.
+    pub path: PathBuf,
+    /// Wheelbase (m): the rear wheel lags by `wheelbase / speed`.
+    #[serde(default = "default_wheelbase")]
+    pub wheelbase: f64,
+    /// Vehicle speed (m/s): converts distance to time and sets the rear delay.
+    #[serde(default = "default_speed")]
+    pub speed: f64,
+    /// Test duration (s); absent = the last time in the file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+}
+
+fn default_wheelbase() -> f64 {
+    1.7
+}
+
+fn default_speed() -> f64 {
+    2.0
+}
+
+impl RoadCsvConfig {
+    /// Rejects invalid values, naming the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.path.as_os_str().is_empty() {
+            return Err(ConfigError::new("path", "must name a CSV file"));
+        }
+        positive("wheelbase", self.wheelbase)?;
+        positive("speed", self.speed)?;
+        if let Some(d) = self.duration {
+            positive("duration", d)?;
+        }
+        Ok(())
+    }
+}
+
+/// A road profile sampled at increasing times, linearly interpolated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoadCsv {
+    t: Vec<f64>,
+    d: Vec<f64>,
+    delays: [f64; 2],
+    duration: f64,
+}
+
+impl RoadCsv {
+    /// Reads the profile from `path` (already resolved) with the settings of `cfg`
+    /// (`cfg.path` is not used).
+    ///
+    /// # Errors
+    /// [`SignalError::Io`] if the file cannot be read, [`SignalError::Csv`] (file, line,
+    /// column) for a bad header, a non-numeric or non-finite value, non-increasing time or
+    /// distance, or fewer than 2 rows; [`SignalError::Config`] for invalid settings.
+    pub fn from_file(path: &Path, cfg: &RoadCsvConfig) -> Result<Self, SignalError> {
+        cfg.validate()?;
+        let text = std::fs::read_to_string(path).map_err(|e| SignalError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        Self::from_csv_text(&text, path, cfg)
+    }
+
+    /// Parses CSV text; `path` is only used in error messages.
+    ///
+    /// # Errors
+    /// As [`Self::from_file`].
+    pub fn from_csv_text(
+        text: &str,
+        path: &Path,
+        cfg: &RoadCsvConfig,
+    ) -> Result<Self, SignalError> {
+        cfg.validate()?;
+        let err = |line: u64, column: Option<(usize, &str)>, problem: String| SignalError::Csv {
+            path: path.to_path_buf(),
+            line,
+            column: column.map(|(i, n)| (i, n.to_string())),
+            problem,
+        };
+        let mut rdr = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let header = rdr
+            .headers()
+            .map_err(|e| err(1, None, e.to_string()))?
+            .clone();
+        let names: Vec<&str> = header.iter().collect();
+        let by_distance = match names.as_slice() {
+            ["t", "d"] => false,
+            ["x", "d"] => true,
+            _ => {
+                return Err(err(
+                    1,
+                    None,
+                    format!("header must be `t,d` or `x,d`, got `{}`", names.join(",")),
+                ));
+            }
+        };
+        let first = names[0];
+        let (mut t, mut d) = (Vec::new(), Vec::new());
+        let mut last_line = 1;
+        for rec in rdr.records() {
+            let rec = rec.map_err(|e| {
+                let line = e.position().map_or(last_line + 1, |p| p.line());
+                err(line, None, e.to_string())
+            })?;
+            let line = rec.position().map_or(last_line + 1, |p| p.line());
+            last_line = line;
+            let mut vals = [0.0; 2];
+            for (i, name) in [first, "d"].into_iter().enumerate() {
+                let raw = &rec[i];
+                let v: f64 = raw.parse().map_err(|_| {
+                    err(
+                        line,
+                        Some((i + 1, name)),
+                        format!("`{raw}` is not a number"),
+                    )
+                })?;
+                if !v.is_finite() {
+                    return Err(err(
+                        line,
+                        Some((i + 1, name)),
+                        format!("value {v} is not finite"),
+                    ));
+                }
+                vals[i] = v;
+            }
+            let time = if by_distance {
+                vals[0] / cfg.speed
+            } else {
+                vals[0]
+            };
+            if let Some(&prev) = t.last()
+                && time <= prev
+            {
+                let what = if by_distance { "distance" } else { "time" };
+                return Err(err(
+                    line,
+                    Some((1, first)),
+                    format!("{what} {} is not greater than the previous row's", vals[0]),
+                ));
+            }
+            t.push(time);
+            d.push(vals[1]);
+        }
+        if t.len() < 2 {
+            return Err(err(
+                last_line,
+                None,
+                format!("needs at least 2 data rows, found {}", t.len()),
+            ));
+        }
+        let duration = cfg.duration.unwrap_or(t[t.len() - 1]);
+        Ok(Self {
+            t,
+            d,
+            delays: [0.0, cfg.wheelbase / cfg.speed],
+            duration,
+        })
+    }
+
+    /// Sample times of the front wheel profile (s).
+    pub fn times(&self) -> &[f64] {
+        &self.t
+    }
+
+    /// Channel delays `[0, wheelbase / speed]` (s).
+    pub fn delays(&self) -> [f64; 2] {
+        self.delays
+    }
+
+    /// Front profile at time `t` (m): zero before the first sample, held after the last.
+    pub fn front(&self, t: f64) -> f64 {
+        let n = self.t.len();
+        if t < self.t[0] {
+            return 0.0;
+        }
+        if t >= self.t[n - 1] {
+            return self.d[n - 1];
+        }
+        // first index with t_i > t; 1 <= i <= n - 1 here
+        let i = self.t.partition_point(|&ti| ti <= t);
+        let (t0, t1) = (self.t[i - 1], self.t[i]);
+        let (d0, d1) = (self.d[i - 1], self.d[i]);
+        d0 + (d1 - d0) * (t - t0) / (t1 - t0)
+    }
+}
+
+impl Excitation for RoadCsv {
+    fn n_channels(&self) -> usize {
+        2
+    }
+
+    fn eval(&self, t: f64, out: &mut [f64]) {
+        assert_eq!(out.len(), 2, "signal eval: out must have 2 elements");
+        for (o, &tau) in out.iter_mut().zip(&self.delays) {
+            *o = self.front(t - tau);
+        }
+    }
+
+    fn duration(&self) -> f64 {
+        self.duration
+    }
+}

@@ -1,0 +1,101 @@
+//! Sinusoidal excitation (`kind = "sine"`): `s(t) = A sin(2 pi f t + phase)`.
+
+use std::f64::consts::PI;
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{ConfigError, finite, positive};
+
+use super::Excitation;
+use super::delay::{eval_delayed, resolve_delays};
+
+/// Configuration of [`Sine`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SineConfig {
+    /// Amplitude `A` (m).
+    pub amplitude: f64,
+    /// Frequency `f` (Hz).
+    pub frequency_hz: f64,
+    /// Phase at the channel's start (rad).
+    pub phase: f64,
+    /// Test duration (s).
+    pub duration: f64,
+    /// Per-channel delays (s); absent = from `wheelbase`/`speed` or [`PAPER_DELAYS`](super::PAPER_DELAYS).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delays: Option<Vec<f64>>,
+    /// Wheelbase (m) for derived delays.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wheelbase: Option<f64>,
+    /// Vehicle speed (m/s) for derived delays.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+}
+
+impl Default for SineConfig {
+    fn default() -> Self {
+        Self {
+            amplitude: 2.5e-3,
+            frequency_hz: 2.0,
+            phase: 0.0,
+            duration: 20.0,
+            delays: None,
+            wheelbase: None,
+            speed: None,
+        }
+    }
+}
+
+impl SineConfig {
+    /// Rejects invalid values, naming the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        finite("amplitude", self.amplitude)?;
+        positive("frequency_hz", self.frequency_hz)?;
+        finite("phase", self.phase)?;
+        positive("duration", self.duration)?;
+        resolve_delays(&self.delays, self.wheelbase, self.speed).map(|_| ())
+    }
+}
+
+/// Sinusoid `A sin(2 pi f t + phase)` per channel after its delay.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sine {
+    amplitude: f64,
+    omega: f64,
+    phase: f64,
+    duration: f64,
+    delays: Vec<f64>,
+}
+
+impl Sine {
+    /// Builds the sinusoid.
+    ///
+    /// # Errors
+    /// An invalid value (named).
+    pub fn new(cfg: &SineConfig) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        Ok(Self {
+            amplitude: cfg.amplitude,
+            omega: 2.0 * PI * cfg.frequency_hz,
+            phase: cfg.phase,
+            duration: cfg.duration,
+            delays: resolve_delays(&cfg.delays, cfg.wheelbase, cfg.speed)?,
+        })
+    }
+}
+
+impl Excitation for Sine {
+    fn n_channels(&self) -> usize {
+        self.delays.len()
+    }
+
+    fn eval(&self, t: f64, out: &mut [f64]) {
+        eval_delayed(&self.delays, t, out, |tl| {
+            self.amplitude * (self.omega * tl + self.phase).sin()
+        });
+    }
+
+    fn duration(&self) -> f64 {
+        self.duration
+    }
+}
