@@ -1,126 +1,16 @@
 //! The sampled NN feedforward compensator: configuration, state and scratch, and the
 //! allocation-free per-sample [`NnCompensator::step`].
 
-use std::fmt;
-
 use nalgebra::{DMatrix, DVector};
 
 use super::basis::{SigmoidBasis, TapHistory};
 use super::law::{LawConfig, WeightIntegrator};
-use crate::config::ConfigError;
-use crate::lti::kernel::gemv_acc;
-
-/// Failure to build an [`NnCompensator`].
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum NnError {
-    /// A hyper-parameter is out of range; the field is prefixed with `law.` for law
-    /// parameters, and is `ts` or `weight_bound` for the sampling arguments.
-    #[error(transparent)]
-    Config(#[from] ConfigError),
-    /// Matrix sizes do not fit together.
-    #[error("{what}: expected {expected}, got {got}")]
-    Dimension {
-        /// The quantity whose size is wrong.
-        what: &'static str,
-        /// The size it must have.
-        expected: String,
-        /// The size it has.
-        got: String,
-    },
-    /// A matrix argument contains NaN or infinity.
-    #[error("{what} has a non-finite entry at ({row}, {col})")]
-    NonFinite {
-        /// The quantity.
-        what: &'static str,
-        /// Row of the first offending entry.
-        row: usize,
-        /// Column of the first offending entry.
-        col: usize,
-    },
-}
-
-/// Why a [`NnCompensator::step`] refused to advance.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Divergence {
-    /// An input sample is NaN or infinite.
-    NonFiniteInput {
-        /// `"d"`, `"y"` or `"x"`.
-        signal: &'static str,
-        /// Index of the first offending entry.
-        index: usize,
-    },
-    /// The output `W^T Phi` overflowed.
-    NonFiniteOutput,
-    /// The updated weights contain NaN or infinity.
-    NonFiniteWeights,
-    /// The updated weights exceed the bound, `||W||_F > weight_bound`.
-    WeightBound {
-        /// Frobenius norm of the rejected update.
-        norm: f64,
-        /// The configured bound.
-        bound: f64,
-    },
-}
-
-impl fmt::Display for Divergence {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::NonFiniteInput { signal, index } => {
-                write!(f, "non-finite input {signal}[{index}]")
-            }
-            Self::NonFiniteOutput => write!(f, "non-finite compensation signal u_f"),
-            Self::NonFiniteWeights => write!(f, "non-finite NN weights"),
-            Self::WeightBound { norm, bound } => {
-                write!(f, "NN weight norm {norm:e} exceeds the bound {bound:e}")
-            }
-        }
-    }
-}
-
-/// Outcome of one [`NnCompensator::step`].
-#[must_use]
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum NnStatus {
-    /// The sample was processed and the state advanced.
-    Ok,
-    /// The sample was rejected; the state (weights, filters) was left at its last good value.
-    /// The caller should stop this controller's run.
-    Diverged {
-        /// What went wrong.
-        reason: Divergence,
-    },
-    /// A slice argument has the wrong length (programmer error); nothing was done and
-    /// `u_f` is untouched.
-    LengthMismatch {
-        /// `"d"`, `"y"`, `"x"` or `"uf"`.
-        what: &'static str,
-        /// Required length.
-        expected: usize,
-        /// Given length.
-        got: usize,
-    },
-}
-
-impl NnStatus {
-    /// `true` for [`NnStatus::Ok`].
-    pub fn is_ok(&self) -> bool {
-        matches!(self, Self::Ok)
-    }
-}
-
-/// Cheap and on-demand health indicators of a compensator.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NnMonitor {
-    /// Frobenius norm `||W||_F` of the current weights.
-    pub weight_norm: f64,
-    /// Smallest eigenvalue of the filtered regressor matrix `L` (28a), the persistent-
-    /// excitation monitor of Remark 4. `None` for law (18), which has no `L`.
-    pub min_eig_l: Option<f64>,
-    /// Largest `|u_f,j|` output since construction or the last [`NnCompensator::reset`].
-    pub max_abs_uf: f64,
-    /// Number of samples processed (accepted steps).
-    pub steps: u64,
-}
+use super::status::{
+    Divergence, NnError, NnMonitor, NnStatus, check_finite, check_ts_and_bound, dim_err,
+};
+use crate::lti::kernel::{
+    cholesky_solve_batch_in_place, dot, gemm_by_columns, gemv_acc, nonzero_rows,
+};
 
 /// Fixed data of law (32): the closed-loop matrices and the exact filter coefficients.
 #[derive(Debug, Clone)]
@@ -214,155 +104,6 @@ pub struct NnCompensator {
     w_new: DMatrix<f64>,
     // law-specific config, state and scratch
     law: LawParts,
-}
-
-/// Checks the sample period (> 0) and the weight bound (> 0; `INFINITY` allowed).
-pub(super) fn check_ts_and_bound(ts: f64, weight_bound: f64) -> Result<(), NnError> {
-    crate::config::positive("ts", ts)?;
-    if weight_bound.is_nan() || weight_bound <= 0.0 {
-        return Err(
-            ConfigError::new("weight_bound", format!("must be > 0, got {weight_bound}")).into(),
-        );
-    }
-    Ok(())
-}
-
-pub(super) fn check_finite(what: &'static str, m: &DMatrix<f64>) -> Result<(), NnError> {
-    for (col, c) in m.column_iter().enumerate() {
-        if let Some(row) = c.iter().position(|v| !v.is_finite()) {
-            return Err(NnError::NonFinite { what, row, col });
-        }
-    }
-    Ok(())
-}
-
-pub(super) fn dim_err(what: &'static str, expected: String, m: &DMatrix<f64>) -> NnError {
-    NnError::Dimension {
-        what,
-        expected,
-        got: format!("{}x{}", m.nrows(), m.ncols()),
-    }
-}
-
-/// Solves `A_s x_s = b_s`, `s = 0..m`, for symmetric positive definite `A_s` (`n x n`,
-/// column-major, stored one after the other in `a`; `b` holds the `m` right-hand sides of
-/// length `n`) in place: the lower triangle of each `A_s` is overwritten by its Cholesky
-/// factor (only the lower triangle is read), `b_s` by `x_s`. The `m` systems are worked on
-/// column by column together, so that their (latency-bound) recurrences overlap; each
-/// system sees exactly the arithmetic of a lone Cholesky solve. Returns false if some
-/// `A_s` is not positive definite (numerically). Allocation-free.
-fn cholesky_solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
-    if n == 0 {
-        return true;
-    }
-    let m = b.len() / n;
-    debug_assert_eq!(b.len(), m * n);
-    debug_assert_eq!(a.len(), m * n * n);
-    // The paper's N = 8, nu = 2 (and other small sizes) with the sizes known at compile
-    // time: the loops unroll and the bounds checks go; the arithmetic is the same.
-    match (n, m) {
-        (8, 1) => cholesky_solve_sized(a, b, 8, 1),
-        (8, 2) => cholesky_solve_sized(a, b, 8, 2),
-        (4, 2) => cholesky_solve_sized(a, b, 4, 2),
-        (16, 2) => cholesky_solve_sized(a, b, 16, 2),
-        (n, m) => cholesky_solve_sized(a, b, n, m),
-    }
-}
-
-#[inline(always)]
-fn cholesky_solve_sized(a: &mut [f64], b: &mut [f64], n: usize, m: usize) -> bool {
-    let nn = n * n;
-    let (a, b) = (&mut a[..m * nn], &mut b[..m * n]);
-    for j in 0..n {
-        for s in 0..m {
-            let a = &mut a[s * nn..(s + 1) * nn];
-            let mut d = a[j * n + j];
-            for k in 0..j {
-                d -= a[k * n + j] * a[k * n + j];
-            }
-            if d.is_nan() || d <= 0.0 {
-                return false;
-            }
-            let d = d.sqrt();
-            a[j * n + j] = d;
-            for i in (j + 1)..n {
-                let mut v = a[j * n + i];
-                for k in 0..j {
-                    v -= a[k * n + i] * a[k * n + j];
-                }
-                a[j * n + i] = v / d;
-            }
-        }
-    }
-    for i in 0..n {
-        for s in 0..m {
-            let (a, b) = (&a[s * nn..(s + 1) * nn], &mut b[s * n..(s + 1) * n]);
-            let mut v = b[i];
-            for k in 0..i {
-                v -= a[k * n + i] * b[k];
-            }
-            b[i] = v / a[i * n + i];
-        }
-    }
-    for i in (0..n).rev() {
-        for s in 0..m {
-            let (a, b) = (&a[s * nn..(s + 1) * nn], &mut b[s * n..(s + 1) * n]);
-            let mut v = b[i];
-            for k in (i + 1)..n {
-                v -= a[i * n + k] * b[k];
-            }
-            b[i] = v / a[i * n + i];
-        }
-    }
-    true
-}
-
-/// The dot product `aᵀ b` (equal lengths) with the 8-accumulator blocking of nalgebra's
-/// `dot`, so that it is bit-identical to it.
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    debug_assert_eq!(a.len(), b.len());
-    let mut acc = [0.0; 8];
-    let mut ca = a.chunks_exact(8);
-    let mut cb = b.chunks_exact(8);
-    for (xa, xb) in (&mut ca).zip(&mut cb) {
-        for k in 0..8 {
-            acc[k] += xa[k] * xb[k];
-        }
-    }
-    let mut res = 0.0;
-    res += acc[0] + acc[4];
-    res += acc[1] + acc[5];
-    res += acc[2] + acc[6];
-    res += acc[3] + acc[7];
-    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
-        res += x * y;
-    }
-    res
-}
-
-/// Number of leading rows of `m` that contain a nonzero entry (rows below are all zero),
-/// rounded up to a multiple of 8 and capped at `m.nrows()`.
-fn nonzero_rows(m: &DMatrix<f64>) -> usize {
-    let last = (0..m.nrows())
-        .rev()
-        .find(|&i| m.row(i).iter().any(|&v| v != 0.0))
-        .map_or(0, |i| i + 1);
-    last.div_ceil(8).saturating_mul(8).min(m.nrows())
-}
-
-/// `out = alpha * a * b + beta * out`, column by column through `gemv`, so that it never
-/// reaches nalgebra's `matrixmultiply` path (which allocates packing buffers).
-pub(super) fn gemm_by_columns(
-    out: &mut DMatrix<f64>,
-    alpha: f64,
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    beta: f64,
-) {
-    for j in 0..out.ncols() {
-        out.column_mut(j).gemv(alpha, a, &b.column(j), beta);
-    }
 }
 
 impl NnCompensator {
@@ -590,7 +331,7 @@ impl NnCompensator {
                         }
                     }
                 }
-                if !cholesky_solve_in_place(chol, rhs, n) {
+                if cholesky_solve_batch_in_place(chol, rhs, n).is_err() {
                     return NnStatus::Diverged {
                         reason: Divergence::NonFiniteWeights,
                     };

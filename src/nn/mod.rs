@@ -62,11 +62,13 @@ mod basis;
 mod compensator;
 mod composite;
 mod law;
+mod status;
 
 pub use basis::{BasisConfig, SigmoidBasis, TapHistory};
-pub use compensator::{Divergence, NnCompensator, NnError, NnMonitor, NnStatus};
+pub use compensator::NnCompensator;
 pub use composite::{BasisShape, CompositeCompensator, CompositeLaw};
 pub use law::{EModLaw, LawConfig, ParamErrorLaw, WeightIntegrator};
+pub use status::{Divergence, NnError, NnMonitor, NnStatus};
 
 /// A feedforward compensator of any law: the paper's (18)/(32) or the composite
 /// filtered-regressor law. All share the per-sample contract of [`NnCompensator::step`].

@@ -1,6 +1,8 @@
-//! Dense matrix-vector kernel of the per-sample paths (controller step, NN updates):
 //! `y += Σ alpha_t A_t x_t` over column-major slices, allocation-free, in nalgebra's
-//! summation order (so results equal successive `gemv` calls bit for bit).
+//! summation order (so results equal successive `gemv` calls bit for bit), and the
+//! column-by-column matrix product built on nalgebra's `gemv`.
+
+use nalgebra::DMatrix;
 
 /// One term `alpha A x` of [`gemv_acc`]: `alpha`, column-major `A` (`y.len() x x.len()`, as
 /// `DMatrix::as_slice`) and `x`.
@@ -78,4 +80,18 @@ fn gemv_block<const B: usize>(y: &mut [f64], i0: usize, terms: &[GemvTerm<'_>]) 
         }
     }
     yb.copy_from_slice(&acc);
+}
+
+/// `out = alpha * a * b + beta * out`, column by column through nalgebra's `gemv`, so that it
+/// never reaches nalgebra's `matrixmultiply` path (which allocates packing buffers).
+pub(crate) fn gemm_by_columns(
+    out: &mut DMatrix<f64>,
+    alpha: f64,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    beta: f64,
+) {
+    for j in 0..out.ncols() {
+        out.column_mut(j).gemv(alpha, a, &b.column(j), beta);
+    }
 }
