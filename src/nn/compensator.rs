@@ -1,5 +1,7 @@
-//! The sampled NN feedforward compensator: configuration, state and scratch, and the
-//! allocation-free per-sample [`NnCompensator::step`].
+//! The sampled NN feedforward compensator of laws (18) and (32): configuration, state and
+//! scratch, and the allocation-free per-sample [`NnCompensator::step`]. The weight update is
+//! forward Euler for (18) and, by default, semi-implicit for (32) (backward Euler in the
+//! stiff `L W G` term, see the [module docs](super) of `nn`, "Weight update").
 
 use nalgebra::{DMatrix, DVector};
 
@@ -278,7 +280,9 @@ impl NnCompensator {
         }
         uf.copy_from_slice(self.uf.as_slice());
 
-        // --- W_{k+1} = W_k + ts * W'(k) (forward Euler) into scratch
+        // --- W_{k+1} into scratch: forward Euler for (18) and for (32) with
+        // `integrator = "euler"`; backward Euler in the L W G term of (32) otherwise
+        // (module docs of `nn`, "Weight update")
         self.y.copy_from_slice(y);
         self.fy.gemv(1.0, &self.f, &self.y, 0.0);
         let g = self.ts * self.gamma;

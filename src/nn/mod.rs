@@ -34,21 +34,40 @@
 //! At sample `k` the caller passes `d_k`, `y_k` (and `x_k` for law (32)). The compensator
 //! 1. pushes `d_k` into the tap history and forms `Phi_k`;
 //! 2. outputs `u_f[k] = W_k^T Phi_k`, to be applied (held) over `[k, k+1)`;
-//! 3. computes `W_{k+1} = W_k + ts W'(k)` (forward Euler), where `W'(k)` uses `Phi_k`,
-//!    `y_k`, `W_k` and, for (32), `M_k = B_u W_k^T L_k - Q_k`;
+//! 3. computes `W_{k+1}` from `Phi_k`, `y_k`, `W_k` and, for (32), the sample-`k` filter
+//!    values `L_k`, `Q_k` (see "Weight update" below);
 //! 4. (law (32)) advances the filters exactly for inputs held over the sample (ZOH):
 //!    `x_f[k+1] = e^{-ts/k} x_f[k] + (1 - e^{-ts/k}) x_k`, likewise `Phi_f` with `Phi_k`;
 //!    `L[k+1] = e^{-l ts} L[k] + (1 - e^{-l ts})/l Phi_f[k] Phi_f[k]^T` and
 //!    `Q[k+1] = e^{-l ts} Q[k] + (1 - e^{-l ts})/l b_k Phi_f[k]^T` with the bracket
 //!    `b_k = (x_k - x_f[k])/k - A x_f[k] + B_u W_k^T Phi_f[k]`, i.e. everything on the
 //!    right-hand sides is the sample-`k` value (the filter state at the start of the
-//!    interval), consistent with the explicit weight update.
+//!    interval).
 //!
 //! The exact filter update matters: with the paper's `k = 1 ms` and `ts = 1 ms`, forward
-//! Euler of (24) would sit at its stability limit. The weight update is explicit, so it is
-//! stable only while `ts gamma sigma ||y||` (law 18) and
-//! `ts gamma sigma lambda_max(L) lambda_max(B_u^T B_u)` (law 32) stay well below 2; the
-//! divergence check in [`NnCompensator::step`] catches the failure.
+//! Euler of (24) would sit at its stability limit.
+//!
+//! # Weight update
+//! With `g = ts gamma`:
+//! * law (18): forward Euler, `W_{k+1} = W_k + g (Phi_k (F y_k)^T - sigma ||y_k|| W_k)`.
+//!   Explicit, so stable only while `ts gamma sigma ||y||` stays well below 2.
+//! * law (32), `integrator = "semi-implicit"` (the default, [`WeightIntegrator`]): since
+//!   `M^T B_u = L W G - Q^T B_u` with `G = B_u^T B_u`, the law is
+//!   `W' = gamma (Phi (F y)^T + sigma Q^T B_u) - gamma sigma L W G`. The stiff last term is
+//!   stepped backward (implicit in `W_{k+1}`), the rest forward:
+//!   `W_{k+1} + g sigma L_k W_{k+1} G = W_k + g (Phi_k (F y_k)^T + sigma Q_k^T B_u)`.
+//!   With `G = V diag(lambda) V^T`, column `j` of `W_{k+1} V` solves the symmetric positive
+//!   definite system `(I + g sigma lambda_j L_k) w = (rhs V)_j` (one Cholesky solve per
+//!   output; a pivot that is not positive rejects the update). The parameter-error term then
+//!   relaxes at any rate `gamma sigma lambda(L) lambda(G)` instead of blowing up; the
+//!   gradient term stays explicit.
+//! * law (32), `integrator = "euler"`: forward Euler in every term, the literal
+//!   discretization `W_{k+1} = W_k + g (Phi_k (F y_k)^T - sigma M_k^T B_u)`,
+//!   `M_k = B_u W_k^T L_k - Q_k` (30). Stable only while
+//!   `ts gamma sigma lambda_max(L) lambda_max(B_u^T B_u)` stays well below 2, which the QM
+//!   rig exceeds.
+//!
+//! The divergence check in [`NnCompensator::step`] catches an unstable update.
 //!
 //! A third law beyond the paper, the filtered-regressor composite law, lives in
 //! [`CompositeCompensator`] (see its module docs).

@@ -42,7 +42,7 @@ pub struct CompositeLaw {
     /// Taps per rate channel (0: no rate channels), spaced `rate_tap_spacing`.
     pub rate_taps: usize,
     /// Factor from the excitation rate `d'` (m/s) to the basis argument, s/m (> 0 when
-    /// `rate_taps > 0`); set `rate_scale max|d'| ≈ 1` (module docs, "Tuning").
+    /// `rate_taps > 0`); set `rate_scale max|d'| ≈ 1` (`docs/composite-tuning.md`, rate channels).
     pub rate_scale: f64,
     /// Spacing of the rate taps in samples (>= 1; 0 means `tap_spacing`).
     pub rate_tap_spacing: usize,

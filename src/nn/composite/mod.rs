@@ -93,7 +93,8 @@
 //! (`(L + delta tr L I)^{-1} L` has eigenvalues in `[0, 1)`), so it too is bounded whatever the
 //! excitation level, and `w` relaxes to `L^{-1} Q` with the time constant `1 / rate` where
 //! `L` is well excited. The step is a Cholesky solve on a preallocated `N nu` square
-//! workspace. With `newton_slices = K > 1` the factorization of a snapshot of
+//! workspace (the kernels of `crate::lti::kernel::cholesky`; a pivot that is not positive
+//! rejects the update as non-finite weights). With `newton_slices = K > 1` the factorization of a snapshot of
 //! `L + (delta tr L + eps) I` is spread over `K` samples (column slices of equal work) and the
 //! step solves with the latest complete factor, rescaled by the ratio of the snapshot's trace
 //! to the current one (so that a stale factor of a smaller `L`, at the start or along a ramp,
@@ -400,6 +401,7 @@ impl CompositeCompensator {
             config,
         })
     }
+
     /// `false`: the composite law does not use the closed-loop state.
     pub fn needs_state(&self) -> bool {
         false
