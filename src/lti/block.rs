@@ -3,7 +3,7 @@
 //!
 //! Every per-sample linear system (the numerical substructure, the observer of (12), the
 //! design model (36) of the `true-state` option, the `dss-linear` truth, the composite law's
-//! strut-velocity model) is one of these. The products run through [`gemv_acc`], whose
+//! strut-velocity model) is one of these. The products run through `kernel::gemv_acc`, whose
 //! summation order is nalgebra's `gemv` (term by term, column by column), so the results are
 //! bit-identical to successive `gemv` calls; stepping allocates nothing.
 
