@@ -23,7 +23,8 @@
 //!   `wheelbase / speed`.
 //!
 //! The form of the paper's chirp (sine, linear sweep, linear ramp) is not stated in the paper;
-//! this is the natural reading (see `NOTES.md`).
+//! this is the natural reading of Sec. IV-B ("two ramping chirp signals"), and the README lists
+//! it among the deviations one can configure.
 
 use std::path::{Path, PathBuf};
 

@@ -316,7 +316,8 @@ proptest! {
 }
 
 /// Controller-canonical realization of `prod (s - p_i)` (entries up to ~4e12 for the 8th
-/// order case): the badly scaled kind of model NOTES.md warns about.
+/// order case): badly scaled realizations of this kind give Lyapunov and Riccati solutions
+/// with condition numbers near 1e16, the hard case for a solver.
 fn companion(roots: &[f64]) -> DMatrix<f64> {
     let n = roots.len();
     let mut c = vec![1.0f64];

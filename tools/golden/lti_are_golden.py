@@ -177,7 +177,7 @@ def main():
     )
 
     # Badly scaled: controller-canonical (companion) realizations, entries up to ~4e12,
-    # ||X|| up to ~3e25 (the kind of realization NOTES.md warns about).
+    # ||X|| up to ~3e25 (realizations this badly scaled are the hard case for a solver).
     for roots in ([-2, -5, -10, -20, -30, -50], [1, -3, -10, -40, -100, -200, -300, -500]):
         n = len(roots)
         coeffs = np.poly(roots)
