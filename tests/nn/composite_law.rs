@@ -1,4 +1,4 @@
-//! The composite filtered-regressor law (src/nn/composite.rs) against independent code paths:
+//! The composite filtered-regressor law (src/nn/composite/) against independent code paths:
 //! the regressor against `G_yu = -C (sI - A)^-1 B_u` discretized by the lti `c2d` path and
 //! stepped here column by column; `y0` against the disturbance that was added; frozen weights
 //! in the closed loop; and convergence of the learned weights to a known feedforward.

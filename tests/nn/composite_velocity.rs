@@ -1,5 +1,5 @@
 //! The composite law's velocity channels, sign-like channel low-pass, low-passed learning
-//! signals and time-sliced Newton factorization (src/nn/composite.rs), against independent
+//! signals and time-sliced Newton factorization (src/nn/composite/), against independent
 //! code: the rigid-body strut-velocity model against the equations of motion solved in the
 //! frequency domain, the basis and regressor against a hand-written simulation, `L` and `Q`
 //! against hand-filtered sums, and the sliced Newton step against the known weights of a
