@@ -16,8 +16,9 @@
 use nalgebra::DMatrix;
 
 use super::LtiError;
+use super::dense::{inverse_checked, norm1};
 use super::error::{check_finite, check_square};
-use super::statespace::{StateSpace, TimeBase, inverse_checked, norm1};
+use super::statespace::{StateSpace, TimeBase};
 
 /// Largest accepted 1-norm of `[A B] ts` for the ZOH exponential (its 10th power must stay
 /// below the overflow threshold).

@@ -2,7 +2,8 @@
 //!
 //! - [`TimeBase`]: continuous time or discrete time with its sample period (never a bare float).
 //! - [`poly`]: SISO polynomial transfer functions and their well-scaled realization.
-//! - [`statespace`]: MIMO `StateSpace {A, B, C, D}` with interconnections and frequency response.
+//! - [`statespace`]: MIMO `StateSpace {A, B, C, D}` with interconnections and frequency response
+//!   (the evaluation in `freq.rs`; small dense-matrix routines in `dense.rs`).
 //! - [`minreal`]: removal of uncontrollable / unobservable parts.
 //! - [`discretize`]: zero-order hold (augmented matrix exponential) and Tustin.
 //! - [`lyapunov`]: Sylvester and Lyapunov equations (Bartels-Stewart).
@@ -14,8 +15,10 @@
 
 pub mod balred;
 pub mod block;
+pub(crate) mod dense;
 pub mod discretize;
 pub(crate) mod error;
+mod freq;
 pub(crate) mod kernel;
 pub mod lyapunov;
 pub mod minreal;

@@ -16,7 +16,8 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::LtiError;
-use super::statespace::{StateSpace, TimeBase, eigenvalues};
+use super::dense::eigenvalues;
+use super::statespace::{StateSpace, TimeBase};
 
 /// A real polynomial, coefficients highest power first, with a nonzero leading coefficient
 /// (except the zero polynomial, which is `[0]` and has degree 0).

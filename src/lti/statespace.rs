@@ -15,15 +15,21 @@
 //! - Analysis: [`StateSpace::poles`] (real Schur form of the balanced `A`, iteration-capped),
 //!   [`StateSpace::is_stable`], [`StateSpace::dc_gain`], [`StateSpace::eval`],
 //!   [`StateSpace::freq_response`] (one Hessenberg reduction, then an O(n^2) solve per point).
+//!   The transfer-matrix evaluation (`eval`, `freq_response`, `dc_gain`) is implemented in
+//!   `lti/freq.rs`, the dense-matrix routines it and this module use in `lti/dense.rs`.
 //!
 //! Singularity tests: explicit inverses (feedback loop matrix, similarity `T`, DC gain) are
 //! refused when the 1-norm reciprocal condition `1 / (‖M‖_1 ‖M^-1‖_1)` is below `n * eps`;
 //! evaluation points are refused when a pivot of `sI - H` is below
 //! `n * eps * (‖H‖_1 + |s|)` (`H` the Hessenberg form of `A`).
 
-use nalgebra::{Complex, DMatrix, Hessenberg};
+use nalgebra::{Complex, DMatrix};
 
 use super::LtiError;
+use super::dense::{
+    apply_diag_scaling, balance_scaling, block_diag, eigenvalues, inverse_checked, stack_cols,
+    stack_rows,
+};
 use super::error::{check_finite, check_shape, check_square};
 
 /// The time base of a system: continuous, or discrete with a sample period in seconds.
@@ -53,11 +59,12 @@ impl std::fmt::Display for TimeBase {
 /// all entries finite, and a discrete time base has a finite positive period.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateSpace {
-    a: DMatrix<f64>,
-    b: DMatrix<f64>,
-    c: DMatrix<f64>,
-    d: DMatrix<f64>,
-    time: TimeBase,
+    // Visible to the lti module: `freq.rs` implements the transfer-matrix evaluation on them.
+    pub(super) a: DMatrix<f64>,
+    pub(super) b: DMatrix<f64>,
+    pub(super) c: DMatrix<f64>,
+    pub(super) d: DMatrix<f64>,
+    pub(super) time: TimeBase,
 }
 
 impl StateSpace {
@@ -153,7 +160,7 @@ impl StateSpace {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Interconnections, similarity, poles, frequency response, balancing.
+// Interconnections, similarity, poles, balancing.
 // ---------------------------------------------------------------------------------------------
 
 /// Sign of the feedback path in [`StateSpace::feedback`].
@@ -164,11 +171,6 @@ pub enum FeedbackSign {
     /// `u = r + K y` (closed loop `(I - G K)^-1 G`).
     Positive,
 }
-
-/// Iteration cap of the Schur (QR) iteration, per state.
-const SCHUR_ITER_PER_STATE: usize = 100;
-/// Cap on the sweeps of the balancing iteration.
-const BALANCE_MAX_SWEEPS: usize = 100;
 
 impl StateSpace {
     fn check_time(&self, other: &StateSpace) -> Result<(), LtiError> {
@@ -412,77 +414,6 @@ impl StateSpace {
         })
     }
 
-    /// Steady-state (DC) gain: `D - C A^-1 B` (continuous) or `D + C (I - A)^-1 B` (discrete).
-    ///
-    /// # Errors
-    /// [`LtiError::Singular`] if there is a pole at `s = 0` / `z = 1` (reciprocal condition of
-    /// `A` / `I - A` below `n * eps`).
-    pub fn dc_gain(&self) -> Result<DMatrix<f64>, LtiError> {
-        let n = self.nstates();
-        if n == 0 {
-            return Ok(self.d.clone());
-        }
-        let (m, what) = match self.time {
-            TimeBase::Continuous => (-&self.a, "dc_gain: A (pole at s = 0)"),
-            TimeBase::Discrete { .. } => (
-                DMatrix::identity(n, n) - &self.a,
-                "dc_gain: I - A (pole at z = 1)",
-            ),
-        };
-        let x = inverse_checked(what, &m)? * &self.b;
-        Ok(&self.d + &self.c * x)
-    }
-
-    /// Transfer matrix `C (sI - A)^-1 B + D` at the complex point `s` (`z` for discrete systems).
-    ///
-    /// # Errors
-    /// [`LtiError::Singular`] if `s` is (numerically) a pole; see [`StateSpace::freq_response`]
-    /// for the test.
-    pub fn eval(&self, s: Complex<f64>) -> Result<DMatrix<Complex<f64>>, LtiError> {
-        if !(s.re.is_finite() && s.im.is_finite()) {
-            return Err(LtiError::NonFinite {
-                what: "eval point s",
-                row: 0,
-                col: 0,
-            });
-        }
-        let mut ev = HessenbergEvaluator::new(self);
-        ev.eval(s)
-    }
-
-    /// Frequency response at the angular frequencies `omega` (rad/s): the transfer matrix at
-    /// `s = j omega` (continuous) or `z = exp(j omega ts)` (discrete).
-    ///
-    /// `A` is reduced once to upper Hessenberg form `H = Q^T A Q` (orthogonal `Q`); per
-    /// frequency, `(sI - H) X = Q^T B` is solved by Gaussian elimination with partial pivoting
-    /// between adjacent rows (O(n^2) per input), and `G = (C Q) X + D`. This is backward stable,
-    /// so lightly damped modes are resolved to the accuracy their conditioning allows.
-    ///
-    /// # Errors
-    /// [`LtiError::NonFinite`] for a non-finite frequency; [`LtiError::Singular`] if a pivot of
-    /// `sI - H` is below `n * eps * (‖H‖_1 + |s|)` (the point is numerically a pole).
-    pub fn freq_response(&self, omega: &[f64]) -> Result<Vec<DMatrix<Complex<f64>>>, LtiError> {
-        let mut ev = HessenbergEvaluator::new(self);
-        omega
-            .iter()
-            .enumerate()
-            .map(|(i, &w)| {
-                if !w.is_finite() {
-                    return Err(LtiError::NonFinite {
-                        what: "freq_response: omega",
-                        row: i,
-                        col: 0,
-                    });
-                }
-                let s = match self.time {
-                    TimeBase::Continuous => Complex::new(0.0, w),
-                    TimeBase::Discrete { ts } => Complex::from_polar(1.0, w * ts),
-                };
-                ev.eval(s)
-            })
-            .collect()
-    }
-
     /// Diagonal similarity scaling by powers of two (Parlett-Reinsch, as LAPACK `gebal` with
     /// job `'S'` and MATLAB `ssbal`, without permutations) that makes the 2-norms of the rows
     /// and columns of `[A B; C 0]` belonging to each state approximately equal. The scaling is
@@ -501,106 +432,6 @@ impl StateSpace {
             d: self.d.clone(),
             time: self.time,
         }
-    }
-}
-
-/// Frequency-response workspace: Hessenberg form of `A` with transformed `B` and `C`.
-struct HessenbergEvaluator {
-    h: DMatrix<f64>,
-    qb: DMatrix<Complex<f64>>,
-    cq: DMatrix<Complex<f64>>,
-    d: DMatrix<Complex<f64>>,
-    h1norm: f64,
-    work: DMatrix<Complex<f64>>,
-    rhs: DMatrix<Complex<f64>>,
-}
-
-impl HessenbergEvaluator {
-    fn new(sys: &StateSpace) -> Self {
-        let n = sys.nstates();
-        let to_c = |m: &DMatrix<f64>| m.map(|x| Complex::new(x, 0.0));
-        let (h, qb, cq) = if n == 0 {
-            (DMatrix::zeros(0, 0), to_c(&sys.b), to_c(&sys.c))
-        } else {
-            let hess = Hessenberg::new(sys.a.clone());
-            let (q, mut h) = hess.unpack();
-            // Clean the exact zeros below the subdiagonal.
-            for j in 0..n {
-                for i in (j + 2)..n {
-                    h[(i, j)] = 0.0;
-                }
-            }
-            let qb = q.transpose() * &sys.b;
-            let cq = &sys.c * &q;
-            (h, to_c(&qb), to_c(&cq))
-        };
-        let h1norm = norm1(&h);
-        Self {
-            work: DMatrix::zeros(n, n),
-            rhs: DMatrix::zeros(n, sys.ninputs()),
-            h,
-            qb,
-            cq,
-            d: to_c(&sys.d),
-            h1norm,
-        }
-    }
-
-    fn eval(&mut self, s: Complex<f64>) -> Result<DMatrix<Complex<f64>>, LtiError> {
-        let n = self.h.nrows();
-        if n == 0 {
-            return Ok(self.d.clone());
-        }
-        let m = self.qb.ncols();
-        for j in 0..n {
-            for i in 0..n {
-                self.work[(i, j)] = Complex::new(-self.h[(i, j)], 0.0);
-            }
-            self.work[(j, j)] += s;
-        }
-        self.rhs.copy_from(&self.qb);
-        let w = &mut self.work;
-        let r = &mut self.rhs;
-        let norm = self.h1norm + s.norm();
-        let tiny = (n as f64) * f64::EPSILON * norm;
-        // Forward elimination: only row k+1 has a nonzero below the diagonal in column k.
-        for k in 0..n {
-            if k + 1 < n && w[(k + 1, k)].norm() > w[(k, k)].norm() {
-                w.swap_rows(k, k + 1);
-                r.swap_rows(k, k + 1);
-            }
-            let piv = w[(k, k)];
-            if piv.norm().is_nan() || piv.norm() <= tiny {
-                return Err(LtiError::Singular {
-                    what: "sI - A at the evaluation point (point is a pole)",
-                    rcond: if norm > 0.0 { piv.norm() / norm } else { 0.0 },
-                });
-            }
-            if k + 1 < n {
-                let l = w[(k + 1, k)] / piv;
-                if l != Complex::new(0.0, 0.0) {
-                    for j in k..n {
-                        let t = w[(k, j)];
-                        w[(k + 1, j)] -= l * t;
-                    }
-                    for j in 0..m {
-                        let t = r[(k, j)];
-                        r[(k + 1, j)] -= l * t;
-                    }
-                }
-            }
-        }
-        // Back substitution.
-        for j in 0..m {
-            for k in (0..n).rev() {
-                let mut acc = r[(k, j)];
-                for i in (k + 1)..n {
-                    acc -= w[(k, i)] * r[(i, j)];
-                }
-                r[(k, j)] = acc / w[(k, k)];
-            }
-        }
-        Ok(&self.cq * &self.rhs + &self.d)
     }
 }
 
@@ -627,203 +458,4 @@ fn check_io(
         });
     }
     Ok(())
-}
-
-/// `[x; y]` (same column count).
-pub(crate) fn stack_rows(x: &DMatrix<f64>, y: &DMatrix<f64>) -> DMatrix<f64> {
-    debug_assert_eq!(x.ncols(), y.ncols());
-    let mut out = DMatrix::zeros(x.nrows() + y.nrows(), x.ncols());
-    out.view_mut((0, 0), x.shape()).copy_from(x);
-    out.view_mut((x.nrows(), 0), y.shape()).copy_from(y);
-    out
-}
-
-/// `[x, y]` (same row count).
-pub(crate) fn stack_cols(x: &DMatrix<f64>, y: &DMatrix<f64>) -> DMatrix<f64> {
-    debug_assert_eq!(x.nrows(), y.nrows());
-    let mut out = DMatrix::zeros(x.nrows(), x.ncols() + y.ncols());
-    out.view_mut((0, 0), x.shape()).copy_from(x);
-    out.view_mut((0, x.ncols()), y.shape()).copy_from(y);
-    out
-}
-
-/// `diag(x, y)`.
-pub(crate) fn block_diag(x: &DMatrix<f64>, y: &DMatrix<f64>) -> DMatrix<f64> {
-    let mut out = DMatrix::zeros(x.nrows() + y.nrows(), x.ncols() + y.ncols());
-    out.view_mut((0, 0), x.shape()).copy_from(x);
-    out.view_mut(x.shape(), y.shape()).copy_from(y);
-    out
-}
-
-/// Matrix 1-norm (largest absolute column sum).
-pub(crate) fn norm1(m: &DMatrix<f64>) -> f64 {
-    m.column_iter()
-        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
-        .fold(0.0, f64::max)
-}
-
-/// Inverse of a square matrix with a reciprocal-condition check
-/// (`rcond = 1 / (||M||_1 ||M^-1||_1)`; singular if below `n * eps` or not finite).
-pub(crate) fn inverse_checked(
-    what: &'static str,
-    m: &DMatrix<f64>,
-) -> Result<DMatrix<f64>, LtiError> {
-    let n = m.nrows();
-    if n == 0 {
-        return Ok(DMatrix::zeros(0, 0));
-    }
-    let inv = m
-        .clone()
-        .lu()
-        .try_inverse()
-        .ok_or(LtiError::Singular { what, rcond: 0.0 })?;
-    let rcond = 1.0 / (norm1(m) * norm1(&inv));
-    if !(rcond.is_finite() && rcond >= (n as f64) * f64::EPSILON)
-        || inv.iter().any(|x| !x.is_finite())
-    {
-        return Err(LtiError::Singular {
-            what,
-            rcond: if rcond.is_finite() { rcond } else { 0.0 },
-        });
-    }
-    Ok(inv)
-}
-
-/// Eigenvalues of a square matrix through the real Schur form of its balanced version.
-pub(crate) fn eigenvalues(
-    what: &'static str,
-    a: &DMatrix<f64>,
-) -> Result<Vec<Complex<f64>>, LtiError> {
-    let n = a.nrows();
-    if n == 0 {
-        return Ok(Vec::new());
-    }
-    let mut ab = a.clone();
-    let t = balance_scaling(a, &DMatrix::zeros(n, 0), &DMatrix::zeros(0, n));
-    apply_diag_scaling(
-        &mut ab,
-        &mut DMatrix::zeros(n, 0),
-        &mut DMatrix::zeros(0, n),
-        &t,
-    );
-    let max_iter = SCHUR_ITER_PER_STATE * n.max(1);
-    let schur =
-        super::lyapunov::schur_with_fallback(&ab, max_iter).ok_or(LtiError::NoConvergence {
-            what,
-            iterations: max_iter,
-        })?;
-    Ok(schur.complex_eigenvalues().iter().copied().collect())
-}
-
-/// Powers-of-two state scaling `t` (x = diag(t) z) balancing `[A B; C 0]` state by state.
-pub(crate) fn balance_scaling(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>) -> Vec<f64> {
-    const RADIX: f64 = 2.0;
-    const FACTOR: f64 = 0.95;
-    let n = a.nrows();
-    let mut t = vec![1.0; n];
-    let mut a = a.clone();
-    let mut b = b.clone();
-    let mut c = c.clone();
-    let sfmin = f64::MIN_POSITIVE / f64::EPSILON;
-    let sfmin2 = sfmin * RADIX;
-    let sfmax2 = 1.0 / sfmin2;
-    for _sweep in 0..BALANCE_MAX_SWEEPS {
-        let mut converged = true;
-        for i in 0..n {
-            // Off-diagonal 2-norms of column i of [A; C] and row i of [A B].
-            let mut csq = 0.0;
-            let mut ca: f64 = 0.0;
-            for k in 0..n {
-                if k != i {
-                    csq += a[(k, i)] * a[(k, i)];
-                }
-                ca = ca.max(a[(k, i)].abs());
-            }
-            for k in 0..c.nrows() {
-                csq += c[(k, i)] * c[(k, i)];
-                ca = ca.max(c[(k, i)].abs());
-            }
-            let mut rsq = 0.0;
-            let mut ra: f64 = 0.0;
-            for k in 0..n {
-                if k != i {
-                    rsq += a[(i, k)] * a[(i, k)];
-                }
-                ra = ra.max(a[(i, k)].abs());
-            }
-            for k in 0..b.ncols() {
-                rsq += b[(i, k)] * b[(i, k)];
-                ra = ra.max(b[(i, k)].abs());
-            }
-            let (mut cn, mut rn) = (csq.sqrt(), rsq.sqrt());
-            if cn == 0.0 || rn == 0.0 || !cn.is_finite() || !rn.is_finite() {
-                continue;
-            }
-            let s = cn + rn;
-            let mut f: f64 = 1.0;
-            let mut g = rn / RADIX;
-            while cn < g && f.max(cn).max(ca) < sfmax2 && rn.min(g).min(ra) > sfmin2 {
-                f *= RADIX;
-                cn *= RADIX;
-                ca *= RADIX;
-                rn /= RADIX;
-                g /= RADIX;
-                ra /= RADIX;
-            }
-            g = cn / RADIX;
-            while g >= rn && rn.max(ra) < sfmax2 && f.min(cn).min(g).min(ca) > sfmin2 {
-                f /= RADIX;
-                cn /= RADIX;
-                g /= RADIX;
-                ca /= RADIX;
-                rn *= RADIX;
-                ra *= RADIX;
-            }
-            if cn + rn >= FACTOR * s {
-                continue;
-            }
-            t[i] *= f;
-            converged = false;
-            // Column i times f, row i divided by f.
-            for k in 0..n {
-                a[(k, i)] *= f;
-            }
-            for k in 0..c.nrows() {
-                c[(k, i)] *= f;
-            }
-            for k in 0..n {
-                a[(i, k)] /= f;
-            }
-            for k in 0..b.ncols() {
-                b[(i, k)] /= f;
-            }
-        }
-        if converged {
-            break;
-        }
-    }
-    t
-}
-
-/// Applies `x = diag(t) z`: `A <- T^-1 A T`, `B <- T^-1 B`, `C <- C T`.
-pub(crate) fn apply_diag_scaling(
-    a: &mut DMatrix<f64>,
-    b: &mut DMatrix<f64>,
-    c: &mut DMatrix<f64>,
-    t: &[f64],
-) {
-    let n = a.nrows();
-    for j in 0..n {
-        for i in 0..n {
-            a[(i, j)] *= t[j] / t[i];
-        }
-    }
-    for i in 0..n {
-        for k in 0..b.ncols() {
-            b[(i, k)] /= t[i];
-        }
-        for k in 0..c.nrows() {
-            c[(k, i)] *= t[i];
-        }
-    }
 }
