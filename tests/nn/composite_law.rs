@@ -7,7 +7,7 @@ use std::path::Path;
 
 use crate::common::scenario;
 use dss_nn::nn::{BasisShape, CompositeCompensator, CompositeLaw, NnStatus};
-use dss_nn::scenario::ControllerKind;
+use dss_nn::scenario::{ControllerKind, Scenario};
 use dss_nn::signal::{Excitation, RoadIso8608, RoadIso8608Config, build_signal};
 use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
 use dss_nn::sim::setup::Setup;
@@ -338,4 +338,64 @@ fn road_iso8608_psd_delay_determinism() {
     assert_eq!(a, b);
     r3.eval(7.3, &mut b);
     assert_ne!(a, b);
+}
+
+/// `reset` rebuilds the state: after 1.5 s of learning on the paper chirp (every stage
+/// active: velocity channels, both low-passes, and the Newton factorization sliced over
+/// 1 and 3 samples, so that a reset also lands mid-factorization), a reset compensator
+/// repeats a fresh one's outputs, weights, `L` and monitors bit for bit.
+#[test]
+fn composite_reset_repeats_a_fresh_compensator_bit_for_bit() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let sc = Scenario::load(&root.join("configs/paper.toml")).unwrap();
+    let setup = Setup::new(&sc).unwrap();
+    let cl = &setup.closed_loop;
+    let velocity = sc.rig.strut_velocity_model().unwrap();
+    let signal = build_signal(&sc.signal, root).unwrap();
+    let build = |law: &CompositeLaw| {
+        CompositeCompensator::with_velocity_model(
+            law,
+            2,
+            &cl.a,
+            &cl.b_u,
+            &cl.c,
+            1e-3,
+            1e6,
+            Some(&velocity),
+        )
+        .unwrap()
+    };
+    let run = |c: &mut CompositeCompensator, samples: usize| -> Vec<u64> {
+        let mut bits = Vec::new();
+        let (mut d, mut uf) = ([0.0; 2], [0.0; 2]);
+        for k in 0..samples {
+            let t = k as f64 * 1e-3;
+            signal.eval(t, &mut d);
+            let y = [1e-5 * (25.0 * t).sin(), 1e-5 * (31.0 * t).cos()];
+            assert_eq!(c.step(&d, &y, &[], &mut uf), NnStatus::Ok);
+            bits.extend(uf.iter().map(|v| v.to_bits()));
+        }
+        bits.extend(c.weight_vector().iter().map(|v| v.to_bits()));
+        bits.extend(c.l_matrix().iter().map(|v| v.to_bits()));
+        bits.push(c.monitor().max_abs_uf.to_bits());
+        bits.push(c.monitor().steps);
+        bits
+    };
+    for slices in [1, 3] {
+        let law = CompositeLaw {
+            newton_slices: slices,
+            ..sc.nn.composite.clone()
+        };
+        let (mut fresh, mut used) = (build(&law), build(&law));
+        let _ = run(&mut used, 1501);
+        assert!(used.weight_vector().norm() > 0.0);
+        used.reset();
+        assert_eq!(used.weight_vector().norm(), 0.0);
+        assert_eq!(used.monitor().steps, 0);
+        assert_eq!(
+            run(&mut used, 800),
+            run(&mut fresh, 800),
+            "newton_slices = {slices}"
+        );
+    }
 }
