@@ -14,6 +14,7 @@
 //! | physical-substructure truth models (the simulated rig) | [`truth`] | Sec. II-B |
 //! | excitation signals | [`signal`] | Sec. IV-B |
 //! | closed-loop simulation, metrics and outputs | [`sim`] | Sec. IV-B |
+//! | output files: atomic writes, number format, CSV tables | [`io`] | - |
 //! | scenario files | [`scenario`] | Table II defaults |
 //! | real-time controller, fixed-rate loop, simulated rig | [`realtime`] | eqs. (2), (16), (32), (39) |
 //! | robustness sweeps (Monte Carlo over uncertain rigs) | [`sweep`] | - |
@@ -25,6 +26,7 @@
 
 pub mod config;
 pub mod design;
+pub mod io;
 pub mod lti;
 pub mod model;
 pub mod nn;

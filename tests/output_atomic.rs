@@ -4,7 +4,10 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use dss_nn::sim::output::{AtomicWriter, OutputError, format_f64, write_atomic, write_csv_atomic};
+use dss_nn::io::OutputError;
+use dss_nn::io::atomic::{AtomicWriter, write_atomic};
+use dss_nn::io::float::format_f64;
+use dss_nn::io::table::write_csv_atomic;
 
 /// A fresh, empty directory per test under cargo's integration-test scratch dir.
 fn scratch(name: &str) -> PathBuf {

@@ -4,13 +4,15 @@
 
 use std::path::Path;
 
+use dss_nn::scenario::sweep::{NormalDist, SweepConfig};
 use dss_nn::scenario::{Scenario, ScenarioError};
 use dss_nn::signal::{SignalConfig, build_signal};
 use dss_nn::sim::files::summarize;
 use dss_nn::sim::run::{Quiet, run_controller};
 use dss_nn::sim::setup::{Setup, build_truth};
-use dss_nn::sweep::table::{SampleStatus, SweepRow, SweepTable, metric_columns, metrics_of};
-use dss_nn::sweep::{Shard, SweepConfig, run_sweep};
+use dss_nn::sim::summary::SummaryRow;
+use dss_nn::sweep::table::{SampleStatus, SweepRow, SweepTable};
+use dss_nn::sweep::{Shard, run_sweep};
 use dss_nn::truth::TruthConfig;
 
 /// configs/paper-sweep.toml with a 2 s chirp (same ramp slope shape, fewer samples to run).
@@ -71,7 +73,7 @@ fn sweep_rows_equal_individual_runs_of_the_sampled_scenarios() {
             assert_eq!(row.status, SampleStatus::Ok, "{}", row.detail);
             let s = summarize(&r, sk.sample_time).unwrap();
             // Exact equality: the same arithmetic in the same order.
-            assert_eq!(row.metrics, metrics_of(&s), "sample {k} {}", c.id());
+            assert_eq!(row.metrics, s.metrics(), "sample {k} {}", c.id());
         }
     }
 }
@@ -117,7 +119,7 @@ fn failed_and_diverged_samples_are_recorded_without_nan() {
     // N(1, 1) untruncated: some draws make the mass scale <= 0, an invalid scenario.
     let cfg = sc.sweep.as_mut().unwrap();
     cfg.params[0].uniform = None;
-    cfg.params[0].normal = Some(dss_nn::sweep::NormalDist {
+    cfg.params[0].normal = Some(NormalDist {
         mean: 1.0,
         std: 1.0,
         lo: None,
@@ -130,7 +132,7 @@ fn failed_and_diverged_samples_are_recorded_without_nan() {
     let cfg = sc.sweep.clone().unwrap();
     let bad: Vec<usize> = (0..8).filter(|&k| cfg.draw(k)[0] <= 0.0).collect();
     assert!(!bad.is_empty() && bad.len() < 8, "seed gives {bad:?}");
-    let n_metrics = metric_columns(2).len();
+    let n_metrics = SummaryRow::metric_columns(2).len();
     for r in &t.rows {
         if bad.contains(&r.sample) {
             assert_eq!(r.status, SampleStatus::Failed);
@@ -156,7 +158,7 @@ fn failed_and_diverged_samples_are_recorded_without_nan() {
 }
 
 fn row(sample: usize, c: &str, ise: Option<f64>) -> SweepRow {
-    let n = metric_columns(1).len();
+    let n = SummaryRow::metric_columns(1).len();
     let mut metrics = vec![None; n];
     if let Some(v) = ise {
         metrics[0] = Some(v);
@@ -245,7 +247,7 @@ fn draws_follow_their_distributions() {
     // [0, 1] has mean (phi(0) - phi(1)) / (Phi(1) - Phi(0)) = 0.459862.
     let mut t = cfg.clone();
     t.params[0].uniform = None;
-    t.params[0].normal = Some(dss_nn::sweep::NormalDist {
+    t.params[0].normal = Some(NormalDist {
         mean: 0.0,
         std: 1.0,
         lo: Some(0.0),

@@ -152,7 +152,7 @@ pub fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool, plots: bool) -> R
                 None
             }
         };
-        figs = figures::run_figures(&results, ts, chirp.as_ref())?;
+        figs = figures::run_figures(&results, ts, chirp.as_ref());
         let bar = progress_bar(progress, "plots", "figures");
         bar.set_length(figs.len() as u64);
         for f in &figs {

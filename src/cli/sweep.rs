@@ -7,8 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use dss_nn::sweep::table::{Manifest, write_dir};
-use dss_nn::sweep::{Shard, SweepTable, merge_dirs, run_sweep};
+use dss_nn::sweep::{Manifest, Shard, SweepTable, merge_dirs, run_sweep, write_dir};
 
 /// Options of `dss-nn sweep`.
 pub struct SweepArgs {

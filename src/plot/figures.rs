@@ -26,7 +26,7 @@ use super::PlotError;
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use crate::scenario::ControllerKind;
 use crate::signal::{Chirp, Excitation};
-use crate::sim::metrics::running_ise;
+use crate::sim::metrics::running_ise_channels;
 use crate::sim::run::{RunResult, RunStatus};
 
 /// A figure with the file stem it is written under and a caption for the report.
@@ -226,25 +226,15 @@ pub fn compensation_figure(r: &RunResult) -> Figure {
 }
 
 /// Fig. 11: running ISE `∫_0^t y_i² dt` of each channel and of their sum, every controller
-/// on each panel.
-///
-/// # Errors
-/// [`PlotError::Figure`] if a trace's columns have inconsistent lengths.
-pub fn ise_figure(results: &[RunResult], ts: f64) -> Result<Figure, PlotError> {
+/// on each panel ([`running_ise_channels`], in mm² s).
+pub fn ise_figure(results: &[RunResult], ts: f64) -> Figure {
     let ny = results.iter().map(|r| r.trace.y.len()).max().unwrap_or(0);
     // running[r][i]: running ISE of controller r, channel i (mm^2 s); last entry the sum
     let mut running: Vec<Vec<Vec<f64>>> = Vec::with_capacity(results.len());
     for r in results {
         let mut per = Vec::with_capacity(ny + 1);
         let mut total = vec![0.0; r.trace.len()];
-        for y in &r.trace.y {
-            let mut out = vec![0.0; y.len()];
-            if !y.is_empty() {
-                running_ise(y, ts, &mut out).map_err(|e| PlotError::Figure {
-                    figure: "ise".into(),
-                    problem: format!("{}: {e}", r.controller.id()),
-                })?;
-            }
+        for mut out in running_ise_channels(&r.trace.y, ts) {
             for (tot, v) in total.iter_mut().zip(&mut out) {
                 *v *= 1e6;
                 *tot += *v;
@@ -294,14 +284,14 @@ pub fn ise_figure(results: &[RunResult], ts: f64) -> Result<Figure, PlotError> {
         })
         .collect::<Vec<_>>();
     let rows = panels.len().max(1);
-    Ok(Figure {
+    Figure {
         title: "Integral squared DSS error, all controllers (cf. Fig. 11)".into(),
         rows,
         cols: 1,
         panels,
         size: (1200, 150 + 270 * rows as u32),
         legend: controller_legend(results),
-    })
+    }
 }
 
 /// RMS of `x` over windows of `window` samples starting at `0, step, 2 step, ...` (only
@@ -421,14 +411,7 @@ pub fn error_vs_frequency_figure(results: &[RunResult], ts: f64, chirp: &Chirp) 
 
 /// All figures of a run: `dss-error-y<i>` per channel, `compensation-<id>` per NN
 /// controller, `ise`, and `error-vs-frequency` when `chirp` is given (chirp excitation).
-///
-/// # Errors
-/// As [`ise_figure`].
-pub fn run_figures(
-    results: &[RunResult],
-    ts: f64,
-    chirp: Option<&Chirp>,
-) -> Result<Vec<NamedFigure>, PlotError> {
+pub fn run_figures(results: &[RunResult], ts: f64, chirp: Option<&Chirp>) -> Vec<NamedFigure> {
     let mut out = Vec::new();
     let ny = results.iter().map(|r| r.trace.y.len()).max().unwrap_or(0);
     for i in 0..ny {
@@ -456,7 +439,7 @@ pub fn run_figures(
         stem: "ise".into(),
         caption: "Running integral squared error of each channel and in total (cf. Fig. 11)."
             .into(),
-        figure: ise_figure(results, ts)?,
+        figure: ise_figure(results, ts),
     });
     if let Some(c) = chirp {
         out.push(NamedFigure {
@@ -468,7 +451,7 @@ pub fn run_figures(
             figure: error_vs_frequency_figure(results, ts, c),
         });
     }
-    Ok(out)
+    out
 }
 
 /// Unwraps a phase sequence (degrees) so that consecutive values differ by at most 180°.

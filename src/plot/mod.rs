@@ -7,6 +7,7 @@
 //!   instantaneous frequency (the low/high-frequency claim of Sec. IV-B), and the Bode
 //!   plots of `K_y`, `K_d` (Fig. 6).
 //! - [`report`]: `report.md`, the summary table and the plots of a run as one document.
+//! - `ticks` (private): the axis ticks and labels of [`chart`].
 //!
 //! Text is drawn with DejaVu Sans, bundled in the crate (`assets/fonts/DejaVuSans.ttf`,
 //! Bitstream Vera licence in `assets/fonts/LICENSE-DejaVu.txt`) and registered with
@@ -15,6 +16,7 @@
 pub mod chart;
 pub mod figures;
 pub mod report;
+mod ticks;
 
 use std::path::PathBuf;
 use std::sync::OnceLock;

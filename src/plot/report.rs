@@ -9,7 +9,7 @@
 use std::fmt::Write as _;
 
 use super::figures::NamedFigure;
-use crate::sim::files::SummaryRow;
+use crate::sim::summary::SummaryRow;
 
 fn opt(v: Option<f64>, f: impl Fn(f64) -> String) -> String {
     v.map_or_else(|| "-".to_string(), f)

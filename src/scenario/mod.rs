@@ -1,6 +1,9 @@
 //! Scenario files (TOML): the rig, the sample time, design weights, signal, truth model,
 //! controllers and outputs. Every section has paper defaults (Table II, Sec. IV).
 
+pub mod key_path;
+pub mod sweep;
+
 pub use crate::config::{ConfigError, finite, non_negative, positive};
 
 use std::path::{Path, PathBuf};
@@ -12,6 +15,7 @@ use crate::model::qm::QmParams;
 use crate::nn::{BasisConfig, CompositeLaw, EModLaw, ParamErrorLaw};
 use crate::signal::SignalConfig;
 use crate::truth::{SensorConfig, TruthConfig};
+use sweep::SweepConfig;
 
 /// Why a scenario could not be loaded. Messages name the file, the key and the problem.
 #[derive(Debug, thiserror::Error)]
@@ -217,7 +221,7 @@ pub struct Scenario {
     pub output: OutputConfig,
     /// Robustness sweep over uncertain truth/sensor/signal parameters (`dss-nn sweep`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sweep: Option<crate::sweep::SweepConfig>,
+    pub sweep: Option<SweepConfig>,
 }
 
 impl Default for Scenario {

@@ -7,6 +7,7 @@
 //! |---|---|
 //! | [`ise`] | `∫_0^{N ts} y(t)^2 dt` by the trapezoid rule: `ts (y_0^2/2 + y_1^2 + … + y_{N-1}^2 + y_N^2/2)` (units of `y`² · s) |
 //! | [`running_ise`] | the same integral up to every `t_k` (cumulative, `out[0] = 0`) |
+//! | [`running_ise_channels`] | [`running_ise`] of every channel of a trace (the `ise_y*` columns, Fig. 11) |
 //! | [`rms`] | `sqrt(Σ y_k^2 / (N + 1))`, the discrete mean over all samples |
 //! | [`nrms_percent`] | `100 rms(err) / rms(reference)` |
 //! | [`normalised_peak_percent`] | `100 max_k |err_k| / max_k |reference_k|` |
@@ -88,6 +89,12 @@ pub fn running_ise(y: &[f64], ts: f64, out: &mut [f64]) -> Result<(), MetricsErr
             b: out.len(),
         });
     }
+    fill_running_ise(y, ts, out);
+    Ok(())
+}
+
+/// The trapezoid sums of [`running_ise`] into `out` (`out.len() == y.len()`).
+fn fill_running_ise(y: &[f64], ts: f64, out: &mut [f64]) {
     let mut acc = 0.0;
     let mut prev_sq = 0.0;
     for (k, (o, v)) in out.iter_mut().zip(y).enumerate() {
@@ -98,7 +105,22 @@ pub fn running_ise(y: &[f64], ts: f64, out: &mut [f64]) -> Result<(), MetricsErr
         *o = acc;
         prev_sq = sq;
     }
-    Ok(())
+}
+
+/// [`running_ise`] of every channel: `out[i][k] = ∫_0^{t_k} y_i^2 dt`.
+///
+/// The one place the running ISE of a run is computed: the `ise_y*` columns of
+/// `timeseries-<controller>.csv` and the running-ISE figure (Fig. 11) both use it.
+/// Allocates one vector per channel (an offline metric, not for the per-sample loop).
+pub fn running_ise_channels(channels: &[Vec<f64>], ts: f64) -> Vec<Vec<f64>> {
+    channels
+        .iter()
+        .map(|y| {
+            let mut out = vec![0.0; y.len()];
+            fill_running_ise(y, ts, &mut out);
+            out
+        })
+        .collect()
 }
 
 /// Root mean square over all samples, `sqrt(Σ y_k^2 / len)`; 0 for an empty slice.

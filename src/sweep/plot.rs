@@ -16,8 +16,13 @@ use std::sync::OnceLock;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::run::SweepError;
+use super::error::SweepError;
 use super::table::SweepTable;
+
+/// The ISE distribution plot (PNG) of a sweep directory.
+pub const CDF_PNG: &str = "sweep-ise-cdf.png";
+/// The ISE distribution plot (SVG) of a sweep directory.
+pub const CDF_SVG: &str = "sweep-ise-cdf.svg";
 
 /// Plot size in pixels.
 pub const SIZE: (u32, u32) = (900, 560);
@@ -146,7 +151,7 @@ fn draw<DB: DrawingBackend>(
 /// [`SweepError::Plot`] when drawing fails.
 pub fn cdf_svg(table: &SweepTable) -> Result<String, SweepError> {
     let fail = |message: String| SweepError::Plot {
-        path: CDF_SVG_NAME.into(),
+        path: CDF_SVG.into(),
         message,
     };
     register_font().map_err(fail)?;
@@ -157,8 +162,6 @@ pub fn cdf_svg(table: &SweepTable) -> Result<String, SweepError> {
     }
     Ok(s)
 }
-
-const CDF_SVG_NAME: &str = super::table::CDF_SVG;
 
 /// Renders the plot as PNG to `path` (atomically: temporary file, `fsync`, rename).
 ///

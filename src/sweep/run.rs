@@ -4,7 +4,8 @@
 //! (rig, design weights, sample time, NN settings), so one setup serves every sample; each
 //! sample builds its own truth model and signal from its sampled scenario and runs the
 //! controllers one after the other on them, exactly as `dss-nn run` does
-//! ([`crate::sim::run::run_controller`], then [`crate::sim::files::summarize`]).
+//! ([`crate::sim::run::run_controller`], then [`crate::sim::files::summarize`]); draws come
+//! from [`super::draws`].
 //!
 //! Samples are distributed over the current rayon thread pool (install a pool with the wanted
 //! thread count around the call). A sample's rows depend only on the setup, the scenario and
@@ -14,65 +15,20 @@
 //! stops early becomes a `diverged` row; neither stops the sweep.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rayon::prelude::*;
 
-use super::table::{SampleStatus, SweepRow, SweepTable, metric_columns, metrics_of};
-use super::{Shard, SweepConfig};
-use crate::config::ConfigError;
+use super::error::SweepError;
+use super::shards::Shard;
+use super::table::{SampleStatus, SweepRow, SweepTable};
 use crate::scenario::Scenario;
+use crate::scenario::sweep::SweepConfig;
 use crate::signal::build_signal;
 use crate::sim::files::summarize;
 use crate::sim::run::{Quiet, RunStatus, run_controller};
 use crate::sim::setup::{Setup, build_truth};
-
-/// Why a sweep (or a merge) could not produce its files. Failures of single samples are
-/// not errors: they are recorded in the rows.
-#[derive(Debug, thiserror::Error)]
-pub enum SweepError {
-    /// The scenario has no `[sweep]` section or an invalid one.
-    #[error("sweep configuration: {0}")]
-    Config(#[from] ConfigError),
-    /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A `sweep.csv` could not be parsed.
-    #[error("{}, line {line}: {problem}", path.display())]
-    Csv {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: u64,
-        /// What is wrong.
-        problem: String,
-    },
-    /// A value to write is NaN or infinite.
-    #[error("non-finite value in column `{column}` at row {row}")]
-    NonFinite {
-        /// The column.
-        column: String,
-        /// 1-based data row.
-        row: usize,
-    },
-    /// Shard directories that do not form one complete sweep.
-    #[error("merge: {0}")]
-    Merge(String),
-    /// The plot could not be drawn.
-    #[error("plot {}: {message}", path.display())]
-    Plot {
-        /// The file.
-        path: PathBuf,
-        /// What failed.
-        message: String,
-    },
-}
+use crate::sim::summary::SummaryRow;
 
 fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
@@ -91,7 +47,7 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 pub fn run_sample(setup: &Setup, cfg: &SweepConfig, base_dir: &Path, k: usize) -> Vec<SweepRow> {
     let base = &setup.scenario;
     let ny = setup.closed_loop.c.nrows();
-    let n_metrics = metric_columns(ny).len();
+    let n_metrics = SummaryRow::metric_columns(ny).len();
     let (values, sampled) = cfg.sample(base, k);
     let row = |c: &str, status, metrics: Vec<Option<f64>>, detail: String| SweepRow {
         sample: k,
@@ -146,7 +102,7 @@ pub fn run_sample(setup: &Setup, cfg: &SweepConfig, base_dir: &Path, k: usize) -
             }
             match summarize(&run, sc.sample_time) {
                 Ok(s) => {
-                    let m = metrics_of(&s);
+                    let m = s.metrics();
                     if m.iter().flatten().all(|v| v.is_finite()) {
                         rows.push(row(c.id(), SampleStatus::Ok, m, String::new()));
                     } else {

@@ -1,15 +1,13 @@
-//! The rows of a sweep, its files, its summary statistics, shard manifests and their merge.
+//! The rows of a sweep, the text of its two CSV files and its summary statistics.
 //!
-//! # Files of a sweep directory
 //! - `sweep.csv`: one row per sample and controller, sorted by sample index, then by the
 //!   scenario's controller order:
-//!   `sample,controller,<param columns>,status,ise_y1..,ise_total,rms_y..,nrms_percent_y..,
-//!   peak_percent_y..,delay_s_y..,max_abs_uf,weight_norm,min_eig_l,detail` (the metric columns and units
-//!   of `summary.csv`, see [`crate::sim::files`]). A parameter column is named by its path,
-//!   with `/nominal` appended when it is relative (it then holds the factor). `status` is `ok`,
-//!   `diverged` (the run stopped early) or `failed` (the sample could not be run, e.g. its
-//!   scenario is invalid); the metrics of a row that is not `ok` are empty fields (a partial
-//!   run's ISE would flatter it) and `detail` says what happened.
+//!   `sample,controller,<param columns>,status,<metric columns>,detail`, with the metric
+//!   columns and units of `summary.csv` ([`SummaryRow::metric_columns`]). A parameter column
+//!   is named by its path, with `/nominal` appended when it is relative (it then holds the
+//!   factor). `status` is `ok`, `diverged` (the run stopped early) or `failed` (the sample
+//!   could not be run, e.g. its scenario is invalid); the metrics of a row that is not `ok`
+//!   are empty fields (a partial run's ISE would flatter it) and `detail` says what happened.
 //! - `sweep-summary.csv`: one row per controller over the samples of the file:
 //!   `controller,samples,ok,diverged,failed,median_ise_total,p90_ise_total,worst_ise_total,
 //!   wins_vs_lqr,win_rate_vs_lqr,median_ise_ratio_vs_lqr`. The quantiles are over the `ok`
@@ -20,41 +18,22 @@
 //!   or failed sample of the controller is a loss). The ratio is the median over samples
 //!   where both are `ok` of `ISE_c / ISE_lqr`. The `lqr` row and scenarios without `lqr`
 //!   leave the comparison fields empty.
-//! - `sweep-ise-cdf.png` / `.svg`: empirical CDF of the ISE totals per controller
-//!   ([`super::plot`]).
-//! - `sweep-manifest.json`: scenario name and hash, sample count, seed, shard `i/n`,
-//!   controllers, parameter columns and row count. It is written last: a directory with a
-//!   manifest holds a finished run.
 //!
-//! Numbers use [`format_f64`] (shortest round trip), so reading `sweep.csv` back gives the
-//! identical `f64` values, and a merge of shards rewrites exactly the bytes an unsharded run
-//! writes.
+//! Both files are written by [`CsvTable`] (shortest round-trip numbers), so reading
+//! `sweep.csv` back gives the identical `f64` values, and a merge of shards rewrites exactly
+//! the bytes an unsharded run writes.
 
 use std::collections::BTreeSet;
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use serde::{Deserialize, Serialize};
+use super::error::SweepError;
+use crate::io::table::CsvTable;
+use crate::sim::summary::SummaryRow;
 
-use super::run::SweepError;
-use super::{Shard, SweepConfig};
-use crate::scenario::Scenario;
-use crate::sim::files::SummaryRow;
-use crate::sim::output::{format_f64, write_atomic};
-
-/// File names of a sweep directory.
+/// The per-sample table of a sweep directory.
 pub const SWEEP_CSV: &str = "sweep.csv";
-/// Per-controller statistics.
+/// The per-controller statistics of a sweep directory.
 pub const SUMMARY_CSV: &str = "sweep-summary.csv";
-/// The shard manifest.
-pub const MANIFEST_JSON: &str = "sweep-manifest.json";
-/// The ISE distribution plot (PNG).
-pub const CDF_PNG: &str = "sweep-ise-cdf.png";
-/// The ISE distribution plot (SVG).
-pub const CDF_SVG: &str = "sweep-ise-cdf.svg";
-
-/// Version of the manifest layout.
-pub const MANIFEST_FORMAT: u32 = 1;
 
 /// How one controller run of a sample ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -98,8 +77,8 @@ pub struct SweepRow {
     pub values: Vec<f64>,
     /// How the run ended.
     pub status: SampleStatus,
-    /// The metrics in column order ([`metric_columns`]); all `None` unless `ok`, and `None`
-    /// where `summary.csv` has an empty field.
+    /// The metrics in column order ([`SummaryRow::metric_columns`]); all `None` unless `ok`,
+    /// and `None` where `summary.csv` has an empty field.
     pub metrics: Vec<Option<f64>>,
     /// Free text: why a run diverged or failed (empty when `ok`).
     pub detail: String,
@@ -116,33 +95,6 @@ impl SweepRow {
     }
 }
 
-/// The metric column names for `n_outputs` DSS outputs, in the order of `summary.csv`.
-pub fn metric_columns(n_outputs: usize) -> Vec<String> {
-    let mut v: Vec<String> = (1..=n_outputs).map(|i| format!("ise_y{i}")).collect();
-    v.push("ise_total".into());
-    for name in ["rms_y", "nrms_percent_y", "peak_percent_y", "delay_s_y"] {
-        v.extend((1..=n_outputs).map(|i| format!("{name}{i}")));
-    }
-    v.push("max_abs_uf".into());
-    v.push("weight_norm".into());
-    v.push("min_eig_l".into());
-    v
-}
-
-/// The metrics of a summary row in [`metric_columns`] order.
-pub fn metrics_of(r: &SummaryRow) -> Vec<Option<f64>> {
-    let mut v: Vec<Option<f64>> = r.ise.iter().map(|x| Some(*x)).collect();
-    v.push(Some(r.ise_total));
-    v.extend(r.rms.iter().map(|x| Some(*x)));
-    v.extend(r.nrms_percent.iter().copied());
-    v.extend(r.peak_percent.iter().copied());
-    v.extend(r.delay_s.iter().copied());
-    v.push(Some(r.max_abs_uf));
-    v.push(Some(r.weight_norm));
-    v.push(r.min_eig_l);
-    v
-}
-
 /// All rows of a sweep (or of one shard) with their layout.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepTable {
@@ -156,8 +108,9 @@ pub struct SweepTable {
     pub rows: Vec<SweepRow>,
 }
 
+/// A detail on one line (the CSV writer turns `"` into `'`).
 fn clean_detail(s: &str) -> String {
-    s.replace(['\n', '\r'], " ").replace('"', "'")
+    s.replace(['\n', '\r'], " ")
 }
 
 impl SweepTable {
@@ -192,38 +145,28 @@ impl SweepTable {
     /// # Errors
     /// A non-finite draw or metric (never written as `NaN`).
     pub fn to_csv(&self) -> Result<String, SweepError> {
-        let metrics = metric_columns(self.n_outputs);
-        let mut out = String::from("sample,controller");
-        for c in self
-            .columns
-            .iter()
-            .chain(std::iter::once(&"status".to_string()))
-        {
-            out.push(',');
-            out.push_str(c);
-        }
-        for c in &metrics {
-            out.push(',');
-            out.push_str(c);
-        }
-        out.push_str(",detail\n");
-        for (n, r) in self.rows.iter().enumerate() {
-            let _ = write!(out, "{},{}", r.sample, r.controller);
-            for (v, name) in r.values.iter().zip(&self.columns) {
-                out.push(',');
-                put_num(&mut out, *v, name, n + 1)?;
+        let header = ["sample", "controller"]
+            .into_iter()
+            .map(String::from)
+            .chain(self.columns.iter().cloned())
+            .chain(std::iter::once("status".to_string()))
+            .chain(SummaryRow::metric_columns(self.n_outputs))
+            .chain(std::iter::once("detail".to_string()));
+        let mut t = CsvTable::new(SWEEP_CSV, header);
+        for r in &self.rows {
+            t.count(r.sample);
+            t.text(&r.controller);
+            for v in &r.values {
+                t.number(*v)?;
             }
-            out.push(',');
-            out.push_str(r.status.as_str());
-            for (v, name) in r.metrics.iter().zip(&metrics) {
-                out.push(',');
-                if let Some(v) = v {
-                    put_num(&mut out, *v, name, n + 1)?;
-                }
+            t.text(r.status.as_str());
+            for v in &r.metrics {
+                t.optional(*v)?;
             }
-            let _ = writeln!(out, ",\"{}\"", clean_detail(&r.detail));
+            t.quoted(&clean_detail(&r.detail));
+            t.end_row()?;
         }
-        Ok(out)
+        Ok(t.into_text())
     }
 
     /// Parses `sweep.csv` text written by [`SweepTable::to_csv`]; `controllers` gives the
@@ -258,16 +201,13 @@ impl SweepTable {
         };
         let columns: Vec<String> = h[2..status_at].iter().map(|s| s.to_string()).collect();
         let n_metrics = h.len() - status_at - 2;
-        // Per output: ise, rms, nrms, peak, delay; plus ise_total, max_abs_uf, weight_norm,
-        // min_eig_l.
-        if n_metrics < 4 || !(n_metrics - 4).is_multiple_of(5) {
+        let Some(n_outputs) = SummaryRow::n_outputs_of(n_metrics) else {
             return Err(err(
                 1,
-                format!("{n_metrics} metric columns do not fit 5 n + 4"),
+                format!("{n_metrics} metric columns are those of summary.csv for no output count"),
             ));
-        }
-        let n_outputs = (n_metrics - 4) / 5;
-        let metrics = metric_columns(n_outputs);
+        };
+        let metrics = SummaryRow::metric_columns(n_outputs);
         if h[status_at + 1..h.len() - 1]
             != metrics.iter().map(String::as_str).collect::<Vec<_>>()[..]
         {
@@ -413,17 +353,6 @@ impl SweepTable {
     }
 }
 
-fn put_num(out: &mut String, v: f64, column: &str, row: usize) -> Result<(), SweepError> {
-    if !v.is_finite() {
-        return Err(SweepError::NonFinite {
-            column: column.to_string(),
-            row,
-        });
-    }
-    format_f64(v, out);
-    Ok(())
-}
-
 /// Quantile `p` of ascending `x` by linear interpolation between order statistics
 /// (numpy's default); `None` for an empty slice.
 pub fn quantile(x: &[f64], p: f64) -> Option<f64> {
@@ -468,283 +397,40 @@ pub struct ControllerSummary {
 /// # Errors
 /// A non-finite statistic.
 pub fn summary_csv(rows: &[ControllerSummary]) -> Result<String, SweepError> {
-    let mut out = String::from(
-        "controller,samples,ok,diverged,failed,median_ise_total,p90_ise_total,worst_ise_total,\
-         wins_vs_lqr,win_rate_vs_lqr,median_ise_ratio_vs_lqr\n",
+    let mut t = CsvTable::new(
+        SUMMARY_CSV,
+        [
+            "controller",
+            "samples",
+            "ok",
+            "diverged",
+            "failed",
+            "median_ise_total",
+            "p90_ise_total",
+            "worst_ise_total",
+            "wins_vs_lqr",
+            "win_rate_vs_lqr",
+            "median_ise_ratio_vs_lqr",
+        ],
     );
-    for (n, r) in rows.iter().enumerate() {
-        let _ = write!(
-            out,
-            "{},{},{},{},{}",
-            r.controller, r.samples, r.ok, r.diverged, r.failed
-        );
-        for (name, v) in [
-            ("median_ise_total", r.median_ise_total),
-            ("p90_ise_total", r.p90_ise_total),
-            ("worst_ise_total", r.worst_ise_total),
-        ] {
-            out.push(',');
-            if let Some(v) = v {
-                put_num(&mut out, v, name, n + 1)?;
-            }
+    for r in rows {
+        t.text(&r.controller);
+        t.count(r.samples);
+        t.count(r.ok);
+        t.count(r.diverged);
+        t.count(r.failed);
+        t.optional(r.median_ise_total)?;
+        t.optional(r.p90_ise_total)?;
+        t.optional(r.worst_ise_total)?;
+        match r.wins_vs_lqr {
+            Some(w) => t.count(w),
+            None => t.empty(),
         }
-        out.push(',');
-        if let Some(w) = r.wins_vs_lqr {
-            let _ = write!(out, "{w}");
-        }
-        for (name, v) in [
-            ("win_rate_vs_lqr", r.win_rate_vs_lqr),
-            ("median_ise_ratio_vs_lqr", r.median_ise_ratio_vs_lqr),
-        ] {
-            out.push(',');
-            if let Some(v) = v {
-                put_num(&mut out, v, name, n + 1)?;
-            }
-        }
-        out.push('\n');
+        t.optional(r.win_rate_vs_lqr)?;
+        t.optional(r.median_ise_ratio_vs_lqr)?;
+        t.end_row()?;
     }
-    Ok(out)
-}
-
-/// The manifest of a sweep directory (`sweep-manifest.json`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Manifest {
-    /// Layout version ([`MANIFEST_FORMAT`]).
-    pub format: u32,
-    /// Scenario name.
-    pub scenario: String,
-    /// FNV-1a 64 hash of the scenario (with the effective sample count) as JSON, `fnv1a64:<hex>`.
-    pub scenario_hash: String,
-    /// Samples of the whole sweep.
-    pub samples: usize,
-    /// Seed of the draws.
-    pub seed: u64,
-    /// The shard, `i/n` (`1/1` for a whole sweep or a merge).
-    pub shard: String,
-    /// Controller ids in order.
-    pub controllers: Vec<String>,
-    /// Parameter columns.
-    pub columns: Vec<String>,
-    /// Rows in `sweep.csv`.
-    pub rows: usize,
-}
-
-/// FNV-1a 64-bit hash.
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
-/// The scenario hash of the manifest: FNV-1a 64 of the scenario's JSON with `[sweep]`
-/// replaced by `cfg` (so a `--samples` override counts).
-pub fn scenario_hash(sc: &Scenario, cfg: &SweepConfig) -> String {
-    let mut s = sc.clone();
-    s.sweep = Some(cfg.clone());
-    // Serializing plain data to a string cannot fail.
-    let json = serde_json::to_string(&s).unwrap_or_default();
-    format!("fnv1a64:{:016x}", fnv1a64(json.as_bytes()))
-}
-
-impl Manifest {
-    /// The manifest of `table`, the result of `shard` of the sweep `cfg` of `sc`.
-    pub fn new(sc: &Scenario, cfg: &SweepConfig, shard: Shard, table: &SweepTable) -> Self {
-        Self {
-            format: MANIFEST_FORMAT,
-            scenario: sc.name.clone(),
-            scenario_hash: scenario_hash(sc, cfg),
-            samples: cfg.samples,
-            seed: cfg.seed,
-            shard: shard.to_string(),
-            controllers: table.controllers.clone(),
-            columns: table.columns.clone(),
-            rows: table.rows.len(),
-        }
-    }
-
-    fn read(dir: &Path) -> Result<Self, SweepError> {
-        let path = dir.join(MANIFEST_JSON);
-        let text = std::fs::read_to_string(&path).map_err(|e| SweepError::Merge(format!(
-            "{}: cannot read {MANIFEST_JSON} ({e}): not a sweep output directory, or its run did not finish",
-            dir.display()
-        )))?;
-        serde_json::from_str(&text)
-            .map_err(|e| SweepError::Merge(format!("{}: invalid manifest: {e}", path.display())))
-    }
-}
-
-fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
-    move |source| SweepError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
-}
-
-/// Writes the files of a sweep directory atomically, the manifest last (a stale manifest
-/// is removed first, so an interrupted rewrite never looks finished).
-///
-/// # Errors
-/// I/O failures with the path, non-finite values, plot failures.
-pub fn write_dir(dir: &Path, table: &SweepTable, manifest: &Manifest) -> Result<(), SweepError> {
-    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
-    let mpath = dir.join(MANIFEST_JSON);
-    match std::fs::remove_file(&mpath) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io_err(&mpath)(e)),
-        _ => {}
-    }
-    let csv = table.to_csv()?;
-    let summary = summary_csv(&table.summary())?;
-    let svg = super::plot::cdf_svg(table)?;
-    let put = |name: &str, bytes: &[u8]| -> Result<(), SweepError> {
-        let p = dir.join(name);
-        write_atomic(&p, bytes).map_err(io_err(&p))
-    };
-    put(SWEEP_CSV, csv.as_bytes())?;
-    put(SUMMARY_CSV, summary.as_bytes())?;
-    put(CDF_SVG, svg.as_bytes())?;
-    super::plot::cdf_png(table, &dir.join(CDF_PNG))?;
-    let mut json = serde_json::to_string_pretty(manifest)
-        .map_err(|e| SweepError::Merge(format!("manifest: {e}")))?;
-    json.push('\n');
-    put(MANIFEST_JSON, json.as_bytes())
-}
-
-/// Reads shard directories and combines them into the table and manifest of the whole
-/// sweep: exactly what one unsharded run produces.
-///
-/// # Errors
-/// [`SweepError::Merge`] when a directory has no manifest, the shards come from different
-/// scenarios, sample counts, seeds, controllers or parameters, a shard is given twice or
-/// missing, or a `sweep.csv` does not hold the rows its manifest promises.
-pub fn merge_dirs(dirs: &[PathBuf]) -> Result<(SweepTable, Manifest), SweepError> {
-    let Some(first_dir) = dirs.first() else {
-        return Err(SweepError::Merge("no shard directories given".into()));
-    };
-    let first = Manifest::read(first_dir)?;
-    let first_shard: Shard = first
-        .shard
-        .parse()
-        .map_err(|e| SweepError::Merge(format!("{}: manifest: {e}", first_dir.display())))?;
-    let n = first_shard.count;
-    let mut by_index: Vec<Option<&PathBuf>> = vec![None; n];
-    let mut tables = Vec::new();
-    for dir in dirs {
-        let m = Manifest::read(dir)?;
-        let mismatch = |what: &str, a: &dyn std::fmt::Debug, b: &dyn std::fmt::Debug| {
-            SweepError::Merge(format!(
-                "{} and {} are not shards of the same sweep: {what} {a:?} vs {b:?}",
-                first_dir.display(),
-                dir.display()
-            ))
-        };
-        if m.format != first.format {
-            return Err(mismatch("manifest format", &first.format, &m.format));
-        }
-        if m.scenario_hash != first.scenario_hash {
-            return Err(mismatch(
-                "scenario hash (scenario files differ)",
-                &first.scenario_hash,
-                &m.scenario_hash,
-            ));
-        }
-        if m.samples != first.samples {
-            return Err(mismatch("sample count", &first.samples, &m.samples));
-        }
-        if m.seed != first.seed {
-            return Err(mismatch("seed", &first.seed, &m.seed));
-        }
-        if m.controllers != first.controllers {
-            return Err(mismatch("controllers", &first.controllers, &m.controllers));
-        }
-        if m.columns != first.columns {
-            return Err(mismatch("parameters", &first.columns, &m.columns));
-        }
-        let shard: Shard = m
-            .shard
-            .parse()
-            .map_err(|e| SweepError::Merge(format!("{}: manifest: {e}", dir.display())))?;
-        if shard.count != n {
-            return Err(mismatch("shard count", &first.shard, &m.shard));
-        }
-        if let Some(other) = by_index[shard.index - 1] {
-            return Err(SweepError::Merge(format!(
-                "shard {shard} given twice: {} and {}",
-                other.display(),
-                dir.display()
-            )));
-        }
-        by_index[shard.index - 1] = Some(dir);
-        let path = dir.join(SWEEP_CSV);
-        let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
-        let t = SweepTable::from_csv(&text, &m.controllers, &path)?;
-        if t.columns != m.columns {
-            return Err(SweepError::Merge(format!(
-                "{}: parameter columns differ from its manifest",
-                path.display()
-            )));
-        }
-        let expected: BTreeSet<(usize, &str)> = shard
-            .samples(m.samples)
-            .into_iter()
-            .flat_map(|k| m.controllers.iter().map(move |c| (k, c.as_str())))
-            .collect();
-        let got: BTreeSet<(usize, &str)> = t
-            .rows
-            .iter()
-            .map(|r| (r.sample, r.controller.as_str()))
-            .collect();
-        if t.rows.len() != m.rows || got != expected || got.len() != t.rows.len() {
-            return Err(SweepError::Merge(format!(
-                "{}: holds {} rows, shard {shard} of {} samples x {} controllers needs {} \
-                 (one per sample {{k : k mod {n} = {}}} and controller)",
-                path.display(),
-                t.rows.len(),
-                m.samples,
-                m.controllers.len(),
-                expected.len(),
-                shard.index - 1
-            )));
-        }
-        if let Some(t0) = tables.first().map(|t: &SweepTable| t.n_outputs)
-            && t0 != t.n_outputs
-        {
-            return Err(SweepError::Merge(format!(
-                "{}: {} outputs, other shards {t0}",
-                path.display(),
-                t.n_outputs
-            )));
-        }
-        tables.push(t);
-    }
-    let missing: Vec<String> = by_index
-        .iter()
-        .enumerate()
-        .filter(|(_, d)| d.is_none())
-        .map(|(i, _)| format!("{}/{n}", i + 1))
-        .collect();
-    if !missing.is_empty() {
-        return Err(SweepError::Merge(format!(
-            "incomplete set of shards: missing {} of {n}",
-            missing.join(", ")
-        )));
-    }
-    let mut merged = SweepTable {
-        columns: first.columns.clone(),
-        n_outputs: tables[0].n_outputs,
-        controllers: first.controllers.clone(),
-        rows: tables.into_iter().flat_map(|t| t.rows).collect(),
-    };
-    merged.sort();
-    let manifest = Manifest {
-        shard: Shard::ALL.to_string(),
-        rows: merged.rows.len(),
-        ..first
-    };
-    Ok((merged, manifest))
+    Ok(t.into_text())
 }
 
 #[cfg(test)]
@@ -759,12 +445,5 @@ mod tests {
         assert!((quantile(&x, 0.9).unwrap() - 6.8).abs() < 1e-12);
         assert_eq!(quantile(&[5.0], 0.9), Some(5.0));
         assert_eq!(quantile(&[], 0.5), None);
-    }
-
-    #[test]
-    fn fnv_reference() {
-        // FNV-1a 64 of "a" is 0xaf63dc4c8601ec8c (reference test vector).
-        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
-        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
     }
 }

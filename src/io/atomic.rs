@@ -9,57 +9,13 @@
 //!
 //! On any error, and when an [`AtomicWriter`] is dropped without [`AtomicWriter::commit`]
 //! (e.g. an interrupted run unwinding), the temporary file is removed.
-//!
-//! CSV numbers ([`write_csv_atomic`], [`format_f64`]) are written as the shortest decimal
-//! string that parses back to the identical `f64` (Rust's `Display`/`LowerExp`), so a CSV
-//! round trip is exact. Non-finite values are refused with an error naming the column and
-//! row, before the final file exists.
 
-use std::fmt::Write as _;
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// Failure while writing an output file. Messages name the file and the problem.
-#[derive(Debug, thiserror::Error)]
-pub enum OutputError {
-    /// An I/O operation on `path` failed.
-    #[error("writing {}: {source}", path.display())]
-    Io {
-        /// The final (target) path.
-        path: PathBuf,
-        /// The underlying error.
-        #[source]
-        source: io::Error,
-    },
-    /// A value to be written is NaN or infinite.
-    #[error("{}: non-finite value {value} in column '{column}' at data row {row}", path.display())]
-    NonFinite {
-        /// The final (target) path; the file was not created.
-        path: PathBuf,
-        /// Header name of the column.
-        column: String,
-        /// Zero-based data row (the header is not counted).
-        row: usize,
-        /// The offending value.
-        value: f64,
-    },
-    /// A row does not have one value per header column.
-    #[error("{}: data row {row} has {got} values, header has {expected} columns", path.display())]
-    RowLength {
-        /// The final (target) path; the file was not created.
-        path: PathBuf,
-        /// Zero-based data row.
-        row: usize,
-        /// Number of header columns.
-        expected: usize,
-        /// Number of values in the row.
-        got: usize,
-    },
-}
 
 /// Streaming writer to a temporary file that becomes `path` only on [`commit`](Self::commit).
 ///
@@ -188,77 +144,4 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     let mut w = AtomicWriter::create(path)?;
     w.write_all(bytes)?;
     w.commit()
-}
-
-/// Appends the shortest decimal form of `x` that parses back to exactly `x`.
-///
-/// Plain notation (`Display`) for `x = 0` and `1e-5 <= |x| < 1e16`, scientific (`LowerExp`,
-/// e.g. `1.5e-300`) otherwise, which keeps very small and very large numbers short. Both
-/// forms are shortest round-trip and are read by Rust, numpy, pandas and spreadsheets.
-/// Non-finite values are written as `NaN`/`inf`; [`write_csv_atomic`] refuses them first.
-pub fn format_f64(x: f64, out: &mut String) {
-    let a = x.abs();
-    // writing into a String cannot fail
-    let _ = if a == 0.0 || (1e-5..1e16).contains(&a) || !a.is_finite() {
-        write!(out, "{x}")
-    } else {
-        write!(out, "{x:e}")
-    };
-}
-
-/// Writes a CSV file atomically: one header line, then one line per row of `f64` values.
-///
-/// Rows are streamed (nothing is collected in memory) through the `csv` crate into an
-/// [`AtomicWriter`]; numbers are formatted by [`format_f64`] (exact round trip).
-///
-/// # Errors
-/// [`OutputError::NonFinite`] naming the column and data row of a NaN/infinite value,
-/// [`OutputError::RowLength`] for a row with the wrong number of values,
-/// [`OutputError::Io`] for file-system failures. In every error case the target is not
-/// created (or keeps its previous content) and no temporary file remains.
-pub fn write_csv_atomic<I, R>(path: &Path, header: &[&str], rows: I) -> Result<(), OutputError>
-where
-    I: IntoIterator<Item = R>,
-    R: AsRef<[f64]>,
-{
-    let io_err = |source: io::Error| OutputError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let csv_err = |e: csv::Error| io_err(io::Error::other(e));
-    let writer = AtomicWriter::create(path).map_err(io_err)?;
-    let mut csv = csv::WriterBuilder::new()
-        .has_headers(false)
-        .from_writer(writer);
-    csv.write_record(header).map_err(csv_err)?;
-    let mut field = String::with_capacity(32);
-    for (row, values) in rows.into_iter().enumerate() {
-        let values = values.as_ref();
-        if values.len() != header.len() {
-            return Err(OutputError::RowLength {
-                path: path.to_path_buf(),
-                row,
-                expected: header.len(),
-                got: values.len(),
-            });
-        }
-        for (col, &v) in values.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(OutputError::NonFinite {
-                    path: path.to_path_buf(),
-                    column: header[col].to_string(),
-                    row,
-                    value: v,
-                });
-            }
-            field.clear();
-            format_f64(v, &mut field);
-            csv.write_field(field.as_bytes()).map_err(csv_err)?;
-        }
-        csv.write_record(None::<&[u8]>).map_err(csv_err)?;
-    }
-    let writer = csv
-        .into_inner()
-        .map_err(|e| io_err(io::Error::other(e.to_string())))?;
-    writer.commit().map_err(io_err)
 }

@@ -1,0 +1,57 @@
+//! Output files: atomic writes, the number format and the CSV table writer shared by every
+//! file the crate writes (`timeseries-*.csv`, `summary.csv`, `bode.csv`, `sweep.csv`,
+//! `sweep-summary.csv`).
+//!
+//! - [`atomic`]: a file appears complete under its final name or not at all (temporary file
+//!   in the same directory, `fsync`, rename).
+//! - [`float`]: shortest round-trip formatting of `f64`, so a CSV round trip is exact.
+//! - [`table`]: a CSV table built row by row that refuses a NaN or infinite value with an
+//!   [`OutputError`] naming the file, the column and the row, before any file exists.
+//!
+//! This module is a leaf of the crate: it knows files and numbers, not DSS.
+
+pub mod atomic;
+pub mod float;
+pub mod table;
+
+use std::io;
+use std::path::PathBuf;
+
+/// Failure while producing an output file. Messages name the file and the problem.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// An I/O operation on `path` failed.
+    #[error("writing {}: {source}", path.display())]
+    Io {
+        /// The final (target) path.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: io::Error,
+    },
+    /// A value to be written is NaN or infinite.
+    #[error("{}: non-finite value {value} in column '{column}' at data row {row}", path.display())]
+    NonFinite {
+        /// The file (its final path, or its name for a table built in memory); it was not
+        /// created.
+        path: PathBuf,
+        /// Header name of the column.
+        column: String,
+        /// Zero-based data row (the header is not counted).
+        row: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A row does not have one value per header column.
+    #[error("{}: data row {row} has {got} values, header has {expected} columns", path.display())]
+    RowLength {
+        /// The file; it was not created.
+        path: PathBuf,
+        /// Zero-based data row.
+        row: usize,
+        /// Number of header columns.
+        expected: usize,
+        /// Number of values in the row.
+        got: usize,
+    },
+}

@@ -1,0 +1,389 @@
+//! Key paths of a scenario: the values a `[sweep]` section can sample, and how a path reads
+//! and writes a value of a [`Scenario`].
+//!
+//! A path is a dotted name with an optional channel index: `truth.body.mass_scale`,
+//! `truth.actuator.gain[0]` (`j = 0` front, `1` rear) for one channel, or
+//! `truth.actuator.gain` for both channels with one common value. Only the truth model
+//! (`truth.*`, rigid-body truth only), the sensors (`sensors.*`) and the signal
+//! (`signal.*`, the fields of its kind) can be addressed: the design (rig parameters,
+//! weights, sample time, NN settings) is never sampled. Integer paths
+//! (`truth.actuator.delay_samples`, `sensors.seed`, `signal.seed`) hold counts; all others
+//! real numbers in SI units. An `Option` actuator value left unset (`truth.actuator.gain` / `pole`) is filled
+//! with its nominal, the rig's `actuator_gain` / `actuator_pole`, which does not change the
+//! scenario's meaning.
+
+use std::fmt;
+use std::str::FromStr;
+
+use super::Scenario;
+use crate::signal::SignalConfig;
+use crate::truth::{N_CHANNELS, TruthConfig};
+
+/// A parsed key path: `name` and an optional channel index (`name[j]`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ParamPath {
+    /// Dotted name, e.g. `truth.actuator.gain`.
+    pub name: String,
+    /// Channel index, `None` for a scalar or for all channels.
+    pub index: Option<usize>,
+}
+
+impl FromStr for ParamPath {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (name, index) = match s.find('[') {
+            None => (s, None),
+            Some(open) => {
+                let rest = &s[open + 1..];
+                let idx = rest
+                    .strip_suffix(']')
+                    .and_then(|i| i.parse::<usize>().ok())
+                    .ok_or_else(|| {
+                        format!("malformed index in `{s}`: expected `name[j]` with an integer j")
+                    })?;
+                (&s[..open], Some(idx))
+            }
+        };
+        let ok = !name.is_empty()
+            && name.split('.').all(|seg| {
+                !seg.is_empty() && seg.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            });
+        if !ok {
+            return Err(format!(
+                "malformed path `{s}`: expected dotted words like `truth.body.mass_scale`"
+            ));
+        }
+        Ok(Self {
+            name: name.to_string(),
+            index,
+        })
+    }
+}
+
+impl fmt::Display for ParamPath {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.index {
+            Some(i) => write!(f, "{}[{i}]", self.name),
+            None => write!(f, "{}", self.name),
+        }
+    }
+}
+
+/// What a key path resolves to inside a scenario.
+enum Slot<'a> {
+    /// Real values (one, or both channels of a per-channel value).
+    Real(Vec<&'a mut f64>),
+    /// An integer count.
+    Usize(&'a mut usize),
+    /// A 64-bit integer (seed).
+    U64(&'a mut u64),
+}
+
+/// Whether a path holds a real number or an integer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamKind {
+    /// A real number.
+    Real,
+    /// A non-negative integer.
+    Integer,
+}
+
+fn channels<'a>(
+    arr: &'a mut [f64; N_CHANNELS],
+    index: Option<usize>,
+    path: &str,
+) -> SlotResult<'a> {
+    match index {
+        None => Ok(Slot::Real(arr.iter_mut().collect())),
+        Some(j) if j < N_CHANNELS => Ok(Slot::Real(vec![&mut arr[j]])),
+        Some(j) => Err(format!(
+            "channel index {j} out of range in `{path}` (channels 0..{N_CHANNELS})"
+        )),
+    }
+}
+
+fn scalar<'a>(x: &'a mut f64, index: Option<usize>, path: &str) -> SlotResult<'a> {
+    match index {
+        None => Ok(Slot::Real(vec![x])),
+        Some(_) => Err(format!("`{path}` is a scalar and takes no index")),
+    }
+}
+
+fn opt_scalar<'a>(x: &'a mut Option<f64>, index: Option<usize>, path: &str) -> SlotResult<'a> {
+    match x {
+        Some(v) => scalar(v, index, path),
+        None => Err(format!(
+            "`{path}` is not set in the scenario: set it to sample it"
+        )),
+    }
+}
+
+type SlotResult<'a> = Result<Slot<'a>, String>;
+
+/// Paths of the rigid-body truth (per-channel ones also take `[j]`).
+const RIGID_BODY_PATHS: &[&str] = &[
+    "truth.body.mass_scale",
+    "truth.body.inertia_scale",
+    "truth.strut.stiffness_scale",
+    "truth.strut.damping_scale",
+    "truth.strut.cubic_stiffness",
+    "truth.strut.rebound_ratio",
+    "truth.strut.coulomb_friction",
+    "truth.strut.damping_switch_velocity",
+    "truth.strut.friction_velocity",
+    "truth.actuator.gain",
+    "truth.actuator.pole",
+    "truth.actuator.lag",
+    "truth.actuator.velocity_limit",
+    "truth.actuator.stroke_limit",
+    "truth.actuator.delay_samples",
+];
+
+const SENSOR_PATHS: &[&str] = &[
+    "sensors.seed",
+    "sensors.lvdt_noise_std",
+    "sensors.load_cell_noise_std",
+    "sensors.lvdt_quantum",
+    "sensors.load_cell_quantum",
+];
+
+fn signal_paths(sig: &SignalConfig) -> &'static [&'static str] {
+    match sig {
+        SignalConfig::Chirp(_) => &[
+            "signal.amplitude",
+            "signal.f0_hz",
+            "signal.f1_hz",
+            "signal.duration",
+            "signal.ramp_time",
+            "signal.delays",
+            "signal.wheelbase",
+            "signal.speed",
+        ],
+        SignalConfig::Sine(_) => &[
+            "signal.amplitude",
+            "signal.frequency_hz",
+            "signal.phase",
+            "signal.duration",
+            "signal.delays",
+            "signal.wheelbase",
+            "signal.speed",
+        ],
+        SignalConfig::Step(_) => &[
+            "signal.amplitude",
+            "signal.time",
+            "signal.duration",
+            "signal.delays",
+            "signal.wheelbase",
+            "signal.speed",
+        ],
+        SignalConfig::RoadCsv(_) => &["signal.wheelbase", "signal.speed", "signal.duration"],
+        SignalConfig::RoadIso8608(_) => &[
+            "signal.speed",
+            "signal.wheelbase",
+            "signal.duration",
+            "signal.seed",
+            "signal.ramp_time",
+        ],
+    }
+}
+
+/// The key paths that can be sampled in `sc` (per-channel ones also take `[j]`).
+pub fn known_paths(sc: &Scenario) -> Vec<&'static str> {
+    let mut v = Vec::new();
+    if let TruthConfig::RigidBody(_) = sc.truth {
+        v.extend_from_slice(RIGID_BODY_PATHS);
+    }
+    v.extend_from_slice(SENSOR_PATHS);
+    v.extend_from_slice(signal_paths(&sc.signal));
+    v
+}
+
+fn unknown(path: &ParamPath, sc: &Scenario) -> String {
+    let model = match sc.truth {
+        TruthConfig::PaperLinear(_) => "paper-linear",
+        TruthConfig::RigidBody(_) => "rigid-body",
+        TruthConfig::DssLinear => "dss-linear",
+    };
+    format!(
+        "unknown parameter path `{path}` (truth model `{model}`); known: {}",
+        known_paths(sc).join(", ")
+    )
+}
+
+/// Resolves a path to the value(s) it addresses. `Option` per-channel actuator values are
+/// filled with their nominal (the rig's) first, which does not change the scenario's meaning.
+fn slot<'a>(sc: &'a mut Scenario, path: &ParamPath) -> SlotResult<'a> {
+    let msg = unknown(path, sc);
+    let p = path.to_string();
+    let idx = path.index;
+    let name = path.name.as_str();
+    if let Some(rest) = name.strip_prefix("truth.") {
+        let rig_gain = sc.rig.actuator_gain;
+        let rig_pole = sc.rig.actuator_pole;
+        let TruthConfig::RigidBody(rb) = &mut sc.truth else {
+            return Err(msg);
+        };
+        return match rest {
+            "body.mass_scale" => scalar(&mut rb.body.mass_scale, idx, &p),
+            "body.inertia_scale" => scalar(&mut rb.body.inertia_scale, idx, &p),
+            "strut.stiffness_scale" => channels(&mut rb.strut.stiffness_scale, idx, &p),
+            "strut.damping_scale" => channels(&mut rb.strut.damping_scale, idx, &p),
+            "strut.cubic_stiffness" => channels(&mut rb.strut.cubic_stiffness, idx, &p),
+            "strut.rebound_ratio" => channels(&mut rb.strut.rebound_ratio, idx, &p),
+            "strut.coulomb_friction" => channels(&mut rb.strut.coulomb_friction, idx, &p),
+            "strut.damping_switch_velocity" => {
+                scalar(&mut rb.strut.damping_switch_velocity, idx, &p)
+            }
+            "strut.friction_velocity" => scalar(&mut rb.strut.friction_velocity, idx, &p),
+            "actuator.gain" => channels(rb.actuator.gain.get_or_insert(rig_gain), idx, &p),
+            "actuator.pole" => channels(rb.actuator.pole.get_or_insert(rig_pole), idx, &p),
+            "actuator.lag" => channels(&mut rb.actuator.lag, idx, &p),
+            "actuator.velocity_limit" | "actuator.stroke_limit" => {
+                let v = if rest == "actuator.velocity_limit" {
+                    &mut rb.actuator.velocity_limit
+                } else {
+                    &mut rb.actuator.stroke_limit
+                };
+                match v {
+                    Some(a) => channels(a, idx, &p),
+                    None => Err(format!(
+                        "`{}` is not set in the scenario (no limit): set it to sample it",
+                        path.name
+                    )),
+                }
+            }
+            "actuator.delay_samples" => match idx {
+                None => Ok(Slot::Usize(&mut rb.actuator.delay_samples)),
+                Some(_) => Err(format!("`{p}` is a scalar and takes no index")),
+            },
+            _ => Err(msg),
+        };
+    }
+    if let Some(rest) = name.strip_prefix("sensors.") {
+        let s = &mut sc.sensors;
+        return match rest {
+            "seed" => match idx {
+                None => Ok(Slot::U64(&mut s.seed)),
+                Some(_) => Err(format!("`{p}` is a scalar and takes no index")),
+            },
+            "lvdt_noise_std" => scalar(&mut s.lvdt_noise_std, idx, &p),
+            "load_cell_noise_std" => scalar(&mut s.load_cell_noise_std, idx, &p),
+            "lvdt_quantum" => scalar(&mut s.lvdt_quantum, idx, &p),
+            "load_cell_quantum" => scalar(&mut s.load_cell_quantum, idx, &p),
+            _ => Err(msg),
+        };
+    }
+    if let Some(rest) = name.strip_prefix("signal.") {
+        if !signal_paths(&sc.signal).contains(&name) {
+            return Err(msg);
+        }
+        // The fields every periodic/step signal shares.
+        macro_rules! common {
+            ($c:expr) => {
+                match rest {
+                    "amplitude" => scalar(&mut $c.amplitude, idx, &p),
+                    "duration" => scalar(&mut $c.duration, idx, &p),
+                    "wheelbase" => opt_scalar(&mut $c.wheelbase, idx, &p),
+                    "speed" => opt_scalar(&mut $c.speed, idx, &p),
+                    "delays" => match &mut $c.delays {
+                        None => Err(format!(
+                            "`signal.delays` is not set in the scenario (delays come from \
+                             wheelbase/speed or the default): set it, or sample `signal.speed`"
+                        )),
+                        Some(d) => match idx {
+                            None => Ok(Slot::Real(d.iter_mut().collect())),
+                            Some(j) if j < d.len() => Ok(Slot::Real(vec![&mut d[j]])),
+                            Some(j) => Err(format!(
+                                "channel index {j} out of range in `{p}` (channels 0..{})",
+                                d.len()
+                            )),
+                        },
+                    },
+                    _ => Err(msg),
+                }
+            };
+        }
+        return match &mut sc.signal {
+            SignalConfig::Chirp(c) => match rest {
+                "f0_hz" => scalar(&mut c.f0_hz, idx, &p),
+                "f1_hz" => scalar(&mut c.f1_hz, idx, &p),
+                "ramp_time" => scalar(&mut c.ramp_time, idx, &p),
+                _ => common!(c),
+            },
+            SignalConfig::Sine(c) => match rest {
+                "frequency_hz" => scalar(&mut c.frequency_hz, idx, &p),
+                "phase" => scalar(&mut c.phase, idx, &p),
+                _ => common!(c),
+            },
+            SignalConfig::Step(c) => match rest {
+                "time" => scalar(&mut c.time, idx, &p),
+                _ => common!(c),
+            },
+            SignalConfig::RoadCsv(c) => match rest {
+                "wheelbase" => scalar(&mut c.wheelbase, idx, &p),
+                "speed" => scalar(&mut c.speed, idx, &p),
+                "duration" => opt_scalar(&mut c.duration, idx, &p),
+                _ => Err(msg),
+            },
+            SignalConfig::RoadIso8608(c) => match rest {
+                "wheelbase" => scalar(&mut c.wheelbase, idx, &p),
+                "speed" => scalar(&mut c.speed, idx, &p),
+                "duration" => scalar(&mut c.duration, idx, &p),
+                "ramp_time" => scalar(&mut c.ramp_time, idx, &p),
+                "seed" if idx.is_none() => Ok(Slot::U64(&mut c.seed)),
+                _ => Err(msg),
+            },
+        };
+    }
+    Err(msg)
+}
+
+/// Checks that `path` addresses a sampleable value of `sc` and says which kind.
+///
+/// # Errors
+/// A message naming the path: unknown (with the known paths listed), malformed, an index
+/// out of range, or an optional value the scenario does not set.
+pub fn resolve(sc: &Scenario, path: &str) -> Result<ParamKind, String> {
+    let parsed: ParamPath = path.parse()?;
+    let mut probe = sc.clone();
+    Ok(match slot(&mut probe, &parsed)? {
+        Slot::Real(_) => ParamKind::Real,
+        Slot::Usize(_) | Slot::U64(_) => ParamKind::Integer,
+    })
+}
+
+/// Writes the draw `x` at `path` of `sc`: the value itself, or `x` times the scenario's
+/// value when `relative` (both channels of a per-channel path without index); an integer
+/// path takes `x` truncated to an integer.
+///
+/// # Errors
+/// As [`resolve`].
+pub fn set_value(
+    sc: &mut Scenario,
+    path: &ParamPath,
+    relative: bool,
+    x: f64,
+) -> Result<(), String> {
+    match slot(sc, path)? {
+        Slot::Real(vals) => {
+            for v in vals {
+                *v = if relative { *v * x } else { x };
+            }
+        }
+        Slot::Usize(v) => *v = x as usize,
+        Slot::U64(v) => *v = x as u64,
+    }
+    Ok(())
+}
+
+/// The integer-valued paths (all others are real).
+const INTEGER_PATHS: &[&str] = &["truth.actuator.delay_samples", "sensors.seed"];
+
+/// Whether a uniform draw of `path` is an integer (every integer in `[lo, hi]` equally
+/// likely): `truth.actuator.delay_samples` and `sensors.seed`. The kind is a property of the
+/// path name, so a draw does not need the scenario. (`signal.seed` is not listed: its uniform
+/// draws are real and truncated by [`set_value`]; changing that would change the draws.)
+pub fn is_integer_path(path: &str) -> bool {
+    let name = path.split('[').next().unwrap_or("");
+    INTEGER_PATHS.contains(&name)
+}

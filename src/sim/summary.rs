@@ -1,0 +1,149 @@
+//! The per-controller summary of a run: one row of `summary.csv`, and the metric columns
+//! a sweep repeats in `sweep.csv`.
+//!
+//! The metric columns for `n` DSS outputs `y = z1 - z2` (eq. 1), in file order:
+//! `ise_y1..ise_yn` (m^2 s), `ise_total` (their sum), `rms_y1..` (m), `nrms_percent_y1..`
+//! (% of the RMS of `z1`), `peak_percent_y1..` (% of the peak of `z1`), `delay_s_y1..` (s,
+//! `z2` behind `z1`), `max_abs_uf` (largest `|u_f|`), `weight_norm` (final `‖W‖_F`),
+//! `min_eig_l` (smallest eigenvalue of the filtered regressor matrix `L`, Remark 4): `5 n + 4`
+//! columns. An undefined metric (zero reference, no correlation peak, no `L`) is an empty
+//! field. `METRIC_COLUMNS` here is the only statement of this layout: the `summary.csv`
+//! writer ([`crate::sim::files::summary_csv`]), the sweep table and its reader use it.
+
+/// Per-controller summary numbers (one `summary.csv` row).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SummaryRow {
+    /// Controller id.
+    pub controller: String,
+    /// `ok` or `diverged at t = ...`.
+    pub status: String,
+    /// ISE per channel (m^2 s).
+    pub ise: Vec<f64>,
+    /// Sum of the channel ISEs.
+    pub ise_total: f64,
+    /// RMS error per channel (m).
+    pub rms: Vec<f64>,
+    /// RMS error as % of the RMS of z1, per channel (None when z1 is zero).
+    pub nrms_percent: Vec<Option<f64>>,
+    /// Peak error as % of the peak of z1, per channel (None when z1 is zero).
+    pub peak_percent: Vec<Option<f64>>,
+    /// Synchronization delay of z2 behind z1 from the cross-correlation peak (s), None when
+    /// it cannot be located.
+    pub delay_s: Vec<Option<f64>>,
+    /// Largest |u_f| (0 for `lqr`).
+    pub max_abs_uf: f64,
+    /// Final ‖W‖_F (0 for `lqr`).
+    pub weight_norm: f64,
+    /// Smallest eigenvalue of the filtered regressor matrix `L` at the end (the persistent
+    /// excitation monitor of Remark 4; None for `lqr` and law (18), which have no `L`).
+    pub min_eig_l: Option<f64>,
+}
+
+/// One metric of a [`SummaryRow`]: a column, or a column per output channel.
+struct MetricColumn {
+    /// Column name; a per-channel metric appends the 1-based channel number.
+    name: &'static str,
+    /// One column per output channel.
+    per_channel: bool,
+    /// The value of channel `i` (ignored for a scalar metric); `None` is an empty field.
+    value: fn(&SummaryRow, usize) -> Option<f64>,
+}
+
+/// The metrics in file order (see the module documentation).
+const METRIC_COLUMNS: &[MetricColumn] = &[
+    MetricColumn {
+        name: "ise_y",
+        per_channel: true,
+        value: |r, i| r.ise.get(i).copied(),
+    },
+    MetricColumn {
+        name: "ise_total",
+        per_channel: false,
+        value: |r, _| Some(r.ise_total),
+    },
+    MetricColumn {
+        name: "rms_y",
+        per_channel: true,
+        value: |r, i| r.rms.get(i).copied(),
+    },
+    MetricColumn {
+        name: "nrms_percent_y",
+        per_channel: true,
+        value: |r, i| r.nrms_percent.get(i).copied().flatten(),
+    },
+    MetricColumn {
+        name: "peak_percent_y",
+        per_channel: true,
+        value: |r, i| r.peak_percent.get(i).copied().flatten(),
+    },
+    MetricColumn {
+        name: "delay_s_y",
+        per_channel: true,
+        value: |r, i| r.delay_s.get(i).copied().flatten(),
+    },
+    MetricColumn {
+        name: "max_abs_uf",
+        per_channel: false,
+        value: |r, _| Some(r.max_abs_uf),
+    },
+    MetricColumn {
+        name: "weight_norm",
+        per_channel: false,
+        value: |r, _| Some(r.weight_norm),
+    },
+    MetricColumn {
+        name: "min_eig_l",
+        per_channel: false,
+        value: |r, _| r.min_eig_l,
+    },
+];
+
+/// Calls `f(metric, channel)` for every metric column for `n_outputs` channels, in file
+/// order (`channel` is 0-based and 0 for a scalar metric).
+fn for_each_column(n_outputs: usize, mut f: impl FnMut(&MetricColumn, Option<usize>)) {
+    for m in METRIC_COLUMNS {
+        if m.per_channel {
+            for i in 0..n_outputs {
+                f(m, Some(i));
+            }
+        } else {
+            f(m, None);
+        }
+    }
+}
+
+impl SummaryRow {
+    /// The metric column names for `n_outputs` DSS outputs, in file order.
+    pub fn metric_columns(n_outputs: usize) -> Vec<String> {
+        let mut v = Vec::new();
+        for_each_column(n_outputs, |m, ch| {
+            v.push(match ch {
+                Some(i) => format!("{}{}", m.name, i + 1),
+                None => m.name.to_string(),
+            });
+        });
+        v
+    }
+
+    /// The number of outputs `n` of `count` metric columns, `None` unless `count` is
+    /// `5 n + 4` for some `n` (per-channel metrics times `n` plus the scalar ones).
+    pub fn n_outputs_of(count: usize) -> Option<usize> {
+        let per = METRIC_COLUMNS.iter().filter(|m| m.per_channel).count();
+        let scalars = METRIC_COLUMNS.len() - per;
+        (count >= scalars && (count - scalars).is_multiple_of(per)).then(|| (count - scalars) / per)
+    }
+
+    /// The number of DSS outputs of this row.
+    pub fn n_outputs(&self) -> usize {
+        self.ise.len()
+    }
+
+    /// The metrics in [`SummaryRow::metric_columns`] order (`None`: an empty field).
+    pub fn metrics(&self) -> Vec<Option<f64>> {
+        let mut v = Vec::new();
+        for_each_column(self.n_outputs(), |m, ch| {
+            v.push((m.value)(self, ch.unwrap_or(0)))
+        });
+        v
+    }
+}

@@ -1,0 +1,88 @@
+//! A sweep directory: writing its files, and reading shard directories back for a merge.
+//!
+//! Files: `sweep.csv` and `sweep-summary.csv` ([`super::table`]), `sweep-ise-cdf.png` /
+//! `.svg` (the empirical CDF of the ISE totals per controller, [`super::plot`]) and
+//! `sweep-manifest.json` ([`super::shards`]). Every file is written atomically, the manifest
+//! last: a directory with a manifest holds a finished run.
+
+use std::path::{Path, PathBuf};
+
+use super::error::SweepError;
+use super::plot::{CDF_PNG, CDF_SVG, cdf_png, cdf_svg};
+use super::shards::{MANIFEST_JSON, Manifest, ShardSet};
+use super::table::{SUMMARY_CSV, SWEEP_CSV, SweepTable, summary_csv};
+use crate::io::atomic::write_atomic;
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
+    move |source| SweepError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Reads the manifest of the sweep directory `dir`.
+///
+/// # Errors
+/// [`SweepError::Merge`] when it is missing (not a sweep directory, or an unfinished run)
+/// or invalid.
+pub fn read_manifest(dir: &Path) -> Result<Manifest, SweepError> {
+    let path = dir.join(MANIFEST_JSON);
+    let text = std::fs::read_to_string(&path).map_err(|e| SweepError::Merge(format!(
+        "{}: cannot read {MANIFEST_JSON} ({e}): not a sweep output directory, or its run did not finish",
+        dir.display()
+    )))?;
+    serde_json::from_str(&text)
+        .map_err(|e| SweepError::Merge(format!("{}: invalid manifest: {e}", path.display())))
+}
+
+/// Writes the files of a sweep directory atomically, the manifest last (a stale manifest
+/// is removed first, so an interrupted rewrite never looks finished).
+///
+/// # Errors
+/// I/O failures with the path, non-finite values, plot failures.
+pub fn write_dir(dir: &Path, table: &SweepTable, manifest: &Manifest) -> Result<(), SweepError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let mpath = dir.join(MANIFEST_JSON);
+    match std::fs::remove_file(&mpath) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io_err(&mpath)(e)),
+        _ => {}
+    }
+    let csv = table.to_csv()?;
+    let summary = summary_csv(&table.summary())?;
+    let svg = cdf_svg(table)?;
+    let put = |name: &str, bytes: &[u8]| -> Result<(), SweepError> {
+        let p = dir.join(name);
+        write_atomic(&p, bytes).map_err(io_err(&p))
+    };
+    put(SWEEP_CSV, csv.as_bytes())?;
+    put(SUMMARY_CSV, summary.as_bytes())?;
+    put(CDF_SVG, svg.as_bytes())?;
+    cdf_png(table, &dir.join(CDF_PNG))?;
+    let mut json = serde_json::to_string_pretty(manifest)
+        .map_err(|e| SweepError::Merge(format!("manifest: {e}")))?;
+    json.push('\n');
+    put(MANIFEST_JSON, json.as_bytes())
+}
+
+/// Reads shard directories and combines them into the table and manifest of the whole
+/// sweep: exactly what one unsharded run produces.
+///
+/// # Errors
+/// [`SweepError::Merge`] when a directory has no manifest, the shards come from different
+/// scenarios, sample counts, seeds, controllers or parameters, a shard is given twice or
+/// missing, or a `sweep.csv` does not hold the rows its manifest promises.
+pub fn merge_dirs(dirs: &[PathBuf]) -> Result<(SweepTable, Manifest), SweepError> {
+    let Some(first_dir) = dirs.first() else {
+        return Err(SweepError::Merge("no shard directories given".into()));
+    };
+    let mut set = ShardSet::new(read_manifest(first_dir)?, first_dir)?;
+    for dir in dirs {
+        let m = read_manifest(dir)?;
+        let shard = set.admit(&m, dir)?;
+        let path = dir.join(SWEEP_CSV);
+        let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
+        let t = SweepTable::from_csv(&text, &m.controllers, &path)?;
+        set.add(&m, shard, t, &path)?;
+    }
+    set.merge()
+}
