@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use dss_nn::io::OutputError;
 use dss_nn::io::atomic::{AtomicWriter, write_atomic};
 use dss_nn::io::float::format_f64;
-use dss_nn::io::table::write_csv_atomic;
+use dss_nn::io::table::{CsvTable, write_csv_atomic};
 
 /// A fresh, empty directory per test under cargo's integration-test scratch dir.
 fn scratch(name: &str) -> PathBuf {
@@ -206,4 +206,32 @@ fn wrong_row_length_is_an_error() {
         }
     ));
     assert_eq!(entries(&dir), Vec::<String>::new());
+}
+
+#[test]
+fn csv_table_names_file_column_and_row_of_a_non_finite_value() {
+    let mut t = CsvTable::new("summary.csv", ["controller", "status", "ise_total"]);
+    t.text("lqr");
+    t.quoted("diverged at \"t\"");
+    t.number(0.25).unwrap();
+    t.end_row().unwrap();
+    t.text("a,b");
+    t.quoted("ok");
+    let err = t.number(f64::INFINITY).unwrap_err();
+    match &err {
+        OutputError::NonFinite {
+            path, column, row, ..
+        } => {
+            assert_eq!(path, Path::new("summary.csv"));
+            assert_eq!(column, "ise_total");
+            assert_eq!(*row, 1);
+        }
+        other => panic!("unexpected error {other:?}"),
+    }
+    t.optional(None).unwrap();
+    t.end_row().unwrap();
+    assert_eq!(
+        t.into_text(),
+        "controller,status,ise_total\nlqr,\"diverged at 't'\",0.25\n\"a,b\",\"ok\",\n"
+    );
 }

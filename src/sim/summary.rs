@@ -147,3 +147,62 @@ impl SummaryRow {
         v
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn metric_columns_are_those_of_summary_csv() {
+        assert_eq!(
+            SummaryRow::metric_columns(2).join(","),
+            "ise_y1,ise_y2,ise_total,rms_y1,rms_y2,nrms_percent_y1,nrms_percent_y2,\
+             peak_percent_y1,peak_percent_y2,delay_s_y1,delay_s_y2,max_abs_uf,weight_norm,\
+             min_eig_l"
+        );
+        for n in 0..4 {
+            let count = SummaryRow::metric_columns(n).len();
+            assert_eq!(count, 5 * n + 4);
+            assert_eq!(SummaryRow::n_outputs_of(count), Some(n));
+        }
+        assert_eq!(SummaryRow::n_outputs_of(3), None);
+        assert_eq!(SummaryRow::n_outputs_of(13), None);
+    }
+
+    #[test]
+    fn metrics_follow_the_columns() {
+        let r = SummaryRow {
+            controller: "lqr".into(),
+            status: "ok".into(),
+            ise: vec![1.0, 2.0],
+            ise_total: 3.0,
+            rms: vec![4.0, 5.0],
+            nrms_percent: vec![Some(6.0), None],
+            peak_percent: vec![None, Some(7.0)],
+            delay_s: vec![Some(8.0), Some(9.0)],
+            max_abs_uf: 10.0,
+            weight_norm: 11.0,
+            min_eig_l: None,
+        };
+        let s = Some;
+        assert_eq!(
+            r.metrics(),
+            [
+                s(1.0),
+                s(2.0),
+                s(3.0),
+                s(4.0),
+                s(5.0),
+                s(6.0),
+                None,
+                None,
+                s(7.0),
+                s(8.0),
+                s(9.0),
+                s(10.0),
+                s(11.0),
+                None
+            ]
+        );
+    }
+}

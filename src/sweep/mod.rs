@@ -12,7 +12,7 @@
 //! - [`shards`]: which samples a shard runs, manifests, the checks of a merge;
 //! - [`run`]: every controller on every sample of a shard, in parallel;
 //! - [`dir`]: writing a sweep directory and reading shard directories back;
-//! - [`error`]: [`SweepError`].
+//! - [`error`]: the error type, [`SweepError`].
 //!
 //! Order of use: `draws` and `table` use no sibling but `error`; `plot` and `shards` use
 //! `table`; `run` uses `draws`, `shards` and `table`; `dir` uses `plot`, `shards` and
