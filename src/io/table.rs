@@ -75,16 +75,6 @@ impl CsvTable {
         self.text.reserve(additional);
     }
 
-    /// The header names.
-    pub fn columns(&self) -> &[String] {
-        &self.columns
-    }
-
-    /// Data rows completed so far.
-    pub fn rows(&self) -> usize {
-        self.row
-    }
-
     fn separate(&mut self) {
         if self.col > 0 {
             self.text.push(',');
