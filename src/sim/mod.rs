@@ -5,16 +5,17 @@
 //! discretized blocks and the parts of a run (controller, truth, signal); [`rig`] steps the
 //! rig side of a sample (signal -> truth -> numerical substructure); [`executor`] runs the
 //! sample loop with observers, of which [`trace`]'s recorder fills the [`Trace`]; [`run`]
-//! puts these together for one controller; [`metrics`] computes synchronization measures
-//! and [`files`] writes the CSV files through [`output`]'s atomic writer.
+//! puts these together for one controller; [`metrics`] computes synchronization measures;
+//! [`summary`] holds a run's per-controller metrics (a `summary.csv` row) and [`files`]
+//! writes the files of a run or a design (through [`crate::io`]).
 
 pub mod executor;
 pub mod files;
 pub mod metrics;
-pub mod output;
 pub mod rig;
 pub mod run;
 pub mod setup;
+pub mod summary;
 pub mod trace;
 
 pub use trace::Trace;
