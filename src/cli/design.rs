@@ -117,11 +117,11 @@ pub fn cmd_design(
     println!("scenario {} -> {}", sc.name, dir.display());
     println!(
         "augmented system (36): {} states (x0 {}, x1 {}, x2 {}); closed loop (12): {} states",
-        aug.nstates(),
+        aug.n_states(),
         aug.block_sizes[0],
         aug.block_sizes[1],
         aug.block_sizes[2],
-        cl.nstates()
+        cl.n_states()
     );
     println!(
         "closed-loop poles: slowest real part {slow:.4} rad/s, fastest {fast:.4} rad/s (Assumption 1 holds)"
@@ -159,10 +159,10 @@ fn design_json(setup: &Setup) -> Result<String> {
         "scenario": setup.scenario.name,
         "sample_time_s": setup.scenario.sample_time,
         "dimensions": {
-            "augmented_states": aug.nstates(),
+            "augmented_states": aug.n_states(),
             "block_states": {"x0": aug.block_sizes[0], "x1": aug.block_sizes[1], "x2": aug.block_sizes[2]},
-            "closed_loop_states": cl.nstates(),
-            "inputs_u": aug.ninputs(), "excitations_d": aug.nexcitations(), "outputs_y": aug.noutputs(),
+            "closed_loop_states": cl.n_states(),
+            "inputs_u": aug.n_inputs(), "excitations_d": aug.n_excitations(), "outputs_y": aug.n_outputs(),
         },
         "closed_loop_poles": cplx(&poles),
         "lqr_poles": cplx(setup.design.lqr_poles()),

@@ -80,8 +80,8 @@ impl ClosedLoop {
     /// eigenvalues cannot be computed.
     pub fn new(design: &LqgDesign) -> Result<Self, DesignError> {
         let aug = design.augmented();
-        let n = aug.nstates();
-        let (nu, nd, ny) = (aug.ninputs(), aug.nexcitations(), aug.noutputs());
+        let n = aug.n_states();
+        let (nu, nd, ny) = (aug.n_inputs(), aug.n_excitations(), aug.n_outputs());
         let mut a = DMatrix::zeros(2 * n, 2 * n);
         a.view_mut((0, 0), (n, n)).copy_from(&aug.a);
         a.view_mut((0, n), (n, n))
@@ -119,7 +119,7 @@ impl ClosedLoop {
     }
 
     /// Number of closed-loop states.
-    pub fn nstates(&self) -> usize {
+    pub fn n_states(&self) -> usize {
         self.a.nrows()
     }
     /// Closed-loop poles (all with negative real part).
@@ -151,7 +151,7 @@ impl ClosedLoop {
     /// # Errors
     /// [`DesignError::Lti`] if the Lyapunov solver fails its residual check.
     pub fn lyapunov_p(&self, q: Option<&DMatrix<f64>>) -> Result<DMatrix<f64>, DesignError> {
-        let n = self.nstates();
+        let n = self.n_states();
         let eye = DMatrix::identity(n, n);
         lyap(&self.a.transpose(), q.unwrap_or(&eye)).map_err(DesignError::lti("Lyapunov P of (12)"))
     }

@@ -35,19 +35,19 @@ pub struct Augmented {
 
 impl Augmented {
     /// Number of states `n = n0 + n1 + n2`.
-    pub fn nstates(&self) -> usize {
+    pub fn n_states(&self) -> usize {
         self.a.nrows()
     }
     /// Number of control inputs.
-    pub fn ninputs(&self) -> usize {
+    pub fn n_inputs(&self) -> usize {
         self.b_u.ncols()
     }
     /// Number of excitation inputs.
-    pub fn nexcitations(&self) -> usize {
+    pub fn n_excitations(&self) -> usize {
         self.b_d.ncols()
     }
     /// Number of DSS error outputs.
-    pub fn noutputs(&self) -> usize {
+    pub fn n_outputs(&self) -> usize {
         self.c.nrows()
     }
 }
@@ -73,22 +73,22 @@ impl DssPlant {
                 });
             }
         }
-        let ny = g1.noutputs();
+        let ny = g1.n_outputs();
         for (name, g) in [("G0", &g0), ("G2", &g2)] {
-            if g.noutputs() != ny {
+            if g.n_outputs() != ny {
                 return Err(DesignError::Block {
                     block: name,
-                    problem: format!("has {} outputs but G1 has {ny}", g.noutputs()),
+                    problem: format!("has {} outputs but G1 has {ny}", g.n_outputs()),
                 });
             }
         }
-        if g0.ninputs() != g2.ninputs() {
+        if g0.n_inputs() != g2.n_inputs() {
             return Err(DesignError::Block {
                 block: "G2",
                 problem: format!(
                     "has {} inputs but G0 has {} (both are driven by u)",
-                    g2.ninputs(),
-                    g0.ninputs()
+                    g2.n_inputs(),
+                    g0.n_inputs()
                 ),
             });
         }
@@ -116,9 +116,9 @@ impl DssPlant {
 
     /// The augmented realization (36).
     pub fn augmented(&self) -> Augmented {
-        let (n0, n1, n2) = (self.g0.nstates(), self.g1.nstates(), self.g2.nstates());
+        let (n0, n1, n2) = (self.g0.n_states(), self.g1.n_states(), self.g2.n_states());
         let n = n0 + n1 + n2;
-        let (nu, nd, ny) = (self.g0.ninputs(), self.g1.ninputs(), self.g1.noutputs());
+        let (nu, nd, ny) = (self.g0.n_inputs(), self.g1.n_inputs(), self.g1.n_outputs());
         let mut a = DMatrix::zeros(n, n);
         a.view_mut((0, 0), (n0, n0)).copy_from(self.g0.a());
         a.view_mut((n0, n0), (n1, n1)).copy_from(self.g1.a());

@@ -93,7 +93,7 @@ impl LqgDesign {
     /// stabilizing solution (unstabilizable / undetectable DSS) or fails its checks.
     pub fn new(plant: &DssPlant, w: &DesignWeights) -> Result<Self, DesignError> {
         let aug = plant.augmented();
-        let (nu, ny) = (aug.ninputs(), aug.noutputs());
+        let (nu, ny) = (aug.n_inputs(), aug.n_outputs());
         let q = aug.c.transpose() * &aug.c * w.lqr_q;
         let r = DMatrix::identity(nu, nu) * w.lqr_r;
         let lqr = lqr(&aug.a, &aug.b_u, &q, &r).map_err(DesignError::Lqr)?;

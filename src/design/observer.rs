@@ -27,7 +27,7 @@ impl ClosedLoop {
     /// when the realization is inconsistent.
     pub fn observer(&self, w: &DesignWeights) -> Result<StateSpace, DesignError> {
         let (nx, nu, nd, ny) = (
-            self.nstates(),
+            self.n_states(),
             self.b_u.ncols(),
             self.b_d.ncols(),
             self.c.nrows(),
@@ -62,7 +62,7 @@ impl LqgDesign {
     /// [`DesignError::Lti`] when the realization is inconsistent.
     pub fn design_model(&self) -> Result<StateSpace, DesignError> {
         let aug = self.augmented();
-        let (n, nu, nd) = (aug.nstates(), aug.b_u.ncols(), aug.b_d.ncols());
+        let (n, nu, nd) = (aug.n_states(), aug.b_u.ncols(), aug.b_d.ncols());
         let mut b = DMatrix::zeros(n, nu + nd);
         b.view_mut((0, 0), (n, nu)).copy_from(&aug.b_u);
         b.view_mut((0, nu), (n, nd)).copy_from(&aug.b_d);

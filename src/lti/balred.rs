@@ -75,7 +75,7 @@
 //! let hsv = hsvd(&sys).unwrap();
 //! assert!((hsv[0] - 0.5).abs() < 1e-3); // ~ |b c| / (2 a) of the slow mode
 //! let red = balred(&sys, 1).unwrap();
-//! assert_eq!(red.sys.nstates(), 1);
+//! assert_eq!(red.sys.n_states(), 1);
 //! assert_eq!(red.sys.d()[(0, 0)], 0.5); // D is kept
 //! assert!((red.error_bound - 2.0 * hsv[1]).abs() < 1e-15);
 //! ```
@@ -191,7 +191,7 @@ fn square_root(sys: &StateSpace) -> Result<SquareRoot, LtiError> {
         "balred/hsvd: eigendecomposition of the observability Gramian",
         &wo,
     )?;
-    let n = sys.nstates();
+    let n = sys.n_states();
     let max_iter = ITER_PER_STATE * n.max(2);
     let m = lo.transpose() * &lc;
     if m.iter().any(|x| !x.is_finite()) {
@@ -226,7 +226,7 @@ fn square_root(sys: &StateSpace) -> Result<SquareRoot, LtiError> {
 /// errors of [`StateSpace::poles`], [`lyap`] / [`dlyap`] (e.g. [`LtiError::Residual`]);
 /// [`LtiError::NoConvergence`] if the eigensolver or the SVD does not converge.
 pub fn hsvd(sys: &StateSpace) -> Result<DVector<f64>, LtiError> {
-    if sys.nstates() == 0 {
+    if sys.n_states() == 0 {
         return Ok(DVector::zeros(0));
     }
     Ok(square_root(sys)?.hsv)
@@ -241,7 +241,7 @@ pub fn hsvd(sys: &StateSpace) -> Result<DVector<f64>, LtiError> {
 /// last kept HSV `σ_order` is numerically zero (`≤` [`HSV_ZERO_TOL`]` · σ_1`; the message
 /// names the order, the HSV and the largest admissible order); otherwise as [`hsvd`].
 pub fn balred(sys: &StateSpace, order: usize) -> Result<Balanced, LtiError> {
-    let n = sys.nstates();
+    let n = sys.n_states();
     if order == 0 || order > n {
         return Err(LtiError::Dimension {
             what: "balred: order (number of kept states)",

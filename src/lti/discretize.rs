@@ -114,7 +114,7 @@ impl StateSpace {
                 StateSpace::new(ad, bd, self.c().clone(), self.d().clone(), time)
             }
             Discretization::Tustin => {
-                let n = self.nstates();
+                let n = self.n_states();
                 let half = 0.5 * ts;
                 let ident = DMatrix::<f64>::identity(n, n);
                 let minv = inverse_checked(

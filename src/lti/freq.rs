@@ -19,7 +19,7 @@ impl StateSpace {
     /// [`LtiError::Singular`] if there is a pole at `s = 0` / `z = 1` (reciprocal condition of
     /// `A` / `I - A` below `n * eps`).
     pub fn dc_gain(&self) -> Result<DMatrix<f64>, LtiError> {
-        let n = self.nstates();
+        let n = self.n_states();
         if n == 0 {
             return Ok(self.d.clone());
         }
@@ -98,7 +98,7 @@ struct HessenbergEvaluator {
 
 impl HessenbergEvaluator {
     fn new(sys: &StateSpace) -> Self {
-        let n = sys.nstates();
+        let n = sys.n_states();
         let to_c = |m: &DMatrix<f64>| m.map(|x| Complex::new(x, 0.0));
         let (h, qb, cq) = if n == 0 {
             (DMatrix::zeros(0, 0), to_c(&sys.b), to_c(&sys.c))
@@ -118,7 +118,7 @@ impl HessenbergEvaluator {
         let h1norm = norm1(&h);
         Self {
             work: DMatrix::zeros(n, n),
-            rhs: DMatrix::zeros(n, sys.ninputs()),
+            rhs: DMatrix::zeros(n, sys.n_inputs()),
             h,
             qb,
             cq,

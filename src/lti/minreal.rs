@@ -110,7 +110,7 @@ impl StateSpace {
     /// [`LtiError::BadTolerance`] for a negative or non-finite `tol`,
     /// [`LtiError::NoConvergence`] if an SVD does not converge.
     pub fn controllable_dim(&self, tol: Option<f64>) -> Result<usize, LtiError> {
-        let t = resolve_tol(tol, self.nstates())?;
+        let t = resolve_tol(tol, self.n_states())?;
         Ok(staircase(self.a(), self.b(), self.c(), t)?.k)
     }
 
@@ -120,7 +120,7 @@ impl StateSpace {
     /// # Errors
     /// As [`StateSpace::controllable_dim`].
     pub fn observable_dim(&self, tol: Option<f64>) -> Result<usize, LtiError> {
-        let t = resolve_tol(tol, self.nstates())?;
+        let t = resolve_tol(tol, self.n_states())?;
         Ok(staircase(
             &self.a().transpose(),
             &self.c().transpose(),
@@ -141,7 +141,7 @@ impl StateSpace {
     /// [`LtiError::BadTolerance`] for a negative or non-finite `tol`,
     /// [`LtiError::NoConvergence`] if an SVD does not converge.
     pub fn minreal(&self, tol: Option<f64>) -> Result<StateSpace, LtiError> {
-        let n = self.nstates();
+        let n = self.n_states();
         let t = resolve_tol(tol, n)?;
         if n == 0 {
             return Ok(self.clone());
@@ -160,7 +160,7 @@ impl StateSpace {
                 self.time(),
             )?
         };
-        let nc = ctrl.nstates();
+        let nc = ctrl.n_states();
         if nc == 0 {
             return Ok(ctrl);
         }

@@ -142,15 +142,15 @@ impl StateSpace {
         self.time
     }
     /// Number of states n.
-    pub fn nstates(&self) -> usize {
+    pub fn n_states(&self) -> usize {
         self.a.nrows()
     }
     /// Number of inputs m.
-    pub fn ninputs(&self) -> usize {
+    pub fn n_inputs(&self) -> usize {
         self.b.ncols()
     }
     /// Number of outputs p.
-    pub fn noutputs(&self) -> usize {
+    pub fn n_outputs(&self) -> usize {
         self.c.nrows()
     }
     /// The four matrices, consuming the system.
@@ -193,14 +193,14 @@ impl StateSpace {
     /// [`LtiError::TimeBaseMismatch`] if the time bases differ.
     pub fn series(&self, next: &StateSpace) -> Result<StateSpace, LtiError> {
         self.check_time(next)?;
-        if next.ninputs() != self.noutputs() {
+        if next.n_inputs() != self.n_outputs() {
             return Err(LtiError::Dimension {
                 what: "series: inputs of the second system",
-                expected: format!("{} (outputs of the first)", self.noutputs()),
-                got: format!("{}", next.ninputs()),
+                expected: format!("{} (outputs of the first)", self.n_outputs()),
+                got: format!("{}", next.n_inputs()),
             });
         }
-        let (n1, n2) = (self.nstates(), next.nstates());
+        let (n1, n2) = (self.n_states(), next.n_states());
         let n = n1 + n2;
         let mut a = DMatrix::zeros(n, n);
         a.view_mut((0, 0), (n1, n1)).copy_from(&self.a);
@@ -242,12 +242,12 @@ impl StateSpace {
     /// singular (the loop is algebraically ill-posed).
     pub fn feedback(&self, k: &StateSpace, sign: FeedbackSign) -> Result<StateSpace, LtiError> {
         self.check_time(k)?;
-        let (m, p) = (self.ninputs(), self.noutputs());
-        if k.ninputs() != p || k.noutputs() != m {
+        let (m, p) = (self.n_inputs(), self.n_outputs());
+        if k.n_inputs() != p || k.n_outputs() != m {
             return Err(LtiError::Dimension {
                 what: "feedback: K (outputs x inputs)",
                 expected: format!("{m}x{p}"),
-                got: format!("{}x{}", k.noutputs(), k.ninputs()),
+                got: format!("{}x{}", k.n_outputs(), k.n_inputs()),
             });
         }
         let s = match sign {
@@ -261,7 +261,7 @@ impl StateSpace {
         let ecg = &e * cg; // p x ng
         let edg = &e * dg; // p x m
         let edgck = &edg * ck; // p x nk
-        let (ng, nk) = (self.nstates(), k.nstates());
+        let (ng, nk) = (self.n_states(), k.n_states());
         let n = ng + nk;
         // u = s Dk E Cg xg + (s Ck + Dk E Dg Ck) xk + (I + s Dk E Dg) r
         let u_x = (dk * &ecg) * s;
@@ -297,9 +297,9 @@ impl StateSpace {
     /// Keeps the inputs listed in `idx` (in that order; repetitions allowed).
     ///
     /// # Errors
-    /// [`LtiError::IndexOutOfRange`] for an index `>= ninputs()`.
+    /// [`LtiError::IndexOutOfRange`] for an index `>= n_inputs()`.
     pub fn select_inputs(&self, idx: &[usize]) -> Result<StateSpace, LtiError> {
-        let m = self.ninputs();
+        let m = self.n_inputs();
         if let Some(&bad) = idx.iter().find(|&&i| i >= m) {
             return Err(LtiError::IndexOutOfRange {
                 what: "select_inputs",
@@ -315,9 +315,9 @@ impl StateSpace {
     /// Keeps the outputs listed in `idx` (in that order; repetitions allowed).
     ///
     /// # Errors
-    /// [`LtiError::IndexOutOfRange`] for an index `>= noutputs()`.
+    /// [`LtiError::IndexOutOfRange`] for an index `>= n_outputs()`.
     pub fn select_outputs(&self, idx: &[usize]) -> Result<StateSpace, LtiError> {
-        let p = self.noutputs();
+        let p = self.n_outputs();
         if let Some(&bad) = idx.iter().find(|&&i| i >= p) {
             return Err(LtiError::IndexOutOfRange {
                 what: "select_outputs",
@@ -379,7 +379,7 @@ impl StateSpace {
     /// [`LtiError::Dimension`] if `T` is not n x n, [`LtiError::NonFinite`], or
     /// [`LtiError::Singular`] if `T` is (numerically) singular.
     pub fn similarity(&self, t: &DMatrix<f64>) -> Result<StateSpace, LtiError> {
-        let n = self.nstates();
+        let n = self.n_states();
         check_shape("similarity transform T", t, n, n)?;
         check_finite("similarity transform T", t)?;
         let tinv = inverse_checked("similarity transform T", t)?;
@@ -443,18 +443,18 @@ fn check_io(
     inputs: bool,
     outputs: bool,
 ) -> Result<(), LtiError> {
-    if inputs && a.ninputs() != b.ninputs() {
+    if inputs && a.n_inputs() != b.n_inputs() {
         return Err(LtiError::Dimension {
             what,
-            expected: format!("{} inputs (as the first system)", a.ninputs()),
-            got: format!("{}", b.ninputs()),
+            expected: format!("{} inputs (as the first system)", a.n_inputs()),
+            got: format!("{}", b.n_inputs()),
         });
     }
-    if outputs && a.noutputs() != b.noutputs() {
+    if outputs && a.n_outputs() != b.n_outputs() {
         return Err(LtiError::Dimension {
             what,
-            expected: format!("{} outputs (as the first system)", a.noutputs()),
-            got: format!("{}", b.noutputs()),
+            expected: format!("{} outputs (as the first system)", a.n_outputs()),
+            got: format!("{}", b.n_outputs()),
         });
     }
     Ok(())

@@ -24,14 +24,14 @@ impl LinearTruth {
     /// Discretizes `g2` (continuous, strictly proper) at `ts`.
     pub fn new(g2: &StateSpace, sensors: &SensorConfig, ts: f64) -> Result<Self, LtiError> {
         let (phi, gamma) = zoh_matrices(g2.a(), g2.b(), ts)?;
-        let d = DMatrix::zeros(g2.noutputs(), g2.ninputs());
+        let d = DMatrix::zeros(g2.n_outputs(), g2.n_inputs());
         Ok(Self {
             block: DiscreteBlock::from_matrices(phi, gamma, g2.c().clone(), d),
-            u_prev: DVector::zeros(g2.ninputs()),
+            u_prev: DVector::zeros(g2.n_inputs()),
             ts,
             k: 0,
             sensors: SensorModel::new(sensors),
-            zero_f: vec![0.0; g2.noutputs()],
+            zero_f: vec![0.0; g2.n_outputs()],
         })
     }
 }

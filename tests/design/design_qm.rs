@@ -58,7 +58,10 @@ fn design(p: &QmParams) -> (DssPlant, LqgDesign, ClosedLoop) {
 fn qm_blocks_match_paper_transfer_functions() {
     let p = QmParams::default();
     let b = p.blocks().unwrap();
-    assert_eq!((b.g0.nstates(), b.g1.nstates(), b.g2.nstates()), (10, 4, 2));
+    assert_eq!(
+        (b.g0.n_states(), b.g1.n_states(), b.g2.n_states()),
+        (10, 4, 2)
+    );
     for &s in &[
         Complex::new(0.0, 1.0),
         Complex::new(0.0, 20.0),
@@ -91,8 +94,8 @@ fn qm_design_matches_python_control_golden() {
         .collect();
     let w = omega(&freq);
     let (plant, d, cl) = design(&QmParams::default());
-    assert_eq!(d.augmented().nstates(), 16);
-    assert_eq!(cl.nstates(), 32);
+    assert_eq!(d.augmented().n_states(), 16);
+    assert_eq!(cl.n_states(), 32);
     let systems: Vec<(&str, StateSpace)> = vec![
         ("K_y", d.k_y()),
         ("K_d", d.k_d()),
@@ -172,7 +175,7 @@ fn qm_high_frequency_gain_of_closed_loop() {
 }
 
 fn random_similarity(sys: &StateSpace, rng: &mut StdRng) -> StateSpace {
-    let n = sys.nstates();
+    let n = sys.n_states();
     // Well-conditioned random T = I + 0.3 * random.
     let t =
         DMatrix::identity(n, n) + DMatrix::from_fn(n, n, |_, _| 0.3 * (rng.random::<f64>() - 0.5));

@@ -218,7 +218,7 @@ fn balanced_realization_has_equal_diagonal_gramians() {
         };
         for &r in orders {
             let red = balred(&sys, r).unwrap();
-            assert_eq!(red.sys.nstates(), r);
+            assert_eq!(red.sys.n_states(), r);
             assert_eq!(red.sys.d(), sys.d());
             assert_eq!(red.sys.time(), time);
             let (wc, wo) = gramians(&red.sys);
@@ -265,7 +265,7 @@ fn hsv_invariant_under_similarity() {
 /// Appends a stable mode that is uncontrollable (`uncontrollable = true`) or unobservable,
 /// coupled to the rest through `A`, then hides the structure by a random similarity.
 fn add_hidden_mode(rng: &mut StdRng, sys: &StateSpace, uncontrollable: bool) -> StateSpace {
-    let n = sys.nstates();
+    let n = sys.n_states();
     let pole = match sys.time() {
         TimeBase::Continuous => -2.0,
         TimeBase::Discrete { .. } => 0.3,
@@ -273,21 +273,22 @@ fn add_hidden_mode(rng: &mut StdRng, sys: &StateSpace, uncontrollable: bool) -> 
     let mut a = DMatrix::zeros(n + 1, n + 1);
     a.view_mut((0, 0), (n, n)).copy_from(sys.a());
     a[(n, n)] = pole;
-    let mut b = DMatrix::zeros(n + 1, sys.ninputs());
+    let mut b = DMatrix::zeros(n + 1, sys.n_inputs());
     b.rows_mut(0, n).copy_from(sys.b());
-    let mut c = DMatrix::zeros(sys.noutputs(), n + 1);
+    let mut c = DMatrix::zeros(sys.n_outputs(), n + 1);
     c.columns_mut(0, n).copy_from(sys.c());
     if uncontrollable {
         // x_{n} is driven by nobody, but feeds the other states and the output.
         let col = randn(rng, n, 1);
         a.view_mut((0, n), (n, 1)).copy_from(&col);
         c.column_mut(n)
-            .copy_from(&randn(rng, sys.noutputs(), 1).column(0));
+            .copy_from(&randn(rng, sys.n_outputs(), 1).column(0));
     } else {
         // x_{n} is driven by the states and the input, but nobody sees it.
         let row = randn(rng, 1, n);
         a.view_mut((n, 0), (1, n)).copy_from(&row);
-        b.row_mut(n).copy_from(&randn(rng, 1, sys.ninputs()).row(0));
+        b.row_mut(n)
+            .copy_from(&randn(rng, 1, sys.n_inputs()).row(0));
     }
     let big = StateSpace::new(a, b, c, sys.d().clone(), sys.time()).unwrap();
     let t = DMatrix::identity(n + 1, n + 1) + randn(rng, n + 1, n + 1) * 0.3;

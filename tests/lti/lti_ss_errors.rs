@@ -149,7 +149,7 @@ fn lti_ss_bad_transfer_functions() {
     let zero = TransferFunction::new(&[0.0], &[1.0, 2.0], C).unwrap();
     assert!(zero.num().is_zero());
     let ss = zero.to_ss().unwrap();
-    assert_eq!(ss.nstates(), 0);
+    assert_eq!(ss.n_states(), 0);
     assert_eq!(ss.d()[(0, 0)], 0.0);
     assert!(matches!(Poly::new(&[]), Err(LtiError::ZeroLeading { .. })));
     assert!(matches!(
@@ -385,7 +385,7 @@ proptest! {
         let _ = sys.feedback(&sys.negate(), FeedbackSign::Negative);
         let _ = sys.feedback(&sys.negate(), FeedbackSign::Positive);
         let _ = sys.series(&sys);
-        let _ = sys.similarity(&DMatrix::identity(sys.nstates(), sys.nstates()));
+        let _ = sys.similarity(&DMatrix::identity(sys.n_states(), sys.n_states()));
         let _ = sys.select_inputs(&[0, 2]);
         let _ = sys.select_outputs(&[1]);
     }

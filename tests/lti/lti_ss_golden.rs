@@ -191,7 +191,11 @@ fn lti_ss_golden_named_transfer_functions() {
         assert_same_roots(&tf.poles().unwrap(), &clist(&t["poles"]), 1e-10, name);
         assert_same_roots(&tf.zeros().unwrap(), &clist(&t["zeros"]), 1e-10, name);
         let ss = tf.to_ss().unwrap();
-        assert_eq!(ss.nstates(), tf.den().degree(), "{name}: realization order");
+        assert_eq!(
+            ss.n_states(),
+            tf.den().degree(),
+            "{name}: realization order"
+        );
         let omega = floats(&t["omega"]);
         let fr = ss.freq_response(&omega).unwrap();
         for (k, want) in t["freq"].as_array().unwrap().iter().enumerate() {

@@ -162,7 +162,7 @@ fn lti_ss_series_parallel_feedback_identities() {
     let par = g.parallel(&g2).unwrap();
     let fbn = g.feedback(&k, FeedbackSign::Negative).unwrap();
     let fbp = g.feedback(&k, FeedbackSign::Positive).unwrap();
-    assert_eq!((ser.ninputs(), ser.noutputs(), ser.nstates()), (2, 2, 7));
+    assert_eq!((ser.n_inputs(), ser.n_outputs(), ser.n_states()), (2, 2, 7));
     for w in OMEGAS {
         let (gw, hw, g2w, kw) = (at(&g, w), at(&h, w), at(&g2, w), at(&k, w));
         assert!(rel_c(&at(&ser, w), &(&hw * &gw)) <= 1e-12, "series at {w}");
@@ -328,7 +328,7 @@ fn lti_ss_tf_eval_matches_realization_at_random_points() {
         let num: Vec<f64> = (0..=deg).map(|_| rng.random_range(-3.0..3.0)).collect();
         let tf = TransferFunction::new(&num, &den, C).unwrap();
         let ss = tf.to_ss().unwrap();
-        assert_eq!(ss.nstates(), deg);
+        assert_eq!(ss.n_states(), deg);
         for _ in 0..5 {
             let s = c(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0));
             let want = tf.eval(s);
@@ -371,17 +371,17 @@ fn lti_ss_minreal_cancelled_pole_zero_pair() {
     // (s + 1) / ((s + 1)(s + 2)) = 1 / (s + 2).
     let tf = TransferFunction::new(&[1.0, 1.0], &[1.0, 3.0, 2.0], C).unwrap();
     let raw = tf.to_ss_canonical().unwrap();
-    assert_eq!(raw.nstates(), 2);
+    assert_eq!(raw.n_states(), 2);
     assert_eq!(raw.controllable_dim(None).unwrap(), 2);
     assert_eq!(raw.observable_dim(None).unwrap(), 1);
     let min = raw.minreal(None).unwrap();
-    assert_eq!(min.nstates(), 1);
+    assert_eq!(min.n_states(), 1);
     assert!((min.poles().unwrap()[0] - c(-2.0, 0.0)).norm() <= 1e-14);
     for w in OMEGAS {
         let want = c(1.0, 0.0) / c(2.0, w);
         assert!((at(&min, w)[(0, 0)] - want).norm() <= 1e-14 * want.norm());
     }
-    assert_eq!(tf.to_ss().unwrap().nstates(), 1);
+    assert_eq!(tf.to_ss().unwrap().n_states(), 1);
 }
 
 #[test]
@@ -391,13 +391,13 @@ fn lti_ss_minreal_duplicated_block_and_uncontrollable_part() {
     // [G; G] driven by one input: 6 states, 3 controllable.
     let split = StateSpace::gain(dm(2, 1, &[1.0, 1.0]), C).unwrap();
     let dup = split.series(&g.append(&g).unwrap()).unwrap();
-    assert_eq!(dup.nstates(), 6);
+    assert_eq!(dup.n_states(), 6);
     assert_eq!(dup.controllable_dim(None).unwrap(), 3);
     let min = dup.minreal(None).unwrap();
-    assert_eq!(min.nstates(), 3);
+    assert_eq!(min.n_states(), 3);
     // G + G: 6 states, minimal order 3.
     let sum = g.parallel(&g).unwrap().minreal(None).unwrap();
-    assert_eq!(sum.nstates(), 3);
+    assert_eq!(sum.n_states(), 3);
     // Uncontrollable block appended: states 3..5 not driven by the input.
     let free = random_stable(&mut rng, 2, 1, 1);
     let a = nalgebra::DMatrix::from_fn(5, 5, |i, j| match (i < 3, j < 3) {
@@ -411,7 +411,7 @@ fn lti_ss_minreal_duplicated_block_and_uncontrollable_part() {
     let unc = StateSpace::new(a, b, cm, g.d().clone(), C).unwrap();
     assert_eq!(unc.controllable_dim(None).unwrap(), 3);
     let unc_min = unc.minreal(None).unwrap();
-    assert_eq!(unc_min.nstates(), 3);
+    assert_eq!(unc_min.n_states(), 3);
     for w in OMEGAS {
         let gw = at(&g, w);
         assert!(rel_c(&at(&min, w), &DMatrix::from_element(2, 1, gw[(0, 0)])) <= 1e-12);
@@ -433,7 +433,7 @@ fn lti_ss_from_tf_matrix_is_minimal() {
         vec![tf(&[1.0], &[1.0, 2.0]), tf(&[1.0], &[1.0, 1.0])],
     ];
     let sys = StateSpace::from_tf_matrix(&entries).unwrap();
-    assert_eq!((sys.noutputs(), sys.ninputs(), sys.nstates()), (2, 2, 3));
+    assert_eq!((sys.n_outputs(), sys.n_inputs(), sys.n_states()), (2, 2, 3));
     for w in OMEGAS {
         let s = c(0.0, w);
         let got = sys.eval(s).unwrap();
@@ -507,7 +507,7 @@ fn lti_ss_from_tf_matrix_badly_scaled_shared_denominator() {
         vec![tf(&[cc, 0.0]), tf(&[cc, k])],
     ];
     let sys = StateSpace::from_tf_matrix(&entries).unwrap();
-    assert_eq!(sys.nstates(), 4);
+    assert_eq!(sys.n_states(), 4);
     let wn = (k / m).sqrt();
     for w in [0.0, 1.0, 0.99 * wn, wn, 10.0 * wn] {
         let s = c(0.0, w);

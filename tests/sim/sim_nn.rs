@@ -55,7 +55,7 @@ fn zero_learning_gain_equals_lqr_exactly() {
 fn transformed(plant: &DssPlant, seed: u64) -> DssPlant {
     let mut rng = StdRng::seed_from_u64(seed);
     let mut t = |g: &dss_nn::lti::StateSpace| {
-        let n = g.nstates();
+        let n = g.n_states();
         let m = DMatrix::identity(n, n)
             + DMatrix::from_fn(n, n, |_, _| 0.3 * (rng.random::<f64>() - 0.5));
         g.similarity(&m).unwrap()

@@ -121,7 +121,7 @@ pub(super) fn velocity_model(
         )
         .into()),
         (_, Some(model)) => {
-            if model.ninputs() != nd || model.noutputs() != nd {
+            if model.n_inputs() != nd || model.n_outputs() != nd {
                 return Err(dim_err(
                     "velocity model D",
                     format!("{nd} x {nd}"),
