@@ -3,21 +3,25 @@
 //! Control of dynamically substructured systems (DSS) after Li, Na, Stoten and Ren,
 //! *Adaptive Neural Network Feedforward Control for Dynamically Substructured Systems*.
 //!
-//! The crate is laid out along the data flow of a DSS test:
+//! The crate is laid out along the data flow of a DSS test, bottom-up; a module only uses
+//! the ones above it in this table (see `docs/architecture.md`):
 //!
 //! | stage | module | paper |
 //! |---|---|---|
-//! | LTI numerics (state space, realization, discretization, Riccati, Lyapunov) | [`lti`] | - |
+//! | validation vocabulary of scenario values | [`config`] | - |
+//! | output files: atomic writes, number format, CSV tables | [`io`] | - |
+//! | LTI numerics (state space, realization, discretization, Riccati, Lyapunov), the per-sample LTI block | [`lti`] | - |
 //! | model blocks: quasi-motorcycle (QM) substructures, DSS framework `G0, G1, G2` | [`model`] | Sec. II, eqs. (1)-(10) |
-//! | design: augmented system, LQR/Kalman 2-DOF controller, closed loop | [`design`] | eqs. (11)-(12), (36)-(39) |
+//! | design: augmented system, LQR/Kalman 2-DOF controller, closed loop, state sources of law (32) | [`design`] | eqs. (11)-(12), (36)-(39) |
 //! | adaptive NN feedforward compensators | [`nn`] | eqs. (16)-(18), (24)-(32) |
 //! | physical-substructure truth models (the simulated rig) | [`truth`] | Sec. II-B |
 //! | excitation signals | [`signal`] | Sec. IV-B |
-//! | closed-loop simulation, metrics and outputs | [`sim`] | Sec. IV-B |
-//! | output files: atomic writes, number format, CSV tables | [`io`] | - |
+//! | the per-sample DSS controller, built from design parts | [`controller`] | eqs. (2), (16), (32), (39) |
+//! | fixed-rate loop for a rig | [`realtime`] | - |
 //! | scenario files | [`scenario`] | Table II defaults |
-//! | real-time controller, fixed-rate loop, simulated rig | [`realtime`] | eqs. (2), (16), (32), (39) |
+//! | the factory of a run, the simulated rig, the sample loop with observers, metrics | [`sim`] | Sec. IV-B |
 //! | robustness sweeps (Monte Carlo over uncertain rigs) | [`sweep`] | - |
+//! | figures and reports | [`plot`] | Sec. IV, Figs. 6-11 |
 //!
 //! Units are SI throughout (m, N, kg, s); frequencies are in rad/s inside the numerics and
 //! in Hz only at the user-facing edges (scenario files, CSV outputs), where the name says so.

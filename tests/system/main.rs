@@ -1,7 +1,8 @@
 //! The library's system-level services: robustness sweeps against individual runs and their
 //! statistics, the scenario parser and validation under proptest, atomic file writes and exact
-//! CSV round trips, and in-memory rendering of figures.
+//! CSV round trips, in-memory rendering of figures, and the layering of the crate itself.
 
+mod layering;
 mod output_atomic;
 mod plots_render;
 mod scenario_proptest;
