@@ -332,7 +332,8 @@ impl DssController {
     }
 
     /// Back to the state after construction: `x̂ = 0`, state source 0, NN reset (`W = 0`,
-    /// zero taps and filters), last output 0.
+    /// zero taps and filters), last output 0. Between runs, not per sample: the composite
+    /// law rebuilds its state, which allocates.
     pub fn reset(&mut self) {
         self.xh.fill(0.0);
         if let Some(src) = self.source.as_mut() {

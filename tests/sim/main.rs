@@ -10,5 +10,6 @@ mod metrics_closed_forms;
 mod realtime_controller;
 mod sim_nn;
 mod sim_nominal;
+mod truth_effects;
 mod truth_models;
 mod truth_signal;
