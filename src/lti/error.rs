@@ -92,6 +92,23 @@ pub enum LtiError {
     /// The Hamiltonian has eigenvalues on (or numerically near) the imaginary axis.
     #[error("Hamiltonian has eigenvalues on the imaginary axis: no stabilizing Riccati solution")]
     ImaginaryAxisEigenvalues,
+    /// The symplectic pencil of a discrete Riccati equation has eigenvalues on (or
+    /// numerically near) the unit circle: no stabilizing solution.
+    #[error(
+        "symplectic pencil of the discrete Riccati equation has an eigenvalue on the unit circle (modulus {modulus}): no stabilizing solution"
+    )]
+    UnitCircleEigenvalues {
+        /// Modulus of the pencil eigenvalue closest to the unit circle.
+        modulus: f64,
+    },
+    /// A discrete-time matrix that should be Schur stable (all `|λ| < 1`) is not.
+    #[error("{what} is not Schur stable: eigenvalue of modulus {modulus:e} (must be < 1)")]
+    NotSchurStable {
+        /// The matrix.
+        what: &'static str,
+        /// Largest eigenvalue modulus found.
+        modulus: f64,
+    },
     /// An iteration (Schur, matrix sign, Newton) did not converge.
     #[error("{what} did not converge in {iterations} iterations")]
     NoConvergence {

@@ -8,7 +8,7 @@
 //! - [`discretize`]: zero-order hold (augmented matrix exponential) and Tustin.
 //! - [`lyapunov`]: Sylvester and Lyapunov equations (Bartels-Stewart).
 //! - [`balred`]: Hankel singular values and square-root balanced truncation.
-//! - [`riccati`]: continuous algebraic Riccati equation, `lqr`, `lqe`.
+//! - [`riccati`]: continuous and discrete algebraic Riccati equations, `lqr`, `lqe`, `dlqr`, `dlqe`.
 //!
 //! Conventions: frequencies in rad/s; polynomial coefficients highest power first (as
 //! MATLAB and python-control); matrices are `nalgebra::DMatrix<f64>`.
