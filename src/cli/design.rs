@@ -123,9 +123,19 @@ pub fn cmd_design(
         aug.block_sizes[2],
         cl.n_states()
     );
-    println!(
-        "closed-loop poles: slowest real part {slow:.4} rad/s, fastest {fast:.4} rad/s (Assumption 1 holds)"
-    );
+    match &setup.discrete {
+        None => println!(
+            "closed-loop poles: slowest real part {slow:.4} rad/s, fastest {fast:.4} rad/s (Assumption 1 holds)"
+        ),
+        Some(dd) => {
+            let largest = poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
+            println!(
+                "discrete, delay-aware design at {} s with {} samples of input delay: closed loop (12) discrete, largest pole modulus {largest:.6} (Assumption 1 holds); K_y, K_d, bode.csv and the poles below are those of the continuous reference design",
+                dd.ts(),
+                dd.delay_samples()
+            );
+        }
+    }
     println!(
         "matching condition P B_u = C^T F^T: relative residual {:.3e}{}",
         setup.f.residual,
@@ -175,6 +185,20 @@ fn design_json(setup: &Setup) -> Result<String> {
             "F": mat(&setup.f.f),
         },
     });
+    let mut v = v;
+    if let Some(dd) = &setup.discrete {
+        // the design that runs; the keys above stay those of the continuous reference
+        // design, except `closed_loop_poles`, which are the z-plane poles of the loop that runs
+        v["discrete_design"] = serde_json::json!({
+            "note": "[design] method = \"discrete\": the controller that runs; closed_loop_poles above are its z-plane poles",
+            "sample_time_s": dd.ts(),
+            "delay_samples": dd.delay_samples(),
+            "lqr_poles_z": cplx(dd.lqr_poles()),
+            "kalman_poles_z": cplx(dd.kalman_poles()),
+            "K": mat(dd.k()),
+            "L_predictor": mat(dd.l()),
+        });
+    }
     let s = serde_json::to_string_pretty(&v)?;
     if s.contains("null") {
         bail!("design.json would contain a non-finite value (serialized as null)");

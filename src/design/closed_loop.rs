@@ -19,13 +19,13 @@ use nalgebra::{Complex, DMatrix};
 use serde::{Deserialize, Serialize};
 
 use super::{DesignError, LqgDesign};
-use crate::lti::lyapunov::lyap;
+use crate::lti::lyapunov::{dlyap, lyap};
 use crate::lti::{StateSpace, TimeBase};
 
 /// The closed loop (12).
 #[derive(Debug, Clone)]
 pub struct ClosedLoop {
-    /// `A`, 2n x 2n, Hurwitz (checked).
+    /// `A`, 2n x 2n, Hurwitz (continuous) or Schur (discrete), checked.
     pub a: DMatrix<f64>,
     /// `B_u`, input matrix of `-u_f`.
     pub b_u: DMatrix<f64>,
@@ -35,6 +35,9 @@ pub struct ClosedLoop {
     pub c: DMatrix<f64>,
     /// Number of plant states n (the controller has n more).
     pub n_plant: usize,
+    /// Continuous (the paper's design) or discrete with the sample time (the discrete,
+    /// delay-aware design: `x[k+1] = A x[k] + B_u (-u_f[k]) + B_d d[k]`).
+    pub time_base: TimeBase,
     poles: Vec<Complex<f64>>,
 }
 
@@ -95,16 +98,40 @@ impl ClosedLoop {
         b_d.view_mut((n, 0), (n, nd)).copy_from(&aug.b_d);
         let mut c = DMatrix::zeros(ny, 2 * n);
         c.view_mut((0, 0), (ny, n)).copy_from(&aug.c);
+        Self::from_parts(a, b_u, b_d, c, n, TimeBase::Continuous)
+    }
+
+    /// (12) from its matrices (the plant part first, `n_plant` states, then the controller's),
+    /// checking Assumption 1 in its time base: `A` Hurwitz (continuous) or Schur, all poles
+    /// inside the unit circle (discrete).
+    ///
+    /// # Errors
+    /// [`DesignError::Assumption1`] (with the largest real part, or the largest modulus minus
+    /// one for a discrete loop), [`DesignError::Lti`] for inconsistent shapes or failed
+    /// eigenvalues.
+    pub fn from_parts(
+        a: DMatrix<f64>,
+        b_u: DMatrix<f64>,
+        b_d: DMatrix<f64>,
+        c: DMatrix<f64>,
+        n_plant: usize,
+        time_base: TimeBase,
+    ) -> Result<Self, DesignError> {
+        let (ny, nu) = (c.nrows(), b_u.ncols());
         let sys = StateSpace::new(
             a.clone(),
             b_u.clone(),
             c.clone(),
             DMatrix::zeros(ny, nu),
-            TimeBase::Continuous,
+            time_base,
         )
         .map_err(DesignError::lti("closed loop (12)"))?;
         let poles = sys.poles().map_err(DesignError::lti("closed-loop poles"))?;
-        let max_real_part = poles.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
+        let margin = |p: &Complex<f64>| match time_base {
+            TimeBase::Continuous => p.re,
+            TimeBase::Discrete { .. } => p.norm() - 1.0,
+        };
+        let max_real_part = poles.iter().map(margin).fold(f64::NEG_INFINITY, f64::max);
         if max_real_part.is_nan() || max_real_part >= 0.0 {
             return Err(DesignError::Assumption1 { max_real_part });
         }
@@ -113,7 +140,8 @@ impl ClosedLoop {
             b_u,
             b_d,
             c,
-            n_plant: n,
+            n_plant,
+            time_base,
             poles,
         })
     }
@@ -133,7 +161,7 @@ impl ClosedLoop {
             b.clone(),
             self.c.clone(),
             DMatrix::zeros(self.c.nrows(), b.ncols()),
-            TimeBase::Continuous,
+            self.time_base,
         )
         .expect("closed-loop matrices have consistent shapes by construction")
     }
@@ -146,14 +174,40 @@ impl ClosedLoop {
         self.ss(&self.b_u)
     }
 
-    /// `P` solving `Aᵀ P + P A = -Q` (Remark 1); `q = None` means `Q = I`.
+    /// `P` solving `Aᵀ P + P A = -Q` (Remark 1), or for a discrete loop the Stein equation
+    /// `Aᵀ P A - P = -Q` (the discrete Lyapunov function `V = xᵀ P x` decreasing along the
+    /// loop); `q = None` means `Q = I`.
     ///
     /// # Errors
     /// [`DesignError::Lti`] if the Lyapunov solver fails its residual check.
     pub fn lyapunov_p(&self, q: Option<&DMatrix<f64>>) -> Result<DMatrix<f64>, DesignError> {
         let n = self.n_states();
         let eye = DMatrix::identity(n, n);
-        lyap(&self.a.transpose(), q.unwrap_or(&eye)).map_err(DesignError::lti("Lyapunov P of (12)"))
+        let q = q.unwrap_or(&eye);
+        match self.time_base {
+            TimeBase::Continuous => lyap(&self.a.transpose(), q),
+            TimeBase::Discrete { .. } => dlyap(&self.a.transpose(), q),
+        }
+        .map_err(DesignError::lti("Lyapunov P of (12)"))
+    }
+
+    /// The closed loop as the continuous-time rate model the NN laws (18), (32) are written
+    /// for, `x' = A x + B_u (-u_f) + B_d d`: the loop's own `(A, B_u)` when it is continuous;
+    /// for a discrete loop the difference quotient over one sample,
+    /// `A = (A_d - I) / ts`, `B_u = B_ud / ts`, so that `x[k+1] - x[k] = ts (A x[k] + B_u v[k])`
+    /// holds exactly at the sampling instants. Defined with delay states too (a pole at
+    /// `z = 0` maps to `-1/ts`), where a matrix logarithm is not.
+    pub fn rate_model(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        match self.time_base {
+            TimeBase::Continuous => (self.a.clone(), self.b_u.clone()),
+            TimeBase::Discrete { ts } => {
+                let n = self.n_states();
+                (
+                    (&self.a - DMatrix::identity(n, n)) / ts,
+                    &self.b_u / ts,
+                )
+            }
+        }
     }
 
     /// The matching matrix `F` chosen by `choice`, with the residual of `P B_u = Cᵀ Fᵀ`.
@@ -163,7 +217,8 @@ impl ClosedLoop {
     /// `Identity` with nu != ny; [`DesignError::Lti`] if `P` cannot be computed.
     pub fn matching_f(&self, p: &DMatrix<f64>, choice: &FChoice) -> Result<MatchingF, DesignError> {
         let (nu, ny) = (self.b_u.ncols(), self.c.nrows());
-        let pb = p * &self.b_u;
+        // a discrete loop is matched through its rate model's B_u (see `rate_model`)
+        let pb = p * self.rate_model().1;
         let f = match choice {
             FChoice::Identity { gain } => {
                 if nu != ny {

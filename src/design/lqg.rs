@@ -23,7 +23,35 @@ use crate::lti::discretize::Discretization;
 use crate::lti::riccati::{lqe, lqr};
 use crate::lti::{StateSpace, TimeBase};
 
-/// Design weights of Sec. IV-A.
+/// How the 2-DOF controller is designed (`[design] method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DesignMethod {
+    /// The paper's: LQR and Kalman filter in continuous time on (36), the controller (39)
+    /// then ZOH-discretized at the sample time.
+    #[default]
+    Continuous,
+    /// Discrete-time and delay-aware ([`DiscreteLqgDesign`](super::DiscreteLqgDesign)): (36)
+    /// ZOH-discretized at the sample time and augmented with `delay_samples` samples of input
+    /// delay, LQR and Kalman filter at the sample time.
+    Discrete,
+}
+
+impl DesignMethod {
+    /// `true` for [`DesignMethod::Continuous`].
+    pub fn is_continuous(&self) -> bool {
+        *self == Self::Continuous
+    }
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+/// The largest `[design] delay_samples` accepted (each sample adds `nu` states to the design).
+pub const MAX_DESIGN_DELAY_SAMPLES: usize = 50;
+
+/// Design weights of Sec. IV-A and the design method (the `[design]` section).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DesignWeights {
@@ -35,6 +63,16 @@ pub struct DesignWeights {
     pub kalman_qn: f64,
     /// Kalman measurement-noise intensity rn in `Rn = rn I` (paper: 0.25).
     pub kalman_rn: f64,
+    /// Continuous (the paper's, default) or discrete, delay-aware design. Left out of the
+    /// serialized form when it is the default, so that a scenario's hash (sweep manifests)
+    /// does not change with the key's existence.
+    #[serde(skip_serializing_if = "DesignMethod::is_continuous")]
+    pub method: DesignMethod,
+    /// Samples of input delay the designer knows (computation and I/O), modelled by the
+    /// discrete design; 0 with the continuous method. Not the truth's `delay_samples`: the
+    /// design may know the rig's delay or not.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub delay_samples: usize,
 }
 
 impl Default for DesignWeights {
@@ -44,17 +82,38 @@ impl Default for DesignWeights {
             lqr_r: 0.01,
             kalman_qn: 1.0,
             kalman_rn: 0.25,
+            method: DesignMethod::Continuous,
+            delay_samples: 0,
         }
     }
 }
 
 impl DesignWeights {
-    /// All weights finite and > 0.
+    /// All weights finite and > 0; `delay_samples` only with the discrete method, at most
+    /// [`MAX_DESIGN_DELAY_SAMPLES`].
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("lqr_q", self.lqr_q)?;
         positive("lqr_r", self.lqr_r)?;
         positive("kalman_qn", self.kalman_qn)?;
         positive("kalman_rn", self.kalman_rn)?;
+        if self.method == DesignMethod::Continuous && self.delay_samples > 0 {
+            return Err(ConfigError::new(
+                "delay_samples",
+                format!(
+                    "{} samples of delay are only modelled by method = \"discrete\"; the continuous design has none",
+                    self.delay_samples
+                ),
+            ));
+        }
+        if self.delay_samples > MAX_DESIGN_DELAY_SAMPLES {
+            return Err(ConfigError::new(
+                "delay_samples",
+                format!(
+                    "must be <= {MAX_DESIGN_DELAY_SAMPLES}, got {}",
+                    self.delay_samples
+                ),
+            ));
+        }
         Ok(())
     }
 }

@@ -7,6 +7,7 @@
 //! (36)) in [`ClosedLoop::observer`] and [`LqgDesign::design_model`].
 
 mod closed_loop;
+mod discrete;
 mod dss;
 mod error;
 mod lqg;
@@ -15,4 +16,5 @@ mod observer;
 pub use closed_loop::{ClosedLoop, FChoice, MatchingF};
 pub use dss::{Augmented, DssPlant};
 pub use error::DesignError;
-pub use lqg::{DesignWeights, DiscreteController, LqgDesign};
+pub use discrete::DiscreteLqgDesign;
+pub use lqg::{DesignMethod, DesignWeights, DiscreteController, LqgDesign, MAX_DESIGN_DELAY_SAMPLES};

@@ -1,10 +1,14 @@
 //! State sources for law (32): where the closed-loop state `x = [x_p; x̂]` of (12) comes from.
 //!
 //! Law (32) needs `x`, which is not measured on a rig. Two continuous-time models provide it,
-//! both ZOH-discretized by the caller (the sample loop holds its inputs over a sample):
+//! ZOH-discretized by the caller when continuous (the sample loop holds its inputs over a
+//! sample):
 //!
 //! - [`ClosedLoop::observer`]: a Kalman observer of (12),
-//!   `x̃' = (A - L_o C) x̃ + B_d d + B_u (-u_f) + L_o y`, inputs `[d; -u_f; y]`, output `x̃`.
+//!   `x̃' = (A - L_o C) x̃ + B_d d + B_u (-u_f) + L_o y`, inputs `[d; -u_f; y]`, output `x̃`;
+//!   for the discrete loop of the discrete design the Kalman predictor
+//!   `x̃[k+1] = (A - L_o C) x̃[k] + B_d d[k] + B_u (-u_f[k]) + L_o y[k]` with the intensities
+//!   mapped to the sample time (`qn / ts`, `rn / ts`, as in [`crate::design::DiscreteLqgDesign`]).
 //!   The process noise enters through `B_u`, where (15) puts the uncertainty (intensity
 //!   `kalman_qn I`), the measurement noise has intensity `kalman_rn I`: the weights of the
 //!   controller's own Kalman filter (Sec. IV-A).
@@ -15,7 +19,7 @@
 use nalgebra::DMatrix;
 
 use super::{ClosedLoop, DesignError, DesignWeights, LqgDesign};
-use crate::lti::riccati::lqe;
+use crate::lti::riccati::{dlqe, lqe};
 use crate::lti::{StateSpace, TimeBase};
 
 impl ClosedLoop {
@@ -32,24 +36,33 @@ impl ClosedLoop {
             self.b_d.ncols(),
             self.c.nrows(),
         );
-        let obs = lqe(
-            &self.a,
-            &self.b_u,
-            &self.c,
-            &(DMatrix::identity(nu, nu) * w.kalman_qn),
-            &(DMatrix::identity(ny, ny) * w.kalman_rn),
-        )
-        .map_err(DesignError::Kalman)?;
+        let (qn, rn) = (
+            DMatrix::identity(nu, nu) * w.kalman_qn,
+            DMatrix::identity(ny, ny) * w.kalman_rn,
+        );
+        let gain = match self.time_base {
+            TimeBase::Continuous => {
+                lqe(&self.a, &self.b_u, &self.c, &qn, &rn)
+                    .map_err(DesignError::Kalman)?
+                    .l
+            }
+            // the intensities mapped to the sample time as in the discrete design
+            TimeBase::Discrete { ts } => {
+                dlqe(&self.a, &self.b_u, &self.c, &(qn / ts), &(rn / ts))
+                    .map_err(DesignError::Kalman)?
+                    .l
+            }
+        };
         let mut b = DMatrix::zeros(nx, nd + nu + ny);
         b.view_mut((0, 0), (nx, nd)).copy_from(&self.b_d);
         b.view_mut((0, nd), (nx, nu)).copy_from(&self.b_u);
-        b.view_mut((0, nd + nu), (nx, ny)).copy_from(&obs.l);
+        b.view_mut((0, nd + nu), (nx, ny)).copy_from(&gain);
         StateSpace::new(
-            &self.a - &obs.l * &self.c,
+            &self.a - &gain * &self.c,
             b,
             DMatrix::identity(nx, nx),
             DMatrix::zeros(nx, nd + nu + ny),
-            TimeBase::Continuous,
+            self.time_base,
         )
         .map_err(DesignError::lti("observer of (12)"))
     }

@@ -24,6 +24,7 @@ pub mod lyapunov;
 pub mod minreal;
 pub mod poly;
 pub mod riccati;
+pub mod sampled;
 pub mod statespace;
 
 pub use block::DiscreteBlock;

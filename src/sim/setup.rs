@@ -14,7 +14,9 @@ use nalgebra::DMatrix;
 use crate::config::ConfigError;
 use crate::controller::{ControllerKind, DssController, StateEstimate, StateSource};
 use crate::design::DiscreteController;
-use crate::design::{ClosedLoop, DesignError, DssPlant, LqgDesign, MatchingF};
+use crate::design::{
+    ClosedLoop, DesignError, DesignMethod, DiscreteLqgDesign, DssPlant, LqgDesign, MatchingF,
+};
 use crate::lti::poly::TransferFunction;
 use crate::lti::{DiscreteBlock, LtiError, StateSpace, TimeBase};
 use crate::nn::{
@@ -59,23 +61,30 @@ pub struct Setup {
     pub scenario: Scenario,
     /// The DSS blocks.
     pub plant: DssPlant,
-    /// The LQR/Kalman design.
+    /// The continuous LQR/Kalman design (the paper's; with `method = "discrete"` it is kept
+    /// as the reference the discrete design is compared with).
     pub design: LqgDesign,
-    /// The closed loop (12).
+    /// The discrete, delay-aware design (`[design] method = "discrete"`).
+    pub discrete: Option<DiscreteLqgDesign>,
+    /// The closed loop (12): continuous for the paper's design, discrete (sampled at the
+    /// sample time, with the design's delay) for the discrete one.
     pub closed_loop: ClosedLoop,
-    /// `P` of `Aᵀ P + P A = -I`.
+    /// `P` of `Aᵀ P + P A = -I` (discrete loop: `Aᵀ P A - P = -I`).
     pub p: DMatrix<f64>,
     /// The matching matrix `F` and its residual.
     pub f: MatchingF,
-    /// The ZOH-discretized controller (39).
+    /// The controller (39) that runs: the ZOH-discretized continuous design, or the discrete
+    /// design's own.
     pub controller: DiscreteController,
     /// The numerical substructure, ZOH-discretized; inputs `[d; m]` with `m` the measured
     /// interface force (QM) or the control `u` (`tf` plants: `z1 = G1 d - G0 u`).
     pub numerical: DiscreteBlock,
-    /// Continuous observer of (12) for law (32): `x̃' = A x̃ + B_d d + B_u (-u_f) + L_o (y - C x̃)`,
-    /// ZOH-discretized with inputs `[d; -u_f; y]`.
+    /// Observer of (12) for law (32): `x̃' = A x̃ + B_d d + B_u (-u_f) + L_o (y - C x̃)`,
+    /// ZOH-discretized with inputs `[d; -u_f; y]` (the discrete loop's Kalman predictor for
+    /// the discrete design).
     pub observer: DiscreteBlock,
-    /// The design model (36) driven by `[u; d]`, ZOH-discretized (the `true-state` option).
+    /// The design model (36) driven by `[u; d]`, ZOH-discretized (the discrete design's
+    /// delay-augmented plant): the `true-state` option.
     pub design_model: DiscreteBlock,
 }
 
@@ -145,12 +154,28 @@ impl Setup {
     pub fn with_plant(sc: &Scenario, plant: DssPlant) -> Result<Self, SetupError> {
         let ts = sc.sample_time;
         let design = LqgDesign::new(&plant, &sc.design)?;
-        let closed_loop = ClosedLoop::new(&design)?;
+        let discrete = match sc.design.method {
+            DesignMethod::Continuous => None,
+            DesignMethod::Discrete => Some(DiscreteLqgDesign::new(&plant, &sc.design, ts)?),
+        };
+        let closed_loop = match &discrete {
+            None => ClosedLoop::new(&design)?,
+            Some(dd) => dd.closed_loop()?,
+        };
         let p = closed_loop.lyapunov_p(None)?;
         let f = closed_loop.matching_f(&p, &sc.nn.f)?;
-        let controller = design.discretize(ts)?;
-        let disc = |what: &'static str, sys: &StateSpace| {
-            DiscreteBlock::zoh(sys, ts).map_err(DesignError::lti(what))
+        let controller = match &discrete {
+            None => design.discretize(ts)?,
+            Some(dd) => dd.controller(),
+        };
+        // continuous blocks are ZOH-discretized; discrete ones (the discrete design's) are
+        // taken as they are
+        let disc = |what: &'static str, sys: &StateSpace| match sys.time() {
+            TimeBase::Continuous => DiscreteBlock::zoh(sys, ts).map_err(DesignError::lti(what)),
+            TimeBase::Discrete { .. } => {
+                let (a, b, c, d) = sys.clone().into_parts();
+                Ok(DiscreteBlock::from_matrices(a, b, c, d))
+            }
         };
         let numerical_ct = match sc.plant {
             PlantKind::Qm => sc.rig.wheels().map_err(|source| SetupError::Realization {
@@ -167,12 +192,17 @@ impl Setup {
             "observer of (12) discretization",
             &closed_loop.observer(&sc.design)?,
         )?;
-        let design_model = disc("design model (36) discretization", &design.design_model()?)?;
+        let model = match &discrete {
+            None => design.design_model()?,
+            Some(dd) => dd.design_model()?,
+        };
+        let design_model = disc("design model (36) discretization", &model)?;
 
         Ok(Self {
             scenario: sc.clone(),
             plant,
             design,
+            discrete,
             closed_loop,
             p,
             f,
@@ -215,12 +245,13 @@ impl Setup {
                     }
                     _ => None,
                 };
-                let comp = CompositeCompensator::with_velocity_model(
+                let comp = CompositeCompensator::for_closed_loop(
                     &sc.nn.composite,
                     nd,
                     &cl.a,
                     &cl.b_u,
                     &cl.c,
+                    cl.time_base,
                     sc.sample_time,
                     sc.nn.weight_bound,
                     velocity.as_ref(),
@@ -235,13 +266,16 @@ impl Setup {
             Some(law) => {
                 let basis =
                     SigmoidBasis::new(&sc.nn.basis, nd).map_err(|e| nn_error(NnError::from(e)))?;
+                // laws (18), (32) are continuous-time laws: a discrete loop enters through
+                // its rate model (ClosedLoop::rate_model)
+                let (a_rate, b_u_rate) = cl.rate_model();
                 Some(Compensator::Paper(Box::new(
                     NnCompensator::new(
                         &basis,
                         law,
                         self.f.f.clone(),
-                        &cl.a,
-                        &cl.b_u,
+                        &a_rate,
+                        &b_u_rate,
                         sc.sample_time,
                         sc.nn.weight_bound,
                     )

@@ -1,5 +1,7 @@
 //! The QM DSS design (Sec. II-B, IV-A): block realizations, the augmented system (36), the
 //! LQR/Kalman controller (39) and the closed loop (12), against the paper's transfer functions,
-//! identities and python-control golden values (`tests/golden/qm_design.json`).
+//! identities and python-control golden values (`tests/golden/qm_design.json`); the discrete,
+//! delay-aware design against independent constructions.
 
 mod design_qm;
+mod discrete;

@@ -30,7 +30,8 @@ pub(super) struct Channel {
 
 impl Channel {
     /// `G_yu` of the closed loop (12) `(A, B_u, C)` (fed `-u_f`) at `ts`, truncated to
-    /// `filter_tol` (0: the minimal realization).
+    /// `filter_tol` (0: the minimal realization); a continuous loop is ZOH-discretized after
+    /// the reduction, a discrete one (sampled at `ts`) is used as it is.
     ///
     /// # Errors
     /// [`NnError::Dimension`] for inconsistent sizes, [`NnError::NonFinite`] for NaN/inf
@@ -41,9 +42,19 @@ impl Channel {
         a_cl: &DMatrix<f64>,
         b_u_cl: &DMatrix<f64>,
         c_cl: &DMatrix<f64>,
+        time_base: TimeBase,
         ts: f64,
         filter_tol: f64,
     ) -> Result<Self, NnError> {
+        if let TimeBase::Discrete { ts: t } = time_base
+            && t != ts
+        {
+            return Err(ConfigError::new(
+                "ts",
+                format!("the discrete closed loop is sampled at {t} s, the law at {ts} s"),
+            )
+            .into());
+        }
         let nx = a_cl.nrows();
         if nx == 0 || a_cl.ncols() != nx {
             return Err(dim_err("A", "square nx x nx, nx >= 1".into(), a_cl));
@@ -65,7 +76,7 @@ impl Channel {
             -b_u_cl,
             c_cl.clone(),
             DMatrix::zeros(ny, nu),
-            TimeBase::Continuous,
+            time_base,
         )
         .and_then(|s| s.minreal(None))
         .map_err(|e| ConfigError::new("ts", format!("minimal realization of G_yu: {e}")))?;
@@ -90,9 +101,12 @@ impl Channel {
         } else {
             sys
         };
-        let sys = sys
-            .c2d(ts, Discretization::Zoh)
-            .map_err(|e| ConfigError::new("ts", format!("ZOH discretization of G_yu: {e}")))?;
+        let sys = match time_base {
+            TimeBase::Continuous => sys
+                .c2d(ts, Discretization::Zoh)
+                .map_err(|e| ConfigError::new("ts", format!("ZOH discretization of G_yu: {e}")))?,
+            TimeBase::Discrete { .. } => sys,
+        };
         let (ad, bd, c, _) = sys.into_parts();
         let (u, t) = real_schur(&ad)
             .map_err(|e| ConfigError::new("ts", format!("Schur form of G_yu: {e}")))?;

@@ -132,7 +132,7 @@ use nalgebra::{DMatrix, DVector};
 use super::basis::SigmoidBasis;
 use super::status::{NnError, NnMonitor, check_finite, check_ts_and_bound, dim_err};
 use crate::lti::kernel::cholesky_column_slices;
-use crate::lti::{DiscreteBlock, StateSpace};
+use crate::lti::{DiscreteBlock, StateSpace, TimeBase};
 
 mod config;
 mod features;
@@ -389,10 +389,44 @@ impl CompositeCompensator {
         weight_bound: f64,
         velocity_model: Option<&StateSpace>,
     ) -> Result<Self, NnError> {
+        Self::for_closed_loop(
+            law,
+            nd,
+            a_cl,
+            b_u_cl,
+            c_cl,
+            TimeBase::Continuous,
+            ts,
+            weight_bound,
+            velocity_model,
+        )
+    }
+
+    /// As [`with_velocity_model`](Self::with_velocity_model) for a closed loop (12) in either
+    /// time base: a continuous `(A, B_u, C)` is ZOH-discretized at `ts` after the reduction;
+    /// a discrete one (the discrete, delay-aware design, `time_base = Discrete { ts }`) is used
+    /// as it is, so that the regressor filter contains the design's delay.
+    ///
+    /// # Errors
+    /// As [`with_velocity_model`](Self::with_velocity_model); a [`NnError::Config`] on `ts`
+    /// when a discrete loop's sample time is not `ts`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn for_closed_loop(
+        law: &CompositeLaw,
+        nd: usize,
+        a_cl: &DMatrix<f64>,
+        b_u_cl: &DMatrix<f64>,
+        c_cl: &DMatrix<f64>,
+        time_base: TimeBase,
+        ts: f64,
+        weight_bound: f64,
+        velocity_model: Option<&StateSpace>,
+    ) -> Result<Self, NnError> {
         law.validate().map_err(|e| e.within("law"))?;
         check_ts_and_bound(ts, weight_bound)?;
         let basis = SigmoidBasis::new(&law.basis_config(), nd)?;
-        let channel = Channel::from_closed_loop(a_cl, b_u_cl, c_cl, ts, law.filter_tol)?;
+        let channel =
+            Channel::from_closed_loop(a_cl, b_u_cl, c_cl, time_base, ts, law.filter_tol)?;
         let velocity = features::velocity_model(law, nd, ts, velocity_model)?;
         let config = Config::new(law, basis, channel, velocity, ts, weight_bound);
         Ok(Self {
