@@ -202,10 +202,7 @@ impl ClosedLoop {
             TimeBase::Continuous => (self.a.clone(), self.b_u.clone()),
             TimeBase::Discrete { ts } => {
                 let n = self.n_states();
-                (
-                    (&self.a - DMatrix::identity(n, n)) / ts,
-                    &self.b_u / ts,
-                )
+                ((&self.a - DMatrix::identity(n, n)) / ts, &self.b_u / ts)
             }
         }
     }

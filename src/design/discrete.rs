@@ -91,8 +91,8 @@ impl DiscreteLqgDesign {
         let mut b = DMatrix::zeros(n, nu + nd);
         b.view_mut((0, 0), (n, nu)).copy_from(&aug.b_u);
         b.view_mut((0, nu), (n, nd)).copy_from(&aug.b_d);
-        let (phi_p, gamma) =
-            zoh_matrices(&aug.a, &b, ts).map_err(DesignError::lti("ZOH of the design model (36)"))?;
+        let (phi_p, gamma) = zoh_matrices(&aug.a, &b, ts)
+            .map_err(DesignError::lti("ZOH of the design model (36)"))?;
         let gamma_up = gamma.columns(0, nu).into_owned();
         let gamma_dp = gamma.columns(nu, nd).into_owned();
 
@@ -165,7 +165,8 @@ impl DiscreteLqgDesign {
         )
         .map_err(DesignError::lti("sampled process noise"))?;
         let mut g_w = DMatrix::zeros(na, n);
-        g_w.view_mut((0, 0), (n, n)).copy_from(&DMatrix::identity(n, n));
+        g_w.view_mut((0, 0), (n, n))
+            .copy_from(&DMatrix::identity(n, n));
         let rn = DMatrix::identity(ny, ny) * (w.kalman_rn / ts);
         let lqe = dlqe(&phi, &g_w, &c, &q_w, &rn).map_err(DesignError::Kalman)?;
         let a_c = &phi - &gamma_u * &lqr.k - &lqe.l * &c;

@@ -14,7 +14,9 @@ mod lqg;
 mod observer;
 
 pub use closed_loop::{ClosedLoop, FChoice, MatchingF};
+pub use discrete::DiscreteLqgDesign;
 pub use dss::{Augmented, DssPlant};
 pub use error::DesignError;
-pub use discrete::DiscreteLqgDesign;
-pub use lqg::{DesignMethod, DesignWeights, DiscreteController, LqgDesign, MAX_DESIGN_DELAY_SAMPLES};
+pub use lqg::{
+    DesignMethod, DesignWeights, DiscreteController, LqgDesign, MAX_DESIGN_DELAY_SAMPLES,
+};

@@ -92,7 +92,12 @@ fn gramian_integral(f: &DMatrix<f64>, s: &DMatrix<f64>, ts: f64) -> Result<DMatr
     Ok((&w + w.transpose()) * 0.5)
 }
 
-fn check_shape(what: &'static str, m: &DMatrix<f64>, rows: usize, cols: usize) -> Result<(), LtiError> {
+fn check_shape(
+    what: &'static str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), LtiError> {
     if m.nrows() != rows || m.ncols() != cols {
         return Err(LtiError::Dimension {
             what,

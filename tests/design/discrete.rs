@@ -41,7 +41,11 @@ fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
 fn pole_distance(a: &[Complex<f64>], b: &[Complex<f64>]) -> f64 {
     assert_eq!(a.len(), b.len());
     a.iter()
-        .map(|p| b.iter().map(|q| (p - q).norm()).fold(f64::INFINITY, f64::min))
+        .map(|p| {
+            b.iter()
+                .map(|q| (p - q).norm())
+                .fold(f64::INFINITY, f64::min)
+        })
         .fold(0.0, f64::max)
 }
 
@@ -121,7 +125,10 @@ fn closed_loop_poles_match_an_independent_interconnection() {
         // each loop's poles are eigenvalues of the other's state matrix to rounding
         let e1 = backward_error(loop_.a(), &got);
         let e2 = backward_error(&cl.a, &want);
-        assert!(e1 < 1e-12 && e2 < 1e-12, "delay {delay}: backward errors {e1:e}, {e2:e}");
+        assert!(
+            e1 < 1e-12 && e2 < 1e-12,
+            "delay {delay}: backward errors {e1:e}, {e2:e}"
+        );
         // without delay states the poles are simple and agree directly; the delay's poles
         // near z = 0 form defective blocks, which move by eps^(1/k) and are checked by the
         // backward error only
@@ -134,7 +141,10 @@ fn closed_loop_poles_match_an_independent_interconnection() {
         let mut sep = dd.lqr_poles().to_vec();
         sep.extend_from_slice(dd.kalman_poles());
         let e3 = backward_error(&cl.a, &sep);
-        assert!(e3 < 1e-12, "delay {delay}: separation, backward error {e3:e}");
+        assert!(
+            e3 < 1e-12,
+            "delay {delay}: separation, backward error {e3:e}"
+        );
         // the delay adds nu * delay states to each half of (12)
         assert_eq!(cl.n_states(), 2 * (aug.n_states() + delay * aug.n_inputs()));
     }
@@ -224,13 +234,19 @@ fn the_discrete_scenario_runs_through_setup_and_the_continuous_one_is_unchanged(
 #[test]
 fn a_delay_without_the_discrete_method_is_refused_naming_the_key() {
     let text = "[design]\ndelay_samples = 2\n";
-    let e = Scenario::from_toml_str(text, "t.toml").unwrap_err().to_string();
+    let e = Scenario::from_toml_str(text, "t.toml")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("`design.delay_samples`"), "{e}");
     assert!(e.contains("method = \"discrete\""), "{e}");
     let text = "[design]\nmethod = \"discrete\"\ndelay_samples = 51\n";
-    let e = Scenario::from_toml_str(text, "t.toml").unwrap_err().to_string();
+    let e = Scenario::from_toml_str(text, "t.toml")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("`design.delay_samples`: must be <= 50"), "{e}");
     let text = "[design]\nmethod = \"sampled\"\n";
-    let e = Scenario::from_toml_str(text, "t.toml").unwrap_err().to_string();
+    let e = Scenario::from_toml_str(text, "t.toml")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("continuous") && e.contains("discrete"), "{e}");
 }

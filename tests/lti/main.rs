@@ -9,6 +9,7 @@ mod lti_are_golden;
 mod lti_are_residuals;
 mod lti_balred;
 mod lti_dare;
+mod lti_sampled;
 mod lti_ss_errors;
 mod lti_ss_golden;
 mod lti_ss_identities;

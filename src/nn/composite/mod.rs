@@ -425,8 +425,7 @@ impl CompositeCompensator {
         law.validate().map_err(|e| e.within("law"))?;
         check_ts_and_bound(ts, weight_bound)?;
         let basis = SigmoidBasis::new(&law.basis_config(), nd)?;
-        let channel =
-            Channel::from_closed_loop(a_cl, b_u_cl, c_cl, time_base, ts, law.filter_tol)?;
+        let channel = Channel::from_closed_loop(a_cl, b_u_cl, c_cl, time_base, ts, law.filter_tol)?;
         let velocity = features::velocity_model(law, nd, ts, velocity_model)?;
         let config = Config::new(law, basis, channel, velocity, ts, weight_bound);
         Ok(Self {
