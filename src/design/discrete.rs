@@ -135,12 +135,10 @@ impl DiscreteLqgDesign {
             let r_inv_nt = r_d
                 .clone()
                 .cholesky()
-                .ok_or_else(|| {
-                    DesignError::Lqr(crate::lti::LtiError::NotDefinite {
-                        what: "sampled input weight R_d",
-                        kind: "",
-                    })
-                })?
+                .ok_or(DesignError::Lqr(crate::lti::LtiError::NotDefinite {
+                    what: "sampled input weight R_d",
+                    kind: "",
+                }))?
                 .solve(&n_x.transpose());
             let phi_t = &phi - &gamma_u * &r_inv_nt;
             let q_t = &q_d - &n_x * &r_inv_nt;

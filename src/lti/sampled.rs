@@ -21,6 +21,9 @@ use nalgebra::DMatrix;
 use super::LtiError;
 use super::error::{check_finite, check_square};
 
+/// The sampled cost weights `(Q_d, N, R_d)` of [`sampled_cost`].
+pub type SampledCost = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>);
+
 /// The sampled cost weights `(Q_d, N, R_d)` of `∫ (xᵀ Q x + uᵀ R u) dt` over one ZOH sample
 /// of `x' = A x + B u` (module docs).
 ///
@@ -33,7 +36,7 @@ pub fn sampled_cost(
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
     ts: f64,
-) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>), LtiError> {
+) -> Result<SampledCost, LtiError> {
     check_square("A", a)?;
     let (n, m) = (a.nrows(), b.ncols());
     check_shape("B", b, n, m)?;
