@@ -4,15 +4,18 @@
 //! [`LqgDesign`] (LQR gain `K`, Kalman gain `L`, controller-observer (37)-(39)) ->
 //! [`ClosedLoop`] (eq. (12)) with its Lyapunov matrix `P` and the matching matrix `F` used by
 //! the NN laws (18) and (32); the state sources of law (32) (observer of (12), design model
-//! (36)) in [`ClosedLoop::observer`] and [`LqgDesign::design_model`].
+//! (36)) in [`ClosedLoop::observer`] and [`LqgDesign::design_model`]; the loop-at-a-time
+//! stability margins of the feedback loop `K_y Gu` in [`LoopMargins`].
 
 mod closed_loop;
 mod dss;
 mod error;
 mod lqg;
+mod margins;
 mod observer;
 
 pub use closed_loop::{ClosedLoop, FChoice, MatchingF};
 pub use dss::{Augmented, DssPlant};
 pub use error::DesignError;
 pub use lqg::{DesignWeights, DiscreteController, LqgDesign};
+pub use margins::{BreakPoint, LoopMargins, LoopMarginsError, broken_loop, loop_transfer};

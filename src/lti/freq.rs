@@ -85,8 +85,9 @@ impl StateSpace {
     }
 }
 
-/// Frequency-response workspace: Hessenberg form of `A` with transformed `B` and `C`.
-struct HessenbergEvaluator {
+/// Frequency-response workspace: Hessenberg form of `A` with transformed `B` and `C`
+/// (also used point by point by the margin search in `lti/margins.rs`).
+pub(super) struct HessenbergEvaluator {
     h: DMatrix<f64>,
     qb: DMatrix<Complex<f64>>,
     cq: DMatrix<Complex<f64>>,
@@ -97,7 +98,7 @@ struct HessenbergEvaluator {
 }
 
 impl HessenbergEvaluator {
-    fn new(sys: &StateSpace) -> Self {
+    pub(super) fn new(sys: &StateSpace) -> Self {
         let n = sys.n_states();
         let to_c = |m: &DMatrix<f64>| m.map(|x| Complex::new(x, 0.0));
         let (h, qb, cq) = if n == 0 {
@@ -127,7 +128,7 @@ impl HessenbergEvaluator {
         }
     }
 
-    fn eval(&mut self, s: Complex<f64>) -> Result<DMatrix<Complex<f64>>, LtiError> {
+    pub(super) fn eval(&mut self, s: Complex<f64>) -> Result<DMatrix<Complex<f64>>, LtiError> {
         let n = self.h.nrows();
         if n == 0 {
             return Ok(self.d.clone());

@@ -9,6 +9,7 @@
 //! - [`lyapunov`]: Sylvester and Lyapunov equations (Bartels-Stewart).
 //! - [`balred`]: Hankel singular values and square-root balanced truncation.
 //! - [`riccati`]: continuous algebraic Riccati equation, `lqr`, `lqe`.
+//! - [`margins`]: gain, phase, delay and disk margins of a SISO loop (`margin`, `diskmargin`).
 //!
 //! Conventions: frequencies in rad/s; polynomial coefficients highest power first (as
 //! MATLAB and python-control); matrices are `nalgebra::DMatrix<f64>`.
@@ -21,6 +22,7 @@ pub(crate) mod error;
 mod freq;
 pub(crate) mod kernel;
 pub mod lyapunov;
+pub mod margins;
 pub mod minreal;
 pub mod poly;
 pub mod riccati;

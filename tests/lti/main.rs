@@ -8,6 +8,7 @@ mod lti_are_errors;
 mod lti_are_golden;
 mod lti_are_residuals;
 mod lti_balred;
+mod lti_margins;
 mod lti_ss_errors;
 mod lti_ss_golden;
 mod lti_ss_identities;
