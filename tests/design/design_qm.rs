@@ -126,7 +126,7 @@ fn poles_of(v: &Value) -> Vec<Complex<f64>> {
 }
 
 /// Every pole of `a` has a partner in `b` within `tol` relative (a greedy one-to-one match).
-fn same_poles(a: &[Complex<f64>], b: &[Complex<f64>], tol: f64) -> Result<(), String> {
+pub(crate) fn same_poles(a: &[Complex<f64>], b: &[Complex<f64>], tol: f64) -> Result<(), String> {
     if a.len() != b.len() {
         return Err(format!("{} vs {} poles", a.len(), b.len()));
     }

@@ -1,5 +1,7 @@
 //! The QM DSS design (Sec. II-B, IV-A): block realizations, the augmented system (36), the
 //! LQR/Kalman controller (39) and the closed loop (12), against the paper's transfer functions,
-//! identities and python-control golden values (`tests/golden/qm_design.json`).
+//! identities and python-control golden values (`tests/golden/qm_design.json`); the
+//! loop-at-a-time stability margins of the feedback loop `K_y Gu`.
 
+mod design_margins;
 mod design_qm;

@@ -227,7 +227,7 @@ fn second_order_loop_closed_form() {
         assert!(rel(m.disk.gain_range[0], (1.0 - h) / (1.0 + h)) < 1e-12);
         assert!(rel(m.disk.gain_range[1], (1.0 + h) / (1.0 - h)) < 1e-12);
         assert!((m.disk.phase_deg - 2.0 * h.atan().to_degrees()).abs() < 1e-10);
-        let w = (((a as f64).powi(4) + 4.0 * k * k).sqrt() - a * a).sqrt() / 2f64.sqrt();
+        let w = ((a.powi(4) + 4.0 * k * k).sqrt() - a * a).sqrt() / 2f64.sqrt();
         assert!(rel(m.phase_margin_omega.unwrap(), w) < 1e-12);
         assert!((m.phase_margin_deg - (90.0 - (w / a).atan().to_degrees())).abs() < 1e-10);
         assert!(m.gain_margin.is_infinite());

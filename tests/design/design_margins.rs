@@ -1,0 +1,144 @@
+//! Loop-at-a-time margins of the LQG loop (`design::LoopMargins`): the broken loop closes to
+//! the poles of (12), it is the Schur complement `1 + l_i = det(I + L) / det(I + L_rr)` of the
+//! MIMO loop computed from `K_y(jω)` and `Gu(jω)` directly, a finite gain margin flips the
+//! stability of the MIMO loop scaled in that channel, and a SISO DSS has equal input and
+//! output margins.
+
+use dss_nn::design::{BreakPoint, ClosedLoop, DssPlant, LoopMargins, LqgDesign, broken_loop};
+use dss_nn::lti::StateSpace;
+use dss_nn::lti::margins::closed_loop_poles;
+use dss_nn::lti::statespace::FeedbackSign;
+use dss_nn::model::qm::QmParams;
+use nalgebra::{Complex, DMatrix};
+
+use super::design_qm::same_poles;
+
+fn design() -> (DssPlant, LqgDesign, ClosedLoop) {
+    let b = QmParams::default().blocks().unwrap();
+    let plant = DssPlant::new(b.g0, b.g1, b.g2).unwrap();
+    let d = LqgDesign::new(&plant, &Default::default()).unwrap();
+    let cl = ClosedLoop::new(&d).unwrap();
+    (plant, d, cl)
+}
+
+const POINTS: [BreakPoint; 2] = [BreakPoint::Input, BreakPoint::Output];
+
+/// Closing `l_i` again with unit negative feedback gives the poles of (12) without those of
+/// `G1` (its states are driven by `d` only), to 1e-6 relative.
+#[test]
+fn closing_a_broken_loop_gives_the_poles_of_12() {
+    let (plant, d, cl) = design();
+    let g1 = plant.g1().poles().unwrap();
+    for point in POINTS {
+        for ch in 0..2 {
+            let l = broken_loop(&plant, &d, point, ch).unwrap();
+            assert_eq!((l.n_inputs(), l.n_outputs()), (1, 1));
+            let mut poles = closed_loop_poles(&l).unwrap();
+            poles.extend_from_slice(&g1);
+            same_poles(cl.poles(), &poles, 1e-6).unwrap_or_else(|e| panic!("{point} {ch}: {e}"));
+        }
+    }
+}
+
+fn det2(m: &DMatrix<Complex<f64>>) -> Complex<f64> {
+    m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)]
+}
+
+/// `1 + l_i(jω) = det(I + L(jω)) / (1 + L_rr(jω))` with `L = K_y Gu` or `Gu K_y` multiplied
+/// out from the two blocks' frequency responses, to 1e-9 relative.
+#[test]
+fn broken_loop_is_the_schur_complement_of_the_mimo_loop() {
+    let (plant, d, _) = design();
+    let omega = [0.3, 2.0, 12.0, 60.0, 435.0, 3000.0];
+    let ky = d.k_y().freq_response(&omega).unwrap();
+    let gu = plant.gu().unwrap().freq_response(&omega).unwrap();
+    let eye = DMatrix::<Complex<f64>>::identity(2, 2);
+    for point in POINTS {
+        for ch in 0..2 {
+            let l = broken_loop(&plant, &d, point, ch).unwrap();
+            let li = l.freq_response(&omega).unwrap();
+            for k in 0..omega.len() {
+                let big = match point {
+                    BreakPoint::Input => &ky[k] * &gu[k],
+                    BreakPoint::Output => &gu[k] * &ky[k],
+                };
+                let r = 1 - ch;
+                let want = det2(&(&eye + &big)) / (big[(r, r)] + 1.0);
+                let got = li[k][(0, 0)] + 1.0;
+                assert!(
+                    (got - want).norm() < 1e-9 * want.norm(),
+                    "{point} {ch} at {} rad/s: {got} vs {want}",
+                    omega[k]
+                );
+            }
+        }
+    }
+}
+
+/// Scaling channel `i` of the MIMO loop by `g`: with a finite gain margin of `l_i`, stable for
+/// `g = GM (1 ∓ 1e-6)` inside it and unstable just beyond; with an infinite one (no phase
+/// crossover: the paper's loop), stable for every `g` from 1e-3 to 1e3.
+#[test]
+fn gain_margins_bound_the_stability_of_the_mimo_loop() {
+    let (plant, d, _) = design();
+    let m = LoopMargins::new(&plant, &d).unwrap();
+    let gu = plant.gu().unwrap();
+    let ky = d.k_y();
+    let eye = StateSpace::gain(DMatrix::identity(2, 2), gu.time()).unwrap();
+    for (point, ch, mm) in m.iter() {
+        assert!(
+            mm.phase_margin_deg.is_finite() && mm.phase_margin_deg > 0.0,
+            "{point} {ch}: {mm:?}"
+        );
+        assert!(
+            mm.delay_margin > 0.0 && mm.disk.alpha > 0.0,
+            "{point} {ch}: {mm:?}"
+        );
+        let stable = |g: f64| {
+            let mut s = DMatrix::identity(2, 2);
+            s[(ch, ch)] = g;
+            let s = StateSpace::gain(s, gu.time()).unwrap();
+            let l = match point {
+                BreakPoint::Input => s.series(&gu).unwrap().series(&ky).unwrap(),
+                BreakPoint::Output => ky.series(&gu).unwrap().series(&s).unwrap(),
+            };
+            let cl = l.feedback(&eye, FeedbackSign::Negative).unwrap();
+            cl.poles().unwrap().iter().all(|p| p.re < 0.0)
+        };
+        let g = mm.gain_margin;
+        if g.is_finite() {
+            let (inside, outside) = if g > 1.0 {
+                (1.0 - 1e-6, 1.0 + 1e-6)
+            } else {
+                (1.0 + 1e-6, 1.0 - 1e-6)
+            };
+            assert!(stable(g * inside), "{point} {ch}: unstable inside GM {g}");
+            assert!(!stable(g * outside), "{point} {ch}: stable beyond GM {g}");
+        } else {
+            assert!(mm.phase_crossovers.is_empty());
+            for g in [1e-3, 0.03, 0.3, 3.0, 30.0, 1e3] {
+                assert!(
+                    stable(g),
+                    "{point} {ch}: infinite GM but unstable at gain {g}"
+                );
+            }
+        }
+    }
+}
+
+/// For a SISO DSS `K_y Gu = Gu K_y`: the input and output margins agree.
+#[test]
+fn siso_input_and_output_margins_agree() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/msd.toml");
+    let sc = dss_nn::scenario::Scenario::load(path.as_ref()).unwrap();
+    let setup = dss_nn::sim::setup::Setup::new(&sc).unwrap();
+    let m = LoopMargins::new(&setup.plant, &setup.design).unwrap();
+    assert_eq!((m.input.len(), m.output.len()), (1, 1));
+    let (a, b) = (&m.input[0], &m.output[0]);
+    assert_eq!(a.gain_crossovers.len(), b.gain_crossovers.len());
+    let close = |x: f64, y: f64| x == y || (x - y).abs() < 1e-9 * x.abs();
+    assert!(close(a.phase_margin_deg, b.phase_margin_deg), "{a:?} {b:?}");
+    assert!(close(a.gain_margin, b.gain_margin), "{a:?} {b:?}");
+    assert!(close(a.delay_margin, b.delay_margin), "{a:?} {b:?}");
+    assert!(close(a.disk.alpha, b.disk.alpha), "{a:?} {b:?}");
+}
