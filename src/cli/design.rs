@@ -70,7 +70,9 @@ pub fn cmd_design(
             },
         ],
     )?;
-    let json = design_json(&setup)?;
+    let margins = dss_nn::design::LoopMargins::new(&setup.plant, &setup.design)
+        .context("stability margins of the design")?;
+    let json = design_json(&setup, &margins)?;
     let dir = out.unwrap_or_else(|| sc.output_dir().join("design"));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     files::write_file(&dir, "bode.csv", &bode)?;
@@ -135,6 +137,7 @@ pub fn cmd_design(
             ""
         }
     );
+    print!("{}", files::margins_summary(&margins));
     Ok(())
 }
 
@@ -150,7 +153,7 @@ fn mat(m: &nalgebra::DMatrix<f64>) -> serde_json::Value {
     )
 }
 
-fn design_json(setup: &Setup) -> Result<String> {
+fn design_json(setup: &Setup, margins: &dss_nn::design::LoopMargins) -> Result<String> {
     let aug = setup.design.augmented();
     let cl = &setup.closed_loop;
     let mut poles = cl.poles().to_vec();
@@ -175,9 +178,11 @@ fn design_json(setup: &Setup) -> Result<String> {
             "F": mat(&setup.f.f),
         },
     });
-    let s = serde_json::to_string_pretty(&v)?;
-    if s.contains("null") {
+    if serde_json::to_string(&v)?.contains("null") {
         bail!("design.json would contain a non-finite value (serialized as null)");
     }
-    Ok(s + "\n")
+    // `margins` writes infinities as null on purpose (and refuses NaN itself).
+    let mut v = v;
+    v["margins"] = files::margins_json(margins)?;
+    Ok(serde_json::to_string_pretty(&v)? + "\n")
 }

@@ -11,7 +11,7 @@
 //! | `compensation-<controller>` | `u_f1(t), u_f2(t)` of an NN controller (one y axis per figure, peaks in the titles) | Figs. 9, 10 |
 //! | `ise` | running ISE of each channel and of their sum, all controllers on each panel | Fig. 11 |
 //! | `error-vs-frequency` | sliding-window RMS of `y_i` against the chirp's instantaneous frequency, absolute and relative to the RMS of `d_i` | Sec. IV-B text |
-//! | `bode-K` | gain (log) and phase of every entry of `K_y` (solid) and `K_d` (dashed) | Fig. 6 |
+//! | `bode-K` | gain (dB, `20 log10 |K|`) and phase of every entry of `K_y` (solid) and `K_d` (dashed) | Fig. 6 |
 //!
 //! `error-vs-frequency` exists only for chirp excitations. The window (see
 //! [`error_vs_frequency_figure`]) is `T_w = min(2 / f_min, T / 4)` (two periods of the
@@ -472,7 +472,7 @@ pub fn unwrap_degrees(phase: &mut [f64]) {
     }
 }
 
-/// Fig. 6: gain (log) and unwrapped phase of every entry `(i, j)` of `K_y` (solid) and
+/// Fig. 6: gain in dB (`20 log10 |K|`, linear axis) and unwrapped phase of every entry `(i, j)` of `K_y` (solid) and
 /// `K_d` (dashed) over `freq_hz`. Entry `(i, j)` occupies the gain panel in row `2 i`,
 /// column `j` and the phase panel below it (the paper's layout for 2 x 2).
 ///
@@ -518,7 +518,7 @@ pub fn bode_figure(
                 let mag: Vec<(f64, f64)> = freq_hz
                     .iter()
                     .zip(resp)
-                    .map(|(f, g)| (*f, g[(i, j)].norm()))
+                    .map(|(f, g)| (*f, 20.0 * g[(i, j)].norm().log10()))
                     .collect();
                 let mut ph: Vec<f64> = resp
                     .iter()
@@ -539,10 +539,11 @@ pub fn bode_figure(
             };
             let mag_curves = vec![mk(my, "y", blue, false), mk(md, "d", red, true)];
             let ph_curves = vec![mk(py, "y", blue, false), mk(pd, "d", red, true)];
-            let mag_axis = Axis::log_covering(
+            let mag_axis = Axis::covering(
                 mag_curves
                     .iter()
                     .flat_map(|c| c.points.iter().map(|p| &p.1)),
+                false,
             );
             let ph_axis = Axis::covering(
                 ph_curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)),
@@ -551,7 +552,7 @@ pub fn bode_figure(
             panels[(2 * i) * m + j] = Some(Panel {
                 title: format!("gain of K_y{name} (solid), K_d{name} (dashed)"),
                 x_label: "frequency (Hz)".into(),
-                y_label: format!("|K_{name}| (-)"),
+                y_label: format!("|K_{name}| (dB)"),
                 x,
                 y: mag_axis,
                 curves: mag_curves,

@@ -6,6 +6,10 @@
 //! - `summary.csv`: one row per controller, `controller,status,<metric columns>` with the
 //!   metric columns of [`SummaryRow::metric_columns`].
 //! - `bode.csv`: `system,output,input,freq_hz,magnitude,phase_deg`.
+//! - the `margins` key of `design.json` ([`margins_json`]) and its terminal summary
+//!   ([`margins_summary`]): per break point (`input_u`, `output_y`) and channel the gain,
+//!   phase, delay and balanced disk margins of [`LoopMargins`]; frequencies in Hz, infinite
+//!   values as `null` (never NaN).
 //!
 //! Every CSV file is built by [`CsvTable`] (shortest round-trip numbers; a non-finite value
 //! is an [`OutputError`], never a silent `NaN` in a file).
@@ -17,6 +21,7 @@ use nalgebra::{Complex, DMatrix};
 use super::metrics::{MetricsError, running_ise_channels, sync_metrics};
 use super::run::RunResult;
 use super::summary::SummaryRow;
+use crate::design::{BreakPoint, LoopMargins};
 use crate::io::OutputError;
 use crate::io::atomic::write_atomic;
 use crate::io::table::CsvTable;
@@ -193,4 +198,113 @@ pub fn bode_csv(freq_hz: &[f64], entries: &[BodeEntry<'_>]) -> Result<String, Ou
 pub fn write_file(dir: &Path, name: &str, text: &str) -> Result<(), OutputError> {
     let path = dir.join(name);
     write_atomic(&path, text.as_bytes()).map_err(|source| OutputError::Io { path, source })
+}
+
+const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
+
+/// A finite number, `null` for `+∞` (no crossover / unbounded), an error for NaN or `-∞`.
+fn finite_or_null(key: String, v: f64) -> Result<serde_json::Value, OutputError> {
+    if v.is_finite() {
+        Ok(serde_json::json!(v))
+    } else if v == f64::INFINITY {
+        Ok(serde_json::Value::Null)
+    } else {
+        Err(OutputError::NonFinite {
+            path: "design.json".into(),
+            column: key,
+            row: 0,
+            value: v,
+        })
+    }
+}
+
+fn point_key(p: BreakPoint) -> &'static str {
+    match p {
+        BreakPoint::Input => "input_u",
+        BreakPoint::Output => "output_y",
+    }
+}
+
+/// The `margins` value of `design.json`: `{"note", "input_u": [..], "output_y": [..]}`, one
+/// object per channel with `channel` (1-based), `gain_margin_db`, `gain_margin_freq_hz`,
+/// `phase_margin_deg`, `phase_margin_freq_hz`, `delay_margin_s`, `delay_margin_freq_hz`,
+/// `disk_margin_alpha`, `disk_margin_freq_hz`, `disk_gain_range` (`[low, high]`, absolute) and
+/// `disk_phase_deg`.
+///
+/// # Errors
+/// [`OutputError::NonFinite`] naming the key if a value is NaN (infinities become `null`).
+pub fn margins_json(m: &LoopMargins) -> Result<serde_json::Value, OutputError> {
+    let mut by_point = serde_json::Map::new();
+    for (point, ch, mm) in m.iter() {
+        let key = |k: &str| format!("margins.{}[{ch}].{k}", point_key(point));
+        let hz = |w: Option<f64>| w.map_or(f64::INFINITY, |w| w / TWO_PI);
+        let entry = serde_json::json!({
+            "channel": ch + 1,
+            "gain_margin_db": finite_or_null(key("gain_margin_db"), mm.gain_margin_db())?,
+            "gain_margin_freq_hz": finite_or_null(key("gain_margin_freq_hz"), hz(mm.gain_margin_omega))?,
+            "phase_margin_deg": finite_or_null(key("phase_margin_deg"), mm.phase_margin_deg)?,
+            "phase_margin_freq_hz": finite_or_null(key("phase_margin_freq_hz"), hz(mm.phase_margin_omega))?,
+            "delay_margin_s": finite_or_null(key("delay_margin_s"), mm.delay_margin)?,
+            "delay_margin_freq_hz": finite_or_null(key("delay_margin_freq_hz"), hz(mm.delay_margin_omega))?,
+            "disk_margin_alpha": finite_or_null(key("disk_margin_alpha"), mm.disk.alpha)?,
+            "disk_margin_freq_hz": finite_or_null(key("disk_margin_freq_hz"), mm.disk.omega / TWO_PI)?,
+            "disk_gain_range": [
+                finite_or_null(key("disk_gain_range[0]"), mm.disk.gain_range[0])?,
+                finite_or_null(key("disk_gain_range[1]"), mm.disk.gain_range[1])?,
+            ],
+            "disk_phase_deg": finite_or_null(key("disk_phase_deg"), mm.disk.phase_deg)?,
+        });
+        by_point
+            .entry(point_key(point))
+            .or_insert_with(|| serde_json::Value::Array(Vec::new()))
+            .as_array_mut()
+            .expect("inserted as an array")
+            .push(entry);
+    }
+    let mut v = serde_json::Map::new();
+    v.insert(
+        "note".into(),
+        serde_json::json!(
+            "loop broken at one channel of the plant input u (L = K_y Gu) or output y (L = Gu K_y), \
+             the other channels closed; negative feedback, margins of 1 + L = 0 for the continuous \
+             design; gain margin at the phase crossover with the smallest |dB|, phase margin with the \
+             smallest |deg|, delay margin = min over gain crossovers of (PM mod 360 deg)/omega; \
+             balanced disk margin alpha = 1/||S - 1/2||inf with its gain range (absolute) and phase; \
+             null = infinite (no crossover, or an unbounded upper gain)"
+        ),
+    );
+    v.extend(by_point);
+    Ok(serde_json::Value::Object(v))
+}
+
+/// The margins as lines for the terminal, one per break point and channel.
+pub fn margins_summary(m: &LoopMargins) -> String {
+    let num = |v: f64, unit: &str, digits: usize| {
+        if v.is_finite() {
+            format!("{v:.digits$}{unit}")
+        } else {
+            "inf".to_string()
+        }
+    };
+    let at = |w: Option<f64>| w.map_or(String::new(), |w| format!(" at {:.3} Hz", w / TWO_PI));
+    let mut s = String::from(
+        "stability margins (loop broken at one channel, the others closed; continuous design):\n",
+    );
+    for (point, ch, mm) in m.iter() {
+        let d = &mm.disk;
+        s.push_str(&format!(
+            "  {point} channel {}: GM {}{}, PM {}{}, delay margin {}, disk alpha {:.3} (gain {:.3}..{}, phase +-{:.1} deg)\n",
+            ch + 1,
+            num(mm.gain_margin_db(), " dB", 2),
+            at(mm.gain_margin_omega),
+            num(mm.phase_margin_deg, " deg", 1),
+            at(mm.phase_margin_omega),
+            num(mm.delay_margin * 1e3, " ms", 2),
+            d.alpha,
+            d.gain_range[0],
+            num(d.gain_range[1], "", 3),
+            d.phase_deg,
+        ));
+    }
+    s
 }

@@ -212,12 +212,18 @@ fn plots_bode_of_an_integrator_and_a_lag() {
     let fig = bode_figure(&f, &ky, &kd).unwrap();
     assert_eq!((fig.rows, fig.cols, fig.panels.len()), (4, 2, 8));
     let gain = &fig.panels[0];
-    assert!(gain.y.log && gain.x.log);
-    // magnitude axis widened to whole decades around [1/(2 pi f_max), 1/(2 pi 0.1)]
-    assert_eq!(gain.y.hi, 10.0);
+    // gain in dB on a linear axis over a log frequency axis
+    assert!(!gain.y.log && gain.x.log);
+    assert!(gain.y_label.ends_with("(dB)"), "{}", gain.y_label);
     for (k, &(fk, g)) in gain.curves[0].points.iter().enumerate() {
-        assert!((fk - f[k]).abs() == 0.0 && (g - 1.0 / w[k]).abs() < 1e-12 / w[k]);
+        let db = -20.0 * w[k].log10();
+        assert!(
+            (fk - f[k]).abs() == 0.0 && (g - db).abs() < 1e-12,
+            "{g} vs {db}"
+        );
+        assert!(gain.y.lo <= g && g <= gain.y.hi);
     }
+    // the axis covers both curves: K_y from +4.0 dB (0.1 Hz) to -73.5 dB, K_d 0 dB down
     let phase = &fig.panels[2]; // row 1, col 0: phase of entry (1, 1)
     assert!(phase.title.starts_with("phase of K_y11"));
     for &(_, p) in &phase.curves[0].points {
