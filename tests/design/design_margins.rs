@@ -142,3 +142,104 @@ fn siso_input_and_output_margins_agree() {
     assert!(close(a.delay_margin, b.delay_margin), "{a:?} {b:?}");
     assert!(close(a.disk.alpha, b.disk.alpha), "{a:?} {b:?}");
 }
+
+/// `design.json`'s `margins`: one object per break point and channel whose values are the
+/// margins in Hz / dB / s, the paper's infinite gain margins as `null`, and the summary names
+/// every channel.
+#[test]
+fn margins_json_and_summary() {
+    let (plant, d, _) = design();
+    let m = LoopMargins::new(&plant, &d).unwrap();
+    let v = dss_nn::sim::files::margins_json(&m).unwrap();
+    assert!(v["note"].as_str().unwrap().contains("null = infinite"));
+    let two_pi = 2.0 * std::f64::consts::PI;
+    for (key, list) in [("input_u", &m.input), ("output_y", &m.output)] {
+        let arr = v[key].as_array().unwrap();
+        assert_eq!(arr.len(), list.len());
+        for (e, mm) in arr.iter().zip(list) {
+            assert!(mm.gain_margin.is_infinite());
+            assert!(e["gain_margin_db"].is_null() && e["gain_margin_freq_hz"].is_null());
+            assert_eq!(e["phase_margin_deg"].as_f64().unwrap(), mm.phase_margin_deg);
+            let f = e["phase_margin_freq_hz"].as_f64().unwrap();
+            assert!((f * two_pi - mm.phase_margin_omega.unwrap()).abs() < 1e-12 * f * two_pi);
+            assert_eq!(e["delay_margin_s"].as_f64().unwrap(), mm.delay_margin);
+            assert_eq!(e["disk_margin_alpha"].as_f64().unwrap(), mm.disk.alpha);
+            let range = e["disk_gain_range"].as_array().unwrap();
+            assert_eq!(range[0].as_f64().unwrap(), mm.disk.gain_range[0]);
+            assert_eq!(range[1].as_f64().unwrap(), mm.disk.gain_range[1]);
+            assert_eq!(e["disk_phase_deg"].as_f64().unwrap(), mm.disk.phase_deg);
+        }
+    }
+    let s = dss_nn::sim::files::margins_summary(&m);
+    for line in [
+        "input u channel 1",
+        "input u channel 2",
+        "output y channel 1",
+        "output y channel 2",
+    ] {
+        assert!(s.contains(line), "{s}");
+    }
+    assert!(s.contains("GM inf"), "{s}");
+}
+
+/// The sampled loop of the rig (README, "Reproducing the paper"): `K_y` and `Gu` behind a
+/// 2 ms first-order valve lag, both ZOH-discretized at 1 ms, with one sample of I/O delay.
+/// It stays stable and keeps more than 100° of phase margin in every channel (the continuous
+/// design has 141-145°): delay, ZOH and lag cost about 7° at the 5 Hz crossover.
+#[test]
+fn sampled_loop_with_delay_and_valve_lag_keeps_its_margins() {
+    use dss_nn::lti::TimeBase;
+    use dss_nn::lti::discretize::Discretization;
+    use dss_nn::lti::margins::margins;
+    let (plant, d, _) = design();
+    let ts = 1e-3;
+    let lag = StateSpace::new(
+        DMatrix::identity(2, 2) * (-1.0 / 2e-3),
+        DMatrix::identity(2, 2) * (1.0 / 2e-3),
+        DMatrix::identity(2, 2),
+        DMatrix::zeros(2, 2),
+        TimeBase::Continuous,
+    )
+    .unwrap();
+    let gu = lag.series(&plant.gu().unwrap()).unwrap();
+    let gu = gu.c2d(ts, Discretization::Zoh).unwrap();
+    let ky = d.k_y().c2d(ts, Discretization::Zoh).unwrap();
+    let delay = StateSpace::new(
+        DMatrix::zeros(2, 2),
+        DMatrix::identity(2, 2),
+        DMatrix::identity(2, 2),
+        DMatrix::zeros(2, 2),
+        TimeBase::Discrete { ts },
+    )
+    .unwrap();
+    let l = delay.series(&gu).unwrap().series(&ky).unwrap();
+    let cont = LoopMargins::new(&plant, &d).unwrap();
+    for ch in 0..2 {
+        let mut e = DMatrix::identity(2, 2);
+        e[(ch, ch)] = 0.0;
+        let e = StateSpace::gain(e, l.time()).unwrap();
+        let li = l
+            .feedback(&e, FeedbackSign::Negative)
+            .unwrap()
+            .select_inputs(&[ch])
+            .unwrap()
+            .select_outputs(&[ch])
+            .unwrap();
+        let m = margins(&li).unwrap();
+        let c = &cont.input[ch];
+        println!(
+            "sampled input channel {}: PM {:.2} deg at {:.3} Hz (continuous {:.2}), delay margin {:.2} ms = {:.1} samples, disk alpha {:.3} phase {:.1} deg",
+            ch + 1,
+            m.phase_margin_deg,
+            m.phase_margin_omega.unwrap() / (2.0 * std::f64::consts::PI),
+            c.phase_margin_deg,
+            m.delay_margin * 1e3,
+            m.delay_margin_samples().unwrap(),
+            m.disk.alpha,
+            m.disk.phase_deg
+        );
+        assert!(m.phase_margin_deg > 100.0, "{m:?}");
+        assert!(m.phase_margin_deg < c.phase_margin_deg, "{m:?}");
+        assert!(m.delay_margin > 0.05, "{m:?}");
+    }
+}
