@@ -8,6 +8,7 @@
 //! stability margins of the feedback loop `K_y Gu` in [`LoopMargins`].
 
 mod closed_loop;
+mod discrete;
 mod dss;
 mod error;
 mod lqg;
@@ -15,7 +16,10 @@ mod margins;
 mod observer;
 
 pub use closed_loop::{ClosedLoop, FChoice, MatchingF};
+pub use discrete::DiscreteLqgDesign;
 pub use dss::{Augmented, DssPlant};
 pub use error::DesignError;
-pub use lqg::{DesignWeights, DiscreteController, LqgDesign};
+pub use lqg::{
+    DesignMethod, DesignWeights, DiscreteController, LqgDesign, MAX_DESIGN_DELAY_SAMPLES,
+};
 pub use margins::{BreakPoint, LoopMargins, LoopMarginsError, broken_loop, loop_transfer};

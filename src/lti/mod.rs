@@ -8,7 +8,7 @@
 //! - [`discretize`]: zero-order hold (augmented matrix exponential) and Tustin.
 //! - [`lyapunov`]: Sylvester and Lyapunov equations (Bartels-Stewart).
 //! - [`balred`]: Hankel singular values and square-root balanced truncation.
-//! - [`riccati`]: continuous algebraic Riccati equation, `lqr`, `lqe`.
+//! - [`riccati`]: continuous and discrete algebraic Riccati equations, `lqr`, `lqe`, `dlqr`, `dlqe`.
 //! - [`margins`]: gain, phase, delay and disk margins of a SISO loop (`margin`, `diskmargin`).
 //!
 //! Conventions: frequencies in rad/s; polynomial coefficients highest power first (as
@@ -26,6 +26,7 @@ pub mod margins;
 pub mod minreal;
 pub mod poly;
 pub mod riccati;
+pub mod sampled;
 pub mod statespace;
 
 pub use block::DiscreteBlock;
