@@ -72,7 +72,14 @@ pub fn cmd_design(
     )?;
     let margins = dss_nn::design::LoopMargins::new(&setup.plant, &setup.design)
         .context("stability margins of the design")?;
-    let json = design_json(&setup, &margins)?;
+    let discrete_margins = match &setup.discrete {
+        Some(dd) => Some(
+            dss_nn::design::LoopMargins::of_discrete(&setup.plant, dd)
+                .context("stability margins of the discrete design")?,
+        ),
+        None => None,
+    };
+    let json = design_json(&setup, &margins, discrete_margins.as_ref())?;
     let dir = out.unwrap_or_else(|| sc.output_dir().join("design"));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     files::write_file(&dir, "bode.csv", &bode)?;
@@ -147,7 +154,15 @@ pub fn cmd_design(
             ""
         }
     );
-    print!("{}", files::margins_summary(&margins));
+    match &discrete_margins {
+        None => print!("{}", files::margins_summary(&margins)),
+        Some(m) => {
+            println!("continuous reference design:");
+            print!("{}", files::margins_summary(&margins));
+            println!("discrete, delay-aware design (the loop that runs, up to Nyquist):");
+            print!("{}", files::margins_summary(m));
+        }
+    }
     Ok(())
 }
 
@@ -163,7 +178,11 @@ fn mat(m: &nalgebra::DMatrix<f64>) -> serde_json::Value {
     )
 }
 
-fn design_json(setup: &Setup, margins: &dss_nn::design::LoopMargins) -> Result<String> {
+fn design_json(
+    setup: &Setup,
+    margins: &dss_nn::design::LoopMargins,
+    discrete_margins: Option<&dss_nn::design::LoopMargins>,
+) -> Result<String> {
     let aug = setup.design.augmented();
     let cl = &setup.closed_loop;
     let mut poles = cl.poles().to_vec();
@@ -207,5 +226,8 @@ fn design_json(setup: &Setup, margins: &dss_nn::design::LoopMargins) -> Result<S
     }
     // `margins` writes infinities as null on purpose (and refuses NaN itself).
     v["margins"] = files::margins_json(margins)?;
+    if let Some(m) = discrete_margins {
+        v["discrete_design"]["margins"] = files::margins_json(m)?;
+    }
     Ok(serde_json::to_string_pretty(&v)? + "\n")
 }

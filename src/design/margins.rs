@@ -23,10 +23,11 @@
 
 use nalgebra::DMatrix;
 
-use super::{DssPlant, LqgDesign};
+use super::{DiscreteLqgDesign, DssPlant, LqgDesign};
+use crate::lti::discretize::Discretization;
 use crate::lti::margins::{MarginError, Margins, margins};
 use crate::lti::statespace::FeedbackSign;
-use crate::lti::{LtiError, StateSpace};
+use crate::lti::{LtiError, StateSpace, TimeBase};
 
 /// Where the loop is broken.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,12 +97,63 @@ impl LoopMargins {
     /// # Errors
     /// [`LoopMarginsError`] naming the break point and channel.
     pub fn new(plant: &DssPlant, design: &LqgDesign) -> Result<Self, LoopMarginsError> {
+        Self::from_loops(
+            &loop_transfer(plant, design, BreakPoint::Input)?,
+            &loop_transfer(plant, design, BreakPoint::Output)?,
+        )
+    }
+
+    /// Margins of the discrete, delay-aware design: the loop that runs, `K_y(z) P(z)` with
+    /// `P(z)` the ZOH of `Gu` behind the design's input delay, broken as in [`LoopMargins::new`]
+    /// (frequencies up to Nyquist).
+    ///
+    /// # Errors
+    /// [`LoopMarginsError`] naming the break point and channel.
+    pub fn of_discrete(
+        plant: &DssPlant,
+        design: &DiscreteLqgDesign,
+    ) -> Result<Self, LoopMarginsError> {
+        let loop_of = |point| {
+            let err = |source| LoopMarginsError::Loop { point, source };
+            let gu = plant.g0().parallel(plant.g2()).map_err(err)?;
+            let pd = gu.c2d(design.ts(), Discretization::Zoh).map_err(err)?;
+            let pd = match design.delay_samples() {
+                0 => pd,
+                n => delay_line(pd.n_inputs(), n, design.ts())
+                    .and_then(|dl| dl.series(&pd))
+                    .map_err(err)?,
+            };
+            let ctrl = design.controller();
+            let ky = StateSpace::new(
+                ctrl.a.clone(),
+                ctrl.b_y.clone(),
+                ctrl.c.clone(),
+                DMatrix::zeros(ctrl.c.nrows(), ctrl.b_y.ncols()),
+                TimeBase::Discrete { ts: ctrl.ts },
+            )
+            .map_err(err)?;
+            match point {
+                BreakPoint::Input => pd.series(&ky),
+                BreakPoint::Output => ky.series(&pd),
+            }
+            .map_err(err)
+        };
+        Self::from_loops(&loop_of(BreakPoint::Input)?, &loop_of(BreakPoint::Output)?)
+    }
+
+    /// Margins of every channel of the MIMO loops broken at the plant input and output.
+    ///
+    /// # Errors
+    /// [`LoopMarginsError`] naming the break point and channel.
+    pub fn from_loops(
+        l_input: &StateSpace,
+        l_output: &StateSpace,
+    ) -> Result<Self, LoopMarginsError> {
         let mut out = Self {
             input: Vec::new(),
             output: Vec::new(),
         };
-        for point in [BreakPoint::Input, BreakPoint::Output] {
-            let l = loop_transfer(plant, design, point)?;
+        for (point, l) in [(BreakPoint::Input, l_input), (BreakPoint::Output, l_output)] {
             for channel in 0..l.n_inputs() {
                 let li = break_channel(&l, point, channel)?;
                 let m = margins(&li).map_err(|source| LoopMarginsError::Margins {
@@ -167,6 +219,24 @@ pub fn broken_loop(
 ) -> Result<StateSpace, LoopMarginsError> {
     let l = loop_transfer(plant, design, point)?;
     break_channel(&l, point, channel)
+}
+
+/// `n` samples of delay on `m` channels: a discrete shift register.
+fn delay_line(m: usize, n: usize, ts: f64) -> Result<StateSpace, LtiError> {
+    let k = n * m;
+    let mut a = DMatrix::zeros(k, k);
+    for i in 1..n {
+        for j in 0..m {
+            a[(i * m + j, (i - 1) * m + j)] = 1.0;
+        }
+    }
+    let mut b = DMatrix::zeros(k, m);
+    let mut c = DMatrix::zeros(m, k);
+    for j in 0..m {
+        b[(j, j)] = 1.0;
+        c[(j, (n - 1) * m + j)] = 1.0;
+    }
+    StateSpace::new(a, b, c, DMatrix::zeros(m, m), TimeBase::Discrete { ts })
 }
 
 fn break_channel(

@@ -287,9 +287,8 @@ pub fn margins_summary(m: &LoopMargins) -> String {
         }
     };
     let at = |w: Option<f64>| w.map_or(String::new(), |w| format!(" at {:.3} Hz", w / TWO_PI));
-    let mut s = String::from(
-        "stability margins (loop broken at one channel, the others closed; continuous design):\n",
-    );
+    let mut s =
+        String::from("stability margins (loop broken at one channel, the others closed):\n");
     for (point, ch, mm) in m.iter() {
         let d = &mm.disk;
         s.push_str(&format!(
