@@ -404,6 +404,21 @@ pub fn sylvester(
 /// assert!((x[(0, 0)] - 1.0).abs() < 1e-15);
 /// ```
 pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiError> {
+    lyap_impl(a, q, true)
+}
+
+/// [`lyap`] without the separation and residual checks, for the defect corrections of the
+/// Riccati Newton steps: near-imaginary-axis closed loops make the operator nearly singular,
+/// the correction is then ill-conditioned but still useful, and the caller accepts it only
+/// if the Riccati residual decreases. Exactly singular pivots are still errors.
+pub(crate) fn lyap_correction(
+    a: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, LtiError> {
+    lyap_impl(a, q, false)
+}
+
+fn lyap_impl(a: &DMatrix<f64>, q: &DMatrix<f64>, checked: bool) -> Result<DMatrix<f64>, LtiError> {
     const WHAT: &str = "Lyapunov equation A X + X A^T + Q = 0";
     check_square("lyap: A", a)?;
     let n = a.nrows();
@@ -417,8 +432,10 @@ pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiError
     let (ab, d) = balanced(a);
     let di = recip(&d);
     let (u, t) = real_schur(&ab)?;
-    let eig = quasi_triangular_eigenvalues(&t);
-    check_separation(&eig, &eig, 2.0 * ab.norm(), WHAT)?;
+    if checked {
+        let eig = quasi_triangular_eigenvalues(&t);
+        check_separation(&eig, &eig, 2.0 * ab.norm(), WHAT)?;
+    }
     // Ã = U T Uᵀ, Y = Uᵀ X̃ U:  T Y + Y Tᵀ = -Uᵀ Q̃ U.
     let f = -(u.transpose() * scale_rows_cols(q, &di, &di) * &u);
     let y = solve_quasi_triangular_sylvester(&t, &t, &f, WHAT)?;
@@ -426,7 +443,9 @@ pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiError
     if is_symmetric(q) {
         symmetrize(&mut x);
     }
-    residual_check(WHAT, lyap_residual(a, q, &x))?;
+    if checked {
+        residual_check(WHAT, lyap_residual(a, q, &x))?;
+    }
     Ok(x)
 }
 
@@ -454,6 +473,19 @@ pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiError
 /// assert!((x[(0, 0)] - 4.0).abs() < 1e-14);
 /// ```
 pub fn dlyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiError> {
+    dlyap_impl(a, q, true)
+}
+
+/// [`dlyap`] without the separation and residual checks, for the defect corrections of the
+/// Newton-Hewer steps of the discrete Riccati solver (see [`lyap_correction`]).
+pub(crate) fn dlyap_correction(
+    a: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, LtiError> {
+    dlyap_impl(a, q, false)
+}
+
+fn dlyap_impl(a: &DMatrix<f64>, q: &DMatrix<f64>, checked: bool) -> Result<DMatrix<f64>, LtiError> {
     const WHAT: &str = "discrete Lyapunov equation A X A^T - X + Q = 0";
     check_square("dlyap: A", a)?;
     let n = a.nrows();
@@ -467,7 +499,11 @@ pub fn dlyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiErro
     let (ab, d) = balanced(a);
     let di = recip(&d);
     let (u, t) = real_schur(&ab)?;
-    let eig = quasi_triangular_eigenvalues(&t);
+    let eig = if checked {
+        quasi_triangular_eigenvalues(&t)
+    } else {
+        Vec::new()
+    };
     let tol = SEPARATION_TOL * (1.0 + ab.norm() * ab.norm());
     for li in &eig {
         for lj in &eig {
@@ -524,7 +560,9 @@ pub fn dlyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LtiErro
     if is_symmetric(q) {
         symmetrize(&mut x);
     }
-    residual_check(WHAT, dlyap_residual(a, q, &x))?;
+    if checked {
+        residual_check(WHAT, dlyap_residual(a, q, &x))?;
+    }
     Ok(x)
 }
 

@@ -4,11 +4,14 @@
 //! solvers, LQR and LQE (golden values, residual identities under proptest, errors); and
 //! balanced truncation (Gramians, Hankel singular values, the H∞ error bound).
 
+mod carex;
 mod lti_are_errors;
 mod lti_are_golden;
 mod lti_are_residuals;
 mod lti_balred;
+mod lti_care_regressions;
 mod lti_dare;
+mod lti_dlq_golden;
 mod lti_ss_errors;
 mod lti_ss_golden;
 mod lti_ss_identities;

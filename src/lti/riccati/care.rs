@@ -5,7 +5,7 @@ use nalgebra::DMatrix;
 
 use super::super::LtiError;
 use super::super::error::{check_finite, check_shape, check_square};
-use super::super::lyapunov::{eigenvalues, lyap};
+use super::super::lyapunov::{eigenvalues, lyap_correction};
 use super::common::{
     balanced, check_symmetric, format_mode, input_factor, pbh_failing_mode, symmetrized, unbalance,
 };
@@ -76,7 +76,7 @@ fn newton_refine(
         // Equivalent to A_kᵀ X⁺ + X⁺ A_k = -(Q + X G X), but E is computed relative to the
         // (small) residual, so rounding is not amplified by ‖G‖ ‖X‖².
         let ak = a - bt * (bt.transpose() * &*x);
-        let Ok(e) = lyap(&ak.transpose(), &resid) else {
+        let Ok(e) = lyap_correction(&ak.transpose(), &resid) else {
             break;
         };
         let xn = symmetrized(&(&*x + e));

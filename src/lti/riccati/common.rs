@@ -105,7 +105,6 @@ pub(super) fn format_mode(l: Complex<f64>) -> String {
     }
 }
 
-#[allow(dead_code)]
 /// Equilibrates a complex matrix by exact row and column scalings (powers of 2) so that
 /// every nonzero row and column has an infinity norm in `[1/2, 2)` or close to it. Row and
 /// column scalings do not change the rank, so the PBH decision on the result is invariant
@@ -169,7 +168,8 @@ pub(super) fn pbh_failing_mode(
                 mat[(i, n + j)] = Complex::new(b[(i, j)], 0.0);
             }
         }
-        let nrm = a.norm() + b.norm();
+        equilibrate(&mut mat);
+        let nrm = mat.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
         let smin = min_singular_value(mat).ok_or(LtiError::NoConvergence {
             what: "complex SVD of the PBH test",
             iterations: 10_000,

@@ -5,7 +5,7 @@ use nalgebra::{Complex, DMatrix};
 
 use super::super::LtiError;
 use super::super::error::{check_finite, check_shape, check_square};
-use super::super::lyapunov::{dlyap, eigenvalues};
+use super::super::lyapunov::{dlyap_correction, eigenvalues};
 use super::RESIDUAL_TOL;
 use super::common::{
     balanced, check_symmetric, format_mode, input_factor, pbh_failing_mode, symmetrized, unbalance,
@@ -81,7 +81,7 @@ pub fn dare_residual(
 }
 
 /// Newton-Hewer refinement (Hewer 1971) of an approximate DARE solution in defect-correction
-/// form: with `A_c = A - B K(X)`, solve `A_cᵀ E A_c - E + Res(X) = 0` ([`dlyap`]) and take
+/// form: with `A_c = A - B K(X)`, solve `A_cᵀ E A_c - E + Res(X) = 0` ([`dlyap`](super::super::lyapunov::dlyap)) and take
 /// `X⁺ = X + E` while the relative residual decreases. Returns the final relative residual
 /// (`NaN` if `I + B̃ᵀ X B̃` is singular).
 fn newton_hewer(
@@ -97,7 +97,7 @@ fn newton_hewer(
         if res.is_nan() || res <= 4.0 * f64::EPSILON {
             break;
         }
-        let Ok(e) = dlyap(&acl.transpose(), &resid) else {
+        let Ok(e) = dlyap_correction(&acl.transpose(), &resid) else {
             break;
         };
         let xn = symmetrized(&(&*x + e));

@@ -36,8 +36,10 @@
 //!
 //! 1. Checks: shapes, finite entries, `Q` symmetric, `R` symmetric positive definite
 //!    (Cholesky), `(A, B)` stabilizable (PBH test: `rank [A - λI, B] = n` for every
-//!    eigenvalue with `Re λ ≥ 0`, by complex SVD) and no unobservable mode of `(Q, A)` on the
-//!    imaginary axis (such a mode is also an imaginary-axis eigenvalue of the Hamiltonian).
+//!    eigenvalue with `Re λ ≥ 0`, by complex SVD of the row- and column-equilibrated matrix,
+//!    so the decision does not depend on the scaling of states and inputs) and no
+//!    unobservable mode of `(Q, A)` on the imaginary axis (such a mode is also an
+//!    imaginary-axis eigenvalue of the Hamiltonian).
 //!    The solve runs in balanced coordinates `x = D x̃` (`D` from Parlett-Reinsch balancing of
 //!    `A`, powers of 2, so exact): `Ã = D⁻¹ A D`, `B̃ = D⁻¹ B`, `Q̃ = D Q D`,
 //!    `X = D⁻¹ X̃ D⁻¹`. This keeps controller-canonical realizations (entries ~1e12) solvable.
@@ -50,8 +52,10 @@
 //! 4. Newton-Kleinman refinement (Kleinman 1968): with `A_k = A - G X`, the Newton step
 //!    `A_kᵀ X⁺ + X⁺ A_k = -(Q + X G X)` is solved in defect-correction form
 //!    `A_kᵀ E + E A_k = -(Aᵀ X + X A - X G X + Q)`, `X⁺ = X + E`, by
-//!    [`lyap`](super::lyapunov::lyap) (Bartels-Stewart); `X⁺` is accepted while the residual
-//!    decreases (at most 10 steps).
+//!    Bartels-Stewart ([`lyap`](super::lyapunov::lyap) without its separation and residual
+//!    checks: with Hamiltonian eigenvalues near the axis the correction equation is nearly
+//!    singular but still useful); `X⁺` is accepted while the residual decreases (at most 10
+//!    steps).
 //!    After mapping back, the same refinement runs once more in the original coordinates.
 //! 5. Final checks: relative residual
 //!    `‖Aᵀ X + X A - X G X + Q‖_F / (‖Q‖_F + 2 ‖A‖_F ‖X‖_F + ‖X G X‖_F)` at most
@@ -87,7 +91,10 @@
 //! 5. Final checks: relative residual ([`dare_residual`]) at most [`RESIDUAL_TOL`] and
 //!    `A - B K` Schur stable.
 //!
-//! Observed (tests): relative residuals `1e-16…1e-14` for well-conditioned random systems,
+//! Observed (tests, [`care`]): CAREX 1-19 solved to scipy's accuracy except CAREX 11, refused
+//! (its Hamiltonian has eigenvalues `±i`); ([`dare`]): every real DAREX case with `R > 0`
+//! solved to scipy's accuracy, random systems up to n = 50 to relative residuals `≤ n · 1e-14`.
+//! Continuous: relative residuals `1e-16…1e-14` for well-conditioned random systems,
 //! up to `~4e-12` for random `n ≤ 50` systems with `‖X‖ ~ 1e8`, and agreement with scipy's
 //! `solve_continuous_are` to `≤ 6e-11` relative on the committed golden cases.
 
