@@ -12,6 +12,7 @@ mod lti_balred;
 mod lti_care_regressions;
 mod lti_dare;
 mod lti_dlq_golden;
+mod lti_sampled;
 mod lti_ss_errors;
 mod lti_ss_golden;
 mod lti_ss_identities;
