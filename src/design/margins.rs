@@ -155,7 +155,7 @@ impl LoopMargins {
         };
         for (point, l) in [(BreakPoint::Input, l_input), (BreakPoint::Output, l_output)] {
             for channel in 0..l.n_inputs() {
-                let li = break_channel(&l, point, channel)?;
+                let li = break_channel(l, point, channel)?;
                 let m = margins(&li).map_err(|source| LoopMarginsError::Margins {
                     point,
                     channel,
