@@ -19,7 +19,7 @@
 use nalgebra::DMatrix;
 
 use super::LtiError;
-use super::error::{check_finite, check_square};
+use super::error::{check_finite, check_shape, check_square};
 
 /// The sampled cost weights `(Q_d, N, R_d)` of [`sampled_cost`].
 pub type SampledCost = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>);
@@ -39,9 +39,10 @@ pub fn sampled_cost(
 ) -> Result<SampledCost, LtiError> {
     check_square("A", a)?;
     let (n, m) = (a.nrows(), b.ncols());
-    check_shape("B", b, n, m)?;
-    check_shape("Q", q, n, n)?;
-    check_shape("R", r, m, m)?;
+    for (what, x, rows, cols) in [("B", b, n, m), ("Q", q, n, n), ("R", r, m, m)] {
+        check_shape(what, x, rows, cols)?;
+        check_finite(what, x)?;
+    }
     let mut f = DMatrix::zeros(n + m, n + m);
     f.view_mut((0, 0), (n, n)).copy_from(a);
     f.view_mut((0, n), (n, m)).copy_from(b);
@@ -69,8 +70,10 @@ pub fn sampled_noise(
 ) -> Result<DMatrix<f64>, LtiError> {
     check_square("A", a)?;
     let (n, m) = (a.nrows(), g.ncols());
-    check_shape("G", g, n, m)?;
-    check_shape("Qn", qn, m, m)?;
+    for (what, x, rows, cols) in [("G", g, n, m), ("Qn", qn, m, m)] {
+        check_shape(what, x, rows, cols)?;
+        check_finite(what, x)?;
+    }
     // ∫ e^(A t) S e^(Aᵀ t) dt is the integral of the form above with F = Aᵀ
     gramian_integral(&a.transpose(), &(g * qn * g.transpose()), ts)
 }
@@ -93,20 +96,4 @@ fn gramian_integral(f: &DMatrix<f64>, s: &DMatrix<f64>, ts: f64) -> Result<DMatr
     let e22 = e.view((k, k), (k, k));
     let w = e22.transpose() * e12;
     Ok((&w + w.transpose()) * 0.5)
-}
-
-fn check_shape(
-    what: &'static str,
-    m: &DMatrix<f64>,
-    rows: usize,
-    cols: usize,
-) -> Result<(), LtiError> {
-    if m.nrows() != rows || m.ncols() != cols {
-        return Err(LtiError::Dimension {
-            what,
-            expected: format!("{rows} x {cols}"),
-            got: format!("{} x {}", m.nrows(), m.ncols()),
-        });
-    }
-    check_finite(what, m)
 }
