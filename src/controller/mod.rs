@@ -8,16 +8,21 @@
 //!   ([`crate::realtime`]) step the same object, so both share one implementation.
 //! - [`StepStatus`], [`Fault`]: what a step reports on bad data or divergence.
 //! - [`ControllerKind`], [`StateEstimate`]: the names scenarios use.
+//! - [`ControllerParts`], [`CompensatorParts`]: the design parts as data, from which
+//!   [`ControllerParts::build`] makes the controller without a design step (what an exported
+//!   controller holds).
 //!
 //! Sign conventions are those of [`crate::nn`]: `u_f` is *added* to the linear control and
 //! enters the closed loop (12) as `-u_f`. `y = z1 - z2` (numerical minus physical output, m).
 //! Time in seconds.
 
 mod kind;
+mod parts;
 mod source;
 mod status;
 
 pub use kind::{ControllerKind, StateEstimate};
+pub use parts::{CompensatorParts, ControllerParts};
 pub use source::StateSource;
 pub use status::{ControllerError, Fault, StepStatus};
 

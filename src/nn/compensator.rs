@@ -444,6 +444,34 @@ impl NnCompensator {
         &self.w
     }
 
+    /// Sets the weights `W` (`N x nu`), e.g. the initial weights of an exported controller;
+    /// [`reset`](Self::reset) still returns to `W = 0`.
+    ///
+    /// # Errors
+    /// [`NnError::Dimension`] for a wrong shape, [`NnError::NonFinite`] for NaN/inf entries,
+    /// [`NnError::Config`] on `weight_bound` when `||W||_F` exceeds the bound.
+    pub fn set_weights(&mut self, w: &DMatrix<f64>) -> Result<(), NnError> {
+        if w.shape() != self.w.shape() {
+            let expected = format!("{}x{}", self.w.nrows(), self.w.ncols());
+            return Err(dim_err("W", expected, w));
+        }
+        check_finite("W", w)?;
+        let norm = w.norm();
+        if norm > self.weight_bound {
+            return Err(crate::config::ConfigError::new(
+                "weight_bound",
+                format!(
+                    "initial ||W||_F = {norm} exceeds the bound {}",
+                    self.weight_bound
+                ),
+            )
+            .into());
+        }
+        self.w.copy_from(w);
+        self.weight_norm = norm;
+        Ok(())
+    }
+
     /// Basis vector `Phi` of the last accepted or attempted sample (zeros before the first).
     pub fn phi(&self) -> &DVector<f64> {
         &self.phi

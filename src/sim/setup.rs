@@ -12,14 +12,14 @@ use std::path::Path;
 use nalgebra::DMatrix;
 
 use crate::config::ConfigError;
-use crate::controller::{ControllerKind, DssController, StateEstimate, StateSource};
+use crate::controller::{
+    CompensatorParts, ControllerKind, ControllerParts, DssController, StateEstimate,
+};
 use crate::design::DiscreteController;
 use crate::design::{ClosedLoop, DesignError, DssPlant, LqgDesign, MatchingF};
 use crate::lti::poly::TransferFunction;
 use crate::lti::{DiscreteBlock, LtiError, StateSpace, TimeBase};
-use crate::nn::{
-    Compensator, CompositeCompensator, LawConfig, NnCompensator, NnError, SigmoidBasis,
-};
+use crate::nn::{CompositeCompensator, LawConfig, NnError, SigmoidBasis};
 use crate::scenario::{PlantKind, Scenario, TfEntry};
 use crate::signal::{Excitation, build_signal};
 use crate::truth::{PhysicalSubstructure, TruthPlant, build_truth};
@@ -188,23 +188,40 @@ impl Setup {
     /// The controller `kind`: the discretized controller (39), and for the NN kinds the
     /// compensator with the scenario's basis, law, `F` and weight bound (the composite law
     /// with the strut-velocity model of the QM when it has velocity channels); for law (32)
-    /// the state source chosen by `nn.state_estimate`.
+    /// the state source chosen by `nn.state_estimate`. It is
+    /// [`controller_parts`](Self::controller_parts) built.
     ///
     /// # Errors
     /// [`SetupError::Controller`] when the compensator cannot be built (invalid basis or law
     /// parameters, sizes of `F`) or the parts do not fit.
     pub fn controller(&self, kind: ControllerKind) -> Result<DssController, SetupError> {
+        Ok(self.controller_parts(kind)?.build()?)
+    }
+
+    /// The design parts of the controller `kind` as data (what [`Setup::controller`] builds
+    /// and what an export writes). For the composite law the regressor filter `G_yu` is
+    /// designed here (minimal realization, balanced truncation, ZOH, Schur form) and the
+    /// strut-velocity model discretized.
+    ///
+    /// # Errors
+    /// As [`Setup::controller`].
+    pub fn controller_parts(&self, kind: ControllerKind) -> Result<ControllerParts, SetupError> {
         use crate::controller::ControllerError;
         let sc = &self.scenario;
         let cl = &self.closed_loop;
         let nd = cl.b_d.ncols();
         let nn_error = |e: NnError| SetupError::Controller(ControllerError::Nn(e));
+        let parts = |compensator, source| ControllerParts {
+            kind,
+            linear: self.controller.clone(),
+            compensator,
+            weight_bound: sc.nn.weight_bound,
+            source,
+        };
         let law = match kind {
-            ControllerKind::Lqr => None,
-            ControllerKind::LqrNnEmod => Some(LawConfig::EMod(sc.nn.emod.clone())),
-            ControllerKind::LqrNnParamError => {
-                Some(LawConfig::ParamError(sc.nn.param_error.clone()))
-            }
+            ControllerKind::Lqr => return Ok(parts(None, None)),
+            ControllerKind::LqrNnEmod => LawConfig::EMod(sc.nn.emod.clone()),
+            ControllerKind::LqrNnParamError => LawConfig::ParamError(sc.nn.param_error.clone()),
             ControllerKind::LqrNnComposite => {
                 // Velocity channels predict the strut velocity with the emulated QM model.
                 let velocity = match sc.plant {
@@ -226,41 +243,35 @@ impl Setup {
                     velocity.as_ref(),
                 )
                 .map_err(nn_error)?;
-                let nn = Compensator::Composite(Box::new(comp));
-                return Ok(DssController::new(kind, &self.controller, Some(nn), None)?);
+                let (ad, bd, c) = comp.regressor_filter();
+                let nn = CompensatorParts::Composite {
+                    law: sc.nn.composite.clone(),
+                    filter: (ad.clone(), bd.clone(), c.clone()),
+                    velocity: comp.velocity_model().cloned(),
+                    w0: DMatrix::zeros(comp.n_basis(), comp.n_outputs()),
+                };
+                return Ok(parts(Some(nn), None));
             }
         };
-        let nn = match &law {
-            None => None,
-            Some(law) => {
-                let basis =
-                    SigmoidBasis::new(&sc.nn.basis, nd).map_err(|e| nn_error(NnError::from(e)))?;
-                Some(Compensator::Paper(Box::new(
-                    NnCompensator::new(
-                        &basis,
-                        law,
-                        self.f.f.clone(),
-                        &cl.a,
-                        &cl.b_u,
-                        sc.sample_time,
-                        sc.nn.weight_bound,
-                    )
-                    .map_err(nn_error)?,
-                )))
-            }
-        };
-        let source = match &nn {
-            Some(nn) if nn.needs_state() => Some(match sc.nn.state_estimate {
-                StateEstimate::Observer => {
-                    StateSource::new(StateEstimate::Observer, &self.observer)
-                }
-                StateEstimate::TrueState => {
-                    StateSource::new(StateEstimate::TrueState, &self.design_model)
-                }
+        // validated here for the error message and N
+        let basis = SigmoidBasis::new(&sc.nn.basis, nd).map_err(|e| nn_error(NnError::from(e)))?;
+        let nu = self.f.f.nrows();
+        let source = match &law {
+            LawConfig::ParamError(_) => Some(match sc.nn.state_estimate {
+                StateEstimate::Observer => (StateEstimate::Observer, self.observer.clone()),
+                StateEstimate::TrueState => (StateEstimate::TrueState, self.design_model.clone()),
             }),
-            _ => None,
+            LawConfig::EMod(_) => None,
         };
-        Ok(DssController::new(kind, &self.controller, nn, source)?)
+        let nn = CompensatorParts::Paper {
+            basis: sc.nn.basis.clone(),
+            law,
+            f: self.f.f.clone(),
+            a_cl: cl.a.clone(),
+            b_u_cl: cl.b_u.clone(),
+            w0: DMatrix::zeros(basis.n_basis(), nu),
+        };
+        Ok(parts(Some(nn), source))
     }
 
     /// The truth model of the scenario: `paper-linear` / `rigid-body` for the QM rig,

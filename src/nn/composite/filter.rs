@@ -103,6 +103,56 @@ impl Channel {
         })
     }
 
+    /// From discrete matrices already in quasi-triangular form (an exported filter).
+    ///
+    /// # Errors
+    /// [`NnError::Dimension`] for inconsistent sizes or a nonzero entry below the first
+    /// subdiagonal of `A_d` (the product in [`advance`](Self::advance) skips those),
+    /// [`NnError::NonFinite`] for NaN/inf entries.
+    pub(super) fn from_matrices(
+        ad: &DMatrix<f64>,
+        bd: &DMatrix<f64>,
+        c: &DMatrix<f64>,
+    ) -> Result<Self, NnError> {
+        let nx = ad.nrows();
+        if nx == 0 || ad.ncols() != nx {
+            return Err(dim_err(
+                "regressor filter A",
+                "square nx x nx, nx >= 1".into(),
+                ad,
+            ));
+        }
+        if (0..nx).any(|j| (j + 2..nx).any(|i| ad[(i, j)] != 0.0)) {
+            return Err(dim_err(
+                "regressor filter A",
+                "upper quasi-triangular (zero below the first subdiagonal)".into(),
+                ad,
+            ));
+        }
+        if bd.nrows() != nx || bd.ncols() == 0 {
+            return Err(dim_err(
+                "regressor filter B",
+                format!("{nx} x nu, nu >= 1"),
+                bd,
+            ));
+        }
+        if c.ncols() != nx || c.nrows() == 0 {
+            return Err(dim_err(
+                "regressor filter C",
+                format!("ny x {nx}, ny >= 1"),
+                c,
+            ));
+        }
+        check_finite("regressor filter A", ad)?;
+        check_finite("regressor filter B", bd)?;
+        check_finite("regressor filter C", c)?;
+        Ok(Self {
+            ad: ad.clone(),
+            bd: bd.clone(),
+            c: c.clone(),
+        })
+    }
+
     /// `out = A_d z` column by column, using the quasi-triangular structure.
     #[inline(always)]
     pub(super) fn advance(&self, z: &DMatrix<f64>, out: &mut DMatrix<f64>) {

@@ -402,6 +402,85 @@ impl CompositeCompensator {
         })
     }
 
+    /// As [`with_velocity_model`](Self::with_velocity_model) from an already built regressor
+    /// filter and strut-velocity model (e.g. read back from an exported controller): no
+    /// minimal realization, balanced truncation, ZOH or Schur form is computed, so the
+    /// compensator steps bit-identically to the one whose [`regressor_filter`](Self::regressor_filter)
+    /// and [`velocity_model`](Self::velocity_model) were exported.
+    ///
+    /// * `filter`: `(A_d, B_d, C)` of the discrete `G_yu` (`nx x nx` upper quasi-triangular,
+    ///   `nx x nu`, `ny x nx`), as [`regressor_filter`](Self::regressor_filter) returns them;
+    /// * `velocity`: the discrete strut-velocity model (`nd` inputs and outputs; its state is
+    ///   ignored and starts at zero), required when `law.velocity_taps > 0`.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new) for the law, `ts` and the bound; [`NnError::Dimension`] for
+    /// inconsistent filter or model sizes (or `A_d` not zero below its first subdiagonal,
+    /// which the per-sample product relies on), [`NnError::NonFinite`] for NaN/inf entries, a
+    /// [`NnError::Config`] on `law.velocity_taps` when the model is missing.
+    pub fn from_filter(
+        law: &CompositeLaw,
+        nd: usize,
+        filter: (&DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>),
+        velocity: Option<&DiscreteBlock>,
+        ts: f64,
+        weight_bound: f64,
+    ) -> Result<Self, NnError> {
+        law.validate().map_err(|e| e.within("law"))?;
+        check_ts_and_bound(ts, weight_bound)?;
+        let basis = SigmoidBasis::new(&law.basis_config(), nd)?;
+        let channel = Channel::from_matrices(filter.0, filter.1, filter.2)?;
+        let velocity = match (law.velocity_taps, velocity) {
+            (0, _) => None,
+            (_, None) => {
+                return Err(crate::config::ConfigError::new(
+                    "law.velocity_taps",
+                    "velocity channels need a strut-velocity model",
+                )
+                .into());
+            }
+            (_, Some(block)) => {
+                if block.n_inputs() != nd || block.n_outputs() != nd {
+                    return Err(dim_err(
+                        "velocity model D",
+                        format!("{nd} x {nd}"),
+                        block.d(),
+                    ));
+                }
+                for (what, m) in [
+                    ("velocity model A", block.a()),
+                    ("velocity model B", block.b()),
+                    ("velocity model C", block.c()),
+                    ("velocity model D", block.d()),
+                ] {
+                    check_finite(what, m)?;
+                }
+                let mut block = block.clone();
+                block.reset();
+                Some(block)
+            }
+        };
+        let config = Config::new(law, basis, channel, velocity, ts, weight_bound);
+        Ok(Self {
+            state: State::new(&config),
+            scratch: Scratch::new(&config),
+            config,
+        })
+    }
+
+    /// The discrete regressor filter `G_yu` as `(A_d, B_d, C)` in the real Schur coordinates
+    /// the step uses (module docs, "Filtered regressor").
+    pub fn regressor_filter(&self) -> (&DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>) {
+        let ch = &self.config.channel;
+        (&ch.ad, &ch.bd, &ch.c)
+    }
+
+    /// The discrete strut-velocity model of the velocity channels with zero state (`None`
+    /// without velocity channels).
+    pub fn velocity_model(&self) -> Option<&DiscreteBlock> {
+        self.config.velocity.as_ref()
+    }
+
     /// `false`: the composite law does not use the closed-loop state.
     pub fn needs_state(&self) -> bool {
         false
