@@ -20,17 +20,22 @@
 //! | fixed-rate loop for a rig | [`realtime`] | - |
 //! | scenario files | [`scenario`] | Table II defaults |
 //! | the factory of a run, the simulated rig, the sample loop with observers, metrics | [`sim`] | Sec. IV-B |
+//! | exported controllers: the running controller as JSON + CSV, read back without a design step | [`export`] | eqs. (12), (16)-(39) |
 //! | robustness sweeps (Monte Carlo over uncertain rigs) | [`sweep`] | - |
 //! | figures and reports | [`plot`] | Sec. IV, Figs. 6-11 |
 //!
 //! Units are SI throughout (m, N, kg, s); frequencies are in rad/s inside the numerics and
 //! in Hz only at the user-facing edges (scenario files, CSV outputs), where the name says so.
+//!
+//! The public types use [`nalgebra`] matrices; the crate re-exports it so that a user's
+//! `nalgebra` is the same version.
 
 #![deny(missing_docs)]
 
 pub mod config;
 pub mod controller;
 pub mod design;
+pub mod export;
 pub mod io;
 pub mod lti;
 pub mod model;
@@ -42,3 +47,5 @@ pub mod signal;
 pub mod sim;
 pub mod sweep;
 pub mod truth;
+
+pub use nalgebra;

@@ -53,6 +53,10 @@ enum Command {
         /// Do not write the Bode plots (bode-K.png, bode-K.svg).
         #[arg(long)]
         no_plots: bool,
+        /// Also export the scenario's controllers as they run (JSON + one CSV per matrix,
+        /// one folder per controller id) into this directory, for `from_export` and the C API.
+        #[arg(long, value_name = "DIR")]
+        export: Option<PathBuf>,
     },
     /// Robustness sweep: every controller on every sample of the scenario's `[sweep]`
     /// section (in parallel); writes sweep.csv, sweep-summary.csv and the ISE CDF plot.
@@ -106,7 +110,8 @@ fn main() -> ExitCode {
             freq_hz,
             quiet,
             no_plots,
-        } => cli::design::cmd_design(&scenario, out, freq_hz, quiet, !no_plots),
+            export,
+        } => cli::design::cmd_design(&scenario, out, freq_hz, quiet, !no_plots, export),
         Command::Sweep {
             scenario,
             out,

@@ -19,13 +19,15 @@ fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 }
 
 /// Designs the controller and writes `bode.csv`, `design.json`, the Bode plots (if
-/// `plots`) and, unless `quiet`, a summary on stdout.
+/// `plots`), the exported controllers (if `export`, see `dss_nn::export`) and, unless
+/// `quiet`, a summary on stdout.
 pub fn cmd_design(
     path: &Path,
     out: Option<PathBuf>,
     freq_hz: Option<Vec<f64>>,
     quiet: bool,
     plots: bool,
+    export: Option<PathBuf>,
 ) -> Result<()> {
     let freqs = match freq_hz {
         Some(f) => {
@@ -75,6 +77,11 @@ pub fn cmd_design(
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     files::write_file(&dir, "bode.csv", &bode)?;
     files::write_file(&dir, "design.json", &json)?;
+    if let Some(export) = &export {
+        // the controllers that run (src/export: JSON + CSVs, read back by from_export)
+        dss_nn::export::write_export(&setup, &sc.controllers, export)
+            .with_context(|| format!("exporting the controllers to {}", export.display()))?;
+    }
     if plots {
         let (lo, hi) = freqs
             .iter()

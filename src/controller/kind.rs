@@ -40,3 +40,18 @@ pub enum StateEstimate {
     /// the design model's state, available only with the `paper-linear` truth).
     TrueState,
 }
+
+impl ControllerKind {
+    /// Every kind, in the order of the scenario defaults.
+    pub const ALL: [ControllerKind; 4] = [
+        ControllerKind::Lqr,
+        ControllerKind::LqrNnEmod,
+        ControllerKind::LqrNnParamError,
+        ControllerKind::LqrNnComposite,
+    ];
+
+    /// The kind whose [`id`](Self::id) is `id` (`None` for an unknown id).
+    pub fn from_id(id: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.id() == id)
+    }
+}

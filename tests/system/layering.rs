@@ -8,7 +8,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 /// Bottom-up; a module may use any module listed before it.
-const LAYERS: [&str; 14] = [
+const LAYERS: [&str; 15] = [
     "config",
     "io",
     "lti",
@@ -21,6 +21,7 @@ const LAYERS: [&str; 14] = [
     "realtime",
     "scenario",
     "sim",
+    "export",
     "sweep",
     "plot",
 ];

@@ -1,0 +1,270 @@
+//! An exported controller: the discrete controller that runs, its NN compensator and state
+//! source, written as JSON plus one CSV per matrix, and read back bit-exactly without any
+//! design step ([`write_export`], [`from_export`]).
+//!
+//! A real-time target (a C loop through the `dss-nn-ffi` library, or MATLAB / Python
+//! without dss-nn) needs exactly what [`Setup::controller`](crate::sim::setup::Setup::controller)
+//! builds: the ZOH-discretized controller (39) (`x̂[k+1] = A x̂[k] + B_d d[k] + B_y y[k]`,
+//! `u_lin[k] = C x̂[k]`, `C = -K`), for the NN kinds the compensator (16) with law (18), (32)
+//! or the composite law, and for law (32) the state source (the ZOH-discretized observer of
+//! (12) or the design model (36)). These are the [`ControllerParts`]; the export writes them
+//! and [`from_export`] rebuilds them with [`ControllerParts::build`], which solves no
+//! Riccati equation, runs no balanced truncation and discretizes nothing, so the rebuilt
+//! controller steps bit-identically to `Setup::controller(kind)`.
+//!
+//! # Layout
+//! ```text
+//! DIR/export.json                 manifest
+//! DIR/<controller id>/controller.json
+//! DIR/<controller id>/<matrix>.csv    one per matrix named in controller.json
+//! ```
+//! One folder per controller id of the scenario's `controllers` (`lqr`, `lqr-nn-emod`,
+//! `lqr-nn-param-error`, `lqr-nn-composite`).
+//!
+//! # `export.json`
+//! - `format`: `"dss-nn-export"`; `version`: `1` (readers refuse other values);
+//! - `dss_nn_version`: the crate version that wrote it; `scenario`: the scenario's `name`;
+//! - `sample_time_s`: the sample period `ts` (s);
+//! - `controllers`: the controller ids, one folder each.
+//!
+//! # `controller.json`
+//! - `format`: `"dss-nn-controller"`; `version`: `1`; `controller`: the id (= folder name);
+//! - `sample_time_s`: `ts` (s); `n_excitations` (`nd`, channels of `d`, m), `n_outputs`
+//!   (`ny`, channels of the DSS error `y = z1 - z2`, m), `n_inputs` (`nu`, channels of the
+//!   control `u`), `n_states` (states of (39));
+//! - `linear`: the matrices `A`, `B_d`, `B_y`, `C` of (39) above (discrete, `C = -K`);
+//! - `weight_bound`: the largest accepted `‖W‖_F` (`null`: no bound);
+//! - `compensator`: `null` for `lqr`, else an object with `kind`:
+//!   - `"paper"` (laws (18), (32)): `basis` (the `[nn.basis]` keys: `a`, `b`, `c`,
+//!     `input_scale`, `taps`, `tap_spacing`, `bias`; `S(v) = a/(1+e^{-b v}) - c`), `law`
+//!     (`law = "e-mod"` with `gamma`, `sigma`; or `"param-error"` with `gamma`, `sigma`, `k`
+//!     (s), `l` (1/s), `integrator`), `F` (`nu x ny`), `A_cl` and `B_u_cl` (`A`, `B_u` of the
+//!     continuous closed loop (12), law (32) only, else `null`), `W0` (initial weights,
+//!     `N x nu`);
+//!   - `"composite"`: `law` (the `[nn.composite]` keys), `filter` (`A`, `B`, `C` of the
+//!     discrete regressor filter `G_yu` in real Schur coordinates: `z[k+1] = A z[k] + B v[k]`,
+//!     output `C z[k]`), `velocity_model` (`A`, `B`, `C`, `D` of the discrete strut-velocity
+//!     model, or `null` without velocity channels), `W0` (`N x nu`);
+//! - `state_source`: `null` except for law (32): `estimate` (`"observer"`: inputs
+//!   `[d; -u_f; y]`, state `x̃` of (12); `"true-state"`: the design model (36), inputs
+//!   `[u; d]`), and its discrete `A`, `B`, `C`, `D`.
+//!
+//! A matrix is `{"file": "A.csv", "rows": r, "cols": c}`: the CSV in the same folder has `r`
+//! lines of `c` comma-separated numbers, no header (an empty file when `r` or `c` is 0).
+//! Every number, in the JSON and the CSVs, is the shortest decimal that parses back to the
+//! same `f64` ([`crate::io::float`]), so any correctly rounding reader (Rust, `numpy.loadtxt`,
+//! MATLAB `readmatrix`/`jsondecode`) gets the exact bits.
+
+mod read;
+mod write;
+
+pub use read::{from_export, read_parts};
+pub use write::{export_files, write_export};
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::controller::ControllerError;
+use crate::nn::{BasisConfig, CompositeLaw, LawConfig};
+
+/// The `format` of `export.json`.
+pub const MANIFEST_FORMAT: &str = "dss-nn-export";
+/// The `format` of `controller.json`.
+pub const CONTROLLER_FORMAT: &str = "dss-nn-controller";
+/// The format version written and accepted.
+pub const FORMAT_VERSION: u32 = 1;
+/// The manifest's file name.
+pub const MANIFEST_FILE: &str = "export.json";
+/// A controller folder's JSON file name.
+pub const CONTROLLER_FILE: &str = "controller.json";
+
+/// Why an export could not be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The failure.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A JSON file is malformed or does not follow the schema.
+    #[error("{}: {source}", path.display())]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// The parse error (line and column).
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A file's content is invalid (wrong format or version, a bad number, a shape that does
+    /// not match, an unknown controller id).
+    #[error("{}: {problem}", path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, with the line and column for a CSV.
+        problem: String,
+    },
+    /// The parts were read but do not make a controller.
+    #[error("{}: {source}", path.display())]
+    Controller {
+        /// The controller's JSON file.
+        path: PathBuf,
+        /// The failure.
+        #[source]
+        source: ControllerError,
+    },
+    /// The scenario's design could not produce the controller to export.
+    #[error("controller `{id}`: {message}")]
+    Design {
+        /// The controller id.
+        id: &'static str,
+        /// The design failure.
+        message: String,
+    },
+}
+
+/// `export.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// [`MANIFEST_FORMAT`].
+    pub format: String,
+    /// [`FORMAT_VERSION`].
+    pub version: u32,
+    /// Version of dss-nn that wrote the export.
+    pub dss_nn_version: String,
+    /// The scenario's name.
+    pub scenario: String,
+    /// Sample period, s.
+    pub sample_time_s: f64,
+    /// Controller ids, one folder each.
+    pub controllers: Vec<String>,
+}
+
+/// A matrix stored in a CSV file of the controller's folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatrixFile {
+    /// File name, relative to the controller's folder.
+    pub file: String,
+    /// Number of rows.
+    pub rows: usize,
+    /// Number of columns.
+    pub cols: usize,
+}
+
+/// The controller (39): `x̂[k+1] = A x̂ + B_d d + B_y y`, `u_lin = C x̂`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct LinearFile {
+    /// `A` (`n_states` square).
+    pub A: MatrixFile,
+    /// `B_d` (`n_states x nd`).
+    pub B_d: MatrixFile,
+    /// `B_y` (`n_states x ny`).
+    pub B_y: MatrixFile,
+    /// `C = -K` (`nu x n_states`).
+    pub C: MatrixFile,
+}
+
+/// A discrete block `x[k+1] = A x + B v`, `w = C x + D v`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct BlockFile {
+    /// `A`.
+    pub A: MatrixFile,
+    /// `B`.
+    pub B: MatrixFile,
+    /// `C`.
+    pub C: MatrixFile,
+    /// `D` (absent for the regressor filter, which has none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub D: Option<MatrixFile>,
+}
+
+/// The compensator of an NN controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub enum CompensatorFile {
+    /// Law (18) or (32).
+    Paper {
+        /// The basis (16).
+        basis: BasisConfig,
+        /// The law and its gains.
+        law: LawConfig,
+        /// `F` (`nu x ny`).
+        F: MatrixFile,
+        /// `A` of (12), law (32) only.
+        A_cl: Option<MatrixFile>,
+        /// `B_u` of (12), law (32) only.
+        B_u_cl: Option<MatrixFile>,
+        /// Initial weights (`N x nu`).
+        W0: MatrixFile,
+    },
+    /// The composite law.
+    Composite {
+        /// Basis and gains.
+        law: CompositeLaw,
+        /// The discrete regressor filter `G_yu` (no `D`).
+        filter: BlockFile,
+        /// The discrete strut-velocity model.
+        velocity_model: Option<BlockFile>,
+        /// Initial weights (`N x nu`).
+        W0: MatrixFile,
+    },
+}
+
+/// The state source of law (32).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct SourceFile {
+    /// `observer` or `true-state`.
+    pub estimate: crate::controller::StateEstimate,
+    /// `A` (discrete).
+    pub A: MatrixFile,
+    /// `B` (discrete).
+    pub B: MatrixFile,
+    /// `C`.
+    pub C: MatrixFile,
+    /// `D`.
+    pub D: MatrixFile,
+}
+
+/// `controller.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerFile {
+    /// [`CONTROLLER_FORMAT`].
+    pub format: String,
+    /// [`FORMAT_VERSION`].
+    pub version: u32,
+    /// The controller id.
+    pub controller: String,
+    /// Sample period, s.
+    pub sample_time_s: f64,
+    /// `nd`.
+    pub n_excitations: usize,
+    /// `ny`.
+    pub n_outputs: usize,
+    /// `nu`.
+    pub n_inputs: usize,
+    /// States of (39).
+    pub n_states: usize,
+    /// The controller (39).
+    pub linear: LinearFile,
+    /// Largest accepted `‖W‖_F` (`None`: no bound).
+    pub weight_bound: Option<f64>,
+    /// The compensator (`None` for `lqr`).
+    pub compensator: Option<CompensatorFile>,
+    /// The state source (law (32) only).
+    pub state_source: Option<SourceFile>,
+}

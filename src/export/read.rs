@@ -1,0 +1,320 @@
+//! Reading an export back: `controller.json` and its CSVs to [`ControllerParts`], then a
+//! [`DssController`] with no design step (module docs of [`crate::export`]).
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::DMatrix;
+
+use super::{
+    BlockFile, CONTROLLER_FILE, CONTROLLER_FORMAT, CompensatorFile, ControllerFile, ExportError,
+    FORMAT_VERSION, MatrixFile,
+};
+use crate::controller::{CompensatorParts, ControllerKind, ControllerParts, DssController};
+use crate::design::DiscreteController;
+use crate::lti::DiscreteBlock;
+
+fn invalid(path: &Path, problem: impl Into<String>) -> ExportError {
+    ExportError::Invalid {
+        path: path.to_path_buf(),
+        problem: problem.into(),
+    }
+}
+
+/// Reads the CSV of `m` in `folder`, checks its shape against `m` and `expected`
+/// (`(rows, cols)`, `None` for a free dimension) and that every entry is a finite number.
+fn read_matrix(
+    folder: &Path,
+    what: &str,
+    m: &MatrixFile,
+    expected: (Option<usize>, Option<usize>),
+) -> Result<DMatrix<f64>, ExportError> {
+    let json = folder.join(super::CONTROLLER_FILE);
+    if m.file.contains(['/', '\\']) || m.file.starts_with('.') {
+        return Err(invalid(
+            &json,
+            format!(
+                "{what}: file `{}` must be a plain file name in the controller folder",
+                m.file
+            ),
+        ));
+    }
+    for (dim, want, got) in [("rows", expected.0, m.rows), ("cols", expected.1, m.cols)] {
+        if let Some(want) = want
+            && want != got
+        {
+            return Err(invalid(
+                &json,
+                format!("{what}: {dim} = {got}, expected {want}"),
+            ));
+        }
+    }
+    let path = folder.join(&m.file);
+    let text = std::fs::read_to_string(&path).map_err(|source| ExportError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    let mut out = DMatrix::zeros(m.rows, m.cols);
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let expect_rows = if m.cols == 0 { 0 } else { m.rows };
+    for i in 0..expect_rows {
+        let line = lines
+            .next()
+            .ok_or_else(|| invalid(&path, format!("{i} rows, expected {} ({what})", m.rows)))?;
+        let mut fields = line.split(',');
+        for j in 0..m.cols {
+            let field = fields.next().ok_or_else(|| {
+                invalid(
+                    &path,
+                    format!("line {}: {j} columns, expected {}", i + 1, m.cols),
+                )
+            })?;
+            let v: f64 = field.trim().parse().map_err(|_| {
+                invalid(
+                    &path,
+                    format!(
+                        "line {}, column {}: not a number: `{}`",
+                        i + 1,
+                        j + 1,
+                        field.trim()
+                    ),
+                )
+            })?;
+            if !v.is_finite() {
+                return Err(invalid(
+                    &path,
+                    format!(
+                        "line {}, column {}: not finite: `{}`",
+                        i + 1,
+                        j + 1,
+                        field.trim()
+                    ),
+                ));
+            }
+            out[(i, j)] = v;
+        }
+        if fields.next().is_some() {
+            return Err(invalid(
+                &path,
+                format!("line {}: more than {} columns", i + 1, m.cols),
+            ));
+        }
+    }
+    if lines.next().is_some() {
+        return Err(invalid(
+            &path,
+            format!("more than {} rows ({what})", expect_rows),
+        ));
+    }
+    Ok(out)
+}
+
+fn read_block(
+    folder: &Path,
+    what: &str,
+    b: &BlockFile,
+    inputs: Option<usize>,
+    outputs: Option<usize>,
+) -> Result<DiscreteBlock, ExportError> {
+    let n = b.A.rows;
+    let a = read_matrix(folder, &format!("{what}.A"), &b.A, (Some(n), Some(n)))?;
+    let bm = read_matrix(folder, &format!("{what}.B"), &b.B, (Some(n), inputs))?;
+    let c = read_matrix(folder, &format!("{what}.C"), &b.C, (outputs, Some(n)))?;
+    let d = match &b.D {
+        Some(d) => read_matrix(
+            folder,
+            &format!("{what}.D"),
+            d,
+            (Some(c.nrows()), Some(bm.ncols())),
+        )?,
+        None => DMatrix::zeros(c.nrows(), bm.ncols()),
+    };
+    Ok(DiscreteBlock::from_matrices(a, bm, c, d))
+}
+
+/// Reads the parts of the controller `id` from the export directory `dir`
+/// (`dir/<id>/controller.json` and its CSVs), checking the format, version, id and every
+/// shape. Computes nothing.
+///
+/// # Errors
+/// [`ExportError::Invalid`] for an unknown id, a wrong format or version, a shape or number
+/// that does not fit (file, line and column named), [`ExportError::Io`] /
+/// [`ExportError::Json`] for a missing or malformed file.
+pub fn read_parts(dir: &Path, id: &str) -> Result<ControllerParts, ExportError> {
+    let folder: PathBuf = dir.join(id);
+    let json_path = folder.join(CONTROLLER_FILE);
+    let kind = ControllerKind::from_id(id).ok_or_else(|| {
+        let ids: Vec<_> = ControllerKind::ALL.iter().map(|k| k.id()).collect();
+        invalid(
+            dir,
+            format!(
+                "unknown controller id `{id}`, expected one of {}",
+                ids.join(", ")
+            ),
+        )
+    })?;
+    let text = std::fs::read_to_string(&json_path).map_err(|source| ExportError::Io {
+        path: json_path.clone(),
+        source,
+    })?;
+    let file: ControllerFile = serde_json::from_str(&text).map_err(|source| ExportError::Json {
+        path: json_path.clone(),
+        source,
+    })?;
+    if file.format != CONTROLLER_FORMAT || file.version != FORMAT_VERSION {
+        return Err(invalid(
+            &json_path,
+            format!(
+                "format `{}` version {}, expected `{CONTROLLER_FORMAT}` version {FORMAT_VERSION}",
+                file.format, file.version
+            ),
+        ));
+    }
+    if file.controller != id {
+        return Err(invalid(
+            &json_path,
+            format!("controller `{}` in the folder of `{id}`", file.controller),
+        ));
+    }
+    let ts = file.sample_time_s;
+    if !(ts.is_finite() && ts > 0.0) {
+        return Err(invalid(
+            &json_path,
+            format!("sample_time_s: must be > 0, got {ts}"),
+        ));
+    }
+    let (nd, ny, nu, nc) = (
+        file.n_excitations,
+        file.n_outputs,
+        file.n_inputs,
+        file.n_states,
+    );
+    if nd == 0 || ny == 0 || nu == 0 {
+        return Err(invalid(
+            &json_path,
+            "n_excitations, n_outputs, n_inputs must be >= 1",
+        ));
+    }
+    let rd = |what: &str, m: &MatrixFile, r, c| read_matrix(&folder, what, m, (r, c));
+    let l = &file.linear;
+    let linear = DiscreteController {
+        a: rd("linear.A", &l.A, Some(nc), Some(nc))?,
+        b_d: rd("linear.B_d", &l.B_d, Some(nc), Some(nd))?,
+        b_y: rd("linear.B_y", &l.B_y, Some(nc), Some(ny))?,
+        c: rd("linear.C", &l.C, Some(nu), Some(nc))?,
+        ts,
+    };
+    let weight_bound = match file.weight_bound {
+        None => f64::INFINITY,
+        Some(b) if b > 0.0 => b,
+        Some(b) => {
+            return Err(invalid(
+                &json_path,
+                format!("weight_bound: must be > 0, got {b}"),
+            ));
+        }
+    };
+    let compensator = match &file.compensator {
+        None => None,
+        Some(CompensatorFile::Paper {
+            basis,
+            law,
+            F,
+            A_cl,
+            B_u_cl,
+            W0,
+        }) => {
+            let f = rd("compensator.F", F, Some(nu), Some(ny))?;
+            let (a_cl, b_u_cl) = match (A_cl, B_u_cl) {
+                (Some(a), Some(b)) => {
+                    let a = rd("compensator.A_cl", a, Some(a.rows), Some(a.rows))?;
+                    let b = rd("compensator.B_u_cl", b, Some(a.nrows()), Some(nu))?;
+                    (a, b)
+                }
+                (None, None) => (DMatrix::zeros(0, 0), DMatrix::zeros(0, nu)),
+                _ => {
+                    return Err(invalid(
+                        &json_path,
+                        "compensator: A_cl and B_u_cl go together",
+                    ));
+                }
+            };
+            Some(CompensatorParts::Paper {
+                basis: basis.clone(),
+                law: law.clone(),
+                f,
+                a_cl,
+                b_u_cl,
+                w0: rd("compensator.W0", W0, None, Some(nu))?,
+            })
+        }
+        Some(CompensatorFile::Composite {
+            law,
+            filter,
+            velocity_model,
+            W0,
+        }) => {
+            let nx = filter.A.rows;
+            if filter.D.is_some() {
+                return Err(invalid(&json_path, "compensator.filter: has no D"));
+            }
+            let filter = (
+                rd("compensator.filter.A", &filter.A, Some(nx), Some(nx))?,
+                rd("compensator.filter.B", &filter.B, Some(nx), Some(nu))?,
+                rd("compensator.filter.C", &filter.C, Some(ny), Some(nx))?,
+            );
+            let velocity = match velocity_model {
+                Some(b) => Some(read_block(
+                    &folder,
+                    "compensator.velocity_model",
+                    b,
+                    Some(nd),
+                    Some(nd),
+                )?),
+                None => None,
+            };
+            Some(CompensatorParts::Composite {
+                law: law.clone(),
+                filter,
+                velocity,
+                w0: rd("compensator.W0", W0, None, Some(nu))?,
+            })
+        }
+    };
+    let source = match &file.state_source {
+        None => None,
+        Some(s) => {
+            let block = BlockFile {
+                A: s.A.clone(),
+                B: s.B.clone(),
+                C: s.C.clone(),
+                D: Some(s.D.clone()),
+            };
+            Some((
+                s.estimate,
+                read_block(&folder, "state_source", &block, None, None)?,
+            ))
+        }
+    };
+    Ok(ControllerParts {
+        kind,
+        linear,
+        compensator,
+        weight_bound,
+        source,
+    })
+}
+
+/// The controller `id` of the export in `dir`, rebuilt from its parts with
+/// [`ControllerParts::build`]: no design step, and bit-identical steps to the controller
+/// that was exported.
+///
+/// # Errors
+/// As [`read_parts`]; [`ExportError::Controller`] when the parts do not make a controller
+/// (e.g. a state source whose inputs do not fit, parameters out of range).
+pub fn from_export(dir: &Path, id: &str) -> Result<DssController, ExportError> {
+    let parts = read_parts(dir, id)?;
+    parts.build().map_err(|source| ExportError::Controller {
+        path: dir.join(id).join(CONTROLLER_FILE),
+        source,
+    })
+}

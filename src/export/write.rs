@@ -1,0 +1,221 @@
+//! Writing an export: the [`ControllerParts`] of each controller of a setup as
+//! `controller.json` plus one CSV per matrix (module docs of [`crate::export`]).
+
+use std::path::Path;
+
+use nalgebra::DMatrix;
+
+use super::{
+    BlockFile, CONTROLLER_FILE, CONTROLLER_FORMAT, CompensatorFile, ControllerFile, ExportError,
+    FORMAT_VERSION, LinearFile, MANIFEST_FILE, MANIFEST_FORMAT, Manifest, MatrixFile, SourceFile,
+};
+use crate::controller::{CompensatorParts, ControllerKind, ControllerParts};
+use crate::io::atomic::write_atomic;
+use crate::io::float::format_f64;
+use crate::lti::DiscreteBlock;
+use crate::sim::setup::Setup;
+
+/// The files of one controller folder being assembled: `(name, content)`.
+struct Folder {
+    files: Vec<(String, String)>,
+}
+
+impl Folder {
+    /// Adds `name.csv` with the rows of `m`; refuses a non-finite entry.
+    fn matrix(
+        &mut self,
+        id: &'static str,
+        name: &str,
+        m: &DMatrix<f64>,
+    ) -> Result<MatrixFile, ExportError> {
+        let mut text = String::with_capacity(m.len() * 24);
+        for i in 0..m.nrows() {
+            for j in 0..m.ncols() {
+                let v = m[(i, j)];
+                if !v.is_finite() {
+                    return Err(ExportError::Design {
+                        id,
+                        message: format!("{name}[{i}][{j}] is not finite ({v})"),
+                    });
+                }
+                if j > 0 {
+                    text.push(',');
+                }
+                format_f64(v, &mut text);
+            }
+            text.push('\n');
+        }
+        let file = format!("{name}.csv");
+        self.files.push((file.clone(), text));
+        Ok(MatrixFile {
+            file,
+            rows: m.nrows(),
+            cols: m.ncols(),
+        })
+    }
+
+    fn block(
+        &mut self,
+        id: &'static str,
+        prefix: &str,
+        b: &DiscreteBlock,
+        with_d: bool,
+    ) -> Result<BlockFile, ExportError> {
+        Ok(BlockFile {
+            A: self.matrix(id, &format!("{prefix}_A"), b.a())?,
+            B: self.matrix(id, &format!("{prefix}_B"), b.b())?,
+            C: self.matrix(id, &format!("{prefix}_C"), b.c())?,
+            D: if with_d {
+                Some(self.matrix(id, &format!("{prefix}_D"), b.d())?)
+            } else {
+                None
+            },
+        })
+    }
+}
+
+fn json<T: serde::Serialize>(v: &T) -> String {
+    // the schema types hold only strings, integers, finite floats and options
+    serde_json::to_string_pretty(v).expect("export schema serializes") + "\n"
+}
+
+/// The files of the folder of one controller, `(file name, content)`, `controller.json` first.
+///
+/// # Errors
+/// [`ExportError::Design`] when a matrix entry is not finite.
+pub fn export_files(parts: &ControllerParts) -> Result<Vec<(String, String)>, ExportError> {
+    let id = parts.kind.id();
+    let mut f = Folder { files: Vec::new() };
+    let lin = &parts.linear;
+    let linear = LinearFile {
+        A: f.matrix(id, "A", &lin.a)?,
+        B_d: f.matrix(id, "B_d", &lin.b_d)?,
+        B_y: f.matrix(id, "B_y", &lin.b_y)?,
+        C: f.matrix(id, "C", &lin.c)?,
+    };
+    let compensator = match &parts.compensator {
+        None => None,
+        Some(CompensatorParts::Paper {
+            basis,
+            law,
+            f: fm,
+            a_cl,
+            b_u_cl,
+            w0,
+        }) => {
+            let law32 = matches!(law, crate::nn::LawConfig::ParamError(_));
+            Some(CompensatorFile::Paper {
+                basis: basis.clone(),
+                law: law.clone(),
+                F: f.matrix(id, "F", fm)?,
+                A_cl: if law32 {
+                    Some(f.matrix(id, "A_cl", a_cl)?)
+                } else {
+                    None
+                },
+                B_u_cl: if law32 {
+                    Some(f.matrix(id, "B_u_cl", b_u_cl)?)
+                } else {
+                    None
+                },
+                W0: f.matrix(id, "W0", w0)?,
+            })
+        }
+        Some(CompensatorParts::Composite {
+            law,
+            filter,
+            velocity,
+            w0,
+        }) => Some(CompensatorFile::Composite {
+            law: law.clone(),
+            filter: BlockFile {
+                A: f.matrix(id, "filter_A", &filter.0)?,
+                B: f.matrix(id, "filter_B", &filter.1)?,
+                C: f.matrix(id, "filter_C", &filter.2)?,
+                D: None,
+            },
+            velocity_model: match velocity {
+                Some(v) => Some(f.block(id, "velocity", v, true)?),
+                None => None,
+            },
+            W0: f.matrix(id, "W0", w0)?,
+        }),
+    };
+    let state_source = match &parts.source {
+        None => None,
+        Some((estimate, block)) => {
+            let b = f.block(id, "source", block, true)?;
+            Some(SourceFile {
+                estimate: *estimate,
+                A: b.A,
+                B: b.B,
+                C: b.C,
+                D: b.D.expect("with D"),
+            })
+        }
+    };
+    let file = ControllerFile {
+        format: CONTROLLER_FORMAT.into(),
+        version: FORMAT_VERSION,
+        controller: id.into(),
+        sample_time_s: lin.ts,
+        n_excitations: lin.b_d.ncols(),
+        n_outputs: lin.b_y.ncols(),
+        n_inputs: lin.c.nrows(),
+        n_states: lin.a.nrows(),
+        linear,
+        weight_bound: parts.weight_bound.is_finite().then_some(parts.weight_bound),
+        compensator,
+        state_source,
+    };
+    let mut files = vec![(CONTROLLER_FILE.to_string(), json(&file))];
+    files.append(&mut f.files);
+    Ok(files)
+}
+
+/// Writes the export of `kinds` of `setup` into `dir` (created if missing): `export.json`
+/// and one folder per controller id. Every file is assembled first, then written atomically
+/// ([`write_atomic`]); a controller that cannot be exported writes nothing.
+///
+/// # Errors
+/// [`ExportError::Design`] when a controller cannot be built from the setup or has a
+/// non-finite matrix entry, [`ExportError::Io`] naming the file that could not be written.
+pub fn write_export(
+    setup: &Setup,
+    kinds: &[ControllerKind],
+    dir: &Path,
+) -> Result<(), ExportError> {
+    let mut folders = Vec::with_capacity(kinds.len());
+    for &kind in kinds {
+        let parts = setup
+            .controller_parts(kind)
+            .map_err(|e| ExportError::Design {
+                id: kind.id(),
+                message: e.to_string(),
+            })?;
+        folders.push((kind.id(), export_files(&parts)?));
+    }
+    let manifest = Manifest {
+        format: MANIFEST_FORMAT.into(),
+        version: FORMAT_VERSION,
+        dss_nn_version: env!("CARGO_PKG_VERSION").into(),
+        scenario: setup.scenario.name.clone(),
+        sample_time_s: setup.scenario.sample_time,
+        controllers: kinds.iter().map(|k| k.id().to_string()).collect(),
+    };
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| ExportError::Io { path, source }
+    };
+    for (id, files) in &folders {
+        let sub = dir.join(id);
+        std::fs::create_dir_all(&sub).map_err(io(&sub))?;
+        for (name, text) in files {
+            let path = sub.join(name);
+            write_atomic(&path, text.as_bytes()).map_err(io(&path))?;
+        }
+    }
+    let path = dir.join(MANIFEST_FILE);
+    write_atomic(&path, json(&manifest).as_bytes()).map_err(io(&path))?;
+    Ok(())
+}
