@@ -3,5 +3,6 @@
 
 mod cli;
 mod cli_interrupt;
+mod export_cli;
 mod plots_cli;
 mod sweep_cli;
