@@ -1,0 +1,231 @@
+//! The C API from C: `ffi/examples/replay.c` and `ffi/tests/c/misuse.c`, compiled with the
+//! system C compiler (`$CC`, else `cc`, the linker the Rust toolchain already needs) against
+//! `libdss_nn_ffi.a` and `ffi/include/dss_nn.h`.
+//!
+//! - The replay of the `d, y` sequence a `run` recorded (`timeseries-<id>.csv`, written by
+//!   the code `dss-nn run` uses) gives, for every DSS controller id and through both
+//!   `dss_nn_controller_new` (scenario) and `dss_nn_controller_from_export`, a `u` and `u_f`
+//!   bit-identical to the Rust controller stepped on the same parsed inputs, and to the `u`
+//!   the run recorded.
+//! - Every misuse (NULL pointers, wrong lengths, missing or malformed scenario or export,
+//!   non-finite inputs, diverging weights) returns its code and message (`misuse.c`).
+#![cfg(target_os = "linux")]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use dss_nn::controller::ControllerKind;
+use dss_nn::export::write_export;
+use dss_nn::scenario::Scenario;
+use dss_nn::sim::executor::Quiet;
+use dss_nn::sim::files::timeseries_csv;
+use dss_nn::sim::run::run_controller;
+use dss_nn::sim::setup::Setup;
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("dss-nn-ffi-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `libdss_nn_ffi.a` of this build (next to the test binary in `deps/`, or one level up).
+fn static_lib() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let deps = exe.parent().unwrap();
+    for dir in [deps, deps.parent().unwrap()] {
+        let p = dir.join("libdss_nn_ffi.a");
+        if p.exists() {
+            return p;
+        }
+    }
+    panic!("libdss_nn_ffi.a not found next to {}", exe.display());
+}
+
+/// Compiles `source` into `out` with the system C compiler, warnings as errors.
+fn compile(source: &Path, out: &Path) {
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let o = Command::new(&cc)
+        .args(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror"])
+        .arg(format!("-I{}", repo("ffi/include").display()))
+        .arg(source)
+        .arg(static_lib())
+        // rustc --print native-static-libs on Linux
+        .args([
+            "-lgcc_s",
+            "-lutil",
+            "-lrt",
+            "-lpthread",
+            "-lm",
+            "-ldl",
+            "-lc",
+        ])
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap_or_else(|e| panic!("running {cc}: {e}"));
+    assert!(
+        o.status.success(),
+        "{cc} {}: {}",
+        source.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// The columns `names` of a CSV with a header, parsed as f64 (exact: shortest round-trip
+/// or 17 significant digits).
+fn columns(text: &str, names: &[&str]) -> Vec<Vec<f64>> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let idx: Vec<usize> = names
+        .iter()
+        .map(|n| {
+            header
+                .iter()
+                .position(|h| h == n)
+                .unwrap_or_else(|| panic!("no column {n}"))
+        })
+        .collect();
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            idx.iter().map(|&i| f[i].parse().unwrap()).collect()
+        })
+        .collect()
+}
+
+#[test]
+fn c_replay_is_bit_identical_to_the_rust_controller_for_every_dss_controller() {
+    let dir = tmp("replay");
+    let scenario = repo("configs/paper.toml");
+    let sc = Scenario::load(&scenario).unwrap();
+    let setup = Setup::new(&sc).unwrap();
+    let export = dir.join("export");
+    write_export(&setup, &ControllerKind::ALL, &export).unwrap();
+    let replay = dir.join("replay");
+    compile(&repo("ffi/examples/replay.c"), &replay);
+
+    let mut truth = setup.truth().unwrap();
+    let signal = setup.signal(scenario.parent().unwrap()).unwrap();
+    for kind in ControllerKind::ALL {
+        let id = kind.id();
+        // the recorded run, as `dss-nn run` writes it
+        let r = run_controller(&setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap();
+        let input = dir.join(format!("timeseries-{id}.csv"));
+        std::fs::write(&input, timeseries_csv(&r, sc.sample_time).unwrap()).unwrap();
+        let recorded = columns(
+            &std::fs::read_to_string(&input).unwrap(),
+            &["d1", "d2", "y1", "y2", "u1", "u2"],
+        );
+        assert!(recorded.len() >= 20_000, "{id}: {} samples", recorded.len());
+
+        // the Rust controller on the same parsed inputs
+        let mut ctrl = setup.controller(kind).unwrap();
+        let mut expected = Vec::with_capacity(recorded.len());
+        let (mut u, mut uf) = ([0.0; 2], [0.0; 2]);
+        for row in &recorded {
+            let st = ctrl.step(&row[0..2], &row[2..4], &mut u, &mut uf);
+            assert!(st.is_ok(), "{id}: {st}");
+            expected.push([u[0], u[1], uf[0], uf[1]]);
+        }
+        let max_uf = expected
+            .iter()
+            .map(|e| e[2].abs().max(e[3].abs()))
+            .fold(0.0, f64::max);
+        assert_eq!(
+            max_uf > 0.0,
+            kind != ControllerKind::Lqr,
+            "{id}: max |u_f| = {max_uf}"
+        );
+
+        for (mode, source) in [("--scenario", &scenario), ("--export", &export)] {
+            let out = dir.join(format!("u-{id}{mode}.csv"));
+            let o = Command::new(&replay)
+                .args([mode, source.to_str().unwrap(), id])
+                .arg(&input)
+                .arg(&out)
+                .output()
+                .unwrap();
+            assert!(
+                o.status.success(),
+                "{id} {mode}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            let got = columns(
+                &std::fs::read_to_string(&out).unwrap(),
+                &["u1", "u2", "uf1", "uf2", "status"],
+            );
+            assert_eq!(got.len(), expected.len(), "{id} {mode}: samples");
+            for (k, (g, e)) in got.iter().zip(&expected).enumerate() {
+                assert_eq!(g[4], 0.0, "{id} {mode}: status at sample {k}");
+                for i in 0..4 {
+                    assert_eq!(
+                        g[i].to_bits(),
+                        e[i].to_bits(),
+                        "{id} {mode}: column {i}, sample {k}"
+                    );
+                }
+                // and the u the run recorded (the replay sees exactly the run's inputs)
+                for i in 0..2 {
+                    assert_eq!(
+                        g[i].to_bits(),
+                        recorded[k][4 + i].to_bits(),
+                        "{id} {mode}: recorded u{} at sample {k}",
+                        i + 1
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn c_misuse_returns_codes_and_messages() {
+    let dir = tmp("misuse");
+    let scenario = repo("configs/paper.toml");
+    let mut sc = Scenario::load(&scenario).unwrap();
+    let setup = Setup::new(&sc).unwrap();
+    let export = dir.join("export");
+    write_export(
+        &setup,
+        &[ControllerKind::Lqr, ControllerKind::LqrNnEmod],
+        &export,
+    )
+    .unwrap();
+    // an export whose `lqr` controller.json is cut in the middle
+    let bad_export = dir.join("bad-export");
+    write_export(&setup, &[ControllerKind::Lqr], &bad_export).unwrap();
+    let json = bad_export.join("lqr/controller.json");
+    let text = std::fs::read_to_string(&json).unwrap();
+    std::fs::write(&json, &text[..text.len() / 2]).unwrap();
+    // a weight bound the first update exceeds
+    sc.nn.weight_bound = 1e-9;
+    let tiny = dir.join("tiny-bound");
+    write_export(
+        &Setup::new(&sc).unwrap(),
+        &[ControllerKind::LqrNnEmod],
+        &tiny,
+    )
+    .unwrap();
+    let bad_scenario = dir.join("bad.toml");
+    std::fs::write(&bad_scenario, "controllers = [\n").unwrap();
+
+    let misuse = dir.join("misuse");
+    compile(&repo("ffi/tests/c/misuse.c"), &misuse);
+    let o = Command::new(&misuse)
+        .args([&scenario, &export, &bad_scenario, &bad_export, &tiny])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && !stdout.contains("FAIL"),
+        "misuse.c: {stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(stdout.contains("0 failure(s)"), "{stdout}");
+    assert!(stdout.matches("ok  ").count() >= 30, "{stdout}");
+}
