@@ -23,8 +23,8 @@ use dss_nn::scenario::Scenario;
 use dss_nn::sim::setup::Setup;
 
 /// Return codes of [`dss_nn_controller_step`] and [`dss_nn_controller_reset`]: 0 success,
-/// > 0 the controller's own status (the state is kept consistent), < 0 an argument error
-/// (nothing was done, the outputs are untouched).
+/// positive: the controller's own status (the state is kept consistent), negative: an
+/// argument error (nothing was done, the outputs are untouched).
 #[repr(C)]
 #[allow(non_camel_case_types)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

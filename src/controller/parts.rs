@@ -21,6 +21,8 @@ use crate::nn::{
 };
 
 /// The compensator of an NN controller kind, as data.
+// built once when a controller is made or loaded, never per sample: the size is immaterial
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum CompensatorParts {
     /// Law (18) or (32) ([`NnCompensator`]).

@@ -7,8 +7,8 @@
 //! builds: the ZOH-discretized controller (39) (`x̂[k+1] = A x̂[k] + B_d d[k] + B_y y[k]`,
 //! `u_lin[k] = C x̂[k]`, `C = -K`), for the NN kinds the compensator (16) with law (18), (32)
 //! or the composite law, and for law (32) the state source (the ZOH-discretized observer of
-//! (12) or the design model (36)). These are the [`ControllerParts`]; the export writes them
-//! and [`from_export`] rebuilds them with [`ControllerParts::build`], which solves no
+//! (12) or the design model (36)). These are the [`ControllerParts`](crate::controller::ControllerParts); the export writes them
+//! and [`from_export`] rebuilds them with [`ControllerParts::build`](crate::controller::ControllerParts::build), which solves no
 //! Riccati equation, runs no balanced truncation and discretizes nothing, so the rebuilt
 //! controller steps bit-identically to `Setup::controller(kind)`.
 //!
@@ -190,6 +190,8 @@ pub struct BlockFile {
 }
 
 /// The compensator of an NN controller.
+// built once when a controller is made or loaded, never per sample: the size is immaterial
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 #[allow(non_snake_case)]
