@@ -34,8 +34,8 @@
 #include <stddef.h>
 
 // Return codes of [`dss_nn_controller_step`] and [`dss_nn_controller_reset`]: 0 success,
-// > 0 the controller's own status (the state is kept consistent), < 0 an argument error
-// (nothing was done, the outputs are untouched).
+// positive: the controller's own status (the state is kept consistent), negative: an
+// argument error (nothing was done, the outputs are untouched).
 typedef enum {
   // `u[k]` computed, the controller advanced to `k + 1`.
   DSS_NN_OK = 0,
