@@ -72,7 +72,9 @@ pub fn cmd_design(
             },
         ],
     )?;
-    let json = design_json(&setup)?;
+    let margins = dss_nn::design::LoopMargins::new(&setup.plant, &setup.design)
+        .context("stability margins of the design")?;
+    let json = design_json(&setup, &margins)?;
     let dir = out.unwrap_or_else(|| sc.output_dir().join("design"));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     files::write_file(&dir, "bode.csv", &bode)?;
@@ -130,9 +132,19 @@ pub fn cmd_design(
         aug.block_sizes[2],
         cl.n_states()
     );
-    println!(
-        "closed-loop poles: slowest real part {slow:.4} rad/s, fastest {fast:.4} rad/s (Assumption 1 holds)"
-    );
+    match &setup.discrete {
+        None => println!(
+            "closed-loop poles: slowest real part {slow:.4} rad/s, fastest {fast:.4} rad/s (Assumption 1 holds)"
+        ),
+        Some(dd) => {
+            let largest = poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
+            println!(
+                "discrete, delay-aware design at {} s with {} samples of input delay: closed loop (12) discrete, largest pole modulus {largest:.6} (Assumption 1 holds); K_y, K_d, bode.csv and the poles below are those of the continuous reference design",
+                dd.ts(),
+                dd.delay_samples()
+            );
+        }
+    }
     println!(
         "matching condition P B_u = C^T F^T: relative residual {:.3e}{}",
         setup.f.residual,
@@ -142,6 +154,7 @@ pub fn cmd_design(
             ""
         }
     );
+    print!("{}", files::margins_summary(&margins));
     Ok(())
 }
 
@@ -157,7 +170,7 @@ fn mat(m: &nalgebra::DMatrix<f64>) -> serde_json::Value {
     )
 }
 
-fn design_json(setup: &Setup) -> Result<String> {
+fn design_json(setup: &Setup, margins: &dss_nn::design::LoopMargins) -> Result<String> {
     let aug = setup.design.augmented();
     let cl = &setup.closed_loop;
     let mut poles = cl.poles().to_vec();
@@ -182,9 +195,24 @@ fn design_json(setup: &Setup) -> Result<String> {
             "F": mat(&setup.f.f),
         },
     });
-    let s = serde_json::to_string_pretty(&v)?;
-    if s.contains("null") {
+    let mut v = v;
+    if let Some(dd) = &setup.discrete {
+        // the design that runs; the keys above stay those of the continuous reference
+        // design, except `closed_loop_poles`, which are the z-plane poles of the loop that runs
+        v["discrete_design"] = serde_json::json!({
+            "note": "[design] method = \"discrete\": the controller that runs; closed_loop_poles above are its z-plane poles",
+            "sample_time_s": dd.ts(),
+            "delay_samples": dd.delay_samples(),
+            "lqr_poles_z": cplx(dd.lqr_poles()),
+            "kalman_poles_z": cplx(dd.kalman_poles()),
+            "K": mat(dd.k()),
+            "L_predictor": mat(dd.l()),
+        });
+    }
+    if serde_json::to_string(&v)?.contains("null") {
         bail!("design.json would contain a non-finite value (serialized as null)");
     }
-    Ok(s + "\n")
+    // `margins` writes infinities as null on purpose (and refuses NaN itself).
+    v["margins"] = files::margins_json(margins)?;
+    Ok(serde_json::to_string_pretty(&v)? + "\n")
 }

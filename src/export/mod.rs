@@ -39,7 +39,8 @@
 //!     `input_scale`, `taps`, `tap_spacing`, `bias`; `S(v) = a/(1+e^{-b v}) - c`), `law`
 //!     (`law = "e-mod"` with `gamma`, `sigma`; or `"param-error"` with `gamma`, `sigma`, `k`
 //!     (s), `l` (1/s), `integrator`), `F` (`nu x ny`), `A_cl` and `B_u_cl` (`A`, `B_u` of the
-//!     continuous closed loop (12), law (32) only, else `null`), `W0` (initial weights,
+//!     closed loop (12) as the continuous rate model the laws are written for,
+//!     `ClosedLoop::rate_model`; law (32) only, else `null`), `W0` (initial weights,
 //!     `N x nu`);
 //!   - `"composite"`: `law` (the `[nn.composite]` keys), `filter` (`A`, `B`, `C` of the
 //!     discrete regressor filter `G_yu` in real Schur coordinates: `z[k+1] = A z[k] + B v[k]`,

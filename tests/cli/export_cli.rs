@@ -318,3 +318,25 @@ fn bad_exports_are_refused_naming_the_file() {
         "{stderr}"
     );
 }
+
+#[test]
+fn discrete_delay_aware_design_exports_bit_identically() {
+    // configs/paper-discrete.toml: the discrete closed loop (12) with input delay; laws (18),
+    // (32) take its rate model, the composite law its discrete G_yu
+    let mut sc = Scenario::load(&repo("configs/paper-discrete.toml")).unwrap();
+    sc.controllers = ControllerKind::ALL.to_vec();
+    let setup = Setup::new(&sc).unwrap();
+    let exp = tmp("discrete");
+    write_export(&setup, &ControllerKind::ALL, &exp).unwrap();
+    for kind in ControllerKind::ALL {
+        let mut designed = setup.controller(kind).unwrap();
+        let mut loaded = from_export(&exp, kind.id()).unwrap();
+        let max_uf = assert_same_steps(&mut designed, &mut loaded, 2000, kind.id());
+        assert_eq!(
+            max_uf > 0.0,
+            kind != ControllerKind::Lqr,
+            "{}: {max_uf}",
+            kind.id()
+        );
+    }
+}
