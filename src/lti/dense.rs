@@ -210,3 +210,21 @@ pub(crate) fn apply_diag_scaling(
         }
     }
 }
+
+/// Largest entry magnitude for which Parlett-Reinsch balancing is run: nalgebra's
+/// `balance_parlett_reinsch` sums squares of entries, and beyond `sqrt(f64::MAX) ≈ 1.3e154`
+/// those overflow and its loop never ends (found with `care(-1, 1e150, 1, 1)`, whose
+/// Hamiltonian has an entry of `1e300`).
+pub(crate) const BALANCE_ENTRY_LIMIT: f64 = 1e150;
+
+/// Parlett-Reinsch balancing in place (nalgebra's), returning the diagonal scaling `D` with
+/// `m_balanced = D⁻¹ m D`; a matrix with an entry beyond [`BALANCE_ENTRY_LIMIT`] is left as
+/// it is (`D = I`), so that the balancing always terminates.
+pub(crate) fn balance_in_place(m: &mut DMatrix<f64>) -> nalgebra::DVector<f64> {
+    if m.iter()
+        .any(|v| v.is_nan() || v.abs() > BALANCE_ENTRY_LIMIT)
+    {
+        return nalgebra::DVector::from_element(m.nrows(), 1.0);
+    }
+    nalgebra::linalg::balancing::balance_parlett_reinsch(m)
+}

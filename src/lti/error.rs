@@ -92,6 +92,20 @@ pub enum LtiError {
     /// The Hamiltonian has eigenvalues on (or numerically near) the imaginary axis.
     #[error("Hamiltonian has eigenvalues on the imaginary axis: no stabilizing Riccati solution")]
     ImaginaryAxisEigenvalues,
+    /// The matrix sign iteration of the Hamiltonian broke down or returned an inconsistent
+    /// inertia although no eigenvalue is near the imaginary axis: a numerical failure (e.g.
+    /// a badly scaled problem), not a property of the equation.
+    #[error(
+        "matrix sign function of the Hamiltonian {what}, although its eigenvalues are off the imaginary axis (smallest |real part| {min_abs_real:e}, ||H||_F = {h_norm:e}): the problem is too badly scaled for the solver"
+    )]
+    SignFunctionFailed {
+        /// What went wrong (`broke down`, `gave an inconsistent inertia`).
+        what: &'static str,
+        /// Smallest `|Re λ|` over the Hamiltonian's eigenvalues.
+        min_abs_real: f64,
+        /// Frobenius norm of the Hamiltonian.
+        h_norm: f64,
+    },
     /// The symplectic pencil of a discrete Riccati equation has eigenvalues on (or
     /// numerically near) the unit circle: no stabilizing solution.
     #[error(

@@ -156,7 +156,7 @@ pub(crate) fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, LtiErro
     check_square("matrix whose eigenvalues are wanted", m)?;
     check_finite("matrix whose eigenvalues are wanted", m)?;
     let mut mb = m.clone();
-    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut mb);
+    crate::lti::dense::balance_in_place(&mut mb);
     let (_, t) = real_schur(&mb)?;
     Ok(quasi_triangular_eigenvalues(&t))
 }
@@ -165,7 +165,7 @@ pub(crate) fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, LtiErro
 /// Returns `(m̃, d)`.
 fn balanced(m: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>) {
     let mut mb = m.clone();
-    let d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut mb);
+    let d = crate::lti::dense::balance_in_place(&mut mb);
     (mb, d.iter().copied().collect())
 }
 

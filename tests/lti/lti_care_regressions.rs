@@ -84,3 +84,32 @@ fn care_regression_near_imaginary_axis_hamiltonian_is_refined() {
     assert!(res <= 1.5e-14, "CAREX 14 residual {res:e}");
     assert!(max_re(&(&a - &b * (b.transpose() * &x))) < 0.0);
 }
+
+/// Regression: `care(-1, 1e150, 1, 1)` (Hamiltonian entry `G = 1e300`) never returned:
+/// nalgebra's Parlett-Reinsch balancing, run on the Hamiltonian for the diagnosis of a failed
+/// sign iteration, loops for ever once squares of entries overflow (beyond ~1.3e154). Now the
+/// balancing is skipped for such matrices (`lti::dense::BALANCE_ENTRY_LIMIT`) and `care`
+/// returns: the right solution `X = (a + sqrt(a² + g q)) / g ≈ 1e-150` or an error. (Relative
+/// to `‖H‖ = 1e300` its eigenvalues `±1e150` are at `1e-150 ‖H‖` from the axis, where rounding
+/// can move them onto it, so the imaginary-axis verdict is not wrong here.)
+#[test]
+fn care_regression_huge_input_weight_returns() {
+    let m1 = |v: f64| DMatrix::from_element(1, 1, v);
+    if let Ok(x) = care(&m1(-1.0), &m1(1e150), &m1(1.0), &m1(1.0)) {
+        let want = (-1.0 + (1.0f64 + 1e300).sqrt()) / 1e300;
+        assert!((x[0] - want).abs() <= 1e-10 * want, "X = {:e}", x[0]);
+    }
+}
+
+/// The balancing guard on another path: `lyap` balances its coefficient first; with an entry
+/// of 1e200 that balancing never returned. Now it returns, and a solution it gives solves the
+/// equation (`A = [[-1, 1e200], [0, -2]]`, `Q = I`).
+#[test]
+fn lyap_beyond_the_balancing_limit_returns() {
+    let a = DMatrix::from_row_slice(2, 2, &[-1.0, 1e200, 0.0, -2.0]);
+    let q = DMatrix::identity(2, 2);
+    if let Ok(x) = dss_nn::lti::lyapunov::lyap(&a, &q) {
+        let r = dss_nn::lti::lyapunov::lyap_residual(&a, &q, &x);
+        assert!(r < 1e-10, "relative residual {r:e}");
+    }
+}

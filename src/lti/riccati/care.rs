@@ -110,9 +110,30 @@ fn care_sign_newton(
     h.view_mut((0, n), (n, n)).copy_from(&(-&g));
     h.view_mut((n, 0), (n, n)).copy_from(&(-q));
     h.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
+    // A breakdown or a wrong inertia is blamed on the imaginary axis only when the
+    // Hamiltonian has eigenvalues near it relative to its norm (where a perturbation of
+    // rounding size can put them on the axis); otherwise the solver failed.
+    let axis_or_failure = |what: &'static str| -> LtiError {
+        let hn = h.norm();
+        match eigenvalues(&h) {
+            Ok(eig) => {
+                let min_abs_real = eig.iter().map(|l| l.re.abs()).fold(f64::INFINITY, f64::min);
+                if min_abs_real <= 1e-8 * hn {
+                    LtiError::ImaginaryAxisEigenvalues
+                } else {
+                    LtiError::SignFunctionFailed {
+                        what,
+                        min_abs_real,
+                        h_norm: hn,
+                    }
+                }
+            }
+            Err(e) => e,
+        }
+    };
     let w = match matrix_sign(&h) {
         Ok(w) => w,
-        Err(SignFailure::Breakdown) => return Err(LtiError::ImaginaryAxisEigenvalues),
+        Err(SignFailure::Breakdown) => return Err(axis_or_failure("broke down")),
         Err(SignFailure::NotConverged { .. }) => {
             // Distinguish a Hamiltonian with (near-)imaginary eigenvalues from plain
             // non-convergence.
@@ -129,7 +150,7 @@ fn care_sign_newton(
     };
     // sign(H) has trace 0 iff H has n eigenvalues on each side of the axis.
     if w.trace().abs() > 0.5 {
-        return Err(LtiError::ImaginaryAxisEigenvalues);
+        return Err(axis_or_failure("gave an inconsistent inertia"));
     }
     let mut x = stable_graph(
         &w,

@@ -60,7 +60,7 @@ pub(super) fn balanced(
 ) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, Vec<f64>) {
     let n = a.nrows();
     let mut ab = a.clone();
-    let d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut ab);
+    let d = crate::lti::dense::balance_in_place(&mut ab);
     let mut bb = b.clone();
     let mut qb = q.clone();
     for i in 0..n {
