@@ -76,7 +76,7 @@ pub fn cmd_design(
         .context("stability margins of the design")?;
     let discrete_margins = match &setup.discrete {
         Some(dd) => Some(
-            dss_nn::design::LoopMargins::of_discrete(&setup.plant, dd)
+            dss_nn::design::LoopMargins::of_discrete(dd)
                 .context("stability margins of the discrete design")?,
         ),
         None => None,

@@ -215,7 +215,10 @@ impl ClosedLoop {
     pub fn matching_f(&self, p: &DMatrix<f64>, choice: &FChoice) -> Result<MatchingF, DesignError> {
         let (nu, ny) = (self.b_u.ncols(), self.c.nrows());
         // a discrete loop is matched through its rate model's B_u (see `rate_model`)
-        let pb = p * self.rate_model().1;
+        let pb = match self.time_base {
+            TimeBase::Continuous => p * &self.b_u,
+            TimeBase::Discrete { ts } => p * (&self.b_u / ts),
+        };
         let f = match choice {
             FChoice::Identity { gain } => {
                 if nu != ny {

@@ -24,7 +24,6 @@
 use nalgebra::DMatrix;
 
 use super::{DiscreteLqgDesign, DssPlant, LqgDesign};
-use crate::lti::discretize::Discretization;
 use crate::lti::margins::{MarginError, Margins, margins};
 use crate::lti::statespace::FeedbackSign;
 use crate::lti::{LtiError, StateSpace, TimeBase};
@@ -104,25 +103,24 @@ impl LoopMargins {
     }
 
     /// Margins of the discrete, delay-aware design: the loop that runs, `K_y(z) P(z)` with
-    /// `P(z)` the ZOH of `Gu` behind the design's input delay, broken as in [`LoopMargins::new`]
-    /// (frequencies up to Nyquist).
+    /// `P(z)` the ZOH of `Gu` behind the design's input delay (the design's own model
+    /// `(Φ_a, Γ_a, C_a)`), broken as in [`LoopMargins::new`] (frequencies up to Nyquist).
     ///
     /// # Errors
     /// [`LoopMarginsError`] naming the break point and channel.
-    pub fn of_discrete(
-        plant: &DssPlant,
-        design: &DiscreteLqgDesign,
-    ) -> Result<Self, LoopMarginsError> {
+    pub fn of_discrete(design: &DiscreteLqgDesign) -> Result<Self, LoopMarginsError> {
         let loop_of = |point| {
             let err = |source| LoopMarginsError::Loop { point, source };
-            let gu = plant.g0().parallel(plant.g2()).map_err(err)?;
-            let pd = gu.c2d(design.ts(), Discretization::Zoh).map_err(err)?;
-            let pd = match design.delay_samples() {
-                0 => pd,
-                n => delay_line(pd.n_inputs(), n, design.ts())
-                    .and_then(|dl| dl.series(&pd))
-                    .map_err(err)?,
-            };
+            // the design's own delay-augmented discrete plant; its `C_a` carries the minus of
+            // `y = G1 d - Gu u` (eq. (1)), so `u -> y` is `-P(z)`
+            let pd = StateSpace::new(
+                design.phi().clone(),
+                design.gamma_u().clone(),
+                -design.c(),
+                DMatrix::zeros(design.c().nrows(), design.gamma_u().ncols()),
+                TimeBase::Discrete { ts: design.ts() },
+            )
+            .map_err(err)?;
             let ctrl = design.controller();
             let ky = StateSpace::new(
                 ctrl.a.clone(),
@@ -219,24 +217,6 @@ pub fn broken_loop(
 ) -> Result<StateSpace, LoopMarginsError> {
     let l = loop_transfer(plant, design, point)?;
     break_channel(&l, point, channel)
-}
-
-/// `n` samples of delay on `m` channels: a discrete shift register.
-fn delay_line(m: usize, n: usize, ts: f64) -> Result<StateSpace, LtiError> {
-    let k = n * m;
-    let mut a = DMatrix::zeros(k, k);
-    for i in 1..n {
-        for j in 0..m {
-            a[(i * m + j, (i - 1) * m + j)] = 1.0;
-        }
-    }
-    let mut b = DMatrix::zeros(k, m);
-    let mut c = DMatrix::zeros(m, k);
-    for j in 0..m {
-        b[(j, j)] = 1.0;
-        c[(j, (n - 1) * m + j)] = 1.0;
-    }
-    StateSpace::new(a, b, c, DMatrix::zeros(m, m), TimeBase::Discrete { ts })
 }
 
 fn break_channel(

@@ -9,7 +9,7 @@ use crate::truth::PhysicalSubstructure;
 use super::executor::Executor;
 pub use super::executor::{Quiet, RunObserver};
 use super::rig::SimRig;
-use super::setup::{Setup, SetupError};
+use super::setup::Setup;
 use super::trace::Recorder;
 pub use super::trace::Trace;
 
@@ -117,10 +117,9 @@ pub fn run_controller(
     }
     let n_samples = (signal.duration() / ts).round() as usize;
     let mut rig = SimRig::new(setup, truth, signal);
-    let mut ctrl = setup.controller(controller).map_err(|e| match e {
-        SetupError::Controller(e) => RunError::Nn(e.to_string()),
-        other => RunError::Nn(other.to_string()),
-    })?;
+    let mut ctrl = setup
+        .controller(controller)
+        .map_err(|e| RunError::Nn(e.to_string()))?;
     let mut recorder = Recorder::new(ts, nd, ny, nu, n_samples + 1);
     let outcome = Executor::new(&mut rig, &mut ctrl, n_samples)
         .observe(observer)

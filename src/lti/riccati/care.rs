@@ -4,10 +4,11 @@
 use nalgebra::DMatrix;
 
 use super::super::LtiError;
-use super::super::error::{check_finite, check_shape, check_square};
+use super::super::error::{check_shape, check_square};
 use super::super::lyapunov::{eigenvalues, lyap_correction};
 use super::common::{
-    balanced, check_symmetric, format_mode, input_factor, pbh_failing_mode, symmetrized, unbalance,
+    ArgNames, balanced, checked_problem, format_mode, input_factor, pbh_failing_mode, symmetrized,
+    unbalance,
 };
 use super::sign::{SIGN_MAX_ITER, SignFailure, matrix_sign, stable_graph};
 
@@ -197,23 +198,16 @@ pub fn care(
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
 ) -> Result<DMatrix<f64>, LtiError> {
-    check_square("care: A", a)?;
-    let n = a.nrows();
-    check_shape("care: B", b, n, b.ncols())?;
-    let m = b.ncols();
-    check_shape("care: Q", q, n, n)?;
-    check_shape("care: R", r, m, m)?;
-    check_finite("care: A", a)?;
-    check_finite("care: B", b)?;
-    check_finite("care: Q", q)?;
-    check_finite("care: R", r)?;
-    check_symmetric("care: Q", q)?;
-    check_symmetric("care: R", r)?;
-    let bt = input_factor(b, r, "care: R")?;
-    if n == 0 {
+    let names = ArgNames {
+        a: "care: A",
+        b: "care: B",
+        q: "care: Q",
+        r: "care: R",
+    };
+    let (bt, q) = checked_problem(&names, a, b, q, r)?;
+    if a.nrows() == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
-    let q = symmetrized(q);
 
     // PBH tests in balanced coordinates x = D x̃ (D diagonal, powers of 2): the pairs
     // (D⁻¹ A D, D⁻¹ B) and (D Q D, D⁻¹ A D) have the same uncontrollable / unobservable

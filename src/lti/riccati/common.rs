@@ -4,6 +4,7 @@
 use nalgebra::{Complex, DMatrix, SVD};
 
 use super::super::LtiError;
+use super::super::error::{check_finite, check_shape, check_square};
 
 /// Relative asymmetry `‖M - Mᵀ‖_F / ‖M‖_F` tolerated for weights and covariances.
 pub(super) const SYMMETRY_TOL: f64 = 1e-12;
@@ -22,6 +23,40 @@ pub(super) fn check_symmetric(what: &'static str, m: &DMatrix<f64>) -> Result<()
         });
     }
     Ok(())
+}
+
+/// The names a Riccati solver gives its arguments in errors (`care: A`, `dare: R`, ...).
+pub(super) struct ArgNames {
+    pub(super) a: &'static str,
+    pub(super) b: &'static str,
+    pub(super) q: &'static str,
+    pub(super) r: &'static str,
+}
+
+/// The argument checks shared by `care` and `dare`: shapes (`A` n x n, `B` n x m, `Q` n x n,
+/// `R` m x m), finite entries, symmetric `Q` and `R`, `R` positive definite. Returns the
+/// input factor `B̃ = B L⁻ᵀ` ([`input_factor`]) and the symmetrized `Q`.
+pub(super) fn checked_problem(
+    names: &ArgNames,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), LtiError> {
+    check_square(names.a, a)?;
+    let n = a.nrows();
+    check_shape(names.b, b, n, b.ncols())?;
+    let m = b.ncols();
+    check_shape(names.q, q, n, n)?;
+    check_shape(names.r, r, m, m)?;
+    check_finite(names.a, a)?;
+    check_finite(names.b, b)?;
+    check_finite(names.q, q)?;
+    check_finite(names.r, r)?;
+    check_symmetric(names.q, q)?;
+    check_symmetric(names.r, r)?;
+    let bt = input_factor(b, r, names.r)?;
+    Ok((bt, symmetrized(q)))
 }
 
 /// `(M + Mᵀ) / 2`.

@@ -4,11 +4,12 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::super::LtiError;
-use super::super::error::{check_finite, check_shape, check_square};
+use super::super::error::{check_shape, check_square};
 use super::super::lyapunov::{dlyap_correction, eigenvalues};
 use super::RESIDUAL_TOL;
 use super::common::{
-    balanced, check_symmetric, format_mode, input_factor, pbh_failing_mode, symmetrized, unbalance,
+    ArgNames, balanced, checked_problem, format_mode, input_factor, pbh_failing_mode, symmetrized,
+    unbalance,
 };
 use super::sign::{SIGN_MAX_ITER, SignFailure, matrix_sign, stable_graph};
 
@@ -254,23 +255,16 @@ pub fn dare(
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
 ) -> Result<DMatrix<f64>, LtiError> {
-    check_square("dare: A", a)?;
-    let n = a.nrows();
-    check_shape("dare: B", b, n, b.ncols())?;
-    let m = b.ncols();
-    check_shape("dare: Q", q, n, n)?;
-    check_shape("dare: R", r, m, m)?;
-    check_finite("dare: A", a)?;
-    check_finite("dare: B", b)?;
-    check_finite("dare: Q", q)?;
-    check_finite("dare: R", r)?;
-    check_symmetric("dare: Q", q)?;
-    check_symmetric("dare: R", r)?;
-    let bt = input_factor(b, r, "dare: R")?;
-    if n == 0 {
+    let names = ArgNames {
+        a: "dare: A",
+        b: "dare: B",
+        q: "dare: Q",
+        r: "dare: R",
+    };
+    let (bt, q) = checked_problem(&names, a, b, q, r)?;
+    if a.nrows() == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
-    let q = symmetrized(q);
 
     // PBH tests in balanced coordinates (same modes as the original pair).
     let (ab, bb, qb, d) = balanced(a, b, &q);

@@ -427,12 +427,14 @@ impl CompositeCompensator {
         let basis = SigmoidBasis::new(&law.basis_config(), nd)?;
         let channel = Channel::from_closed_loop(a_cl, b_u_cl, c_cl, time_base, ts, law.filter_tol)?;
         let velocity = features::velocity_model(law, nd, ts, velocity_model)?;
-        let config = Config::new(law, basis, channel, velocity, ts, weight_bound);
-        Ok(Self {
-            state: State::new(&config),
-            scratch: Scratch::new(&config),
-            config,
-        })
+        Ok(Self::from_config(Config::new(
+            law,
+            basis,
+            channel,
+            velocity,
+            ts,
+            weight_bound,
+        )))
     }
 
     /// As [`with_velocity_model`](Self::with_velocity_model) from an already built regressor
@@ -493,12 +495,14 @@ impl CompositeCompensator {
                 Some(block)
             }
         };
-        let config = Config::new(law, basis, channel, velocity, ts, weight_bound);
-        Ok(Self {
-            state: State::new(&config),
-            scratch: Scratch::new(&config),
-            config,
-        })
+        Ok(Self::from_config(Config::new(
+            law,
+            basis,
+            channel,
+            velocity,
+            ts,
+            weight_bound,
+        )))
     }
 
     /// The discrete regressor filter `G_yu` as `(A_d, B_d, C)` in the real Schur coordinates
@@ -512,6 +516,15 @@ impl CompositeCompensator {
     /// without velocity channels).
     pub fn velocity_model(&self) -> Option<&DiscreteBlock> {
         self.config.velocity.as_ref()
+    }
+
+    /// A compensator in its initial state (zero weights and filters) for `config`.
+    fn from_config(config: Config) -> Self {
+        Self {
+            state: State::new(&config),
+            scratch: Scratch::new(&config),
+            config,
+        }
     }
 
     /// `false`: the composite law does not use the closed-loop state.
