@@ -15,6 +15,12 @@ pub enum ControllerKind {
     LqrNnParamError,
     /// LQR plus the filtered-regressor composite law (beyond the paper, [`crate::nn::CompositeCompensator`]).
     LqrNnComposite,
+    /// The vRTHS benchmark's baseline: PI on the tracking error plus a phase lead on the
+    /// target, Tustin ([`crate::controller::PiLead`]); not a [`crate::controller::DssController`].
+    PiLead,
+    /// A reference row, simulation only: a perfect transfer system (the specimen follows the
+    /// numerical substructure's interface displacement exactly), component plants only.
+    Ideal,
 }
 
 impl ControllerKind {
@@ -25,6 +31,8 @@ impl ControllerKind {
             ControllerKind::LqrNnEmod => "lqr-nn-emod",
             ControllerKind::LqrNnParamError => "lqr-nn-param-error",
             ControllerKind::LqrNnComposite => "lqr-nn-composite",
+            ControllerKind::PiLead => "pi-lead",
+            ControllerKind::Ideal => "ideal",
         }
     }
 }
@@ -42,7 +50,8 @@ pub enum StateEstimate {
 }
 
 impl ControllerKind {
-    /// Every kind, in the order of the scenario defaults.
+    /// Every kind a [`crate::controller::DssController`] implements (what an export and the C
+    /// ABI can hold), in the order of the scenario defaults.
     pub const ALL: [ControllerKind; 4] = [
         ControllerKind::Lqr,
         ControllerKind::LqrNnEmod,
@@ -50,8 +59,15 @@ impl ControllerKind {
         ControllerKind::LqrNnComposite,
     ];
 
-    /// The kind whose [`id`](Self::id) is `id` (`None` for an unknown id).
+    /// The DSS controller kind whose [`id`](Self::id) is `id` (`None` for an unknown id and
+    /// for the rows that are not DSS controllers, `pi-lead` and `ideal`).
     pub fn from_id(id: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|k| k.id() == id)
+    }
+
+    /// Whether the kind is a [`crate::controller::DssController`] (the LQR/Kalman 2-DOF
+    /// controller with or without a compensator).
+    pub fn is_dss(&self) -> bool {
+        Self::ALL.contains(self)
     }
 }

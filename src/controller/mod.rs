@@ -103,6 +103,11 @@ impl DssController {
             linear.b_y.ncols(),
             linear.c.nrows(),
         );
+        if !kind.is_dss() {
+            return Err(parts(
+                "not an LQR/Kalman 2-DOF controller (pi-lead and ideal are rows of a run)".into(),
+            ));
+        }
         match (kind, &nn) {
             (ControllerKind::Lqr, Some(_)) => {
                 return Err(parts("`lqr` takes no NN compensator".into()));

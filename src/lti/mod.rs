@@ -6,6 +6,7 @@
 //!   (the evaluation in `freq.rs`; small dense-matrix routines in `dense.rs`).
 //! - [`minreal`]: removal of uncontrollable / unobservable parts.
 //! - [`discretize`]: zero-order hold (augmented matrix exponential) and Tustin.
+//! - [`rk4`]: a continuous block stepped by fixed-step RK4 with inputs at the stage times.
 //! - [`lyapunov`]: Sylvester and Lyapunov equations (Bartels-Stewart).
 //! - [`balred`]: Hankel singular values and square-root balanced truncation.
 //! - [`riccati`]: continuous and discrete algebraic Riccati equations, `lqr`, `lqe`, `dlqr`, `dlqe`.
@@ -26,9 +27,11 @@ pub mod margins;
 pub mod minreal;
 pub mod poly;
 pub mod riccati;
+pub mod rk4;
 pub mod sampled;
 pub mod statespace;
 
 pub use block::DiscreteBlock;
+pub use rk4::Rk4Block;
 pub use error::LtiError;
 pub use statespace::{StateSpace, TimeBase};

@@ -1,6 +1,7 @@
 //! Scenario files (TOML): the rig, the sample time, design weights, signal, truth model,
 //! controllers and outputs. Every section has paper defaults (Table II, Sec. IV).
 
+pub mod components;
 pub mod key_path;
 pub mod sweep;
 
@@ -57,6 +58,8 @@ pub enum PlantKind {
     Qm,
     /// A general DSS given as transfer-function matrices in `[tf]`.
     Tf,
+    /// A DSS assembled from component substructures in `[components]`.
+    Components,
 }
 
 /// One SISO transfer function, coefficients highest power of `s` first.
@@ -161,6 +164,9 @@ pub struct Scenario {
     /// General DSS blocks, required when `plant = "tf"`.
     #[serde(default)]
     pub tf: Option<TfPlant>,
+    /// Component substructures, required when `plant = "components"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub components: Option<components::ComponentsPlant>,
     /// Design weights (Sec. IV-A).
     #[serde(default)]
     pub design: DesignWeights,
@@ -266,7 +272,29 @@ impl Scenario {
                 return Err(ConfigError::new("tf", "required when plant = \"tf\""));
             }
             (PlantKind::Tf, Some(tf)) => validate_tf(tf).map_err(|e| e.within("tf"))?,
-            (PlantKind::Qm, _) => {}
+            (PlantKind::Qm | PlantKind::Components, _) => {}
+        }
+        match (self.plant, &self.components) {
+            (PlantKind::Components, None) => {
+                return Err(ConfigError::new(
+                    "components",
+                    "required when plant = \"components\"",
+                ));
+            }
+            (PlantKind::Components, Some(c)) => c.validate().map_err(|e| {
+                if e.field.starts_with("components.") {
+                    e
+                } else {
+                    e.within("components")
+                }
+            })?,
+            (_, Some(_)) => {
+                return Err(ConfigError::new(
+                    "components",
+                    "is only used with plant = \"components\"",
+                ));
+            }
+            (_, None) => {}
         }
         self.design.validate().map_err(|e| e.within("design"))?;
         self.signal.validate().map_err(|e| e.within("signal"))?;
@@ -282,14 +310,14 @@ impl Scenario {
             .composite
             .validate()
             .map_err(|e| e.within("nn.composite"))?;
-        if self.plant == PlantKind::Tf
+        if self.plant != PlantKind::Qm
             && self.nn.composite.velocity_taps > 0
             && self.controllers.contains(&ControllerKind::LqrNnComposite)
         {
             return Err(ConfigError::new(
                 "nn.composite.velocity_taps",
                 "velocity channels predict the QM struts' velocity and need plant = \"qm\"; \
-                 set velocity_taps = 0 for a transfer-function plant",
+                 set velocity_taps = 0 for a transfer-function or component plant",
             ));
         }
         positive("nn.weight_bound", self.nn.weight_bound)?;

@@ -42,6 +42,11 @@ pub struct Sample<'a> {
     pub u: &'a [f64],
     /// NN compensation `u_f[k]`.
     pub uf: &'a [f64],
+    /// All outputs of the numerical substructure (`z1` first; a component plant's structure
+    /// adds its other floors).
+    pub outputs: &'a [f64],
+    /// The reference structure's outputs (empty when the plant has none).
+    pub reference: &'a [f64],
 }
 
 /// Observes a run without taking part in it (recording, progress bars, interruption).
@@ -76,10 +81,19 @@ pub struct Outcome {
     pub nn: Option<NnSummary>,
 }
 
+/// The controller side of a loop.
+enum LoopController<'r> {
+    /// A DSS controller (LQR/Kalman 2-DOF, with or without a compensator).
+    Dss(&'r mut DssController),
+    /// The ideal transfer system's row: the command is the target `z1` (the rig's ideal
+    /// physical side follows `z1` itself and ignores it).
+    Ideal,
+}
+
 /// The loop of one controller on one simulated rig (module docs).
 pub struct Executor<'r, 'a> {
     rig: &'r mut SimRig<'a>,
-    ctrl: &'r mut DssController,
+    ctrl: LoopController<'r>,
     n_samples: usize,
     observers: Vec<&'r mut dyn RunObserver>,
 }
@@ -89,7 +103,17 @@ impl<'r, 'a> Executor<'r, 'a> {
     pub fn new(rig: &'r mut SimRig<'a>, ctrl: &'r mut DssController, n_samples: usize) -> Self {
         Self {
             rig,
-            ctrl,
+            ctrl: LoopController::Dss(ctrl),
+            n_samples,
+            observers: Vec::new(),
+        }
+    }
+
+    /// The loop of the ideal transfer system's row on a rig made by [`SimRig::ideal`]: `u = z1`.
+    pub fn ideal(rig: &'r mut SimRig<'a>, n_samples: usize) -> Self {
+        Self {
+            rig,
+            ctrl: LoopController::Ideal,
             n_samples,
             observers: Vec::new(),
         }
@@ -108,13 +132,17 @@ impl<'r, 'a> Executor<'r, 'a> {
     /// [`RunError::Interrupted`] when an observer asked to stop. A divergence is not an
     /// error: it is the [`Outcome`]'s status.
     pub fn run(mut self) -> Result<Outcome, RunError> {
-        let (rig, ctrl, n) = (&mut *self.rig, &mut *self.ctrl, self.n_samples);
+        let (rig, n) = (&mut *self.rig, self.n_samples);
         let ts = rig.ts();
         let (nd, ny, nu) = (rig.n_excitation(), rig.n_error(), rig.n_control());
+        let sizes = match &self.ctrl {
+            LoopController::Dss(c) => (c.n_excitation(), c.n_error(), c.n_control()),
+            LoopController::Ideal => (nd, ny, ny),
+        };
         for (what, c, r) in [
-            ("excitation", ctrl.n_excitation(), nd),
-            ("error", ctrl.n_error(), ny),
-            ("control", ctrl.n_control(), nu),
+            ("excitation", sizes.0, nd),
+            ("error", sizes.1, ny),
+            ("control", sizes.2, nu),
         ] {
             if c != r {
                 return Err(RunError::Channels(format!(
@@ -126,7 +154,11 @@ impl<'r, 'a> Executor<'r, 'a> {
         let (mut z1, mut z2, mut y) = (vec![0.0; ny], vec![0.0; ny], vec![0.0; ny]);
         let (mut u, mut uf) = (vec![0.0; nu], vec![0.0; nu]);
         let mut status = RunStatus::Completed;
-        let mut summary = ctrl.nn().map(|_| NnSummary::default());
+        let nn_of = |c: &LoopController<'_>| match c {
+            LoopController::Dss(c) => c.nn().map(|nn| (nn.weight_norm(), nn.monitor().min_eig_l)),
+            LoopController::Ideal => None,
+        };
+        let mut summary = nn_of(&self.ctrl).map(|_| NnSummary::default());
         let mut done = 0;
 
         for k in 0..=n {
@@ -151,9 +183,14 @@ impl<'r, 'a> Executor<'r, 'a> {
                 y[i] = z1[i] - z2[i];
             }
             // u[k] = -K x̂[k] + u_f[k]; the controller (and NN, observer) advance to k + 1.
-            let st = ctrl.step(&d, &y, &mut u, &mut uf);
-            if let (Some(nn), Some(s)) = (ctrl.nn(), summary.as_mut()) {
-                let w = nn.weight_norm();
+            let st = match &mut self.ctrl {
+                LoopController::Dss(c) => c.step(&d, &y, &mut u, &mut uf),
+                LoopController::Ideal => {
+                    u.copy_from_slice(&z1);
+                    StepStatus::Ok
+                }
+            };
+            if let (Some((w, _)), Some(s)) = (nn_of(&self.ctrl), summary.as_mut()) {
                 s.max_weight_norm = s.max_weight_norm.max(w);
                 s.final_weight_norm = w;
                 s.max_abs_uf = uf.iter().fold(s.max_abs_uf, |m, v| m.max(v.abs()));
@@ -205,6 +242,8 @@ impl<'r, 'a> Executor<'r, 'a> {
                 y: &y,
                 u: &u,
                 uf: &uf,
+                outputs: rig.outputs(),
+                reference: rig.reference(),
             };
             for o in self.observers.iter_mut() {
                 o.sample(&sample);
@@ -236,8 +275,8 @@ impl<'r, 'a> Executor<'r, 'a> {
         for o in self.observers.iter_mut() {
             o.progress(done, n + 1);
         }
-        if let (Some(nn), Some(s)) = (ctrl.nn(), summary.as_mut()) {
-            s.min_eig_l = nn.monitor().min_eig_l;
+        if let (Some((_, min_eig_l)), Some(s)) = (nn_of(&self.ctrl), summary.as_mut()) {
+            s.min_eig_l = min_eig_l;
         }
         Ok(Outcome {
             status,

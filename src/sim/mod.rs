@@ -9,6 +9,7 @@
 //! [`summary`] holds a run's per-controller metrics (a `summary.csv` row) and [`files`]
 //! writes the files of a run or a design (through [`crate::io`]).
 
+pub mod components;
 pub mod executor;
 pub mod files;
 pub mod metrics;

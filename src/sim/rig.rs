@@ -11,14 +11,23 @@
 //!   (QM: the measured interface force, [`Coupling::Force`]) or `v[k] = [d[k]; u[k]]` (`tf`
 //!   plants, `z1 = G1 d - G0 u`, [`Coupling::Control`]), then the truth with `u[k]` held over
 //!   `[t_k, t_{k+1}]` (zero-order hold).
+//!
+//! A component plant ([`ComponentRig`], `plant = "components"`) adds, in the order of the vRTHS
+//! benchmark's sample (Silva et al. 2020): the load-cell reading `f[k]` reaches the numerical
+//! substructure after `force_delay` samples (`v[k] = [d; f[k - delay]]`, zero before); the
+//! numerical substructure may be stepped by RK4 with the excitation at the stage times; the
+//! reference structure is stepped with the excitation alongside; and the transfer system may
+//! be ideal ([`SimRig::ideal`]): the specimen follows the numerical substructure's interface
+//! displacement exactly, `z2 = z1` plus sensor noise, and the load cell reads
+//! `f = m_e ẍ + c_e ẋ + k_e x` of that motion (plus noise).
 
 use nalgebra::DVector;
 
-use crate::lti::DiscreteBlock;
 use crate::realtime::RigIo;
 use crate::signal::Excitation;
-use crate::truth::{PhysicalSubstructure, TruthError};
+use crate::truth::{PhysicalSubstructure, SensorModel, TruthError};
 
+use super::components::{ComponentRig, IdealSpec, NumericalBlock};
 use super::setup::Setup;
 
 /// What the numerical substructure receives besides the excitation `d`.
@@ -33,7 +42,7 @@ pub enum Coupling {
 /// Why the simulated rig could not advance.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RigError {
-    /// The truth model failed (non-finite input or state).
+    /// The truth model failed (non-finite input or state, a limit exceeded).
     #[error("truth model: {0}")]
     Truth(#[from] TruthError),
     /// The numerical substructure's state became non-finite.
@@ -41,21 +50,37 @@ pub enum RigError {
     NonFiniteNumerical,
 }
 
+/// The physical side of the rig: a truth model, or the ideal transfer system.
+enum Physical<'a> {
+    Truth(&'a mut dyn PhysicalSubstructure),
+    Ideal(IdealSpec, SensorModel),
+}
+
 /// The simulated rig (module docs): the truth and the signal are borrowed, so one pair can
 /// serve several controllers (the rig resets the truth when it is made). Optionally records
 /// `y = z1 - z2` and `u` into buffers preallocated by [`SimRig::with_record`].
 pub struct SimRig<'a> {
-    truth: &'a mut dyn PhysicalSubstructure,
+    physical: Physical<'a>,
     signal: &'a dyn Excitation,
-    numerical: DiscreteBlock,
+    numerical: NumericalBlock,
+    reference: Option<NumericalBlock>,
     coupling: Coupling,
     ts: f64,
     nd: usize,
     ny: usize,
     nu: usize,
     d: DVector<f64>,
+    d_mid: Vec<f64>,
+    d_end: Vec<f64>,
     f: Vec<f64>,
+    /// Ring of the last `force_delay + 1` force readings, `ny` each.
+    f_ring: Vec<f64>,
+    force_delay: usize,
     num_in: DVector<f64>,
+    num_mid: Vec<f64>,
+    num_end: Vec<f64>,
+    outputs: Vec<f64>,
+    ref_out: Vec<f64>,
     y_rec: Vec<Vec<f64>>,
     u_rec: Vec<Vec<f64>>,
     capacity: usize,
@@ -80,25 +105,96 @@ impl<'a> SimRig<'a> {
         signal: &'a dyn Excitation,
         capacity: usize,
     ) -> Self {
+        truth.reset();
+        Self::build(
+            setup,
+            setup.components.as_ref(),
+            Physical::Truth(truth),
+            signal,
+            capacity,
+        )
+    }
+
+    /// A rig of a component plant with the parts `parts` (e.g. a sweep sample's, from
+    /// [`Setup::component_rig_of`]) and the given truth.
+    pub fn with_components(
+        setup: &Setup,
+        parts: &ComponentRig,
+        truth: &'a mut dyn PhysicalSubstructure,
+        signal: &'a dyn Excitation,
+    ) -> Self {
+        truth.reset();
+        Self::build(setup, Some(parts), Physical::Truth(truth), signal, 0)
+    }
+
+    /// A rig of a component plant with the ideal transfer system (module docs) and the
+    /// sensors `sensors`.
+    ///
+    /// # Errors
+    /// A message when the plant has no ideal transfer system (not a component plant, or a
+    /// numerical substructure whose interface outputs are not displacements).
+    pub fn ideal(
+        setup: &Setup,
+        parts: &ComponentRig,
+        sensors: SensorModel,
+        signal: &'a dyn Excitation,
+    ) -> Result<Self, String> {
+        let spec = parts.ideal.clone().ok_or_else(|| {
+            "the ideal transfer system needs a numerical substructure whose interface outputs are displacements (C B = 0)".to_string()
+        })?;
+        let mut sensors = sensors;
+        sensors.reset();
+        Ok(Self::build(
+            setup,
+            Some(parts),
+            Physical::Ideal(spec, sensors),
+            signal,
+            0,
+        ))
+    }
+
+    fn build(
+        setup: &Setup,
+        parts: Option<&ComponentRig>,
+        physical: Physical<'a>,
+        signal: &'a dyn Excitation,
+        capacity: usize,
+    ) -> Self {
         let cl = &setup.closed_loop;
         let (nu, nd, ny) = (cl.b_u.ncols(), cl.b_d.ncols(), cl.c.nrows());
-        truth.reset();
-        let mut numerical = setup.numerical.clone();
+        let (mut numerical, mut reference, force_delay) = match parts {
+            Some(p) => (p.numerical.clone(), p.reference.clone(), p.force_delay),
+            None => (NumericalBlock::Zoh(setup.numerical.clone()), None, 0),
+        };
         numerical.reset();
-        let num_in = DVector::zeros(numerical.n_inputs());
+        if let Some(r) = reference.as_mut() {
+            r.reset();
+        }
+        let n_in = numerical.n_inputs();
+        let n_out = numerical.n_outputs();
+        let n_ref = reference.as_ref().map_or(0, |r| r.n_outputs());
         let cols = |n: usize| (0..n).map(|_| Vec::with_capacity(capacity)).collect();
         Self {
-            truth,
+            physical,
             signal,
             numerical,
+            reference,
             coupling: setup.coupling(),
             ts: setup.scenario.sample_time,
             nd,
             ny,
             nu,
             d: DVector::zeros(nd),
+            d_mid: vec![0.0; nd],
+            d_end: vec![0.0; nd],
             f: vec![0.0; ny],
-            num_in,
+            f_ring: vec![0.0; (force_delay + 1) * ny],
+            force_delay,
+            num_in: DVector::zeros(n_in),
+            num_mid: vec![0.0; n_in],
+            num_end: vec![0.0; n_in],
+            outputs: vec![0.0; n_out],
+            ref_out: vec![0.0; n_ref],
             y_rec: cols(ny),
             u_rec: cols(nu),
             capacity,
@@ -123,11 +219,29 @@ impl<'a> SimRig<'a> {
     }
     /// Number of channels of the truth model (outputs `z2`).
     pub fn truth_channels(&self) -> usize {
-        self.truth.n_channels()
+        match &self.physical {
+            Physical::Truth(t) => t.n_channels(),
+            Physical::Ideal(..) => self.ny,
+        }
     }
     /// Number of channels of the signal (excitation `d`).
     pub fn signal_channels(&self) -> usize {
         self.signal.n_channels()
+    }
+    /// All outputs of the numerical substructure at the last [`RigIo::read`] (the interface
+    /// outputs `z1` first; more for a component plant's structure).
+    pub fn outputs(&self) -> &[f64] {
+        &self.outputs
+    }
+    /// The reference structure's outputs at the last [`RigIo::read`] (empty without one).
+    pub fn reference(&self) -> &[f64] {
+        &self.ref_out
+    }
+
+    /// The force reading of `lag` samples ago in the ring (zero before the first reading).
+    fn ring_slot(&self, k: u64, lag: usize) -> Option<usize> {
+        let k = k as usize;
+        (k >= lag).then(|| ((k - lag) % (self.force_delay + 1)) * self.ny)
     }
 }
 
@@ -154,8 +268,36 @@ impl RigIo for SimRig<'_> {
         let t = k as f64 * self.ts;
         self.signal.eval(t, self.d.as_mut_slice());
         d.copy_from_slice(self.d.as_slice());
-        self.truth.measure(z2, &mut self.f);
-        self.numerical.output(self.num_in.as_slice(), z1);
+        match &mut self.physical {
+            Physical::Truth(truth) => truth.measure(z2, &mut self.f),
+            Physical::Ideal(..) => {}
+        }
+        self.numerical.output(self.num_in.as_slice(), &mut self.outputs);
+        z1.copy_from_slice(&self.outputs[..self.ny]);
+        if let Physical::Ideal(spec, sensors) = &mut self.physical {
+            // the inputs acting at t_k: d[k] and the force the delay line releases now
+            let nd = self.nd;
+            self.num_in.rows_mut(0, nd).copy_from(&self.d);
+            let lag = self.force_delay;
+            for i in 0..self.ny {
+                let idx = (k as usize >= lag && lag > 0)
+                    .then(|| ((k as usize - lag) % (lag + 1)) * self.ny + i);
+                self.num_in[nd + i] = idx.map_or(0.0, |j| self.f_ring[j]);
+            }
+            let state = self.numerical.state();
+            for i in 0..self.ny {
+                let (x, v, a) = spec.kinematics.at(i, state, self.num_in.as_slice());
+                z2[i] = x;
+                self.f[i] = spec.specimen.m * a + spec.specimen.c * v + spec.specimen.k * x;
+            }
+            sensors.apply(z2, &mut self.f);
+        }
+        if let Some(r) = self.reference.as_ref() {
+            r.output(self.d.as_slice(), &mut self.ref_out);
+        }
+        if let Some(slot) = self.ring_slot(k, 0) {
+            self.f_ring[slot..slot + self.ny].copy_from_slice(&self.f);
+        }
         if self.y_rec.first().is_some_and(|c| c.len() < self.capacity) {
             for (i, col) in self.y_rec.iter_mut().enumerate() {
                 col.push(z1[i] - z2[i]);
@@ -164,28 +306,52 @@ impl RigIo for SimRig<'_> {
         Ok(())
     }
 
-    /// Advances the numerical substructure, then the truth; a truth failure is reported
-    /// before a non-finite numerical state.
-    fn write(&mut self, _k: u64, u: &[f64]) -> Result<(), RigError> {
-        let (nd, nu) = (self.nd, self.nu);
+    /// Advances the numerical substructure (and the reference structure), then the truth; a
+    /// truth failure is reported before a non-finite numerical state.
+    fn write(&mut self, k: u64, u: &[f64]) -> Result<(), RigError> {
+        let (nd, nu, ny) = (self.nd, self.nu, self.ny);
         self.num_in.rows_mut(0, nd).copy_from(&self.d);
         match self.coupling {
-            Coupling::Force => {
-                for (i, f) in self.f.iter().enumerate() {
-                    self.num_in[nd + i] = *f;
+            Coupling::Force => match self.ring_slot(k, self.force_delay) {
+                Some(slot) => {
+                    for i in 0..ny {
+                        self.num_in[nd + i] = self.f_ring[slot + i];
+                    }
                 }
-            }
+                None => self.num_in.rows_mut(nd, ny).fill(0.0),
+            },
             Coupling::Control => {
                 self.num_in.rows_mut(nd, nu).copy_from_slice(u);
             }
         }
-        self.numerical.advance(self.num_in.as_slice());
+        let staged = self.numerical.uses_stage_inputs();
+        if staged {
+            let t = k as f64 * self.ts;
+            self.signal.eval(t + 0.5 * self.ts, &mut self.d_mid);
+            self.signal.eval(t + self.ts, &mut self.d_end);
+            let n = self.num_in.len();
+            self.num_mid[..nd].copy_from_slice(&self.d_mid);
+            self.num_end[..nd].copy_from_slice(&self.d_end);
+            self.num_mid[nd..n].copy_from_slice(&self.num_in.as_slice()[nd..n]);
+            self.num_end[nd..n].copy_from_slice(&self.num_in.as_slice()[nd..n]);
+        }
+        self.numerical
+            .advance(self.num_in.as_slice(), &self.num_mid, &self.num_end);
+        if let Some(r) = self.reference.as_mut() {
+            if staged {
+                r.advance(self.d.as_slice(), &self.d_mid, &self.d_end);
+            } else {
+                r.advance(self.d.as_slice(), self.d.as_slice(), self.d.as_slice());
+            }
+        }
         if self.u_rec.first().is_some_and(|c| c.len() < self.capacity) {
             for (i, col) in self.u_rec.iter_mut().enumerate() {
                 col.push(u[i]);
             }
         }
-        self.truth.advance(u)?;
+        if let Physical::Truth(truth) = &mut self.physical {
+            truth.advance(u)?;
+        }
         if !self.numerical.is_finite() {
             return Err(RigError::NonFiniteNumerical);
         }

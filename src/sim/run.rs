@@ -3,9 +3,11 @@
 //! returns the [`RunResult`] that writers and metrics read afterwards.
 
 use crate::controller::ControllerKind;
+use crate::truth::SensorModel;
 use crate::signal::Excitation;
 use crate::truth::PhysicalSubstructure;
 
+use super::components::ComponentRig;
 use super::executor::Executor;
 pub use super::executor::{Quiet, RunObserver};
 use super::rig::SimRig;
@@ -100,6 +102,30 @@ pub fn run_controller(
     signal: &dyn Excitation,
     observer: &mut dyn RunObserver,
 ) -> Result<RunResult, RunError> {
+    run_with_parts(
+        setup,
+        setup.components.as_ref(),
+        controller,
+        truth,
+        signal,
+        observer,
+    )
+}
+
+/// As [`run_controller`], with the rig-side parts of a component plant given (a sweep
+/// sample's: its specimen changes the numerical substructure too; the design is `setup`'s).
+///
+/// # Errors
+/// As [`run_controller`]; the `ideal` row without component parts is
+/// [`RunError::Channels`].
+pub fn run_with_parts(
+    setup: &Setup,
+    parts: Option<&ComponentRig>,
+    controller: ControllerKind,
+    truth: &mut dyn PhysicalSubstructure,
+    signal: &dyn Excitation,
+    observer: &mut dyn RunObserver,
+) -> Result<RunResult, RunError> {
     let ts = setup.scenario.sample_time;
     let cl = &setup.closed_loop;
     let (nu, nd, ny) = (cl.b_u.ncols(), cl.b_d.ncols(), cl.c.nrows());
@@ -116,15 +142,34 @@ pub fn run_controller(
         )));
     }
     let n_samples = (signal.duration() / ts).round() as usize;
-    let mut rig = SimRig::new(setup, truth, signal);
-    let mut ctrl = setup
-        .controller(controller)
-        .map_err(|e| RunError::Nn(e.to_string()))?;
     let mut recorder = Recorder::new(ts, nd, ny, nu, n_samples + 1);
-    let outcome = Executor::new(&mut rig, &mut ctrl, n_samples)
-        .observe(observer)
-        .observe(&mut recorder)
-        .run()?;
+    let outcome = match controller {
+        ControllerKind::Ideal => {
+            let parts = parts.ok_or_else(|| {
+                RunError::Channels("the `ideal` row needs a component plant (plant = \"components\")".into())
+            })?;
+            let sensors = SensorModel::new(&setup.scenario.sensors);
+            let mut rig =
+                SimRig::ideal(setup, parts, sensors, signal).map_err(RunError::Channels)?;
+            Executor::ideal(&mut rig, n_samples)
+                .observe(observer)
+                .observe(&mut recorder)
+                .run()?
+        }
+        _ => {
+            let mut rig = match parts {
+                Some(p) => SimRig::with_components(setup, p, truth, signal),
+                None => SimRig::new(setup, truth, signal),
+            };
+            let mut ctrl = setup
+                .controller(controller)
+                .map_err(|e| RunError::Nn(e.to_string()))?;
+            Executor::new(&mut rig, &mut ctrl, n_samples)
+                .observe(observer)
+                .observe(&mut recorder)
+                .run()?
+        }
+    };
     Ok(RunResult {
         controller,
         status: outcome.status,

@@ -26,6 +26,7 @@ use crate::scenario::{PlantKind, Scenario, TfEntry};
 use crate::signal::{Excitation, build_signal};
 use crate::truth::{PhysicalSubstructure, TruthPlant, build_truth};
 
+use super::components::ComponentRig;
 use super::rig::Coupling;
 
 /// Why a scenario could not be turned into a runnable setup.
@@ -86,6 +87,9 @@ pub struct Setup {
     /// The design model (36) driven by `[u; d]`, ZOH-discretized (the discrete design's
     /// delay-augmented plant): the `true-state` option.
     pub design_model: DiscreteBlock,
+    /// The rig-side parts of a component plant (`plant = "components"`): the numerical
+    /// substructure as the scenario integrates it, the force delay, the reference structure.
+    pub components: Option<ComponentRig>,
 }
 
 fn tf_matrix(name: &str, m: &[Vec<TfEntry>]) -> Result<StateSpace, SetupError> {
@@ -134,7 +138,31 @@ pub fn dss_plant(sc: &Scenario) -> Result<DssPlant, SetupError> {
             let g2 = tf_matrix("g2", &tf.g2)?;
             Ok(DssPlant::new(g0, g1, g2)?)
         }
+        PlantKind::Components => {
+            let models = component_models(sc)?;
+            let (g0, g1, g2) = crate::model::structure::dss_blocks_of(
+                &models.numerical,
+                models.n_excitations,
+                &models.physical,
+            )
+            .map_err(|source| SetupError::Realization {
+                block: "components".into(),
+                source,
+            })?;
+            Ok(DssPlant::new(g0, g1, g2)?)
+        }
     }
+}
+
+fn component_models(
+    sc: &Scenario,
+) -> Result<crate::scenario::components::ComponentModels, SetupError> {
+    let c = sc
+        .components
+        .as_ref()
+        .ok_or_else(|| SetupError::Truth("`components` is required when plant = \"components\"".into()))?;
+    c.models()
+        .map_err(|e| SetupError::Truth(e.within("components").to_string()))
 }
 
 impl Setup {
@@ -186,6 +214,13 @@ impl Setup {
                 .g1()
                 .concat_inputs(&plant.g0().negate())
                 .map_err(DesignError::lti("numerical substructure [G1, -G0]"))?,
+            PlantKind::Components => component_models(sc)?.numerical,
+        };
+        let components = match (&sc.components, sc.plant) {
+            (Some(c), PlantKind::Components) => {
+                Some(ComponentRig::new(c, ts).map_err(SetupError::Truth)?)
+            }
+            _ => None,
         };
         let numerical = disc("numerical substructure discretization", &numerical_ct)?;
         let observer = disc(
@@ -210,6 +245,7 @@ impl Setup {
             numerical,
             observer,
             design_model,
+            components,
         })
     }
 }
@@ -249,6 +285,12 @@ impl Setup {
             source,
         };
         let law = match kind {
+            ControllerKind::PiLead | ControllerKind::Ideal => {
+                return Err(SetupError::Controller(ControllerError::Parts {
+                    kind: kind.id(),
+                    problem: "not an LQR/Kalman 2-DOF controller: it has no design parts (run it with `dss-nn run`; it cannot be exported)".into(),
+                }));
+            }
             ControllerKind::Lqr => return Ok(parts(None, None)),
             ControllerKind::LqrNnEmod => LawConfig::EMod(sc.nn.emod.clone()),
             ControllerKind::LqrNnParamError => LawConfig::ParamError(sc.nn.param_error.clone()),
@@ -327,6 +369,7 @@ impl Setup {
         let plant = match sc.plant {
             PlantKind::Qm => TruthPlant::Qm(&sc.rig),
             PlantKind::Tf => TruthPlant::Dss(self.plant.g2()),
+            PlantKind::Components => TruthPlant::Dss(self.plant.g2()),
         };
         build_truth(&sc.truth, &sc.sensors, plant, sc.sample_time)
             .map_err(|e| SetupError::Truth(e.to_string()))
@@ -345,8 +388,23 @@ impl Setup {
     /// (QM) or the control `u` (`tf` plants, `z1 = G1 d - G0 u`).
     pub fn coupling(&self) -> Coupling {
         match self.scenario.plant {
-            PlantKind::Qm => Coupling::Force,
+            PlantKind::Qm | PlantKind::Components => Coupling::Force,
             PlantKind::Tf => Coupling::Control,
+        }
+    }
+
+    /// The rig-side parts of another scenario `sc` of this setup's component plant (a sweep
+    /// sample: its specimen also changes the numerical substructure, the design stays
+    /// nominal); `None` for the other plants.
+    ///
+    /// # Errors
+    /// [`SetupError::Truth`] naming the `components` key that is invalid.
+    pub fn component_rig_of(&self, sc: &Scenario) -> Result<Option<ComponentRig>, SetupError> {
+        match (&sc.components, sc.plant) {
+            (Some(c), PlantKind::Components) => Ok(Some(
+                ComponentRig::new(c, sc.sample_time).map_err(SetupError::Truth)?,
+            )),
+            _ => Ok(None),
         }
     }
 }

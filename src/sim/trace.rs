@@ -23,6 +23,12 @@ pub struct Trace {
     pub u: Vec<Vec<f64>>,
     /// NN compensation `u_f[k]` (0 without a compensator).
     pub uf: Vec<Vec<f64>>,
+    /// The numerical substructure's outputs besides `z1` (a component plant's other floors,
+    /// m); empty for the QM and `tf` plants.
+    pub others: Vec<Vec<f64>>,
+    /// The reference structure's outputs, `z1`'s and the others' order (m); empty without a
+    /// reference structure.
+    pub reference: Vec<Vec<f64>>,
 }
 
 impl Trace {
@@ -39,6 +45,8 @@ impl Trace {
             y: cols(ny),
             u: cols(nu),
             uf: cols(nu),
+            others: Vec::new(),
+            reference: Vec::new(),
         }
     }
     /// Number of samples recorded.
@@ -64,6 +72,31 @@ impl Trace {
             self.u[i].push(s.u[i]);
             self.uf[i].push(s.uf[i]);
         }
+        let others = s.outputs.get(s.y.len()..).unwrap_or(&[]);
+        push_columns(&mut self.others, others, self.t.capacity());
+        push_columns(&mut self.reference, s.reference, self.t.capacity());
+    }
+}
+
+/// Appends `values` to one column each, making the columns at the first sample.
+fn push_columns(cols: &mut Vec<Vec<f64>>, values: &[f64], cap: usize) {
+    if cols.len() != values.len() {
+        *cols = values.iter().map(|_| Vec::with_capacity(cap)).collect();
+    }
+    for (col, &v) in cols.iter_mut().zip(values) {
+        col.push(v);
+    }
+}
+
+impl Trace {
+    /// The floors of a structure: `z1` then the other outputs (the numerical substructure's
+    /// `y_n`).
+    pub fn floors(&self) -> Vec<&[f64]> {
+        self.z1
+            .iter()
+            .chain(self.others.iter())
+            .map(Vec::as_slice)
+            .collect()
     }
 }
 
