@@ -4,6 +4,7 @@
 //! delay-aware design against independent constructions; the loop-at-a-time stability margins
 //! of the feedback loop `K_y Gu`.
 
+mod components;
 mod design_margins;
 mod design_qm;
 mod discrete;
