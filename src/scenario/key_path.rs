@@ -4,7 +4,9 @@
 //! A path is a dotted name with an optional channel index: `truth.body.mass_scale`,
 //! `truth.actuator.gain[0]` (`j = 0` front, `1` rear) for one channel, or
 //! `truth.actuator.gain` for both channels with one common value. Only the truth model
-//! (`truth.*`, rigid-body truth only), the sensors (`sensors.*`) and the signal
+//! (`truth.*`, rigid-body truth only), a component plant's physical substructure
+//! (`components.transfer.*`, `components.specimen.*`: the transfer system and the specimen,
+//! which the numerical substructure also reads), the sensors (`sensors.*`) and the signal
 //! (`signal.*`, the fields of its kind) can be addressed: the design (rig parameters,
 //! weights, sample time, NN settings) is never sampled. Integer paths
 //! (`truth.actuator.delay_samples`, `sensors.seed`, `signal.seed`) hold counts; all others
@@ -139,6 +141,22 @@ const RIGID_BODY_PATHS: &[&str] = &[
     "truth.actuator.delay_samples",
 ];
 
+/// Paths of a component plant's physical substructure (`plant = "components"`): the transfer
+/// system and the specimen, which the truth model and the numerical substructure (the
+/// specimen's share removed from the structure) read; the design keeps the nominal values.
+const COMPONENT_PATHS: &[&str] = &[
+    "components.transfer.a1b0",
+    "components.transfer.beta1",
+    "components.transfer.beta2",
+    "components.transfer.a2",
+    "components.transfer.a3",
+    "components.transfer.gain",
+    "components.specimen.m_e",
+    "components.specimen.k_e",
+    "components.specimen.zeta_e",
+    "components.specimen.c_e",
+];
+
 const SENSOR_PATHS: &[&str] = &[
     "sensors.seed",
     "sensors.lvdt_noise_std",
@@ -193,6 +211,9 @@ pub fn known_paths(sc: &Scenario) -> Vec<&'static str> {
     if let TruthConfig::RigidBody(_) = sc.truth {
         v.extend_from_slice(RIGID_BODY_PATHS);
     }
+    if sc.components.is_some() {
+        v.extend_from_slice(COMPONENT_PATHS);
+    }
     v.extend_from_slice(SENSOR_PATHS);
     v.extend_from_slice(signal_paths(&sc.signal));
     v
@@ -217,6 +238,25 @@ fn slot<'a>(sc: &'a mut Scenario, path: &ParamPath) -> SlotResult<'a> {
     let p = path.to_string();
     let idx = path.index;
     let name = path.name.as_str();
+    if let Some(rest) = name.strip_prefix("components.") {
+        let Some(c) = sc.components.as_mut() else {
+            return Err(msg);
+        };
+        let (t, s) = (&mut c.transfer, &mut c.specimen);
+        return match rest {
+            "transfer.a1b0" => scalar(&mut t.a1b0, idx, &p),
+            "transfer.beta1" => scalar(&mut t.beta1, idx, &p),
+            "transfer.beta2" => scalar(&mut t.beta2, idx, &p),
+            "transfer.a2" => scalar(&mut t.a2, idx, &p),
+            "transfer.a3" => scalar(&mut t.a3, idx, &p),
+            "transfer.gain" => scalar(&mut t.gain, idx, &p),
+            "specimen.m_e" => scalar(&mut s.m_e, idx, &p),
+            "specimen.k_e" => scalar(&mut s.k_e, idx, &p),
+            "specimen.zeta_e" => opt_scalar(&mut s.zeta_e, idx, &p),
+            "specimen.c_e" => opt_scalar(&mut s.c_e, idx, &p),
+            _ => Err(msg),
+        };
+    }
     if let Some(rest) = name.strip_prefix("truth.") {
         let rig_gain = sc.rig.actuator_gain;
         let rig_pole = sc.rig.actuator_pole;

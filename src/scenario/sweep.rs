@@ -3,7 +3,8 @@
 //!
 //! Sample `k` (`k = 0..samples`) applies one draw of every parameter to the scenario, which
 //! gives an ordinary, validated [`Scenario`] (without `[sweep]`). Only the truth model
-//! (`truth.*`), the sensors (`sensors.*`) and the signal (`signal.*`) can be sampled
+//! (`truth.*`), a component plant's physical substructure (`components.transfer.*`,
+//! `components.specimen.*`), the sensors (`sensors.*`) and the signal (`signal.*`) can be sampled
 //! ([`super::key_path`]): the design (rig parameters, weights, sample time, NN settings) is
 //! the same for every sample, as in the RTHS benchmarks, where one controller meets a
 //! nominal and several perturbed plants.
@@ -74,7 +75,10 @@ pub struct NormalDist {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParamSpec {
-    /// Key path, e.g. `truth.body.mass_scale` or `truth.actuator.gain[0]`.
+    /// Key path, e.g. `truth.body.mass_scale` or `truth.actuator.gain[0]` (also accepted
+    /// as `key = "..."`, so that a scenario whose signal reads a file keeps `path` for that
+    /// file alone).
+    #[serde(alias = "key")]
     pub path: String,
     /// The draw multiplies the scenario's value instead of replacing it.
     #[serde(default)]

@@ -97,6 +97,7 @@ pub fn summarize(r: &RunResult, ts: f64) -> Result<SummaryRow, SummaryError> {
         max_abs_uf: r.nn.as_ref().map_or(0.0, |n| n.max_abs_uf),
         weight_norm: r.nn.as_ref().map_or(0.0, |n| n.final_weight_norm),
         min_eig_l: r.nn.as_ref().and_then(|n| n.min_eig_l),
+        criteria: None,
     };
     for i in 0..ny {
         if tr.is_empty() {
@@ -128,15 +129,22 @@ pub fn summarize(r: &RunResult, ts: f64) -> Result<SummaryRow, SummaryError> {
 /// rows with different output counts.
 pub fn summary_csv(rows: &[SummaryRow]) -> Result<String, OutputError> {
     let ny = rows.first().map_or(0, SummaryRow::n_outputs);
+    let criteria = rows.iter().any(SummaryRow::has_criteria);
     let header = ["controller".to_string(), "status".to_string()]
         .into_iter()
-        .chain(SummaryRow::metric_columns(ny));
+        .chain(SummaryRow::metric_columns(ny, criteria));
     let mut table = CsvTable::new("summary.csv", header);
     for r in rows {
         table.text(&r.controller);
         table.quoted(&r.status);
         for v in r.metrics() {
             table.optional(v)?;
+        }
+        if criteria && !r.has_criteria() {
+            // a run that stopped early has no criteria: empty fields
+            for _ in 0..super::summary::CRITERIA_COLUMNS.len() {
+                table.optional(None)?;
+            }
         }
         table.end_row()?;
     }

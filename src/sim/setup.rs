@@ -393,6 +393,13 @@ impl Setup {
         }
     }
 
+    /// Whether runs of this setup have a reference structure (and so the criteria J1-J9).
+    pub fn has_reference(&self) -> bool {
+        self.components
+            .as_ref()
+            .is_some_and(|c| c.reference.is_some())
+    }
+
     /// The rig-side parts of another scenario `sc` of this setup's component plant (a sweep
     /// sample: its specimen also changes the numerical substructure, the design stays
     /// nominal); `None` for the other plants.

@@ -6,8 +6,10 @@
 //! (% of the RMS of `z1`), `peak_percent_y1..` (% of the peak of `z1`), `delay_s_y1..` (s,
 //! `z2` behind `z1`), `max_abs_uf` (largest `|u_f|`), `weight_norm` (final `‖W‖_F`),
 //! `min_eig_l` (smallest eigenvalue of the filtered regressor matrix `L`, Remark 4): `5 n + 4`
-//! columns. An undefined metric (zero reference, no correlation peak, no `L`) is an empty
-//! field. `METRIC_COLUMNS` here is the only statement of this layout: the `summary.csv`
+//! columns; a scenario with a reference structure (a component plant's structural model)
+//! appends the vRTHS benchmark's criteria [`CRITERIA_COLUMNS`] `j1_ms,j2,...,j9`
+//! ([`crate::sim::criteria`]): `5 n + 13` columns. An undefined metric (zero reference, no
+//! correlation peak, no `L`) is an empty field. `METRIC_COLUMNS` here is the only statement of this layout: the `summary.csv`
 //! writer ([`crate::sim::files::summary_csv`]), the sweep table and its reader use it.
 
 /// Per-controller summary numbers (one `summary.csv` row).
@@ -37,7 +39,15 @@ pub struct SummaryRow {
     /// Smallest eigenvalue of the filtered regressor matrix `L` at the end (the persistent
     /// excitation monitor of Remark 4; None for `lqr` and law (18), which have no `L`).
     pub min_eig_l: Option<f64>,
+    /// The benchmark's criteria J1 (ms), J2-J9 (%) when the run has a reference structure
+    /// (J6-J9 need three floors).
+    pub criteria: Option<[Option<f64>; 9]>,
 }
+
+/// The criteria columns of a run with a reference structure, in file order.
+pub const CRITERIA_COLUMNS: [&str; 9] = [
+    "j1_ms", "j2", "j3", "j4", "j5", "j6", "j7", "j8", "j9",
+];
 
 /// One metric of a [`SummaryRow`]: a column, or a column per output channel.
 struct MetricColumn {
@@ -113,8 +123,9 @@ fn for_each_column(n_outputs: usize, mut f: impl FnMut(&MetricColumn, Option<usi
 }
 
 impl SummaryRow {
-    /// The metric column names for `n_outputs` DSS outputs, in file order.
-    pub fn metric_columns(n_outputs: usize) -> Vec<String> {
+    /// The metric column names for `n_outputs` DSS outputs, in file order, with the
+    /// criteria columns when `criteria`.
+    pub fn metric_columns(n_outputs: usize, criteria: bool) -> Vec<String> {
         let mut v = Vec::new();
         for_each_column(n_outputs, |m, ch| {
             v.push(match ch {
@@ -122,15 +133,27 @@ impl SummaryRow {
                 None => m.name.to_string(),
             });
         });
+        if criteria {
+            v.extend(CRITERIA_COLUMNS.iter().map(|c| c.to_string()));
+        }
         v
     }
 
-    /// The number of outputs `n` of `count` metric columns, `None` unless `count` is
-    /// `5 n + 4` for some `n` (per-channel metrics times `n` plus the scalar ones).
-    pub fn n_outputs_of(count: usize) -> Option<usize> {
+    /// The number of outputs `n` of `count` metric columns and whether they end with the
+    /// criteria columns: `None` unless `count` is `5 n + 4` or `5 n + 13` for some `n`
+    /// (per-channel metrics times `n` plus the scalar ones; the two forms never coincide).
+    pub fn n_outputs_of(count: usize) -> Option<(usize, bool)> {
         let per = METRIC_COLUMNS.iter().filter(|m| m.per_channel).count();
         let scalars = METRIC_COLUMNS.len() - per;
-        (count >= scalars && (count - scalars).is_multiple_of(per)).then(|| (count - scalars) / per)
+        let of = |c: usize| (c >= scalars && (c - scalars).is_multiple_of(per)).then(|| (c - scalars) / per);
+        of(count)
+            .map(|n| (n, false))
+            .or_else(|| count.checked_sub(CRITERIA_COLUMNS.len()).and_then(of).map(|n| (n, true)))
+    }
+
+    /// Whether the row has the criteria columns.
+    pub fn has_criteria(&self) -> bool {
+        self.criteria.is_some()
     }
 
     /// The number of DSS outputs of this row.
@@ -144,6 +167,9 @@ impl SummaryRow {
         for_each_column(self.n_outputs(), |m, ch| {
             v.push((m.value)(self, ch.unwrap_or(0)))
         });
+        if let Some(c) = &self.criteria {
+            v.extend_from_slice(c);
+        }
         v
     }
 }
@@ -155,18 +181,24 @@ mod tests {
     #[test]
     fn metric_columns_are_those_of_summary_csv() {
         assert_eq!(
-            SummaryRow::metric_columns(2).join(","),
+            SummaryRow::metric_columns(2, false).join(","),
             "ise_y1,ise_y2,ise_total,rms_y1,rms_y2,nrms_percent_y1,nrms_percent_y2,\
              peak_percent_y1,peak_percent_y2,delay_s_y1,delay_s_y2,max_abs_uf,weight_norm,\
              min_eig_l"
         );
         for n in 0..4 {
-            let count = SummaryRow::metric_columns(n).len();
+            let count = SummaryRow::metric_columns(n, false).len();
             assert_eq!(count, 5 * n + 4);
-            assert_eq!(SummaryRow::n_outputs_of(count), Some(n));
+            assert_eq!(SummaryRow::n_outputs_of(count), Some((n, false)));
+            let count = SummaryRow::metric_columns(n, true).len();
+            assert_eq!(count, 5 * n + 13);
+            assert_eq!(SummaryRow::n_outputs_of(count), Some((n, true)));
         }
+        assert!(SummaryRow::metric_columns(1, true).join(",").ends_with(
+            "min_eig_l,j1_ms,j2,j3,j4,j5,j6,j7,j8,j9"
+        ));
         assert_eq!(SummaryRow::n_outputs_of(3), None);
-        assert_eq!(SummaryRow::n_outputs_of(13), None);
+        assert_eq!(SummaryRow::n_outputs_of(12), None);
     }
 
     #[test]
@@ -183,6 +215,7 @@ mod tests {
             max_abs_uf: 10.0,
             weight_norm: 11.0,
             min_eig_l: None,
+            criteria: None,
         };
         let s = Some;
         assert_eq!(

@@ -26,7 +26,7 @@ use crate::scenario::Scenario;
 use crate::scenario::sweep::SweepConfig;
 use crate::signal::build_signal;
 use crate::sim::files::summarize;
-use crate::sim::run::{Quiet, RunStatus, run_controller};
+use crate::sim::run::{Quiet, RunStatus, run_with_parts};
 use crate::sim::setup::Setup;
 use crate::sim::summary::SummaryRow;
 
@@ -47,7 +47,7 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 pub fn run_sample(setup: &Setup, cfg: &SweepConfig, base_dir: &Path, k: usize) -> Vec<SweepRow> {
     let base = &setup.scenario;
     let ny = setup.closed_loop.c.nrows();
-    let n_metrics = SummaryRow::metric_columns(ny).len();
+    let n_metrics = SummaryRow::metric_columns(ny, setup.has_reference()).len();
     let (values, sampled) = cfg.sample(base, k);
     let row = |c: &str, status, metrics: Vec<Option<f64>>, detail: String| SweepRow {
         sample: k,
@@ -77,9 +77,19 @@ pub fn run_sample(setup: &Setup, cfg: &SweepConfig, base_dir: &Path, k: usize) -
     let work = || -> Result<Vec<SweepRow>, String> {
         let signal = build_signal(&sc.signal, base_dir).map_err(|e| e.to_string())?;
         let mut truth = setup.truth_of(&sc).map_err(|e| e.to_string())?;
+        // a component plant's sample changes the numerical substructure too (the specimen's
+        // share); the design stays the nominal one
+        let parts = setup.component_rig_of(&sc).map_err(|e| e.to_string())?;
         let mut rows = Vec::with_capacity(sc.controllers.len());
         for &c in &sc.controllers {
-            let run = match run_controller(setup, c, truth.as_mut(), signal.as_ref(), &mut Quiet) {
+            let run = match run_with_parts(
+                setup,
+                parts.as_ref(),
+                c,
+                truth.as_mut(),
+                signal.as_ref(),
+                &mut Quiet,
+            ) {
                 Ok(r) => r,
                 Err(e) => {
                     rows.push(row(
@@ -157,6 +167,7 @@ pub fn run_sweep(
     Ok(SweepTable {
         columns: cfg.columns(),
         n_outputs: setup.closed_loop.c.nrows(),
+        criteria: setup.has_reference(),
         controllers: sc.controllers.iter().map(|c| c.id().to_string()).collect(),
         rows: rows.into_iter().flatten().collect(),
     })

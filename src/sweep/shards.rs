@@ -305,6 +305,7 @@ impl<'a> ShardSet<'a> {
         let mut merged = SweepTable {
             columns: first.columns.clone(),
             n_outputs: tables[0].n_outputs,
+            criteria: tables[0].criteria,
             controllers: first.controllers.clone(),
             rows: tables.into_iter().flat_map(|t| t.rows).collect(),
         };

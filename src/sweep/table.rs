@@ -28,7 +28,7 @@ use std::path::Path;
 
 use super::error::SweepError;
 use crate::io::table::CsvTable;
-use crate::sim::summary::SummaryRow;
+use crate::sim::summary::{CRITERIA_COLUMNS, SummaryRow};
 
 /// The per-sample table of a sweep directory.
 pub const SWEEP_CSV: &str = "sweep.csv";
@@ -102,6 +102,8 @@ pub struct SweepTable {
     pub columns: Vec<String>,
     /// Number of DSS outputs `y` (channels of the metrics).
     pub n_outputs: usize,
+    /// Whether the metrics end with the criteria columns J1-J9 (a reference structure).
+    pub criteria: bool,
     /// Controller ids in the scenario's order (the row order within a sample).
     pub controllers: Vec<String>,
     /// The rows, sorted by sample, then controller order.
@@ -150,7 +152,7 @@ impl SweepTable {
             .map(String::from)
             .chain(self.columns.iter().cloned())
             .chain(std::iter::once("status".to_string()))
-            .chain(SummaryRow::metric_columns(self.n_outputs))
+            .chain(SummaryRow::metric_columns(self.n_outputs, self.criteria))
             .chain(std::iter::once("detail".to_string()));
         let mut t = CsvTable::new(SWEEP_CSV, header);
         for r in &self.rows {
@@ -201,13 +203,13 @@ impl SweepTable {
         };
         let columns: Vec<String> = h[2..status_at].iter().map(|s| s.to_string()).collect();
         let n_metrics = h.len() - status_at - 2;
-        let Some(n_outputs) = SummaryRow::n_outputs_of(n_metrics) else {
+        let Some((n_outputs, criteria)) = SummaryRow::n_outputs_of(n_metrics) else {
             return Err(err(
                 1,
                 format!("{n_metrics} metric columns are those of summary.csv for no output count"),
             ));
         };
-        let metrics = SummaryRow::metric_columns(n_outputs);
+        let metrics = SummaryRow::metric_columns(n_outputs, criteria);
         if h[status_at + 1..h.len() - 1]
             != metrics.iter().map(String::as_str).collect::<Vec<_>>()[..]
         {
@@ -281,6 +283,7 @@ impl SweepTable {
         Ok(Self {
             columns,
             n_outputs,
+            criteria,
             controllers: controllers.to_vec(),
             rows,
         })
@@ -329,7 +332,24 @@ impl SweepTable {
                 } else {
                     (None, Vec::new())
                 };
+                let n_base = SummaryRow::metric_columns(ny, false).len();
+                let criteria = if self.criteria {
+                    (0..CRITERIA_COLUMNS.len())
+                        .map(|j| {
+                            let mut v: Vec<f64> = rows
+                                .iter()
+                                .filter(|r| r.status == SampleStatus::Ok)
+                                .filter_map(|r| r.metrics.get(n_base + j).copied().flatten())
+                                .collect();
+                            v.sort_by(f64::total_cmp);
+                            (quantile(&v, 0.5), v.last().copied())
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                };
                 ControllerSummary {
+                    criteria,
                     controller: c.clone(),
                     samples: rows.len(),
                     ok: count(SampleStatus::Ok),
@@ -390,6 +410,9 @@ pub struct ControllerSummary {
     pub win_rate_vs_lqr: Option<f64>,
     /// Median of `ISE_c / ISE_lqr` over samples where both are `ok`.
     pub median_ise_ratio_vs_lqr: Option<f64>,
+    /// Median and worst (largest) of each criterion J1-J9 over the `ok` samples; empty
+    /// without a reference structure.
+    pub criteria: Vec<(Option<f64>, Option<f64>)>,
 }
 
 /// The text of `sweep-summary.csv`.
@@ -397,6 +420,11 @@ pub struct ControllerSummary {
 /// # Errors
 /// A non-finite statistic.
 pub fn summary_csv(rows: &[ControllerSummary]) -> Result<String, SweepError> {
+    let with_criteria = rows.iter().any(|r| !r.criteria.is_empty());
+    let criteria_cols = CRITERIA_COLUMNS
+        .iter()
+        .flat_map(|c| [format!("median_{c}"), format!("worst_{c}")])
+        .filter(|_| with_criteria);
     let mut t = CsvTable::new(
         SUMMARY_CSV,
         [
@@ -411,7 +439,10 @@ pub fn summary_csv(rows: &[ControllerSummary]) -> Result<String, SweepError> {
             "wins_vs_lqr",
             "win_rate_vs_lqr",
             "median_ise_ratio_vs_lqr",
-        ],
+        ]
+        .into_iter()
+        .map(String::from)
+        .chain(criteria_cols),
     );
     for r in rows {
         t.text(&r.controller);
@@ -428,6 +459,13 @@ pub fn summary_csv(rows: &[ControllerSummary]) -> Result<String, SweepError> {
         }
         t.optional(r.win_rate_vs_lqr)?;
         t.optional(r.median_ise_ratio_vs_lqr)?;
+        if with_criteria {
+            for j in 0..CRITERIA_COLUMNS.len() {
+                let (median, worst) = r.criteria.get(j).copied().unwrap_or((None, None));
+                t.optional(median)?;
+                t.optional(worst)?;
+            }
+        }
         t.end_row()?;
     }
     Ok(t.into_text())

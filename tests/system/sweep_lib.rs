@@ -132,7 +132,7 @@ fn failed_and_diverged_samples_are_recorded_without_nan() {
     let cfg = sc.sweep.clone().unwrap();
     let bad: Vec<usize> = (0..8).filter(|&k| cfg.draw(k)[0] <= 0.0).collect();
     assert!(!bad.is_empty() && bad.len() < 8, "seed gives {bad:?}");
-    let n_metrics = SummaryRow::metric_columns(2).len();
+    let n_metrics = SummaryRow::metric_columns(2, false).len();
     for r in &t.rows {
         if bad.contains(&r.sample) {
             assert_eq!(r.status, SampleStatus::Failed);
@@ -158,7 +158,7 @@ fn failed_and_diverged_samples_are_recorded_without_nan() {
 }
 
 fn row(sample: usize, c: &str, ise: Option<f64>) -> SweepRow {
-    let n = SummaryRow::metric_columns(1).len();
+    let n = SummaryRow::metric_columns(1, false).len();
     let mut metrics = vec![None; n];
     if let Some(v) = ise {
         metrics[0] = Some(v);
@@ -191,6 +191,7 @@ fn summary_statistics_by_hand() {
     let t = SweepTable {
         columns: vec![],
         n_outputs: 1,
+        criteria: false,
         controllers: vec!["lqr".into(), "nn".into()],
         rows,
     };
