@@ -446,6 +446,7 @@ pub fn run_figures(results: &[RunResult], ts: f64, chirp: Option<&Chirp>) -> Vec
             .into(),
         figure: ise_figure(results, ts),
     });
+    out.extend(super::structure::structure_figures(results));
     if let Some(c) = chirp {
         out.push(NamedFigure {
             stem: "error-vs-frequency".into(),

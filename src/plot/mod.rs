@@ -16,6 +16,7 @@
 pub mod chart;
 pub mod figures;
 pub mod report;
+pub mod structure;
 mod ticks;
 
 use std::path::PathBuf;

@@ -2,7 +2,9 @@
 //!
 //! - `timeseries-<controller>.csv`: `t,d1,d2,z1_1,z1_2,z2_1,z2_2,y1,y2,u1,u2,uf1,uf2,ise_y1,ise_y2`
 //!   (SI units; channel counts follow the plant; `u_f` is the NN compensation added to the
-//!   control; `ise_*` is the running ISE, [`running_ise_channels`]).
+//!   control; `ise_*` is the running ISE, [`running_ise_channels`]); a component plant's
+//!   structure adds its other floors `yn_2,yn_3,...` (`z1_1` is floor 1, `y_n1`) and the
+//!   reference structure's response `xr_1,xr_2,...`.
 //! - `summary.csv`: one row per controller, `controller,status,<metric columns>` with the
 //!   metric columns of [`SummaryRow::metric_columns`].
 //! - `bode.csv`: `system,output,input,freq_hz,magnitude,phase_deg`.
@@ -66,6 +68,13 @@ pub fn timeseries_csv(r: &RunResult, ts: f64) -> Result<String, OutputError> {
     }
     for (i, c) in ise_cols.iter().enumerate() {
         cols.push((format!("ise_y{}", i + 1), c));
+    }
+    // a structure's other floors y_n2.. (z1 is y_n1) and the reference structure's x_r1..
+    for (i, c) in tr.others.iter().enumerate() {
+        cols.push((format!("yn_{}", tr.z1.len() + i + 1), c));
+    }
+    for (i, c) in tr.reference.iter().enumerate() {
+        cols.push((format!("xr_{}", i + 1), c));
     }
     let mut table = CsvTable::new(file, cols.iter().map(|(n, _)| n));
     table.reserve(tr.len() * cols.len() * 24);
