@@ -149,7 +149,7 @@ pub fn dss_plant(sc: &Scenario) -> Result<DssPlant, SetupError> {
                 block: "components".into(),
                 source,
             })?;
-            Ok(DssPlant::new(g0, g1, g2)?)
+            Ok(DssPlant::new(g0.balance(), g1.balance(), g2.balance())?)
         }
     }
 }
