@@ -145,6 +145,9 @@ const SENSOR_PATHS: &[&str] = &[
     "sensors.load_cell_noise_std",
     "sensors.lvdt_quantum",
     "sensors.load_cell_quantum",
+    "sensors.lvdt_noise_power",
+    "sensors.load_cell_noise_power",
+    "sensors.lvdt_span",
 ];
 
 fn signal_paths(sig: &SignalConfig) -> &'static [&'static str] {
@@ -199,11 +202,7 @@ pub fn known_paths(sc: &Scenario) -> Vec<&'static str> {
 }
 
 fn unknown(path: &ParamPath, sc: &Scenario) -> String {
-    let model = match sc.truth {
-        TruthConfig::PaperLinear(_) => "paper-linear",
-        TruthConfig::RigidBody(_) => "rigid-body",
-        TruthConfig::DssLinear => "dss-linear",
-    };
+    let model = sc.truth.model_name();
     format!(
         "unknown parameter path `{path}` (truth model `{model}`); known: {}",
         known_paths(sc).join(", ")
@@ -270,6 +269,9 @@ fn slot<'a>(sc: &'a mut Scenario, path: &ParamPath) -> SlotResult<'a> {
             "load_cell_noise_std" => scalar(&mut s.load_cell_noise_std, idx, &p),
             "lvdt_quantum" => scalar(&mut s.lvdt_quantum, idx, &p),
             "load_cell_quantum" => scalar(&mut s.load_cell_quantum, idx, &p),
+            "lvdt_noise_power" => scalar(&mut s.lvdt_noise_power, idx, &p),
+            "load_cell_noise_power" => scalar(&mut s.load_cell_noise_power, idx, &p),
+            "lvdt_span" => scalar(&mut s.lvdt_span, idx, &p),
             _ => Err(msg),
         };
     }

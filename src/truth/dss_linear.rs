@@ -30,7 +30,7 @@ impl LinearTruth {
             u_prev: DVector::zeros(g2.n_inputs()),
             ts,
             k: 0,
-            sensors: SensorModel::new(sensors),
+            sensors: SensorModel::new(sensors, ts),
             zero_f: vec![0.0; g2.n_outputs()],
         })
     }

@@ -32,6 +32,9 @@
 //!
 //! - [`LinearTruth`] (`model = "dss-linear"`): the transfer system `G2` of a general
 //!   (`plant = "tf"`) DSS itself, stepped exactly.
+//! - [`ServoHydraulicTruth`] (`model = "servo-hydraulic"`): one servo-hydraulic actuator on a
+//!   linear specimen (the vRTHS benchmark's transfer system), RK4 with a D/A converter on the
+//!   command and force, stroke and velocity limits ([`TruthError::LimitExceeded`]).
 //!
 //! All add the sensor model of [`SensorConfig`] (seeded Gaussian noise and quantisation) to
 //! the measured outputs only.
@@ -40,12 +43,14 @@ pub mod dss_linear;
 pub mod paper_linear;
 pub mod rigid_body;
 pub mod sensor;
+pub mod servo_hydraulic;
 
 use serde::{Deserialize, Serialize};
 
 use crate::config::{ConfigError, positive};
 use crate::lti::StateSpace;
 use crate::model::qm::QmParams;
+use crate::model::servo_hydraulic::{ServoHydraulicParams, SpecimenParams};
 
 pub use dss_linear::LinearTruth;
 
@@ -55,7 +60,8 @@ pub use paper_linear::{
 pub use rigid_body::{
     ActuatorConfig, BodyConfig, BodyState, RigidBodyConfig, RigidBodyTruth, StrutConfig,
 };
-pub use sensor::{SensorConfig, SensorModel};
+pub use sensor::{Converter, SensorConfig, SensorModel};
+pub use servo_hydraulic::{OnLimit, ServoHydraulicTruth, ServoHydraulicTruthConfig};
 
 /// Number of actuator / load-cell channels of the QM rig (front, rear).
 pub const N_CHANNELS: usize = 2;
@@ -84,6 +90,21 @@ pub enum TruthError {
         channel: usize,
         /// The offending value.
         value: f64,
+    },
+    /// A limit of the physical set-up was exceeded at the end of the step ending at `t` (the
+    /// state has advanced; the test counts as failed).
+    #[error("{quantity} {value} {unit} exceeds the {limit} {unit} limit at t = {t} s")]
+    LimitExceeded {
+        /// What exceeded its limit: `actuator force`, `stroke` or `velocity`.
+        quantity: &'static str,
+        /// Unit of `value` and `limit` (`N`, `m`, `m/s`).
+        unit: &'static str,
+        /// The value reached (signed).
+        value: f64,
+        /// The limit on its magnitude.
+        limit: f64,
+        /// End time of the step (s).
+        t: f64,
     },
     /// A slice passed to the truth has the wrong number of channels.
     #[error("{what}: expected {expected} channels, got {got}")]
@@ -129,8 +150,10 @@ pub trait PhysicalSubstructure: Send {
     ///
     /// # Errors
     /// [`TruthError::Dimension`] if `u` has the wrong length, [`TruthError::NonFiniteInput`]
-    /// for a NaN/infinite input (the state is then left unchanged) and
-    /// [`TruthError::NonFinite`] if the state became non-finite (the time still advances).
+    /// for a NaN/infinite input (the state is then left unchanged),
+    /// [`TruthError::NonFinite`] if the state became non-finite and
+    /// [`TruthError::LimitExceeded`] if a model with limits exceeded one (in both cases the
+    /// time still advances).
     fn advance(&mut self, u: &[f64]) -> Result<(), TruthError>;
 
     /// Returns to the zero state at `t = 0` with zero held input, empty delay line and the
@@ -150,6 +173,9 @@ pub enum TruthConfig {
     /// For `plant = "tf"` scenarios: the plant's own transfer system `G2`, stepped exactly
     /// (built by `sim::setup::build_truth`, not by [`build_truth`]).
     DssLinear,
+    /// A servo-hydraulic transfer system on a linear specimen (its parameters come from the
+    /// plant, [`TruthPlant::ServoHydraulic`]).
+    ServoHydraulic(ServoHydraulicTruthConfig),
 }
 
 impl Default for TruthConfig {
@@ -166,6 +192,7 @@ impl TruthConfig {
             Self::PaperLinear(c) => c.validate(),
             Self::RigidBody(c) => c.validate(),
             Self::DssLinear => Ok(()),
+            Self::ServoHydraulic(c) => c.validate(),
         }
     }
 }
@@ -178,6 +205,31 @@ pub enum TruthPlant<'a> {
     Qm(&'a QmParams),
     /// A general DSS: its `G2` (continuous, strictly proper), for `dss-linear`.
     Dss(&'a StateSpace),
+    /// A servo-hydraulic transfer system on a linear specimen, for `servo-hydraulic`.
+    ServoHydraulic {
+        /// Servo-valve, actuator and command-gain parameters.
+        params: &'a ServoHydraulicParams,
+        /// The specimen.
+        specimen: &'a SpecimenParams,
+    },
+}
+
+/// Key path of the servo-hydraulic parameters in a scenario (prefix of their validation
+/// errors in [`build_truth`]).
+pub const SERVO_HYDRAULIC_SECTION: &str = "plant.servo_hydraulic";
+/// Key path of the specimen parameters in a scenario.
+pub const SPECIMEN_SECTION: &str = "plant.specimen";
+
+impl TruthConfig {
+    /// The model's name as a scenario file spells it (`truth.model`).
+    pub fn model_name(&self) -> &'static str {
+        match self {
+            Self::PaperLinear(_) => "paper-linear",
+            Self::RigidBody(_) => "rigid-body",
+            Self::DssLinear => "dss-linear",
+            Self::ServoHydraulic(_) => "servo-hydraulic",
+        }
+    }
 }
 
 /// Builds the truth model selected by `cfg` for `plant` and the sample period `ts`: the one
@@ -188,7 +240,10 @@ pub enum TruthPlant<'a> {
 ///
 /// # Errors
 /// [`TruthError::Config`] for an invalid value, [`TruthError::Plant`] when the model does not
-/// fit the plant (`dss-linear` for the QM rig, a QM model for a `tf` plant).
+/// fit the plant (`dss-linear` or `servo-hydraulic` for the QM rig, a QM model for a `tf`
+/// plant, anything but `servo-hydraulic` for a servo-hydraulic plant), and the errors of the
+/// model's constructor. The servo-hydraulic plant's parameters are named under
+/// [`SERVO_HYDRAULIC_SECTION`] and [`SPECIMEN_SECTION`].
 pub fn build_truth(
     cfg: &TruthConfig,
     sensors: &SensorConfig,
@@ -206,6 +261,24 @@ pub fn build_truth(
                 )),
             };
         }
+        TruthPlant::ServoHydraulic { params, specimen } => {
+            let TruthConfig::ServoHydraulic(c) = cfg else {
+                return Err(TruthError::Plant(format!(
+                    "a servo-hydraulic transfer system needs `truth.model = \"servo-hydraulic\"`, got \"{}\"",
+                    cfg.model_name()
+                )));
+            };
+            positive("ts", ts)?;
+            params
+                .validate()
+                .map_err(|e| e.within(SERVO_HYDRAULIC_SECTION))?;
+            specimen.validate().map_err(|e| e.within(SPECIMEN_SECTION))?;
+            sensors.validate().map_err(|e| e.within("sensors"))?;
+            c.validate().map_err(|e| e.within("truth"))?;
+            return Ok(Box::new(ServoHydraulicTruth::new(
+                c, sensors, params, specimen, ts,
+            )?));
+        }
         TruthPlant::Qm(params) => params,
     };
     positive("ts", ts)?;
@@ -218,6 +291,11 @@ pub fn build_truth(
         TruthConfig::DssLinear => {
             return Err(TruthError::Plant(
                 "`truth.model = \"dss-linear\"` needs `plant = \"tf\"`; the QM rig uses \"paper-linear\" or \"rigid-body\"".into(),
+            ));
+        }
+        TruthConfig::ServoHydraulic(_) => {
+            return Err(TruthError::Plant(
+                "`truth.model = \"servo-hydraulic\"` needs a servo-hydraulic transfer system in the plant section; the QM rig uses \"paper-linear\" or \"rigid-body\"".into(),
             ));
         }
     })

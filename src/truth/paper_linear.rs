@@ -155,7 +155,7 @@ impl PaperLinearTruth {
             x: SVector::zeros(),
             u_held: SVector::zeros(),
             k: 0,
-            sensors: SensorModel::new(sensors),
+            sensors: SensorModel::new(sensors, ts),
         })
     }
 

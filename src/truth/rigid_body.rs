@@ -295,7 +295,7 @@ impl RigidBodyTruth {
             delay_line: vec![[0.0; N_CHANNELS]; a.delay_samples],
             delay_pos: 0,
             k: 0,
-            sensors: SensorModel::new(sensors),
+            sensors: SensorModel::new(sensors, ts),
         })
     }
 

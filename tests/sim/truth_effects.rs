@@ -268,6 +268,7 @@ fn truth_sensor_quantisation_to_multiples_of_quantum() {
         load_cell_noise_std: 0.5,
         lvdt_quantum: 5e-6,
         load_cell_quantum: 2.0,
+        ..Default::default()
     };
     for cfg in [
         TruthConfig::default(),
