@@ -272,7 +272,9 @@ pub fn build_truth(
             params
                 .validate()
                 .map_err(|e| e.within(SERVO_HYDRAULIC_SECTION))?;
-            specimen.validate().map_err(|e| e.within(SPECIMEN_SECTION))?;
+            specimen
+                .validate()
+                .map_err(|e| e.within(SPECIMEN_SECTION))?;
             sensors.validate().map_err(|e| e.within("sensors"))?;
             c.validate().map_err(|e| e.within("truth"))?;
             return Ok(Box::new(ServoHydraulicTruth::new(

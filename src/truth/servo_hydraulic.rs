@@ -27,8 +27,8 @@ use super::sensor::Converter;
 use super::{PhysicalSubstructure, SensorConfig, SensorModel, TruthError};
 use crate::config::{ConfigError, non_negative, positive};
 use crate::model::servo_hydraulic::{
-    N_SERVO_STATES, STATE_DISPLACEMENT, STATE_FORCE, STATE_VALVE, STATE_VALVE_RATE,
-    STATE_VELOCITY, ServoHydraulicParams, SpecimenParams,
+    N_SERVO_STATES, STATE_DISPLACEMENT, STATE_FORCE, STATE_VALVE, STATE_VALVE_RATE, STATE_VELOCITY,
+    ServoHydraulicParams, SpecimenParams,
 };
 
 type State = [f64; N_SERVO_STATES];
@@ -198,13 +198,11 @@ impl ServoHydraulicTruth {
         dx[STATE_VALVE] = x[STATE_VALVE_RATE];
         dx[STATE_VALVE_RATE] = -self.beta2 * x[STATE_VALVE] - self.beta1 * x[STATE_VALVE_RATE]
             + self.a1b0 * (w - x[STATE_DISPLACEMENT]);
-        dx[STATE_FORCE] =
-            x[STATE_VALVE] - self.a3 * x[STATE_FORCE] - self.a2 * x[STATE_VELOCITY];
+        dx[STATE_FORCE] = x[STATE_VALVE] - self.a3 * x[STATE_FORCE] - self.a2 * x[STATE_VELOCITY];
         dx[STATE_DISPLACEMENT] = x[STATE_VELOCITY];
-        dx[STATE_VELOCITY] = (x[STATE_FORCE]
-            - self.c_e * x[STATE_VELOCITY]
-            - self.k_e * x[STATE_DISPLACEMENT])
-            / self.m_e;
+        dx[STATE_VELOCITY] =
+            (x[STATE_FORCE] - self.c_e * x[STATE_VELOCITY] - self.k_e * x[STATE_DISPLACEMENT])
+                / self.m_e;
         dx
     }
 
@@ -248,8 +246,16 @@ impl ServoHydraulicTruth {
 
 /// Panics with a clear message unless both output slices have one element.
 fn check_one_channel(z2: &[f64], f: &[f64]) {
-    assert_eq!(z2.len(), 1, "servo-hydraulic truth outputs: z2 must have 1 element");
-    assert_eq!(f.len(), 1, "servo-hydraulic truth outputs: f must have 1 element");
+    assert_eq!(
+        z2.len(),
+        1,
+        "servo-hydraulic truth outputs: z2 must have 1 element"
+    );
+    assert_eq!(
+        f.len(),
+        1,
+        "servo-hydraulic truth outputs: f must have 1 element"
+    );
 }
 
 impl PhysicalSubstructure for ServoHydraulicTruth {

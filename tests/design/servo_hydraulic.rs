@@ -61,7 +61,10 @@ fn rel(a: Complex<f64>, b: Complex<f64>) -> f64 {
 fn servo_state_space_matches_formed_transfer_functions_to_1e9() {
     let (p, s) = nominal();
     let phys = state_space(&p, &s).unwrap();
-    assert_eq!((phys.n_states(), phys.n_inputs(), phys.n_outputs()), (5, 1, 2));
+    assert_eq!(
+        (phys.n_states(), phys.n_inputs(), phys.n_outputs()),
+        (5, 1, 2)
+    );
     let ss = phys.balance();
     let tf_x = command_to_displacement_tf(&p, &s).unwrap();
     let tf_f = command_to_force_tf(&p, &s).unwrap();
@@ -73,8 +76,14 @@ fn servo_state_space_matches_formed_transfer_functions_to_1e9() {
         worst_x = worst_x.max(rel(g[(0, 0)], tf_x.eval(jw)));
         worst_f = worst_f.max(rel(g[(1, 0)], tf_f.eval(jw)));
     }
-    assert!(worst_x < 1e-9, "u -> x: worst relative difference {worst_x:e}");
-    assert!(worst_f < 1e-9, "u -> F: worst relative difference {worst_f:e}");
+    assert!(
+        worst_x < 1e-9,
+        "u -> x: worst relative difference {worst_x:e}"
+    );
+    assert!(
+        worst_f < 1e-9,
+        "u -> F: worst relative difference {worst_f:e}"
+    );
 }
 
 #[test]
@@ -103,7 +112,11 @@ fn servo_formed_tf_matches_the_benchmarks_printed_coefficients() {
     assert_eq!(tf.den().coeffs().len(), 6);
     for (i, (&c, &want)) in tf.den().coeffs().iter().zip(&printed_den).enumerate() {
         let r = (c * scale - want).abs() / want;
-        assert!(r < 5e-6, "den[{i}] = {} vs printed {want}: {r:e}", c * scale);
+        assert!(
+            r < 5e-6,
+            "den[{i}] = {} vs printed {want}: {r:e}",
+            c * scale
+        );
     }
     assert_eq!(tf.num().coeffs().len(), 1);
     let num = tf.num().coeffs()[0] * scale;
@@ -118,7 +131,11 @@ fn servo_damping_from_zeta_and_dc_gains_in_closed_form() {
     let ss = state_space(&p, &s).unwrap().balance();
     let dc = ss.dc_gain().unwrap();
     let gx = p.a1b0 * p.gain / (p.a1b0 + p.beta2 * p.a3 * s.k_e);
-    assert!((dc[(0, 0)] - gx).abs() < 1e-12 * gx, "x: {} vs {gx}", dc[(0, 0)]);
+    assert!(
+        (dc[(0, 0)] - gx).abs() < 1e-12 * gx,
+        "x: {} vs {gx}",
+        dc[(0, 0)]
+    );
     assert!(
         (dc[(1, 0)] - s.k_e * gx).abs() < 1e-12 * s.k_e * gx,
         "F: {} vs {}",
@@ -193,7 +210,11 @@ fn servo_realization_and_transfer_functions_match_python_control_golden() {
     ] {
         let lead = tf.den().coeffs()[0];
         let (num_w, den_w) = (floats(&g[key]["num"]), floats(&g[key]["den"]));
-        assert_eq!(tf.num().coeffs().len(), num_w.len(), "{key} numerator degree");
+        assert_eq!(
+            tf.num().coeffs().len(),
+            num_w.len(),
+            "{key} numerator degree"
+        );
         for (i, (c, w)) in tf.den().coeffs().iter().zip(&den_w).enumerate() {
             assert!((c / lead - w).abs() <= 1e-9 * w.abs(), "{key} den[{i}]");
         }
@@ -216,11 +237,14 @@ fn servo_realization_and_transfer_functions_match_python_control_golden() {
     }
 }
 
+/// A key and how to spoil it.
+type Case<T> = (&'static str, fn(&mut T));
+
 #[test]
 fn servo_parameters_refuse_bad_values_naming_the_key() {
     let base = ServoHydraulicParams::default();
     assert_eq!(base.validate(), Ok(()));
-    let cases: [(&str, fn(&mut ServoHydraulicParams)); 6] = [
+    let cases: [Case<ServoHydraulicParams>; 6] = [
         ("a1b0", |p| p.a1b0 = 0.0),
         ("beta1", |p| p.beta1 = -425.0),
         ("beta2", |p| p.beta2 = f64::NAN),
@@ -236,7 +260,7 @@ fn servo_parameters_refuse_bad_values_naming_the_key() {
     }
     let spec = SpecimenParams::default();
     assert_eq!(spec.validate(), Ok(()));
-    let cases: [(&str, fn(&mut SpecimenParams)); 6] = [
+    let cases: [Case<SpecimenParams>; 6] = [
         ("m_e", |s| s.m_e = 0.0),
         ("k_e", |s| s.k_e = -1.0),
         ("zeta_e", |s| s.zeta_e = Some(0.0)),

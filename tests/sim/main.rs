@@ -1,5 +1,5 @@
 //! The simulated DSS test (Sec. III, IV-B) and its parts: the truth models and excitation
-//! signals, the metrics against closed forms, the nominal loop against an independently
+//! signals (with the vRTHS servo-hydraulic truth and the benchmark-style sensors), the metrics against closed forms, the nominal loop against an independently
 //! composed linear sampled-data system, NN compensators in the loop, and the real-time
 //! `DssController` reproducing the simulation bit for bit.
 
@@ -12,4 +12,6 @@ mod sim_nn;
 mod sim_nominal;
 mod truth_effects;
 mod truth_models;
+mod truth_sensors;
+mod truth_servo;
 mod truth_signal;
