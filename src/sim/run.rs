@@ -148,7 +148,7 @@ pub fn run_with_parts(
             let parts = parts.ok_or_else(|| {
                 RunError::Channels("the `ideal` row needs a component plant (plant = \"components\")".into())
             })?;
-            let sensors = SensorModel::new(&setup.scenario.sensors);
+            let sensors = SensorModel::new(&setup.scenario.sensors, ts);
             let mut rig =
                 SimRig::ideal(setup, parts, sensors, signal).map_err(RunError::Channels)?;
             Executor::ideal(&mut rig, n_samples)

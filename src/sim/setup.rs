@@ -369,7 +369,17 @@ impl Setup {
         let plant = match sc.plant {
             PlantKind::Qm => TruthPlant::Qm(&sc.rig),
             PlantKind::Tf => TruthPlant::Dss(self.plant.g2()),
-            PlantKind::Components => TruthPlant::Dss(self.plant.g2()),
+            PlantKind::Components => match &sc.components {
+                Some(c) => TruthPlant::ServoHydraulic {
+                    params: &c.transfer,
+                    specimen: &c.specimen,
+                },
+                None => {
+                    return Err(SetupError::Truth(
+                        "`components` is required when plant = \"components\"".into(),
+                    ));
+                }
+            },
         };
         build_truth(&sc.truth, &sc.sensors, plant, sc.sample_time)
             .map_err(|e| SetupError::Truth(e.to_string()))
