@@ -5,10 +5,12 @@
 //! discretized blocks and the parts of a run (controller, truth, signal); [`rig`] steps the
 //! rig side of a sample (signal -> truth -> numerical substructure); [`executor`] runs the
 //! sample loop with observers, of which [`trace`]'s recorder fills the [`Trace`]; [`run`]
-//! puts these together for one controller; [`metrics`] computes synchronization measures;
+//! puts these together for one controller; [`metrics`] computes synchronization measures; [`criteria`] the vRTHS
+//! benchmark's evaluation criteria J1-J9;
 //! [`summary`] holds a run's per-controller metrics (a `summary.csv` row) and [`files`]
 //! writes the files of a run or a design (through [`crate::io`]).
 
+pub mod criteria;
 pub mod executor;
 pub mod files;
 pub mod metrics;

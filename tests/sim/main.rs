@@ -13,3 +13,4 @@ mod sim_nominal;
 mod truth_effects;
 mod truth_models;
 mod truth_signal;
+mod vrths_criteria;
