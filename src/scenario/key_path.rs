@@ -177,6 +177,7 @@ fn signal_paths(sig: &SignalConfig) -> &'static [&'static str] {
             "signal.speed",
         ],
         SignalConfig::RoadCsv(_) => &["signal.wheelbase", "signal.speed", "signal.duration"],
+        SignalConfig::GroundMotion(_) => &["signal.scale"],
         SignalConfig::RoadIso8608(_) => &[
             "signal.speed",
             "signal.wheelbase",
@@ -323,6 +324,10 @@ fn slot<'a>(sc: &'a mut Scenario, path: &ParamPath) -> SlotResult<'a> {
                 "wheelbase" => scalar(&mut c.wheelbase, idx, &p),
                 "speed" => scalar(&mut c.speed, idx, &p),
                 "duration" => opt_scalar(&mut c.duration, idx, &p),
+                _ => Err(msg),
+            },
+            SignalConfig::GroundMotion(c) => match rest {
+                "scale" => scalar(&mut c.scale, idx, &p),
                 _ => Err(msg),
             },
             SignalConfig::RoadIso8608(c) => match rest {

@@ -21,6 +21,9 @@
 //! - [`RoadIso8608`] (`kind = "road-iso8608"`): a random road profile of ISO 8608 roughness
 //!   class A-H (see its docs), seeded and deterministic; rear wheel delayed by
 //!   `wheelbase / speed`.
+//! - [`GroundMotion`] (`kind = "ground-motion"`): a ground-acceleration record `a_g(t)`
+//!   (m/s², not a displacement) from a CSV file `t,ag`, scaled, linearly interpolated, zero
+//!   outside the record, the same on every channel (the vRTHS benchmark's excitation).
 //!
 //! The form of the paper's chirp (sine, linear sweep, linear ramp) is not stated in the paper;
 //! this is the natural reading of Sec. IV-B ("two ramping chirp signals"), and the README lists
@@ -34,6 +37,7 @@ use crate::config::ConfigError;
 
 mod chirp;
 mod delay;
+mod ground_motion;
 mod iso8608;
 mod road_csv;
 mod sine;
@@ -41,6 +45,7 @@ mod step;
 
 pub use chirp::{Chirp, ChirpConfig};
 pub use delay::PAPER_DELAYS;
+pub use ground_motion::{GroundMotion, GroundMotionConfig};
 pub use iso8608::{ISO8608_N0, RoadIso8608, RoadIso8608Config, RoughnessClass};
 pub use road_csv::{RoadCsv, RoadCsvConfig};
 pub use sine::{Sine, SineConfig};
@@ -51,7 +56,7 @@ pub trait Excitation: Send + Sync {
     /// Number of channels (wheels).
     fn n_channels(&self) -> usize;
 
-    /// Writes `d(t)` (m) into `out`.
+    /// Writes `d(t)` into `out` (m; m/s² for a ground motion).
     ///
     /// # Panics
     /// If `out.len() != self.n_channels()`.
@@ -87,6 +92,23 @@ pub enum SignalError {
         /// What is wrong.
         problem: String,
     },
+    /// A ground-motion record cannot be read or is invalid: names the key (`signal.path`),
+    /// the file and, for its content, the line.
+    #[error("`{key}`: ground-motion record {}{}: {problem}", .path.display(), line_suffix(.line))]
+    Record {
+        /// The key naming the file.
+        key: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number (`None`: the file as a whole).
+        line: Option<u64>,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
+fn line_suffix(line: &Option<u64>) -> String {
+    line.map_or(String::new(), |l| format!(", line {l}"))
 }
 
 fn column_suffix(column: &Option<(usize, String)>) -> String {
@@ -110,6 +132,8 @@ pub enum SignalConfig {
     RoadCsv(RoadCsvConfig),
     /// Random road profile after ISO 8608.
     RoadIso8608(RoadIso8608Config),
+    /// Ground-acceleration record from a CSV file.
+    GroundMotion(GroundMotionConfig),
 }
 
 impl Default for SignalConfig {
@@ -127,16 +151,19 @@ impl SignalConfig {
             Self::Step(c) => c.validate(),
             Self::RoadCsv(c) => c.validate(),
             Self::RoadIso8608(c) => c.validate(),
+            Self::GroundMotion(c) => c.validate(),
         }
     }
 }
 
-/// Builds the signal; a road file path is resolved relative to `base_dir` (the scenario
-/// file's directory). Configuration errors name the key with the prefix `signal.`.
+/// Builds the signal; a road or ground-motion file path is resolved relative to `base_dir`
+/// (the scenario file's directory). Configuration errors name the key with the prefix
+/// `signal.`.
 ///
 /// # Errors
 /// [`SignalError::Config`] for invalid values, [`SignalError::Io`] / [`SignalError::Csv`]
-/// for an unreadable or invalid road file.
+/// for an unreadable or invalid road file, [`SignalError::Record`] for an unreadable or
+/// invalid ground-motion record.
 pub fn build_signal(
     cfg: &SignalConfig,
     base_dir: &Path,
@@ -151,5 +178,9 @@ pub fn build_signal(
             Box::new(RoadCsv::from_file(&base_dir.join(&c.path), c)?)
         }
         SignalConfig::RoadIso8608(c) => Box::new(RoadIso8608::new(c).map_err(prefix)?),
+        SignalConfig::GroundMotion(c) => {
+            c.validate().map_err(prefix)?;
+            Box::new(GroundMotion::from_file(&base_dir.join(&c.path), c)?)
+        }
     })
 }

@@ -14,3 +14,4 @@ mod truth_effects;
 mod truth_models;
 mod truth_signal;
 mod vrths_criteria;
+mod vrths_ground_motion;
