@@ -11,6 +11,8 @@
 //! - [`ControllerParts`], [`CompensatorParts`]: the design parts as data, from which
 //!   [`ControllerParts::build`] makes the controller without a design step (what an exported
 //!   controller holds).
+//! - [`PiLead`] ([`PiLeadConfig`]): the vRTHS benchmark's baseline, a PI controller on the
+//!   tracking error with a phase lead on the target (Tustin), per channel; not a DSS design.
 //!
 //! Sign conventions are those of [`crate::nn`]: `u_f` is *added* to the linear control and
 //! enters the closed loop (12) as `-u_f`. `y = z1 - z2` (numerical minus physical output, m).
@@ -18,11 +20,13 @@
 
 mod kind;
 mod parts;
+mod pi_lead;
 mod source;
 mod status;
 
 pub use kind::{ControllerKind, StateEstimate};
 pub use parts::{CompensatorParts, ControllerParts};
+pub use pi_lead::{ConverterConfig, PiLead, PiLeadCoefficients, PiLeadConfig};
 pub use source::StateSource;
 pub use status::{ControllerError, Fault, StepStatus};
 

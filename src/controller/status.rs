@@ -2,11 +2,15 @@
 
 use std::fmt;
 
+use crate::config::ConfigError;
 use crate::nn::{Divergence, NnError};
 
-/// Failure to build a [`DssController`](super::DssController).
+/// Failure to build a [`DssController`](super::DssController) or a [`PiLead`](super::PiLead).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ControllerError {
+    /// An invalid configuration value (the key path is named).
+    #[error("invalid controller configuration: {0}")]
+    Config(#[from] ConfigError),
     /// The NN compensator (basis, law parameters, `F`) could not be built.
     #[error("NN compensator: {0}")]
     Nn(#[from] NnError),
@@ -51,7 +55,8 @@ pub enum StepStatus {
     /// An input sample (`d`, `y`, `z1` or `z2`) is NaN or infinite. Nothing advanced; `u`
     /// and `u_f` hold the last good output (zero before the first good step).
     NonFiniteInput {
-        /// `"d"`, `"y"`, `"z1"` or `"z2"`.
+        /// `"d"`, `"y"`, `"z1"` or `"z2"` (`"target"` or `"measured"` for
+        /// [`PiLead`](super::PiLead)).
         signal: &'static str,
         /// Index of the first offending entry.
         index: usize,
@@ -68,7 +73,8 @@ pub enum StepStatus {
     },
     /// A slice has the wrong length (programmer error): nothing was done, outputs untouched.
     LengthMismatch {
-        /// `"d"`, `"y"`, `"z1"`, `"z2"`, `"u"` or `"uf"`.
+        /// `"d"`, `"y"`, `"z1"`, `"z2"`, `"u"` or `"uf"` (`"target"`, `"measured"`,
+        /// `"u"` for [`PiLead`](super::PiLead)).
         what: &'static str,
         /// Required length.
         expected: usize,

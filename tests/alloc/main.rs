@@ -1,7 +1,8 @@
-//! The per-sample `step` of `NnCompensator`, `CompositeCompensator` and `DssController`
-//! performs no heap allocation, measured with a counting global allocator. The allocator
-//! counts the allocations of every thread of the process, so the three checks run one after
-//! another in the binary's only test: a second test running concurrently would be counted too.
+//! The per-sample `step` of `NnCompensator`, `CompositeCompensator`, `DssController` and
+//! `PiLead`, and `CriteriaAccumulator::push`, perform no heap allocation, measured with a
+//! counting global allocator. The allocator counts the allocations of every thread of the
+//! process, so the checks run one after another in the binary's only test: a second test
+//! running concurrently would be counted too.
 
 #[path = "../common/counting_alloc.rs"]
 mod counting_alloc;
@@ -9,11 +10,13 @@ mod counting_alloc;
 mod composite_alloc;
 mod nn_alloc;
 mod realtime_alloc;
+mod vrths_alloc;
 
-/// The only test of this binary (see the module doc): the three checks in sequence.
+/// The only test of this binary (see the module doc): the checks in sequence.
 #[test]
 fn steps_do_not_allocate() {
     realtime_alloc::step_does_not_allocate();
     nn_alloc::step_does_not_allocate();
     composite_alloc::composite_step_does_not_allocate();
+    vrths_alloc::vrths_steps_do_not_allocate();
 }

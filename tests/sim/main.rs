@@ -15,3 +15,4 @@ mod truth_models;
 mod truth_signal;
 mod vrths_criteria;
 mod vrths_ground_motion;
+mod vrths_pi_lead;
