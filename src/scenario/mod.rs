@@ -182,6 +182,9 @@ pub struct Scenario {
     /// NN compensator settings.
     #[serde(default)]
     pub nn: NnSection,
+    /// The PI-lead baseline's gains (`pi-lead`; the vRTHS benchmark's values by default).
+    #[serde(default)]
+    pub pi_lead: crate::controller::PiLeadConfig,
     /// Controllers to run, each on the same truth and signal.
     #[serde(default = "default_controllers")]
     pub controllers: Vec<ControllerKind>,
@@ -321,6 +324,14 @@ impl Scenario {
             ));
         }
         positive("nn.weight_bound", self.nn.weight_bound)?;
+        self.pi_lead.validate()?;
+        if self.controllers.contains(&ControllerKind::Ideal) && self.plant != PlantKind::Components
+        {
+            return Err(ConfigError::new(
+                "controllers",
+                "`ideal` (a perfect transfer system) needs plant = \"components\"",
+            ));
+        }
         if let FChoice::Identity { gain } = self.nn.f {
             finite("nn.f.gain", gain)?;
         }

@@ -17,7 +17,7 @@
 //! overflowing (beyond `1e100`) error or control, a failing truth model or a non-finite
 //! controller or numerical-substructure state. The loop does no I/O.
 
-use crate::controller::{DssController, Fault, StepStatus};
+use crate::controller::{DssController, Fault, PiLead, StepStatus};
 use crate::realtime::RigIo;
 
 use super::rig::{RigError, SimRig};
@@ -85,6 +85,8 @@ pub struct Outcome {
 enum LoopController<'r> {
     /// A DSS controller (LQR/Kalman 2-DOF, with or without a compensator).
     Dss(&'r mut DssController),
+    /// The PI-lead baseline on the target `z1` and the measurement `z2`.
+    PiLead(&'r mut PiLead),
     /// The ideal transfer system's row: the command is the target `z1` (the rig's ideal
     /// physical side follows `z1` itself and ignores it).
     Ideal,
@@ -104,6 +106,16 @@ impl<'r, 'a> Executor<'r, 'a> {
         Self {
             rig,
             ctrl: LoopController::Dss(ctrl),
+            n_samples,
+            observers: Vec::new(),
+        }
+    }
+
+    /// The loop of the PI-lead baseline: `u = PI[lead[z1] - z2]`.
+    pub fn pi_lead(rig: &'r mut SimRig<'a>, ctrl: &'r mut PiLead, n_samples: usize) -> Self {
+        Self {
+            rig,
+            ctrl: LoopController::PiLead(ctrl),
             n_samples,
             observers: Vec::new(),
         }
@@ -137,6 +149,7 @@ impl<'r, 'a> Executor<'r, 'a> {
         let (nd, ny, nu) = (rig.n_excitation(), rig.n_error(), rig.n_control());
         let sizes = match &self.ctrl {
             LoopController::Dss(c) => (c.n_excitation(), c.n_error(), c.n_control()),
+            LoopController::PiLead(c) => (nd, c.n_channels(), c.n_channels()),
             LoopController::Ideal => (nd, ny, ny),
         };
         for (what, c, r) in [
@@ -156,7 +169,7 @@ impl<'r, 'a> Executor<'r, 'a> {
         let mut status = RunStatus::Completed;
         let nn_of = |c: &LoopController<'_>| match c {
             LoopController::Dss(c) => c.nn().map(|nn| (nn.weight_norm(), nn.monitor().min_eig_l)),
-            LoopController::Ideal => None,
+            LoopController::PiLead(_) | LoopController::Ideal => None,
         };
         let mut summary = nn_of(&self.ctrl).map(|_| NnSummary::default());
         let mut done = 0;
@@ -185,6 +198,7 @@ impl<'r, 'a> Executor<'r, 'a> {
             // u[k] = -K x̂[k] + u_f[k]; the controller (and NN, observer) advance to k + 1.
             let st = match &mut self.ctrl {
                 LoopController::Dss(c) => c.step(&d, &y, &mut u, &mut uf),
+                LoopController::PiLead(c) => c.step(&z1, &z2, &mut u),
                 LoopController::Ideal => {
                     u.copy_from_slice(&z1);
                     StepStatus::Ok

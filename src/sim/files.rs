@@ -20,6 +20,7 @@ use std::path::Path;
 
 use nalgebra::{Complex, DMatrix};
 
+use super::criteria::Criteria;
 use super::metrics::{MetricsError, running_ise_channels, sync_metrics};
 use super::run::RunResult;
 use super::summary::SummaryRow;
@@ -108,6 +109,14 @@ pub fn summarize(r: &RunResult, ts: f64) -> Result<SummaryRow, SummaryError> {
         min_eig_l: r.nn.as_ref().and_then(|n| n.min_eig_l),
         criteria: None,
     };
+    // the benchmark's criteria, over a completed run with a reference structure
+    if !tr.reference.is_empty() && !tr.z2.is_empty() && r.status == super::run::RunStatus::Completed {
+        let refs: Vec<&[f64]> = tr.reference.iter().map(Vec::as_slice).collect();
+        // undefined criteria (a constant signal) are empty fields, as the other metrics
+        row.criteria = Criteria::from_series(ts, &tr.z2[0], &tr.floors(), &refs)
+            .ok()
+            .map(|c| c.values());
+    }
     for i in 0..ny {
         if tr.is_empty() {
             row.ise.push(0.0);

@@ -2,7 +2,7 @@
 //! controller and the rig from a [`Setup`], runs the [`Executor`] with a [`Recorder`] and
 //! returns the [`RunResult`] that writers and metrics read afterwards.
 
-use crate::controller::ControllerKind;
+use crate::controller::{ControllerKind, PiLead};
 use crate::truth::SensorModel;
 use crate::signal::Excitation;
 use crate::truth::PhysicalSubstructure;
@@ -152,6 +152,18 @@ pub fn run_with_parts(
             let mut rig =
                 SimRig::ideal(setup, parts, sensors, signal).map_err(RunError::Channels)?;
             Executor::ideal(&mut rig, n_samples)
+                .observe(observer)
+                .observe(&mut recorder)
+                .run()?
+        }
+        ControllerKind::PiLead => {
+            let mut rig = match parts {
+                Some(p) => SimRig::with_components(setup, p, truth, signal),
+                None => SimRig::new(setup, truth, signal),
+            };
+            let mut ctrl = PiLead::new(&setup.scenario.pi_lead, ny, ts)
+                .map_err(|e| RunError::Nn(e.to_string()))?;
+            Executor::pi_lead(&mut rig, &mut ctrl, n_samples)
                 .observe(observer)
                 .observe(&mut recorder)
                 .run()?
