@@ -88,15 +88,20 @@ DESIGN = """
 # case 1, El Centro, nominal plant (see README "The RTHS benchmark").
 [design]
 lqr_q = 1.0
-lqr_r = 1e-4
+lqr_r = 1e-5
 kalman_qn = 1.0
-kalman_rn = 0.25
+kalman_rn = 100.0
 
 [nn]
 f = {{ kind = "identity", gain = 1.0 }}
 
+# the composite law as an adaptive FIR on a_g (linear basis, 6 taps 2.4 ms apart): no bias
+# term (with d = 0 for the first 5 s the bias learns the sensor noise), no strut velocities
 [nn.composite]
 velocity_taps = 0
+shape = "linear"
+input_scale = 1.0
+bias = false
 """
 
 SWEEP = """
