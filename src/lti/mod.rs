@@ -32,6 +32,6 @@ pub mod sampled;
 pub mod statespace;
 
 pub use block::DiscreteBlock;
-pub use rk4::Rk4Block;
 pub use error::LtiError;
+pub use rk4::Rk4Block;
 pub use statespace::{StateSpace, TimeBase};

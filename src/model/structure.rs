@@ -89,7 +89,12 @@ pub struct PartitionedStructure {
     order: Vec<usize>,
 }
 
-fn matrix(name: &str, rows: &[Vec<f64>], n: usize, ncols: usize) -> Result<DMatrix<f64>, ConfigError> {
+fn matrix(
+    name: &str,
+    rows: &[Vec<f64>],
+    n: usize,
+    ncols: usize,
+) -> Result<DMatrix<f64>, ConfigError> {
     if rows.len() != n {
         return Err(ConfigError::new(
             name,

@@ -81,7 +81,11 @@ pub fn tracking_figure(results: &[RunResult]) -> Figure {
                 });
             }
             Panel {
-                title: format!("({}) {}", (b'a' + (i % 26) as u8) as char, controller_title(r.controller)),
+                title: format!(
+                    "({}) {}",
+                    (b'a' + (i % 26) as u8) as char,
+                    controller_title(r.controller)
+                ),
                 x_label: "time t (s)".into(),
                 y_label: "x_m, y_n1 (mm)".into(),
                 x,
@@ -150,7 +154,11 @@ pub fn floor_figure(results: &[RunResult], floor: usize) -> Figure {
                 });
             }
             Panel {
-                title: format!("({}) {}", (b'a' + (i % 26) as u8) as char, controller_title(r.controller)),
+                title: format!(
+                    "({}) {}",
+                    (b'a' + (i % 26) as u8) as char,
+                    controller_title(r.controller)
+                ),
                 x_label: "time t (s)".into(),
                 y_label: format!("floor {} (mm)", floor + 1),
                 x,

@@ -191,7 +191,10 @@ impl ComponentsPlant {
                 if cm.ncols() != n {
                     return Err(ConfigError::new(
                         at("c"),
-                        format!("must have {n} columns (the states of a), got {}", cm.ncols()),
+                        format!(
+                            "must have {n} columns (the states of a), got {}",
+                            cm.ncols()
+                        ),
                     ));
                 }
                 if c.n_excitations == 0 || c.n_excitations >= b.ncols() {
@@ -211,8 +214,8 @@ impl ComponentsPlant {
                     ));
                 }
                 let d = nalgebra::DMatrix::zeros(cm.nrows(), b.ncols());
-                let sys = StateSpace::new(a, b, cm, d, TimeBase::Continuous)
-                    .map_err(lti("numerical"))?;
+                let sys =
+                    StateSpace::new(a, b, cm, d, TimeBase::Continuous).map_err(lti("numerical"))?;
                 (sys, None, None, c.n_excitations, ni)
             }
         };

@@ -3,7 +3,7 @@
 //! (ZOH or RK4), the interface-force delay, the reference structure whose response the
 //! evaluation criteria compare with, and what the ideal transfer system needs.
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 use crate::lti::{DiscreteBlock, LtiError, Rk4Block, StateSpace};
 use crate::model::structure::{InterfaceKinematics, SpecimenShare};
@@ -97,6 +97,42 @@ pub struct IdealSpec {
     pub kinematics: InterfaceKinematics,
     /// The specimen: `f = m ẍ + c ẋ + k x`.
     pub specimen: SpecimenShare,
+    /// Without a force delay the force acting now is the one being computed: `ẍ` depends on
+    /// `f` through `C_i A B_f`, an algebraic loop solved by `f = (I - m C_i A B_f)⁻¹ f₀` with
+    /// `f₀` the force computed with `f = 0` in `ẍ`. `None` with a delay.
+    pub loop_inverse: Option<DMatrix<f64>>,
+}
+
+impl IdealSpec {
+    /// The exact specimen forces for the numerical state `x` and the inputs `v` (`v`'s
+    /// force entries are the forces acting now, ignored when [`Self::loop_inverse`] solves
+    /// the loop); the interface displacements into `disp`, the forces into `force`.
+    pub fn forces(
+        &self,
+        x: &DVector<f64>,
+        v: &mut [f64],
+        n_exc: usize,
+        disp: &mut [f64],
+        force: &mut [f64],
+    ) {
+        let ni = force.len();
+        if self.loop_inverse.is_some() {
+            v[n_exc..n_exc + ni].fill(0.0);
+        }
+        for i in 0..ni {
+            let (xi, vi, ai) = self.kinematics.at(i, x, v);
+            disp[i] = xi;
+            force[i] = self.specimen.m * ai + self.specimen.c * vi + self.specimen.k * xi;
+        }
+        if let Some(inv) = &self.loop_inverse {
+            // ni is the number of interface DOFs (1 for the benchmark): a tiny product
+            let mut out = [0.0; 8];
+            for (i, o) in out.iter_mut().enumerate().take(ni) {
+                *o = (0..ni).map(|j| inv[(i, j)] * force[j]).sum();
+            }
+            force.copy_from_slice(&out[..ni]);
+        }
+    }
 }
 
 /// The rig-side parts of a component plant (module docs).
@@ -125,7 +161,9 @@ impl ComponentRig {
     /// # Errors
     /// A message naming the part that failed.
     pub fn new(plant: &ComponentsPlant, ts: f64) -> Result<Self, String> {
-        let models: ComponentModels = plant.models().map_err(|e| e.within("components").to_string())?;
+        let models: ComponentModels = plant
+            .models()
+            .map_err(|e| e.within("components").to_string())?;
         let block = |what: &str, sys: &StateSpace| {
             NumericalBlock::new(sys, ts, plant.integration)
                 .map_err(|e| format!("components: {what}: {e}"))
@@ -135,11 +173,26 @@ impl ComponentRig {
             Some(r) => Some(block("reference structure", r)?),
             None => None,
         };
-        let ideal = InterfaceKinematics::new(&models.numerical, models.n_interface)
+        let (ne, ni) = (models.n_excitations, models.n_interface);
+        let ideal = InterfaceKinematics::new(&models.numerical, ni)
             .ok()
-            .map(|kinematics| IdealSpec {
-                kinematics,
-                specimen: plant.specimen_share(),
+            .filter(|_| ni <= 8)
+            .and_then(|kinematics| {
+                let specimen = plant.specimen_share();
+                let loop_inverse = if plant.force_delay_samples == 0 {
+                    let b_f = kinematics.acc_input.columns(ne, ni).into_owned();
+                    (DMatrix::identity(ni, ni) - b_f * specimen.m).try_inverse()
+                } else {
+                    None
+                };
+                if plant.force_delay_samples == 0 && loop_inverse.is_none() {
+                    return None;
+                }
+                Some(IdealSpec {
+                    kinematics,
+                    specimen,
+                    loop_inverse,
+                })
             });
         Ok(Self {
             numerical,

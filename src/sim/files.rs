@@ -110,7 +110,8 @@ pub fn summarize(r: &RunResult, ts: f64) -> Result<SummaryRow, SummaryError> {
         criteria: None,
     };
     // the benchmark's criteria, over a completed run with a reference structure
-    if !tr.reference.is_empty() && !tr.z2.is_empty() && r.status == super::run::RunStatus::Completed {
+    if !tr.reference.is_empty() && !tr.z2.is_empty() && r.status == super::run::RunStatus::Completed
+    {
         let refs: Vec<&[f64]> = tr.reference.iter().map(Vec::as_slice).collect();
         // undefined criteria (a constant signal) are empty fields, as the other metrics
         row.criteria = Criteria::from_series(ts, &tr.z2[0], &tr.floors(), &refs)

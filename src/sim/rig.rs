@@ -272,7 +272,8 @@ impl RigIo for SimRig<'_> {
             Physical::Truth(truth) => truth.measure(z2, &mut self.f),
             Physical::Ideal(..) => {}
         }
-        self.numerical.output(self.num_in.as_slice(), &mut self.outputs);
+        self.numerical
+            .output(self.num_in.as_slice(), &mut self.outputs);
         z1.copy_from_slice(&self.outputs[..self.ny]);
         if let Physical::Ideal(spec, sensors) = &mut self.physical {
             // the inputs acting at t_k: d[k] and the force the delay line releases now
@@ -284,12 +285,13 @@ impl RigIo for SimRig<'_> {
                     .then(|| ((k as usize - lag) % (lag + 1)) * self.ny + i);
                 self.num_in[nd + i] = idx.map_or(0.0, |j| self.f_ring[j]);
             }
-            let state = self.numerical.state();
-            for i in 0..self.ny {
-                let (x, v, a) = spec.kinematics.at(i, state, self.num_in.as_slice());
-                z2[i] = x;
-                self.f[i] = spec.specimen.m * a + spec.specimen.c * v + spec.specimen.k * x;
-            }
+            spec.forces(
+                self.numerical.state(),
+                self.num_in.as_mut_slice(),
+                nd,
+                z2,
+                &mut self.f,
+            );
             sensors.apply(z2, &mut self.f);
         }
         if let Some(r) = self.reference.as_ref() {

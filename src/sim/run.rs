@@ -3,9 +3,9 @@
 //! returns the [`RunResult`] that writers and metrics read afterwards.
 
 use crate::controller::{ControllerKind, PiLead};
-use crate::truth::SensorModel;
 use crate::signal::Excitation;
 use crate::truth::PhysicalSubstructure;
+use crate::truth::SensorModel;
 
 use super::components::ComponentRig;
 use super::executor::Executor;
@@ -146,7 +146,9 @@ pub fn run_with_parts(
     let outcome = match controller {
         ControllerKind::Ideal => {
             let parts = parts.ok_or_else(|| {
-                RunError::Channels("the `ideal` row needs a component plant (plant = \"components\")".into())
+                RunError::Channels(
+                    "the `ideal` row needs a component plant (plant = \"components\")".into(),
+                )
             })?;
             let sensors = SensorModel::new(&setup.scenario.sensors, ts);
             let mut rig =

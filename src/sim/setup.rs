@@ -157,10 +157,9 @@ pub fn dss_plant(sc: &Scenario) -> Result<DssPlant, SetupError> {
 fn component_models(
     sc: &Scenario,
 ) -> Result<crate::scenario::components::ComponentModels, SetupError> {
-    let c = sc
-        .components
-        .as_ref()
-        .ok_or_else(|| SetupError::Truth("`components` is required when plant = \"components\"".into()))?;
+    let c = sc.components.as_ref().ok_or_else(|| {
+        SetupError::Truth("`components` is required when plant = \"components\"".into())
+    })?;
     c.models()
         .map_err(|e| SetupError::Truth(e.within("components").to_string()))
 }

@@ -45,9 +45,7 @@ pub struct SummaryRow {
 }
 
 /// The criteria columns of a run with a reference structure, in file order.
-pub const CRITERIA_COLUMNS: [&str; 9] = [
-    "j1_ms", "j2", "j3", "j4", "j5", "j6", "j7", "j8", "j9",
-];
+pub const CRITERIA_COLUMNS: [&str; 9] = ["j1_ms", "j2", "j3", "j4", "j5", "j6", "j7", "j8", "j9"];
 
 /// One metric of a [`SummaryRow`]: a column, or a column per output channel.
 struct MetricColumn {
@@ -145,10 +143,15 @@ impl SummaryRow {
     pub fn n_outputs_of(count: usize) -> Option<(usize, bool)> {
         let per = METRIC_COLUMNS.iter().filter(|m| m.per_channel).count();
         let scalars = METRIC_COLUMNS.len() - per;
-        let of = |c: usize| (c >= scalars && (c - scalars).is_multiple_of(per)).then(|| (c - scalars) / per);
-        of(count)
-            .map(|n| (n, false))
-            .or_else(|| count.checked_sub(CRITERIA_COLUMNS.len()).and_then(of).map(|n| (n, true)))
+        let of = |c: usize| {
+            (c >= scalars && (c - scalars).is_multiple_of(per)).then(|| (c - scalars) / per)
+        };
+        of(count).map(|n| (n, false)).or_else(|| {
+            count
+                .checked_sub(CRITERIA_COLUMNS.len())
+                .and_then(of)
+                .map(|n| (n, true))
+        })
     }
 
     /// Whether the row has the criteria columns.
@@ -194,9 +197,11 @@ mod tests {
             assert_eq!(count, 5 * n + 13);
             assert_eq!(SummaryRow::n_outputs_of(count), Some((n, true)));
         }
-        assert!(SummaryRow::metric_columns(1, true).join(",").ends_with(
-            "min_eig_l,j1_ms,j2,j3,j4,j5,j6,j7,j8,j9"
-        ));
+        assert!(
+            SummaryRow::metric_columns(1, true)
+                .join(",")
+                .ends_with("min_eig_l,j1_ms,j2,j3,j4,j5,j6,j7,j8,j9")
+        );
         assert_eq!(SummaryRow::n_outputs_of(3), None);
         assert_eq!(SummaryRow::n_outputs_of(12), None);
     }

@@ -85,10 +85,7 @@ fn numerical_reference_and_dss_blocks_match_python_control() {
     let rf = p.reference().unwrap();
     let phys = state_space(&ServoHydraulicParams::default(), &SpecimenParams::default()).unwrap();
     let (g0, g1, g2) = p.dss_blocks(&phys).unwrap();
-    assert_eq!(
-        (num.n_states(), num.n_inputs(), num.n_outputs()),
-        (6, 2, 3)
-    );
+    assert_eq!((num.n_states(), num.n_inputs(), num.n_outputs()), (6, 2, 3));
     assert_eq!((g0.n_states(), g1.n_states(), g2.n_states()), (11, 6, 5));
     for (i, f) in g["freq_hz"].as_array().unwrap().iter().enumerate() {
         let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f.as_f64().unwrap());
@@ -118,9 +115,24 @@ fn numerical_reference_and_dss_blocks_match_python_control() {
                 1e-8,
             );
         }
-        close(&format!("G0 at {f} Hz"), g0.eval(s).unwrap()[(0, 0)], at(&g["g0"], &[i]), REL);
-        close(&format!("G1 at {f} Hz"), g1.eval(s).unwrap()[(0, 0)], at(&g["g1"], &[i]), REL);
-        close(&format!("G2 at {f} Hz"), g2.eval(s).unwrap()[(0, 0)], at(&g["g2"], &[i]), REL);
+        close(
+            &format!("G0 at {f} Hz"),
+            g0.eval(s).unwrap()[(0, 0)],
+            at(&g["g0"], &[i]),
+            REL,
+        );
+        close(
+            &format!("G1 at {f} Hz"),
+            g1.eval(s).unwrap()[(0, 0)],
+            at(&g["g1"], &[i]),
+            REL,
+        );
+        close(
+            &format!("G2 at {f} Hz"),
+            g2.eval(s).unwrap()[(0, 0)],
+            at(&g["g2"], &[i]),
+            REL,
+        );
     }
     // G0's and G2's static gains (u in m): 1/g of the command gain through the servo loop
     let dc = |sys: &dss_nn::lti::StateSpace| sys.eval(Complex::new(0.0, 0.0)).unwrap()[(0, 0)].re;
@@ -143,7 +155,12 @@ fn partition_identity_holds_without_python() {
             let x1 = n[(0, 0)] / (Complex::new(1.0, 0.0) - n[(0, 1)] * spec);
             for floor in 0..3 {
                 let x = n[(floor, 0)] + n[(floor, 1)] * spec * x1;
-                close(&format!("{name} floor {floor} at {w} rad/s"), x, r[(floor, 0)], 1e-9);
+                close(
+                    &format!("{name} floor {floor} at {w} rad/s"),
+                    x,
+                    r[(floor, 0)],
+                    1e-9,
+                );
             }
         }
     }
@@ -164,7 +181,11 @@ fn bad_structures_are_refused_with_the_key() {
     c.k[2][2] = -1e7;
     refuse(c, "k", "positive definite");
     let mut c = case("case1");
-    c.c = vec![vec![-1.0, 0.0, 0.0], vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0]];
+    c.c = vec![
+        vec![-1.0, 0.0, 0.0],
+        vec![0.0, 1.0, 0.0],
+        vec![0.0, 0.0, 1.0],
+    ];
     refuse(c, "c", "semidefinite");
     let mut c = case("case1");
     c.k.pop();

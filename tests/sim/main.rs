@@ -18,3 +18,4 @@ mod truth_signal;
 mod vrths_criteria;
 mod vrths_ground_motion;
 mod vrths_pi_lead;
+mod vrths_run;
