@@ -34,15 +34,24 @@ pub struct SensorConfig {
     /// Load-cell noise standard deviation (N).
     pub load_cell_noise_std: f64,
     /// LVDT noise power (m²·s), `sigma = sqrt(power / ts)`; 0 = not given.
+    #[serde(skip_serializing_if = "is_zero")]
     pub lvdt_noise_power: f64,
     /// Load-cell noise power (N²·s), `sigma = sqrt(power / ts)`; 0 = not given.
+    #[serde(skip_serializing_if = "is_zero")]
     pub load_cell_noise_power: f64,
     /// LVDT quantum (m), 0 = no quantisation.
     pub lvdt_quantum: f64,
     /// LVDT A/D span (m): the reading saturates at `±lvdt_span`; 0 = no saturation.
+    #[serde(skip_serializing_if = "is_zero")]
     pub lvdt_span: f64,
     /// Load-cell quantum (N), 0 = no quantisation.
     pub load_cell_quantum: f64,
+}
+
+/// The keys added after the first scenarios are left out of the serialized form while off, so
+/// an existing scenario serializes (and hashes, `sweep-manifest.json`) as before.
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Default for SensorConfig {

@@ -226,3 +226,26 @@ fn sensor_refuses_noise_given_twice_and_bad_values() {
     let m = SensorModel::new(&mixed, TS);
     assert_eq!(m.load_cell_std(), 2.18);
 }
+
+#[test]
+fn sensor_new_keys_serialize_only_when_set() {
+    // An existing scenario serializes as before (the sweep manifest hashes that JSON).
+    let old = SensorConfig {
+        lvdt_noise_std: 2e-6,
+        lvdt_quantum: 1e-6,
+        ..Default::default()
+    };
+    let json = serde_json::to_string(&old).unwrap();
+    assert_eq!(
+        json,
+        r#"{"seed":1,"lvdt_noise_std":2e-6,"load_cell_noise_std":0.0,"lvdt_quantum":1e-6,"load_cell_quantum":0.0}"#
+    );
+    let new = SensorConfig {
+        lvdt_noise_power: 6.25e-14,
+        load_cell_noise_power: 1.16e-3,
+        lvdt_span: 3.8,
+        ..Default::default()
+    };
+    let back: SensorConfig = toml::from_str(&toml::to_string(&new).unwrap()).unwrap();
+    assert_eq!(back, new);
+}
