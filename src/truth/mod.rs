@@ -216,9 +216,9 @@ pub enum TruthPlant<'a> {
 
 /// Key path of the servo-hydraulic parameters in a scenario (prefix of their validation
 /// errors in [`build_truth`]).
-pub const SERVO_HYDRAULIC_SECTION: &str = "plant.servo_hydraulic";
+pub const SERVO_HYDRAULIC_SECTION: &str = "components.transfer";
 /// Key path of the specimen parameters in a scenario.
-pub const SPECIMEN_SECTION: &str = "plant.specimen";
+pub const SPECIMEN_SECTION: &str = "components.specimen";
 
 impl TruthConfig {
     /// The model's name as a scenario file spells it (`truth.model`).
@@ -297,7 +297,7 @@ pub fn build_truth(
         }
         TruthConfig::ServoHydraulic(_) => {
             return Err(TruthError::Plant(
-                "`truth.model = \"servo-hydraulic\"` needs a servo-hydraulic transfer system in the plant section; the QM rig uses \"paper-linear\" or \"rigid-body\"".into(),
+                "`truth.model = \"servo-hydraulic\"` needs `plant = \"components\"` (a servo-hydraulic transfer system in `[components.transfer]`); the QM rig uses \"paper-linear\" or \"rigid-body\"".into(),
             ));
         }
     })

@@ -470,7 +470,7 @@ fn servo_build_truth_checks_plant_and_keys() {
     };
     assert_eq!(
         field(&servo, &sensors, &bad_p, &s, TS),
-        "plant.servo_hydraulic.a3"
+        "components.transfer.a3"
     );
     let bad_s = SpecimenParams {
         c_e: Some(100.0),
@@ -478,7 +478,7 @@ fn servo_build_truth_checks_plant_and_keys() {
     };
     assert_eq!(
         field(&servo, &sensors, &p, &bad_s, TS),
-        "plant.specimen.c_e"
+        "components.specimen.c_e"
     );
     let bad_cfg = TruthConfig::ServoHydraulic(ServoHydraulicTruthConfig {
         substeps: 0,
