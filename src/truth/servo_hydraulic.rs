@@ -45,7 +45,8 @@ pub enum OnLimit {
 }
 
 /// Configuration of the servo-hydraulic truth (`model = "servo-hydraulic"`): integration,
-/// D/A converter and limits. The model parameters live in the plant section.
+/// D/A converter and limits. The model parameters live in the plant section
+/// (`[components.transfer]`, `[components.specimen]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ServoHydraulicTruthConfig {
