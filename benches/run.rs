@@ -2,6 +2,12 @@
 //! `run/paper/<kind>` one controller, `run/paper/all-with-design` the design and every
 //! controller of configs/paper.toml (four), sequentially.
 //!
+//! `run/vrths-case1`: the vRTHS benchmark's case 1 (41.18 s of El Centro at 4096 Hz,
+//! 168 674 samples) from the scenario to the recorded traces of all five rows (`pi-lead`,
+//! `lqr`, `lqr-nn-emod`, `lqr-nn-composite`, `ideal`), the design included, the rows run in
+//! parallel as `dss-nn run` does (rayon, each row its own truth), without files.
+//! `run/vrths-case1/<kind>` one row alone.
+//!
 //! `cargo bench --bench run`
 
 use std::path::Path;
@@ -38,7 +44,42 @@ fn bench(c: &mut Criterion) {
             }
         })
     });
+    vrths(&mut g);
     g.finish();
+}
+
+fn vrths(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
+    use rayon::prelude::*;
+    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/vrths-case1.toml"));
+    let dir = path.parent().unwrap();
+    let sc = Scenario::load(path).unwrap();
+    g.bench_function("vrths-case1", |b| {
+        b.iter(|| {
+            let setup = Setup::new(&sc).unwrap();
+            let signal = setup.signal(dir).unwrap();
+            let runs: Vec<_> = sc
+                .controllers
+                .par_iter()
+                .map(|&kind| {
+                    let mut truth = setup.truth().unwrap();
+                    run_controller(&setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet)
+                        .unwrap()
+                })
+                .collect();
+            assert_eq!(runs.len(), 5);
+            runs
+        })
+    });
+    let setup = Setup::new(&sc).unwrap();
+    let signal = setup.signal(dir).unwrap();
+    let mut truth = setup.truth().unwrap();
+    for &kind in &sc.controllers {
+        g.bench_function(format!("vrths-case1/{}", kind.id()), |b| {
+            b.iter(|| {
+                run_controller(&setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap()
+            })
+        });
+    }
 }
 
 // No HTML plots: criterion's plotters backend would look for a system font, and this crate

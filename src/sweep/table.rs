@@ -342,7 +342,10 @@ impl SweepTable {
                                 .filter_map(|r| r.metrics.get(n_base + j).copied().flatten())
                                 .collect();
                             v.sort_by(f64::total_cmp);
-                            (quantile(&v, 0.5), v.last().copied())
+                            // the criteria are rounded (0.1 ms, 0.01 %): a median of two
+                            // is printed to 1e-6, not as 2.7750000000000004
+                            let median = quantile(&v, 0.5).map(|q| (q * 1e6).round() / 1e6);
+                            (median, v.last().copied())
                         })
                         .collect()
                 } else {
