@@ -85,12 +85,15 @@ lvdt_quantum = 3.814697265625e-6
 
 DESIGN = """
 # dss-nn's LQG 2-DOF design from the component model (G0, G1, G2 of eq. (1)); weights tuned on
-# case 1, El Centro, nominal plant (see README "The RTHS benchmark").
+# case 1 with El Centro only, nominal and perturbed (its 20 draws), then used unchanged for cases
+# 2-4 (see README "The RTHS benchmark"): lqr_r from {{1e-3 .. 1e-6}} and kalman_rn from
+# {{0.25 .. 1e5}}; a large kalman_rn (trusting the model) reaches the nominal floor but falls back
+# on the perturbed plants, kalman_rn = 3 keeps both within the issue's goals on case 1.
 [design]
 lqr_q = 1.0
 lqr_r = 1e-5
 kalman_qn = 1.0
-kalman_rn = 100.0
+kalman_rn = 3.0
 
 [nn]
 f = {{ kind = "identity", gain = 1.0 }}
