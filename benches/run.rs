@@ -50,7 +50,10 @@ fn bench(c: &mut Criterion) {
 
 fn vrths(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
     use rayon::prelude::*;
-    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/vrths-case1.toml"));
+    let path = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/configs/vrths-case1.toml"
+    ));
     let dir = path.parent().unwrap();
     let sc = Scenario::load(path).unwrap();
     g.bench_function("vrths-case1", |b| {

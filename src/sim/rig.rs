@@ -53,7 +53,7 @@ pub enum RigError {
 /// The physical side of the rig: a truth model, or the ideal transfer system.
 enum Physical<'a> {
     Truth(&'a mut dyn PhysicalSubstructure),
-    Ideal(IdealSpec, SensorModel),
+    Ideal(Box<(IdealSpec, SensorModel)>),
 }
 
 /// The simulated rig (module docs): the truth and the signal are borrowed, so one pair can
@@ -147,7 +147,7 @@ impl<'a> SimRig<'a> {
         Ok(Self::build(
             setup,
             Some(parts),
-            Physical::Ideal(spec, sensors),
+            Physical::Ideal(Box::new((spec, sensors))),
             signal,
             0,
         ))
@@ -275,7 +275,8 @@ impl RigIo for SimRig<'_> {
         self.numerical
             .output(self.num_in.as_slice(), &mut self.outputs);
         z1.copy_from_slice(&self.outputs[..self.ny]);
-        if let Physical::Ideal(spec, sensors) = &mut self.physical {
+        if let Physical::Ideal(ideal) = &mut self.physical {
+            let (spec, sensors) = &mut **ideal;
             // the inputs acting at t_k: d[k] and the force the delay line releases now
             let nd = self.nd;
             self.num_in.rows_mut(0, nd).copy_from(&self.d);

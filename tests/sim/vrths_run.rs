@@ -85,8 +85,8 @@ fn reference_in_the_trace_is_the_unpartitioned_structures_response() {
     let mut worst = 0.0f64;
     for k in 0..r.trace.len() {
         block.output(&ag, &mut y);
-        for f in 0..3 {
-            worst = worst.max((y[f] - r.trace.reference[f][k]).abs());
+        for (yf, rf) in y.iter().zip(&r.trace.reference) {
+            worst = worst.max((yf - rf[k]).abs());
         }
         for j in 0..fine {
             signal.eval((k as f64 + (j as f64 + 0.5) / fine as f64) * ts, &mut ag);
