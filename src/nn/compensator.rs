@@ -6,71 +6,12 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::basis::{SigmoidBasis, TapHistory};
-use super::law::{LawConfig, WeightIntegrator};
+use super::law::LawConfig;
+use super::param_error::ParamErrorParts;
 use super::status::{
     Divergence, NnError, NnMonitor, NnStatus, check_finite, check_ts_and_bound, dim_err,
 };
-use crate::lti::kernel::{
-    cholesky_solve_batch_in_place, dot, gemm_by_columns, gemv_acc, nonzero_rows,
-};
-
-/// Fixed data of law (32): the closed-loop matrices and the exact filter coefficients.
-#[derive(Debug, Clone)]
-struct ParamErrorConfig {
-    sigma: f64,
-    k: f64,
-    /// `A` of (12), `nx x nx`.
-    a: DMatrix<f64>,
-    /// `B_u` of (12), `nx x nu`.
-    b_u: DMatrix<f64>,
-    /// Rows of `B_u` that take part in products: `B_u` is zero below this row (for (12),
-    /// the lower half `n..2n`), rounded up to a multiple of 8 (the block of [`dot`]) so that
-    /// skipping the zero rows leaves every sum bit-identical (capped at `nx`).
-    bu_rows: usize,
-    /// `exp(-ts / k)`.
-    alpha_f: f64,
-    /// `exp(-l ts)`.
-    alpha_l: f64,
-    /// `(1 - exp(-l ts)) / l`.
-    beta_l: f64,
-    /// Semi-implicit weight step (see [`WeightIntegrator`]).
-    semi_implicit: bool,
-    /// Eigenvalues of `G = B_uᵀ B_u` (nu).
-    g_eig: DVector<f64>,
-    /// Orthonormal eigenvectors of `G` (nu x nu, columns).
-    g_vec: DMatrix<f64>,
-}
-
-/// Filter states of law (32), eqs. (24) and (28).
-#[derive(Debug, Clone)]
-struct FilterState {
-    x_f: DVector<f64>,
-    phi_f: DVector<f64>,
-    l: DMatrix<f64>,
-    q: DMatrix<f64>,
-}
-
-/// Scratch of law (32).
-#[derive(Debug, Clone)]
-struct ParamErrorScratch {
-    x: DVector<f64>,
-    bracket: DVector<f64>,
-    w_phi_f: DVector<f64>,
-    wt_l: DMatrix<f64>,
-    m: DMatrix<f64>,
-    mt_b: DMatrix<f64>,
-    /// Right-hand side of the semi-implicit step, in `G`'s eigenbasis (n x nu).
-    rhs: DMatrix<f64>,
-    /// `I + c lambda_j L` for `j = 0..nu` side by side, factored in place (n x n nu).
-    chol: DMatrix<f64>,
-}
-
-#[derive(Debug, Clone)]
-struct ParamErrorParts {
-    config: ParamErrorConfig,
-    state: FilterState,
-    scratch: ParamErrorScratch,
-}
+use crate::lti::kernel::{cholesky_solve_batch_in_place, dot, gemm_by_columns, gemv_acc};
 
 #[derive(Debug, Clone)]
 enum LawParts {
@@ -153,38 +94,7 @@ impl NnCompensator {
                 }
                 check_finite("A", a_cl)?;
                 check_finite("B_u", b_u_cl)?;
-                let g_eigen = (b_u_cl.transpose() * b_u_cl).symmetric_eigen();
-                let parts = ParamErrorParts {
-                    config: ParamErrorConfig {
-                        sigma: p.sigma,
-                        k: p.k,
-                        a: a_cl.clone(),
-                        b_u: b_u_cl.clone(),
-                        bu_rows: nonzero_rows(b_u_cl),
-                        alpha_f: (-ts / p.k).exp(),
-                        alpha_l: (-p.l * ts).exp(),
-                        beta_l: -(-p.l * ts).exp_m1() / p.l,
-                        semi_implicit: p.integrator == WeightIntegrator::SemiImplicit,
-                        g_eig: g_eigen.eigenvalues.clone(),
-                        g_vec: g_eigen.eigenvectors.clone(),
-                    },
-                    state: FilterState {
-                        x_f: DVector::zeros(nx),
-                        phi_f: DVector::zeros(n),
-                        l: DMatrix::zeros(n, n),
-                        q: DMatrix::zeros(nx, n),
-                    },
-                    scratch: ParamErrorScratch {
-                        x: DVector::zeros(nx),
-                        bracket: DVector::zeros(nx),
-                        w_phi_f: DVector::zeros(nu),
-                        wt_l: DMatrix::zeros(nu, n),
-                        m: DMatrix::zeros(nx, n),
-                        mt_b: DMatrix::zeros(n, nu),
-                        rhs: DMatrix::zeros(n, nu),
-                        chol: DMatrix::zeros(n, n * nu),
-                    },
-                };
+                let parts = ParamErrorParts::new(p, a_cl, b_u_cl, None, n, ts);
                 (nx, LawParts::ParamError(Box::new(parts)))
             }
         };
@@ -299,7 +209,7 @@ impl NnCompensator {
                 // - gamma sigma L W G, G = B_u^T B_u = V diag(lambda) V^T. Backward Euler in
                 // the last term: W+ + c L W+ G = W + g (Phi (F y)^T + sigma Q^T B_u),
                 // c = g sigma; column j of W+ V solves (I + c lambda_j L) w = (rhs V)_j.
-                let (nx, n, nu, r) = (self.nx, self.phi.len(), self.nu, c.bu_rows);
+                let (nx, n, nu, r) = (c.a.nrows(), self.phi.len(), self.nu, c.bu_rows);
                 let (q, bu) = (s.q.as_slice(), c.b_u.as_slice());
                 let (phi, fy) = (self.phi.as_slice(), self.fy.as_slice());
                 let gsig = g * c.sigma;
@@ -382,48 +292,7 @@ impl NnCompensator {
 
         // --- commit: filters of law (32) from the sample-k values, then W
         if let LawParts::ParamError(p) = &mut self.law {
-            let (c, s, sc) = (&p.config, &mut p.state, &mut p.scratch);
-            sc.x.copy_from_slice(x);
-            let nx = self.nx;
-            // bracket of (28b): (x - x_f)/k - A x_f + B_u W_k^T Phi_f
-            let inv_k = 1.0 / c.k;
-            let br = sc.bracket.as_mut_slice();
-            for ((b, &xi), &xfi) in br.iter_mut().zip(x).zip(s.x_f.as_slice()) {
-                *b = -inv_k * xfi + inv_k * xi;
-            }
-            let n = s.phi_f.len();
-            let (w, phi_f) = (self.w.as_slice(), s.phi_f.as_slice());
-            for (j, wpf) in sc.w_phi_f.as_mut_slice().iter_mut().enumerate() {
-                *wpf = dot(&w[j * n..(j + 1) * n], phi_f);
-            }
-            gemv_acc(
-                br,
-                &[
-                    (-1.0, c.a.as_slice(), s.x_f.as_slice()),
-                    (1.0, c.b_u.as_slice(), sc.w_phi_f.as_slice()),
-                ],
-            );
-            // (28b) exactly for the bracket and Phi_f held over the sample
-            let q = s.q.as_mut_slice();
-            for (qj, &pfj) in q.chunks_exact_mut(nx).zip(phi_f) {
-                let a = c.beta_l * pfj;
-                for (qij, &bi) in qj.iter_mut().zip(br.iter()) {
-                    *qij = a * bi + c.alpha_l * *qij;
-                }
-            }
-            // (28a), written out so that L stays exactly symmetric
-            let n = s.phi_f.len();
-            for j in 0..n {
-                for i in j..n {
-                    let v = c.alpha_l * s.l[(i, j)] + c.beta_l * (s.phi_f[i] * s.phi_f[j]);
-                    s.l[(i, j)] = v;
-                    s.l[(j, i)] = v;
-                }
-            }
-            // (24a,b) exactly for x and Phi held over the sample
-            let one_minus = 1.0 - c.alpha_f;
-            s.x_f.axpy(one_minus, &sc.x, c.alpha_f);
-            s.phi_f.axpy(one_minus, &self.phi, c.alpha_f);
+            p.advance_filters(x, &self.phi, &self.w);
         }
         std::mem::swap(&mut self.w, &mut self.w_new);
         self.weight_norm = norm;
@@ -432,6 +301,38 @@ impl NnCompensator {
         }
         self.steps += 1;
         NnStatus::Ok
+    }
+
+    /// Law (32) in other coordinates of (12): the state `x` given to [`step`](Self::step)
+    /// (`nx = t.ncols()` entries) is mapped to `z = T x` before it enters (24), and the `A`,
+    /// `B_u` given to [`new`](Self::new) are those of the same coordinates (`r x r`,
+    /// `r x nu`, `r = t.nrows()`; e.g. `A_z = T A T⁺`, `B_z = T B_u` of a realization of
+    /// the minimal part of (12)). Filters and weights start again from zero.
+    ///
+    /// # Errors
+    /// [`NnError::Dimension`] when `T` does not have `r` rows and at least one column or
+    /// the compensator is not law (32), [`NnError::NonFinite`] for NaN/inf entries.
+    pub fn set_state_map(&mut self, t: &DMatrix<f64>) -> Result<(), NnError> {
+        let LawParts::ParamError(p) = &mut self.law else {
+            return Err(dim_err("T", "a law (32) compensator".into(), t));
+        };
+        let r = p.n_law_states();
+        if t.nrows() != r || t.ncols() == 0 {
+            return Err(dim_err("T", format!("{r} x nx, nx >= 1"), t));
+        }
+        check_finite("T", t)?;
+        p.config.x_map = Some(t.clone());
+        self.nx = p.n_input_states();
+        self.reset();
+        Ok(())
+    }
+
+    /// The map `T` of [`set_state_map`](Self::set_state_map) (law (32) in other coordinates).
+    pub fn state_map(&self) -> Option<&DMatrix<f64>> {
+        match &self.law {
+            LawParts::ParamError(p) => p.config.x_map.as_ref(),
+            LawParts::EMod { .. } => None,
+        }
     }
 
     /// `true` if [`step`](Self::step) needs the closed-loop state `x` (law (32)).
@@ -562,10 +463,7 @@ impl NnCompensator {
         self.steps = 0;
         self.phi.fill(0.0);
         if let LawParts::ParamError(p) = &mut self.law {
-            p.state.x_f.fill(0.0);
-            p.state.phi_f.fill(0.0);
-            p.state.l.fill(0.0);
-            p.state.q.fill(0.0);
+            p.reset();
         }
     }
 }

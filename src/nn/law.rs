@@ -39,7 +39,8 @@ impl EModLaw {
 /// Law (32), Theorem 2 (parameter-error driven):
 /// `W' = Gamma (Phi y^T F^T - sigma M^T B_u)` with the filters (24) (constant `k`) and
 /// (28) (forgetting rate `l`). `Default`: the paper's `gamma = 5.5`, `sigma = 1`,
-/// `k = 0.001` s, `l = 100` 1/s (Sec. IV-A).
+/// `k = 0.001` s, `l = 100` 1/s (Sec. IV-A), the semi-implicit weight step and the exact
+/// sampling of (28).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ParamErrorLaw {
@@ -53,6 +54,26 @@ pub struct ParamErrorLaw {
     pub l: f64,
     /// How the weight ODE is stepped over a sample.
     pub integrator: WeightIntegrator,
+    /// How the matrix filters (28) are sampled.
+    pub matrix_filter: MatrixFilter,
+}
+
+/// Sampling of the matrix filters (28) `L' = -l L + Phi_f Phi_fᵀ`,
+/// `Q' = -l Q + b Phi_fᵀ` over one sample period `ts`, with `x`, `Phi` and `W` held over
+/// the sample and `x_f`, `Phi_f` the exact solutions of (24) for those held inputs
+/// (`Phi_f(τ) = Phi_k + e^{-τ/k} (Phi_f[k] - Phi_k)`, likewise `x_f`), so that the
+/// integrands are sums of exponentials in `τ` (module docs of [`crate::nn`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MatrixFilter {
+    /// Exact for those inputs: the products `Phi_f Phi_fᵀ` and `b Phi_fᵀ` integrated in
+    /// closed form against `e^{-l(ts-τ)}` (rounding error only).
+    #[default]
+    Exact,
+    /// Exponential Euler: the products held at their sample-`k` values over the sample
+    /// (first order in `ts`; with `k = ts`, `Phi_f` moves by `1 - e^{-1} ≈ 63 %` of its gap
+    /// to `Phi` within the sample). The discretization before issue 19.
+    ExponentialEuler,
 }
 
 /// Time stepping of the weight ODE of law (32) over one sample period `ts`.
@@ -80,6 +101,7 @@ impl Default for ParamErrorLaw {
             k: 0.001,
             l: 100.0,
             integrator: WeightIntegrator::SemiImplicit,
+            matrix_filter: MatrixFilter::Exact,
         }
     }
 }

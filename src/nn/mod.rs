@@ -36,13 +36,19 @@
 //! 2. outputs `u_f[k] = W_k^T Phi_k`, to be applied (held) over `[k, k+1)`;
 //! 3. computes `W_{k+1}` from `Phi_k`, `y_k`, `W_k` and, for (32), the sample-`k` filter
 //!    values `L_k`, `Q_k` (see "Weight update" below);
-//! 4. (law (32)) advances the filters exactly for inputs held over the sample (ZOH):
-//!    `x_f[k+1] = e^{-ts/k} x_f[k] + (1 - e^{-ts/k}) x_k`, likewise `Phi_f` with `Phi_k`;
-//!    `L[k+1] = e^{-l ts} L[k] + (1 - e^{-l ts})/l Phi_f[k] Phi_f[k]^T` and
-//!    `Q[k+1] = e^{-l ts} Q[k] + (1 - e^{-l ts})/l b_k Phi_f[k]^T` with the bracket
-//!    `b_k = (x_k - x_f[k])/k - A x_f[k] + B_u W_k^T Phi_f[k]`, i.e. everything on the
-//!    right-hand sides is the sample-`k` value (the filter state at the start of the
-//!    interval).
+//! 4. (law (32)) advances the filters from sample `k` to `k + 1` with `x_k`, `Phi_k` and
+//!    `W_k` held over the sample (the weights change only at the sample instants):
+//!    (24) exactly, `x_f[k+1] = e^{-ts/k} x_f[k] + (1 - e^{-ts/k}) x_k`, likewise `Phi_f`
+//!    with `Phi_k`; (28) by [`MatrixFilter`]: `exact` (the default) integrates
+//!    `Phi_f(τ) Phi_f(τ)^T` and the bracket `b(τ) Phi_f(τ)^T`,
+//!    `b = (x - x_f)/k - A x_f + B_u W^T Phi_f`, in closed form along the exact solutions
+//!    of (24) within the sample (sums of `e^{-n τ / k}`, `n = 0, 1, 2`, against
+//!    `e^{-l (ts - τ)}`; formulas in `nn/param_error.rs`), so `L[k+1]`, `Q[k+1]` are the
+//!    values of the continuous (24) + (28) for those held inputs up to rounding;
+//!    `exponential-euler` holds the products at their sample-`k` values,
+//!    `L[k+1] = e^{-l ts} L[k] + (1 - e^{-l ts})/l Phi_f[k] Phi_f[k]^T`, likewise `Q` with
+//!    `b_k Phi_f[k]^T` (first order in `ts`: with `k = ts`, `Phi_f` covers 63 % of its gap to
+//!    `Phi_k` within the sample).
 //!
 //! The exact filter update matters: with the paper's `k = 1 ms` and `ts = 1 ms`, forward
 //! Euler of (24) would sit at its stability limit.
@@ -81,12 +87,13 @@ mod basis;
 mod compensator;
 mod composite;
 mod law;
+mod param_error;
 mod status;
 
 pub use basis::{BasisConfig, SigmoidBasis, TapHistory};
 pub use compensator::NnCompensator;
 pub use composite::{BasisShape, CompositeCompensator, CompositeLaw};
-pub use law::{EModLaw, LawConfig, ParamErrorLaw, WeightIntegrator};
+pub use law::{EModLaw, LawConfig, MatrixFilter, ParamErrorLaw, WeightIntegrator};
 pub use status::{Divergence, NnError, NnMonitor, NnStatus};
 
 /// A feedforward compensator of any law: the paper's (18)/(32) or the composite

@@ -5,8 +5,8 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the hand computation
 
 use dss_nn::nn::{
-    BasisConfig, Divergence, EModLaw, LawConfig, NnCompensator, NnStatus, ParamErrorLaw,
-    SigmoidBasis, WeightIntegrator,
+    BasisConfig, Divergence, EModLaw, LawConfig, MatrixFilter, NnCompensator, NnStatus,
+    ParamErrorLaw, SigmoidBasis, WeightIntegrator,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -100,6 +100,7 @@ fn param_error_three_steps_by_hand() {
         k,
         l,
         integrator: WeightIntegrator::Euler,
+        matrix_filter: MatrixFilter::ExponentialEuler,
     });
     let a = [[-1.0, 0.5], [0.0, -2.0]];
     let bu = [1.0, 0.5];
@@ -214,6 +215,7 @@ fn exact_filters_match_first_order_step_response() {
             k,
             l: 100.0,
             integrator: WeightIntegrator::Euler,
+            ..ParamErrorLaw::default()
         });
         let a = DMatrix::from_element(1, 1, -1.0);
         let bu = DMatrix::from_element(1, 1, 1.0);
@@ -244,6 +246,7 @@ fn run_l(d_of_t: impl Fn(f64) -> [f64; 2], steps: usize) -> (NnCompensator, f64)
         k: 0.01,
         l: 2.0,
         integrator: WeightIntegrator::Euler,
+        ..ParamErrorLaw::default()
     });
     let a = DMatrix::from_element(1, 1, -1.0);
     let bu = DMatrix::from_element(1, 2, 1.0);
@@ -365,6 +368,7 @@ fn coordinate_invariance() {
         k: 0.01,
         l: 10.0,
         integrator: WeightIntegrator::Euler,
+        ..ParamErrorLaw::default()
     });
     let t = orthogonal(3, 7);
     assert!((&t.transpose() * &t - DMatrix::identity(3, 3)).abs().max() < 1e-14);
@@ -551,6 +555,7 @@ fn param_error_semi_implicit_three_steps_by_hand() {
         k,
         l,
         integrator: WeightIntegrator::SemiImplicit,
+        matrix_filter: MatrixFilter::ExponentialEuler,
     });
     let a = [[-1.0, 0.5], [0.0, -2.0]];
     let bu = [1.0, 0.5];
@@ -619,6 +624,7 @@ fn param_error_semi_implicit_is_stable_where_euler_is_not() {
             k: 0.001,
             l: 100.0,
             integrator,
+            ..ParamErrorLaw::default()
         });
         let mut nn = NnCompensator::new(
             &b,

@@ -178,6 +178,7 @@ fn both_laws_learn_the_matched_disturbance() {
         k: 0.01,
         l: 1.0,
         integrator: WeightIntegrator::Euler,
+        ..ParamErrorLaw::default()
     });
     let open = simulate(None, SECONDS);
     let r18 = emod_run();
@@ -213,6 +214,7 @@ fn paper_filter_constants_need_sigma_scaled_with_l() {
                 k: 0.001,
                 l: 100.0,
                 integrator: WeightIntegrator::Euler,
+                ..ParamErrorLaw::default()
             })),
             SECONDS,
         )
