@@ -23,7 +23,7 @@ mod status;
 
 pub use kind::{ControllerKind, StateEstimate};
 pub use parts::{CompensatorParts, ControllerParts};
-pub use source::StateSource;
+pub use source::{SourceParts, StateSource};
 pub use status::{ControllerError, Fault, StepStatus};
 
 use nalgebra::{DMatrix, DVector};
@@ -38,12 +38,13 @@ use crate::nn::{Compensator, NnStatus};
 /// 1. `u_lin = -K x̂[k]` (the output matrix of (39), strictly proper: no `d[k]`, `y[k]` term);
 /// 2. with a compensator: `u_f[k] = W_kᵀ Φ(d[k..])` and the weight/filter update to `k + 1`
 ///    ([`NnCompensator::step`](crate::nn::NnCompensator::step)); law (32) is given `x[k]` from the state source: the observer
-///    of (12) (`state_estimate = "observer"`, state `x̃[k]`) or `[x_m[k]; x̂[k]]` with the design
-///    model (36) driven by `[u; d]` (`"true-state"`);
+///    of (12) (`state_estimate = "observer"`, state `x̃[k]`), `[x_m[k]; x̂[k]]` with the design
+///    model (36) driven by `[u; d]` (`"model-state"`), or `[x_p[k]; x̂[k]]` with the plant
+///    state supplied by the simulation (`"true-state"`, [`step_with_plant_state`](Self::step_with_plant_state));
 /// 3. `u[k] = u_lin + u_f[k]`;
 /// 4. `x̂[k+1] = A x̂[k] + B_d d[k] + B_y y[k]`, then the state source:
 ///    observer `x̃[k+1] = A_o x̃[k] + B_o [d[k]; -u_f[k]; y[k]]`, or design model
-///    `x_m[k+1] = A_m x_m[k] + B_m [u[k]; d[k]]`.
+///    `x_m[k+1] = A_m x_m[k] + B_m [u[k]; d[k]]` (nothing for `true-state`).
 ///
 /// The matrices are the ZOH discretizations of the design ([`crate::sim::setup::Setup`]
 /// builds every part from a scenario). Everything is preallocated at
@@ -127,7 +128,8 @@ impl DssController {
             (Some(src), true) => {
                 let inputs = match src.estimate {
                     StateEstimate::Observer => nd + nu + ny,
-                    StateEstimate::TrueState => nu + nd,
+                    StateEstimate::ModelState => nu + nd,
+                    StateEstimate::TrueState => 0,
                 };
                 if src.block.n_inputs() != inputs {
                     return Err(parts(format!(
@@ -138,7 +140,8 @@ impl DssController {
                 }
                 n_x = match src.estimate {
                     StateEstimate::Observer => src.block.n_states(),
-                    StateEstimate::TrueState => src.block.n_states() + nc,
+                    StateEstimate::ModelState => src.block.n_states() + nc,
+                    StateEstimate::TrueState => src.plant.len() + nc,
                 };
             }
         }
@@ -172,12 +175,32 @@ impl DssController {
     ///
     /// `d`: excitation (`nd`, m); `y = z1 - z2`: DSS error (`ny`, m); `u`, `uf`: outputs
     /// (`nu`).
+    ///
+    /// A controller with the `true-state` source needs the plant state every sample: it
+    /// answers [`StepStatus::LengthMismatch`] for `x_p` here (use
+    /// [`step_with_plant_state`](Self::step_with_plant_state)).
     pub fn step(&mut self, d: &[f64], y: &[f64], u: &mut [f64], uf: &mut [f64]) -> StepStatus {
+        self.step_with_plant_state(d, y, &[], u, uf)
+    }
+
+    /// [`step`](Self::step) with the plant part `x_p[k]` of (12) (the state of the design
+    /// model (36) at sample `k`) for the `true-state` source of law (32); `x_p` must be
+    /// empty for every other controller ([`n_plant_state`](Self::n_plant_state) entries).
+    pub fn step_with_plant_state(
+        &mut self,
+        d: &[f64],
+        y: &[f64],
+        x_p: &[f64],
+        u: &mut [f64],
+        uf: &mut [f64],
+    ) -> StepStatus {
+        let n_plant = self.n_plant_state();
         for (what, got, expected) in [
             ("d", d.len(), self.nd),
             ("y", y.len(), self.ny),
             ("u", u.len(), self.nu),
             ("uf", uf.len(), self.nu),
+            ("x_p", x_p.len(), n_plant),
         ] {
             if got != expected {
                 return StepStatus::LengthMismatch {
@@ -187,11 +210,14 @@ impl DssController {
                 };
             }
         }
-        for (signal, values) in [("d", d), ("y", y)] {
+        for (signal, values) in [("d", d), ("y", y), ("x_p", x_p)] {
             if let Some(index) = values.iter().position(|v| !v.is_finite()) {
                 self.hold(u, uf);
                 return StepStatus::NonFiniteInput { signal, index };
             }
+        }
+        if let Some(src) = self.source.as_mut() {
+            src.plant.as_mut_slice().copy_from_slice(x_p);
         }
         self.step_checked(d, y, u, uf)
     }
@@ -253,8 +279,8 @@ impl DssController {
             if let Some(src) = &self.source {
                 match src.estimate {
                     StateEstimate::Observer => self.x_est.copy_from(src.block.state()),
-                    StateEstimate::TrueState => {
-                        let xs = src.block.state().as_slice();
+                    StateEstimate::ModelState | StateEstimate::TrueState => {
+                        let xs = src.state().as_slice();
                         let np = xs.len();
                         let xe = self.x_est.as_mut_slice();
                         xe[..np].copy_from_slice(xs);
@@ -311,10 +337,11 @@ impl DssController {
                     }
                     input[nd + nu..].copy_from_slice(y);
                 }
-                StateEstimate::TrueState => {
+                StateEstimate::ModelState => {
                     input[..nu].copy_from_slice(self.u.as_slice());
                     input[nu..].copy_from_slice(d);
                 }
+                StateEstimate::TrueState => {}
             }
             finite &= src.block.stage(input);
             if finite {
@@ -343,6 +370,7 @@ impl DssController {
         self.xh.fill(0.0);
         if let Some(src) = self.source.as_mut() {
             src.block.reset();
+            src.plant.fill(0.0);
         }
         if let Some(nn) = self.nn.as_mut() {
             nn.reset();
@@ -380,9 +408,20 @@ impl DssController {
     pub fn controller_state(&self) -> &DVector<f64> {
         &self.xh
     }
-    /// The state-source state (observer `x̃[k]` of (12), or design-model state), law (32) only.
+    /// The state-source state (observer `x̃[k]` of (12), design-model state, or the last
+    /// supplied plant state), law (32) only.
     pub fn source_state(&self) -> Option<&DVector<f64>> {
-        self.source.as_ref().map(|s| s.block.state())
+        self.source.as_ref().map(|s| s.state())
+    }
+    /// Length of the plant state `x_p` that [`step_with_plant_state`](Self::step_with_plant_state)
+    /// needs: the states of (36) for the `true-state` source of law (32), else 0.
+    pub fn n_plant_state(&self) -> usize {
+        self.source.as_ref().map_or(0, |s| s.plant.len())
+    }
+    /// The state `x[k]` law (32) was given in the last step (in (12)'s coordinates; empty
+    /// for the other controllers).
+    pub fn law_state(&self) -> &DVector<f64> {
+        &self.x_est
     }
     /// The last good `u` (zero before the first step).
     pub fn last_u(&self) -> &DVector<f64> {

@@ -6,13 +6,14 @@
 //!
 //! [`ControllerParts::build`] only validates shapes and values and precomputes what the
 //! constructors of the compensators precompute from their inputs (the filter coefficients
-//! `e^{-ts/k}`, `e^{-l ts}`, the eigen-decomposition of `B_uᵀ B_u` of law (32)); those are
+//! `e^{-ts/k}`, `e^{-l ts}`, the eigen-decomposition of `B_uᵀ B_u` of law (32), the coefficients of its exactly sampled
+//! filters (28)); those are
 //! deterministic functions of the parts, so two controllers built from bit-identical parts
 //! step bit-identically.
 
 use nalgebra::DMatrix;
 
-use super::{ControllerError, ControllerKind, DssController, StateEstimate, StateSource};
+use super::{ControllerError, ControllerKind, DssController, SourceParts, StateSource};
 use crate::design::DiscreteController;
 use crate::lti::DiscreteBlock;
 use crate::nn::{
@@ -37,6 +38,9 @@ pub enum CompensatorParts {
         a_cl: DMatrix<f64>,
         /// `B_u` of the closed loop (12), `nx x nu` (law (32); may be empty for (18)).
         b_u_cl: DMatrix<f64>,
+        /// Law (32) in other coordinates of (12): the map `T` (`r x nx`) from (12)'s state to
+        /// the coordinates of `a_cl`, `b_u_cl` (`r x r`, `r x nu`); `None`: (12)'s own.
+        x_map: Option<DMatrix<f64>>,
         /// Initial weights `W(0)`, `N x nu`.
         w0: DMatrix<f64>,
     },
@@ -65,8 +69,8 @@ pub struct ControllerParts {
     pub compensator: Option<CompensatorParts>,
     /// Largest accepted `‖W‖_F` of the compensator (> 0; `INFINITY`: no bound).
     pub weight_bound: f64,
-    /// The state source of law (32): its kind and discrete block.
-    pub source: Option<(StateEstimate, DiscreteBlock)>,
+    /// The state source of law (32).
+    pub source: Option<SourceParts>,
 }
 
 impl ControllerParts {
@@ -87,6 +91,7 @@ impl ControllerParts {
                 f,
                 a_cl,
                 b_u_cl,
+                x_map,
                 w0,
             }) => {
                 let basis = SigmoidBasis::new(basis, nd).map_err(NnError::from)?;
@@ -99,6 +104,9 @@ impl ControllerParts {
                     ts,
                     self.weight_bound,
                 )?;
+                if let Some(t) = x_map {
+                    c.set_state_map(t)?;
+                }
                 // W(0) = 0 is the constructor's state; anything else (or a wrong shape,
                 // which set_weights reports) is set
                 if w0.shape() != c.weights().shape() || w0.iter().any(|&v| v != 0.0) {
@@ -137,10 +145,7 @@ impl ControllerParts {
                 Some(Compensator::Composite(Box::new(c)))
             }
         };
-        let source = self
-            .source
-            .as_ref()
-            .map(|(estimate, block)| StateSource::new(*estimate, block));
+        let source = self.source.as_ref().map(StateSource::new);
         DssController::new(self.kind, &self.linear, nn, source)
     }
 }

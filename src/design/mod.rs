@@ -4,10 +4,13 @@
 //! [`LqgDesign`] (LQR gain `K`, Kalman gain `L`, controller-observer (37)-(39)) ->
 //! [`ClosedLoop`] (eq. (12)) with its Lyapunov matrix `P` and the matching matrix `F` used by
 //! the NN laws (18) and (32); the state sources of law (32) (observer of (12), design model
-//! (36)) in [`ClosedLoop::observer`] and [`LqgDesign::design_model`]; the loop-at-a-time
+//! (36)) in [`ClosedLoop::observer`] and [`LqgDesign::design_model`]; the coordinates of
+//! (12) law (32) works in and the residuals of Theorem 2's assumptions in
+//! [`ClosedLoop::law_coordinates`]; the loop-at-a-time
 //! stability margins of the feedback loop `K_y Gu` in [`LoopMargins`].
 
 mod closed_loop;
+mod coordinates;
 mod discrete;
 mod dss;
 mod error;
@@ -16,6 +19,7 @@ mod margins;
 mod observer;
 
 pub use closed_loop::{ClosedLoop, FChoice, MatchingF};
+pub use coordinates::{LawCoordinates, MINIMAL_HSV_TOL, Realization, disturbance_residual};
 pub use discrete::DiscreteLqgDesign;
 pub use dss::{Augmented, DssPlant};
 pub use error::DesignError;

@@ -13,8 +13,8 @@
 //!   `kalman_qn I`), the measurement noise has intensity `kalman_rn I`: the weights of the
 //!   controller's own Kalman filter (Sec. IV-A).
 //! - [`LqgDesign::design_model`]: the design model (36) itself,
-//!   `x_p' = Abar x_p + Bbar_u u + Bbar_d d`, inputs `[u; d]`, output `x_p` (the `true-state`
-//!   option: exact only when the rig is the design model).
+//!   `x_p' = Abar x_p + Bbar_u u + Bbar_d d`, inputs `[u; d]`, output `x_p` (the `model-state`
+//!   option: the true plant state of (12) only as far as the rig is the design model).
 
 use nalgebra::DMatrix;
 

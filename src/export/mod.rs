@@ -22,13 +22,14 @@
 //! `lqr-nn-param-error`, `lqr-nn-composite`).
 //!
 //! # `export.json`
-//! - `format`: `"dss-nn-export"`; `version`: `1` (readers refuse other values);
+//! - `format`: `"dss-nn-export"`; `version`: `2` (readers refuse other values; version 1
+//!   called the `model-state` source `true-state` and had no `matrix_filter` or `T`);
 //! - `dss_nn_version`: the crate version that wrote it; `scenario`: the scenario's `name`;
 //! - `sample_time_s`: the sample period `ts` (s);
 //! - `controllers`: the controller ids, one folder each.
 //!
 //! # `controller.json`
-//! - `format`: `"dss-nn-controller"`; `version`: `1`; `controller`: the id (= folder name);
+//! - `format`: `"dss-nn-controller"`; `version`: `2`; `controller`: the id (= folder name);
 //! - `sample_time_s`: `ts` (s); `n_excitations` (`nd`, channels of `d`, m), `n_outputs`
 //!   (`ny`, channels of the DSS error `y = z1 - z2`, m), `n_inputs` (`nu`, channels of the
 //!   control `u`), `n_states` (states of (39));
@@ -38,17 +39,19 @@
 //!   - `"paper"` (laws (18), (32)): `basis` (the `[nn.basis]` keys: `a`, `b`, `c`,
 //!     `input_scale`, `taps`, `tap_spacing`, `bias`; `S(v) = a/(1+e^{-b v}) - c`), `law`
 //!     (`law = "e-mod"` with `gamma`, `sigma`; or `"param-error"` with `gamma`, `sigma`, `k`
-//!     (s), `l` (1/s), `integrator`), `F` (`nu x ny`), `A_cl` and `B_u_cl` (`A`, `B_u` of the
-//!     closed loop (12) as the continuous rate model the laws are written for,
-//!     `ClosedLoop::rate_model`; law (32) only, else `null`), `W0` (initial weights,
-//!     `N x nu`);
+//!     (s), `l` (1/s), `integrator`, `matrix_filter`), `F` (`nu x ny`), `A_cl` and `B_u_cl`
+//!     (`A`, `B_u` of the closed loop (12) as the continuous rate model the laws are written
+//!     for, `ClosedLoop::rate_model`; law (32) only, else `null`), `T` (law (32) in other
+//!     coordinates, `nn.realization`: the map from (12)'s state to those of `A_cl`, `B_u_cl`;
+//!     `null` in (12)'s own), `W0` (initial weights, `N x nu`);
 //!   - `"composite"`: `law` (the `[nn.composite]` keys), `filter` (`A`, `B`, `C` of the
 //!     discrete regressor filter `G_yu` in real Schur coordinates: `z[k+1] = A z[k] + B v[k]`,
 //!     output `C z[k]`), `velocity_model` (`A`, `B`, `C`, `D` of the discrete strut-velocity
 //!     model, or `null` without velocity channels), `W0` (`N x nu`);
 //! - `state_source`: `null` except for law (32): `estimate` (`"observer"`: inputs
-//!   `[d; -u_f; y]`, state `x̃` of (12); `"true-state"`: the design model (36), inputs
-//!   `[u; d]`), and its discrete `A`, `B`, `C`, `D`.
+//!   `[d; -u_f; y]`, state `x̃` of (12); `"model-state"`: the design model (36), inputs
+//!   `[u; d]`), and its discrete `A`, `B`, `C`, `D`. The simulation-only `true-state`
+//!   source cannot be exported.
 //!
 //! A matrix is `{"file": "A.csv", "rows": r, "cols": c}`: the CSV in the same folder has `r`
 //! lines of `c` comma-separated numbers, no header (an empty file when `r` or `c` is 0).
@@ -74,7 +77,7 @@ pub const MANIFEST_FORMAT: &str = "dss-nn-export";
 /// The `format` of `controller.json`.
 pub const CONTROLLER_FORMAT: &str = "dss-nn-controller";
 /// The format version written and accepted.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 /// The manifest's file name.
 pub const MANIFEST_FILE: &str = "export.json";
 /// A controller folder's JSON file name.
@@ -209,6 +212,10 @@ pub enum CompensatorFile {
         A_cl: Option<MatrixFile>,
         /// `B_u` of (12), law (32) only.
         B_u_cl: Option<MatrixFile>,
+        /// Law (32) in other coordinates: the map `T` from (12)'s state to those of `A_cl`,
+        /// `B_u_cl` (`null`: (12)'s own).
+        #[serde(default)]
+        T: Option<MatrixFile>,
         /// Initial weights (`N x nu`).
         W0: MatrixFile,
     },
@@ -230,7 +237,7 @@ pub enum CompensatorFile {
 #[serde(deny_unknown_fields)]
 #[allow(non_snake_case)]
 pub struct SourceFile {
-    /// `observer` or `true-state`.
+    /// `observer` or `model-state` (`true-state` is never written and refused on reading).
     pub estimate: crate::controller::StateEstimate,
     /// `A` (discrete).
     pub A: MatrixFile,

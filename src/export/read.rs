@@ -9,7 +9,9 @@ use super::{
     BlockFile, CONTROLLER_FILE, CONTROLLER_FORMAT, CompensatorFile, ControllerFile, ExportError,
     FORMAT_VERSION, MatrixFile,
 };
-use crate::controller::{CompensatorParts, ControllerKind, ControllerParts, DssController};
+use crate::controller::{
+    CompensatorParts, ControllerKind, ControllerParts, DssController, SourceParts, StateEstimate,
+};
 use crate::design::DiscreteController;
 use crate::lti::DiscreteBlock;
 
@@ -221,6 +223,7 @@ pub fn read_parts(dir: &Path, id: &str) -> Result<ControllerParts, ExportError> 
             F,
             A_cl,
             B_u_cl,
+            T,
             W0,
         }) => {
             let f = rd("compensator.F", F, Some(nu), Some(ny))?;
@@ -238,12 +241,25 @@ pub fn read_parts(dir: &Path, id: &str) -> Result<ControllerParts, ExportError> 
                     ));
                 }
             };
+            let x_map = match T {
+                Some(t) if a_cl.nrows() > 0 => {
+                    Some(rd("compensator.T", t, Some(a_cl.nrows()), None)?)
+                }
+                Some(_) => {
+                    return Err(invalid(
+                        &json_path,
+                        "compensator: T needs A_cl and B_u_cl (law (32))",
+                    ));
+                }
+                None => None,
+            };
             Some(CompensatorParts::Paper {
                 basis: basis.clone(),
                 law: law.clone(),
                 f,
                 a_cl,
                 b_u_cl,
+                x_map,
                 w0: rd("compensator.W0", W0, None, Some(nu))?,
             })
         }
@@ -289,10 +305,17 @@ pub fn read_parts(dir: &Path, id: &str) -> Result<ControllerParts, ExportError> 
                 C: s.C.clone(),
                 D: Some(s.D.clone()),
             };
-            Some((
-                s.estimate,
-                read_block(&folder, "state_source", &block, None, None)?,
-            ))
+            let block = read_block(&folder, "state_source", &block, None, None)?;
+            Some(match s.estimate {
+                StateEstimate::Observer => SourceParts::Observer(block),
+                StateEstimate::ModelState => SourceParts::ModelState(block),
+                StateEstimate::TrueState => {
+                    return Err(invalid(
+                        &json_path,
+                        "state_source.estimate: `true-state` is simulation only and cannot be loaded",
+                    ));
+                }
+            })
         }
     };
     Ok(ControllerParts {

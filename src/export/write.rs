@@ -9,7 +9,7 @@ use super::{
     BlockFile, CONTROLLER_FILE, CONTROLLER_FORMAT, CompensatorFile, ControllerFile, ExportError,
     FORMAT_VERSION, LinearFile, MANIFEST_FILE, MANIFEST_FORMAT, Manifest, MatrixFile, SourceFile,
 };
-use crate::controller::{CompensatorParts, ControllerKind, ControllerParts};
+use crate::controller::{CompensatorParts, ControllerKind, ControllerParts, SourceParts};
 use crate::io::atomic::write_atomic;
 use crate::io::float::format_f64;
 use crate::lti::DiscreteBlock;
@@ -101,6 +101,7 @@ pub fn export_files(parts: &ControllerParts) -> Result<Vec<(String, String)>, Ex
             f: fm,
             a_cl,
             b_u_cl,
+            x_map,
             w0,
         }) => {
             let law32 = matches!(law, crate::nn::LawConfig::ParamError(_));
@@ -117,6 +118,10 @@ pub fn export_files(parts: &ControllerParts) -> Result<Vec<(String, String)>, Ex
                     Some(f.matrix(id, "B_u_cl", b_u_cl)?)
                 } else {
                     None
+                },
+                T: match x_map {
+                    Some(t) if law32 => Some(f.matrix(id, "T", t)?),
+                    _ => None,
                 },
                 W0: f.matrix(id, "W0", w0)?,
             })
@@ -143,10 +148,18 @@ pub fn export_files(parts: &ControllerParts) -> Result<Vec<(String, String)>, Ex
     };
     let state_source = match &parts.source {
         None => None,
-        Some((estimate, block)) => {
+        Some(SourceParts::TrueState { .. }) => {
+            return Err(ExportError::Design {
+                id,
+                message: "`nn.state_estimate = \"true-state\"` reads the simulated rig's state \
+                          and cannot run on a target; export `observer` or `model-state`"
+                    .into(),
+            });
+        }
+        Some(src @ (SourceParts::Observer(block) | SourceParts::ModelState(block))) => {
             let b = f.block(id, "source", block, true)?;
             Some(SourceFile {
-                estimate: *estimate,
+                estimate: src.estimate(),
                 A: b.A,
                 B: b.B,
                 C: b.C,

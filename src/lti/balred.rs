@@ -105,6 +105,10 @@ pub struct Balanced {
     pub hsv: DVector<f64>,
     /// The a-priori bound `2 (σ_{r+1} + … + σ_n)` on `‖G - G_r‖_∞`.
     pub error_bound: f64,
+    /// The projection `T_i` (`r x n`, `T_i T = I_r`): the reduced state is `z = T_i x`.
+    pub t_i: DMatrix<f64>,
+    /// The injection `T` (`n x r`): `A_r = T_i A T`, `C_r = C T`.
+    pub t: DMatrix<f64>,
 }
 
 /// Square-root factors and SVD shared by [`hsvd`] and [`balred`].
@@ -286,6 +290,8 @@ pub fn balred(sys: &StateSpace, order: usize) -> Result<Balanced, LtiError> {
         sys: reduced,
         hsv: sr.hsv,
         error_bound,
+        t_i: ti,
+        t,
     })
 }
 

@@ -2,7 +2,7 @@
 //! `x[k+1] = A x[k] + B u[k]`, `y[k] = C x[k] + D u[k]`.
 //!
 //! Every per-sample linear system (the numerical substructure, the observer of (12), the
-//! design model (36) of the `true-state` option, the `dss-linear` truth, the composite law's
+//! design model (36) of the `model-state` option, the `dss-linear` truth, the composite law's
 //! strut-velocity model) is one of these. The products run through `kernel::gemv_acc`, whose
 //! summation order is nalgebra's `gemv` (term by term, column by column), so the results are
 //! bit-identical to successive `gemv` calls; stepping allocates nothing.

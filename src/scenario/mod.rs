@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::design::{DesignWeights, FChoice};
+use crate::design::{DesignWeights, FChoice, Realization};
 use crate::model::qm::QmParams;
 use crate::nn::{BasisConfig, CompositeLaw, EModLaw, ParamErrorLaw};
 use crate::signal::SignalConfig;
@@ -93,6 +93,10 @@ pub struct NnSection {
     pub weight_bound: f64,
     /// Source of `x` for law (32).
     pub state_estimate: StateEstimate,
+    /// Coordinates of (12) law (32) works in (left out of the serialized form when it is
+    /// the default `physical`, so that scenario hashes do not change with the key).
+    #[serde(skip_serializing_if = "Realization::is_physical")]
+    pub realization: Realization,
     /// Law (18) gains.
     pub emod: EModLaw,
     /// Law (32) gains.
@@ -109,6 +113,7 @@ impl Default for NnSection {
             f: FChoice::default(),
             weight_bound: 1e3,
             state_estimate: StateEstimate::default(),
+            realization: Realization::default(),
             emod: EModLaw::default(),
             param_error: ParamErrorLaw::default(),
             composite: CompositeLaw::default(),
@@ -292,6 +297,7 @@ impl Scenario {
                  set velocity_taps = 0 for a transfer-function plant",
             ));
         }
+        self.check_state_estimate()?;
         positive("nn.weight_bound", self.nn.weight_bound)?;
         if let FChoice::Identity { gain } = self.nn.f {
             finite("nn.f.gain", gain)?;
@@ -319,6 +325,40 @@ impl Scenario {
         }
         if let Some(sweep) = &self.sweep {
             sweep.validate(self).map_err(|e| e.within("sweep"))?;
+        }
+        Ok(())
+    }
+
+    /// Refuses `nn.state_estimate = "true-state"` where the simulated rig's state does not
+    /// determine the state of (36) (see [`StateEstimate::TrueState`]): it exists for a
+    /// `plant = "tf"` DSS with the `dss-linear` truth and no modelled design delay.
+    ///
+    /// # Errors
+    /// A [`ConfigError`] on `nn.state_estimate` saying why and what to use instead.
+    pub fn check_state_estimate(&self) -> Result<(), ConfigError> {
+        if self.nn.state_estimate != StateEstimate::TrueState {
+            return Ok(());
+        }
+        if self.plant != PlantKind::Tf || self.truth != TruthConfig::DssLinear {
+            return Err(ConfigError::new(
+                "nn.state_estimate",
+                "\"true-state\" exists only where the simulated rig's state determines the state \
+                 of (36): plant = \"tf\" with truth.model = \"dss-linear\" (numerical substructure \
+                 = the states of G1 and G0, truth = the states of G2). On the QM rig the wheels \
+                 have one state where (36) holds two (G1's and G0's), and the truth's states \
+                 are not the design model's; use \"model-state\" (the design model run on \
+                 [u; d]) or \"observer\"",
+            ));
+        }
+        if self.design.delay_samples > 0 {
+            return Err(ConfigError::new(
+                "nn.state_estimate",
+                format!(
+                    "\"true-state\": design.delay_samples = {} models a delay the dss-linear truth \
+                     does not have, so (36)'s delay states have no counterpart in the rig",
+                    self.design.delay_samples
+                ),
+            ));
         }
         Ok(())
     }

@@ -125,6 +125,8 @@ impl<'r, 'a> Executor<'r, 'a> {
         let mut d = vec![0.0; nd];
         let (mut z1, mut z2, mut y) = (vec![0.0; ny], vec![0.0; ny], vec![0.0; ny]);
         let (mut u, mut uf) = (vec![0.0; nu], vec![0.0; nu]);
+        // the plant state of (36) for law (32)'s `true-state` source (empty otherwise)
+        let mut x_p = vec![0.0; ctrl.n_plant_state()];
         let mut status = RunStatus::Completed;
         let mut summary = ctrl.nn().map(|_| NnSummary::default());
         let mut done = 0;
@@ -151,7 +153,11 @@ impl<'r, 'a> Executor<'r, 'a> {
                 y[i] = z1[i] - z2[i];
             }
             // u[k] = -K x̂[k] + u_f[k]; the controller (and NN, observer) advance to k + 1.
-            let st = ctrl.step(&d, &y, &mut u, &mut uf);
+            if !x_p.is_empty() {
+                rig.plant_state(&mut x_p)
+                    .map_err(|e| RunError::Channels(format!("true-state source: {e}")))?;
+            }
+            let st = ctrl.step_with_plant_state(&d, &y, &x_p, &mut u, &mut uf);
             if let (Some(nn), Some(s)) = (ctrl.nn(), summary.as_mut()) {
                 let w = nn.weight_norm();
                 s.max_weight_norm = s.max_weight_norm.max(w);

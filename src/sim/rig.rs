@@ -41,6 +41,12 @@ pub enum RigError {
     NonFiniteNumerical,
 }
 
+/// The rig's state does not determine the state of the design model (36)
+/// ([`SimRig::plant_state`]): why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("no plant state of (36) in this rig: {0}")]
+pub struct NoPlantState(pub &'static str);
+
 /// The simulated rig (module docs): the truth and the signal are borrowed, so one pair can
 /// serve several controllers (the rig resets the truth when it is made). Optionally records
 /// `y = z1 - z2` and `u` into buffers preallocated by [`SimRig::with_record`].
@@ -59,6 +65,8 @@ pub struct SimRig<'a> {
     y_rec: Vec<Vec<f64>>,
     u_rec: Vec<Vec<f64>>,
     capacity: usize,
+    /// States of `x0`, `x1`, `x2` in (36).
+    block_sizes: [usize; 3],
 }
 
 impl<'a> SimRig<'a> {
@@ -102,7 +110,41 @@ impl<'a> SimRig<'a> {
             y_rec: cols(ny),
             u_rec: cols(nu),
             capacity,
+            block_sizes: setup.plant.augmented().block_sizes,
         }
+    }
+
+    /// The state `x_p[k] = [x0; x1; x2]` of the design model (36) that the simulated rig is
+    /// in at `t_k` (after [`RigIo::read`] of sample `k`, before its [`RigIo::write`]), where
+    /// the rig's state determines it: a `tf` plant ([`Coupling::Control`]), whose numerical
+    /// substructure is the realization of `[G1, -G0]` with state `[x1; x0]` (`-G0` negates
+    /// the output, not the state) driven by `[d; u]`, and whose `dss-linear` truth is the
+    /// realization of `G2` (state `x2`, [`PhysicalSubstructure::g2_state`]): the same
+    /// realizations (36) stacks. On the QM rig there is no such map (the wheels carry the
+    /// sum of what (36) holds as `x1` and `G0`'s wheel states).
+    ///
+    /// # Errors
+    /// [`NoPlantState`] for a QM rig or a truth without `G2`'s state, or a
+    /// wrong length of `x_p`. Allocation-free.
+    pub fn plant_state(&self, x_p: &mut [f64]) -> Result<(), NoPlantState> {
+        let [n0, n1, n2] = self.block_sizes;
+        if self.coupling != Coupling::Control {
+            return Err(NoPlantState(
+                "the numerical substructure is driven by the measured force (QM rig)",
+            ));
+        }
+        let x2 = self
+            .truth
+            .g2_state()
+            .ok_or(NoPlantState("the truth model is not the realization of G2"))?;
+        let num = self.numerical.state().as_slice();
+        if x_p.len() != n0 + n1 + n2 || x2.len() != n2 || num.len() != n1 + n0 {
+            return Err(NoPlantState("state counts of the rig and of (36) differ"));
+        }
+        x_p[..n0].copy_from_slice(&num[n1..]);
+        x_p[n0..n0 + n1].copy_from_slice(&num[..n1]);
+        x_p[n0 + n1..].copy_from_slice(x2);
+        Ok(())
     }
 
     /// Recorded DSS error `y[k]`, one vector per channel.

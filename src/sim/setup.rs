@@ -13,7 +13,7 @@ use nalgebra::DMatrix;
 
 use crate::config::ConfigError;
 use crate::controller::{
-    CompensatorParts, ControllerKind, ControllerParts, DssController, StateEstimate,
+    CompensatorParts, ControllerKind, ControllerParts, DssController, SourceParts, StateEstimate,
 };
 use crate::design::DiscreteController;
 use crate::design::{
@@ -84,7 +84,7 @@ pub struct Setup {
     /// the discrete design).
     pub observer: DiscreteBlock,
     /// The design model (36) driven by `[u; d]`, ZOH-discretized (the discrete design's
-    /// delay-augmented plant): the `true-state` option.
+    /// delay-augmented plant): the `model-state` option.
     pub design_model: DiscreteBlock,
 }
 
@@ -288,12 +288,28 @@ impl Setup {
         let basis = SigmoidBasis::new(&sc.nn.basis, nd).map_err(|e| nn_error(NnError::from(e)))?;
         let nu = self.f.f.nrows();
         // laws (18), (32) are continuous-time laws: a discrete loop enters through its rate
-        // model (ClosedLoop::rate_model)
-        let (a_rate, b_u_rate) = cl.rate_model();
+        // model (ClosedLoop::rate_model); law (32) in the coordinates of nn.realization
+        let (a_rate, b_u_rate, x_map) = match &law {
+            LawConfig::ParamError(_) => {
+                let lc = cl.law_coordinates(sc.nn.realization)?;
+                (lc.a, lc.b_u, lc.t)
+            }
+            LawConfig::EMod(_) => {
+                let (a, b) = cl.rate_model();
+                (a, b, None)
+            }
+        };
         let source = match &law {
             LawConfig::ParamError(_) => Some(match sc.nn.state_estimate {
-                StateEstimate::Observer => (StateEstimate::Observer, self.observer.clone()),
-                StateEstimate::TrueState => (StateEstimate::TrueState, self.design_model.clone()),
+                StateEstimate::Observer => SourceParts::Observer(self.observer.clone()),
+                StateEstimate::ModelState => SourceParts::ModelState(self.design_model.clone()),
+                StateEstimate::TrueState => {
+                    sc.check_state_estimate()
+                        .map_err(|e| nn_error(NnError::Config(e)))?;
+                    SourceParts::TrueState {
+                        n_plant: self.design_model.n_states(),
+                    }
+                }
             }),
             LawConfig::EMod(_) => None,
         };
@@ -303,6 +319,7 @@ impl Setup {
             f: self.f.f.clone(),
             a_cl: a_rate,
             b_u_cl: b_u_rate,
+            x_map,
             w0: DMatrix::zeros(basis.n_basis(), nu),
         };
         Ok(parts(Some(nn), source))

@@ -83,4 +83,8 @@ impl PhysicalSubstructure for LinearTruth {
         self.k = 0;
         self.sensors.reset();
     }
+    /// The state of `G2`'s realization (the one the design model (36) holds as `x2`).
+    fn g2_state(&self) -> Option<&[f64]> {
+        Some(self.block.state().as_slice())
+    }
 }

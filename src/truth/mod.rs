@@ -136,6 +136,14 @@ pub trait PhysicalSubstructure: Send {
     /// Returns to the zero state at `t = 0` with zero held input, empty delay line and the
     /// sensor noise generator re-seeded (a reset run repeats the first run exactly).
     fn reset(&mut self);
+
+    /// The state at `t_k` in the coordinates of the transfer system `G2` of a general DSS,
+    /// when the truth *is* that realization ([`LinearTruth`], `dss-linear`); `None` for the
+    /// QM models, whose states are not those of the design model (the `true-state` source
+    /// of law (32) needs this).
+    fn g2_state(&self) -> Option<&[f64]> {
+        None
+    }
 }
 
 /// Which truth model simulates the physical substructure (`model = "..."`).

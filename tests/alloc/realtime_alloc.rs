@@ -44,7 +44,7 @@ pub fn step_does_not_allocate() {
     let base = Scenario::load(&path).unwrap();
     for (estimate, bound) in [
         (StateEstimate::Observer, 1e3),
-        (StateEstimate::TrueState, 1e3),
+        (StateEstimate::ModelState, 1e3),
         (StateEstimate::Observer, 1e-9), // every NN update rejected: the fault path
     ] {
         let mut sc = base.clone();

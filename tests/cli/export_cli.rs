@@ -117,11 +117,11 @@ fn cli_export_steps_bit_identically_to_the_designed_controller_for_every_kind() 
 }
 
 #[test]
-fn parts_read_back_bit_exactly_and_true_state_source_round_trips() {
+fn parts_read_back_bit_exactly_and_model_state_source_round_trips() {
     let mut sc = Scenario::load(&repo("configs/paper.toml")).unwrap();
-    sc.nn.state_estimate = StateEstimate::TrueState;
+    sc.nn.state_estimate = StateEstimate::ModelState;
     let setup = Setup::new(&sc).unwrap();
-    let exp = tmp("true-state");
+    let exp = tmp("model-state");
     write_export(&setup, &ControllerKind::ALL, &exp).unwrap();
     for kind in ControllerKind::ALL {
         let written = setup.controller_parts(kind).unwrap();
@@ -139,9 +139,10 @@ fn parts_read_back_bit_exactly_and_true_state_source_round_trips() {
         assert_eq!(written.weight_bound.to_bits(), read.weight_bound.to_bits());
         match (&written.source, &read.source) {
             (None, None) => {}
-            (Some((ew, bw)), Some((er, br))) => {
-                assert_eq!(ew, er);
-                assert_eq!(*er, StateEstimate::TrueState);
+            (Some(sw), Some(sr)) => {
+                assert_eq!(sw.estimate(), sr.estimate());
+                assert_eq!(sr.estimate(), StateEstimate::ModelState);
+                let (bw, br) = (sw.block().unwrap(), sr.block().unwrap());
                 for (w, r) in [
                     (bw.a(), br.a()),
                     (bw.b(), br.b()),

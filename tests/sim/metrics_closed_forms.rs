@@ -254,3 +254,37 @@ fn sync_metrics_errors_and_zero_reference() {
     assert_eq!(m.rms, 1.0);
     assert!((m.ise - 49e-3).abs() < 1e-15);
 }
+
+#[test]
+fn learning_time_of_a_step_down_in_the_error() {
+    use dss_nn::sim::metrics::learning_time;
+    // reference RMS 1; the run's error 1 until t = 2 s, 0.05 after. With a 1 s window the
+    // windowed mean square at the window's end t in [2, 3] s is (3 - t) + 0.0025 (t - 2),
+    // which falls below 0.1^2 at t = 2.985 / 0.9975 = 2.99248 s.
+    let ts = 1e-3;
+    let n = 5001;
+    let r = vec![vec![1.0; n]];
+    let e = vec![
+        (0..n)
+            .map(|k| if k < 2000 { 1.0 } else { 0.05 })
+            .collect::<Vec<_>>(),
+    ];
+    let t = learning_time(&e, &r, ts, 1.0, 0.1).unwrap().unwrap();
+    assert!((t - 2.985 / 0.9975).abs() < 1.5e-3, "t = {t}");
+    // two channels split the same energy: the same answer
+    let half = |c: &Vec<f64>| c.iter().map(|v| v / 2f64.sqrt()).collect::<Vec<_>>();
+    let e2 = vec![half(&e[0]), half(&e[0])];
+    let r2 = vec![half(&r[0]), half(&r[0])];
+    let t2 = learning_time(&e2, &r2, ts, 1.0, 0.1).unwrap().unwrap();
+    assert!((t2 - t).abs() < 1.5e-3);
+    // a relapse at the end: never learned for good
+    let mut late = e[0].clone();
+    late[n - 1] = 10.0;
+    assert_eq!(learning_time(&[late], &r, ts, 1.0, 0.1).unwrap(), None);
+    // a run that never gets below the fraction
+    assert_eq!(learning_time(&r, &r, ts, 1.0, 0.1).unwrap(), None);
+    // errors
+    assert!(learning_time(&e, &r, ts, 10.0, 0.1).is_err()); // shorter than a window
+    assert!(learning_time(&e, &[vec![1.0; 3]], ts, 1.0, 0.1).is_err());
+    assert!(learning_time(&e, &r, 0.0, 1.0, 0.1).is_err());
+}

@@ -45,7 +45,7 @@ fn simulate(sc: &Scenario, setup: &Setup, kind: ControllerKind) -> RunResult {
 
 #[test]
 fn replay_of_recorded_d_y_gives_recorded_u_uf_exactly() {
-    for estimate in [StateEstimate::Observer, StateEstimate::TrueState] {
+    for estimate in [StateEstimate::Observer, StateEstimate::ModelState] {
         let mut sc = nominal(3.0);
         sc.nn.state_estimate = estimate;
         let setup = Setup::new(&sc).unwrap();
@@ -252,7 +252,7 @@ fn weight_bound_fault_freezes_weights_and_linear_part_continues() {
 
 #[test]
 fn controller_parts_are_checked_once_at_build() {
-    use dss_nn::controller::{ControllerError, StateSource};
+    use dss_nn::controller::{ControllerError, SourceParts, StateSource};
     let sc = nominal(0.5);
     let setup = Setup::new(&sc).unwrap();
     let parts = |e: ControllerError| match e {
@@ -282,7 +282,7 @@ fn controller_parts_are_checked_once_at_build() {
             .unwrap_err(),
     );
     assert!(problem.contains("needs a state source"), "{problem}");
-    let observer = StateSource::new(StateEstimate::Observer, &setup.observer);
+    let observer = StateSource::new(&SourceParts::Observer(setup.observer.clone()));
     let (_, problem) = parts(
         DssController::new(
             ControllerKind::LqrNnEmod,
@@ -294,7 +294,7 @@ fn controller_parts_are_checked_once_at_build() {
     );
     assert!(problem.contains("only used by law (32)"), "{problem}");
     // the design model takes [u; d] (4 inputs), the observer [d; -u_f; y] (6)
-    let wrong = StateSource::new(StateEstimate::Observer, &setup.design_model);
+    let wrong = StateSource::new(&SourceParts::Observer(setup.design_model.clone()));
     let (_, problem) = parts(
         DssController::new(
             ControllerKind::LqrNnParamError,
