@@ -12,7 +12,7 @@
 //! | [`nrms_percent`] | `100 rms(err) / rms(reference)` |
 //! | [`normalised_peak_percent`] | `100 max_k |err_k| / max_k |reference_k|` |
 //! | [`sync_delay`] | lag of `z2` behind `z1` (s) at the maximum of the normalised cross-correlation, refined to sub-sample accuracy |
-//! | [`learning_time`] | first `t_k` from which the trailing-window RMS of `‖e‖` stays below a fraction of that of a reference run `‖r‖` |
+//! | [`learning_time`] | first `t_k` from which the RMS of `‖e‖` (running from 0, or over a trailing window) stays below a fraction of that of a reference run `‖r‖` |
 //!
 //! The trapezoid rule on `f = y^2` has error `-(T ts^2 / 12) f''(ξ)` for some `ξ` in
 //! `[0, T]`; it is exact up to rounding for `y` a sine sampled over whole periods with more
@@ -125,27 +125,30 @@ pub fn running_ise_channels(channels: &[Vec<f64>], ts: f64) -> Vec<Vec<f64>> {
 }
 
 /// Learning time of a run `e` against a reference run `r` (both one vector per channel,
-/// sampled at `ts`): with the trailing-window mean squares
-/// `m_e[k] = Σ_{j=k-w+1..=k} ‖e_j‖² / w` (likewise `m_r`), `w = round(window / ts)` samples,
-/// the first `t_k = k ts` (`k ≥ w - 1`, the first full window) such that
-/// `m_e[j] < fraction² m_r[j]` for every `j ≥ k`, i.e. the windowed RMS of `‖e‖` is below
-/// `fraction` times that of `‖r‖` from `t_k` to the end. `None` when the last window fails.
+/// sampled at `ts`): with the mean squares of `‖e‖` and `‖r‖` up to sample `k`, either over
+/// the trailing window of `w = round(window / ts)` samples (`Some(window)`,
+/// `m[k] = Σ_{j=k-w+1..=k} ‖e_j‖² / w`, defined from the first full window `k ≥ w - 1`) or
+/// running from the start (`None`, `m[k] = Σ_{j=0..=k} ‖e_j‖² / (k + 1)`), the first
+/// `t_k = k ts` such that `m_e[j] < fraction² m_r[j]` for every `j ≥ k`: the RMS of `‖e‖` is
+/// below `fraction` times that of `‖r‖` from `t_k` to the end. `None` when the last sample
+/// fails.
 ///
 /// # Errors
 /// [`MetricsError::LengthMismatch`] for channel counts or lengths that differ,
-/// [`MetricsError::Empty`] for fewer samples than one window, [`MetricsError::NonFinite`] for
-/// non-finite samples, `window` or `fraction`, [`MetricsError::BadSamplePeriod`].
+/// [`MetricsError::Empty`] for fewer samples than one window (or none),
+/// [`MetricsError::NonFinite`] for non-finite samples, `window` or `fraction`,
+/// [`MetricsError::BadSamplePeriod`].
 pub fn learning_time(
     e: &[Vec<f64>],
     r: &[Vec<f64>],
     ts: f64,
-    window: f64,
+    window: Option<f64>,
     fraction: f64,
 ) -> Result<Option<f64>, MetricsError> {
     if !(ts.is_finite() && ts > 0.0) {
         return Err(MetricsError::BadSamplePeriod(ts));
     }
-    if !(window.is_finite() && window > 0.0 && fraction.is_finite()) {
+    if !(window.is_none_or(|w| w.is_finite() && w > 0.0) && fraction.is_finite()) {
         return Err(MetricsError::NonFinite {
             what: "learning-time window or fraction",
         });
@@ -172,20 +175,21 @@ pub fn learning_time(
             });
         }
     }
-    let w = ((window / ts).round() as usize).max(1);
-    if n < w {
+    // w = n: the running mean square (nothing leaves the sum)
+    let w = window.map_or(n, |w| ((w / ts).round() as usize).max(1));
+    let first = if window.is_some() { w - 1 } else { 0 };
+    if n == 0 || n <= first {
         return Err(MetricsError::Empty {
             what: "learning time: a full window",
         });
     }
     let sq = |ch: &[Vec<f64>], k: usize| ch.iter().map(|c| c[k] * c[k]).sum::<f64>();
-    // windowed sums, kept exact enough by summing each window afresh every w samples
     let (mut se, mut sr) = (0.0, 0.0);
     let mut ok_from = None;
     let f2 = fraction * fraction;
     for k in 0..n {
-        if k % w == 0 && k >= w {
-            // re-sum the window (k-w, k-1] to drop accumulated rounding
+        if k >= w && k % w == 0 {
+            // re-sum the window (k - w, k - 1] now and then to drop accumulated rounding
             se = (k - w + 1..k).map(|j| sq(e, j)).sum();
             sr = (k - w + 1..k).map(|j| sq(r, j)).sum();
         } else if k >= w {
@@ -194,7 +198,7 @@ pub fn learning_time(
         }
         se += sq(e, k);
         sr += sq(r, k);
-        if k + 1 >= w {
+        if k >= first {
             if se < f2 * sr {
                 ok_from.get_or_insert(k);
             } else {

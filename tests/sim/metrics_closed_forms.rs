@@ -269,22 +269,31 @@ fn learning_time_of_a_step_down_in_the_error() {
             .map(|k| if k < 2000 { 1.0 } else { 0.05 })
             .collect::<Vec<_>>(),
     ];
-    let t = learning_time(&e, &r, ts, 1.0, 0.1).unwrap().unwrap();
+    let t = learning_time(&e, &r, ts, Some(1.0), 0.1).unwrap().unwrap();
     assert!((t - 2.985 / 0.9975).abs() < 1.5e-3, "t = {t}");
     // two channels split the same energy: the same answer
     let half = |c: &Vec<f64>| c.iter().map(|v| v / 2f64.sqrt()).collect::<Vec<_>>();
     let e2 = vec![half(&e[0]), half(&e[0])];
     let r2 = vec![half(&r[0]), half(&r[0])];
-    let t2 = learning_time(&e2, &r2, ts, 1.0, 0.1).unwrap().unwrap();
+    let t2 = learning_time(&e2, &r2, ts, Some(1.0), 0.1).unwrap().unwrap();
     assert!((t2 - t).abs() < 1.5e-3);
     // a relapse at the end: never learned for good
     let mut late = e[0].clone();
     late[n - 1] = 10.0;
-    assert_eq!(learning_time(&[late], &r, ts, 1.0, 0.1).unwrap(), None);
+    assert_eq!(learning_time(&[late], &r, ts, Some(1.0), 0.1).unwrap(), None);
     // a run that never gets below the fraction
-    assert_eq!(learning_time(&r, &r, ts, 1.0, 0.1).unwrap(), None);
+    assert_eq!(learning_time(&r, &r, ts, Some(1.0), 0.1).unwrap(), None);
     // errors
-    assert!(learning_time(&e, &r, ts, 10.0, 0.1).is_err()); // shorter than a window
-    assert!(learning_time(&e, &[vec![1.0; 3]], ts, 1.0, 0.1).is_err());
-    assert!(learning_time(&e, &r, 0.0, 1.0, 0.1).is_err());
+    assert!(learning_time(&e, &r, ts, Some(10.0), 0.1).is_err()); // shorter than a window
+    assert!(learning_time(&e, &[vec![1.0; 3]], ts, Some(1.0), 0.1).is_err());
+    assert!(learning_time(&e, &r, 0.0, Some(1.0), 0.1).is_err());
+    // running from t = 0: the mean square up to t > 2 s is (2 + 0.0025 (t - 2)) / t, below
+    // 0.01 from t = 1.995 / 0.0075 = 266 s; with a reference whose error is 1 and a run
+    // whose error is 1 for 0.1 s and 0 after, it is 0.1 / t: below 0.01 from t = 10 s
+    let long = 20001;
+    let r = vec![vec![1.0; long]];
+    let e = vec![(0..long).map(|k| if k < 100 { 1.0 } else { 0.0 }).collect::<Vec<_>>()];
+    let t = learning_time(&e, &r, ts, None, 0.1).unwrap().unwrap();
+    // samples: 100 / (k + 1) < 0.01 from k = 9_999 (t = 9.999 s)
+    assert!((t - 9.999).abs() < 1e-9, "t = {t}");
 }
