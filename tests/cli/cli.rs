@@ -107,6 +107,18 @@ fn bad_scenarios_are_rejected_with_the_key_and_nothing_is_written() {
         &["`sensors.lvdt_noise_std`"],
     );
     rejected("taps", "[nn.basis]\ntaps = 0\n", &["`nn.basis.taps`"]);
+    // the design model's state is not the QM rig's: the real true state does not exist here
+    rejected(
+        "true-state-qm",
+        "[nn]\nstate_estimate = \"true-state\"\n",
+        &["`nn.state_estimate`", "model-state"],
+    );
+    // the previous spelling of the design-model source is gone
+    rejected(
+        "true-state-old-name",
+        "[nn]\nstate_estimate = \"truestate\"\n",
+        &["model-state"],
+    );
     rejected("tf-missing", "plant = \"tf\"\n", &["`tf`"]);
     rejected(
         "tf-dims",

@@ -204,7 +204,12 @@ fn both_laws_learn_the_matched_disturbance() {
 fn paper_filter_constants_need_sigma_scaled_with_l() {
     // With the paper's k = 1 ms and l = 100/s, L ~ Phi_f Phi_f^T / l is small and close to
     // rank one over its 10 ms memory, so the parameter-error term is ~100 times weaker than
-    // with l = 1; scaling sigma by l restores fast convergence.
+    // with l = 1; scaling sigma with l restores fast convergence. sigma = 10 l = 1000: with
+    // the exact sampling of (28) (the default since issue 19) sigma = 500 = 5 l leaves
+    // ||W - w*|| at 0.10 of (18)'s after 60 s (measured 0.1045 / 1.004); the exponential-Euler
+    // sampling held the bracket of (28b) at its start-of-sample value, which with k = ts
+    // overstates Q (by about 60 %, tests/nn/nn_filters.rs), so the same sigma acted stronger
+    // there (0.049 at sigma = 500). sigma = 1000 gives 0.040 now.
     let r18 = emod_run();
     let run = |sigma: f64| {
         simulate(
@@ -220,10 +225,10 @@ fn paper_filter_constants_need_sigma_scaled_with_l() {
         )
     };
     let weak = run(5.0);
-    let strong = run(500.0);
+    let strong = run(1000.0);
     report("law (18) gamma 20", &r18);
     report("law (32) gamma 20, sigma 5, k 1e-3, l 100", &weak);
-    report("law (32) gamma 20, sigma 500, k 1e-3, l 100", &strong);
+    report("law (32) gamma 20, sigma 1000, k 1e-3, l 100", &strong);
     report(
         "law (32) paper gains (gamma 5.5, sigma 1, k 1e-3, l 100)",
         &simulate(
@@ -237,7 +242,7 @@ fn paper_filter_constants_need_sigma_scaled_with_l() {
     );
     // sigma = 5: barely different from (18) (measured: 1.081 vs 1.004, 8 %).
     assert!((weak.w_err[59] / r18.w_err[59] - 1.0).abs() < 0.2);
-    // sigma = 500: an order of magnitude closer to w_true than (18) after 60 s.
+    // sigma = 1000: an order of magnitude closer to w_true than (18) after 60 s.
     assert!(strong.w_err[59] < 0.1 * r18.w_err[59]);
     assert!(tail(&strong.y_rms) < 0.05 * tail(&r18.y_rms));
 }

@@ -10,6 +10,7 @@ mod metrics_closed_forms;
 mod realtime_controller;
 mod sim_nn;
 mod sim_nominal;
+mod true_state;
 mod truth_effects;
 mod truth_models;
 mod truth_signal;

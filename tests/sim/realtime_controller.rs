@@ -48,6 +48,11 @@ fn replay_of_recorded_d_y_gives_recorded_u_uf_exactly() {
     for estimate in [StateEstimate::Observer, StateEstimate::ModelState] {
         let mut sc = nominal(3.0);
         sc.nn.state_estimate = estimate;
+        // law (32) with the paper's gains learns a u_f of only 2.4e-6 in 3 s (exact (28): the
+        // stiff parameter-error term pins W); a weaker sigma lets the gradient term act, so
+        // that the bit-for-bit comparison below bites on a u_f > 1e-5
+        sc.nn.param_error.sigma = 1e-3;
+        sc.nn.param_error.gamma = 50.0;
         let setup = Setup::new(&sc).unwrap();
         for kind in KINDS {
             let r = simulate(&sc, &setup, kind);
