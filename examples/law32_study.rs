@@ -40,7 +40,11 @@ fn load(name: &str) -> Result<Scenario> {
 fn run(sc: &Scenario, kind: ControllerKind) -> Result<RunResult> {
     sc.validate()?;
     let setup = Setup::new(sc)?;
-    let signal = setup.signal(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs").as_path())?;
+    let signal = setup.signal(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("configs")
+            .as_path(),
+    )?;
     let mut truth = setup.truth()?;
     Ok(run_controller(
         &setup,
@@ -73,7 +77,9 @@ fn learn(r: &RunResult, lqr: &RunResult) -> String {
 }
 
 fn filters() -> Result<()> {
-    println!("\n## Exact (28) against exponential Euler: law (32), paper gains, ISE total (m² s)\n");
+    println!(
+        "\n## Exact (28) against exponential Euler: law (32), paper gains, ISE total (m² s)\n"
+    );
     println!("| scenario | `lqr` | exponential Euler | exact | exact / exponential Euler |");
     println!("|---|---|---|---|---|");
     for name in ["paper", "nominal", "matched"] {
@@ -96,7 +102,9 @@ fn filters() -> Result<()> {
 
 fn sources() -> Result<()> {
     println!("\n## State sources of law (32): ISE total (m² s), paper gains\n");
-    println!("| scenario | `lqr` | `lqr-nn-emod` | (32) `observer` | (32) `model-state` | (32) `true-state` |");
+    println!(
+        "| scenario | `lqr` | `lqr-nn-emod` | (32) `observer` | (32) `model-state` | (32) `true-state` |"
+    );
     println!("|---|---|---|---|---|---|");
     for name in ["paper", "nominal", "matched"] {
         let mut sc = load(name)?;
@@ -110,7 +118,10 @@ fn sources() -> Result<()> {
         ] {
             sc.nn.state_estimate = est;
             cells.push(match sc.check_state_estimate() {
-                Ok(()) => format!("{:.4e}", ise_total(&run(&sc, ControllerKind::LqrNnParamError)?)),
+                Ok(()) => format!(
+                    "{:.4e}",
+                    ise_total(&run(&sc, ControllerKind::LqrNnParamError)?)
+                ),
                 Err(_) => "refused".into(),
             });
         }
@@ -222,8 +233,12 @@ fn grid32(sc: &Scenario) -> Vec<Cell> {
 
 fn matched() -> Result<()> {
     println!("\n## How far (12) is from Theorem 2's assumptions\n");
-    println!("r_d = ‖B_d - B_u B_u⁺ B_d‖_F / ‖B_d‖_F; r_F = ‖P B_u - Cᵀ Fᵀ‖_F / ‖P B_u‖_F with Aᵀ P + P A = -I.\n");
-    println!("| scenario | coordinates | states | cond(T) | r_d | r_F (F = I) | r_F (least squares) | ‖F_ls‖ |");
+    println!(
+        "r_d = ‖B_d - B_u B_u⁺ B_d‖_F / ‖B_d‖_F; r_F = ‖P B_u - Cᵀ Fᵀ‖_F / ‖P B_u‖_F with Aᵀ P + P A = -I.\n"
+    );
+    println!(
+        "| scenario | coordinates | states | cond(T) | r_d | r_F (F = I) | r_F (least squares) | ‖F_ls‖ |"
+    );
     println!("|---|---|---|---|---|---|---|---|");
     residuals("matched")?;
     residuals("paper")?;
@@ -235,7 +250,9 @@ fn matched() -> Result<()> {
     println!(
         "Grid for each law: γ ∈ {GAMMAS:?} × σ ∈ {SIGMAS_18:?} (18) / {SIGMAS_32:?} (32); best ISE.\n"
     );
-    println!("| law | gains | ISE total (m² s) | vs `lqr` | learning time: running RMS < 10 % of LQR's | same, 1 s window |");
+    println!(
+        "| law | gains | ISE total (m² s) | vs `lqr` | learning time: running RMS < 10 % of LQR's | same, 1 s window |"
+    );
     println!("|---|---|---|---|---|---|");
     let row = |law: &str, gains: &str, r: &RunResult| {
         let v = ise_total(r);
@@ -289,7 +306,9 @@ fn matched() -> Result<()> {
 }
 
 fn coordinates() -> Result<()> {
-    println!("\n## Law (32) in two realizations of (12): ISE total (m² s), paper gains, observer\n");
+    println!(
+        "\n## Law (32) in two realizations of (12): ISE total (m² s), paper gains, observer\n"
+    );
     println!("| scenario | `lqr` | physical | balanced (minimal part) | balanced / physical |");
     println!("|---|---|---|---|---|");
     for name in ["paper", "nominal", "matched"] {
@@ -309,7 +328,9 @@ fn coordinates() -> Result<()> {
     }
     // x -> c x (another length unit for every state, cond(T) = 1) is law (32) with
     // sigma -> c^2 sigma (design::coordinates; tests/nn/nn_filters.rs checks it)
-    println!("\n`paper.toml`, physical realization with every state in other units (`T = c I`, i.e. `σ → c² σ`):\n");
+    println!(
+        "\n`paper.toml`, physical realization with every state in other units (`T = c I`, i.e. `σ → c² σ`):\n"
+    );
     println!("| unit of the states | c | σ | ISE total (m² s) |");
     println!("|---|---|---|---|");
     let mut sc = load("paper")?;

@@ -14,6 +14,7 @@ mod realtime_alloc;
 #[test]
 fn steps_do_not_allocate() {
     realtime_alloc::step_does_not_allocate();
+    realtime_alloc::true_state_and_balanced_steps_do_not_allocate();
     nn_alloc::step_does_not_allocate();
     composite_alloc::composite_step_does_not_allocate();
 }

@@ -1,6 +1,8 @@
 //! `DssController::step` / `step_measured` perform no heap allocation (counting global
-//! allocator), for all three controller kinds and both law-(32) state sources, over many
-//! steps including rejected (non-finite) inputs and a weight-bound fault.
+//! allocator), for all three controller kinds and the three law-(32) state sources (the
+//! `true-state` one with the simulated rig's `plant_state`), law (32) in balanced
+//! coordinates, over many steps including rejected (non-finite) inputs and a weight-bound
+//! fault.
 
 use std::path::Path;
 
@@ -74,4 +76,43 @@ pub fn step_does_not_allocate() {
             assert_eq!(count_step_allocs(&mut c).0, 0, "{} after reset", kind.id());
         }
     }
+}
+
+/// The `true-state` source on the simulated rig (`configs/matched.toml`): reading the rig's
+/// plant state and the step that takes it allocate nothing; law (32) in balanced
+/// coordinates (the map `T` applied in the step) neither.
+pub fn true_state_and_balanced_steps_do_not_allocate() {
+    use dss_nn::realtime::RigIo;
+    use dss_nn::sim::rig::SimRig;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut sc = Scenario::load(&root.join("configs/matched.toml")).unwrap();
+    sc.nn.state_estimate = StateEstimate::TrueState;
+    let setup = Setup::new(&sc).unwrap();
+    let signal = setup.signal(&root.join("configs")).unwrap();
+    let mut truth = setup.truth().unwrap();
+    let mut rig = SimRig::new(&setup, truth.as_mut(), signal.as_ref());
+    let mut c = setup.controller(ControllerKind::LqrNnParamError).unwrap();
+    let mut x_p = vec![0.0; c.n_plant_state()];
+    let (mut d, mut z1, mut z2, mut u, mut uf) = ([0.0], [0.0], [0.0], [0.0], [0.0]);
+    let before = allocations();
+    for k in 0..3000u64 {
+        rig.read(k, &mut d, &mut z1, &mut z2).unwrap();
+        rig.plant_state(&mut x_p).unwrap();
+        let y = [z1[0] - z2[0]];
+        assert!(
+            c.step_with_plant_state(&d, &y, &x_p, &mut u, &mut uf)
+                .is_ok()
+        );
+        rig.write(k, &u).unwrap();
+    }
+    assert_eq!(allocations() - before, 0, "true-state");
+    assert!(c.weights().unwrap().norm() > 0.0);
+
+    let mut sc = Scenario::load(&root.join("configs/paper.toml")).unwrap();
+    sc.nn.realization = dss_nn::design::Realization::Balanced;
+    let setup = Setup::new(&sc).unwrap();
+    let mut c = setup.controller(ControllerKind::LqrNnParamError).unwrap();
+    let (allocs, not_ok) = count_step_allocs(&mut c);
+    assert_eq!(allocs, 0, "balanced coordinates");
+    assert_eq!(not_ok, 6);
 }

@@ -264,9 +264,9 @@ fn bad_exports_are_refused_naming_the_file() {
         ),
         (
             "controller.json",
-            json.replace("\"version\": 1", "\"version\": 2"),
+            json.replace("\"version\": 2", "\"version\": 3"),
             "controller.json",
-            "version 2",
+            "version 3",
         ),
         (
             "controller.json",
@@ -340,4 +340,87 @@ fn discrete_delay_aware_design_exports_bit_identically() {
             kind.id()
         );
     }
+}
+
+#[test]
+fn law32_in_balanced_coordinates_exports_its_map_and_steps_bit_identically() {
+    let mut sc = Scenario::load(&repo("configs/paper.toml")).unwrap();
+    sc.nn.realization = dss_nn::design::Realization::Balanced;
+    for estimate in [StateEstimate::Observer, StateEstimate::ModelState] {
+        sc.nn.state_estimate = estimate;
+        let setup = Setup::new(&sc).unwrap();
+        let exp = tmp(&format!("balanced-{estimate:?}"));
+        let kind = ControllerKind::LqrNnParamError;
+        write_export(&setup, &[kind], &exp).unwrap();
+        let json: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(exp.join(kind.id()).join("controller.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(json["version"], 2);
+        assert_eq!(json["compensator"]["law"]["matrix_filter"], "exact");
+        // the map z = T x of the balanced minimal part: r x 32
+        let t = &json["compensator"]["T"];
+        assert_eq!(t["cols"], 32);
+        assert_eq!(json["compensator"]["A_cl"]["rows"], t["rows"]);
+        let read = read_parts(&exp, kind.id()).unwrap();
+        let written = setup.controller_parts(kind).unwrap();
+        match (&written.compensator, &read.compensator) {
+            (
+                Some(CompensatorParts::Paper { x_map: Some(a), .. }),
+                Some(CompensatorParts::Paper { x_map: Some(b), .. }),
+            ) => assert_eq!(bits(a), bits(b)),
+            _ => panic!("law (32) in balanced coordinates carries T"),
+        }
+        let mut designed = setup.controller(kind).unwrap();
+        let mut loaded = from_export(&exp, kind.id()).unwrap();
+        let max_uf = assert_same_steps(&mut designed, &mut loaded, 3000, "balanced");
+        assert!(max_uf > 1e-7, "{estimate:?}: {max_uf}");
+        // and it is another law than in (12)'s own coordinates
+        let mut physical = {
+            let mut sc = sc.clone();
+            sc.nn.realization = dss_nn::design::Realization::Physical;
+            Setup::new(&sc).unwrap().controller(kind).unwrap()
+        };
+        designed.reset();
+        let (mut u1, mut f1, mut u2, mut f2) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
+        let mut gap: f64 = 0.0;
+        for k in 0..3000 {
+            let (d, y) = inputs(k);
+            assert!(designed.step(&d, &y, &mut u1, &mut f1).is_ok());
+            assert!(physical.step(&d, &y, &mut u2, &mut f2).is_ok());
+            gap = gap.max((f1[0] - f2[0]).abs());
+        }
+        assert!(
+            gap > 1e-3 * max_uf,
+            "{estimate:?}: realizations agree ({gap:e})"
+        );
+    }
+}
+
+#[test]
+fn version_1_exports_and_true_state_sources_are_refused() {
+    let sc = Scenario::load(&repo("configs/paper.toml")).unwrap();
+    let setup = Setup::new(&sc).unwrap();
+    let exp = tmp("v1");
+    let kind = ControllerKind::LqrNnParamError;
+    write_export(&setup, &[kind], &exp).unwrap();
+    let path = exp.join(kind.id()).join("controller.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    // a version-1 file (where "true-state" meant the design model)
+    assert!(text.contains("\"version\": 2"));
+    std::fs::write(&path, text.replace("\"version\": 2", "\"version\": 1")).unwrap();
+    let err = read_parts(&exp, kind.id()).unwrap_err().to_string();
+    assert!(
+        err.contains("version 1") && err.contains("version 2"),
+        "{err}"
+    );
+    // a hand-made true-state source
+    let edited = text.replace("\"estimate\": \"observer\"", "\"estimate\": \"true-state\"");
+    assert_ne!(edited, text);
+    std::fs::write(&path, edited).unwrap();
+    let err = read_parts(&exp, kind.id()).unwrap_err().to_string();
+    assert!(
+        err.contains("true-state") && err.contains("simulation only"),
+        "{err}"
+    );
 }

@@ -2,8 +2,10 @@
 //! LQR/Kalman controller (39) and the closed loop (12), against the paper's transfer functions,
 //! identities and python-control golden values (`tests/golden/qm_design.json`); the discrete,
 //! delay-aware design against independent constructions; the loop-at-a-time stability margins
-//! of the feedback loop `K_y Gu`.
+//! of the feedback loop `K_y Gu`; the residuals of Theorem 2's assumptions and the balanced
+//! coordinates of law (32) (`design::coordinates`).
 
 mod design_margins;
 mod design_qm;
 mod discrete;
+mod theorem2;

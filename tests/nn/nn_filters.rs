@@ -250,3 +250,47 @@ fn state_map_is_applied_before_the_filters() {
     // a wrong map is refused
     assert!(mapped.set_state_map(&DMatrix::zeros(2, 4)).is_err());
 }
+
+#[test]
+fn law32_in_rescaled_coordinates_is_law32_with_sigma_times_c_squared() {
+    // z = c x (every state in another unit): A_z = A, B_z = c B_u. Then x_f, Q, M scale by c
+    // and M^T B_u by c^2: the law with sigma in z is the law with c^2 sigma in x
+    // (design::coordinates). c = 1024 keeps every scaling exact in binary floating point.
+    let (a, bu, _) = system();
+    let c = 1024.0;
+    let basis = basis();
+    let f = DMatrix::identity(2, 2);
+    let law = |sigma: f64| {
+        LawConfig::ParamError(ParamErrorLaw {
+            gamma: 20.0,
+            sigma,
+            ..ParamErrorLaw::default()
+        })
+    };
+    let mut in_z =
+        NnCompensator::new(&basis, &law(0.01), f.clone(), &a, &(&bu * c), TS, 1e6).unwrap();
+    in_z.set_state_map(&(DMatrix::identity(3, 3) * c)).unwrap();
+    let mut in_x =
+        NnCompensator::new(&basis, &law(0.01 * c * c), f.clone(), &a, &bu, TS, 1e6).unwrap();
+    let mut plain = NnCompensator::new(&basis, &law(0.01), f, &a, &bu, TS, 1e6).unwrap();
+    let (mut u1, mut u2, mut u3) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+    let mut gap_plain: f64 = 0.0;
+    for n in 0..2000 {
+        let (d, x) = inputs(n);
+        let y = [0.05 * x[1], -0.02 * x[0]];
+        assert!(in_z.step(&d, &y, &x, &mut u1).is_ok());
+        assert!(in_x.step(&d, &y, &x, &mut u2).is_ok());
+        assert!(plain.step(&d, &y, &x, &mut u3).is_ok());
+        for j in 0..2 {
+            assert!(
+                (u1[j] - u2[j]).abs() <= 1e-12 * (1e-3 + u2[j].abs()),
+                "n = {n}: {} vs {}",
+                u1[j],
+                u2[j]
+            );
+            gap_plain = gap_plain.max((u1[j] - u3[j]).abs());
+        }
+    }
+    // and it is not the law in x with the same sigma
+    assert!(gap_plain > 1e-3 * in_z.weights().norm(), "{gap_plain:e}");
+}

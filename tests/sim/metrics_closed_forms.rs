@@ -275,12 +275,17 @@ fn learning_time_of_a_step_down_in_the_error() {
     let half = |c: &Vec<f64>| c.iter().map(|v| v / 2f64.sqrt()).collect::<Vec<_>>();
     let e2 = vec![half(&e[0]), half(&e[0])];
     let r2 = vec![half(&r[0]), half(&r[0])];
-    let t2 = learning_time(&e2, &r2, ts, Some(1.0), 0.1).unwrap().unwrap();
+    let t2 = learning_time(&e2, &r2, ts, Some(1.0), 0.1)
+        .unwrap()
+        .unwrap();
     assert!((t2 - t).abs() < 1.5e-3);
     // a relapse at the end: never learned for good
     let mut late = e[0].clone();
     late[n - 1] = 10.0;
-    assert_eq!(learning_time(&[late], &r, ts, Some(1.0), 0.1).unwrap(), None);
+    assert_eq!(
+        learning_time(&[late], &r, ts, Some(1.0), 0.1).unwrap(),
+        None
+    );
     // a run that never gets below the fraction
     assert_eq!(learning_time(&r, &r, ts, Some(1.0), 0.1).unwrap(), None);
     // errors
@@ -292,7 +297,11 @@ fn learning_time_of_a_step_down_in_the_error() {
     // whose error is 1 for 0.1 s and 0 after, it is 0.1 / t: below 0.01 from t = 10 s
     let long = 20001;
     let r = vec![vec![1.0; long]];
-    let e = vec![(0..long).map(|k| if k < 100 { 1.0 } else { 0.0 }).collect::<Vec<_>>()];
+    let e = vec![
+        (0..long)
+            .map(|k| if k < 100 { 1.0 } else { 0.0 })
+            .collect::<Vec<_>>(),
+    ];
     let t = learning_time(&e, &r, ts, None, 0.1).unwrap().unwrap();
     // samples: 100 / (k + 1) < 0.01 from k = 9_999 (t = 9.999 s)
     assert!((t - 9.999).abs() < 1e-9, "t = {t}");

@@ -7,7 +7,7 @@
 //! linear system, computed with other matrix exponentials), and the DSS error measured by the
 //! rig, `y = z1 - z2 = Cbar x_p` (noise-free sensors). Tolerance: `1e-10` relative to the
 //! largest state entry (3000 samples of rounding in two different ZOH factorizations; measured
-//! about `1e-14`).
+//! `5e-16` and `2e-15`).
 
 use std::path::Path;
 
@@ -15,9 +15,9 @@ use dss_nn::controller::{ControllerKind, StateEstimate, StepStatus};
 use dss_nn::export::write_export;
 use dss_nn::realtime::RigIo;
 use dss_nn::scenario::Scenario;
+use dss_nn::signal::SignalConfig;
 use dss_nn::sim::rig::SimRig;
 use dss_nn::sim::setup::Setup;
-use dss_nn::signal::SignalConfig;
 use nalgebra::DVector;
 
 fn repo(p: &str) -> std::path::PathBuf {
@@ -55,7 +55,8 @@ fn true_state_is_the_rigs_state_in_the_coordinates_of_36() {
     let (mut d, mut z1, mut z2) = ([0.0], [0.0], [0.0]);
     let (mut u, mut uf) = ([0.0], [0.0]);
     let mut x_p = vec![0.0; n_p];
-    let (mut worst_model, mut worst_y, mut scale, mut max_uf) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+    let (mut worst_model, mut worst_y, mut scale, mut max_uf) =
+        (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
     for k in 0..3000u64 {
         rig.read(k, &mut d, &mut z1, &mut z2).unwrap();
         let y = [z1[0] - z2[0]];
@@ -168,6 +169,9 @@ fn model_state_equals_true_state_on_the_dss_linear_truth() {
         assert_eq!(r.status, dss_nn::sim::run::RunStatus::Completed);
         ise.push(dss_nn::sim::metrics::ise(&r.trace.y[0], r.trace.ts));
     }
-    println!("ISE true-state {:.10e}, model-state {:.10e}", ise[0], ise[1]);
+    println!(
+        "ISE true-state {:.10e}, model-state {:.10e}",
+        ise[0], ise[1]
+    );
     assert!((ise[0] - ise[1]).abs() < 1e-9 * ise[0]);
 }
