@@ -193,6 +193,17 @@ pub unsafe extern "C" fn dss_nn_controller_new(
                 Setup::new(&sc)
                     .map_err(|e| format!("{path}: designing: {e}"))
                     .and_then(|s| s.controller(kind).map_err(|e| format!("{path}: {e}")))
+            })
+            .and_then(|c| {
+                // the simulation-only source reads the simulated rig's state every sample
+                if c.n_plant_state() > 0 {
+                    Err(format!(
+                        "{path}: `nn.state_estimate = \"true-state\"` is simulation only; \
+                         use \"observer\" or \"model-state\" on a target"
+                    ))
+                } else {
+                    Ok(c)
+                }
             });
         match built {
             Ok(c) => boxed(c),

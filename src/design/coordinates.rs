@@ -97,7 +97,7 @@ pub fn disturbance_residual(b_d: &DMatrix<f64>, b_u: &DMatrix<f64>) -> f64 {
     for (j, &s) in svd.singular_values.iter().enumerate() {
         if s > 1e-12 * smax {
             let uj = u.column(j);
-            proj += &uj * (uj.transpose() * b_d);
+            proj += uj * (uj.transpose() * b_d);
         }
     }
     (b_d - proj).norm() / norm

@@ -113,9 +113,9 @@ fn bad_scenarios_are_rejected_with_the_key_and_nothing_is_written() {
         "[nn]\nstate_estimate = \"true-state\"\n",
         &["`nn.state_estimate`", "model-state"],
     );
-    // the previous spelling of the design-model source is gone
+    // an unknown source names the three that exist
     rejected(
-        "true-state-old-name",
+        "state-estimate-name",
         "[nn]\nstate_estimate = \"truestate\"\n",
         &["model-state"],
     );
