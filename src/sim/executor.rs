@@ -166,6 +166,11 @@ impl<'r, 'a> Executor<'r, 'a> {
         let mut d = vec![0.0; nd];
         let (mut z1, mut z2, mut y) = (vec![0.0; ny], vec![0.0; ny], vec![0.0; ny]);
         let (mut u, mut uf) = (vec![0.0; nu], vec![0.0; nu]);
+        // the plant state of (36) for law (32)'s `true-state` source (empty otherwise)
+        let mut x_p = match &self.ctrl {
+            LoopController::Dss(c) => vec![0.0; c.n_plant_state()],
+            _ => Vec::new(),
+        };
         let mut status = RunStatus::Completed;
         let nn_of = |c: &LoopController<'_>| match c {
             LoopController::Dss(c) => c.nn().map(|nn| (nn.weight_norm(), nn.monitor().min_eig_l)),
@@ -197,7 +202,13 @@ impl<'r, 'a> Executor<'r, 'a> {
             }
             // u[k] = -K x̂[k] + u_f[k]; the controller (and NN, observer) advance to k + 1.
             let st = match &mut self.ctrl {
-                LoopController::Dss(c) => c.step(&d, &y, &mut u, &mut uf),
+                LoopController::Dss(c) => {
+                    if !x_p.is_empty() {
+                        rig.plant_state(&mut x_p)
+                            .map_err(|e| RunError::Channels(format!("true-state source: {e}")))?;
+                    }
+                    c.step_with_plant_state(&d, &y, &x_p, &mut u, &mut uf)
+                }
                 LoopController::PiLead(c) => c.step(&z1, &z2, &mut u),
                 LoopController::Ideal => {
                     u.copy_from_slice(&z1);

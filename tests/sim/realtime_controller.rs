@@ -45,9 +45,14 @@ fn simulate(sc: &Scenario, setup: &Setup, kind: ControllerKind) -> RunResult {
 
 #[test]
 fn replay_of_recorded_d_y_gives_recorded_u_uf_exactly() {
-    for estimate in [StateEstimate::Observer, StateEstimate::TrueState] {
+    for estimate in [StateEstimate::Observer, StateEstimate::ModelState] {
         let mut sc = nominal(3.0);
         sc.nn.state_estimate = estimate;
+        // law (32) with the paper's gains learns a u_f of only 2.4e-6 in 3 s (exact (28): the
+        // stiff parameter-error term pins W); a weaker sigma lets the gradient term act, so
+        // that the bit-for-bit comparison below bites on a u_f > 1e-5
+        sc.nn.param_error.sigma = 1e-3;
+        sc.nn.param_error.gamma = 50.0;
         let setup = Setup::new(&sc).unwrap();
         for kind in KINDS {
             let r = simulate(&sc, &setup, kind);
@@ -252,7 +257,7 @@ fn weight_bound_fault_freezes_weights_and_linear_part_continues() {
 
 #[test]
 fn controller_parts_are_checked_once_at_build() {
-    use dss_nn::controller::{ControllerError, StateSource};
+    use dss_nn::controller::{ControllerError, SourceParts, StateSource};
     let sc = nominal(0.5);
     let setup = Setup::new(&sc).unwrap();
     let parts = |e: ControllerError| match e {
@@ -282,7 +287,7 @@ fn controller_parts_are_checked_once_at_build() {
             .unwrap_err(),
     );
     assert!(problem.contains("needs a state source"), "{problem}");
-    let observer = StateSource::new(StateEstimate::Observer, &setup.observer);
+    let observer = StateSource::new(&SourceParts::Observer(setup.observer.clone()));
     let (_, problem) = parts(
         DssController::new(
             ControllerKind::LqrNnEmod,
@@ -294,7 +299,7 @@ fn controller_parts_are_checked_once_at_build() {
     );
     assert!(problem.contains("only used by law (32)"), "{problem}");
     // the design model takes [u; d] (4 inputs), the observer [d; -u_f; y] (6)
-    let wrong = StateSource::new(StateEstimate::Observer, &setup.design_model);
+    let wrong = StateSource::new(&SourceParts::Observer(setup.design_model.clone()));
     let (_, problem) = parts(
         DssController::new(
             ControllerKind::LqrNnParamError,
