@@ -72,3 +72,86 @@ pub fn finite(field: &str, value: f64) -> Result<(), ConfigError> {
     }
     Ok(())
 }
+
+pub mod tagged;
+
+/// Serde helpers for per-channel arrays (`[front, rear]`): a TOML array with more or fewer
+/// values than the rig has channels is refused with "invalid length", never truncated.
+///
+/// `toml` hands an array to a fixed-size Rust array without checking that it ends; serde's
+/// `[f64; N]` reads `N` values and stops, so `k3 = [a, b, c]` would silently drop `c`.
+/// Use with `#[serde(deserialize_with = "crate::config::channels::exact")]` (or
+/// `channels::optional` for an `Option<[f64; N]>` field).
+pub mod channels {
+    use std::fmt;
+    use std::marker::PhantomData;
+
+    use serde::de::{self, Deserializer, IgnoredAny, SeqAccess, Visitor};
+
+    struct Exact<const N: usize>(PhantomData<[f64; N]>);
+
+    impl<'de, const N: usize> Visitor<'de> for Exact<N> {
+        type Value = [f64; N];
+
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            if N == 2 {
+                write!(f, "2 values, one per channel (front, rear)")
+            } else {
+                write!(f, "{N} values, one per channel")
+            }
+        }
+
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<[f64; N], A::Error> {
+            let mut out = [0.0; N];
+            for (i, slot) in out.iter_mut().enumerate() {
+                *slot = seq
+                    .next_element()?
+                    .ok_or_else(|| de::Error::invalid_length(i, &self))?;
+            }
+            let mut n = N;
+            while seq.next_element::<IgnoredAny>()?.is_some() {
+                n += 1;
+            }
+            if n != N {
+                return Err(de::Error::invalid_length(n, &self));
+            }
+            Ok(out)
+        }
+    }
+
+    /// An array of exactly `N` numbers.
+    ///
+    /// # Errors
+    /// "invalid length" for more or fewer values, the format's error for a wrong type.
+    pub fn exact<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+        d.deserialize_seq(Exact::<N>(PhantomData))
+    }
+
+    struct Optional<const N: usize>;
+
+    impl<'de, const N: usize> Visitor<'de> for Optional<N> {
+        type Value = Option<[f64; N]>;
+
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            write!(f, "an array of {N} values, one per channel")
+        }
+
+        fn visit_none<E: de::Error>(self) -> Result<Self::Value, E> {
+            Ok(None)
+        }
+
+        fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+            exact(d).map(Some)
+        }
+    }
+
+    /// An optional array of exactly `N` numbers (absent = `None`).
+    ///
+    /// # Errors
+    /// As [`exact`].
+    pub fn optional<'de, D: Deserializer<'de>, const N: usize>(
+        d: D,
+    ) -> Result<Option<[f64; N]>, D::Error> {
+        d.deserialize_option(Optional::<N>)
+    }
+}

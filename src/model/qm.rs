@@ -23,18 +23,25 @@ pub struct QmParams {
     /// Rear end to centre of mass L2 (m).
     pub l2: f64,
     /// Front / rear suspension stiffness k31, k32 (N/m).
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub k3: [f64; 2],
     /// Front / rear suspension damping c31, c32 (N s/m).
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub c3: [f64; 2],
     /// Front / rear wheel mass m1, m2 (kg).
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub m_wheel: [f64; 2],
     /// Front / rear tyre stiffness k1, k2 (N/m).
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub k_wheel: [f64; 2],
     /// Front / rear tyre damping c1, c2 (N s/m).
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub c_wheel: [f64; 2],
     /// Actuator model `G_Ay = gain / (s + pole)`: gain (1/s), eqs. (9)-(10).
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub actuator_gain: [f64; 2],
     /// Actuator pole (rad/s).
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub actuator_pole: [f64; 2],
 }
 

@@ -1,8 +1,15 @@
 //! Scenario files (TOML): the rig, the sample time, design weights, signal, truth model,
 //! controllers and outputs. Every section has paper defaults (Table II, Sec. IV).
 
+mod checks;
 pub mod key_path;
+pub mod limits;
+pub mod lint;
+mod parse;
+pub mod resolved;
 pub mod sweep;
+
+pub use parse::name_from_origin;
 
 pub use crate::config::{ConfigError, finite, non_negative, positive};
 pub use crate::controller::{ControllerKind, StateEstimate};
@@ -39,10 +46,12 @@ pub enum ScenarioError {
         message: String,
     },
     /// A value that parsed but is not acceptable.
-    #[error("{path}: {error}")]
+    #[error("{path}{}: {error}", line.map_or(String::new(), |l| format!(", line {l}")))]
     Invalid {
         /// The file (or `<string>`).
         path: String,
+        /// The line of the key in the file, when it is there.
+        line: Option<usize>,
         /// The offending key path and problem.
         error: ConfigError,
     },
@@ -185,6 +194,9 @@ pub struct Scenario {
     /// Robustness sweep over uncertain truth/sensor/signal parameters (`dss-nn sweep`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sweep: Option<SweepConfig>,
+    /// Resource limits checked before anything is allocated or run ([`limits`]).
+    #[serde(default, skip_serializing_if = "limits::Limits::is_default")]
+    pub limits: limits::Limits,
 }
 
 impl Default for Scenario {
@@ -199,16 +211,11 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError::Parse`] (syntax, unknown key, wrong type; with line and column) or
     /// [`ScenarioError::Invalid`] (key path and problem).
+    ///
+    /// An error inside a section names its line (and, for a parse error, the key path); a
+    /// scenario without `name` is named after `origin`'s file stem ([`name_from_origin`]).
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        let sc: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-            path: origin.to_string(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
-        sc.validate().map_err(|error| ScenarioError::Invalid {
-            path: origin.to_string(),
-            error,
-        })?;
-        Ok(sc)
+        parse::from_toml(text, origin)
     }
 
     /// Reads, parses and validates a scenario file.
@@ -319,6 +326,12 @@ impl Scenario {
         }
         if let Some(sweep) = &self.sweep {
             sweep.validate(self).map_err(|e| e.within("sweep"))?;
+        }
+        checks::channels(self)?;
+        self.limits.validate().map_err(|e| e.within("limits"))?;
+        limits::check_run(self)?;
+        if let Some(sweep) = &self.sweep {
+            limits::check_sweep(self, sweep, limits::default_threads())?;
         }
         Ok(())
     }

@@ -11,12 +11,15 @@
 //!   instantaneous frequency `f(t) = f0 + (f1 - f0) t / T` (Hz), `A(t) = A min(t / T_r, 1)`.
 //!   Paper values: `f0 = 10 Hz`, `f1 = 2 Hz`, `T = 20 s`, `A = 2.5e-3 m`, `T_r = 20 s`.
 //!   For `t > T` the frequency stays at `f1` (phase continuous).
-//! - [`Sine`] (`kind = "sine"`): `s(t) = A sin(2 pi f t + phase)`.
-//! - [`Step`] (`kind = "step"`): `s(t) = A` for `t >= t_step`, else 0.
+//! - [`Sine`] (`kind = "sine"`): `s(t) = r(t) A sin(2 pi f t + phase)`, optional fade-in
+//!   `r(t) = min(t / T_f, 1)`.
+//! - [`Step`] (`kind = "step"`): `s(t) = A` for `t >= t_step`, else 0 (with a fade-in: a ramp
+//!   to `A` over `T_f`).
 //! - [`RoadCsv`] (`kind = "road-csv"`): a measured profile from a CSV file with a header and the
 //!   columns `t,d` (time in s) or `x,d` (distance in m, `t = x / speed`); linear interpolation,
 //!   zero before the first sample, the last value held after the end. Front wheel `d1`, rear
-//!   wheel `d2` delayed by `wheelbase / speed`.
+//!   wheel `d2` delayed by `wheelbase / speed`; or separate front and rear columns
+//!   `t,d1,d2` / `x,d1,d2`, each wheel's own profile, no delay added.
 //!
 //! - [`RoadIso8608`] (`kind = "road-iso8608"`): a random road profile of ISO 8608 roughness
 //!   class A-H (see its docs), seeded and deterministic; rear wheel delayed by
@@ -28,13 +31,14 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::config::ConfigError;
 
 mod chirp;
 mod delay;
 mod iso8608;
+mod kinds;
 mod road_csv;
 mod sine;
 mod step;
@@ -96,8 +100,11 @@ fn column_suffix(column: &Option<(usize, String)>) -> String {
     }
 }
 
-/// Which excitation drives the test (`kind = "..."`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Which excitation drives the test (`kind = "..."`, default `"chirp"`).
+///
+/// Deserialized by [`crate::config::tagged`] (errors inside the section at their line; a
+/// new variant needs its arm in `kinds.rs`: `KINDS`, `deserialize_kind`, `kind`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum SignalConfig {
     /// Linear sine sweep with amplitude ramp (the paper's test).
@@ -129,6 +136,12 @@ impl SignalConfig {
             Self::RoadIso8608(c) => c.validate(),
         }
     }
+}
+
+/// `skip_serializing_if` of keys added after the first release: a key at its default is not
+/// serialized, so the scenario hash of a sweep (`sweep::shards`) stays what it was.
+pub(crate) fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// Builds the signal; a road file path is resolved relative to `base_dir` (the scenario

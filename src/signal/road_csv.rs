@@ -1,6 +1,16 @@
-//! A measured road profile from a CSV file (`kind = "road-csv"`): columns `t,d` (time in s)
-//! or `x,d` (distance in m, `t = x / speed`), linearly interpolated, zero before the first
-//! sample, the last value held after the end; the rear wheel lags by `wheelbase / speed`.
+//! A measured road profile from a CSV file (`kind = "road-csv"`), linearly interpolated, zero
+//! before the first sample, the last value held after the end.
+//!
+//! File format: a header line, then one row per sample, comma separated, numbers in SI units
+//! (m, s), time (or distance) strictly increasing, at least 2 rows:
+//! - `t,d`: time (s) and the road displacement under the front wheel (m); the rear wheel
+//!   sees the same profile `wheelbase / speed` later;
+//! - `x,d`: distance travelled (m, `t = x / speed`) and the displacement;
+//! - `t,d1,d2` or `x,d1,d2`: separate front (`d1`) and rear (`d2`) profiles, each wheel's own,
+//!   no delay added (`wheelbase` is then not used).
+//!
+//! Whitespace around fields is ignored; a NaN, an infinite or a non-numeric field is an error
+//! naming the line and the column.
 
 use std::path::{Path, PathBuf};
 
@@ -55,6 +65,8 @@ impl RoadCsvConfig {
 pub struct RoadCsv {
     t: Vec<f64>,
     d: Vec<f64>,
+    /// The rear profile of a file with the columns `d1,d2`.
+    d_rear: Option<Vec<f64>>,
     delays: [f64; 2],
     duration: f64,
 }
@@ -101,19 +113,25 @@ impl RoadCsv {
             .map_err(|e| err(1, None, e.to_string()))?
             .clone();
         let names: Vec<&str> = header.iter().collect();
-        let by_distance = match names.as_slice() {
-            ["t", "d"] => false,
-            ["x", "d"] => true,
+        let (by_distance, value_names): (bool, &[&str]) = match names.as_slice() {
+            ["t", "d"] => (false, &["d"]),
+            ["x", "d"] => (true, &["d"]),
+            ["t", "d1", "d2"] => (false, &["d1", "d2"]),
+            ["x", "d1", "d2"] => (true, &["d1", "d2"]),
             _ => {
                 return Err(err(
                     1,
                     None,
-                    format!("header must be `t,d` or `x,d`, got `{}`", names.join(",")),
+                    format!(
+                        "header must be `t,d`, `x,d`, `t,d1,d2` or `x,d1,d2`, got `{}`",
+                        names.join(",")
+                    ),
                 ));
             }
         };
         let first = names[0];
-        let (mut t, mut d) = (Vec::new(), Vec::new());
+        let two = value_names.len() == 2;
+        let (mut t, mut d, mut d2) = (Vec::new(), Vec::new(), Vec::new());
         let mut last_line = 1;
         for rec in rdr.records() {
             let rec = rec.map_err(|e| {
@@ -122,8 +140,11 @@ impl RoadCsv {
             })?;
             let line = rec.position().map_or(last_line + 1, |p| p.line());
             last_line = line;
-            let mut vals = [0.0; 2];
-            for (i, name) in [first, "d"].into_iter().enumerate() {
+            let mut vals = [0.0; 3];
+            for (i, name) in std::iter::once(first)
+                .chain(value_names.iter().copied())
+                .enumerate()
+            {
                 let raw = &rec[i];
                 let v: f64 = raw.parse().map_err(|_| {
                     err(
@@ -158,6 +179,9 @@ impl RoadCsv {
             }
             t.push(time);
             d.push(vals[1]);
+            if two {
+                d2.push(vals[2]);
+            }
         }
         if t.len() < 2 {
             return Err(err(
@@ -170,7 +194,12 @@ impl RoadCsv {
         Ok(Self {
             t,
             d,
-            delays: [0.0, cfg.wheelbase / cfg.speed],
+            delays: if two {
+                [0.0, 0.0]
+            } else {
+                [0.0, cfg.wheelbase / cfg.speed]
+            },
+            d_rear: two.then_some(d2),
             duration,
         })
     }
@@ -180,26 +209,36 @@ impl RoadCsv {
         &self.t
     }
 
-    /// Channel delays `[0, wheelbase / speed]` (s).
+    /// Channel delays (s): `[0, wheelbase / speed]`, or `[0, 0]` for separate columns.
     pub fn delays(&self) -> [f64; 2] {
         self.delays
     }
 
     /// Front profile at time `t` (m): zero before the first sample, held after the last.
     pub fn front(&self, t: f64) -> f64 {
-        let n = self.t.len();
-        if t < self.t[0] {
-            return 0.0;
-        }
-        if t >= self.t[n - 1] {
-            return self.d[n - 1];
-        }
-        // first index with t_i > t; 1 <= i <= n - 1 here
-        let i = self.t.partition_point(|&ti| ti <= t);
-        let (t0, t1) = (self.t[i - 1], self.t[i]);
-        let (d0, d1) = (self.d[i - 1], self.d[i]);
-        d0 + (d1 - d0) * (t - t0) / (t1 - t0)
+        interpolate(&self.t, &self.d, t)
     }
+
+    /// Rear profile at time `t` (m) of a file with separate columns (`d2`), else `None`.
+    pub fn rear(&self, t: f64) -> Option<f64> {
+        self.d_rear.as_ref().map(|d| interpolate(&self.t, d, t))
+    }
+}
+
+/// `d` at `t`, linear between samples, zero before the first, held after the last.
+fn interpolate(ts: &[f64], d: &[f64], t: f64) -> f64 {
+    let n = ts.len();
+    if t < ts[0] {
+        return 0.0;
+    }
+    if t >= ts[n - 1] {
+        return d[n - 1];
+    }
+    // first index with t_i > t; 1 <= i <= n - 1 here
+    let i = ts.partition_point(|&ti| ti <= t);
+    let (t0, t1) = (ts[i - 1], ts[i]);
+    let (d0, d1) = (d[i - 1], d[i]);
+    d0 + (d1 - d0) * (t - t0) / (t1 - t0)
 }
 
 impl Excitation for RoadCsv {
@@ -209,8 +248,16 @@ impl Excitation for RoadCsv {
 
     fn eval(&self, t: f64, out: &mut [f64]) {
         assert_eq!(out.len(), 2, "signal eval: out must have 2 elements");
-        for (o, &tau) in out.iter_mut().zip(&self.delays) {
-            *o = self.front(t - tau);
+        match &self.d_rear {
+            None => {
+                for (o, &tau) in out.iter_mut().zip(&self.delays) {
+                    *o = self.front(t - tau);
+                }
+            }
+            Some(rear) => {
+                out[0] = self.front(t);
+                out[1] = interpolate(&self.t, rear, t);
+            }
         }
     }
 

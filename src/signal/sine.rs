@@ -1,10 +1,12 @@
-//! Sinusoidal excitation (`kind = "sine"`): `s(t) = A sin(2 pi f t + phase)`.
+//! Sinusoidal excitation (`kind = "sine"`): `s(t) = r(t) A sin(2 pi f t + phase)` with the
+//! optional linear fade-in `r(t) = min(t / T_f, 1)` (`fade_in = T_f`, s; 0 = none), `t` the
+//! channel's own time after its delay.
 
 use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ConfigError, finite, positive};
+use crate::config::{ConfigError, finite, non_negative, positive};
 
 use super::Excitation;
 use super::delay::{eval_delayed, resolve_delays};
@@ -21,6 +23,9 @@ pub struct SineConfig {
     pub phase: f64,
     /// Test duration (s).
     pub duration: f64,
+    /// Linear fade-in of the amplitude over the first `fade_in` s of each channel (0 = none).
+    #[serde(skip_serializing_if = "super::is_zero")]
+    pub fade_in: f64,
     /// Per-channel delays (s); absent = from `wheelbase`/`speed` or [`PAPER_DELAYS`](super::PAPER_DELAYS).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub delays: Option<Vec<f64>>,
@@ -39,6 +44,7 @@ impl Default for SineConfig {
             frequency_hz: 2.0,
             phase: 0.0,
             duration: 20.0,
+            fade_in: 0.0,
             delays: None,
             wheelbase: None,
             speed: None,
@@ -53,17 +59,28 @@ impl SineConfig {
         positive("frequency_hz", self.frequency_hz)?;
         finite("phase", self.phase)?;
         positive("duration", self.duration)?;
+        non_negative("fade_in", self.fade_in)?;
         resolve_delays(&self.delays, self.wheelbase, self.speed).map(|_| ())
     }
 }
 
-/// Sinusoid `A sin(2 pi f t + phase)` per channel after its delay.
+/// The fade-in factor `min(t / T_f, 1)` (1 without fade-in).
+pub(super) fn fade(fade_in: f64, t: f64) -> f64 {
+    if fade_in > 0.0 {
+        (t / fade_in).min(1.0)
+    } else {
+        1.0
+    }
+}
+
+/// Sinusoid `r(t) A sin(2 pi f t + phase)` per channel after its delay.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sine {
     amplitude: f64,
     omega: f64,
     phase: f64,
     duration: f64,
+    fade_in: f64,
     delays: Vec<f64>,
 }
 
@@ -79,6 +96,7 @@ impl Sine {
             omega: 2.0 * PI * cfg.frequency_hz,
             phase: cfg.phase,
             duration: cfg.duration,
+            fade_in: cfg.fade_in,
             delays: resolve_delays(&cfg.delays, cfg.wheelbase, cfg.speed)?,
         })
     }
@@ -91,7 +109,7 @@ impl Excitation for Sine {
 
     fn eval(&self, t: f64, out: &mut [f64]) {
         eval_delayed(&self.delays, t, out, |tl| {
-            self.amplitude * (self.omega * tl + self.phase).sin()
+            fade(self.fade_in, tl) * self.amplitude * (self.omega * tl + self.phase).sin()
         });
     }
 

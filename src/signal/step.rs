@@ -1,4 +1,6 @@
-//! Step excitation (`kind = "step"`): `s(t) = A` for `t >= t_step`, else 0.
+//! Step excitation (`kind = "step"`): `s(t) = A` for `t >= t_step`, else 0; with
+//! `fade_in = T_f > 0` the step rises linearly, `s(t) = A min((t - t_step) / T_f, 1)` for
+//! `t >= t_step` (a ramp of rate `A / T_f`).
 
 use serde::{Deserialize, Serialize};
 
@@ -17,6 +19,9 @@ pub struct StepConfig {
     pub time: f64,
     /// Test duration (s).
     pub duration: f64,
+    /// Rise time of a linear fade-in of the step (s), 0 = an ideal step.
+    #[serde(skip_serializing_if = "super::is_zero")]
+    pub fade_in: f64,
     /// Per-channel delays (s); absent = from `wheelbase`/`speed` or [`PAPER_DELAYS`](super::PAPER_DELAYS).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub delays: Option<Vec<f64>>,
@@ -34,6 +39,7 @@ impl Default for StepConfig {
             amplitude: 2.5e-3,
             time: 0.0,
             duration: 5.0,
+            fade_in: 0.0,
             delays: None,
             wheelbase: None,
             speed: None,
@@ -47,6 +53,7 @@ impl StepConfig {
         finite("amplitude", self.amplitude)?;
         non_negative("time", self.time)?;
         positive("duration", self.duration)?;
+        non_negative("fade_in", self.fade_in)?;
         resolve_delays(&self.delays, self.wheelbase, self.speed).map(|_| ())
     }
 }
@@ -57,6 +64,7 @@ pub struct Step {
     amplitude: f64,
     time: f64,
     duration: f64,
+    fade_in: f64,
     delays: Vec<f64>,
 }
 
@@ -71,6 +79,7 @@ impl Step {
             amplitude: cfg.amplitude,
             time: cfg.time,
             duration: cfg.duration,
+            fade_in: cfg.fade_in,
             delays: resolve_delays(&cfg.delays, cfg.wheelbase, cfg.speed)?,
         })
     }
@@ -83,7 +92,11 @@ impl Excitation for Step {
 
     fn eval(&self, t: f64, out: &mut [f64]) {
         eval_delayed(&self.delays, t, out, |tl| {
-            if tl >= self.time { self.amplitude } else { 0.0 }
+            if tl >= self.time {
+                super::sine::fade(self.fade_in, tl - self.time) * self.amplitude
+            } else {
+                0.0
+            }
         });
     }
 

@@ -37,11 +37,12 @@
 //! the measured outputs only.
 
 pub mod dss_linear;
+mod models;
 pub mod paper_linear;
 pub mod rigid_body;
 pub mod sensor;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::config::{ConfigError, positive};
 use crate::lti::StateSpace;
@@ -138,8 +139,12 @@ pub trait PhysicalSubstructure: Send {
     fn reset(&mut self);
 }
 
-/// Which truth model simulates the physical substructure (`model = "..."`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Which truth model simulates the physical substructure (`model = "..."`, default
+/// `"rigid-body"`).
+///
+/// Deserialized by [`crate::config::tagged`] (errors inside the section at their line; a
+/// new variant needs its arm in `models.rs`: `KINDS`, `deserialize_kind`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "model", rename_all = "kebab-case")]
 #[allow(clippy::large_enum_variant)] // read once per scenario; plain variants match simply
 pub enum TruthConfig {

@@ -69,16 +69,21 @@ impl BodyConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct StrutConfig {
     /// Scale of the stiffness `k3j` (-).
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub stiffness_scale: [f64; 2],
     /// Scale of the damping `c3j` (-).
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub damping_scale: [f64; 2],
     /// Progressive spring coefficient `k3j_cubic` (N/m^3), force `k3j_cubic delta^3`.
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub cubic_stiffness: [f64; 2],
     /// Rebound / compression damping ratio `rho_j` (-), 1 = symmetric.
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub rebound_ratio: [f64; 2],
     /// Velocity scale `v_s` of the smooth compression/rebound switch (m/s).
     pub damping_switch_velocity: f64,
     /// Coulomb friction level `F_cj` (N), 0 = none.
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub coulomb_friction: [f64; 2],
     /// Velocity scale `v_f` of the smoothed friction `tanh(v / v_f)` (m/s).
     pub friction_velocity: f64,
@@ -118,18 +123,31 @@ impl StrutConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct ActuatorConfig {
     /// Gain `g_j` of `g_j / (s + p_j)` (1/s); absent = the rig's `actuator_gain`.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::config::channels::optional"
+    )]
     pub gain: Option<[f64; 2]>,
     /// Pole `p_j` (rad/s); absent = the rig's `actuator_pole`.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::config::channels::optional"
+    )]
     pub pole: Option<[f64; 2]>,
     /// Extra first-order lag time constant in series (s), 0 = none.
+    #[serde(deserialize_with = "crate::config::channels::exact")]
     pub lag: [f64; 2],
     /// Velocity (servo-valve flow) limit `|y3j'| <= v_max` (m/s); absent = none.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::config::channels::optional"
+    )]
     pub velocity_limit: Option<[f64; 2]>,
     /// Stroke limit `|y3j| <= s_max` (m); absent = none.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::config::channels::optional"
+    )]
     pub stroke_limit: Option<[f64; 2]>,
     /// Transport delay of the commands in whole samples.
     pub delay_samples: usize,

@@ -32,6 +32,8 @@ pub struct CompositeLaw {
     /// Sigmoid offset `c` (finite).
     pub c: f64,
     /// Factor from `d` (m) to the basis argument, 1/m (> 0); set `b input_scale max|d| ≈ 1`.
+    /// A scenario file may say `"auto"`: the loader sets `1 / max|d|` of its excitation
+    /// (`scenario::Scenario::from_toml_str`).
     pub input_scale: f64,
     /// Taps per excitation channel (>= 1).
     pub taps: usize,

@@ -1,0 +1,59 @@
+//! Checks across sections that no section can make alone: the excitation has one channel
+//! per excitation input of the plant (`d1, d2` of the QM rig; the columns of `G1` of a
+//! transfer-function plant).
+
+use super::{PlantKind, Scenario};
+use crate::config::ConfigError;
+
+/// The number of excitation channels `d` of the scenario's plant.
+pub fn plant_excitations(sc: &Scenario) -> usize {
+    match (sc.plant, &sc.tf) {
+        (PlantKind::Tf, Some(tf)) => tf.g1.first().map_or(0, Vec::len),
+        _ => crate::truth::N_CHANNELS,
+    }
+}
+
+/// Refuses a signal whose channel count is not the plant's, naming the key that sets it.
+pub(super) fn channels(sc: &Scenario) -> Result<(), ConfigError> {
+    let nd = plant_excitations(sc);
+    let delays = sc.signal.channel_delays().map_err(|e| e.within("signal"))?;
+    if delays.len() == nd {
+        return Ok(());
+    }
+    let plural = |n: usize| if n == 1 { "" } else { "s" };
+    let what = format!(
+        "the plant has {nd} excitation channel{} (d1{})",
+        plural(nd),
+        if nd > 1 {
+            format!("..d{nd}")
+        } else {
+            String::new()
+        }
+    );
+    let key = sc.signal.delay_key();
+    Err(match sc.signal.kind() {
+        "road-csv" | "road-iso8608" => ConfigError::new(
+            "signal.kind",
+            format!(
+                "a `{}` road drives 2 wheels (front, rear), {what}",
+                sc.signal.kind()
+            ),
+        ),
+        _ if key == "delays" => ConfigError::new(
+            "signal.delays",
+            format!(
+                "has {} value{}, one per channel: {what}",
+                delays.len(),
+                plural(delays.len())
+            ),
+        ),
+        _ => ConfigError::new(
+            "signal.wheelbase",
+            format!(
+                "`wheelbase`/`speed` (or their defaults) give the 2 delays [0, wheelbase / speed], \
+                 {what}: give `delays` with {nd} value{}",
+                plural(nd)
+            ),
+        ),
+    })
+}

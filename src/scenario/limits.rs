@@ -1,0 +1,522 @@
+//! Bounded resources: the memory and the work of a command, estimated from the scenario
+//! before anything is allocated or run, and refused with the key that drives the estimate
+//! when they pass a limit (`[limits]`).
+//!
+//! A mistyped size (`sample_time = 1e-12`, `duration = 1e12`, `truth.substeps = 1e9`,
+//! `truth.actuator.delay_samples = 1e15`, `nn.composite.taps = 1e6`) would otherwise abort
+//! the process on a failed allocation or run for ever. The estimate is a sum of items, each
+//! tied to the key that sets its size:
+//!
+//! | item | key | memory | work per run |
+//! |---|---|---|---|
+//! | recorded samples `N = duration / sample_time + 1` | `sample_time` or `signal.duration` | `N (8 c_t + 8 n_y + 24 c_f)` bytes per controller (trace, running ISE, CSV text; `c_t = 1 + n_d + 3 n_y + 2 n_u` columns, `c_f = c_t + n_y`) | `N` controller steps (39) and numerical-substructure steps |
+//! | truth integration | `truth.substeps` | - | `N substeps` RK4 steps |
+//! | actuator transport delay | `truth.actuator.delay_samples` | `16 delay_samples` bytes | - |
+//! | basis (16) of laws (18), (32): `N_b = n_d taps + bias` | `nn.basis.taps` | `N_b^2 (1 + n_u)` + `2 n_x N_b` numbers (law 32) | `2 N_b^3 / 3 + 2 N_b^2 n_u + 4 n_x N_b` flop per step (law 32) |
+//! | basis delay line `(taps - 1) tap_spacing + 1` samples | `nn.basis.tap_spacing` (or `taps`) | `n_d` numbers per slot | - |
+//! | composite weights `p = N n_u` | `nn.composite.taps` (or the velocity / rate taps) | `4 p^2` numbers | `p^3 / 3 + 8 p^2` flop per step |
+//! | composite tap ring buffers | the spacing (or taps) of the longest channel | `n_y n_q n_u` numbers per slot | - |
+//! | ISO 8608 road cosines | `signal.components` | 24 bytes each | `40 n_d components` flop per sample |
+//! | design of a transfer-function plant with `n` states | `tf` | `320 (2n)^2` bytes | `200 (2n)^3` flop |
+//! | sweep: samples x controllers | `sweep.samples` | one run per worker thread, 200 bytes per row | the runs |
+//!
+//! Work is counted in floating-point operations (flop), roughly: one RK4 substep of the
+//! rigid-body truth is taken as 600 flop; the paper scenario (4 controllers, 20 s at 1 kHz)
+//! is about 1e9 flop and runs in about 0.5 s on two cores. The defaults refuse what would
+//! need more than 8 GB ([`Limits::memory_mb`] = 8192) or about a day of computing
+//! ([`Limits::work`] = 1e14 flop); both can be raised in `[limits]`:
+//!
+//! ```toml
+//! [limits]
+//! memory_mb = 32000
+//! work = 1e15
+//! ```
+//!
+//! The estimate is an upper-bound model of what the current code holds at once (a `run`
+//! keeps every controller's trace and CSV text until all runs finished), within a factor of
+//! about 2 of the measured peak.
+
+use serde::{Deserialize, Serialize};
+
+use super::checks::plant_excitations;
+use super::sweep::SweepConfig;
+use super::{ControllerKind, PlantKind, Scenario};
+use crate::config::{ConfigError, positive};
+use crate::design::DesignMethod;
+use crate::signal::SignalConfig;
+use crate::truth::TruthConfig;
+
+/// `[limits]`: the largest memory and work a command may be estimated to need.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Limits {
+    /// Largest estimated memory (MB = 1e6 bytes).
+    pub memory_mb: f64,
+    /// Largest estimated work (floating-point operations).
+    pub work: f64,
+}
+
+/// Default of [`Limits::memory_mb`].
+pub const DEFAULT_MEMORY_MB: f64 = 8192.0;
+/// Default of [`Limits::work`] (flop).
+pub const DEFAULT_WORK: f64 = 1e14;
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            memory_mb: DEFAULT_MEMORY_MB,
+            work: DEFAULT_WORK,
+        }
+    }
+}
+
+impl Limits {
+    /// True for the defaults (then left out of the serialized scenario, so that the hash of
+    /// a sweep's scenario does not change with the section's existence).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// Both limits finite and > 0.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        positive("memory_mb", self.memory_mb)?;
+        positive("work", self.work)
+    }
+}
+
+/// One part of an estimate, tied to the key that sets its size.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Item {
+    /// The dotted key path (`truth.substeps`).
+    pub key: String,
+    /// What is counted, with the numbers (`4 runs x 20001 samples x 8 RK4 substeps`).
+    pub what: String,
+    /// Memory (bytes).
+    pub bytes: f64,
+    /// Work (flop).
+    pub flop: f64,
+}
+
+/// The estimated resources of a command, item by item.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Estimate {
+    /// The items.
+    pub items: Vec<Item>,
+}
+
+/// Memory of the process before any scenario-dependent allocation (binary, design).
+const BASE_BYTES: f64 = 30e6;
+/// One RK4 substep of the rigid-body truth (4 derivative evaluations with 4 `tanh` each).
+const RIGID_SUBSTEP_FLOP: f64 = 600.0;
+
+impl Estimate {
+    fn push(&mut self, key: impl Into<String>, what: String, bytes: f64, flop: f64) {
+        self.items.push(Item {
+            key: key.into(),
+            what,
+            bytes,
+            flop,
+        });
+    }
+
+    /// Total memory (bytes).
+    pub fn bytes(&self) -> f64 {
+        BASE_BYTES + self.items.iter().map(|i| i.bytes).sum::<f64>()
+    }
+
+    /// Total work (flop).
+    pub fn flop(&self) -> f64 {
+        self.items.iter().map(|i| i.flop).sum()
+    }
+
+    /// Refuses an estimate beyond `limits`, naming the key of the largest item.
+    ///
+    /// # Errors
+    /// A [`ConfigError`] on that key with the estimate, the item and the limit.
+    pub fn check(&self, limits: &Limits) -> Result<(), ConfigError> {
+        let bytes = self.bytes();
+        if !(bytes <= limits.memory_mb * 1e6) {
+            let worst = self.largest(|i| i.bytes);
+            return Err(ConfigError::new(
+                worst.map_or("limits.memory_mb", |w| w.key.as_str()),
+                format!(
+                    "estimated memory {} MB{} exceeds the limit of {} MB; lower it, or raise \
+                     `limits.memory_mb` if this is meant",
+                    num(bytes / 1e6),
+                    worst.map_or(String::new(), |w| format!(" ({})", w.what)),
+                    num(limits.memory_mb)
+                ),
+            ));
+        }
+        let flop = self.flop();
+        if !(flop <= limits.work) {
+            let worst = self.largest(|i| i.flop);
+            return Err(ConfigError::new(
+                worst.map_or("limits.work", |w| w.key.as_str()),
+                format!(
+                    "estimated work {} flop{} exceeds the limit of {} flop (about {} on 2 cores); \
+                     lower it, or raise `limits.work` if this is meant",
+                    num(flop),
+                    worst.map_or(String::new(), |w| format!(" ({})", w.what)),
+                    num(limits.work),
+                    duration_text(flop / 2e9)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn largest(&self, by: impl Fn(&Item) -> f64) -> Option<&Item> {
+        self.items
+            .iter()
+            .filter(|i| by(i) > 0.0)
+            .max_by(|a, b| by(a).total_cmp(&by(b)))
+    }
+}
+
+fn num(v: f64) -> String {
+    if v.abs() >= 1e5 || (v != 0.0 && v.abs() < 1e-2) {
+        format!("{v:.2e}")
+    } else {
+        format!("{}", (v * 100.0).round() / 100.0)
+    }
+}
+
+fn duration_text(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.0} s")
+    } else if s < 7200.0 {
+        format!("{:.0} min", s / 60.0)
+    } else if s < 3.0 * 86400.0 {
+        format!("{:.0} h", s / 3600.0)
+    } else {
+        format!("{:.2e} days", s / 86400.0)
+    }
+}
+
+/// Channel and state counts of a scenario, as `f64` (sizes are multiplied in `f64`, so an
+/// absurd value cannot overflow).
+struct Dims {
+    nd: f64,
+    ny: f64,
+    nu: f64,
+    /// States of the augmented system (36) (and of the controller (39)).
+    n_aug: f64,
+    /// States of the closed loop (12).
+    n_cl: f64,
+}
+
+fn dims(sc: &Scenario) -> Dims {
+    let nd = plant_excitations(sc) as f64;
+    let (ny, nu, n_plant) = match (sc.plant, &sc.tf) {
+        (PlantKind::Tf, Some(tf)) => {
+            let order = |m: &Vec<Vec<super::TfEntry>>| -> f64 {
+                m.iter()
+                    .flatten()
+                    .map(|e| e.den.len().saturating_sub(1) as f64)
+                    .sum()
+            };
+            let ny = tf.g1.len() as f64;
+            let nu = tf.g0.first().map_or(0, Vec::len) as f64;
+            (ny, nu, order(&tf.g0) + order(&tf.g1) + order(&tf.g2))
+        }
+        _ => (2.0, 2.0, 16.0),
+    };
+    let delay = match sc.design.method {
+        DesignMethod::Discrete => sc.design.delay_samples as f64 * nu,
+        DesignMethod::Continuous => 0.0,
+    };
+    let n_aug = n_plant + delay;
+    Dims {
+        nd,
+        ny,
+        nu,
+        n_aug,
+        n_cl: 2.0 * n_aug,
+    }
+}
+
+/// Samples of one run, `round(duration / sample_time) + 1`.
+fn samples(duration: f64, ts: f64) -> f64 {
+    (duration / ts).round() + 1.0
+}
+
+/// The key blamed for the sample count: the one further from the paper's value.
+fn sample_key(sc: &Scenario, duration_is_a_key: bool) -> &'static str {
+    let finer = 1e-3 / sc.sample_time;
+    let longer = sc.signal.duration().map_or(0.0, |d| d / 20.0);
+    if duration_is_a_key && longer > finer {
+        "signal.duration"
+    } else {
+        "sample_time"
+    }
+}
+
+/// The per-step cost and state of one controller (flop per step, bytes), with the key that
+/// sets its size, for the NN laws.
+fn controller_items(sc: &Scenario, d: &Dims, c: ControllerKind, runs: f64, n: f64, e: &mut Estimate) {
+    let nn = &sc.nn;
+    match c {
+        ControllerKind::Lqr => {}
+        ControllerKind::LqrNnEmod | ControllerKind::LqrNnParamError => {
+            let b = &nn.basis;
+            let nb = d.nd * b.taps as f64 + f64::from(u8::from(b.bias));
+            let hist = (b.taps as f64 - 1.0) * b.tap_spacing as f64 + 1.0;
+            let (mut bytes, mut flop) = (8.0 * 3.0 * nb * d.nu, nb * (40.0 + 4.0 * d.nu));
+            if c == ControllerKind::LqrNnParamError {
+                bytes += 8.0 * (nb * nb * (1.0 + d.nu) + 2.0 * d.n_cl * nb);
+                flop += 2.0 * nb.powi(3) / 3.0
+                    + 2.0 * nb * nb * d.nu
+                    + 4.0 * d.n_cl * nb
+                    + 2.0 * d.n_cl * d.n_cl;
+            }
+            e.push(
+                "nn.basis.taps",
+                format!(
+                    "{}: {} basis functions, {} samples",
+                    c.id(),
+                    num(nb),
+                    num(n)
+                ),
+                runs * bytes,
+                runs * n * flop,
+            );
+            let key = if b.taps > b.tap_spacing {
+                "nn.basis.taps"
+            } else {
+                "nn.basis.tap_spacing"
+            };
+            e.push(
+                key,
+                format!("{}: basis delay line of {} samples", c.id(), num(hist)),
+                runs * 8.0 * d.nd * hist,
+                0.0,
+            );
+        }
+        ControllerKind::LqrNnComposite => {
+            let law = &nn.composite;
+            let spacing = |s: usize| {
+                if s == 0 {
+                    law.tap_spacing
+                } else {
+                    s
+                }
+            };
+            // (taps, spacing, taps key, spacing key, groups per channel)
+            let mut groups = vec![(law.taps, law.tap_spacing, "taps", "tap_spacing", 1.0)];
+            if law.rate_taps > 0 {
+                let g = if law.rate_abs { 2.0 } else { 1.0 };
+                groups.push((
+                    law.rate_taps,
+                    spacing(law.rate_tap_spacing),
+                    "rate_taps",
+                    "rate_tap_spacing",
+                    g,
+                ));
+            }
+            if law.velocity_taps > 0 {
+                groups.push((
+                    law.velocity_taps,
+                    spacing(law.velocity_tap_spacing),
+                    "velocity_taps",
+                    "velocity_tap_spacing",
+                    1.0,
+                ));
+            }
+            let nq: f64 = groups.iter().map(|g| g.4 * d.nd).sum();
+            let nb: f64 = groups.iter().map(|g| g.4 * d.nd * g.0 as f64).sum::<f64>()
+                + f64::from(u8::from(law.bias));
+            let p = nb * d.nu;
+            let nx = d.n_aug;
+            let nz = nq * d.nu + d.nu + 1.0;
+            let widest = groups
+                .iter()
+                .max_by_key(|g| g.0)
+                .copied()
+                .unwrap_or(groups[0]);
+            e.push(
+                format!("nn.composite.{}", widest.2),
+                format!("{}: {} weights, {} samples", c.id(), num(p), num(n)),
+                runs * 8.0 * (4.0 * p * p + nx * nz),
+                runs * n * (p.powi(3) / 3.0 + 8.0 * p * p + 2.0 * nx * nx * nz + 40.0 * nb),
+            );
+            let (hist, g) = groups
+                .iter()
+                .map(|g| ((g.0 as f64 - 1.0) * g.1 as f64 + 1.0, g))
+                .max_by(|a, b| a.0.total_cmp(&b.0))
+                .expect("the displacement channels are always there");
+            let key = if g.0 > g.1 { g.2 } else { g.3 };
+            e.push(
+                format!("nn.composite.{key}"),
+                format!("{}: tap ring buffers of {} samples", c.id(), num(hist)),
+                runs * 8.0 * hist * (d.ny * nq * d.nu + nq)
+                    + runs * 8.0 * d.nd * (law.rate_lag as f64 + 1.0),
+                runs * n * d.ny * p,
+            );
+        }
+    }
+}
+
+/// The estimate of running every controller of `sc` once, in parallel, for a test of
+/// `duration` s (`None`: the duration is not known yet, e.g. a road CSV that sets it; the
+/// items that scale with it are left out); `keep` says whether the traces and CSV texts of
+/// all runs are held at once (`dss-nn run`) or one trace per worker (a sweep sample).
+fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
+    let d = dims(sc);
+    let mut e = Estimate::default();
+    let runs = sc.controllers.len() as f64;
+    let n = duration.map_or(0.0, |t| samples(t, sc.sample_time));
+    let duration_key = sc.signal.duration().is_some();
+    if let Some(t) = duration {
+        let ct = 1.0 + d.nd + 3.0 * d.ny + 2.0 * d.nu;
+        let per_sample = if keep {
+            8.0 * ct + 8.0 * d.ny + 24.0 * (ct + d.ny)
+        } else {
+            8.0 * ct
+        };
+        let held = if keep { runs } else { 1.0 };
+        let step = 2.0 * d.n_aug * (d.n_aug + d.nd + d.ny) + 2.0 * d.nu * d.n_aug + 200.0;
+        e.push(
+            sample_key(sc, duration_key),
+            format!(
+                "{} runs x {} samples ({} s / {} s) x {} bytes",
+                num(held),
+                num(n),
+                num(t),
+                num(sc.sample_time),
+                num(per_sample)
+            ),
+            held * n * per_sample,
+            runs * n * step,
+        );
+    }
+    match &sc.truth {
+        TruthConfig::RigidBody(c) => {
+            e.push(
+                "truth.substeps",
+                format!(
+                    "truth: {} runs x {} samples x {} RK4 substeps",
+                    num(runs),
+                    num(n),
+                    c.substeps
+                ),
+                0.0,
+                runs * n * c.substeps as f64 * RIGID_SUBSTEP_FLOP,
+            );
+            e.push(
+                "truth.actuator.delay_samples",
+                format!(
+                    "truth: actuator delay line of {} samples x {} runs",
+                    c.actuator.delay_samples,
+                    num(runs)
+                ),
+                runs * 16.0 * c.actuator.delay_samples as f64,
+                0.0,
+            );
+        }
+        TruthConfig::PaperLinear(c) => {
+            let steps = match c.integrator {
+                crate::truth::LinearIntegrator::Exact => 1.0,
+                crate::truth::LinearIntegrator::Rk4 => 4.0 * c.substeps as f64,
+            };
+            e.push(
+                "truth.substeps",
+                format!(
+                    "truth: {} runs x {} samples x {} steps",
+                    num(runs),
+                    num(n),
+                    num(steps)
+                ),
+                0.0,
+                runs * n * steps * 240.0,
+            );
+        }
+        TruthConfig::DssLinear => {}
+    }
+    if let SignalConfig::RoadIso8608(c) = &sc.signal {
+        let k = c.components as f64;
+        e.push(
+            "signal.components",
+            format!("ISO 8608 road: {} cosines x {} samples", num(k), num(n)),
+            24.0 * k * runs,
+            runs * n * 40.0 * d.nd * k,
+        );
+    }
+    for &c in &sc.controllers {
+        controller_items(sc, &d, c, 1.0, n, &mut e);
+    }
+    let n2 = d.n_cl;
+    e.push(
+        if sc.plant == PlantKind::Tf {
+            "tf"
+        } else {
+            "design.delay_samples"
+        },
+        format!("design: closed loop (12) of {} states", num(n2)),
+        320.0 * n2 * n2,
+        200.0 * n2.powi(3),
+    );
+    e
+}
+
+/// The estimate of `dss-nn run` (and `design`) of `sc`: every controller in parallel, all
+/// traces held until the files are written; `duration` as for the signal (`None` when a
+/// road CSV sets it and the file has not been read).
+pub fn estimate_run(sc: &Scenario, duration: Option<f64>) -> Estimate {
+    run_estimate(sc, duration, true)
+}
+
+/// The estimate of a sweep of `cfg` over `sc` on `threads` worker threads: `threads`
+/// samples at a time, each running the controllers one after the other; the runs' work
+/// and 200 bytes per `sweep.csv` row.
+pub fn estimate_sweep(sc: &Scenario, cfg: &SweepConfig, threads: usize) -> Estimate {
+    let one = run_estimate(sc, sc.signal.duration(), false);
+    let s = cfg.samples as f64;
+    let par = (threads.max(1) as f64).min(s);
+    let rows = s * sc.controllers.len() as f64;
+    let mut e = Estimate::default();
+    e.push(
+        "sweep.samples",
+        format!(
+            "{} samples x {} controllers, {} at a time",
+            num(s),
+            sc.controllers.len(),
+            num(par)
+        ),
+        par * one.bytes() + 200.0 * rows,
+        s * one.flop(),
+    );
+    e
+}
+
+/// Refuses a run of `sc` beyond its limits (the duration from the signal section; see
+/// [`check_run_duration`] once a road file has set it).
+///
+/// # Errors
+/// A [`ConfigError`] naming the key that drives the estimate.
+pub fn check_run(sc: &Scenario) -> Result<(), ConfigError> {
+    estimate_run(sc, sc.signal.duration()).check(&sc.limits)
+}
+
+/// As [`check_run`] for a test of `duration` s (the built signal's).
+///
+/// # Errors
+/// As [`check_run`].
+pub fn check_run_duration(sc: &Scenario, duration: f64) -> Result<(), ConfigError> {
+    estimate_run(sc, Some(duration)).check(&sc.limits)
+}
+
+/// Refuses a sweep beyond the limits: first one sample's runs (naming their key), then the
+/// whole sweep (naming `sweep.samples`).
+///
+/// # Errors
+/// A [`ConfigError`] naming the key that drives the estimate.
+pub fn check_sweep(sc: &Scenario, cfg: &SweepConfig, threads: usize) -> Result<(), ConfigError> {
+    run_estimate(sc, sc.signal.duration(), false).check(&sc.limits)?;
+    estimate_sweep(sc, cfg, threads).check(&sc.limits)
+}
+
+/// Worker threads a sweep uses by default: one per core.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}

@@ -1,0 +1,201 @@
+//! What is probably wrong in a valid scenario: warnings that `dss-nn run` and `sweep` print,
+//! and refuse with `--strict`.
+//!
+//! They compare the excitation, sampled as the run samples it (`t_k = k ts`, `k = 0..=N`),
+//! with the rig and the controllers:
+//! - amplitude beyond the actuator stroke: `max_k |d_j[k]| > truth.actuator.stroke_limit[j]`
+//!   (the actuators follow the wheels, which follow `d` below the wheel-hop frequency);
+//! - rate beyond the actuator's velocity limit: `max_k |d_j[k] - d_j[k-1]| / ts >
+//!   truth.actuator.velocity_limit[j]` (an ideal step needs `A / ts`: use `fade_in`);
+//! - an excitation frequency at or above the Nyquist frequency `1 / (2 ts)` (chirp `f0`,
+//!   `f1`; sine frequency; `n_max speed` of an ISO 8608 road): it aliases;
+//! - a delay longer than the test: a channel delay `tau_j >= duration` (that wheel never
+//!   moves) or the truth's transport delay `delay_samples ts >= duration`;
+//! - the composite law's `input_scale` far from `1 / max|d|` (outside a factor of 3): its
+//!   basis saturates or is almost linear (`input_scale = "auto"` sets `1 / max|d|`).
+
+use std::fmt;
+
+use super::{ControllerKind, Scenario};
+use crate::signal::{Excitation, SignalConfig};
+use crate::truth::TruthConfig;
+
+/// A probable mistake: the key and what is wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Warning {
+    /// Dotted key path (`signal.amplitude`).
+    pub key: String,
+    /// The problem, with the numbers.
+    pub message: String,
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "`{}`: {}", self.key, self.message)
+    }
+}
+
+/// The excitation as the run samples it: per channel the largest `|d_j[k]|` (m) and the
+/// largest backward difference `|d_j[k] - d_j[k-1]| / ts` (m/s), over `k = 0..=N`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignalStats {
+    /// `max_k |d_j[k]|` per channel (m).
+    pub max_abs: Vec<f64>,
+    /// `max_k |d_j[k] - d_j[k-1]| / ts` per channel (m/s).
+    pub max_rate: Vec<f64>,
+    /// The test duration (s).
+    pub duration: f64,
+}
+
+impl SignalStats {
+    /// Samples `signal` at `t_k = k ts`, `k = 0..=round(duration / ts)` (as a run does).
+    pub fn of(signal: &dyn Excitation, ts: f64) -> Self {
+        let nd = signal.n_channels();
+        let n = (signal.duration() / ts).round() as usize;
+        let (mut max_abs, mut max_rate) = (vec![0.0_f64; nd], vec![0.0_f64; nd]);
+        let (mut d, mut prev) = (vec![0.0; nd], vec![0.0; nd]);
+        for k in 0..=n {
+            signal.eval(k as f64 * ts, &mut d);
+            for j in 0..nd {
+                max_abs[j] = max_abs[j].max(d[j].abs());
+                if k > 0 {
+                    max_rate[j] = max_rate[j].max((d[j] - prev[j]).abs() / ts);
+                }
+            }
+            prev.copy_from_slice(&d);
+        }
+        Self {
+            max_abs,
+            max_rate,
+            duration: signal.duration(),
+        }
+    }
+
+    /// `max_j max_k |d_j[k]|` (m).
+    pub fn peak(&self) -> f64 {
+        self.max_abs.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+/// The key that sets the signal's amplitude.
+fn amplitude_key(s: &SignalConfig) -> &'static str {
+    match s {
+        SignalConfig::Chirp(_) | SignalConfig::Sine(_) | SignalConfig::Step(_) => {
+            "signal.amplitude"
+        }
+        SignalConfig::RoadCsv(_) => "signal.path",
+        SignalConfig::RoadIso8608(_) => "signal.class",
+    }
+}
+
+/// The warnings of `sc` with its excitation sampled as `stats`.
+pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
+    let mut out = Vec::new();
+    let mut warn = |key: &str, message: String| {
+        out.push(Warning {
+            key: key.to_string(),
+            message,
+        })
+    };
+    let ts = sc.sample_time;
+    let mm = |v: f64| format!("{:.4} mm", v * 1e3);
+    if let TruthConfig::RigidBody(rb) = &sc.truth {
+        let a = &rb.actuator;
+        for (j, (&peak, &rate)) in stats.max_abs.iter().zip(&stats.max_rate).enumerate() {
+            if let Some(s) = a.stroke_limit.and_then(|s| s.get(j).copied())
+                && peak > s
+            {
+                warn(
+                    amplitude_key(&sc.signal),
+                    format!(
+                        "max |d{}| = {} exceeds the actuator stroke `truth.actuator.stroke_limit[{j}]` \
+                         = {}: the actuator will sit at its end stop",
+                        j + 1,
+                        mm(peak),
+                        mm(s)
+                    ),
+                );
+            }
+            if let Some(v) = a.velocity_limit.and_then(|v| v.get(j).copied())
+                && rate > v
+            {
+                let hint = match &sc.signal {
+                    SignalConfig::Step(c) if c.fade_in == 0.0 => {
+                        "; an ideal step needs amplitude / sample_time: set `signal.fade_in`"
+                    }
+                    _ => "",
+                };
+                warn(
+                    amplitude_key(&sc.signal),
+                    format!(
+                        "the rate of d{} reaches {:.4} m/s, beyond the actuator's velocity limit \
+                         `truth.actuator.velocity_limit[{j}]` = {v} m/s{hint}",
+                        j + 1,
+                        rate
+                    ),
+                );
+            }
+        }
+        let delay = a.delay_samples as f64 * ts;
+        if a.delay_samples > 0 && delay >= stats.duration {
+            warn(
+                "truth.actuator.delay_samples",
+                format!(
+                    "{} samples = {delay} s of transport delay, not shorter than the test ({} s): \
+                     no command reaches the rig",
+                    a.delay_samples, stats.duration
+                ),
+            );
+        }
+    }
+    let nyquist = 0.5 / ts;
+    if let Some((f, key)) = sc.signal.highest_frequency_hz()
+        && f >= nyquist
+    {
+        warn(
+            &format!("signal.{key}"),
+            format!(
+                "{f} Hz is not below the Nyquist frequency {nyquist} Hz of sample_time = {ts} s: \
+                 the sampled excitation aliases"
+            ),
+        );
+    }
+    if let Ok(delays) = sc.signal.channel_delays() {
+        for (j, &tau) in delays.iter().enumerate() {
+            if tau >= stats.duration {
+                warn(
+                    &format!("signal.{}", sc.signal.delay_key()),
+                    format!(
+                        "channel {} is delayed by {tau} s, not less than the test duration {} s: \
+                         d{} stays zero",
+                        j + 1,
+                        stats.duration,
+                        j + 1
+                    ),
+                );
+            }
+        }
+    }
+    let peak = stats.peak();
+    if sc.controllers.contains(&ControllerKind::LqrNnComposite) && peak > 0.0 {
+        let s = sc.nn.composite.input_scale;
+        let r = s * peak;
+        if !(1.0 / 3.0..=3.0).contains(&r) {
+            warn(
+                "nn.composite.input_scale",
+                format!(
+                    "input_scale x max|d| = {r:.3} (input_scale = {s} /m, max|d| = {}): the basis \
+                     is {} ; 1 / max|d| = {:.6} /m, or `input_scale = \"auto\"`",
+                    mm(peak),
+                    if r > 1.0 {
+                        "saturated most of the time"
+                    } else {
+                        "almost linear"
+                    },
+                    1.0 / peak
+                ),
+            );
+        }
+    }
+    out
+}

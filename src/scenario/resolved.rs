@@ -1,0 +1,77 @@
+//! The resolved scenario (`scenario.resolved.toml` of every output folder): every key with
+//! the value the run used, as a scenario file that `dss-nn run` accepts and that reproduces
+//! the run's numbers.
+//!
+//! What is resolved beyond the file as written: defaults are written out; a name derived
+//! from the file stem is written; `input_scale = "auto"` is the number it became; the
+//! paper's default channel delays are written as `delays`; the truth's actuator gain and pole
+//! are the rig's when not given; a road CSV's path is made absolute (the resolved file lives
+//! in the output folder, not next to the road file); keys whose absence means "none" (a
+//! velocity or stroke limit, `output.dir`, a road file's own duration) stay absent, as
+//! said in the header.
+
+use std::path::Path;
+
+use super::Scenario;
+use crate::signal::{PAPER_DELAYS, SignalConfig};
+use crate::truth::TruthConfig;
+
+/// The text of the resolved scenario; `base_dir` is the directory the scenario's relative
+/// paths are relative to (its file's directory).
+///
+/// # Errors
+/// A serialization failure (not expected for a validated scenario), as text.
+pub fn resolved_toml(sc: &Scenario, base_dir: &Path) -> Result<String, String> {
+    let mut sc = sc.clone();
+    match &mut sc.signal {
+        SignalConfig::Chirp(c) if c.delays.is_none() && c.wheelbase.is_none() => {
+            c.delays = Some(PAPER_DELAYS.to_vec());
+        }
+        SignalConfig::Sine(c) if c.delays.is_none() && c.wheelbase.is_none() => {
+            c.delays = Some(PAPER_DELAYS.to_vec());
+        }
+        SignalConfig::Step(c) if c.delays.is_none() && c.wheelbase.is_none() => {
+            c.delays = Some(PAPER_DELAYS.to_vec());
+        }
+        SignalConfig::RoadCsv(c) => {
+            let p = base_dir.join(&c.path);
+            c.path = std::fs::canonicalize(&p).unwrap_or(p);
+        }
+        _ => {}
+    }
+    if let TruthConfig::RigidBody(rb) = &mut sc.truth {
+        rb.actuator.gain.get_or_insert(sc.rig.actuator_gain);
+        rb.actuator.pole.get_or_insert(sc.rig.actuator_pole);
+    }
+    let mut table = toml::Table::try_from(&sc).map_err(|e| e.to_string())?;
+    // keys left out of the serialized form at their defaults (scenario hashes), written here
+    let put = |t: &mut toml::Table, section: &str, key: &str, v: toml::Value| {
+        if let Some(toml::Value::Table(s)) = t.get_mut(section)
+            && !s.contains_key(key)
+        {
+            s.insert(key.into(), v);
+        }
+    };
+    if matches!(sc.signal, SignalConfig::Sine(_) | SignalConfig::Step(_)) {
+        put(&mut table, "signal", "fade_in", toml::Value::Float(0.0));
+    }
+    put(
+        &mut table,
+        "design",
+        "method",
+        toml::Value::String("continuous".into()),
+    );
+    put(&mut table, "design", "delay_samples", toml::Value::Integer(0));
+    if !table.contains_key("limits") {
+        let limits = toml::Table::try_from(&sc.limits).map_err(|e| e.to_string())?;
+        table.insert("limits".into(), toml::Value::Table(limits));
+    }
+    let body = toml::to_string(&table).map_err(|e| e.to_string())?;
+    Ok(format!(
+        "# The resolved scenario of this run, written by dss-nn {}: every key with the value the\n\
+         # run used. `dss-nn run` on this file reproduces the run's numbers. Absent keys mean\n\
+         # \"none\": no actuator velocity or stroke limit, the default output folder, a road\n\
+         # file's own duration, no sweep.\n\n{body}",
+        env!("CARGO_PKG_VERSION")
+    ))
+}
