@@ -1,5 +1,6 @@
-//! `dss-nn` command-line interface: `run` a closed-loop DSS test from a scenario, or
-//! `design` the controller and write its frequency responses.
+//! `dss-nn` command-line interface: `run` a closed-loop DSS test from a scenario, `design`
+//! the controller and write its frequency responses, `sweep` over uncertain rigs (and
+//! `merge` shards), `compare` run folders.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -35,6 +36,11 @@ enum Command {
         /// Do not write the PNG/SVG plots.
         #[arg(long)]
         no_plots: bool,
+        /// Refuse the scenario's warnings (amplitude beyond the actuator's stroke or
+        /// velocity limit, a frequency above Nyquist, a delay longer than the test, the
+        /// composite law's input_scale far from 1/max|d|) instead of printing them.
+        #[arg(long)]
+        strict: bool,
     },
     /// Design the LQR/Kalman controller of a scenario; write bode.csv, design.json and
     /// the Bode plots of K_y, K_d.
@@ -78,6 +84,29 @@ enum Command {
         /// No progress bar and no table.
         #[arg(long)]
         quiet: bool,
+        /// Run only the samples without a complete result in the output folder (after an
+        /// interruption); the files equal those of an uninterrupted sweep.
+        #[arg(long)]
+        resume: bool,
+        /// Refuse the scenario's warnings instead of printing them (see `run --strict`).
+        #[arg(long)]
+        strict: bool,
+    },
+    /// Compare run folders: their summary.csv side by side with the ratios to the first,
+    /// and overlays of the DSS errors and running ISE (compare.md, compare.csv, plots).
+    Compare {
+        /// Output folders of `dss-nn run` (two or more; the first is the reference).
+        #[arg(required = true, num_args = 2..)]
+        dirs: Vec<PathBuf>,
+        /// Output directory (default: out/compare).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+        /// Do not write the overlay plots.
+        #[arg(long)]
+        no_plots: bool,
     },
     /// Merge the output directories of the shards of a sweep into the files of the whole
     /// sweep (identical to an unsharded run).
@@ -103,7 +132,16 @@ fn main() -> ExitCode {
             out,
             quiet,
             no_plots,
-        } => cli::run::cmd_run(&scenario, out, quiet, !no_plots),
+            strict,
+        } => cli::run::cmd_run(
+            &scenario,
+            cli::run::RunArgs {
+                out,
+                quiet,
+                plots: !no_plots,
+                strict,
+            },
+        ),
         Command::Design {
             scenario,
             out,
@@ -119,6 +157,8 @@ fn main() -> ExitCode {
             shard,
             threads,
             quiet,
+            resume,
+            strict,
         } => cli::sweep::cmd_sweep(cli::sweep::SweepArgs {
             scenario,
             out,
@@ -126,8 +166,16 @@ fn main() -> ExitCode {
             shard,
             threads,
             quiet,
+            resume,
+            strict,
         }),
         Command::Merge { dirs, out, quiet } => cli::sweep::cmd_merge(&dirs, &out, quiet),
+        Command::Compare {
+            dirs,
+            out,
+            quiet,
+            no_plots,
+        } => cli::compare::cmd_compare(&dirs, out, quiet, !no_plots),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,6 +1,8 @@
 //! `dss-nn design`: the LQR/Kalman design of a scenario, `bode.csv`, `design.json` and
 //! (unless `--no-plots`) the Bode plots of `K_y`, `K_d` (`bode-K.png`, `bode-K.svg`, Fig. 6)
-//! on a dense log grid of 400 points over the requested frequency span.
+//! on a dense log grid of 400 points over the requested frequency span; with
+//! `scenario.resolved.toml`, `run.json` and the folder's `manifest.txt`
+//! ([`super::outputs`]).
 
 use std::path::{Path, PathBuf};
 
@@ -10,6 +12,7 @@ use nalgebra::Complex;
 use dss_nn::sim::files::{self, BodeEntry};
 use dss_nn::sim::setup::Setup;
 
+use super::outputs;
 use super::run::load;
 
 fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -83,14 +86,10 @@ pub fn cmd_design(
     };
     let json = design_json(&setup, &margins, discrete_margins.as_ref())?;
     let dir = out.unwrap_or_else(|| sc.output_dir().join("design"));
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    files::write_file(&dir, "bode.csv", &bode)?;
-    files::write_file(&dir, "design.json", &json)?;
-    if let Some(export) = &export {
-        // the controllers that run (src/export: JSON + CSVs, read back by from_export)
-        dss_nn::export::write_export(&setup, &sc.controllers, export)
-            .with_context(|| format!("exporting the controllers to {}", export.display()))?;
-    }
+    let mut texts: Vec<(String, Vec<u8>)> = vec![
+        ("bode.csv".into(), bode.into_bytes()),
+        ("design.json".into(), json.into_bytes()),
+    ];
     if plots {
         let (lo, hi) = freqs
             .iter()
@@ -117,9 +116,29 @@ pub fn cmd_design(
             .k_d()
             .freq_response(&omega)
             .context("frequency response of K_d")?;
-        dss_nn::plot::figures::bode_figure(&dense, &ky, &kd)?
-            .write(&dir, "bode-K")
-            .context("plot bode-K")?;
+        let fig = dss_nn::plot::figures::bode_figure(&dense, &ky, &kd)?;
+        texts.push((
+            "bode-K.png".into(),
+            fig.render_png().context("plot bode-K")?,
+        ));
+        texts.push((
+            "bode-K.svg".into(),
+            fig.render_svg().context("plot bode-K")?.into_bytes(),
+        ));
+    }
+    texts.push((
+        outputs::RESOLVED.into(),
+        outputs::resolved_text(&sc, path)?.into_bytes(),
+    ));
+    texts.push((
+        outputs::RUN_JSON.into(),
+        outputs::run_json("design", Some((path, &sc)))?.into_bytes(),
+    ));
+    outputs::write_all(&dir, &texts, |_| Ok(()))?;
+    if let Some(export) = &export {
+        // the controllers that run (src/export: JSON + CSVs, read back by from_export)
+        dss_nn::export::write_export(&setup, &sc.controllers, export)
+            .with_context(|| format!("exporting the controllers to {}", export.display()))?;
     }
     if quiet {
         return Ok(());

@@ -2,7 +2,8 @@
 //!
 //! Writes, into the output directory, every file atomically: `timeseries-<id>.csv`,
 //! `summary.csv`, the plots of [`dss_nn::plot::figures::run_figures`] as PNG and SVG
-//! (unless `--no-plots`) and `report.md`. A progress bar per controller is drawn on stderr
+//! (unless `--no-plots`), `report.md`, `scenario.resolved.toml`, `run.json` and the
+//! folder's `manifest.txt` ([`super::outputs`]). A progress bar per controller is drawn on stderr
 //! when it is a terminal and `--quiet` is not given.
 
 use std::io::IsTerminal;
@@ -12,12 +13,15 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
+use dss_nn::io::manifest::OutputFiles;
 use dss_nn::plot::{figures, report};
 use dss_nn::scenario::Scenario;
 use dss_nn::signal::{Chirp, SignalConfig};
 use dss_nn::sim::files;
 use dss_nn::sim::run::{RunObserver, run_controller};
 use dss_nn::sim::setup::Setup;
+
+use super::outputs;
 
 /// Loads and validates a scenario and designs its controller.
 pub fn load(path: &Path) -> Result<(Scenario, Setup)> {
@@ -77,14 +81,37 @@ fn check_interrupt(dir: &Path, written: &[String]) -> Result<()> {
     Ok(())
 }
 
-/// Runs every controller of the scenario and writes the CSVs, the plots (if `plots`) and
-/// `report.md`, each atomically.
-pub fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool, plots: bool) -> Result<()> {
+/// Options of `dss-nn run`.
+pub struct RunArgs {
+    /// Output directory (default `output.dir`, else `out/<name>`).
+    pub out: Option<PathBuf>,
+    /// No progress bars, no summary.
+    pub quiet: bool,
+    /// Write the PNG/SVG plots.
+    pub plots: bool,
+    /// Refuse the scenario's warnings.
+    pub strict: bool,
+}
+
+/// Runs every controller of the scenario and writes the CSVs, the plots (if `plots`),
+/// `report.md`, `scenario.resolved.toml` and `run.json`, each atomically, under the folder's
+/// manifest (stale files of an earlier run removed once the new ones are in place).
+pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
+    let RunArgs {
+        out,
+        quiet,
+        plots,
+        strict,
+    } = args;
     let (sc, setup) = load(path)?;
-    let base = path.parent().unwrap_or(Path::new("."));
+    let base = outputs::base_dir(path);
     let signal = setup
         .signal(base)
         .with_context(|| format!("{}", path.display()))?;
+    // a road file sets the duration: the limits once more, before anything runs
+    dss_nn::scenario::limits::check_run_duration(&sc, signal.duration())
+        .with_context(|| format!("{}", path.display()))?;
+    outputs::check_warnings(&sc, path, signal.as_ref(), strict)?;
     // Fail early on a truth that does not fit the plant, before any run starts.
     setup
         .truth()
@@ -134,13 +161,6 @@ pub fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool, plots: bool) -> R
     }
     texts.push(("summary.csv".into(), files::summary_csv(&rows)?));
     let dir = out.unwrap_or_else(|| sc.output_dir());
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let mut written = Vec::new();
-    for (name, text) in &texts {
-        check_interrupt(&dir, &written)?;
-        files::write_file(&dir, name, text)?;
-        written.push(name.clone());
-    }
 
     let mut notes = Vec::new();
     let mut figs = Vec::new();
@@ -157,23 +177,61 @@ pub fn cmd_run(path: &Path, out: Option<PathBuf>, quiet: bool, plots: bool) -> R
             }
         };
         figs = figures::run_figures(&results, ts, chirp.as_ref());
-        let bar = progress_bar(progress, "plots", "figures");
-        bar.set_length(figs.len() as u64);
-        for f in &figs {
-            check_interrupt(&dir, &written)?;
-            f.figure
-                .write(&dir, &f.stem)
-                .with_context(|| format!("plot {}", f.stem))?;
-            written.push(format!("{}.png/.svg", f.stem));
-            bar.inc(1);
-        }
-        bar.finish_and_clear();
     } else {
         notes.push("Plots were not written (--no-plots).".to_string());
     }
     let data: Vec<String> = texts.iter().map(|(n, _)| n.clone()).collect();
-    let md = report::run_report(&sc.name, &sc.description, &rows, &figs, &data, &notes);
-    files::write_file(&dir, "report.md", &md)?;
+    let test = dss_nn::scenario::describe::test_lines(&sc, signal.duration());
+    let md = report::run_report(
+        &sc.name,
+        &sc.description,
+        &test,
+        &rows,
+        &figs,
+        &data,
+        &notes,
+    );
+    // written last: the report, and what made the run
+    let last: Vec<(String, String)> = vec![
+        ("report.md".into(), md),
+        (outputs::RESOLVED.into(), outputs::resolved_text(&sc, path)?),
+        (
+            outputs::RUN_JSON.into(),
+            outputs::run_json("run", Some((path, &sc)))?,
+        ),
+    ];
+    let names = texts
+        .iter()
+        .chain(&last)
+        .map(|(n, _)| n.clone())
+        .chain(
+            figs.iter()
+                .flat_map(|f| [format!("{}.png", f.stem), format!("{}.svg", f.stem)]),
+        );
+    let manifest = OutputFiles::begin(&dir, names)?;
+    let mut written = Vec::new();
+    for (name, text) in &texts {
+        check_interrupt(&dir, &written)?;
+        files::write_file(&dir, name, text)?;
+        written.push(name.clone());
+    }
+    let bar = progress_bar(progress, "plots", "figures");
+    bar.set_length(figs.len() as u64);
+    for f in &figs {
+        check_interrupt(&dir, &written)?;
+        f.figure
+            .write(&dir, &f.stem)
+            .with_context(|| format!("plot {}", f.stem))?;
+        written.push(format!("{}.png/.svg", f.stem));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    for (name, text) in &last {
+        check_interrupt(&dir, &written)?;
+        files::write_file(&dir, name, text)?;
+        written.push(name.clone());
+    }
+    manifest.finish()?;
 
     if !quiet {
         println!("scenario {} -> {}", sc.name, dir.display());

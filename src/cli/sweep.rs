@@ -1,5 +1,6 @@
-//! `dss-nn sweep` (a robustness sweep, or one shard of it) and `dss-nn merge` (shards into
-//! the files of the whole sweep). See `docs/sweeps.md`.
+//! `dss-nn sweep` (a robustness sweep, or one shard of it; `--resume` after an
+//! interruption) and `dss-nn merge` (shards into the files of the whole sweep). See
+//! `docs/sweeps.md`.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -7,7 +8,13 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use dss_nn::sweep::{Manifest, Shard, SweepTable, merge_dirs, run_sweep, write_dir};
+use dss_nn::io::manifest::OutputFiles;
+use dss_nn::sweep::resume::sweep_files;
+use dss_nn::sweep::{
+    Manifest, Partial, Shard, SweepTable, empty_table, merge_dirs, run_samples, write_dir,
+};
+
+use super::outputs;
 
 /// Options of `dss-nn sweep`.
 pub struct SweepArgs {
@@ -23,6 +30,10 @@ pub struct SweepArgs {
     pub threads: Option<usize>,
     /// No progress bar and no table.
     pub quiet: bool,
+    /// Run only the samples without a complete result in the output folder.
+    pub resume: bool,
+    /// Refuse the nominal scenario's warnings.
+    pub strict: bool,
 }
 
 fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
@@ -62,7 +73,9 @@ fn print_summary(dir: &Path, table: &SweepTable) {
     }
 }
 
-/// Runs a sweep (or one shard) and writes its directory.
+/// Runs a sweep (or one shard) and writes its directory. Every finished sample is kept in
+/// `<out>/sweep-partial/` until the sweep's files are written ([`dss_nn::sweep::resume`]),
+/// so an interrupted sweep resumes with `--resume`.
 pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     let shard: Shard = match &args.shard {
         Some(s) => s.parse().map_err(anyhow::Error::msg).context("--shard")?,
@@ -84,22 +97,59 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     if let Some(n) = args.samples {
         cfg.samples = n;
     }
-    let base = args.scenario.parent().unwrap_or(Path::new("."));
+    let base = outputs::base_dir(&args.scenario);
+    {
+        let signal = setup
+            .signal(base)
+            .with_context(|| format!("{}", args.scenario.display()))?;
+        outputs::check_warnings(&sc, &args.scenario, signal.as_ref(), args.strict)?;
+    }
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = args.threads {
         builder = builder.num_threads(t);
     }
     let pool = builder.build().context("starting the worker threads")?;
-    let pb = progress_bar(shard.samples(cfg.samples).len() as u64, args.quiet);
-    let table = pool
+    let dir = args.out.unwrap_or_else(|| sc.output_dir().join("sweep"));
+    let layout = empty_table(&setup, &cfg);
+    let manifest = Manifest::new(&sc, &cfg, shard, &layout);
+    // refuse a sweep beyond the limits before the partial folder is touched
+    pool.install(|| {
+        dss_nn::scenario::limits::check_sweep(&sc, &cfg, rayon::current_num_threads())
+    })
+    .map_err(dss_nn::sweep::SweepError::Config)
+    .with_context(|| format!("{}", args.scenario.display()))?;
+    let (partial, done) = Partial::open(&dir, &manifest, &layout, shard, args.resume)?;
+    let done_samples: std::collections::BTreeSet<usize> = done.iter().map(|r| r.sample).collect();
+    let todo: Vec<usize> = shard
+        .samples(cfg.samples)
+        .into_iter()
+        .filter(|k| !done_samples.contains(k))
+        .collect();
+    if args.resume && !args.quiet {
+        eprintln!(
+            "resuming: {} of {} samples complete in {}, {} to run",
+            done_samples.len(),
+            done_samples.len() + todo.len(),
+            partial.dir().display(),
+            todo.len()
+        );
+    }
+    let pb = progress_bar(todo.len() as u64, args.quiet);
+    let save_error = std::sync::Mutex::new(None);
+    let new_rows = pool
         .install(|| {
-            run_sweep(&setup, &cfg, base, shard, &|| {
+            run_samples(&setup, &cfg, base, &todo, &|k, rows| {
+                if let Err(e) = partial.save(k, rows)
+                    && let Ok(mut slot) = save_error.lock()
+                {
+                    slot.get_or_insert(e);
+                }
                 pb.inc(1);
-                // Ctrl-C: nothing has been written yet (the files come after all samples).
                 if super::interrupt::requested() {
                     eprintln!(
-                        "Error: interrupted: no sweep file was written; rerun the sweep, or run it \
-                         in slices with --shard i/n (each shard is deterministic) and merge them"
+                        "Error: interrupted: the finished samples are kept in {}; rerun the same \
+                         command with --resume to run only the others (no sweep file was written)",
+                        partial.dir().display()
                     );
                     std::process::exit(super::interrupt::EXIT_CODE.into());
                 }
@@ -107,9 +157,23 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
         })
         .with_context(|| format!("{}", args.scenario.display()))?;
     pb.finish_and_clear();
-    let dir = args.out.unwrap_or_else(|| sc.output_dir().join("sweep"));
+    if let Some(e) = save_error.into_inner().ok().flatten() {
+        return Err(e).context("keeping a finished sample for --resume");
+    }
+    let mut table = SweepTable {
+        rows: done.into_iter().chain(new_rows).collect(),
+        ..layout
+    };
+    table.sort();
     let manifest = Manifest::new(&sc, &cfg, shard, &table);
-    write_dir(&dir, &table, &manifest)?;
+    write_sweep_dir(
+        &dir,
+        &table,
+        &manifest,
+        Some((&args.scenario, &sc)),
+        "sweep",
+    )?;
+    partial.finish()?;
     let bad: Vec<_> = table.rows.iter().filter(|r| !r.detail.is_empty()).collect();
     for r in bad.iter().take(10) {
         eprintln!(
@@ -135,10 +199,40 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     Ok(())
 }
 
+/// Writes a sweep folder under its manifest: the sweep's files, the resolved scenario (of a
+/// sweep, not of a merge) and `run.json`.
+fn write_sweep_dir(
+    dir: &Path,
+    table: &SweepTable,
+    manifest: &Manifest,
+    scenario: Option<(&Path, &dss_nn::scenario::Scenario)>,
+    command: &str,
+) -> Result<()> {
+    let mut extra = vec![(
+        outputs::RUN_JSON.to_string(),
+        outputs::run_json(command, scenario)?,
+    )];
+    if let Some((path, sc)) = scenario {
+        extra.push((outputs::RESOLVED.into(), outputs::resolved_text(sc, path)?));
+    }
+    let names: Vec<String> = sweep_files()
+        .iter()
+        .map(|s| s.to_string())
+        .chain(extra.iter().map(|(n, _)| n.clone()))
+        .collect();
+    let files = OutputFiles::begin(dir, names)?;
+    write_dir(dir, table, manifest)?;
+    for (name, text) in &extra {
+        dss_nn::sim::files::write_file(dir, name, text)?;
+    }
+    files.finish()?;
+    Ok(())
+}
+
 /// Merges shard directories into the files of the whole sweep.
 pub fn cmd_merge(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<()> {
     let (table, manifest) = merge_dirs(dirs)?;
-    write_dir(out, &table, &manifest)?;
+    write_sweep_dir(out, &table, &manifest, None, "merge")?;
     if !quiet {
         println!(
             "merged {} shards of scenario {}",

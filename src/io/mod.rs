@@ -12,6 +12,7 @@
 
 pub mod atomic;
 pub mod float;
+pub mod manifest;
 pub mod table;
 
 use std::io;

@@ -7,6 +7,8 @@
 //!   instantaneous frequency (the low/high-frequency claim of Sec. IV-B), and the Bode
 //!   plots of `K_y`, `K_d` (Fig. 6).
 //! - [`report`]: `report.md`, the summary table and the plots of a run as one document.
+//! - [`compare`]: several run folders side by side (`dss-nn compare`): their summaries with
+//!   ratios, overlays of their DSS errors and running ISE.
 //! - `ticks` (private): the axis ticks and labels of [`chart`].
 //!
 //! Text is drawn with DejaVu Sans, bundled in the crate (`assets/fonts/DejaVuSans.ttf`,
@@ -14,6 +16,7 @@
 //! plotters' `register_font` on first use, so rendering needs no system font or fontconfig.
 
 pub mod chart;
+pub mod compare;
 pub mod figures;
 pub mod report;
 mod ticks;

@@ -141,12 +141,16 @@ pub fn summary_markdown(rows: &[SummaryRow]) -> String {
     out
 }
 
-/// The text of `report.md`: scenario name and description, the summary table, the
-/// figures (`<stem>.png` embedded, `<stem>.svg` linked; paths relative to the report),
+/// The text of `report.md`: scenario name and description, the test (`test`: its first
+/// line, the excitation, is the section heading, the others (plant, rig, sampling,
+/// controllers) a list; from the scenario's values, see
+/// [`crate::scenario::describe::test_lines`]), the summary table,
+/// the figures (`<stem>.png` embedded, `<stem>.svg` linked; paths relative to the report),
 /// the list of data files, and `notes` (e.g. why a figure is absent).
 pub fn run_report(
     name: &str,
     description: &str,
+    test: &[String],
     rows: &[SummaryRow],
     figures: &[NamedFigure],
     data_files: &[String],
@@ -156,6 +160,13 @@ pub fn run_report(
     let _ = writeln!(out, "# DSS test `{name}`\n");
     if !description.trim().is_empty() {
         let _ = writeln!(out, "{}\n", description.trim());
+    }
+    if let Some((first, rest)) = test.split_first() {
+        let _ = writeln!(out, "## Test: {first}\n");
+        for l in rest {
+            let _ = writeln!(out, "- {l}");
+        }
+        out.push('\n');
     }
     let _ = writeln!(out, "## Summary\n");
     out.push_str(&summary_markdown(rows));

@@ -2,6 +2,7 @@
 //! controllers and outputs. Every section has paper defaults (Table II, Sec. IV).
 
 mod checks;
+pub mod describe;
 pub mod key_path;
 pub mod limits;
 pub mod lint;

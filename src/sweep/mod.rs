@@ -12,22 +12,26 @@
 //! - [`shards`]: which samples a shard runs, manifests, the checks of a merge;
 //! - [`run`]: every controller on every sample of a shard, in parallel;
 //! - [`dir`]: writing a sweep directory and reading shard directories back;
+//! - [`resume`]: the completed samples of a running sweep on disk, to resume after an
+//!   interruption;
 //! - [`error`]: the error type, [`SweepError`].
 //!
 //! Order of use: `draws` and `table` use no sibling but `error`; `plot` and `shards` use
 //! `table`; `run` uses `draws`, `shards` and `table`; `dir` uses `plot`, `shards` and
-//! `table`.
+//! `table`; `resume` uses `dir`, `shards` and `table`.
 
 pub mod dir;
 pub mod draws;
 pub mod error;
 pub mod plot;
+pub mod resume;
 pub mod run;
 pub mod shards;
 pub mod table;
 
 pub use dir::{merge_dirs, write_dir};
 pub use error::SweepError;
-pub use run::{run_sample, run_sweep};
+pub use resume::Partial;
+pub use run::{empty_table, run_sample, run_samples, run_sweep};
 pub use shards::{Manifest, Shard};
 pub use table::{ControllerSummary, SampleStatus, SweepRow, SweepTable};

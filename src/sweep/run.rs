@@ -135,7 +135,8 @@ pub fn run_sample(setup: &Setup, cfg: &SweepConfig, base_dir: &Path, k: usize) -
 /// `progress` is called once per finished sample (from worker threads).
 ///
 /// # Errors
-/// [`SweepError::Config`] when `cfg` does not fit the scenario.
+/// [`SweepError::Config`] when `cfg` does not fit the scenario or passes its limits
+/// (`scenario::limits::check_sweep` with the pool's thread count).
 pub fn run_sweep(
     setup: &Setup,
     cfg: &SweepConfig,
@@ -143,21 +144,57 @@ pub fn run_sweep(
     shard: Shard,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepTable, SweepError> {
+    let rows = run_samples(
+        setup,
+        cfg,
+        base_dir,
+        &shard.samples(cfg.samples),
+        &|_, _| progress(),
+    )?;
+    Ok(SweepTable {
+        rows,
+        ..empty_table(setup, cfg)
+    })
+}
+
+/// The layout of the sweep `cfg` of `setup.scenario`'s table, without rows.
+pub fn empty_table(setup: &Setup, cfg: &SweepConfig) -> SweepTable {
+    SweepTable {
+        columns: cfg.columns(),
+        n_outputs: setup.closed_loop.c.nrows(),
+        controllers: setup
+            .scenario
+            .controllers
+            .iter()
+            .map(|c| c.id().to_string())
+            .collect(),
+        rows: Vec::new(),
+    }
+}
+
+/// Runs the samples `samples` of the sweep `cfg` on the current rayon pool and returns their
+/// rows in the order of `samples`; `done` is called with each finished sample's index and
+/// rows, from worker threads (e.g. to keep them on disk, [`super::resume`]).
+///
+/// # Errors
+/// As [`run_sweep`].
+pub fn run_samples(
+    setup: &Setup,
+    cfg: &SweepConfig,
+    base_dir: &Path,
+    samples: &[usize],
+    done: &(dyn Fn(usize, &[SweepRow]) + Sync),
+) -> Result<Vec<SweepRow>, SweepError> {
     let sc: &Scenario = &setup.scenario;
     cfg.validate(sc).map_err(|e| e.within("sweep"))?;
-    let samples = shard.samples(cfg.samples);
+    crate::scenario::limits::check_sweep(sc, cfg, rayon::current_num_threads())?;
     let rows: Vec<Vec<SweepRow>> = samples
         .par_iter()
         .map(|&k| {
             let r = run_sample(setup, cfg, base_dir, k);
-            progress();
+            done(k, &r);
             r
         })
         .collect();
-    Ok(SweepTable {
-        columns: cfg.columns(),
-        n_outputs: setup.closed_loop.c.nrows(),
-        controllers: sc.controllers.iter().map(|c| c.id().to_string()).collect(),
-        rows: rows.into_iter().flatten().collect(),
-    })
+    Ok(rows.into_iter().flatten().collect())
 }

@@ -1,0 +1,106 @@
+//! What every output folder records about the command that made it, and the checks of a
+//! scenario before a run starts:
+//!
+//! - `scenario.resolved.toml` ([`dss_nn::scenario::resolved`]): every key with its value,
+//!   a scenario that `dss-nn run` accepts and that reproduces the run's numbers;
+//! - `run.json`: the dss-nn version, the command line, the working directory, the scenario
+//!   file and its name, and the test in one line each;
+//! - `manifest.txt` ([`dss_nn::io::manifest`]): the files dss-nn wrote there, so that a rerun
+//!   removes the stale ones (after the new ones are in place) and nothing else;
+//! - the warnings of [`dss_nn::scenario::lint`], printed on stderr, refused with `--strict`.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+
+use dss_nn::io::manifest::OutputFiles;
+use dss_nn::scenario::{Scenario, describe, lint, resolved};
+use dss_nn::signal::Excitation;
+
+/// The resolved scenario's file name.
+pub const RESOLVED: &str = "scenario.resolved.toml";
+/// The provenance file's name.
+pub const RUN_JSON: &str = "run.json";
+
+/// The directory the scenario file's relative paths are relative to.
+pub fn base_dir(path: &Path) -> &Path {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// The text of `scenario.resolved.toml` for the scenario read from `path`.
+pub fn resolved_text(sc: &Scenario, path: &Path) -> Result<String> {
+    resolved::resolved_toml(sc, base_dir(path))
+        .map_err(anyhow::Error::msg)
+        .context("writing the resolved scenario")
+}
+
+/// The text of `run.json`: `command` (`run`, `design`, `sweep`, `merge`), the scenario file
+/// and the scenario, if any.
+pub fn run_json(command: &str, scenario: Option<(&Path, &Scenario)>) -> Result<String> {
+    let mut v = serde_json::json!({
+        "format": "dss-nn-run",
+        "version": 1,
+        "dss_nn_version": env!("CARGO_PKG_VERSION"),
+        "command": command,
+        "command_line": std::env::args().collect::<Vec<_>>(),
+        "working_directory": std::env::current_dir()
+            .map(|d| d.display().to_string())
+            .unwrap_or_default(),
+    });
+    if let Some((path, sc)) = scenario {
+        v["scenario_file"] = serde_json::json!(path.display().to_string());
+        v["scenario"] = serde_json::json!(sc.name);
+        v["excitation"] = serde_json::json!(sc.signal.summary());
+        v["plant"] = serde_json::json!(describe::plant_summary(sc));
+        v["rig"] = serde_json::json!(describe::truth_summary(sc));
+        v["controllers"] = serde_json::json!(
+            sc.controllers.iter().map(|c| c.id()).collect::<Vec<_>>()
+        );
+    }
+    Ok(serde_json::to_string_pretty(&v)? + "\n")
+}
+
+/// Writes `texts` into `dir` under the manifest protocol: the manifest of old and new files
+/// first, then every file (`between` is called before each, e.g. to stop on Ctrl-C), then
+/// the final manifest and the removal of the stale files of an earlier run.
+pub fn write_all(
+    dir: &Path,
+    texts: &[(String, Vec<u8>)],
+    mut between: impl FnMut(&[String]) -> Result<()>,
+) -> Result<()> {
+    let files = OutputFiles::begin(dir, texts.iter().map(|(n, _)| n.clone()))?;
+    let mut written = Vec::new();
+    for (name, bytes) in texts {
+        between(&written)?;
+        dss_nn::io::atomic::write_atomic(&dir.join(name), bytes)
+            .with_context(|| format!("writing {}", dir.join(name).display()))?;
+        written.push(name.clone());
+    }
+    files.finish()?;
+    Ok(())
+}
+
+/// Prints the warnings of `sc` with its built `signal` on stderr (`warning: <file>: ...`);
+/// with `strict`, refuses them.
+pub fn check_warnings(
+    sc: &Scenario,
+    path: &Path,
+    signal: &dyn Excitation,
+    strict: bool,
+) -> Result<()> {
+    let stats = lint::SignalStats::of(signal, sc.sample_time);
+    let warnings = lint::warnings(sc, &stats);
+    for w in &warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    if strict && !warnings.is_empty() {
+        bail!(
+            "{}: {} warning(s) refused with --strict (nothing was run or written)",
+            path.display(),
+            warnings.len()
+        );
+    }
+    Ok(())
+}

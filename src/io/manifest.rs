@@ -1,0 +1,137 @@
+//! The manifest of an output folder (`manifest.txt`): the names of the files dss-nn wrote
+//! there, so that a rerun into the same folder leaves no file of an earlier run behind and
+//! never deletes a file that dss-nn did not write.
+//!
+//! Protocol of a command that writes the files `new` into `dir`:
+//! 1. [`OutputFiles::begin`] reads the folder's manifest (`old`; none, or an unreadable one,
+//!    is the empty list) and writes, before any output file, the manifest `old ∪ new`: if
+//!    the command is interrupted, the manifest still names every file either run wrote;
+//! 2. the command writes its files (each atomically, [`super::atomic`]);
+//! 3. [`OutputFiles::finish`] writes the manifest `new` and only then removes the files of
+//!    `old` that are not in `new` (stale files of the earlier run).
+//!
+//! So an interrupted command leaves complete files only, the stale ones of the earlier run
+//! are removed only once the new ones are in place, and nothing but a name listed in a
+//! manifest is ever removed. A listed name is removed only when it is a plain file name
+//! (no directory part, not `.`/`..`, not hidden) and a regular file or a symbolic link.
+//!
+//! Format: UTF-8 text, `#` comment lines, then one file name per line.
+
+use std::collections::BTreeSet;
+use std::io;
+use std::path::{Path, PathBuf};
+
+use super::OutputError;
+use super::atomic::write_atomic;
+
+/// The manifest's file name.
+pub const MANIFEST: &str = "manifest.txt";
+
+/// A file name that may be listed in, and removed through, a manifest.
+pub fn is_plain_name(name: &str) -> bool {
+    !name.is_empty()
+        && name != MANIFEST
+        && !name.starts_with('.')
+        && !name.contains(['/', '\\', '\0', '\n', '\r'])
+}
+
+/// The names listed in `dir`'s manifest (empty when there is none or it cannot be read).
+pub fn read_manifest(dir: &Path) -> Vec<String> {
+    let Ok(text) = std::fs::read_to_string(dir.join(MANIFEST)) else {
+        return Vec::new();
+    };
+    text.lines()
+        .map(str::trim)
+        .filter(|l| !l.starts_with('#') && is_plain_name(l))
+        .map(str::to_string)
+        .collect()
+}
+
+fn manifest_text(names: &BTreeSet<String>, note: &str) -> String {
+    let mut s = format!(
+        "# The files dss-nn {} wrote into this folder ({note}). A rerun removes the listed\n\
+         # files it no longer writes; files not listed here are never touched.\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    for n in names {
+        s.push_str(n);
+        s.push('\n');
+    }
+    s
+}
+
+/// The files a command is writing into a folder (see the module documentation).
+#[derive(Debug)]
+pub struct OutputFiles {
+    dir: PathBuf,
+    old: Vec<String>,
+    new: BTreeSet<String>,
+}
+
+impl OutputFiles {
+    /// Creates `dir` if needed and writes the manifest of the earlier files and of `new`.
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming the folder or the manifest; a name of `new` that is not a
+    /// plain file name is an [`io::ErrorKind::InvalidInput`].
+    pub fn begin(
+        dir: &Path,
+        new: impl IntoIterator<Item = String>,
+    ) -> Result<Self, OutputError> {
+        let io_err = |path: PathBuf| move |source| OutputError::Io { path, source };
+        std::fs::create_dir_all(dir).map_err(io_err(dir.to_path_buf()))?;
+        let new: BTreeSet<String> = new.into_iter().collect();
+        if let Some(bad) = new.iter().find(|n| !is_plain_name(n)) {
+            return Err(OutputError::Io {
+                path: dir.join(bad),
+                source: io::Error::new(io::ErrorKind::InvalidInput, "not a plain file name"),
+            });
+        }
+        let old = read_manifest(dir);
+        let union: BTreeSet<String> = old.iter().cloned().chain(new.iter().cloned()).collect();
+        let path = dir.join(MANIFEST);
+        write_atomic(
+            &path,
+            manifest_text(&union, "a run in progress: the earlier run's and this run's files")
+                .as_bytes(),
+        )
+        .map_err(io_err(path))?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            old,
+            new,
+        })
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Writes the manifest of the new files, then removes the earlier run's files that this
+    /// run did not write. Returns the names removed.
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming the manifest or a file that could not be removed.
+    pub fn finish(self) -> Result<Vec<String>, OutputError> {
+        let path = self.dir.join(MANIFEST);
+        write_atomic(&path, manifest_text(&self.new, "the last complete run").as_bytes())
+            .map_err(|source| OutputError::Io { path, source })?;
+        let mut removed = Vec::new();
+        for name in self.old.iter().filter(|n| !self.new.contains(*n)) {
+            let p = self.dir.join(name);
+            let Ok(meta) = std::fs::symlink_metadata(&p) else {
+                continue; // already gone
+            };
+            if !(meta.is_file() || meta.file_type().is_symlink()) {
+                continue; // a directory of that name is not ours
+            }
+            std::fs::remove_file(&p).map_err(|source| OutputError::Io {
+                path: p.clone(),
+                source,
+            })?;
+            removed.push(name.clone());
+        }
+        Ok(removed)
+    }
+}

@@ -1,0 +1,640 @@
+//! Comparing runs (`dss-nn compare DIR DIR...`): the `summary.csv` of each output folder
+//! side by side with the ratios to the first, and overlays of their DSS errors and running
+//! ISE, so that two rigs or two tunings can be compared without a spreadsheet.
+//!
+//! A run folder is read by its files' headers, not by position: `summary.csv`
+//! (`controller,status,<metrics>`: every numeric column is compared, an empty field is an
+//! undefined metric) and `timeseries-<controller>.csv` (the columns `t`, `y<i>` and
+//! `ise_y<i>`; the others are not read). The label of a run is the scenario name in its
+//! `run.json`, else the folder's name; equal labels get `#2`, `#3`, ... appended.
+//!
+//! Outputs:
+//! - the table (text, Markdown, `compare.csv`): one row per controller and metric, one
+//!   column per run, then one ratio column per later run, `value / value of the first run`
+//!   (empty when either is undefined or the first is 0);
+//! - `compare-dss-error-y<i>`: one panel per controller, `y_i(t)` of every run (mm);
+//! - `compare-ise`: one panel per controller, the total running ISE `Σ_i ∫ y_i² dt` of every
+//!   run (mm² s).
+
+use std::path::{Path, PathBuf};
+
+use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
+use super::figures::NamedFigure;
+use crate::io::OutputError;
+use crate::io::table::CsvTable;
+
+/// Why run folders could not be compared.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    /// A file could not be read.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file does not have the expected content.
+    #[error("{}, line {line}: {problem}", path.display())]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// What is wrong.
+        problem: String,
+    },
+    /// The output could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// One controller's recorded DSS error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Controller id.
+    pub controller: String,
+    /// Sample times (s).
+    pub t: Vec<f64>,
+    /// `y_i(t)` per channel (m).
+    pub y: Vec<Vec<f64>>,
+    /// Running ISE per channel (m² s).
+    pub ise: Vec<Vec<f64>>,
+}
+
+/// One `summary.csv` row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SummaryLine {
+    /// Controller id.
+    pub controller: String,
+    /// `ok` or why it stopped.
+    pub status: String,
+    /// The metric columns' values (`None`: empty field).
+    pub values: Vec<Option<f64>>,
+}
+
+/// A run folder as read.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunDir {
+    /// Label in tables and legends.
+    pub label: String,
+    /// The folder.
+    pub dir: PathBuf,
+    /// Metric column names of its `summary.csv`.
+    pub metrics: Vec<String>,
+    /// Its `summary.csv` rows.
+    pub summary: Vec<SummaryLine>,
+    /// Its time series, in the order of `summary`.
+    pub series: Vec<Series>,
+}
+
+fn read(path: &Path) -> Result<String, CompareError> {
+    std::fs::read_to_string(path).map_err(|source| CompareError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+fn records(path: &Path, text: &str) -> Result<(Vec<String>, Vec<csv::StringRecord>), CompareError> {
+    let err = |line: u64, problem: String| CompareError::Csv {
+        path: path.to_path_buf(),
+        line,
+        problem,
+    };
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_reader(text.as_bytes());
+    let header: Vec<String> = rd
+        .headers()
+        .map_err(|e| err(1, e.to_string()))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let mut rows = Vec::new();
+    for (i, r) in rd.records().enumerate() {
+        let r = r.map_err(|e| err(i as u64 + 2, e.to_string()))?;
+        if r.len() != header.len() {
+            return Err(err(
+                i as u64 + 2,
+                format!("{} fields, header has {}", r.len(), header.len()),
+            ));
+        }
+        rows.push(r);
+    }
+    Ok((header, rows))
+}
+
+fn number(path: &Path, line: u64, column: &str, s: &str) -> Result<f64, CompareError> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| CompareError::Csv {
+            path: path.to_path_buf(),
+            line,
+            problem: format!("column `{column}`: not a finite number: {s:?}"),
+        })
+}
+
+/// The label of a run folder: the scenario of its `run.json`, else the folder name.
+fn label_of(dir: &Path) -> String {
+    let from_json = std::fs::read_to_string(dir.join("run.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v.get("scenario")?.as_str().map(str::to_string));
+    from_json.unwrap_or_else(|| {
+        dir.file_name()
+            .map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned())
+    })
+}
+
+/// Reads the `summary.csv` and the time series of the run folder `dir`.
+///
+/// # Errors
+/// [`CompareError`] naming the file: missing, not a `summary.csv`, a time series without
+/// `t` or `y1`, a non-numeric value.
+pub fn read_run(dir: &Path) -> Result<RunDir, CompareError> {
+    let path = dir.join("summary.csv");
+    let text = read(&path)?;
+    let (header, rows) = records(&path, &text)?;
+    if header.len() < 2 || header[0] != "controller" || header[1] != "status" {
+        return Err(CompareError::Csv {
+            path,
+            line: 1,
+            problem: "not a summary.csv of dss-nn run (controller,status,...)".into(),
+        });
+    }
+    let metrics = header[2..].to_vec();
+    let mut summary = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        let line = i as u64 + 2;
+        let mut values = Vec::with_capacity(metrics.len());
+        for (j, m) in metrics.iter().enumerate() {
+            let s = &r[j + 2];
+            values.push(if s.is_empty() {
+                None
+            } else {
+                Some(number(&path, line, m, s)?)
+            });
+        }
+        summary.push(SummaryLine {
+            controller: r[0].to_string(),
+            status: r[1].to_string(),
+            values,
+        });
+    }
+    let mut series = Vec::new();
+    for s in &summary {
+        let path = dir.join(format!("timeseries-{}.csv", s.controller));
+        let text = read(&path)?;
+        let (header, rows) = records(&path, &text)?;
+        let col = |name: &str| header.iter().position(|h| h == name);
+        let t_at = col("t").ok_or_else(|| CompareError::Csv {
+            path: path.clone(),
+            line: 1,
+            problem: "no `t` column".into(),
+        })?;
+        let ys: Vec<usize> = (1..).map_while(|i| col(&format!("y{i}"))).collect();
+        let ises: Vec<usize> = (1..).map_while(|i| col(&format!("ise_y{i}"))).collect();
+        if ys.is_empty() {
+            return Err(CompareError::Csv {
+                path,
+                line: 1,
+                problem: "no `y1` column".into(),
+            });
+        }
+        let mut t = Vec::with_capacity(rows.len());
+        let mut y = vec![Vec::with_capacity(rows.len()); ys.len()];
+        let mut ise = vec![Vec::with_capacity(rows.len()); ises.len()];
+        for (i, r) in rows.iter().enumerate() {
+            let line = i as u64 + 2;
+            t.push(number(&path, line, "t", &r[t_at])?);
+            for (c, &j) in ys.iter().enumerate() {
+                y[c].push(number(&path, line, &header[j], &r[j])?);
+            }
+            for (c, &j) in ises.iter().enumerate() {
+                ise[c].push(number(&path, line, &header[j], &r[j])?);
+            }
+        }
+        series.push(Series {
+            controller: s.controller.clone(),
+            t,
+            y,
+            ise,
+        });
+    }
+    Ok(RunDir {
+        label: label_of(dir),
+        dir: dir.to_path_buf(),
+        metrics,
+        summary,
+        series,
+    })
+}
+
+/// Reads every folder and makes the labels unique.
+///
+/// # Errors
+/// As [`read_run`].
+pub fn read_runs(dirs: &[PathBuf]) -> Result<Vec<RunDir>, CompareError> {
+    let mut runs: Vec<RunDir> = dirs.iter().map(|d| read_run(d)).collect::<Result<_, _>>()?;
+    for i in 1..runs.len() {
+        let base = runs[i].label.clone();
+        let mut n = 1;
+        while runs[..i].iter().any(|r| r.label == runs[i].label) {
+            n += 1;
+            runs[i].label = format!("{base}#{n}");
+        }
+    }
+    Ok(runs)
+}
+
+/// One row of the comparison: a controller's metric in every run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompareRow {
+    /// Controller id.
+    pub controller: String,
+    /// Metric column (`status` for the status row).
+    pub metric: String,
+    /// The value in each run (`None`: undefined, or the run lacks the controller).
+    pub values: Vec<Option<f64>>,
+    /// The status text in each run (the `status` row only).
+    pub texts: Vec<String>,
+}
+
+impl CompareRow {
+    /// `value / first value` of each later run.
+    pub fn ratios(&self) -> Vec<Option<f64>> {
+        let first = self.values.first().copied().flatten();
+        self.values
+            .iter()
+            .skip(1)
+            .map(|v| match (first, *v) {
+                (Some(a), Some(b)) if a != 0.0 => Some(b / a),
+                _ => None,
+            })
+            .collect()
+    }
+}
+
+/// The rows of the comparison: for every controller (in the order they first appear), its
+/// status, then every metric column (in the order they first appear).
+pub fn compare_rows(runs: &[RunDir]) -> Vec<CompareRow> {
+    let mut controllers: Vec<&str> = Vec::new();
+    let mut metrics: Vec<&str> = Vec::new();
+    for r in runs {
+        for s in &r.summary {
+            if !controllers.contains(&s.controller.as_str()) {
+                controllers.push(&s.controller);
+            }
+        }
+        for m in &r.metrics {
+            if !metrics.contains(&m.as_str()) {
+                metrics.push(m);
+            }
+        }
+    }
+    let line = |r: &RunDir, c: &str| r.summary.iter().find(|s| s.controller == c).cloned();
+    let mut out = Vec::new();
+    for c in controllers {
+        out.push(CompareRow {
+            controller: c.to_string(),
+            metric: "status".into(),
+            values: vec![None; runs.len()],
+            texts: runs
+                .iter()
+                .map(|r| line(r, c).map_or("-".into(), |l| l.status))
+                .collect(),
+        });
+        for m in &metrics {
+            let values = runs
+                .iter()
+                .map(|r| {
+                    let l = line(r, c)?;
+                    let j = r.metrics.iter().position(|x| x == m)?;
+                    l.values[j]
+                })
+                .collect();
+            out.push(CompareRow {
+                controller: c.to_string(),
+                metric: m.to_string(),
+                values,
+                texts: Vec::new(),
+            });
+        }
+    }
+    out
+}
+
+fn clean_label(s: &str) -> String {
+    s.replace([',', '"', '\n', '\r', '|'], "_")
+}
+
+/// The text of `compare.csv`: `controller,metric,<label 1>,...,<label n>,<label 2>/<label
+/// 1>,...`; the status row holds the status texts and no ratios.
+///
+/// # Errors
+/// A non-finite value (never written as `NaN`).
+pub fn compare_csv(runs: &[RunDir], rows: &[CompareRow]) -> Result<String, OutputError> {
+    let labels: Vec<String> = runs.iter().map(|r| clean_label(&r.label)).collect();
+    let header = ["controller".to_string(), "metric".to_string()]
+        .into_iter()
+        .chain(labels.iter().cloned())
+        .chain(labels.iter().skip(1).map(|l| format!("{l}/{}", labels[0])));
+    let mut t = CsvTable::new("compare.csv", header);
+    for r in rows {
+        t.text(&r.controller);
+        t.text(&r.metric);
+        if r.metric == "status" {
+            for s in &r.texts {
+                t.quoted(s);
+            }
+            for _ in 1..runs.len() {
+                t.empty();
+            }
+        } else {
+            for v in &r.values {
+                t.optional(*v)?;
+            }
+            for v in r.ratios() {
+                t.optional(v)?;
+            }
+        }
+        t.end_row()?;
+    }
+    Ok(t.into_text())
+}
+
+fn cell(v: Option<f64>) -> String {
+    v.map_or("-".into(), |v| format!("{v:.4e}"))
+}
+
+fn ratio_cell(v: Option<f64>) -> String {
+    v.map_or("-".into(), |v| format!("{v:.3}"))
+}
+
+/// The comparison as cells: header, then one line per row.
+fn cells(runs: &[RunDir], rows: &[CompareRow]) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut h = vec!["controller".to_string(), "metric".to_string()];
+    h.extend(runs.iter().map(|r| r.label.clone()));
+    h.extend(
+        runs.iter()
+            .skip(1)
+            .map(|r| format!("{} / {}", r.label, runs[0].label)),
+    );
+    let body = rows
+        .iter()
+        .map(|r| {
+            let mut c = vec![r.controller.clone(), r.metric.clone()];
+            if r.metric == "status" {
+                c.extend(r.texts.iter().cloned());
+                c.extend((1..runs.len()).map(|_| String::new()));
+            } else {
+                c.extend(r.values.iter().map(|v| cell(*v)));
+                c.extend(r.ratios().into_iter().map(ratio_cell));
+            }
+            c
+        })
+        .collect();
+    (h, body)
+}
+
+/// The comparison as a fixed-width text table.
+pub fn compare_text(runs: &[RunDir], rows: &[CompareRow]) -> String {
+    let (h, body) = cells(runs, rows);
+    let mut width: Vec<usize> = h.iter().map(|s| s.chars().count()).collect();
+    for r in &body {
+        for (w, c) in width.iter_mut().zip(r) {
+            *w = (*w).max(c.chars().count());
+        }
+    }
+    let mut out = String::new();
+    for line in std::iter::once(&h).chain(&body) {
+        let mut l = String::new();
+        for (k, c) in line.iter().enumerate() {
+            let pad = width[k].saturating_sub(c.chars().count());
+            if k < 2 {
+                l.push_str(&format!("{c}{}  ", " ".repeat(pad)));
+            } else {
+                l.push_str(&format!("{}{c}  ", " ".repeat(pad)));
+            }
+        }
+        out.push_str(l.trim_end());
+        out.push('\n');
+    }
+    out
+}
+
+/// `compare.md`: the runs, the table and the figures (embedded by relative links).
+pub fn compare_markdown(runs: &[RunDir], rows: &[CompareRow], figures: &[NamedFigure]) -> String {
+    let (h, body) = cells(runs, rows);
+    let esc = |s: &str| s.replace('|', "\\|");
+    let mut out = String::from("# Comparison of DSS runs\n\n");
+    for (i, r) in runs.iter().enumerate() {
+        out.push_str(&format!(
+            "{}. `{}`: {}\n",
+            i + 1,
+            r.label,
+            r.dir.display()
+        ));
+    }
+    out.push_str(&format!(
+        "\nRatios are to the first run, `{}`.\n\n",
+        runs.first().map_or("", |r| r.label.as_str())
+    ));
+    out.push_str(&format!(
+        "| {} |\n|{}\n",
+        h.iter().map(|s| esc(s)).collect::<Vec<_>>().join(" | "),
+        h.iter()
+            .enumerate()
+            .map(|(k, _)| if k < 2 { "---|" } else { "---:|" })
+            .collect::<String>()
+    ));
+    for r in &body {
+        out.push_str(&format!(
+            "| {} |\n",
+            r.iter().map(|s| esc(s)).collect::<Vec<_>>().join(" | ")
+        ));
+    }
+    for f in figures {
+        out.push_str(&format!(
+            "\n## {}\n\n{}\n\n![{}]({}.png)\n\n[SVG]({}.svg)\n",
+            f.figure.title,
+            f.caption,
+            f.figure.title.replace(['[', ']'], ""),
+            f.stem,
+            f.stem
+        ));
+    }
+    out
+}
+
+/// The colour of run `i` (a 10-colour palette; dashed from the 11th run on).
+fn run_style(i: usize) -> ((u8, u8, u8), bool) {
+    const PALETTE: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    (PALETTE[i % 10], i >= 10)
+}
+
+fn legend(runs: &[RunDir]) -> Vec<LegendEntry> {
+    runs.iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let (color, dashed) = run_style(i);
+            LegendEntry {
+                label: r.label.clone(),
+                color,
+                dashed,
+            }
+        })
+        .collect()
+}
+
+/// One panel per controller with one curve per run, `value(series)` in the given unit.
+fn overlay(
+    runs: &[RunDir],
+    title: String,
+    y_label: &str,
+    symmetric: bool,
+    value: impl Fn(&Series) -> Option<Vec<f64>>,
+) -> Figure {
+    let mut controllers: Vec<&str> = Vec::new();
+    for r in runs {
+        for s in &r.series {
+            if !controllers.contains(&s.controller.as_str()) {
+                controllers.push(&s.controller);
+            }
+        }
+    }
+    let end = runs
+        .iter()
+        .flat_map(|r| r.series.iter().filter_map(|s| s.t.last().copied()))
+        .fold(0.0, f64::max);
+    let x = Axis::linear(0.0, if end > 0.0 { end } else { 1.0 });
+    let mut panels: Vec<Panel> = controllers
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let curves: Vec<Curve> = runs
+                .iter()
+                .enumerate()
+                .filter_map(|(i, r)| {
+                    let s = r.series.iter().find(|s| s.controller == *c)?;
+                    let v = value(s)?;
+                    let (color, dashed) = run_style(i);
+                    Some(Curve {
+                        label: None,
+                        points: s.t.iter().copied().zip(v).collect(),
+                        color,
+                        dashed,
+                    })
+                })
+                .collect();
+            let ys = curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1));
+            let y = if symmetric {
+                Axis::symmetric(ys.fold(0.0_f64, |m, v| m.max(v.abs())))
+            } else {
+                Axis::covering(ys, true)
+            };
+            Panel {
+                title: format!("({}) {c}", (b'a' + (k % 26) as u8) as char),
+                x_label: "time t (s)".into(),
+                y_label: y_label.into(),
+                x,
+                y,
+                curves,
+                legend: LegendPosition::UpperLeft,
+            }
+        })
+        .collect();
+    if panels.is_empty() {
+        panels.push(Panel {
+            title: "(no time series)".into(),
+            x_label: "time t (s)".into(),
+            y_label: y_label.into(),
+            x,
+            y: Axis::linear(0.0, 1.0),
+            curves: Vec::new(),
+            legend: LegendPosition::UpperLeft,
+        });
+    }
+    let rows = panels.len();
+    Figure {
+        title,
+        rows,
+        cols: 1,
+        panels,
+        size: (1200, 150 + 260 * rows as u32),
+        legend: legend(runs),
+    }
+}
+
+/// The overlay figures: `compare-dss-error-y<i>` per channel and `compare-ise`.
+pub fn compare_figures(runs: &[RunDir]) -> Vec<NamedFigure> {
+    let ny = runs
+        .iter()
+        .flat_map(|r| r.series.iter().map(|s| s.y.len()))
+        .max()
+        .unwrap_or(0);
+    let names = runs
+        .iter()
+        .map(|r| r.label.as_str())
+        .collect::<Vec<_>>()
+        .join(" vs ");
+    let mut out = Vec::new();
+    for i in 0..ny {
+        out.push(NamedFigure {
+            stem: format!("compare-dss-error-y{}", i + 1),
+            caption: format!(
+                "DSS error y{} of each controller, one curve per run ({names}).",
+                i + 1
+            ),
+            figure: overlay(
+                runs,
+                format!("DSS error y{} per controller: {names}", i + 1),
+                &format!("y{} (mm)", i + 1),
+                true,
+                |s| {
+                    s.y.get(i)
+                        .map(|v| v.iter().map(|x| x * 1e3).collect())
+                },
+            ),
+        });
+    }
+    out.push(NamedFigure {
+        stem: "compare-ise".into(),
+        caption: format!(
+            "Total running ISE (sum over the channels) of each controller, one curve per run \
+             ({names})."
+        ),
+        figure: overlay(
+            runs,
+            format!("Running ISE per controller: {names}"),
+            "Σ ISE (mm² s)",
+            false,
+            |s| {
+                if s.ise.is_empty() {
+                    return None;
+                }
+                let mut tot = vec![0.0; s.t.len()];
+                for c in &s.ise {
+                    for (t, v) in tot.iter_mut().zip(c) {
+                        *t += v * 1e6;
+                    }
+                }
+                Some(tot)
+            },
+        ),
+    });
+    out
+}
