@@ -1,15 +1,37 @@
-//! Checks across sections that no section can make alone: the excitation has one channel
-//! per excitation input of the plant (`d1, d2` of the QM rig; the columns of `G1` of a
-//! transfer-function plant).
+//! Checks across sections that no section can make alone: the truth model fits the plant
+//! (`dss-linear` for a transfer-function plant, `paper-linear` or `rigid-body` for the QM
+//! rig), and the excitation has one channel per excitation input of the plant (`d1, d2` of
+//! the QM rig; the columns of `G1` of a transfer-function plant).
 
 use super::{PlantKind, Scenario};
 use crate::config::ConfigError;
+use crate::truth::TruthConfig;
 
 /// The number of excitation channels `d` of the scenario's plant.
 pub fn plant_excitations(sc: &Scenario) -> usize {
     match (sc.plant, &sc.tf) {
         (PlantKind::Tf, Some(tf)) => tf.g1.first().map_or(0, Vec::len),
         _ => crate::truth::N_CHANNELS,
+    }
+}
+
+/// Refuses a truth model that does not fit the plant.
+pub(super) fn truth_fits(sc: &Scenario) -> Result<(), ConfigError> {
+    match (sc.plant, &sc.truth) {
+        (PlantKind::Tf, TruthConfig::DssLinear) => Ok(()),
+        (PlantKind::Tf, t) => Err(ConfigError::new(
+            "truth.model",
+            format!(
+                "a `plant = \"tf\"` scenario needs `truth.model = \"dss-linear\"` (the plant's \
+                 own G2), got \"{}\"",
+                t.model()
+            ),
+        )),
+        (PlantKind::Qm, TruthConfig::DssLinear) => Err(ConfigError::new(
+            "truth.model",
+            "`dss-linear` needs `plant = \"tf\"`; the QM rig uses \"paper-linear\" or \"rigid-body\"",
+        )),
+        (PlantKind::Qm, _) => Ok(()),
     }
 }
 

@@ -135,7 +135,8 @@ impl Estimate {
     /// A [`ConfigError`] on that key with the estimate, the item and the limit.
     pub fn check(&self, limits: &Limits) -> Result<(), ConfigError> {
         let bytes = self.bytes();
-        if !(bytes <= limits.memory_mb * 1e6) {
+        // NaN (from an absurd size) counts as too much
+        if bytes.is_nan() || bytes > limits.memory_mb * 1e6 {
             let worst = self.largest(|i| i.bytes);
             return Err(ConfigError::new(
                 worst.map_or("limits.memory_mb", |w| w.key.as_str()),
@@ -149,7 +150,7 @@ impl Estimate {
             ));
         }
         let flop = self.flop();
-        if !(flop <= limits.work) {
+        if flop.is_nan() || flop > limits.work {
             let worst = self.largest(|i| i.flop);
             return Err(ConfigError::new(
                 worst.map_or("limits.work", |w| w.key.as_str()),

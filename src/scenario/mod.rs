@@ -328,6 +328,7 @@ impl Scenario {
         if let Some(sweep) = &self.sweep {
             sweep.validate(self).map_err(|e| e.within("sweep"))?;
         }
+        checks::truth_fits(self)?;
         checks::channels(self)?;
         self.limits.validate().map_err(|e| e.within("limits"))?;
         limits::check_run(self)?;

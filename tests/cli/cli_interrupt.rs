@@ -1,5 +1,7 @@
 //! Ctrl-C (SIGINT) and SIGTERM during `run` or `sweep` stop them cleanly: exit code 130, a
-//! message, and no output (the files are only written after all runs, each atomically).
+//! message, and no output (the files are only written after all runs, each atomically); an
+//! interrupted sweep leaves only the complete results of its finished samples in
+//! `sweep-partial/`, for `--resume`.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -38,10 +40,29 @@ fn interrupted(command: &str, config: &str, signal: &str) {
         t0.elapsed() < Duration::from_secs(5),
         "did not stop promptly"
     );
-    assert!(
-        !dir.exists(),
-        "an interrupted {command} must not leave output"
-    );
+    if command == "sweep" {
+        assert!(err.contains("--resume"), "{err}");
+        if dir.exists() {
+            let top: Vec<String> = std::fs::read_dir(&dir)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            assert_eq!(top, ["sweep-partial"], "an interrupted sweep wrote {top:?}");
+            for e in std::fs::read_dir(dir.join("sweep-partial")).unwrap() {
+                let name = e.unwrap().file_name().to_string_lossy().into_owned();
+                assert!(
+                    name == "partial.json"
+                        || (name.starts_with("sample-") && name.ends_with(".csv")),
+                    "unexpected file {name} in sweep-partial"
+                );
+            }
+        }
+    } else {
+        assert!(
+            !dir.exists(),
+            "an interrupted {command} must not leave output"
+        );
+    }
 }
 
 #[test]
@@ -55,6 +76,6 @@ fn sigterm_stops_run_without_output() {
 }
 
 #[test]
-fn sigint_stops_sweep_without_output() {
+fn sigint_stops_sweep_keeping_only_finished_samples() {
     interrupted("sweep", "configs/paper-sweep.toml", "INT");
 }

@@ -256,7 +256,16 @@ fn plots_no_plots_writes_none() {
         "--no-plots",
         "--quiet",
     ]);
-    assert_eq!(names(&d), ["bode.csv", "design.json"]);
+    assert_eq!(
+        names(&d),
+        [
+            "bode.csv",
+            "design.json",
+            "manifest.txt",
+            "run.json",
+            "scenario.resolved.toml"
+        ]
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -286,7 +295,15 @@ fn plots_design_writes_bode_figure() {
     assert!(red > 100, "only {red} red strokes");
     assert_eq!(
         names(&d),
-        ["bode-K.png", "bode-K.svg", "bode.csv", "design.json"]
+        [
+            "bode-K.png",
+            "bode-K.svg",
+            "bode.csv",
+            "design.json",
+            "manifest.txt",
+            "run.json",
+            "scenario.resolved.toml"
+        ]
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }

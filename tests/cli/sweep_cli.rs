@@ -49,10 +49,17 @@ fn fails(args: &[&str]) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// The files of a sweep folder, without those that record how it was made (`run.json`
+/// holds the command line, `manifest.txt` the file list, `scenario.resolved.toml` the
+/// scenario; a merge has no scenario file).
 fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap())
+        .filter(|e| {
+            !["run.json", "manifest.txt", "scenario.resolved.toml"]
+                .contains(&e.file_name().to_string_lossy().as_ref())
+        })
         .map(|e| {
             (
                 e.file_name().to_string_lossy().into_owned(),
@@ -166,6 +173,9 @@ fn merged_shards_equal_the_unsharded_run_byte_for_byte_for_any_thread_count() {
         ]
     );
     assert_eq!(files(&full2), reference, "thread count changed the output");
+    for f in ["run.json", "manifest.txt", "scenario.resolved.toml"] {
+        assert!(full1.join(f).is_file(), "{f} missing");
+    }
 
     let shards: Vec<PathBuf> = (1..=3).map(|i| d.join(format!("shard-{i}"))).collect();
     for (i, dir) in shards.iter().enumerate() {
