@@ -446,17 +446,24 @@ fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
     for &c in &sc.controllers {
         controller_items(sc, &d, c, 1.0, n, &mut e);
     }
-    let n2 = d.n_cl;
-    e.push(
-        if sc.plant == PlantKind::Tf {
-            "tf"
-        } else {
-            "design.delay_samples"
-        },
-        format!("design: closed loop (12) of {} states", num(n2)),
-        320.0 * n2 * n2,
-        200.0 * n2.powi(3),
-    );
+    // the design: fixed (and negligible) for the QM rig, unless a discrete design's delay
+    // or a transfer-function plant sets its size
+    let design_key = match (sc.plant, sc.design.method) {
+        (PlantKind::Tf, _) => Some("tf"),
+        (PlantKind::Qm, DesignMethod::Discrete) if sc.design.delay_samples > 0 => {
+            Some("design.delay_samples")
+        }
+        _ => None,
+    };
+    if let Some(key) = design_key {
+        let n2 = d.n_cl;
+        e.push(
+            key,
+            format!("design: closed loop (12) of {} states", num(n2)),
+            320.0 * n2 * n2,
+            200.0 * n2.powi(3),
+        );
+    }
     e
 }
 

@@ -6,7 +6,8 @@
 //! - amplitude beyond the actuator stroke: `max_k |d_j[k]| > truth.actuator.stroke_limit[j]`
 //!   (the actuators follow the wheels, which follow `d` below the wheel-hop frequency);
 //! - rate beyond the actuator's velocity limit: `max_k |d_j[k] - d_j[k-1]| / ts >
-//!   truth.actuator.velocity_limit[j]` (an ideal step needs `A / ts`: use `fade_in`);
+//!   truth.actuator.velocity_limit[j]`, `d_j[-1] = 0` (an ideal step needs `A / ts`: use
+//!   `fade_in`);
 //! - an excitation frequency at or above the Nyquist frequency `1 / (2 ts)` (chirp `f0`,
 //!   `f1`; sine frequency; `n_max speed` of an ISO 8608 road): it aliases;
 //! - a delay longer than the test: a channel delay `tau_j >= duration` (that wheel never
@@ -36,7 +37,8 @@ impl fmt::Display for Warning {
 }
 
 /// The excitation as the run samples it: per channel the largest `|d_j[k]|` (m) and the
-/// largest backward difference `|d_j[k] - d_j[k-1]| / ts` (m/s), over `k = 0..=N`.
+/// largest backward difference `|d_j[k] - d_j[k-1]| / ts` (m/s), over `k = 0..=N` with
+/// `d_j[-1] = 0` (the rig starts at rest: a signal that starts at a non-zero value jumps).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SignalStats {
     /// `max_k |d_j[k]|` per channel (m).
@@ -58,9 +60,7 @@ impl SignalStats {
             signal.eval(k as f64 * ts, &mut d);
             for j in 0..nd {
                 max_abs[j] = max_abs[j].max(d[j].abs());
-                if k > 0 {
-                    max_rate[j] = max_rate[j].max((d[j] - prev[j]).abs() / ts);
-                }
+                max_rate[j] = max_rate[j].max((d[j] - prev[j]).abs() / ts);
             }
             prev.copy_from_slice(&d);
         }

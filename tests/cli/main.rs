@@ -1,8 +1,13 @@
 //! The `dss-nn` binary from outside: exit codes, messages and written files of `run`,
-//! `design`, `sweep` and `merge`, their plots and reports, and clean stops on SIGINT / SIGTERM.
+//! `design`, `sweep`, `merge` and `compare`, their plots and reports, clean stops on SIGINT /
+//! SIGTERM, resource limits, input sanity, self-describing outputs and resumed sweeps.
 
 mod cli;
 mod cli_interrupt;
 mod export_cli;
+mod limits_cli;
 mod plots_cli;
+mod provenance_cli;
+mod resume_cli;
+mod sanity_cli;
 mod sweep_cli;

@@ -1,0 +1,237 @@
+//! Bounded resources from outside: a mistyped size is refused before anything is allocated
+//! or run, with the key that drives the estimate and the limit to raise; nothing is
+//! written, and the refusal is immediate (a run of such a scenario would take days or abort
+//! on a failed allocation).
+
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_dss-nn");
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("dss-nn-limits-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `dss-nn <command> <scenario> --out <dir> [extra]` on `text`: (success, stderr, output
+/// folder created, wall time).
+fn run(name: &str, command: &str, text: &str, extra: &[&str]) -> (bool, String, bool, Duration) {
+    let dir = tmp(name);
+    let file = dir.join("s.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let t0 = Instant::now();
+    let o = Command::new(BIN)
+        .arg(command)
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .args(extra)
+        .output()
+        .unwrap();
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        out.exists(),
+        t0.elapsed(),
+    )
+}
+
+/// Refused at once, naming `key` and the limit, nothing written, exit code 1 (an abort on a
+/// failed allocation would be 134, a panic 101).
+fn refused(name: &str, command: &str, text: &str, extra: &[&str], key: &str, limit: &str) {
+    let dir = tmp(name);
+    let file = dir.join("s.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let t0 = Instant::now();
+    let o = Command::new(BIN)
+        .arg(command)
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .args(extra)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+    assert!(err.contains(&format!("`{key}`")), "{name}: key `{key}` not named: {err}");
+    assert!(err.contains(limit), "{name}: limit {limit} not named: {err}");
+    assert!(err.contains("estimated"), "{name}: no estimate: {err}");
+    assert!(!out.exists(), "{name}: output folder created");
+    assert!(
+        t0.elapsed() < Duration::from_secs(5),
+        "{name}: took {:?} to refuse",
+        t0.elapsed()
+    );
+}
+
+#[test]
+fn absurd_sizes_are_refused_before_anything_is_allocated_or_run() {
+    let mem = "limits.memory_mb";
+    let work = "limits.work";
+    // 2e13 samples per run: the allocation of the trace used to abort the process
+    refused("ts", "run", "sample_time = 1e-12\n", &[], "sample_time", mem);
+    refused(
+        "duration",
+        "run",
+        "[signal]\nduration = 1e12\n",
+        &[],
+        "signal.duration",
+        mem,
+    );
+    // RK4 substeps: the run would take centuries
+    refused(
+        "substeps",
+        "run",
+        "[truth]\nsubsteps = 1000000000\n",
+        &[],
+        "truth.substeps",
+        work,
+    );
+    // the actuator's transport delay line
+    refused(
+        "delay",
+        "run",
+        "[truth.actuator]\ndelay_samples = 1000000000000000\n",
+        &[],
+        "truth.actuator.delay_samples",
+        mem,
+    );
+    // the composite law's weights (L is p x p, p = 2 (2 taps + 2 velocity taps) + 2 ...)
+    refused(
+        "taps",
+        "run",
+        "controllers = [\"lqr-nn-composite\"]\n[nn.composite]\ntaps = 1000000\n",
+        &[],
+        "nn.composite.taps",
+        mem,
+    );
+    refused(
+        "spacing",
+        "run",
+        "controllers = [\"lqr-nn-composite\"]\n[nn.composite]\ntap_spacing = 100000000000\n",
+        &[],
+        "nn.composite.tap_spacing",
+        mem,
+    );
+    // law (32)'s basis: N^3 work per step
+    refused(
+        "basis",
+        "run",
+        "controllers = [\"lqr-nn-param-error\"]\n[nn.basis]\ntaps = 100000\n",
+        &[],
+        "nn.basis.taps",
+        mem,
+    );
+    refused(
+        "basis-spacing",
+        "run",
+        "controllers = [\"lqr-nn-emod\"]\n[nn.basis]\ntap_spacing = 100000000000000\n",
+        &[],
+        "nn.basis.tap_spacing",
+        mem,
+    );
+    refused(
+        "components",
+        "run",
+        "[signal]\nkind = \"road-iso8608\"\ncomponents = 100000000000\n",
+        &[],
+        "signal.components",
+        mem,
+    );
+    // the design refuses the same scenario (it would build the same setup)
+    refused("design", "design", "sample_time = 1e-12\n", &[], "sample_time", mem);
+}
+
+const SWEEP: &str = "controllers = [\"lqr\"]\n[signal]\nduration = 1.0\nramp_time = 1.0\n\
+                     [sweep]\nsamples = 4\n[[sweep.params]]\npath = \"truth.body.mass_scale\"\n\
+                     uniform = { lo = 0.9, hi = 1.1 }\n";
+
+#[test]
+fn sweep_sizes_are_refused_with_the_key_and_raising_the_limit_accepts_them() {
+    // a sample count in the file, and one given with --samples (the rows alone need 20 TB)
+    refused(
+        "sweep-file",
+        "sweep",
+        &SWEEP.replace("samples = 4", "samples = 100000000000"),
+        &[],
+        "sweep.samples",
+        "limits.memory_mb",
+    );
+    refused(
+        "sweep-flag",
+        "sweep",
+        SWEEP,
+        &["--samples", "100000000000"],
+        "sweep.samples",
+        "limits.memory_mb",
+    );
+    // small limits: a 1 s run of one controller is about 1.2e7 flop (1001 samples x 8
+    // RK4 substeps x 600 flop + the controller steps)
+    let small = format!("{SWEEP}[limits]\nwork = 1e8\n");
+    let (ok, err, _, _) = run("sweep-small-ok", "sweep", &small, &["--threads", "1"]);
+    assert!(ok, "{err}");
+    refused(
+        "sweep-small",
+        "sweep",
+        &small,
+        &["--samples", "40"],
+        "sweep.samples",
+        "limits.work",
+    );
+    refused(
+        "run-small",
+        "run",
+        "controllers = [\"lqr\"]\n[signal]\nduration = 1.0\n[limits]\nwork = 1e6\n",
+        &[],
+        "truth.substeps",
+        "limits.work",
+    );
+    let (ok, err, _, _) = run(
+        "run-raised",
+        "run",
+        "controllers = [\"lqr\"]\n[signal]\nduration = 1.0\n[limits]\nwork = 1e8\nmemory_mb = 100\n",
+        &["--no-plots"],
+    );
+    assert!(ok, "{err}");
+    refused(
+        "run-small-memory",
+        "run",
+        "controllers = [\"lqr\"]\n[signal]\nduration = 100.0\n[limits]\nmemory_mb = 40\n",
+        &[],
+        "signal.duration",
+        "limits.memory_mb",
+    );
+    // the limits themselves are validated
+    let (ok, err, out, _) = run("bad-limit", "run", "[limits]\nwork = -1\n", &[]);
+    assert!(!ok && !out);
+    assert!(err.contains("`limits.work`") && err.contains("> 0"), "{err}");
+}
+
+#[test]
+fn a_road_file_that_sets_a_huge_duration_is_refused_before_the_run() {
+    let dir = tmp("road");
+    std::fs::write(dir.join("road.csv"), "t,d\n0,0\n1e9,0.001\n").unwrap();
+    let file = dir.join("s.toml");
+    std::fs::write(
+        &file,
+        "controllers = [\"lqr\"]\n[signal]\nkind = \"road-csv\"\npath = \"road.csv\"\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = Command::new(BIN)
+        .args(["run", file.to_str().unwrap(), "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("`sample_time`") && err.contains("limits.memory_mb"), "{err}");
+    assert!(!out.exists());
+}
