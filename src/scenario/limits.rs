@@ -242,10 +242,11 @@ fn samples(duration: f64, ts: f64) -> f64 {
     (duration / ts).round() + 1.0
 }
 
-/// The key blamed for the sample count: the one further from the paper's value.
-fn sample_key(sc: &Scenario, duration_is_a_key: bool) -> &'static str {
+/// The key blamed for the sample count of a test of `duration` s: the one further from the
+/// paper's value (1 ms, 20 s).
+fn sample_key(sc: &Scenario, duration: f64, duration_is_a_key: bool) -> &'static str {
     let finer = 1e-3 / sc.sample_time;
-    let longer = sc.signal.duration().map_or(0.0, |d| d / 20.0);
+    let longer = duration / 20.0;
     if duration_is_a_key && longer > finer {
         "signal.duration"
     } else {
@@ -378,7 +379,7 @@ fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
         let held = if keep { runs } else { 1.0 };
         let step = 2.0 * d.n_aug * (d.n_aug + d.nd + d.ny) + 2.0 * d.nu * d.n_aug + 200.0;
         e.push(
-            sample_key(sc, duration_key),
+            sample_key(sc, t, duration_key),
             format!(
                 "{} runs x {} samples ({} s / {} s) x {} bytes",
                 num(held),

@@ -8,6 +8,7 @@ mod common;
 
 mod metrics_closed_forms;
 mod realtime_controller;
+mod signal_shapes;
 mod sim_nn;
 mod sim_nominal;
 mod truth_effects;

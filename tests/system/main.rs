@@ -3,7 +3,10 @@
 //! CSV round trips, in-memory rendering of figures, and the layering of the crate itself.
 
 mod layering;
+mod limits_estimate;
 mod output_atomic;
+mod output_manifest;
 mod plots_render;
 mod scenario_proptest;
 mod sweep_lib;
+mod sweep_resume;

@@ -1,0 +1,99 @@
+//! The manifest protocol of an output folder (`io::manifest`): the union of the old and the
+//! new files is recorded before anything is written, the stale files are removed only at
+//! the end, and nothing but a plain name a manifest lists is ever removed.
+
+use std::path::{Path, PathBuf};
+
+use dss_nn::io::manifest::{MANIFEST, OutputFiles, is_plain_name, read_manifest};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("dss-nn-manifest-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn write(dir: &Path, names: &[&str]) {
+    for n in names {
+        std::fs::write(dir.join(n), n.as_bytes()).unwrap();
+    }
+}
+
+fn strings(v: &[&str]) -> Vec<String> {
+    v.iter().map(|s| s.to_string()).collect()
+}
+
+#[test]
+fn stale_files_go_only_after_the_new_ones_and_an_interruption_keeps_them_listed() {
+    let d = tmp("protocol");
+    // first run: a, b, c
+    let run = OutputFiles::begin(&d, strings(&["a.csv", "b.csv", "c.png"])).unwrap();
+    write(&d, &["a.csv", "b.csv", "c.png"]);
+    assert_eq!(run.finish().unwrap(), Vec::<String>::new());
+    assert_eq!(read_manifest(&d), strings(&["a.csv", "b.csv", "c.png"]));
+    // second run, interrupted after one file: nothing removed, both runs' files listed
+    let run = OutputFiles::begin(&d, strings(&["a.csv", "d.csv"])).unwrap();
+    assert_eq!(
+        read_manifest(&d),
+        strings(&["a.csv", "b.csv", "c.png", "d.csv"])
+    );
+    write(&d, &["d.csv"]);
+    drop(run);
+    for n in ["a.csv", "b.csv", "c.png", "d.csv"] {
+        assert!(d.join(n).is_file(), "{n} removed by an interrupted run");
+    }
+    // third run completes: the files of both earlier runs it does not write are removed
+    let run = OutputFiles::begin(&d, strings(&["a.csv"])).unwrap();
+    write(&d, &["a.csv"]);
+    let mut removed = run.finish().unwrap();
+    removed.sort();
+    assert_eq!(removed, strings(&["b.csv", "c.png", "d.csv"]));
+    assert_eq!(read_manifest(&d), strings(&["a.csv"]));
+    let left: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let mut left = left;
+    left.sort();
+    assert_eq!(left, strings(&["a.csv", MANIFEST]));
+}
+
+#[test]
+fn nothing_but_a_listed_plain_file_is_ever_removed() {
+    let d = tmp("safety");
+    let outside = tmp("safety-outside");
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::create_dir_all(&outside).unwrap();
+    std::fs::write(outside.join("precious.txt"), "keep").unwrap();
+    std::fs::create_dir(d.join("sub")).unwrap();
+    std::fs::write(d.join("sub/x.csv"), "keep").unwrap();
+    std::fs::create_dir(d.join("adir")).unwrap();
+    write(&d, &["mine.txt", ".hidden"]);
+    // a hand-edited manifest naming paths outside the folder, a directory, hidden files
+    let rel = format!("../{}/precious.txt", outside.file_name().unwrap().to_string_lossy());
+    std::fs::write(
+        d.join(MANIFEST),
+        format!("# edited\n{rel}\n/etc/passwd\nsub/x.csv\nadir\n.hidden\n..\n\nold.csv\n"),
+    )
+    .unwrap();
+    assert_eq!(read_manifest(&d), strings(&["adir", "old.csv"]));
+    let run = OutputFiles::begin(&d, strings(&["new.csv"])).unwrap();
+    write(&d, &["new.csv"]);
+    assert_eq!(run.finish().unwrap(), Vec::<String>::new()); // old.csv was already gone
+    assert!(outside.join("precious.txt").is_file());
+    assert!(d.join("sub/x.csv").is_file() && d.join("adir").is_dir());
+    assert!(d.join("mine.txt").is_file() && d.join(".hidden").is_file());
+    // a new name that is not plain is refused before anything is written
+    let e = OutputFiles::begin(&d, strings(&["../x.csv"])).unwrap_err();
+    assert!(e.to_string().contains("not a plain file name"), "{e}");
+    for (name, ok) in [
+        ("summary.csv", true),
+        ("a/b", false),
+        ("a\\b", false),
+        ("..", false),
+        (".x", false),
+        ("", false),
+        (MANIFEST, false),
+    ] {
+        assert_eq!(is_plain_name(name), ok, "{name:?}");
+    }
+}
