@@ -55,9 +55,8 @@ pub fn run_json(command: &str, scenario: Option<(&Path, &Scenario)>) -> Result<S
         v["excitation"] = serde_json::json!(sc.signal.summary());
         v["plant"] = serde_json::json!(describe::plant_summary(sc));
         v["rig"] = serde_json::json!(describe::truth_summary(sc));
-        v["controllers"] = serde_json::json!(
-            sc.controllers.iter().map(|c| c.id()).collect::<Vec<_>>()
-        );
+        v["controllers"] =
+            serde_json::json!(sc.controllers.iter().map(|c| c.id()).collect::<Vec<_>>());
     }
     Ok(serde_json::to_string_pretty(&v)? + "\n")
 }

@@ -200,14 +200,10 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
             outputs::run_json("run", Some((path, &sc)))?,
         ),
     ];
-    let names = texts
-        .iter()
-        .chain(&last)
-        .map(|(n, _)| n.clone())
-        .chain(
-            figs.iter()
-                .flat_map(|f| [format!("{}.png", f.stem), format!("{}.svg", f.stem)]),
-        );
+    let names = texts.iter().chain(&last).map(|(n, _)| n.clone()).chain(
+        figs.iter()
+            .flat_map(|f| [format!("{}.png", f.stem), format!("{}.svg", f.stem)]),
+    );
     let manifest = OutputFiles::begin(&dir, names)?;
     let mut written = Vec::new();
     for (name, text) in &texts {

@@ -113,11 +113,9 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     let layout = empty_table(&setup, &cfg);
     let manifest = Manifest::new(&sc, &cfg, shard, &layout);
     // refuse a sweep beyond the limits before the partial folder is touched
-    pool.install(|| {
-        dss_nn::scenario::limits::check_sweep(&sc, &cfg, rayon::current_num_threads())
-    })
-    .map_err(dss_nn::sweep::SweepError::Config)
-    .with_context(|| format!("{}", args.scenario.display()))?;
+    pool.install(|| dss_nn::scenario::limits::check_sweep(&sc, &cfg, rayon::current_num_threads()))
+        .map_err(dss_nn::sweep::SweepError::Config)
+        .with_context(|| format!("{}", args.scenario.display()))?;
     let (partial, done) = Partial::open(&dir, &manifest, &layout, shard, args.resume)?;
     let done_samples: std::collections::BTreeSet<usize> = done.iter().map(|r| r.sample).collect();
     let todo: Vec<usize> = shard

@@ -86,9 +86,10 @@ impl<'de, T: Tagged> Visitor<'de> for TaggedVisitor<T> {
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<T, A::Error> {
         let Some(first) = map.next_key::<String>()? else {
             let kind = no_tag::<T, A::Error>()?;
-            let empty = de::value::MapDeserializer::<_, A::Error>::new(
-                std::iter::empty::<(String, String)>(),
-            );
+            let empty = de::value::MapDeserializer::<_, A::Error>::new(std::iter::empty::<(
+                String,
+                String,
+            )>());
             return T::deserialize_kind(kind, empty);
         };
         if first == T::TAG {

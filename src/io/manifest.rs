@@ -74,10 +74,7 @@ impl OutputFiles {
     /// # Errors
     /// [`OutputError::Io`] naming the folder or the manifest; a name of `new` that is not a
     /// plain file name is an [`io::ErrorKind::InvalidInput`].
-    pub fn begin(
-        dir: &Path,
-        new: impl IntoIterator<Item = String>,
-    ) -> Result<Self, OutputError> {
+    pub fn begin(dir: &Path, new: impl IntoIterator<Item = String>) -> Result<Self, OutputError> {
         let io_err = |path: PathBuf| move |source| OutputError::Io { path, source };
         std::fs::create_dir_all(dir).map_err(io_err(dir.to_path_buf()))?;
         let new: BTreeSet<String> = new.into_iter().collect();
@@ -92,8 +89,11 @@ impl OutputFiles {
         let path = dir.join(MANIFEST);
         write_atomic(
             &path,
-            manifest_text(&union, "a run in progress: the earlier run's and this run's files")
-                .as_bytes(),
+            manifest_text(
+                &union,
+                "a run in progress: the earlier run's and this run's files",
+            )
+            .as_bytes(),
         )
         .map_err(io_err(path))?;
         Ok(Self {
@@ -115,8 +115,11 @@ impl OutputFiles {
     /// [`OutputError::Io`] naming the manifest or a file that could not be removed.
     pub fn finish(self) -> Result<Vec<String>, OutputError> {
         let path = self.dir.join(MANIFEST);
-        write_atomic(&path, manifest_text(&self.new, "the last complete run").as_bytes())
-            .map_err(|source| OutputError::Io { path, source })?;
+        write_atomic(
+            &path,
+            manifest_text(&self.new, "the last complete run").as_bytes(),
+        )
+        .map_err(|source| OutputError::Io { path, source })?;
         let mut removed = Vec::new();
         for name in self.old.iter().filter(|n| !self.new.contains(*n)) {
             let p = self.dir.join(name);

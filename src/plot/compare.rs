@@ -143,8 +143,10 @@ fn label_of(dir: &Path) -> String {
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         .and_then(|v| v.get("scenario")?.as_str().map(str::to_string));
     from_json.unwrap_or_else(|| {
-        dir.file_name()
-            .map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned())
+        dir.file_name().map_or_else(
+            || dir.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        )
     })
 }
 
@@ -431,12 +433,7 @@ pub fn compare_markdown(runs: &[RunDir], rows: &[CompareRow], figures: &[NamedFi
     let esc = |s: &str| s.replace('|', "\\|");
     let mut out = String::from("# Comparison of DSS runs\n\n");
     for (i, r) in runs.iter().enumerate() {
-        out.push_str(&format!(
-            "{}. `{}`: {}\n",
-            i + 1,
-            r.label,
-            r.dir.display()
-        ));
+        out.push_str(&format!("{}. `{}`: {}\n", i + 1, r.label, r.dir.display()));
     }
     out.push_str(&format!(
         "\nRatios are to the first run, `{}`.\n\n",
@@ -604,10 +601,7 @@ pub fn compare_figures(runs: &[RunDir]) -> Vec<NamedFigure> {
                 format!("DSS error y{} per controller: {names}", i + 1),
                 &format!("y{} (mm)", i + 1),
                 true,
-                |s| {
-                    s.y.get(i)
-                        .map(|v| v.iter().map(|x| x * 1e3).collect())
-                },
+                |s| s.y.get(i).map(|v| v.iter().map(|x| x * 1e3).collect()),
             ),
         });
     }

@@ -256,7 +256,14 @@ fn sample_key(sc: &Scenario, duration: f64, duration_is_a_key: bool) -> &'static
 
 /// The per-step cost and state of one controller (flop per step, bytes), with the key that
 /// sets its size, for the NN laws.
-fn controller_items(sc: &Scenario, d: &Dims, c: ControllerKind, runs: f64, n: f64, e: &mut Estimate) {
+fn controller_items(
+    sc: &Scenario,
+    d: &Dims,
+    c: ControllerKind,
+    runs: f64,
+    n: f64,
+    e: &mut Estimate,
+) {
     let nn = &sc.nn;
     match c {
         ControllerKind::Lqr => {}
@@ -298,11 +305,7 @@ fn controller_items(sc: &Scenario, d: &Dims, c: ControllerKind, runs: f64, n: f6
         ControllerKind::LqrNnComposite => {
             let law = &nn.composite;
             let spacing = |s: usize| {
-                if s == 0 {
-                    law.tap_spacing
-                } else {
-                    s
-                }
+                if s == 0 { law.tap_spacing } else { s }
             };
             // (taps, spacing, taps key, spacing key, groups per channel)
             let mut groups = vec![(law.taps, law.tap_spacing, "taps", "tap_spacing", 1.0)];

@@ -50,23 +50,46 @@ pub struct SignalStats {
 }
 
 impl SignalStats {
-    /// Samples `signal` at `t_k = k ts`, `k = 0..=round(duration / ts)` (as a run does).
+    /// Samples `signal` at `t_k = k ts`, `k = 0..=round(duration / ts)` (as a run does), in
+    /// blocks on the rayon pool (the maxima do not depend on the order).
     pub fn of(signal: &dyn Excitation, ts: f64) -> Self {
+        use rayon::prelude::*;
+        const BLOCK: usize = 4096;
         let nd = signal.n_channels();
         let n = (signal.duration() / ts).round() as usize;
-        let (mut max_abs, mut max_rate) = (vec![0.0_f64; nd], vec![0.0_f64; nd]);
-        let (mut d, mut prev) = (vec![0.0; nd], vec![0.0; nd]);
-        for k in 0..=n {
-            signal.eval(k as f64 * ts, &mut d);
-            for j in 0..nd {
-                max_abs[j] = max_abs[j].max(d[j].abs());
-                max_rate[j] = max_rate[j].max((d[j] - prev[j]).abs() / ts);
-            }
-            prev.copy_from_slice(&d);
-        }
+        let blocks: Vec<(Vec<f64>, Vec<f64>)> = (0..n / BLOCK + 1)
+            .into_par_iter()
+            .map(|b| {
+                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n + 1));
+                let (mut max_abs, mut max_rate) = (vec![0.0_f64; nd], vec![0.0_f64; nd]);
+                let (mut d, mut prev) = (vec![0.0; nd], vec![0.0; nd]);
+                if lo > 0 {
+                    signal.eval((lo - 1) as f64 * ts, &mut prev);
+                }
+                for k in lo..hi {
+                    signal.eval(k as f64 * ts, &mut d);
+                    for j in 0..nd {
+                        max_abs[j] = max_abs[j].max(d[j].abs());
+                        max_rate[j] = max_rate[j].max((d[j] - prev[j]).abs() / ts);
+                    }
+                    prev.copy_from_slice(&d);
+                }
+                (max_abs, max_rate)
+            })
+            .collect();
+        let fold = |rate: bool| {
+            (0..nd)
+                .map(|j| {
+                    blocks
+                        .iter()
+                        .map(|b| if rate { b.1[j] } else { b.0[j] })
+                        .fold(0.0, f64::max)
+                })
+                .collect()
+        };
         Self {
-            max_abs,
-            max_rate,
+            max_abs: fold(false),
+            max_rate: fold(true),
             duration: signal.duration(),
         }
     }

@@ -61,7 +61,12 @@ pub fn resolved_toml(sc: &Scenario, base_dir: &Path) -> Result<String, String> {
         "method",
         toml::Value::String("continuous".into()),
     );
-    put(&mut table, "design", "delay_samples", toml::Value::Integer(0));
+    put(
+        &mut table,
+        "design",
+        "delay_samples",
+        toml::Value::Integer(0),
+    );
     if !table.contains_key("limits") {
         let limits = toml::Table::try_from(&sc.limits).map_err(|e| e.to_string())?;
         table.insert("limits".into(), toml::Value::Table(limits));

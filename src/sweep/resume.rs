@@ -182,8 +182,7 @@ impl Partial {
             let complete = t.columns == self.layout.columns
                 && t.n_outputs == self.layout.n_outputs
                 && t.rows.len() == self.layout.controllers.len()
-                && t
-                    .rows
+                && t.rows
                     .iter()
                     .zip(&self.layout.controllers)
                     .all(|(r, c)| r.sample == k && &r.controller == c);

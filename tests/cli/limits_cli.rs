@@ -60,8 +60,14 @@ fn refused(name: &str, command: &str, text: &str, extra: &[&str], key: &str, lim
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{name}: {err}");
-    assert!(err.contains(&format!("`{key}`")), "{name}: key `{key}` not named: {err}");
-    assert!(err.contains(limit), "{name}: limit {limit} not named: {err}");
+    assert!(
+        err.contains(&format!("`{key}`")),
+        "{name}: key `{key}` not named: {err}"
+    );
+    assert!(
+        err.contains(limit),
+        "{name}: limit {limit} not named: {err}"
+    );
     assert!(err.contains("estimated"), "{name}: no estimate: {err}");
     assert!(!out.exists(), "{name}: output folder created");
     assert!(
@@ -76,7 +82,14 @@ fn absurd_sizes_are_refused_before_anything_is_allocated_or_run() {
     let mem = "limits.memory_mb";
     let work = "limits.work";
     // 2e13 samples per run: the allocation of the trace used to abort the process
-    refused("ts", "run", "sample_time = 1e-12\n", &[], "sample_time", mem);
+    refused(
+        "ts",
+        "run",
+        "sample_time = 1e-12\n",
+        &[],
+        "sample_time",
+        mem,
+    );
     refused(
         "duration",
         "run",
@@ -146,7 +159,14 @@ fn absurd_sizes_are_refused_before_anything_is_allocated_or_run() {
         mem,
     );
     // the design refuses the same scenario (it would build the same setup)
-    refused("design", "design", "sample_time = 1e-12\n", &[], "sample_time", mem);
+    refused(
+        "design",
+        "design",
+        "sample_time = 1e-12\n",
+        &[],
+        "sample_time",
+        mem,
+    );
 }
 
 const SWEEP: &str = "controllers = [\"lqr\"]\n[signal]\nduration = 1.0\nramp_time = 1.0\n\
@@ -211,7 +231,10 @@ fn sweep_sizes_are_refused_with_the_key_and_raising_the_limit_accepts_them() {
     // the limits themselves are validated
     let (ok, err, out, _) = run("bad-limit", "run", "[limits]\nwork = -1\n", &[]);
     assert!(!ok && !out);
-    assert!(err.contains("`limits.work`") && err.contains("> 0"), "{err}");
+    assert!(
+        err.contains("`limits.work`") && err.contains("> 0"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -232,6 +255,9 @@ fn a_road_file_that_sets_a_huge_duration_is_refused_before_the_run() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("`sample_time`") && err.contains("limits.memory_mb"), "{err}");
+    assert!(
+        err.contains("`sample_time`") && err.contains("limits.memory_mb"),
+        "{err}"
+    );
     assert!(!out.exists());
 }

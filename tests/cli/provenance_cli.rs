@@ -41,10 +41,11 @@ fn names(dir: &Path) -> BTreeSet<String> {
 /// The paper scenario (every controller, the rigid-body rig with its mismatch) shortened
 /// to a 1.5 s chirp, written to `dir/<file>`.
 fn short_paper(dir: &Path, file: &str, edit: impl Fn(String) -> String) -> PathBuf {
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml"))
-        .unwrap()
-        .replace("duration = 20.0 ", "duration = 1.5 ")
-        .replace("ramp_time = 20.0 ", "ramp_time = 1.5 ");
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml"))
+            .unwrap()
+            .replace("duration = 20.0 ", "duration = 1.5 ")
+            .replace("ramp_time = 20.0 ", "ramp_time = 1.5 ");
     assert!(text.contains("duration = 1.5 "));
     let p = dir.join(file);
     std::fs::write(&p, edit(text)).unwrap();
@@ -124,10 +125,18 @@ fn run_json_records_the_version_command_line_and_test() {
         .iter()
         .map(|a| a.as_str().unwrap())
         .collect();
-    assert_eq!(&argv[1..], ["run", s(&sc), "--out", s(&out), "--quiet", "--no-plots"]);
+    assert_eq!(
+        &argv[1..],
+        ["run", s(&sc), "--out", s(&out), "--quiet", "--no-plots"]
+    );
     assert_eq!(v["scenario"], "paper");
     assert_eq!(v["scenario_file"], s(&sc));
-    assert!(v["excitation"].as_str().unwrap().starts_with("chirp 10 → 2 Hz, 2.5 mm, 1.5 s"));
+    assert!(
+        v["excitation"]
+            .as_str()
+            .unwrap()
+            .starts_with("chirp 10 → 2 Hz, 2.5 mm, 1.5 s")
+    );
     assert!(v["rig"].as_str().unwrap().contains("delay 1 sample"));
 }
 
@@ -148,14 +157,21 @@ fn an_unnamed_scenario_is_named_after_its_file_and_the_report_after_its_test() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = d.join("out/my-road");
-    assert!(out.join("summary.csv").is_file(), "{:?}", names(&d.join("out")));
+    assert!(
+        out.join("summary.csv").is_file(),
+        "{:?}",
+        names(&d.join("out"))
+    );
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.starts_with("# DSS test `my-road`"), "{report}");
     assert!(
         report.contains("## Test: ISO 8608 class C random road at 5 m/s, 1 s (seed 1)"),
         "{report}"
     );
-    assert!(report.contains("rigid-body truth: 8 RK4 substeps"), "{report}");
+    assert!(
+        report.contains("rigid-body truth: 8 RK4 substeps"),
+        "{report}"
+    );
     assert!(!report.contains("10 → 2 Hz"), "{report}");
 }
 
@@ -200,13 +216,25 @@ fn a_rerun_removes_the_stale_files_of_dss_nn_and_nothing_else() {
         .collect();
     let ours: BTreeSet<String> = second
         .iter()
-        .filter(|n| !["notes.txt", "timeseries-extra.csv", "figures", "manifest.txt"].contains(&n.as_str()))
+        .filter(|n| {
+            ![
+                "notes.txt",
+                "timeseries-extra.csv",
+                "figures",
+                "manifest.txt",
+            ]
+            .contains(&n.as_str())
+        })
         .cloned()
         .collect();
     assert_eq!(listed, ours);
     // and with --no-plots, the plots of the earlier run go too
     dss(&["run", s(&two), "--out", s(&out), "--quiet", "--no-plots"]);
-    assert!(names(&out).iter().all(|n| !n.ends_with(".png") && !n.ends_with(".svg")));
+    assert!(
+        names(&out)
+            .iter()
+            .all(|n| !n.ends_with(".png") && !n.ends_with(".svg"))
+    );
     assert!(out.join("notes.txt").is_file());
 }
 
@@ -216,7 +244,9 @@ fn summary_value(dir: &Path, controller: &str, column: &str) -> f64 {
     let mut lines = text.lines();
     let h: Vec<&str> = lines.next().unwrap().split(',').collect();
     let j = h.iter().position(|c| *c == column).unwrap();
-    let row = lines.find(|l| l.starts_with(&format!("{controller},"))).unwrap();
+    let row = lines
+        .find(|l| l.starts_with(&format!("{controller},")))
+        .unwrap();
     // the status field is quoted and has no comma for an `ok` run
     row.split(',').nth(j).unwrap().parse().unwrap()
 }
@@ -224,10 +254,15 @@ fn summary_value(dir: &Path, controller: &str, column: &str) -> f64 {
 #[test]
 fn compare_puts_two_runs_side_by_side_with_ratios_and_overlays() {
     let d = tmp("compare");
-    let a = short_paper(&d, "stiff.toml", |t| t.replace("name = \"paper\"\n", "name = \"stiff\"\n"));
+    let a = short_paper(&d, "stiff.toml", |t| {
+        t.replace("name = \"paper\"\n", "name = \"stiff\"\n")
+    });
     let b = short_paper(&d, "soft.toml", |t| {
         t.replace("name = \"paper\"\n", "name = \"soft\"\n")
-            .replace("stiffness_scale = [1.0, 1.0]", "stiffness_scale = [0.8, 0.8]")
+            .replace(
+                "stiffness_scale = [1.0, 1.0]",
+                "stiffness_scale = [0.8, 0.8]",
+            )
     });
     let (ra, rb, cmp) = (d.join("ra"), d.join("rb"), d.join("cmp"));
     dss(&["run", s(&a), "--out", s(&ra), "--quiet", "--no-plots"]);
@@ -251,9 +286,17 @@ fn compare_puts_two_runs_side_by_side_with_ratios_and_overlays() {
     // the ratio column is the quotient of the two summaries, as f64
     let csv = std::fs::read_to_string(cmp.join("compare.csv")).unwrap();
     let mut lines = csv.lines();
-    assert_eq!(lines.next().unwrap(), "controller,metric,stiff,soft,soft/stiff");
+    assert_eq!(
+        lines.next().unwrap(),
+        "controller,metric,stiff,soft,soft/stiff"
+    );
     let mut checked = 0;
-    for c in ["lqr", "lqr-nn-emod", "lqr-nn-param-error", "lqr-nn-composite"] {
+    for c in [
+        "lqr",
+        "lqr-nn-emod",
+        "lqr-nn-param-error",
+        "lqr-nn-composite",
+    ] {
         for m in ["ise_total", "ise_y1", "rms_y2", "max_abs_uf"] {
             let row: Vec<&str> = csv
                 .lines()
@@ -293,6 +336,9 @@ fn compare_puts_two_runs_side_by_side_with_ratios_and_overlays() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("summary.csv"), "{err}");
-    let o = Command::new(BIN).args(["compare", s(&ra)]).output().unwrap();
+    let o = Command::new(BIN)
+        .args(["compare", s(&ra)])
+        .output()
+        .unwrap();
     assert!(!o.status.success());
 }

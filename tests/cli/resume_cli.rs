@@ -83,11 +83,27 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_files_byte_for_byte() {
     let d = tmp("kill");
     let sc = scenario(&d, 11);
     let (full, cut) = (d.join("full"), d.join("cut"));
-    ok(&["sweep", s(&sc), "--out", s(&full), "--threads", "1", "--quiet"]);
+    ok(&[
+        "sweep",
+        s(&sc),
+        "--out",
+        s(&full),
+        "--threads",
+        "1",
+        "--quiet",
+    ]);
     assert!(!full.join("sweep-partial").exists(), "partial folder left");
     // kill it once some samples are complete, before the last
     let mut child = Command::new(BIN)
-        .args(["sweep", s(&sc), "--out", s(&cut), "--threads", "1", "--quiet"])
+        .args([
+            "sweep",
+            s(&sc),
+            "--out",
+            s(&cut),
+            "--threads",
+            "1",
+            "--quiet",
+        ])
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
@@ -103,7 +119,15 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_files_byte_for_byte() {
         "the kill came too late to test a resume: {kept} samples, sweep.csv {}",
         cut.join("sweep.csv").exists()
     );
-    let err = ok(&["sweep", s(&sc), "--out", s(&cut), "--threads", "2", "--resume"]);
+    let err = ok(&[
+        "sweep",
+        s(&sc),
+        "--out",
+        s(&cut),
+        "--threads",
+        "2",
+        "--resume",
+    ]);
     assert!(
         err.contains(&format!("resuming: {kept} of 16 samples complete")),
         "{err}"
@@ -126,7 +150,15 @@ fn damaged_samples_run_again_and_other_sweeps_are_not_resumed() {
     let part = d.join("part");
     let partial = part.join("sweep-partial");
     let mut child = Command::new(BIN)
-        .args(["sweep", s(&sc), "--out", s(&part), "--quiet", "--threads", "1"])
+        .args([
+            "sweep",
+            s(&sc),
+            "--out",
+            s(&part),
+            "--quiet",
+            "--threads",
+            "1",
+        ])
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
@@ -137,7 +169,10 @@ fn damaged_samples_run_again_and_other_sweeps_are_not_resumed() {
     child.kill().unwrap();
     child.wait().unwrap();
     let files = sample_files(&part);
-    assert!(files.len() >= 4 && !part.join("sweep.csv").exists(), "{files:?}");
+    assert!(
+        files.len() >= 4 && !part.join("sweep.csv").exists(),
+        "{files:?}"
+    );
     // damage one sample (a truncated row) and leave a stray temporary file
     let victim = partial.join(&files[0]);
     let text = std::fs::read_to_string(&victim).unwrap();
@@ -155,7 +190,15 @@ fn damaged_samples_run_again_and_other_sweeps_are_not_resumed() {
     // partial results of another sweep (another seed) are refused, and kept
     let other = d.join("other");
     let mut child = Command::new(BIN)
-        .args(["sweep", s(&sc), "--out", s(&other), "--quiet", "--threads", "1"])
+        .args([
+            "sweep",
+            s(&sc),
+            "--out",
+            s(&other),
+            "--quiet",
+            "--threads",
+            "1",
+        ])
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
@@ -172,7 +215,10 @@ fn damaged_samples_run_again_and_other_sweeps_are_not_resumed() {
     let o = dss(&["sweep", s(&sc2), "--out", s(&other), "--resume"]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("cannot resume") && err.contains("without --resume"), "{err}");
+    assert!(
+        err.contains("cannot resume") && err.contains("without --resume"),
+        "{err}"
+    );
     assert_eq!(sample_files(&other), before);
     // without --resume it starts over
     ok(&["sweep", s(&sc), "--out", s(&other), "--quiet"]);

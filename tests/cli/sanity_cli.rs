@@ -95,7 +95,12 @@ fn delays_that_do_not_fit_the_plant_are_refused_at_load_with_the_key() {
     refused(
         "delays-3",
         "[signal]\nkind = \"sine\"\ndelays = [0.0, 0.5, 1.0]\n",
-        &["line 3", "`signal.delays`", "has 3 values", "2 excitation channels"],
+        &[
+            "line 3",
+            "`signal.delays`",
+            "has 3 values",
+            "2 excitation channels",
+        ],
     );
     refused(
         "delays-1",
@@ -107,7 +112,11 @@ fn delays_that_do_not_fit_the_plant_are_refused_at_load_with_the_key() {
               g1 = [[{ num = [1.0], den = [1.0, 1.0] }]]\n\
               g0 = [[{ num = [1.0], den = [1.0, 1.0] }]]\n\
               g2 = [[{ num = [1.0], den = [1.0, 3.0] }]]\n";
-    refused("tf-default-delays", tf, &["`signal.wheelbase`", "1 excitation channel"]);
+    refused(
+        "tf-default-delays",
+        tf,
+        &["`signal.wheelbase`", "1 excitation channel"],
+    );
     refused(
         "tf-road",
         &format!("{tf}[signal]\nkind = \"road-iso8608\"\n"),
@@ -121,12 +130,20 @@ fn errors_inside_signal_and_truth_point_at_the_offending_line() {
     refused(
         "signal-unknown",
         "name = \"x\"\n[signal]\nkind = \"sine\"\namplitude = 1e-3\nfrequenzy_hz = 3.0\n",
-        &["line 5", "unknown field `frequenzy_hz`", "(in `signal.frequenzy_hz`)"],
+        &[
+            "line 5",
+            "unknown field `frequenzy_hz`",
+            "(in `signal.frequenzy_hz`)",
+        ],
     );
     refused(
         "signal-type",
         "[signal]\namplitude = 1e-3\nfrequency_hz = \"three\"\nkind = \"sine\"\n",
-        &["line 3", "invalid type: string \"three\"", "(in `signal.frequency_hz`)"],
+        &[
+            "line 3",
+            "invalid type: string \"three\"",
+            "(in `signal.frequency_hz`)",
+        ],
     );
     refused(
         "signal-kind",
@@ -136,7 +153,11 @@ fn errors_inside_signal_and_truth_point_at_the_offending_line() {
     refused(
         "truth-unknown",
         "[truth]\nmodel = \"rigid-body\"\nsubsteps = 8\n[truth.body]\nmass_scale = 1.1\nmas_scale = 1.0\n",
-        &["line 6", "unknown field `mas_scale`", "(in `truth.body.mas_scale`)"],
+        &[
+            "line 6",
+            "unknown field `mas_scale`",
+            "(in `truth.body.mas_scale`)",
+        ],
     );
     refused(
         "truth-type",
@@ -244,7 +265,9 @@ fn probable_mistakes_warn_and_strict_refuses_them() {
     assert!(warnings_of(&err).is_empty(), "{err}");
     // the shipped scenarios warn about nothing
     for cfg in ["paper.toml", "road.toml", "msd.toml", "nominal.toml"] {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs").join(cfg);
+        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("configs")
+            .join(cfg);
         let sc = dss_nn::scenario::Scenario::load(&p).unwrap();
         let setup = dss_nn::sim::setup::Setup::new(&sc).unwrap();
         let signal = setup.signal(p.parent().unwrap()).unwrap();
@@ -298,7 +321,11 @@ fn auto_input_scale_is_one_over_the_peak_excitation_of_the_run() {
 #[test]
 fn road_csv_with_front_and_rear_columns_drives_each_wheel_with_its_own_profile() {
     let dir = tmp("road2");
-    std::fs::write(dir.join("road.csv"), "t,d1,d2\n0,0,0\n0.2,0.001,-0.002\n0.4,0,0\n").unwrap();
+    std::fs::write(
+        dir.join("road.csv"),
+        "t,d1,d2\n0,0,0\n0.2,0.001,-0.002\n0.4,0,0\n",
+    )
+    .unwrap();
     let file = dir.join("s.toml");
     std::fs::write(
         &file,
@@ -307,7 +334,13 @@ fn road_csv_with_front_and_rear_columns_drives_each_wheel_with_its_own_profile()
     .unwrap();
     let out = dir.join("out");
     let o = Command::new(BIN)
-        .args(["run", file.to_str().unwrap(), "--quiet", "--no-plots", "--out"])
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--quiet",
+            "--no-plots",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();

@@ -53,10 +53,7 @@ fn sine_fade_in_is_a_linear_envelope_then_the_plain_sine() {
     }
     // without fade-in the signal is the former one exactly: 1 * A * sin(...)
     let t = 0.123;
-    assert_eq!(
-        d(&plain, t)[0],
-        2e-3 * (2.0 * PI * 3.0 * t + 0.4).sin()
-    );
+    assert_eq!(d(&plain, t)[0], 2e-3 * (2.0 * PI * 3.0 * t + 0.4).sin());
 }
 
 #[test]
@@ -81,7 +78,10 @@ fn step_fade_in_is_a_ramp_of_rate_amplitude_over_fade_in() {
     ] {
         let v = d(&s, t);
         for j in 0..2 {
-            assert!((v[j] - expect[j]).abs() < 1e-15, "t = {t}: {v:?} vs {expect:?}");
+            assert!(
+                (v[j] - expect[j]).abs() < 1e-15,
+                "t = {t}: {v:?} vs {expect:?}"
+            );
         }
     }
     // the sampled rate is A / T_f, from rest
@@ -125,7 +125,10 @@ fn road_csv_front_and_rear_columns_each_drive_their_wheel() {
         (3.0, 2e-3, 1e-3),
     ] {
         let v = d(&r, t);
-        assert!((v[0] - front).abs() < 1e-15 && (v[1] - rear).abs() < 1e-15, "{t}: {v:?}");
+        assert!(
+            (v[0] - front).abs() < 1e-15 && (v[1] - rear).abs() < 1e-15,
+            "{t}: {v:?}"
+        );
         assert_eq!(r.front(t), v[0]);
         assert_eq!(r.rear(t), Some(v[1]));
     }
@@ -134,7 +137,10 @@ fn road_csv_front_and_rear_columns_each_drive_their_wheel() {
     let by_x = "x,d1,d2\n0,0,0\n4,0.004,0.002\n";
     let r = RoadCsv::from_csv_text(by_x, Path::new("r.csv"), &cfg).unwrap();
     let v = d(&r, 1.0);
-    assert!((v[0] - 2e-3).abs() < 1e-15 && (v[1] - 1e-3).abs() < 1e-15, "{v:?}");
+    assert!(
+        (v[0] - 2e-3).abs() < 1e-15 && (v[1] - 1e-3).abs() < 1e-15,
+        "{v:?}"
+    );
     // one column: the rear is the front delayed by wheelbase / speed, as before
     let one = RoadCsv::from_csv_text("t,d\n0,0\n1,0.002\n", Path::new("r.csv"), &cfg).unwrap();
     assert_eq!(one.delays(), [0.0, 0.85]);
@@ -142,8 +148,8 @@ fn road_csv_front_and_rear_columns_each_drive_their_wheel() {
     // a bad header lists the accepted ones; a bad rear value names its column
     let e = RoadCsv::from_csv_text("t,front,rear\n0,0,0\n", Path::new("r.csv"), &cfg).unwrap_err();
     assert!(e.to_string().contains("`t,d1,d2`"), "{e}");
-    let e = RoadCsv::from_csv_text("t,d1,d2\n0,0,0\n1,0,x\n", Path::new("r.csv"), &cfg)
-        .unwrap_err();
+    let e =
+        RoadCsv::from_csv_text("t,d1,d2\n0,0,0\n1,0,x\n", Path::new("r.csv"), &cfg).unwrap_err();
     assert!(e.to_string().contains("line 3, column 3 (`d2`)"), "{e}");
 }
 
@@ -177,7 +183,11 @@ fn signal_sections_take_chirp_by_default_and_the_tag_anywhere() {
         }),
     ] {
         let text = toml::to_string(&cfg).unwrap();
-        assert_eq!(toml::from_str::<SignalConfig>(&text).unwrap(), cfg, "{text}");
+        assert_eq!(
+            toml::from_str::<SignalConfig>(&text).unwrap(),
+            cfg,
+            "{text}"
+        );
     }
     let text = toml::to_string(&SignalConfig::Sine(SineConfig::default())).unwrap();
     assert!(!text.contains("fade_in"), "{text}");

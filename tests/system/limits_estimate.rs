@@ -33,7 +33,10 @@ fn the_paper_run_is_counted_item_by_item() {
     // composite law: 2 x (6 + 2) + 1 = 17 basis functions, p = 34 weights
     let c = item(&e, "nn.composite.taps");
     assert!(c.what.contains("34 weights"), "{}", c.what);
-    assert_eq!(c.bytes, 8.0 * (4.0 * 34.0 * 34.0 + 16.0 * (4.0 * 2.0 + 2.0 + 1.0)));
+    assert_eq!(
+        c.bytes,
+        8.0 * (4.0 * 34.0 * 34.0 + 16.0 * (4.0 * 2.0 + 2.0 + 1.0))
+    );
     // totals: well inside the defaults, about 1e9 flop (the run takes about 0.5 s)
     assert!(e.bytes() < 100e6, "{}", e.bytes());
     assert!((5e8..5e9).contains(&e.flop()), "{}", e.flop());
@@ -78,7 +81,10 @@ fn sweep_cfg(samples: usize) -> dss_nn::scenario::sweep::SweepConfig {
         "[sweep]\nsamples = {samples}\n[[sweep.params]]\npath = \"truth.body.mass_scale\"\n\
          uniform = {{ lo = 0.9, hi = 1.1 }}\n"
     );
-    Scenario::from_toml_str(&text, "s.toml").unwrap().sweep.unwrap()
+    Scenario::from_toml_str(&text, "s.toml")
+        .unwrap()
+        .sweep
+        .unwrap()
 }
 
 #[test]
@@ -91,7 +97,10 @@ fn the_checks_name_the_key_and_the_limit() {
     // 4 x 20001 x 480 B = 38 MB + 30 MB base > 50 MB
     let e = limits::check_run(&sc).unwrap_err();
     assert_eq!(e.field, "sample_time");
-    assert!(e.problem.contains("limits.memory_mb") && e.problem.contains("50 MB"), "{e}");
+    assert!(
+        e.problem.contains("limits.memory_mb") && e.problem.contains("50 MB"),
+        "{e}"
+    );
     sc.limits.memory_mb = 100.0;
     assert!(limits::check_run(&sc).is_ok());
     sc.limits.work = 1e8;
@@ -104,7 +113,8 @@ fn the_checks_name_the_key_and_the_limit() {
     let e = limits::check_run_duration(&sc, 1e10).unwrap_err();
     assert!(e.problem.contains("estimated memory"), "{e}");
     // validation runs the same check: the key's line is in the message
-    let e = Scenario::from_toml_str("name = \"x\"\n[limits]\nmemory_mb = 1\n", "x.toml").unwrap_err();
+    let e =
+        Scenario::from_toml_str("name = \"x\"\n[limits]\nmemory_mb = 1\n", "x.toml").unwrap_err();
     assert!(e.to_string().contains("`sample_time`"), "{e}");
     assert!(
         Scenario::from_toml_str("[limits]\nmemory_mb = 0\n", "x.toml")

@@ -69,7 +69,10 @@ fn nothing_but_a_listed_plain_file_is_ever_removed() {
     std::fs::create_dir(d.join("adir")).unwrap();
     write(&d, &["mine.txt", ".hidden"]);
     // a hand-edited manifest naming paths outside the folder, a directory, hidden files
-    let rel = format!("../{}/precious.txt", outside.file_name().unwrap().to_string_lossy());
+    let rel = format!(
+        "../{}/precious.txt",
+        outside.file_name().unwrap().to_string_lossy()
+    );
     std::fs::write(
         d.join(MANIFEST),
         format!("# edited\n{rel}\n/etc/passwd\nsub/x.csv\nadir\n.hidden\n..\n\nold.csv\n"),

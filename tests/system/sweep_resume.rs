@@ -36,9 +36,19 @@ fn saved_samples_read_back_exactly_and_only_complete_ones_count() {
     let layout = empty_table(&setup, &cfg);
     let manifest = Manifest::new(&sc, &cfg, Shard::ALL, &layout);
     let out = tmp("exact");
-    let all = run_samples(&setup, &cfg, Path::new("."), &[0, 1, 2, 3, 4, 5], &|_, _| {}).unwrap();
+    let all = run_samples(
+        &setup,
+        &cfg,
+        Path::new("."),
+        &[0, 1, 2, 3, 4, 5],
+        &|_, _| {},
+    )
+    .unwrap();
     // some samples fail (a negative stiffness scale): their rows carry a detail text
-    assert!(all.iter().any(|r| !r.detail.is_empty()), "no failed sample to round-trip");
+    assert!(
+        all.iter().any(|r| !r.detail.is_empty()),
+        "no failed sample to round-trip"
+    );
     let (p, done) = Partial::open(&out, &manifest, &layout, Shard::ALL, false).unwrap();
     assert!(done.is_empty());
     for k in [0, 2, 3, 5] {
@@ -46,7 +56,12 @@ fn saved_samples_read_back_exactly_and_only_complete_ones_count() {
         p.save(k, &rows).unwrap();
     }
     // a sample file with one controller's row missing is not complete
-    let one: Vec<_> = all.iter().filter(|r| r.sample == 4).take(1).cloned().collect();
+    let one: Vec<_> = all
+        .iter()
+        .filter(|r| r.sample == 4)
+        .take(1)
+        .cloned()
+        .collect();
     p.save(4, &one).unwrap();
     drop(p);
     let (p, done) = Partial::open(&out, &manifest, &layout, Shard::ALL, true).unwrap();
@@ -95,7 +110,10 @@ fn partial_results_of_another_sweep_are_refused_and_a_fresh_start_clears_them() 
     drop(p);
     let (e, _) = open(2, true);
     let e = e.unwrap_err().to_string();
-    assert!(e.contains("cannot resume") && e.contains("without --resume"), "{e}");
+    assert!(
+        e.contains("cannot resume") && e.contains("without --resume"),
+        "{e}"
+    );
     assert!(out.join("sweep-partial/sample-0.csv").is_file());
     // another file of the user's in the folder is left alone by a fresh start
     std::fs::write(out.join("sweep-partial/notes.txt"), "mine").unwrap();
