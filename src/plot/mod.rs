@@ -19,6 +19,7 @@ pub mod chart;
 pub mod compare;
 pub mod figures;
 pub mod report;
+pub mod structure;
 mod ticks;
 
 use std::path::PathBuf;

@@ -1,36 +1,57 @@
 //! Checks across sections that no section can make alone: the truth model fits the plant
-//! (`dss-linear` for a transfer-function plant, `paper-linear` or `rigid-body` for the QM
-//! rig), and the excitation has one channel per excitation input of the plant (`d1, d2` of
-//! the QM rig; the columns of `G1` of a transfer-function plant).
+//! (`dss-linear` for a transfer-function plant, `servo-hydraulic` for a component plant,
+//! `paper-linear` or `rigid-body` for the QM rig), and the excitation has one channel per
+//! excitation input of the plant (`d1, d2` of the QM rig; the columns of `G1` of a
+//! transfer-function plant; the excitations of a component plant's numerical substructure).
 
+use super::components::NumericalConfig;
 use super::{PlantKind, Scenario};
 use crate::config::ConfigError;
 use crate::truth::TruthConfig;
 
 /// The number of excitation channels `d` of the scenario's plant.
 pub fn plant_excitations(sc: &Scenario) -> usize {
-    match (sc.plant, &sc.tf) {
-        (PlantKind::Tf, Some(tf)) => tf.g1.first().map_or(0, Vec::len),
+    match (sc.plant, &sc.tf, &sc.components) {
+        (PlantKind::Tf, Some(tf), _) => tf.g1.first().map_or(0, Vec::len),
+        (PlantKind::Components, _, Some(c)) => match &c.numerical {
+            NumericalConfig::Structure(s) => s.n_excitations(),
+            NumericalConfig::StateSpace(s) => s.n_excitations,
+        },
         _ => crate::truth::N_CHANNELS,
     }
 }
 
 /// Refuses a truth model that does not fit the plant.
 pub(super) fn truth_fits(sc: &Scenario) -> Result<(), ConfigError> {
-    match (sc.plant, &sc.truth) {
-        (PlantKind::Tf, TruthConfig::DssLinear) => Ok(()),
-        (PlantKind::Tf, t) => Err(ConfigError::new(
+    let needs = |plant: &str, model: &str, what: &str| {
+        Err(ConfigError::new(
             "truth.model",
             format!(
-                "a `plant = \"tf\"` scenario needs `truth.model = \"dss-linear\"` (the plant's \
-                 own G2), got \"{}\"",
-                t.model()
+                "a `plant = \"{plant}\"` scenario needs `truth.model = \"{model}\"` ({what}), got \
+                 \"{}\"",
+                sc.truth.model_name()
             ),
-        )),
-        (PlantKind::Qm, TruthConfig::DssLinear) => Err(ConfigError::new(
-            "truth.model",
-            "`dss-linear` needs `plant = \"tf\"`; the QM rig uses \"paper-linear\" or \"rigid-body\"",
-        )),
+        ))
+    };
+    match (sc.plant, &sc.truth) {
+        (PlantKind::Tf, TruthConfig::DssLinear) => Ok(()),
+        (PlantKind::Tf, _) => needs("tf", "dss-linear", "the plant's own G2"),
+        (PlantKind::Components, TruthConfig::ServoHydraulic(_)) => Ok(()),
+        (PlantKind::Components, _) => needs(
+            "components",
+            "servo-hydraulic",
+            "the transfer system of `[components.transfer]`",
+        ),
+        (PlantKind::Qm, TruthConfig::DssLinear | TruthConfig::ServoHydraulic(_)) => {
+            Err(ConfigError::new(
+                "truth.model",
+                format!(
+                    "`{}` needs another plant (`dss-linear`: plant = \"tf\"; `servo-hydraulic`: \
+                     plant = \"components\"); the QM rig uses \"paper-linear\" or \"rigid-body\"",
+                    sc.truth.model_name()
+                ),
+            ))
+        }
         (PlantKind::Qm, _) => Ok(()),
     }
 }
@@ -54,6 +75,14 @@ pub(super) fn channels(sc: &Scenario) -> Result<(), ConfigError> {
     );
     let key = sc.signal.delay_key();
     Err(match sc.signal.kind() {
+        "ground-motion" => ConfigError::new(
+            "signal.channels",
+            format!(
+                "{} channel{} of the record, {what}",
+                delays.len(),
+                plural(delays.len())
+            ),
+        ),
         "road-csv" | "road-iso8608" => ConfigError::new(
             "signal.kind",
             format!(

@@ -1,6 +1,7 @@
 //! One-line descriptions of a scenario's test for report headings and `run.json`, made from
 //! its values (the actual signal, rig and truth), not from the paper's text.
 
+use super::components::NumericalConfig;
 use super::{PlantKind, Scenario};
 use crate::truth::TruthConfig;
 
@@ -29,6 +30,24 @@ fn pair(v: [f64; 2], scale: f64) -> String {
 /// The plant the controller is designed for, e.g. `QM rig (m3 = 229 kg, J = 62.7 kg m², L =
 /// 1.6 m)` or `general DSS from transfer functions (1 output, 1 input, 1 excitation)`.
 pub fn plant_summary(sc: &Scenario) -> String {
+    if let (PlantKind::Components, Some(c)) = (sc.plant, &sc.components) {
+        let numerical = match &c.numerical {
+            NumericalConfig::Structure(s) => format!(
+                "a structure of {} DOFs with {} interface DOF(s)",
+                s.n_dofs(),
+                s.interface_dofs.len()
+            ),
+            NumericalConfig::StateSpace(s) => {
+                format!("a state space of {} states", s.a.len())
+            }
+        };
+        return format!(
+            "component DSS: numerical substructure {numerical}, a servo-hydraulic transfer \
+             system on a specimen (m_e = {} kg, k_e = {} N/m)",
+            sig(c.specimen.m_e),
+            sig(c.specimen.k_e)
+        );
+    }
     match (sc.plant, &sc.tf) {
         (PlantKind::Tf, Some(tf)) => format!(
             "general DSS from transfer functions ({} output(s), {} input(s), {} excitation(s))",
@@ -58,6 +77,13 @@ pub fn truth_summary(sc: &Scenario) -> String {
     match &sc.truth {
         TruthConfig::PaperLinear(_) => "paper-linear truth (the design model itself)".into(),
         TruthConfig::DssLinear => "dss-linear truth (the plant's own G2)".into(),
+        TruthConfig::ServoHydraulic(c) => format!(
+            "servo-hydraulic truth: {} RK4 substeps, force limit {} N, stroke {} mm, velocity {} m/s",
+            c.substeps,
+            sig(c.force_limit),
+            sig(c.stroke_limit * 1e3),
+            sig(c.velocity_limit)
+        ),
         TruthConfig::RigidBody(c) => {
             let mut parts = Vec::new();
             if c.body.mass_scale != 1.0 || c.body.inertia_scale != 1.0 {

@@ -39,6 +39,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::checks::plant_excitations;
+use super::components::NumericalConfig;
 use super::sweep::SweepConfig;
 use super::{ControllerKind, PlantKind, Scenario};
 use crate::config::{ConfigError, positive};
@@ -209,8 +210,23 @@ struct Dims {
 
 fn dims(sc: &Scenario) -> Dims {
     let nd = plant_excitations(sc) as f64;
-    let (ny, nu, n_plant) = match (sc.plant, &sc.tf) {
-        (PlantKind::Tf, Some(tf)) => {
+    let (ny, nu, n_plant) = match (sc.plant, &sc.tf, &sc.components) {
+        (PlantKind::Components, _, Some(c)) => {
+            // the numerical substructure's states and 5 servo-hydraulic states per interface
+            let (states, n_if) = match &c.numerical {
+                NumericalConfig::Structure(s) => {
+                    (2.0 * s.n_dofs() as f64, s.interface_dofs.len() as f64)
+                }
+                NumericalConfig::StateSpace(s) => (
+                    s.a.len() as f64,
+                    s.b.first()
+                        .map_or(0, |r| r.len().saturating_sub(s.n_excitations))
+                        as f64,
+                ),
+            };
+            (n_if, n_if, states + 5.0 * n_if)
+        }
+        (PlantKind::Tf, Some(tf), _) => {
             let order = |m: &Vec<Vec<super::TfEntry>>| -> f64 {
                 m.iter()
                     .flatten()
@@ -266,7 +282,8 @@ fn controller_items(
 ) {
     let nn = &sc.nn;
     match c {
-        ControllerKind::Lqr => {}
+        // the controller (39) alone, or the vRTHS baselines: counted with the samples
+        ControllerKind::Lqr | ControllerKind::PiLead | ControllerKind::Ideal => {}
         ControllerKind::LqrNnEmod | ControllerKind::LqrNnParamError => {
             let b = &nn.basis;
             let nb = d.nd * b.taps as f64 + f64::from(u8::from(b.bias));
@@ -436,6 +453,19 @@ fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
                 runs * n * steps * 240.0,
             );
         }
+        TruthConfig::ServoHydraulic(c) => {
+            e.push(
+                "truth.substeps",
+                format!(
+                    "truth: {} runs x {} samples x {} RK4 substeps",
+                    num(runs),
+                    num(n),
+                    c.substeps
+                ),
+                0.0,
+                runs * n * c.substeps as f64 * 320.0 * d.nu,
+            );
+        }
         TruthConfig::DssLinear => {}
     }
     if let SignalConfig::RoadIso8608(c) = &sc.signal {
@@ -454,6 +484,7 @@ fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
     // or a transfer-function plant sets its size
     let design_key = match (sc.plant, sc.design.method) {
         (PlantKind::Tf, _) => Some("tf"),
+        (PlantKind::Components, _) => Some("components.numerical"),
         (PlantKind::Qm, DesignMethod::Discrete) if sc.design.delay_samples > 0 => {
             Some("design.delay_samples")
         }

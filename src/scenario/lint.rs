@@ -108,6 +108,7 @@ fn amplitude_key(s: &SignalConfig) -> &'static str {
         }
         SignalConfig::RoadCsv(_) => "signal.path",
         SignalConfig::RoadIso8608(_) => "signal.class",
+        SignalConfig::GroundMotion(_) => "signal.scale",
     }
 }
 

@@ -2,6 +2,7 @@
 //! controllers and outputs. Every section has paper defaults (Table II, Sec. IV).
 
 mod checks;
+pub mod components;
 pub mod describe;
 pub mod key_path;
 pub mod limits;
@@ -19,7 +20,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::design::{DesignWeights, FChoice};
+use crate::design::{DesignWeights, FChoice, Realization};
 use crate::model::qm::QmParams;
 use crate::nn::{BasisConfig, CompositeLaw, EModLaw, ParamErrorLaw};
 use crate::signal::SignalConfig;
@@ -67,6 +68,8 @@ pub enum PlantKind {
     Qm,
     /// A general DSS given as transfer-function matrices in `[tf]`.
     Tf,
+    /// A DSS assembled from component substructures in `[components]`.
+    Components,
 }
 
 /// One SISO transfer function, coefficients highest power of `s` first.
@@ -103,6 +106,10 @@ pub struct NnSection {
     pub weight_bound: f64,
     /// Source of `x` for law (32).
     pub state_estimate: StateEstimate,
+    /// Coordinates of (12) law (32) works in (left out of the serialized form when it is
+    /// the default `physical`, so that scenario hashes do not change with the key).
+    #[serde(skip_serializing_if = "Realization::is_physical")]
+    pub realization: Realization,
     /// Law (18) gains.
     pub emod: EModLaw,
     /// Law (32) gains.
@@ -119,6 +126,7 @@ impl Default for NnSection {
             f: FChoice::default(),
             weight_bound: 1e3,
             state_estimate: StateEstimate::default(),
+            realization: Realization::default(),
             emod: EModLaw::default(),
             param_error: ParamErrorLaw::default(),
             composite: CompositeLaw::default(),
@@ -171,6 +179,9 @@ pub struct Scenario {
     /// General DSS blocks, required when `plant = "tf"`.
     #[serde(default)]
     pub tf: Option<TfPlant>,
+    /// Component substructures, required when `plant = "components"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub components: Option<components::ComponentsPlant>,
     /// Design weights (Sec. IV-A).
     #[serde(default)]
     pub design: DesignWeights,
@@ -186,6 +197,9 @@ pub struct Scenario {
     /// NN compensator settings.
     #[serde(default)]
     pub nn: NnSection,
+    /// The PI-lead baseline's gains (`pi-lead`; the vRTHS benchmark's values by default).
+    #[serde(default)]
+    pub pi_lead: crate::controller::PiLeadConfig,
     /// Controllers to run, each on the same truth and signal.
     #[serde(default = "default_controllers")]
     pub controllers: Vec<ControllerKind>,
@@ -274,7 +288,29 @@ impl Scenario {
                 return Err(ConfigError::new("tf", "required when plant = \"tf\""));
             }
             (PlantKind::Tf, Some(tf)) => validate_tf(tf).map_err(|e| e.within("tf"))?,
-            (PlantKind::Qm, _) => {}
+            (PlantKind::Qm | PlantKind::Components, _) => {}
+        }
+        match (self.plant, &self.components) {
+            (PlantKind::Components, None) => {
+                return Err(ConfigError::new(
+                    "components",
+                    "required when plant = \"components\"",
+                ));
+            }
+            (PlantKind::Components, Some(c)) => c.validate().map_err(|e| {
+                if e.field.starts_with("components.") {
+                    e
+                } else {
+                    e.within("components")
+                }
+            })?,
+            (_, Some(_)) => {
+                return Err(ConfigError::new(
+                    "components",
+                    "is only used with plant = \"components\"",
+                ));
+            }
+            (_, None) => {}
         }
         self.design.validate().map_err(|e| e.within("design"))?;
         self.signal.validate().map_err(|e| e.within("signal"))?;
@@ -290,17 +326,26 @@ impl Scenario {
             .composite
             .validate()
             .map_err(|e| e.within("nn.composite"))?;
-        if self.plant == PlantKind::Tf
+        if self.plant != PlantKind::Qm
             && self.nn.composite.velocity_taps > 0
             && self.controllers.contains(&ControllerKind::LqrNnComposite)
         {
             return Err(ConfigError::new(
                 "nn.composite.velocity_taps",
                 "velocity channels predict the QM struts' velocity and need plant = \"qm\"; \
-                 set velocity_taps = 0 for a transfer-function plant",
+                 set velocity_taps = 0 for a transfer-function or component plant",
             ));
         }
+        self.check_state_estimate()?;
         positive("nn.weight_bound", self.nn.weight_bound)?;
+        self.pi_lead.validate()?;
+        if self.controllers.contains(&ControllerKind::Ideal) && self.plant != PlantKind::Components
+        {
+            return Err(ConfigError::new(
+                "controllers",
+                "`ideal` (a perfect transfer system) needs plant = \"components\"",
+            ));
+        }
         if let FChoice::Identity { gain } = self.nn.f {
             finite("nn.f.gain", gain)?;
         }
@@ -334,6 +379,40 @@ impl Scenario {
         limits::check_run(self)?;
         if let Some(sweep) = &self.sweep {
             limits::check_sweep(self, sweep, limits::default_threads())?;
+        }
+        Ok(())
+    }
+
+    /// Refuses `nn.state_estimate = "true-state"` where the simulated rig's state does not
+    /// determine the state of (36) (see [`StateEstimate::TrueState`]): it exists for a
+    /// `plant = "tf"` DSS with the `dss-linear` truth and no modelled design delay.
+    ///
+    /// # Errors
+    /// A [`ConfigError`] on `nn.state_estimate` saying why and what to use instead.
+    pub fn check_state_estimate(&self) -> Result<(), ConfigError> {
+        if self.nn.state_estimate != StateEstimate::TrueState {
+            return Ok(());
+        }
+        if self.plant != PlantKind::Tf || self.truth != TruthConfig::DssLinear {
+            return Err(ConfigError::new(
+                "nn.state_estimate",
+                "\"true-state\" exists only where the simulated rig's state determines the state \
+                 of (36): plant = \"tf\" with truth.model = \"dss-linear\" (numerical substructure \
+                 = the states of G1 and G0, truth = the states of G2). On the QM rig the wheels \
+                 have one state where (36) holds two (G1's and G0's), and the truth's states \
+                 are not the design model's; use \"model-state\" (the design model run on \
+                 [u; d]) or \"observer\"",
+            ));
+        }
+        if self.design.delay_samples > 0 {
+            return Err(ConfigError::new(
+                "nn.state_estimate",
+                format!(
+                    "\"true-state\": design.delay_samples = {} models a delay the dss-linear truth \
+                     does not have, so (36)'s delay states have no counterpart in the rig",
+                    self.design.delay_samples
+                ),
+            ));
         }
         Ok(())
     }

@@ -5,7 +5,7 @@
 //! What is resolved beyond the file as written: defaults are written out; a name derived
 //! from the file stem is written; `input_scale = "auto"` is the number it became; the
 //! paper's default channel delays are written as `delays`; the truth's actuator gain and pole
-//! are the rig's when not given; a road CSV's path is made absolute (the resolved file lives
+//! are the rig's when not given; a road CSV's or a ground-motion record's path is made absolute (the resolved file lives
 //! in the output folder, not next to the road file); keys whose absence means "none" (a
 //! velocity or stroke limit, `output.dir`, a road file's own duration) stay absent, as
 //! said in the header.
@@ -34,6 +34,10 @@ pub fn resolved_toml(sc: &Scenario, base_dir: &Path) -> Result<String, String> {
             c.delays = Some(PAPER_DELAYS.to_vec());
         }
         SignalConfig::RoadCsv(c) => {
+            let p = base_dir.join(&c.path);
+            c.path = std::fs::canonicalize(&p).unwrap_or(p);
+        }
+        SignalConfig::GroundMotion(c) => {
             let p = base_dir.join(&c.path);
             c.path = std::fs::canonicalize(&p).unwrap_or(p);
         }

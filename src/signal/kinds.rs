@@ -11,7 +11,14 @@ use crate::config::tagged::{self, Tagged};
 
 impl Tagged for SignalConfig {
     const TAG: &'static str = "kind";
-    const KINDS: &'static [&'static str] = &["chirp", "sine", "step", "road-csv", "road-iso8608"];
+    const KINDS: &'static [&'static str] = &[
+        "chirp",
+        "sine",
+        "step",
+        "road-csv",
+        "road-iso8608",
+        "ground-motion",
+    ];
     const DEFAULT: Option<&'static str> = Some("chirp");
 
     fn deserialize_kind<'de, D: Deserializer<'de>>(kind: &str, d: D) -> Result<Self, D::Error> {
@@ -21,6 +28,7 @@ impl Tagged for SignalConfig {
             "step" => Self::Step(Deserialize::deserialize(d)?),
             "road-csv" => Self::RoadCsv(Deserialize::deserialize(d)?),
             "road-iso8608" => Self::RoadIso8608(Deserialize::deserialize(d)?),
+            "ground-motion" => Self::GroundMotion(Deserialize::deserialize(d)?),
             other => return Err(serde::de::Error::unknown_variant(other, Self::KINDS)),
         })
     }
@@ -41,6 +49,7 @@ impl SignalConfig {
             Self::Step(_) => "step",
             Self::RoadCsv(_) => "road-csv",
             Self::RoadIso8608(_) => "road-iso8608",
+            Self::GroundMotion(_) => "ground-motion",
         }
     }
 
@@ -58,22 +67,26 @@ impl SignalConfig {
             Self::Step(c) => resolve_delays(&c.delays, c.wheelbase, c.speed),
             Self::RoadCsv(c) => Ok(vec![0.0, c.wheelbase / c.speed]),
             Self::RoadIso8608(c) => Ok(vec![0.0, c.wheelbase / c.speed]),
+            Self::GroundMotion(c) => Ok(vec![0.0; c.channels]),
         }
     }
 
-    /// The key of the channel delays in the section: `delays`, or `wheelbase` when they
-    /// come from the wheelbase and the speed.
+    /// The key that sets the channels and their delays in the section: `delays`, or
+    /// `wheelbase` when they come from the wheelbase and the speed (`channels` for a
+    /// ground-motion record, whose channels all carry the record undelayed).
     pub fn delay_key(&self) -> &'static str {
         let explicit = match self {
             Self::Chirp(c) => c.delays.is_some(),
             Self::Sine(c) => c.delays.is_some(),
             Self::Step(c) => c.delays.is_some(),
             Self::RoadCsv(_) | Self::RoadIso8608(_) => false,
+            Self::GroundMotion(_) => return "channels",
         };
         if explicit { "delays" } else { "wheelbase" }
     }
 
-    /// The test duration (s), `None` for a road CSV that takes it from the file.
+    /// The test duration (s), `None` for a road CSV or a ground-motion record that takes it
+    /// from the file.
     pub fn duration(&self) -> Option<f64> {
         match self {
             Self::Chirp(c) => Some(c.duration),
@@ -81,12 +94,13 @@ impl SignalConfig {
             Self::Step(c) => Some(c.duration),
             Self::RoadCsv(c) => c.duration,
             Self::RoadIso8608(c) => Some(c.duration),
+            Self::GroundMotion(_) => None,
         }
     }
 
     /// The highest frequency the signal is meant to excite (Hz) and the key that sets it:
     /// `max(f0, f1)` of a chirp, the sine's frequency, `n_max speed` of an ISO 8608 road;
-    /// `None` for a step and a road CSV (no nominal band).
+    /// `None` for a step, a road CSV and a ground-motion record (no nominal band).
     pub fn highest_frequency_hz(&self) -> Option<(f64, &'static str)> {
         match self {
             Self::Chirp(c) => Some(if c.f0_hz >= c.f1_hz {
@@ -96,7 +110,7 @@ impl SignalConfig {
             }),
             Self::Sine(c) => Some((c.frequency_hz, "frequency_hz")),
             Self::RoadIso8608(c) => Some((c.n_max * c.speed, "n_max")),
-            Self::Step(_) | Self::RoadCsv(_) => None,
+            Self::Step(_) | Self::RoadCsv(_) | Self::GroundMotion(_) => None,
         }
     }
 
@@ -151,6 +165,13 @@ impl SignalConfig {
                 sig(c.speed),
                 sig(c.duration),
                 c.seed
+            ),
+            Self::GroundMotion(c) => format!(
+                "ground-motion record {} x {}, {} channel{}",
+                c.path.display(),
+                sig(c.scale),
+                c.channels,
+                if c.channels == 1 { "" } else { "s" }
             ),
         }
     }

@@ -2,7 +2,9 @@
 //!
 //! - `timeseries-<controller>.csv`: `t,d1,d2,z1_1,z1_2,z2_1,z2_2,y1,y2,u1,u2,uf1,uf2,ise_y1,ise_y2`
 //!   (SI units; channel counts follow the plant; `u_f` is the NN compensation added to the
-//!   control; `ise_*` is the running ISE, [`running_ise_channels`]).
+//!   control; `ise_*` is the running ISE, [`running_ise_channels`]); a component plant's
+//!   structure adds its other floors `yn_2,yn_3,...` (`z1_1` is floor 1, `y_n1`) and the
+//!   reference structure's response `xr_1,xr_2,...`.
 //! - `summary.csv`: one row per controller, `controller,status,<metric columns>` with the
 //!   metric columns of [`SummaryRow::metric_columns`].
 //! - `bode.csv`: `system,output,input,freq_hz,magnitude,phase_deg`.
@@ -18,6 +20,7 @@ use std::path::Path;
 
 use nalgebra::{Complex, DMatrix};
 
+use super::criteria::Criteria;
 use super::metrics::{MetricsError, running_ise_channels, sync_metrics};
 use super::run::RunResult;
 use super::summary::SummaryRow;
@@ -67,6 +70,13 @@ pub fn timeseries_csv(r: &RunResult, ts: f64) -> Result<String, OutputError> {
     for (i, c) in ise_cols.iter().enumerate() {
         cols.push((format!("ise_y{}", i + 1), c));
     }
+    // a structure's other floors y_n2.. (z1 is y_n1) and the reference structure's x_r1..
+    for (i, c) in tr.others.iter().enumerate() {
+        cols.push((format!("yn_{}", tr.z1.len() + i + 1), c));
+    }
+    for (i, c) in tr.reference.iter().enumerate() {
+        cols.push((format!("xr_{}", i + 1), c));
+    }
     let mut table = CsvTable::new(file, cols.iter().map(|(n, _)| n));
     table.reserve(tr.len() * cols.len() * 24);
     for k in 0..tr.len() {
@@ -97,7 +107,17 @@ pub fn summarize(r: &RunResult, ts: f64) -> Result<SummaryRow, SummaryError> {
         max_abs_uf: r.nn.as_ref().map_or(0.0, |n| n.max_abs_uf),
         weight_norm: r.nn.as_ref().map_or(0.0, |n| n.final_weight_norm),
         min_eig_l: r.nn.as_ref().and_then(|n| n.min_eig_l),
+        criteria: None,
     };
+    // the benchmark's criteria, over a completed run with a reference structure
+    if !tr.reference.is_empty() && !tr.z2.is_empty() && r.status == super::run::RunStatus::Completed
+    {
+        let refs: Vec<&[f64]> = tr.reference.iter().map(Vec::as_slice).collect();
+        // undefined criteria (a constant signal) are empty fields, as the other metrics
+        row.criteria = Criteria::from_series(ts, &tr.z2[0], &tr.floors(), &refs)
+            .ok()
+            .map(|c| c.values());
+    }
     for i in 0..ny {
         if tr.is_empty() {
             row.ise.push(0.0);
@@ -128,15 +148,22 @@ pub fn summarize(r: &RunResult, ts: f64) -> Result<SummaryRow, SummaryError> {
 /// rows with different output counts.
 pub fn summary_csv(rows: &[SummaryRow]) -> Result<String, OutputError> {
     let ny = rows.first().map_or(0, SummaryRow::n_outputs);
+    let criteria = rows.iter().any(SummaryRow::has_criteria);
     let header = ["controller".to_string(), "status".to_string()]
         .into_iter()
-        .chain(SummaryRow::metric_columns(ny));
+        .chain(SummaryRow::metric_columns(ny, criteria));
     let mut table = CsvTable::new("summary.csv", header);
     for r in rows {
         table.text(&r.controller);
         table.quoted(&r.status);
         for v in r.metrics() {
             table.optional(v)?;
+        }
+        if criteria && !r.has_criteria() {
+            // a run that stopped early has no criteria: empty fields
+            for _ in 0..super::summary::CRITERIA_COLUMNS.len() {
+                table.optional(None)?;
+            }
         }
         table.end_row()?;
     }

@@ -30,7 +30,7 @@ impl LinearTruth {
             u_prev: DVector::zeros(g2.n_inputs()),
             ts,
             k: 0,
-            sensors: SensorModel::new(sensors),
+            sensors: SensorModel::new(sensors, ts),
             zero_f: vec![0.0; g2.n_outputs()],
         })
     }
@@ -82,5 +82,9 @@ impl PhysicalSubstructure for LinearTruth {
         self.u_prev.fill(0.0);
         self.k = 0;
         self.sensors.reset();
+    }
+    /// The state of `G2`'s realization (the one the design model (36) holds as `x2`).
+    fn g2_state(&self) -> Option<&[f64]> {
+        Some(self.block.state().as_slice())
     }
 }

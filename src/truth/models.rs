@@ -13,7 +13,12 @@ struct NoKeys {}
 
 impl Tagged for TruthConfig {
     const TAG: &'static str = "model";
-    const KINDS: &'static [&'static str] = &["paper-linear", "rigid-body", "dss-linear"];
+    const KINDS: &'static [&'static str] = &[
+        "paper-linear",
+        "rigid-body",
+        "dss-linear",
+        "servo-hydraulic",
+    ];
     const DEFAULT: Option<&'static str> = Some("rigid-body");
 
     fn deserialize_kind<'de, D: Deserializer<'de>>(kind: &str, d: D) -> Result<Self, D::Error> {
@@ -24,6 +29,7 @@ impl Tagged for TruthConfig {
                 NoKeys::deserialize(d)?;
                 Self::DssLinear
             }
+            "servo-hydraulic" => Self::ServoHydraulic(Deserialize::deserialize(d)?),
             other => return Err(serde::de::Error::unknown_variant(other, Self::KINDS)),
         })
     }
@@ -32,16 +38,5 @@ impl Tagged for TruthConfig {
 impl<'de> Deserialize<'de> for TruthConfig {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         tagged::deserialize(d)
-    }
-}
-
-impl TruthConfig {
-    /// The `model` value of this truth.
-    pub fn model(&self) -> &'static str {
-        match self {
-            Self::PaperLinear(_) => "paper-linear",
-            Self::RigidBody(_) => "rigid-body",
-            Self::DssLinear => "dss-linear",
-        }
     }
 }

@@ -194,7 +194,11 @@ fn sections_without_their_tag_take_the_default_kind_and_model() {
     refused(
         "qm-dss-linear",
         "[truth]\nmodel = \"dss-linear\"\n",
-        &["`truth.model`", "needs `plant = \"tf\"`"],
+        &[
+            "`truth.model`",
+            "`dss-linear` needs another plant",
+            "plant = \"tf\"",
+        ],
     );
 }
 
