@@ -133,13 +133,15 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
         );
     }
     let pb = progress_bar(todo.len() as u64, args.quiet);
+    // one sample file at a time: a Ctrl-C exits between two files, never during one
     let save_error = std::sync::Mutex::new(None);
     let new_rows = pool
         .install(|| {
             run_samples(&setup, &cfg, base, &todo, &|k, rows| {
-                if let Err(e) = partial.save(k, rows)
-                    && let Ok(mut slot) = save_error.lock()
-                {
+                let Ok(mut slot) = save_error.lock() else {
+                    return;
+                };
+                if let Err(e) = partial.save(k, rows) {
                     slot.get_or_insert(e);
                 }
                 pb.inc(1);
