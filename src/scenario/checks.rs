@@ -59,8 +59,8 @@ pub(super) fn truth_fits(sc: &Scenario) -> Result<(), ConfigError> {
 /// Refuses a signal whose channel count is not the plant's, naming the key that sets it.
 pub(super) fn channels(sc: &Scenario) -> Result<(), ConfigError> {
     let nd = plant_excitations(sc);
-    let delays = sc.signal.channel_delays().map_err(|e| e.within("signal"))?;
-    if delays.len() == nd {
+    let n = sc.signal.n_channels().map_err(|e| e.within("signal"))?;
+    if n == nd {
         return Ok(());
     }
     let plural = |n: usize| if n == 1 { "" } else { "s" };
@@ -77,11 +77,7 @@ pub(super) fn channels(sc: &Scenario) -> Result<(), ConfigError> {
     Err(match sc.signal.kind() {
         "ground-motion" => ConfigError::new(
             "signal.channels",
-            format!(
-                "{} channel{} of the record, {what}",
-                delays.len(),
-                plural(delays.len())
-            ),
+            format!("{n} channel{} of the record, {what}", plural(n)),
         ),
         "road-csv" | "road-iso8608" => ConfigError::new(
             "signal.kind",
@@ -92,11 +88,7 @@ pub(super) fn channels(sc: &Scenario) -> Result<(), ConfigError> {
         ),
         _ if key == "delays" => ConfigError::new(
             "signal.delays",
-            format!(
-                "has {} value{}, one per channel: {what}",
-                delays.len(),
-                plural(delays.len())
-            ),
+            format!("has {n} value{}, one per channel: {what}", plural(n)),
         ),
         _ => ConfigError::new(
             "signal.wheelbase",

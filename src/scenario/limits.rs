@@ -371,9 +371,18 @@ fn controller_items(
             e.push(
                 format!("nn.composite.{key}"),
                 format!("{}: tap ring buffers of {} samples", c.id(), num(hist)),
-                runs * 8.0 * hist * (d.ny * nq * d.nu + nq)
-                    + runs * 8.0 * d.nd * (law.rate_lag as f64 + 1.0),
+                runs * 8.0 * hist * (d.ny * nq * d.nu + nq),
                 runs * n * d.ny * p,
+            );
+            e.push(
+                "nn.composite.rate_lag",
+                format!(
+                    "{}: excitation history of {} samples",
+                    c.id(),
+                    law.rate_lag as f64 + 1.0
+                ),
+                runs * 8.0 * d.nd * (law.rate_lag as f64 + 1.0),
+                0.0,
             );
         }
     }

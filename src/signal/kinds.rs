@@ -71,6 +71,18 @@ impl SignalConfig {
         }
     }
 
+    /// The number of channels, without forming the delays (a ground-motion record's
+    /// `channels` may be any number before it is checked against the plant).
+    ///
+    /// # Errors
+    /// As [`Self::channel_delays`].
+    pub fn n_channels(&self) -> Result<usize, ConfigError> {
+        match self {
+            Self::GroundMotion(c) => Ok(c.channels),
+            other => other.channel_delays().map(|d| d.len()),
+        }
+    }
+
     /// The key that sets the channels and their delays in the section: `delays`, or
     /// `wheelbase` when they come from the wheelbase and the speed (`channels` for a
     /// ground-motion record, whose channels all carry the record undelayed).

@@ -133,6 +133,14 @@ fn absurd_sizes_are_refused_before_anything_is_allocated_or_run() {
         "nn.composite.tap_spacing",
         mem,
     );
+    refused(
+        "rate-lag",
+        "run",
+        "controllers = [\"lqr-nn-composite\"]\n[nn.composite]\nrate_lag = 100000000000000\n",
+        &[],
+        "nn.composite.rate_lag",
+        mem,
+    );
     // law (32)'s basis: N^3 work per step
     refused(
         "basis",
