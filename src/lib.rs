@@ -49,3 +49,9 @@ pub mod sweep;
 pub mod truth;
 
 pub use nalgebra;
+
+/// The README's Rust examples, compiled and run as doctests (`cargo test --doc`), so that
+/// they cannot fall out of step with the library.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

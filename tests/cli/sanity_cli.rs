@@ -127,12 +127,19 @@ fn delays_that_do_not_fit_the_plant_are_refused_at_load_with_the_key() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/vrths-case1.toml"),
     )
     .unwrap()
-    .replace("scale = 0.4\n", "scale = 0.4\nchannels = 1000000000000000\n");
+    .replace(
+        "scale = 0.4\n",
+        "scale = 0.4\nchannels = 1000000000000000\n",
+    );
     assert!(vrths.contains("channels = 1000000000000000"));
     refused(
         "ground-motion-channels",
         &vrths,
-        &["`signal.channels`", "1000000000000000 channels", "1 excitation channel"],
+        &[
+            "`signal.channels`",
+            "1000000000000000 channels",
+            "1 excitation channel",
+        ],
     );
 }
 
