@@ -34,6 +34,29 @@ fn time_axis(results: &[RunResult]) -> Axis {
     Axis::linear(0.0, if end > 0.0 { end } else { 1.0 })
 }
 
+/// Panel `i` of a per-controller figure: lettered title, time axis, the given curves.
+fn run_panel(
+    i: usize,
+    r: &RunResult,
+    y_label: String,
+    (x, y): (Axis, Axis),
+    curves: Vec<Curve>,
+) -> Panel {
+    Panel {
+        title: format!(
+            "({}) {}",
+            (b'a' + (i % 26) as u8) as char,
+            controller_title(r.controller)
+        ),
+        x_label: "time t (s)".into(),
+        y_label,
+        x,
+        y,
+        curves,
+        legend: LegendPosition::UpperRight,
+    }
+}
+
 fn figure(title: String, panels: Vec<Panel>, legend: Vec<LegendEntry>) -> Figure {
     let rows = panels.len().max(1);
     Figure {
@@ -80,19 +103,7 @@ pub fn tracking_figure(results: &[RunResult]) -> Figure {
                     dashed: false,
                 });
             }
-            Panel {
-                title: format!(
-                    "({}) {}",
-                    (b'a' + (i % 26) as u8) as char,
-                    controller_title(r.controller)
-                ),
-                x_label: "time t (s)".into(),
-                y_label: "x_m, y_n1 (mm)".into(),
-                x,
-                y,
-                curves,
-                legend: LegendPosition::UpperRight,
-            }
+            run_panel(i, r, "x_m, y_n1 (mm)".into(), (x, y), curves)
         })
         .collect();
     figure(
@@ -153,19 +164,7 @@ pub fn floor_figure(results: &[RunResult], floor: usize) -> Figure {
                     dashed: false,
                 });
             }
-            Panel {
-                title: format!(
-                    "({}) {}",
-                    (b'a' + (i % 26) as u8) as char,
-                    controller_title(r.controller)
-                ),
-                x_label: "time t (s)".into(),
-                y_label: format!("floor {} (mm)", floor + 1),
-                x,
-                y,
-                curves,
-                legend: LegendPosition::UpperRight,
-            }
+            run_panel(i, r, format!("floor {} (mm)", floor + 1), (x, y), curves)
         })
         .collect();
     figure(
