@@ -27,6 +27,8 @@ enum Command {
     Run {
         /// Scenario file (TOML), e.g. configs/paper.toml.
         scenario: PathBuf,
+        #[command(flatten)]
+        overrides: cli::run::OverrideArgs,
         /// Output directory (default: `output.dir` of the scenario, else out/<name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -47,6 +49,8 @@ enum Command {
     Design {
         /// Scenario file (TOML).
         scenario: PathBuf,
+        #[command(flatten)]
+        overrides: cli::run::OverrideArgs,
         /// Output directory (default: out/<name>/design).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -69,6 +73,8 @@ enum Command {
     Sweep {
         /// Scenario file (TOML) with a `[sweep]` section, e.g. configs/paper-sweep.toml.
         scenario: PathBuf,
+        #[command(flatten)]
+        overrides: cli::run::OverrideArgs,
         /// Output directory (default: out/<name>/sweep).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -129,29 +135,36 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run {
             scenario,
+            overrides,
             out,
             quiet,
             no_plots,
             strict,
-        } => cli::run::cmd_run(
-            &scenario,
-            cli::run::RunArgs {
-                out,
-                quiet,
-                plots: !no_plots,
-                strict,
-            },
-        ),
+        } => cli::run::set_overrides(overrides).and_then(|()| {
+            cli::run::cmd_run(
+                &scenario,
+                cli::run::RunArgs {
+                    out,
+                    quiet,
+                    plots: !no_plots,
+                    strict,
+                },
+            )
+        }),
         Command::Design {
             scenario,
+            overrides,
             out,
             freq_hz,
             quiet,
             no_plots,
             export,
-        } => cli::design::cmd_design(&scenario, out, freq_hz, quiet, !no_plots, export),
+        } => cli::run::set_overrides(overrides).and_then(|()| {
+            cli::design::cmd_design(&scenario, out, freq_hz, quiet, !no_plots, export)
+        }),
         Command::Sweep {
             scenario,
+            overrides,
             out,
             samples,
             shard,
@@ -159,15 +172,17 @@ fn main() -> ExitCode {
             quiet,
             resume,
             strict,
-        } => cli::sweep::cmd_sweep(cli::sweep::SweepArgs {
-            scenario,
-            out,
-            samples,
-            shard,
-            threads,
-            quiet,
-            resume,
-            strict,
+        } => cli::run::set_overrides(overrides).and_then(|()| {
+            cli::sweep::cmd_sweep(cli::sweep::SweepArgs {
+                scenario,
+                out,
+                samples,
+                shard,
+                threads,
+                quiet,
+                resume,
+                strict,
+            })
         }),
         Command::Merge { dirs, out, quiet } => cli::sweep::cmd_merge(&dirs, &out, quiet),
         Command::Compare {

@@ -16,6 +16,7 @@ use rayon::prelude::*;
 use dss_nn::io::manifest::OutputFiles;
 use dss_nn::plot::{figures, report};
 use dss_nn::scenario::Scenario;
+use dss_nn::scenario::overrides::Override;
 use dss_nn::signal::{Chirp, SignalConfig};
 use dss_nn::sim::files;
 use dss_nn::sim::run::{RunObserver, run_controller};
@@ -23,9 +24,45 @@ use dss_nn::sim::setup::Setup;
 
 use super::outputs;
 
-/// Loads and validates a scenario and designs its controller.
+/// `--set key.path=value` (repeatable) and `--controllers a,b` of `run`, `design` and
+/// `sweep`: overrides of the scenario's keys, applied before it is parsed
+/// ([`dss_nn::scenario::overrides`]).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct OverrideArgs {
+    /// Override a key of the scenario, e.g. `--set design.lqr_r=1e-5` or
+    /// `--set truth.actuator.gain[1]=40` (repeatable; later ones win; the same key paths and
+    /// checks as the TOML file).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Run only these controllers (comma-separated ids), instead of the scenario's list.
+    #[arg(long, value_delimiter = ',', value_name = "IDS")]
+    pub controllers: Vec<String>,
+}
+
+/// The overrides of this invocation (set once by `main`, read by [`load`]).
+static OVERRIDES: std::sync::OnceLock<Vec<Override>> = std::sync::OnceLock::new();
+
+/// Parses and records the overrides of this invocation for [`load`].
+///
+/// # Errors
+/// A malformed `--set` (no `=`, empty key).
+pub fn set_overrides(args: OverrideArgs) -> Result<()> {
+    let mut v = args
+        .set
+        .iter()
+        .map(|s| Override::parse(s).map_err(anyhow::Error::msg))
+        .collect::<Result<Vec<_>>>()?;
+    if !args.controllers.is_empty() {
+        v.push(Override::controllers(&args.controllers));
+    }
+    let _ = OVERRIDES.set(v);
+    Ok(())
+}
+
+/// Loads and validates a scenario (with this invocation's `--set` / `--controllers`) and
+/// designs its controller.
 pub fn load(path: &Path) -> Result<(Scenario, Setup)> {
-    let sc = Scenario::load(path)?;
+    let sc = Scenario::load_with(path, OVERRIDES.get().map_or(&[], Vec::as_slice))?;
     let setup = Setup::new(&sc).with_context(|| format!("designing {}", path.display()))?;
     Ok((sc, setup))
 }

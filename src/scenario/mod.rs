@@ -7,6 +7,7 @@ pub mod describe;
 pub mod key_path;
 pub mod limits;
 pub mod lint;
+pub mod overrides;
 mod parse;
 pub mod resolved;
 pub mod sweep;
@@ -238,6 +239,15 @@ impl Scenario {
     /// # Errors
     /// As [`Scenario::from_toml_str`], plus [`ScenarioError::Io`] (missing file, not UTF-8).
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        Self::load_with(path, &[])
+    }
+
+    /// As [`Scenario::load`] with key overrides applied to the file's text before it is
+    /// parsed ([`overrides`]: the same parser and checks; errors name the key).
+    ///
+    /// # Errors
+    /// As [`Scenario::load`], and an override that does not fit the document.
+    pub fn load_with(path: &Path, set: &[overrides::Override]) -> Result<Self, ScenarioError> {
         let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
             path: path.to_path_buf(),
             source,
@@ -252,7 +262,13 @@ impl Scenario {
                 message: "the file is empty (write at least `name = \"...\"`; every other key has a default)".into(),
             });
         }
-        Self::from_toml_str(&text, &path.display().to_string())
+        if set.is_empty() {
+            return Self::from_toml_str(&text, &path.display().to_string());
+        }
+        let origin = path.display().to_string();
+        let text = overrides::apply(&text, set, &origin)?;
+        // the overridden document is re-serialized: its line numbers are not the file's
+        Self::from_toml_str(&text, &format!("{origin} (with --set)"))
     }
 
     /// Checks every value; the error names the key path.
