@@ -4,6 +4,7 @@
 mod checks;
 pub mod components;
 pub mod describe;
+pub mod include;
 pub mod key_path;
 pub mod limits;
 pub mod lint;
@@ -262,13 +263,35 @@ impl Scenario {
                 message: "the file is empty (write at least `name = \"...\"`; every other key has a default)".into(),
             });
         }
-        if set.is_empty() {
-            return Self::from_toml_str(&text, &path.display().to_string());
-        }
         let origin = path.display().to_string();
+        // `include = "..."`: the document with its includes merged, re-serialized
+        let (text, decorated) = match include::resolve(path)? {
+            None => (text, false),
+            Some(table) => {
+                let mut table = table;
+                if !table.contains_key("name") {
+                    let name = parse::name_from_origin(&origin);
+                    table.insert("name".into(), toml::Value::String(name));
+                }
+                let text = toml::to_string(&table).map_err(|e| ScenarioError::Parse {
+                    path: origin.clone(),
+                    message: format!("`include`: {e}"),
+                })?;
+                (text, true)
+            }
+        };
+        if set.is_empty() && !decorated {
+            return Self::from_toml_str(&text, &origin);
+        }
         let text = overrides::apply(&text, set, &origin)?;
-        // the overridden document is re-serialized: its line numbers are not the file's
-        Self::from_toml_str(&text, &format!("{origin} (with --set)"))
+        // a merged or overridden document is re-serialized: its line numbers are not the
+        // file's
+        let what = match (decorated, set.is_empty()) {
+            (true, true) => "with its includes",
+            (true, false) => "with its includes and --set",
+            _ => "with --set",
+        };
+        Self::from_toml_str(&text, &format!("{origin} ({what})"))
     }
 
     /// Checks every value; the error names the key path.

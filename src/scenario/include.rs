@@ -1,0 +1,109 @@
+//! `include = "base.toml"` at the top of a scenario: the scenario is the included file with
+//! this file's keys on top, so that variations (sweeps, hold-outs) need not repeat a base.
+//!
+//! Rules: the include path is relative to the including file's directory; an included file
+//! may include another (a cycle is refused, naming the chain); tables merge key by key,
+//! deepest first, and any other value (numbers, strings, arrays, `controllers`) of the
+//! including file replaces the included one; `name` is never inherited (a scenario without
+//! `name` is named after its own file). Relative paths inside the scenario (a road or
+//! ground-motion record) are resolved against the top-level scenario's directory, as for any
+//! scenario, whichever file they come from.
+
+use std::path::{Path, PathBuf};
+
+use toml::{Table, Value};
+
+use super::ScenarioError;
+
+/// Most nested includes.
+pub const MAX_INCLUDE_DEPTH: usize = 16;
+
+fn read_table(path: &Path) -> Result<Table, ScenarioError> {
+    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let text = String::from_utf8(bytes).map_err(|_| ScenarioError::Parse {
+        path: path.display().to_string(),
+        message: "not a UTF-8 text file".into(),
+    })?;
+    text.parse()
+        .map_err(|e: toml::de::Error| ScenarioError::Parse {
+            path: path.display().to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })
+}
+
+/// `top` merged onto `base` (module docs).
+fn merge(base: &mut Table, top: Table) {
+    for (k, v) in top {
+        match (base.get_mut(&k), v) {
+            (Some(Value::Table(b)), Value::Table(t)) => merge(b, t),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// The document of `path` with its includes resolved, or `None` when it has no `include`
+/// (the file is then parsed as it is, keeping its line numbers in messages).
+///
+/// # Errors
+/// [`ScenarioError`] naming the file: a missing or unreadable include, `include` not a
+/// string, a cycle or more than [`MAX_INCLUDE_DEPTH`] levels.
+pub fn resolve(path: &Path) -> Result<Option<Table>, ScenarioError> {
+    let table = read_table(path)?;
+    if !table.contains_key("include") {
+        return Ok(None);
+    }
+    let mut chain = Vec::new();
+    resolve_in(path, table, &mut chain).map(Some)
+}
+
+fn resolve_in(
+    path: &Path,
+    mut table: Table,
+    chain: &mut Vec<PathBuf>,
+) -> Result<Table, ScenarioError> {
+    let err = |message: String| ScenarioError::Parse {
+        path: path.display().to_string(),
+        message,
+    };
+    let canonical = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+    if chain.contains(&canonical) {
+        let names: Vec<String> = chain
+            .iter()
+            .chain(std::iter::once(&canonical))
+            .map(|p| p.display().to_string())
+            .collect();
+        return Err(err(format!("`include`: cycle {}", names.join(" -> "))));
+    }
+    if chain.len() >= MAX_INCLUDE_DEPTH {
+        return Err(err(format!(
+            "`include`: more than {MAX_INCLUDE_DEPTH} nested includes"
+        )));
+    }
+    chain.push(canonical);
+    let Some(inc) = table.remove("include") else {
+        return Ok(table);
+    };
+    let Value::String(rel) = inc else {
+        return Err(err(
+            "`include`: must be a file name (a string), e.g. include = \"paper.toml\"".into(),
+        ));
+    };
+    let base_path = path.parent().unwrap_or(Path::new(".")).join(&rel);
+    let base = read_table(&base_path).map_err(|e| match e {
+        ScenarioError::Io { path: p, source } => ScenarioError::Parse {
+            path: path.display().to_string(),
+            message: format!("`include`: cannot read {}: {source}", p.display()),
+        },
+        other => other,
+    })?;
+    let mut base = resolve_in(&base_path, base, chain)?;
+    // `name` is never inherited
+    base.remove("name");
+    merge(&mut base, table);
+    Ok(base)
+}
