@@ -89,7 +89,8 @@ pub struct PartitionedStructure {
     order: Vec<usize>,
 }
 
-fn matrix(
+/// `rows` as an `n x ncols` matrix of finite values; errors name `name[i]` / `name[i][j]`.
+pub(crate) fn matrix(
     name: &str,
     rows: &[Vec<f64>],
     n: usize,

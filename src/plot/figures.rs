@@ -108,7 +108,8 @@ fn letter(i: usize) -> char {
     (b'a' + (i % 26) as u8) as char
 }
 
-fn time_axis(results: &[RunResult]) -> Axis {
+/// The time axis of `results`: 0 to the last sample of the longest run.
+pub(super) fn time_axis(results: &[RunResult]) -> Axis {
     let end = results
         .iter()
         .filter_map(|r| r.trace.t.last().copied())
@@ -116,7 +117,8 @@ fn time_axis(results: &[RunResult]) -> Axis {
     Axis::linear(0.0, if end > 0.0 { end } else { 1.0 })
 }
 
-fn max_abs<'a>(series: impl IntoIterator<Item = &'a Vec<f64>>) -> f64 {
+/// The largest finite `|v|` over `series`.
+pub(super) fn max_abs<'a>(series: impl IntoIterator<Item = &'a Vec<f64>>) -> f64 {
     series
         .into_iter()
         .flatten()

@@ -9,29 +9,13 @@
 //! not depend on the controller): grey dashed.
 
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
-use super::figures::{NamedFigure, controller_style, controller_title};
+use super::figures::{NamedFigure, controller_style, controller_title, max_abs, time_axis};
 use crate::sim::run::RunResult;
 
 const REFERENCE_COLOR: (u8, u8, u8) = (60, 60, 60);
 
 fn mm(t: &[f64], v: &[f64]) -> Vec<(f64, f64)> {
     t.iter().zip(v).map(|(&t, &v)| (t, 1e3 * v)).collect()
-}
-
-fn peak(results: &[RunResult], pick: impl Fn(&RunResult) -> Vec<&[f64]>) -> f64 {
-    results
-        .iter()
-        .flat_map(|r| pick(r).into_iter().flatten().copied().collect::<Vec<_>>())
-        .filter(|v| v.is_finite())
-        .fold(0.0, |m: f64, v| m.max(v.abs()))
-}
-
-fn time_axis(results: &[RunResult]) -> Axis {
-    let end = results
-        .iter()
-        .filter_map(|r| r.trace.t.last().copied())
-        .fold(0.0, f64::max);
-    Axis::linear(0.0, if end > 0.0 { end } else { 1.0 })
 }
 
 /// Panel `i` of a per-controller figure: lettered title, time axis, the given curves.
@@ -73,14 +57,11 @@ fn figure(title: String, panels: Vec<Panel>, legend: Vec<LegendEntry>) -> Figure
 /// controller.
 pub fn tracking_figure(results: &[RunResult]) -> Figure {
     let y = Axis::symmetric(
-        1e3 * peak(results, |r| {
-            r.trace
-                .z1
+        1e3 * max_abs(
+            results
                 .iter()
-                .chain(r.trace.z2.iter())
-                .map(Vec::as_slice)
-                .collect()
-        }),
+                .flat_map(|r| r.trace.z1.iter().chain(r.trace.z2.iter())),
+        ),
     );
     let x = time_axis(results);
     let panels = results
@@ -135,10 +116,10 @@ pub fn floor_figure(results: &[RunResult], floor: usize) -> Figure {
         (yn, r.trace.reference.get(floor))
     }
     let y = Axis::symmetric(
-        1e3 * peak(results, |r| {
+        1e3 * max_abs(results.iter().flat_map(|r| {
             let (a, b) = series(r, floor);
-            a.into_iter().chain(b).map(Vec::as_slice).collect()
-        }),
+            a.into_iter().chain(b)
+        })),
     );
     let x = time_axis(results);
     let panels = results

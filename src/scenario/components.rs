@@ -18,10 +18,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ConfigError, finite};
+use crate::config::ConfigError;
 use crate::lti::{LtiError, StateSpace, TimeBase};
 use crate::model::servo_hydraulic::{ServoHydraulicParams, SpecimenParams, state_space};
-use crate::model::structure::{PartitionedStructure, SpecimenShare, StructureConfig};
+use crate::model::structure::{SpecimenShare, StructureConfig};
 
 /// Most samples of interface-force delay a scenario may ask for.
 pub const MAX_FORCE_DELAY_SAMPLES: usize = 1000;
@@ -82,25 +82,11 @@ pub struct ComponentsPlant {
 }
 
 fn dense(name: &str, rows: &[Vec<f64>]) -> Result<nalgebra::DMatrix<f64>, ConfigError> {
-    let nr = rows.len();
-    let nc = rows.first().map(Vec::len).unwrap_or(0);
-    if nr == 0 || nc == 0 {
+    let ncols = rows.first().map(Vec::len).unwrap_or(0);
+    if rows.is_empty() || ncols == 0 {
         return Err(ConfigError::new(name, "must be a non-empty matrix"));
     }
-    let mut m = nalgebra::DMatrix::zeros(nr, nc);
-    for (i, r) in rows.iter().enumerate() {
-        if r.len() != nc {
-            return Err(ConfigError::new(
-                format!("{name}[{i}]"),
-                format!("has {} entries, row 0 has {nc}", r.len()),
-            ));
-        }
-        for (j, v) in r.iter().enumerate() {
-            finite(&format!("{name}[{i}][{j}]"), *v)?;
-            m[(i, j)] = *v;
-        }
-    }
-    Ok(m)
+    crate::model::structure::matrix(name, rows, rows.len(), ncols)
 }
 
 /// The validated parts of a component plant.
@@ -112,8 +98,6 @@ pub struct ComponentModels {
     /// The unpartitioned structure driven by the excitations (same outputs), when the
     /// numerical substructure is a structural model.
     pub reference: Option<StateSpace>,
-    /// The structure's partition (structural models only).
-    pub structure: Option<PartitionedStructure>,
     /// The physical substructure `u -> [x_s; f]`, one servo-hydraulic channel per interface.
     pub physical: StateSpace,
     /// Number of excitations.
@@ -157,7 +141,7 @@ impl ComponentsPlant {
             let key = key.to_string();
             move |e: LtiError| ConfigError::new(key.clone(), e.to_string())
         };
-        let (numerical, reference, structure, n_exc, n_if) = match &self.numerical {
+        let (numerical, reference, n_exc, n_if) = match &self.numerical {
             NumericalConfig::Structure(s) => {
                 let p = s
                     .partition(self.specimen_share(), "components.specimen")
@@ -171,7 +155,7 @@ impl ComponentsPlant {
                 let num = p.numerical().map_err(lti("numerical"))?;
                 let rf = p.reference().map_err(lti("numerical"))?;
                 let (ne, ni) = (p.n_excitations(), p.n_interface());
-                (num, Some(rf), Some(p), ne, ni)
+                (num, Some(rf), ne, ni)
             }
             NumericalConfig::StateSpace(c) => {
                 let at = |k: &str| format!("numerical.{k}");
@@ -216,7 +200,7 @@ impl ComponentsPlant {
                 let d = nalgebra::DMatrix::zeros(cm.nrows(), b.ncols());
                 let sys =
                     StateSpace::new(a, b, cm, d, TimeBase::Continuous).map_err(lti("numerical"))?;
-                (sys, None, None, c.n_excitations, ni)
+                (sys, None, c.n_excitations, ni)
             }
         };
         let one = state_space(&self.transfer, &self.specimen).map_err(lti("transfer"))?;
@@ -233,7 +217,6 @@ impl ComponentsPlant {
         Ok(ComponentModels {
             numerical,
             reference,
-            structure,
             physical,
             n_excitations: n_exc,
             n_interface: n_if,

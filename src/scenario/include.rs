@@ -18,16 +18,24 @@ use super::ScenarioError;
 /// Most nested includes.
 pub const MAX_INCLUDE_DEPTH: usize = 16;
 
-fn read_table(path: &Path) -> Result<Table, ScenarioError> {
+/// The text of a scenario file.
+///
+/// # Errors
+/// [`ScenarioError::Io`] (missing, unreadable) or [`ScenarioError::Parse`] (not UTF-8).
+pub(super) fn read_text(path: &Path) -> Result<String, ScenarioError> {
     let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    let text = String::from_utf8(bytes).map_err(|_| ScenarioError::Parse {
+    String::from_utf8(bytes).map_err(|_| ScenarioError::Parse {
         path: path.display().to_string(),
         message: "not a UTF-8 text file".into(),
-    })?;
-    text.parse()
+    })
+}
+
+fn read_table(path: &Path) -> Result<Table, ScenarioError> {
+    read_text(path)?
+        .parse()
         .map_err(|e: toml::de::Error| ScenarioError::Parse {
             path: path.display().to_string(),
             message: e.to_string().trim_end().to_string(),
@@ -46,14 +54,22 @@ fn merge(base: &mut Table, top: Table) {
     }
 }
 
-/// The document of `path` with its includes resolved, or `None` when it has no `include`
+/// The document of `path` (whose text is `text`) with its includes resolved, or `None` when
+/// it has no `include`
 /// (the file is then parsed as it is, keeping its line numbers in messages).
 ///
 /// # Errors
 /// [`ScenarioError`] naming the file: a missing or unreadable include, `include` not a
 /// string, a cycle or more than [`MAX_INCLUDE_DEPTH`] levels.
-pub fn resolve(path: &Path) -> Result<Option<Table>, ScenarioError> {
-    let table = read_table(path)?;
+pub fn resolve(path: &Path, text: &str) -> Result<Option<Table>, ScenarioError> {
+    // most scenarios have no include: they are parsed once, by the loader
+    if !text.contains("include") {
+        return Ok(None);
+    }
+    // a document that is not TOML is the loader's to report (with its key path and line)
+    let Ok(table) = text.parse::<Table>() else {
+        return Ok(None);
+    };
     if !table.contains_key("include") {
         return Ok(None);
     }

@@ -249,14 +249,7 @@ impl Scenario {
     /// # Errors
     /// As [`Scenario::load`], and an override that does not fit the document.
     pub fn load_with(path: &Path, set: &[overrides::Override]) -> Result<Self, ScenarioError> {
-        let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let text = String::from_utf8(bytes).map_err(|_| ScenarioError::Parse {
-            path: path.display().to_string(),
-            message: "not a UTF-8 text file".into(),
-        })?;
+        let text = include::read_text(path)?;
         if text.trim().is_empty() {
             return Err(ScenarioError::Parse {
                 path: path.display().to_string(),
@@ -265,7 +258,7 @@ impl Scenario {
         }
         let origin = path.display().to_string();
         // `include = "..."`: the document with its includes merged, re-serialized
-        let (text, decorated) = match include::resolve(path)? {
+        let (text, decorated) = match include::resolve(path, &text)? {
             None => (text, false),
             Some(table) => {
                 let mut table = table;

@@ -161,9 +161,21 @@ impl ComponentRig {
     /// # Errors
     /// A message naming the part that failed.
     pub fn new(plant: &ComponentsPlant, ts: f64) -> Result<Self, String> {
-        let models: ComponentModels = plant
+        let models = plant
             .models()
             .map_err(|e| e.within("components").to_string())?;
+        Self::from_models(plant, &models, ts)
+    }
+
+    /// The rig parts of `plant` from its validated `models` (formed once by the caller).
+    ///
+    /// # Errors
+    /// A message naming the part that failed.
+    pub fn from_models(
+        plant: &ComponentsPlant,
+        models: &ComponentModels,
+        ts: f64,
+    ) -> Result<Self, String> {
         let block = |what: &str, sys: &StateSpace| {
             NumericalBlock::new(sys, ts, plant.integration)
                 .map_err(|e| format!("components: {what}: {e}"))

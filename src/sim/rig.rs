@@ -123,16 +123,17 @@ impl<'a> SimRig<'a> {
         )
     }
 
-    /// A rig of a component plant with the parts `parts` (e.g. a sweep sample's, from
-    /// [`Setup::component_rig_of`]) and the given truth.
-    pub fn with_components(
+    /// As [`SimRig::new`] with the rig-side parts `parts` of a component plant instead of
+    /// the setup's (a sweep sample's, from [`Setup::component_rig_of`]; `None` for the other
+    /// plants).
+    pub fn with_parts(
         setup: &Setup,
-        parts: &ComponentRig,
+        parts: Option<&ComponentRig>,
         truth: &'a mut dyn PhysicalSubstructure,
         signal: &'a dyn Excitation,
     ) -> Self {
         truth.reset();
-        Self::build(setup, Some(parts), Physical::Truth(truth), signal, 0)
+        Self::build(setup, parts, Physical::Truth(truth), signal, 0)
     }
 
     /// A rig of a component plant with the ideal transfer system (module docs) and the
@@ -287,6 +288,20 @@ impl<'a> SimRig<'a> {
         let k = k as usize;
         (k >= lag).then(|| ((k - lag) % (self.force_delay + 1)) * self.ny)
     }
+
+    /// The force entries of the numerical substructure's input: the reading of
+    /// `force_delay` samples before `k` (zero before the first).
+    fn load_delayed_force(&mut self, k: u64) {
+        let (nd, ny) = (self.nd, self.ny);
+        match self.ring_slot(k, self.force_delay) {
+            Some(slot) => {
+                for i in 0..ny {
+                    self.num_in[nd + i] = self.f_ring[slot + i];
+                }
+            }
+            None => self.num_in.rows_mut(nd, ny).fill(0.0),
+        }
+    }
 }
 
 impl RigIo for SimRig<'_> {
@@ -319,17 +334,15 @@ impl RigIo for SimRig<'_> {
         self.numerical
             .output(self.num_in.as_slice(), &mut self.outputs);
         z1.copy_from_slice(&self.outputs[..self.ny]);
+        if matches!(self.physical, Physical::Ideal(_)) {
+            // the inputs acting at t_k: d[k] and the force the delay line releases now (without
+            // a delay that force is the one being computed: `IdealSpec::forces` solves for it)
+            self.num_in.rows_mut(0, self.nd).copy_from(&self.d);
+            self.load_delayed_force(k);
+        }
+        let nd = self.nd;
         if let Physical::Ideal(ideal) = &mut self.physical {
             let (spec, sensors) = &mut **ideal;
-            // the inputs acting at t_k: d[k] and the force the delay line releases now
-            let nd = self.nd;
-            self.num_in.rows_mut(0, nd).copy_from(&self.d);
-            let lag = self.force_delay;
-            for i in 0..self.ny {
-                let idx = (k as usize >= lag && lag > 0)
-                    .then(|| ((k as usize - lag) % (lag + 1)) * self.ny + i);
-                self.num_in[nd + i] = idx.map_or(0.0, |j| self.f_ring[j]);
-            }
             spec.forces(
                 self.numerical.state(),
                 self.num_in.as_mut_slice(),
@@ -356,17 +369,10 @@ impl RigIo for SimRig<'_> {
     /// Advances the numerical substructure (and the reference structure), then the truth; a
     /// truth failure is reported before a non-finite numerical state.
     fn write(&mut self, k: u64, u: &[f64]) -> Result<(), RigError> {
-        let (nd, nu, ny) = (self.nd, self.nu, self.ny);
+        let (nd, nu) = (self.nd, self.nu);
         self.num_in.rows_mut(0, nd).copy_from(&self.d);
         match self.coupling {
-            Coupling::Force => match self.ring_slot(k, self.force_delay) {
-                Some(slot) => {
-                    for i in 0..ny {
-                        self.num_in[nd + i] = self.f_ring[slot + i];
-                    }
-                }
-                None => self.num_in.rows_mut(nd, ny).fill(0.0),
-            },
+            Coupling::Force => self.load_delayed_force(k),
             Coupling::Control => {
                 self.num_in.rows_mut(nd, nu).copy_from_slice(u);
             }

@@ -159,10 +159,7 @@ pub fn run_with_parts(
                 .run()?
         }
         ControllerKind::PiLead => {
-            let mut rig = match parts {
-                Some(p) => SimRig::with_components(setup, p, truth, signal),
-                None => SimRig::new(setup, truth, signal),
-            };
+            let mut rig = SimRig::with_parts(setup, parts, truth, signal);
             let mut ctrl = PiLead::new(&setup.scenario.pi_lead, ny, ts)
                 .map_err(|e| RunError::Nn(e.to_string()))?;
             Executor::pi_lead(&mut rig, &mut ctrl, n_samples)
@@ -171,10 +168,7 @@ pub fn run_with_parts(
                 .run()?
         }
         _ => {
-            let mut rig = match parts {
-                Some(p) => SimRig::with_components(setup, p, truth, signal),
-                None => SimRig::new(setup, truth, signal),
-            };
+            let mut rig = SimRig::with_parts(setup, parts, truth, signal);
             let mut ctrl = setup
                 .controller(controller)
                 .map_err(|e| RunError::Nn(e.to_string()))?;

@@ -204,22 +204,33 @@ impl Setup {
                 Ok(DiscreteBlock::from_matrices(a, b, c, d))
             }
         };
-        let numerical_ct = match sc.plant {
-            PlantKind::Qm => sc.rig.wheels().map_err(|source| SetupError::Realization {
-                block: "rig (wheels)".into(),
-                source,
-            })?,
-            PlantKind::Tf => plant
-                .g1()
-                .concat_inputs(&plant.g0().negate())
-                .map_err(DesignError::lti("numerical substructure [G1, -G0]"))?,
-            PlantKind::Components => component_models(sc)?.numerical,
-        };
-        let components = match (&sc.components, sc.plant) {
-            (Some(c), PlantKind::Components) => {
-                Some(ComponentRig::new(c, ts).map_err(SetupError::Truth)?)
+        // the continuous numerical substructure, and a component plant's rig parts from the
+        // same validated models
+        let (numerical_ct, components) = match (sc.plant, &sc.components) {
+            (PlantKind::Qm, _) => (
+                sc.rig.wheels().map_err(|source| SetupError::Realization {
+                    block: "rig (wheels)".into(),
+                    source,
+                })?,
+                None,
+            ),
+            (PlantKind::Tf, _) => (
+                plant
+                    .g1()
+                    .concat_inputs(&plant.g0().negate())
+                    .map_err(DesignError::lti("numerical substructure [G1, -G0]"))?,
+                None,
+            ),
+            (PlantKind::Components, c) => {
+                let models = component_models(sc)?;
+                let rig = match c {
+                    Some(c) => {
+                        Some(ComponentRig::from_models(c, &models, ts).map_err(SetupError::Truth)?)
+                    }
+                    None => None,
+                };
+                (models.numerical, rig)
             }
-            _ => None,
         };
         let numerical = disc("numerical substructure discretization", &numerical_ct)?;
         let observer = disc(
