@@ -46,7 +46,7 @@ fn main() -> Result<()> {
             .observe(&mut recorder)
             .observe(&mut peak)
             .run()?;
-        let y = &recorder.trace.y;
+        let y = &recorder.trace().y;
         println!(
             "{:<12} {}: ISE y1 = {:.4e} m^2 s over {:.1} s, max |y| = {:.3e} m, final ||W||_F = {:.3e}",
             kind.id(),

@@ -158,6 +158,25 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
     let mut texts = Vec::new();
     let mut rows = Vec::new();
     let mut results = Vec::new();
+    let dir = out.unwrap_or_else(|| sc.output_dir());
+    // The time series stream into the folder while the controllers run (bounded memory):
+    // the manifest first, then one temporary file per controller, committed only once every
+    // run has finished (an error or Ctrl-C removes them all and writes nothing).
+    let series: Vec<String> = sc
+        .controllers
+        .iter()
+        .map(|c| format!("timeseries-{}.csv", c.id()))
+        .collect();
+    let mut manifest = OutputFiles::begin(&dir, series.iter().cloned())?;
+    let (nd, ny, nu) = {
+        let cl = &setup.closed_loop;
+        (cl.b_d.ncols(), cl.c.nrows(), cl.b_u.ncols())
+    };
+    let streams = sc
+        .controllers
+        .iter()
+        .map(|&c| files::TimeseriesStream::create(&dir, c, ts, (nd, ny, nu)))
+        .collect::<Result<Vec<_>, _>>()?;
     // The controllers run in parallel, each on its own copy of the same truth (same seed):
     // the runs are independent, so the results are those of sequential runs, bit for bit.
     let multi = indicatif::MultiProgress::new();
@@ -169,40 +188,60 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         .iter()
         .map(|c| multi.add(progress_bar(progress, c.id(), "samples")))
         .collect();
-    let runs: Vec<Result<dss_nn::sim::run::RunResult>> = sc
+    type Done = (dss_nn::sim::run::RunResult, dss_nn::io::table::CsvStream);
+    let runs: Vec<Result<Done>> = sc
         .controllers
         .par_iter()
         .zip(bars.par_iter())
-        .map(|(&c, bar)| {
+        .zip(streams.into_par_iter())
+        .map(|((&c, bar), mut stream)| {
             let mut truth = setup
                 .truth()
                 .with_context(|| format!("{}", path.display()))?;
-            let mut obs = BarObserver(bar.clone());
-            let r = run_controller(&setup, c, truth.as_mut(), signal.as_ref(), &mut obs)
-                .with_context(|| format!("running {}", c.id()))?;
-            obs.0.finish();
-            Ok(r)
+            let mut obs = (BarObserver(bar.clone()), &mut stream);
+            let r = run_controller(&setup, c, truth.as_mut(), signal.as_ref(), &mut obs);
+            obs.0.0.finish();
+            // a file error stops the run: report it rather than the stop
+            let file = stream
+                .finish()
+                .with_context(|| format!("writing the time series of {}", c.id()))?;
+            let r = r.with_context(|| format!("running {}", c.id()))?;
+            Ok((r, file))
         })
         .collect();
+    let mut done = Vec::new();
     for (r, &c) in runs.into_iter().zip(&sc.controllers) {
-        let r = r?;
+        let (r, file) = r?;
         if let dss_nn::sim::run::RunStatus::Diverged { .. } = &r.status {
             eprintln!("warning: {}: {}", c.id(), r.status);
         }
-        texts.push((
-            format!("timeseries-{}.csv", c.id()),
-            files::timeseries_csv(&r, ts)?,
-        ));
         rows.push(files::summarize(&r, ts)?);
         results.push(r);
+        done.push(file);
+    }
+    let mut written = Vec::new();
+    for (file, name) in done.into_iter().zip(&series) {
+        check_interrupt(&dir, &written)?;
+        file.commit()?;
+        written.push(name.clone());
     }
     texts.push(("summary.csv".into(), files::summary_csv(&rows)?));
-    let dir = out.unwrap_or_else(|| sc.output_dir());
 
     let mut notes = Vec::new();
     let mut figs = Vec::new();
     if plots {
+        let full_rate = results.iter().all(|r| r.trace.is_full_rate());
         let chirp = match &sc.signal {
+            SignalConfig::Chirp(_) if !full_rate => {
+                notes.push(format!(
+                    "No error-vs-frequency plot: its sliding windows need every sample, and the \
+                     figures of this run keep at most limits.trace_rows = {} rows per controller \
+                     (the time-series CSVs have every sample; the other figures show the \
+                     envelope of every sample).",
+                    sc.limits.trace_rows
+                ));
+                None
+            }
             SignalConfig::Chirp(c) => Some(Chirp::new(c).context("signal")?),
             _ => {
                 notes.push(
@@ -217,7 +256,11 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
     } else {
         notes.push("Plots were not written (--no-plots).".to_string());
     }
-    let data: Vec<String> = texts.iter().map(|(n, _)| n.clone()).collect();
+    let data: Vec<String> = series
+        .iter()
+        .chain(texts.iter().map(|(n, _)| n))
+        .cloned()
+        .collect();
     let test = dss_nn::scenario::describe::test_lines(&sc, signal.duration());
     let md = report::run_report(
         &sc.name,
@@ -241,8 +284,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         figs.iter()
             .flat_map(|f| [format!("{}.png", f.stem), format!("{}.svg", f.stem)]),
     );
-    let manifest = OutputFiles::begin(&dir, names)?;
-    let mut written = Vec::new();
+    manifest.add(names)?;
     for (name, text) in &texts {
         check_interrupt(&dir, &written)?;
         files::write_file(&dir, name, text)?;

@@ -103,6 +103,41 @@ impl OutputFiles {
         })
     }
 
+    /// Adds `names` to the files of this run (known only once it ran, e.g. its figures)
+    /// and rewrites the in-progress manifest, before any of them is written.
+    ///
+    /// # Errors
+    /// As [`begin`](Self::begin).
+    pub fn add(&mut self, names: impl IntoIterator<Item = String>) -> Result<(), OutputError> {
+        let before = self.new.len();
+        self.new.extend(names);
+        if self.new.len() == before {
+            return Ok(());
+        }
+        if let Some(bad) = self.new.iter().find(|n| !is_plain_name(n)) {
+            return Err(OutputError::Io {
+                path: self.dir.join(bad),
+                source: io::Error::new(io::ErrorKind::InvalidInput, "not a plain file name"),
+            });
+        }
+        let union: BTreeSet<String> = self
+            .old
+            .iter()
+            .cloned()
+            .chain(self.new.iter().cloned())
+            .collect();
+        let path = self.dir.join(MANIFEST);
+        write_atomic(
+            &path,
+            manifest_text(
+                &union,
+                "a run in progress: the earlier run's and this run's files",
+            )
+            .as_bytes(),
+        )
+        .map_err(|source| OutputError::Io { path, source })
+    }
+
     /// The folder.
     pub fn dir(&self) -> &Path {
         &self.dir

@@ -43,6 +43,15 @@ pub enum OutputError {
         /// The offending value.
         value: f64,
     },
+    /// A time series was asked of a bounded trace of a longer run (its rows are four per
+    /// bucket of samples, not the time series; stream the file while the run runs).
+    #[error("{}: the trace keeps 4 rows per {decimation} samples (limits.trace_rows), not every sample", path.display())]
+    Decimated {
+        /// The file; it was not created.
+        path: PathBuf,
+        /// Samples per bucket.
+        decimation: usize,
+    },
     /// A row does not have one value per header column.
     #[error("{}: data row {row} has {got} values, header has {expected} columns", path.display())]
     RowLength {

@@ -189,9 +189,101 @@ impl CsvTable {
         std::mem::take(&mut self.text)
     }
 
+    /// Writes the text of the completed rows to `w` and clears it, keeping its capacity.
+    fn drain_into(&mut self, w: &mut impl Write) -> io::Result<()> {
+        debug_assert_eq!(self.col, 0, "drained in the middle of a row");
+        w.write_all(self.text.as_bytes())?;
+        self.text.clear();
+        Ok(())
+    }
+
     /// The CSV text.
     pub fn into_text(self) -> String {
         self.text
+    }
+}
+
+/// Bytes of text a [`CsvStream`] collects before it writes them to its file.
+const STREAM_CHUNK: usize = 1 << 16;
+
+/// A CSV file of `f64` rows written as the rows come, in bounded memory: the rows go
+/// through a [`CsvTable`] (the format of every CSV file of the crate) into an
+/// [`AtomicWriter`], in chunks of 64 KiB. The file appears only on [`commit`](Self::commit);
+/// dropped uncommitted (an error, an interrupted run), its temporary file is removed.
+#[derive(Debug)]
+pub struct CsvStream {
+    path: PathBuf,
+    table: CsvTable,
+    writer: AtomicWriter,
+}
+
+impl CsvStream {
+    /// Starts the file `path` with its header.
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming `path` (a missing or unwritable folder).
+    pub fn create<S: AsRef<str>>(
+        path: &Path,
+        header: impl IntoIterator<Item = S>,
+    ) -> Result<Self, OutputError> {
+        let writer = AtomicWriter::create(path).map_err(|source| OutputError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Ok(Self::with_writer(writer, header))
+    }
+
+    /// Starts the file of `writer` (created earlier, e.g. before a run) with its header.
+    pub fn with_writer<S: AsRef<str>>(
+        writer: AtomicWriter,
+        header: impl IntoIterator<Item = S>,
+    ) -> Self {
+        let path = writer.target().to_path_buf();
+        let mut table = CsvTable::new(&path, header);
+        table.reserve(STREAM_CHUNK + 4096);
+        Self {
+            path,
+            table,
+            writer,
+        }
+    }
+
+    /// Data rows written so far.
+    pub fn rows(&self) -> usize {
+        self.table.row
+    }
+
+    fn io_err(&self) -> impl FnOnce(io::Error) -> OutputError + '_ {
+        |source| OutputError::Io {
+            path: self.path.clone(),
+            source,
+        }
+    }
+
+    /// Appends one row. Allocation-free once the chunk buffer has grown.
+    ///
+    /// # Errors
+    /// As [`CsvTable::number_row`]; [`OutputError::Io`] when a chunk cannot be written.
+    pub fn number_row(&mut self, values: &[f64]) -> Result<(), OutputError> {
+        self.table.number_row(values)?;
+        if self.table.text.len() >= STREAM_CHUNK {
+            let r = self.table.drain_into(&mut self.writer);
+            r.map_err(self.io_err())?;
+        }
+        Ok(())
+    }
+
+    /// Writes the rest, flushes, syncs and renames the file into place.
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming the file.
+    pub fn commit(mut self) -> Result<(), OutputError> {
+        let r = self.table.drain_into(&mut self.writer);
+        r.map_err(self.io_err())?;
+        let Self { path, writer, .. } = self;
+        writer
+            .commit()
+            .map_err(|source| OutputError::Io { path, source })
     }
 }
 

@@ -26,7 +26,6 @@ use super::PlotError;
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use crate::scenario::ControllerKind;
 use crate::signal::{Chirp, Excitation};
-use crate::sim::metrics::running_ise_channels;
 use crate::sim::run::{RunResult, RunStatus};
 
 /// A figure with the file stem it is written under and a caption for the report.
@@ -233,15 +232,15 @@ pub fn compensation_figure(r: &RunResult) -> Figure {
 }
 
 /// Fig. 11: running ISE `∫_0^t y_i² dt` of each channel and of their sum, every controller
-/// on each panel ([`running_ise_channels`], in mm² s).
-pub fn ise_figure(results: &[RunResult], ts: f64) -> Figure {
+/// on each panel (the trace's running ISE, integrated at the full rate, in mm² s).
+pub fn ise_figure(results: &[RunResult], _ts: f64) -> Figure {
     let ny = results.iter().map(|r| r.trace.y.len()).max().unwrap_or(0);
     // running[r][i]: running ISE of controller r, channel i (mm^2 s); last entry the sum
     let mut running: Vec<Vec<Vec<f64>>> = Vec::with_capacity(results.len());
     for r in results {
         let mut per = Vec::with_capacity(ny + 1);
         let mut total = vec![0.0; r.trace.len()];
-        for mut out in running_ise_channels(&r.trace.y, ts) {
+        for mut out in r.trace.ise.iter().cloned() {
             for (tot, v) in total.iter_mut().zip(&mut out) {
                 *v *= 1e6;
                 *tot += *v;

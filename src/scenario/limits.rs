@@ -9,7 +9,7 @@
 //!
 //! | item | key | memory | work per run |
 //! |---|---|---|---|
-//! | recorded samples `N = duration / sample_time + 1` | `sample_time` or `signal.duration` | `N (8 c_t + 8 n_y + 24 c_f)` bytes per controller (trace, running ISE, CSV text; `c_t = 1 + n_d + 3 n_y + 2 n_u` columns, `c_f = c_t + n_y`) | `N` controller steps (39) and numerical-substructure steps |
+//! | recorded samples `N = duration / sample_time + 1` | `sample_time` or `signal.duration` (`limits.trace_rows` beyond it) | `min(N, trace_rows) 8 c_t + 200 kB` bytes per controller (the trace for the figures, `c_t = 1 + n_d + 4 n_y + 2 n_u` columns with the running ISE; the time series streams to disk and the metrics are running sums, so a longer run needs no more) | `N` controller steps (39) and numerical-substructure steps |
 //! | truth integration | `truth.substeps` | - | `N substeps` RK4 steps |
 //! | actuator transport delay | `truth.actuator.delay_samples` | `16 delay_samples` bytes | - |
 //! | basis (16) of laws (18), (32): `N_b = n_d taps + bias` | `nn.basis.taps` | `N_b^2 (1 + n_u)` + `2 n_x N_b` numbers (law 32) | `2 N_b^3 / 3 + 2 N_b^2 n_u + 4 n_x N_b` flop per step (law 32) |
@@ -33,7 +33,7 @@
 //! ```
 //!
 //! The estimate is an upper-bound model of what the current code holds at once (a `run`
-//! keeps every controller's trace and CSV text until all runs finished), within a factor of
+//! keeps every controller's bounded trace until all runs finished), within a factor of
 //! about 2 of the measured peak.
 
 use serde::{Deserialize, Serialize};
@@ -55,18 +55,28 @@ pub struct Limits {
     pub memory_mb: f64,
     /// Largest estimated work (floating-point operations).
     pub work: f64,
+    /// Rows a run keeps in memory per controller for its figures (every sample of a shorter
+    /// run; a longer one keeps four rows per bucket of samples, [`crate::sim::Trace`]).
+    /// The time series on disk and the metrics always have every sample.
+    pub trace_rows: usize,
 }
 
 /// Default of [`Limits::memory_mb`].
 pub const DEFAULT_MEMORY_MB: f64 = 8192.0;
 /// Default of [`Limits::work`] (flop).
 pub const DEFAULT_WORK: f64 = 1e14;
+/// Default of [`Limits::trace_rows`]: 262 s at 1 kHz at the full rate, about 32 MB per
+/// controller of the QM rig.
+pub const DEFAULT_TRACE_ROWS: usize = 1 << 18;
+/// Smallest [`Limits::trace_rows`] (two buckets of four rows).
+pub const MIN_TRACE_ROWS: usize = 8;
 
 impl Default for Limits {
     fn default() -> Self {
         Self {
             memory_mb: DEFAULT_MEMORY_MB,
             work: DEFAULT_WORK,
+            trace_rows: DEFAULT_TRACE_ROWS,
         }
     }
 }
@@ -78,10 +88,17 @@ impl Limits {
         *self == Self::default()
     }
 
-    /// Both limits finite and > 0.
+    /// Both limits finite and > 0, and at least [`MIN_TRACE_ROWS`] trace rows.
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("memory_mb", self.memory_mb)?;
-        positive("work", self.work)
+        positive("work", self.work)?;
+        if self.trace_rows < MIN_TRACE_ROWS {
+            return Err(ConfigError::new(
+                "trace_rows",
+                format!("must be at least {MIN_TRACE_ROWS}, got {}", self.trace_rows),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -107,6 +124,9 @@ pub struct Estimate {
 
 /// Memory of the process before any scenario-dependent allocation (binary, design).
 const BASE_BYTES: f64 = 30e6;
+/// Buffers of one streamed time series (the CSV chunk, the file buffer) and the running
+/// metrics (the delay's correlation window).
+const STREAM_BYTES: f64 = 200e3;
 /// One RK4 substep of the rigid-body truth (4 derivative evaluations with 4 `tanh` each).
 const RIGID_SUBSTEP_FLOP: f64 = 600.0;
 
@@ -390,8 +410,8 @@ fn controller_items(
 
 /// The estimate of running every controller of `sc` once, in parallel, for a test of
 /// `duration` s (`None`: the duration is not known yet, e.g. a road CSV that sets it; the
-/// items that scale with it are left out); `keep` says whether the traces and CSV texts of
-/// all runs are held at once (`dss-nn run`) or one trace per worker (a sweep sample).
+/// items that scale with it are left out); `keep` says whether the traces of all runs are
+/// held at once (`dss-nn run`) or one trace per worker (a sweep sample).
 fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
     let d = dims(sc);
     let mut e = Estimate::default();
@@ -399,25 +419,30 @@ fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
     let n = duration.map_or(0.0, |t| samples(t, sc.sample_time));
     let duration_key = sc.signal.duration().is_some();
     if let Some(t) = duration {
-        let ct = 1.0 + d.nd + 3.0 * d.ny + 2.0 * d.nu;
-        let per_sample = if keep {
-            8.0 * ct + 8.0 * d.ny + 24.0 * (ct + d.ny)
-        } else {
-            8.0 * ct
-        };
+        // a trace row: t, d, z1, z2, y, u, uf and the running ISE; at most trace_rows rows
+        // (the time series streams to disk, the metrics are running sums)
+        let per_row = 8.0 * (1.0 + d.nd + 4.0 * d.ny + 2.0 * d.nu);
+        let rows = n.min(sc.limits.trace_rows as f64);
         let held = if keep { runs } else { 1.0 };
         let step = 2.0 * d.n_aug * (d.n_aug + d.nd + d.ny) + 2.0 * d.nu * d.n_aug + 200.0;
+        // the key of the bytes: the sample count below the bound, the bound above it
+        let key = if n > sc.limits.trace_rows as f64 {
+            "limits.trace_rows"
+        } else {
+            sample_key(sc, t, duration_key)
+        };
         e.push(
-            sample_key(sc, t, duration_key),
+            key,
             format!(
-                "{} runs x {} samples ({} s / {} s) x {} bytes",
+                "{} runs x {} samples ({} s / {} s), {} trace rows x {} bytes",
                 num(held),
                 num(n),
                 num(t),
                 num(sc.sample_time),
-                num(per_sample)
+                num(rows),
+                num(per_row)
             ),
-            held * n * per_sample,
+            held * (rows * per_row + STREAM_BYTES),
             runs * n * step,
         );
     }

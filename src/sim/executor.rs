@@ -68,6 +68,33 @@ impl dyn RunObserver {
     pub const EVERY: usize = 1000;
 }
 
+/// Two observers as one (the first is told first).
+impl<A: RunObserver, B: RunObserver> RunObserver for (A, B) {
+    fn progress(&mut self, done: usize, total: usize) {
+        self.0.progress(done, total);
+        self.1.progress(done, total);
+    }
+    fn should_stop(&self) -> bool {
+        self.0.should_stop() || self.1.should_stop()
+    }
+    fn sample(&mut self, s: &Sample<'_>) {
+        self.0.sample(s);
+        self.1.sample(s);
+    }
+}
+
+impl<T: RunObserver + ?Sized> RunObserver for &mut T {
+    fn progress(&mut self, done: usize, total: usize) {
+        (**self).progress(done, total);
+    }
+    fn should_stop(&self) -> bool {
+        (**self).should_stop()
+    }
+    fn sample(&mut self, s: &Sample<'_>) {
+        (**self).sample(s);
+    }
+}
+
 /// An observer that ignores everything.
 pub struct Quiet;
 impl RunObserver for Quiet {}

@@ -21,13 +21,16 @@ use std::path::Path;
 use nalgebra::{Complex, DMatrix};
 
 use super::criteria::Criteria;
-use super::metrics::{MetricsError, running_ise_channels, sync_metrics};
+use super::executor::{RunObserver, Sample};
+use super::metrics::MetricsError;
 use super::run::RunResult;
 use super::summary::SummaryRow;
+use super::trace::{RunningIse, flat_row};
+use crate::controller::ControllerKind;
 use crate::design::{BreakPoint, LoopMargins};
 use crate::io::OutputError;
-use crate::io::atomic::write_atomic;
-use crate::io::table::CsvTable;
+use crate::io::atomic::{AtomicWriter, write_atomic};
+use crate::io::table::{CsvStream, CsvTable};
 
 /// The metrics of a run could not be computed.
 #[derive(Debug, thiserror::Error)]
@@ -40,47 +43,61 @@ pub struct SummaryError {
     pub source: MetricsError,
 }
 
-/// The CSV text of a run's time series.
+/// The header of `timeseries-*.csv` for `nd` excitations, `ny` errors, `nu` controls,
+/// `n_others` other floors and `n_reference` reference outputs.
+pub fn timeseries_header(
+    (nd, ny, nu): (usize, usize, usize),
+    n_others: usize,
+    n_reference: usize,
+) -> Vec<String> {
+    let mut h = vec!["t".to_string()];
+    let mut group = |n: usize, name: &dyn Fn(usize) -> String| h.extend((1..=n).map(name));
+    group(nd, &|i| format!("d{i}"));
+    group(ny, &|i| format!("z1_{i}"));
+    group(ny, &|i| format!("z2_{i}"));
+    group(ny, &|i| format!("y{i}"));
+    group(nu, &|i| format!("u{i}"));
+    group(nu, &|i| format!("uf{i}"));
+    group(ny, &|i| format!("ise_y{i}"));
+    // a structure's other floors y_n2.. (z1 is y_n1) and the reference structure's x_r1..
+    group(n_others, &|i| format!("yn_{}", ny + i));
+    group(n_reference, &|i| format!("xr_{i}"));
+    h
+}
+
+/// The CSV text of a run's time series, from a full-rate trace (the CLI streams the file
+/// while the run runs instead, [`TimeseriesStream`], with the same bytes).
 ///
 /// # Errors
-/// [`OutputError::NonFinite`] for a NaN or infinite sample.
-pub fn timeseries_csv(r: &RunResult, ts: f64) -> Result<String, OutputError> {
+/// [`OutputError::NonFinite`] for a NaN or infinite sample, [`OutputError::Decimated`] for
+/// a bounded trace of a longer run (its rows are not the time series).
+pub fn timeseries_csv(r: &RunResult, _ts: f64) -> Result<String, OutputError> {
     let tr = &r.trace;
     let file = format!("timeseries-{}.csv", r.controller.id());
-    let mut cols: Vec<(String, &[f64])> = vec![("t".into(), &tr.t)];
-    let ise_cols = running_ise_channels(&tr.y, ts);
-    for (i, c) in tr.d.iter().enumerate() {
-        cols.push((format!("d{}", i + 1), c));
+    if !tr.is_full_rate() {
+        return Err(OutputError::Decimated {
+            path: file.into(),
+            decimation: tr.decimation,
+        });
     }
-    for (i, c) in tr.z1.iter().enumerate() {
-        cols.push((format!("z1_{}", i + 1), c));
-    }
-    for (i, c) in tr.z2.iter().enumerate() {
-        cols.push((format!("z2_{}", i + 1), c));
-    }
-    for (i, c) in tr.y.iter().enumerate() {
-        cols.push((format!("y{}", i + 1), c));
-    }
-    for (i, c) in tr.u.iter().enumerate() {
-        cols.push((format!("u{}", i + 1), c));
-    }
-    for (i, c) in tr.uf.iter().enumerate() {
-        cols.push((format!("uf{}", i + 1), c));
-    }
-    for (i, c) in ise_cols.iter().enumerate() {
-        cols.push((format!("ise_y{}", i + 1), c));
-    }
-    // a structure's other floors y_n2.. (z1 is y_n1) and the reference structure's x_r1..
-    for (i, c) in tr.others.iter().enumerate() {
-        cols.push((format!("yn_{}", tr.z1.len() + i + 1), c));
-    }
-    for (i, c) in tr.reference.iter().enumerate() {
-        cols.push((format!("xr_{}", i + 1), c));
-    }
-    let mut table = CsvTable::new(file, cols.iter().map(|(n, _)| n));
+    let dims = (tr.d.len(), tr.y.len(), tr.u.len());
+    let header = timeseries_header(dims, tr.others.len(), tr.reference.len());
+    let cols: Vec<&[f64]> = std::iter::once(&tr.t)
+        .chain(&tr.d)
+        .chain(&tr.z1)
+        .chain(&tr.z2)
+        .chain(&tr.y)
+        .chain(&tr.u)
+        .chain(&tr.uf)
+        .chain(&tr.ise)
+        .chain(&tr.others)
+        .chain(&tr.reference)
+        .map(Vec::as_slice)
+        .collect();
+    let mut table = CsvTable::new(file, &header);
     table.reserve(tr.len() * cols.len() * 24);
     for k in 0..tr.len() {
-        for (_, c) in &cols {
+        for c in &cols {
             table.number(c[k])?;
         }
         table.end_row()?;
@@ -88,13 +105,102 @@ pub fn timeseries_csv(r: &RunResult, ts: f64) -> Result<String, OutputError> {
     Ok(table.into_text())
 }
 
-/// Computes the summary of a run (over the samples it completed).
+/// The observer that writes `timeseries-<controller>.csv` as the run goes: one row per
+/// sample, the running ISE integrated on the way ([`RunningIse`]), in chunks through a
+/// [`CsvStream`] (bounded memory, the same bytes as [`timeseries_csv`]). The file is
+/// complete but not in place until the [`CsvStream`] of [`finish`](Self::finish) is
+/// committed; dropped, it leaves nothing.
+#[derive(Debug)]
+pub struct TimeseriesStream {
+    dims: (usize, usize, usize),
+    writer: Option<AtomicWriter>,
+    stream: Option<CsvStream>,
+    ise: RunningIse,
+    flat: Vec<f64>,
+    row: Vec<f64>,
+    error: Option<OutputError>,
+}
+
+impl TimeseriesStream {
+    /// Starts `dir/timeseries-<controller>.csv` (a temporary file until committed) for
+    /// `(nd, ny, nu)` channels at sample period `ts`.
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming the file (a missing or unwritable folder).
+    pub fn create(
+        dir: &Path,
+        controller: ControllerKind,
+        ts: f64,
+        dims: (usize, usize, usize),
+    ) -> Result<Self, OutputError> {
+        let path = dir.join(format!("timeseries-{}.csv", controller.id()));
+        let writer =
+            AtomicWriter::create(&path).map_err(|source| OutputError::Io { path, source })?;
+        Ok(Self {
+            dims,
+            writer: Some(writer),
+            stream: None,
+            ise: RunningIse::new(ts, dims.1),
+            flat: Vec::new(),
+            row: Vec::new(),
+            error: None,
+        })
+    }
+
+    /// The header once the first sample told the counts of the extra columns.
+    fn open(&mut self, n_others: usize, n_reference: usize) -> Option<&mut CsvStream> {
+        if let Some(w) = self.writer.take() {
+            let header = timeseries_header(self.dims, n_others, n_reference);
+            self.stream = Some(CsvStream::with_writer(w, header));
+        }
+        self.stream.as_mut()
+    }
+
+    /// The file of the samples seen, complete, to be committed.
+    ///
+    /// # Errors
+    /// The first error of a row ([`OutputError::NonFinite`] naming the column and row,
+    /// [`OutputError::Io`]).
+    pub fn finish(mut self) -> Result<CsvStream, OutputError> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.open(0, 0);
+        Ok(self.stream.take().expect("opened"))
+    }
+}
+
+impl RunObserver for TimeseriesStream {
+    fn should_stop(&self) -> bool {
+        self.error.is_some()
+    }
+    fn sample(&mut self, s: &Sample<'_>) {
+        if self.error.is_some() {
+            return;
+        }
+        let ise = self.ise.push(s.y);
+        flat_row(s, ise, &mut self.flat);
+        self.row.clear();
+        self.row.push(s.t);
+        self.row.extend_from_slice(&self.flat);
+        let others = s.outputs.len().saturating_sub(s.y.len());
+        let row = std::mem::take(&mut self.row);
+        if let Some(stream) = self.open(others, s.reference.len())
+            && let Err(e) = stream.number_row(&row)
+        {
+            self.error = Some(e);
+        }
+        self.row = row;
+    }
+}
+
+/// Computes the summary of a run (over the samples it completed) from the metrics it
+/// accumulated.
 ///
 /// # Errors
 /// [`SummaryError`] when a channel's metrics cannot be computed (non-finite samples).
-pub fn summarize(r: &RunResult, ts: f64) -> Result<SummaryRow, SummaryError> {
-    let tr = &r.trace;
-    let ny = tr.y.len();
+pub fn summarize(r: &RunResult, _ts: f64) -> Result<SummaryRow, SummaryError> {
+    let ny = r.trace.y.len();
     let mut row = SummaryRow {
         controller: r.controller.id().to_string(),
         status: r.status.to_string(),
@@ -109,28 +215,28 @@ pub fn summarize(r: &RunResult, ts: f64) -> Result<SummaryRow, SummaryError> {
         min_eig_l: r.nn.as_ref().and_then(|n| n.min_eig_l),
         criteria: None,
     };
-    // the benchmark's criteria, over a completed run with a reference structure
-    if !tr.reference.is_empty() && !tr.z2.is_empty() && r.status == super::run::RunStatus::Completed
+    // the benchmark's criteria, over a completed run with a reference structure; undefined
+    // criteria (a constant signal) are empty fields, as the other metrics
+    if r.status == super::run::RunStatus::Completed
+        && let Some(c) = &r.metrics.criteria
     {
-        let refs: Vec<&[f64]> = tr.reference.iter().map(Vec::as_slice).collect();
-        // undefined criteria (a constant signal) are empty fields, as the other metrics
-        row.criteria = Criteria::from_series(ts, &tr.z2[0], &tr.floors(), &refs)
-            .ok()
-            .map(|c| c.values());
+        row.criteria = c.as_ref().ok().map(Criteria::values);
     }
-    for i in 0..ny {
-        if tr.is_empty() {
+    if r.metrics.samples == 0 {
+        for _ in 0..ny {
             row.ise.push(0.0);
             row.rms.push(0.0);
             row.nrms_percent.push(None);
             row.peak_percent.push(None);
             row.delay_s.push(None);
-            continue;
         }
-        let m = sync_metrics(&tr.z1[i], &tr.z2[i], ts).map_err(|source| SummaryError {
-            controller: r.controller.id().to_string(),
-            source,
-        })?;
+        return Ok(row);
+    }
+    let channels = r.metrics.sync.as_ref().map_err(|source| SummaryError {
+        controller: r.controller.id().to_string(),
+        source: source.clone(),
+    })?;
+    for m in channels {
         row.ise_total += m.ise;
         row.ise.push(m.ise);
         row.rms.push(m.rms);

@@ -12,8 +12,8 @@ use super::executor::Executor;
 pub use super::executor::{Quiet, RunObserver};
 use super::rig::SimRig;
 use super::setup::Setup;
-use super::trace::Recorder;
-pub use super::trace::Trace;
+use super::trace::{MetricsRecorder, Recorder};
+pub use super::trace::{RunMetrics, Trace};
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,8 +59,11 @@ pub struct RunResult {
     pub controller: ControllerKind,
     /// How it ended.
     pub status: RunStatus,
-    /// The recorded signals.
+    /// The recorded signals: every sample, or a bounded trace of a run longer than
+    /// `limits.trace_rows` ([`Trace::decimation`]).
     pub trace: Trace,
+    /// The metrics, accumulated from every sample while the run ran.
+    pub metrics: RunMetrics,
     /// NN monitors (None for `lqr`).
     pub nn: Option<NnSummary>,
 }
@@ -91,6 +94,8 @@ pub enum RunError {
 /// Runs `controller` on `setup` with the given truth and excitation.
 ///
 /// The truth is reset first; the same `truth` and `signal` can serve several controllers.
+/// The trace keeps at most `limits.trace_rows` rows of the scenario (every sample of a
+/// shorter run); the metrics come from every sample.
 ///
 /// # Errors
 /// [`RunError`] when the run cannot start (channel counts, the compensator) or was
@@ -142,7 +147,13 @@ pub fn run_with_parts(
         )));
     }
     let n_samples = (signal.duration() / ts).round() as usize;
-    let mut recorder = Recorder::new(ts, nd, ny, nu, n_samples + 1);
+    let mut recorder = Recorder::bounded(
+        ts,
+        (nd, ny, nu),
+        n_samples,
+        setup.scenario.limits.trace_rows,
+    );
+    let mut metrics = MetricsRecorder::new(ts, ny);
     let outcome = match controller {
         ControllerKind::Ideal => {
             let parts = parts.ok_or_else(|| {
@@ -156,6 +167,7 @@ pub fn run_with_parts(
             Executor::ideal(&mut rig, n_samples)
                 .observe(observer)
                 .observe(&mut recorder)
+                .observe(&mut metrics)
                 .run()?
         }
         ControllerKind::PiLead => {
@@ -165,6 +177,7 @@ pub fn run_with_parts(
             Executor::pi_lead(&mut rig, &mut ctrl, n_samples)
                 .observe(observer)
                 .observe(&mut recorder)
+                .observe(&mut metrics)
                 .run()?
         }
         _ => {
@@ -175,13 +188,15 @@ pub fn run_with_parts(
             Executor::new(&mut rig, &mut ctrl, n_samples)
                 .observe(observer)
                 .observe(&mut recorder)
+                .observe(&mut metrics)
                 .run()?
         }
     };
     Ok(RunResult {
         controller,
         status: outcome.status,
-        trace: recorder.trace,
+        trace: recorder.into_trace(),
+        metrics: metrics.finish(),
         nn: outcome.nn,
     })
 }

@@ -20,10 +20,10 @@ fn item<'a>(e: &'a limits::Estimate, key: &str) -> &'a limits::Item {
 fn the_paper_run_is_counted_item_by_item() {
     let sc = paper();
     let e = estimate_run(&sc, Some(20.0));
-    // 4 controllers x 20001 samples; 2 excitations, 2 outputs, 2 inputs: 13 trace columns,
-    // 15 CSV columns: 8 * 13 + 8 * 2 + 24 * 15 = 480 bytes per sample
+    // 4 controllers x 20001 samples; 2 excitations, 2 outputs, 2 inputs: 15 trace columns
+    // with the running ISE, 8 * 15 = 120 bytes per row, and 200 kB of streaming buffers
     let s = item(&e, "sample_time");
-    assert_eq!(s.bytes, 4.0 * 20001.0 * 480.0);
+    assert_eq!(s.bytes, 4.0 * (20001.0 * 120.0 + 200e3));
     // RK4 substeps of the rigid-body truth: 600 flop each
     let t = item(&e, "truth.substeps");
     assert_eq!(t.flop, 4.0 * 20001.0 * 8.0 * 600.0);
@@ -49,7 +49,11 @@ fn items_scale_with_the_size_that_sets_them() {
     let base = estimate_run(&sc, Some(20.0));
     let long = estimate_run(&sc, Some(40.0));
     // the samples item comes first; twice the samples (40001 = 2 x 20001 - 1)
-    assert_eq!(long.items[0].bytes / base.items[0].bytes, 40001.0 / 20001.0);
+    assert_eq!(long.items[0].flop / base.items[0].flop, 40001.0 / 20001.0);
+    assert_eq!(
+        (long.items[0].bytes - 4.0 * 200e3) / (base.items[0].bytes - 4.0 * 200e3),
+        40001.0 / 20001.0
+    );
     assert_eq!(long.items[0].key, "signal.duration");
     let mut sub = sc.clone();
     if let dss_nn::truth::TruthConfig::RigidBody(c) = &mut sub.truth {
@@ -91,14 +95,14 @@ fn sweep_cfg(samples: usize) -> dss_nn::scenario::sweep::SweepConfig {
 fn the_checks_name_the_key_and_the_limit() {
     let mut sc = paper();
     sc.limits = Limits {
-        memory_mb: 50.0,
-        work: 1e14,
+        memory_mb: 35.0,
+        ..Limits::default()
     };
-    // 4 x 20001 x 480 B = 38 MB + 30 MB base > 50 MB
+    // 4 x (20001 x 120 B + 200 kB) = 10.4 MB + 30 MB base > 35 MB
     let e = limits::check_run(&sc).unwrap_err();
     assert_eq!(e.field, "sample_time");
     assert!(
-        e.problem.contains("limits.memory_mb") && e.problem.contains("50 MB"),
+        e.problem.contains("limits.memory_mb") && e.problem.contains("35 MB"),
         "{e}"
     );
     sc.limits.memory_mb = 100.0;
@@ -108,10 +112,15 @@ fn the_checks_name_the_key_and_the_limit() {
     // the composite law's step (p^3 / 3 + 8 p^2 + filters, p = 34) is the largest item
     assert_eq!(e.field, "nn.composite.taps");
     assert!(e.problem.contains("limits.work"), "{e}");
-    // a road file's own duration is checked once it is known
+    // a road file's own duration is checked once it is known: a long test needs work, not
+    // memory (the trace is bounded, the time series streams to disk)
     sc.limits = Limits::default();
     let e = limits::check_run_duration(&sc, 1e10).unwrap_err();
-    assert!(e.problem.contains("estimated memory"), "{e}");
+    assert!(e.problem.contains("estimated work"), "{e}");
+    let long = estimate_run(&sc, Some(3600.0));
+    let rows = item(&long, "limits.trace_rows");
+    assert_eq!(rows.bytes, 4.0 * (262144.0 * 120.0 + 200e3));
+    assert!(long.bytes() < 200e6, "{}", long.bytes());
     // validation runs the same check: the key's line is in the message
     let e =
         Scenario::from_toml_str("name = \"x\"\n[limits]\nmemory_mb = 1\n", "x.toml").unwrap_err();

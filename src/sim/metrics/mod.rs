@@ -22,6 +22,10 @@
 //! numerical substructure output and `z2` the physical one; `z1` is the reference of the
 //! normalised metrics in [`sync_metrics`]. A positive delay means `z2` lags `z1`.
 
+pub mod running;
+
+pub use running::{DelayCorrelator, IseAccumulator, RmsAccumulator, SyncAccumulator};
+
 /// Default half-width (s) of the lag window searched by [`sync_metrics`].
 pub const DEFAULT_SYNC_MAX_LAG_S: f64 = 0.1;
 
@@ -211,22 +215,15 @@ pub fn learning_time(
 
 /// Root mean square over all samples, `sqrt(Σ y_k^2 / len)`; 0 for an empty slice.
 ///
-/// Computed as `s sqrt(Σ (y_k/s)^2 / len)` with `s = max|y_k|`, so it neither overflows
-/// nor underflows for finite data. NaN samples propagate.
+/// Computed as `scale sqrt(ssq / len)` with LAPACK's scaled sum of squares
+/// ([`RmsAccumulator`], `scale` the largest `|y_k|` so far), so it neither overflows nor
+/// underflows for finite data. NaN samples propagate.
 pub fn rms(y: &[f64]) -> f64 {
-    if y.is_empty() {
-        return 0.0;
+    let mut acc = RmsAccumulator::default();
+    for &v in y {
+        acc.push(v);
     }
-    let s = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    if s == 0.0 || !s.is_finite() {
-        return if y.iter().any(|v| v.is_nan()) {
-            f64::NAN
-        } else {
-            s
-        };
-    }
-    let mean_sq = y.iter().map(|v| (v / s) * (v / s)).sum::<f64>() / y.len() as f64;
-    s * mean_sq.sqrt()
+    acc.rms()
 }
 
 fn check_pair(err: &[f64], reference: &[f64], what: &'static str) -> Result<(), MetricsError> {
@@ -289,8 +286,8 @@ pub fn normalised_peak_percent(err: &[f64], reference: &[f64]) -> Result<f64, Me
 /// the overlap energies removes the bias of the shrinking overlap). The largest `ρ` (signed:
 /// the outputs are meant to be in phase) is refined by the parabola through the three
 /// neighbouring lags, `δ = (ρ_- - ρ_+) / (2 (ρ_- - 2 ρ_0 + ρ_+))`, and
-/// `delay = (l_max + δ) ts`. Cost `O(len · max_lag / ts)`; allocates `O(len)` workspace
-/// (an offline metric, not for the per-sample loop).
+/// `delay = (l_max + δ) ts`. Cost `O(len · max_lag / ts)`; allocates `O(max_lag / ts)`
+/// workspace: it is the [`DelayCorrelator`] fed with the slices.
 ///
 /// Returns `None` when the delay cannot be located: lengths differ, fewer than 3 samples,
 /// `ts` or `max_lag` not finite and positive, non-finite samples, a series without energy
@@ -308,69 +305,15 @@ pub fn sync_delay(z1: &[f64], z2: &[f64], ts: f64, max_lag: f64) -> Option<f64> 
     if z1.iter().chain(z2).any(|v| !v.is_finite()) {
         return None;
     }
-    // floor with a little slack so that max_lag = m * ts admits lag m despite rounding
-    let max_l = ((max_lag / ts) * (1.0 + 1e-12)).floor();
-    let max_l = if max_l >= (n - 1) as f64 {
-        n - 1
-    } else {
-        max_l as usize
-    };
+    let max_l = running::lags_of(max_lag, ts)?.min(n - 1);
     if max_l == 0 {
         return None;
     }
-    // prefix sums of squares: energy of z[a..b] = p[b] - p[a]
-    let prefix = |z: &[f64]| {
-        let mut p = Vec::with_capacity(z.len() + 1);
-        let mut acc = 0.0;
-        p.push(0.0);
-        for v in z {
-            acc += v * v;
-            p.push(acc);
-        }
-        p
-    };
-    let p1 = prefix(z1);
-    let p2 = prefix(z2);
-    let rho = |lag: isize| -> Option<f64> {
-        // overlap: k in [k0, k1), k + lag in [0, n)
-        let (k0, k1) = if lag >= 0 {
-            (0, n - lag as usize)
-        } else {
-            (lag.unsigned_abs(), n)
-        };
-        let j0 = (k0 as isize + lag) as usize;
-        let j1 = (k1 as isize + lag) as usize;
-        let num: f64 = z1[k0..k1].iter().zip(&z2[j0..j1]).map(|(a, b)| a * b).sum();
-        let e1 = p1[k1] - p1[k0];
-        let e2 = p2[j1] - p2[j0];
-        let den = (e1 * e2).sqrt();
-        (den > 0.0).then(|| num / den)
-    };
-    let m = max_l as isize;
-    let mut values = Vec::with_capacity(2 * max_l + 1);
-    for lag in -m..=m {
-        values.push(rho(lag));
+    let mut corr = DelayCorrelator::new(max_l);
+    for (&a, &b) in z1.iter().zip(z2) {
+        corr.push(a, b);
     }
-    let (best, best_val) = values
-        .iter()
-        .enumerate()
-        .filter_map(|(i, v)| v.map(|v| (i, v)))
-        .fold(None, |acc: Option<(usize, f64)>, (i, v)| match acc {
-            Some((_, bv)) if bv >= v => acc,
-            _ => Some((i, v)),
-        })?;
-    if best == 0 || best + 1 == values.len() {
-        return None;
-    }
-    let (ym, yp) = (values[best - 1]?, values[best + 1]?);
-    let curv = ym - 2.0 * best_val + yp;
-    let delta = if curv < 0.0 {
-        (0.5 * (ym - yp) / curv).clamp(-0.5, 0.5)
-    } else {
-        0.0
-    };
-    let lag = (best as isize - m) as f64 + delta;
-    Some(lag * ts)
+    corr.delay(ts)
 }
 
 /// Synchronization metrics of one channel, `y = z1 - z2` (eq. 1).
@@ -416,12 +359,5 @@ pub fn sync_metrics(z1: &[f64], z2: &[f64], ts: f64) -> Result<SyncMetrics, Metr
     if z2.iter().any(|v| !v.is_finite()) {
         return Err(MetricsError::NonFinite { what: "z2" });
     }
-    let y: Vec<f64> = z1.iter().zip(z2).map(|(a, b)| a - b).collect();
-    Ok(SyncMetrics {
-        ise: ise(&y, ts),
-        rms: rms(&y),
-        nrms_percent: nrms_percent(&y, z1).ok(),
-        peak_percent: normalised_peak_percent(&y, z1).ok(),
-        delay_s: sync_delay(z1, z2, ts, DEFAULT_SYNC_MAX_LAG_S),
-    })
+    running::channel_of_slices(z1, z2, ts)
 }
