@@ -1,7 +1,10 @@
 //! The output path: `output/timeseries` formats the time series of one controller of the
 //! paper scenario (20 s at 1 kHz, 20 001 rows, 15 columns) as `timeseries-<id>.csv` text
 //! (criterion reports MB/s of CSV text); `output/timeseries-write` also writes it atomically
-//! to a temporary directory.
+//! to a temporary directory; `output/timeseries-stream` writes it as `dss-nn run` does, row by
+//! row through [`TimeseriesStream`] (the run's samples replayed from its trace), and commits it.
+//! Compare with `run/paper/all-with-design` of `cargo bench --bench run` (the four controllers'
+//! runs without any file) for the share of writing in a `run --no-plots`.
 //!
 //! `cargo bench --bench output`
 
@@ -9,7 +12,8 @@ use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dss_nn::scenario::{ControllerKind, Scenario};
-use dss_nn::sim::files::{timeseries_csv, write_file};
+use dss_nn::sim::executor::{RunObserver, Sample};
+use dss_nn::sim::files::{TimeseriesStream, timeseries_csv, write_file};
 use dss_nn::sim::run::{Quiet, run_controller};
 use dss_nn::sim::setup::Setup;
 
@@ -41,6 +45,32 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let text = timeseries_csv(&run, ts).unwrap();
             write_file(&dir, "timeseries-lqr-nn-emod.csv", &text).unwrap()
+        })
+    });
+    let tr = &run.trace;
+    let dims = (tr.d.len(), tr.y.len(), tr.u.len());
+    g.bench_function("timeseries-stream", |b| {
+        b.iter(|| {
+            let mut stream =
+                TimeseriesStream::create(&dir, ControllerKind::LqrNnEmod, ts, dims).unwrap();
+            let col = |c: &[Vec<f64>], k: usize| -> [f64; 2] { [c[0][k], c[1][k]] };
+            for k in 0..tr.len() {
+                let (d, z1, z2) = (col(&tr.d, k), col(&tr.z1, k), col(&tr.z2, k));
+                let (y, u, uf) = (col(&tr.y, k), col(&tr.u, k), col(&tr.uf, k));
+                stream.sample(&Sample {
+                    k,
+                    t: tr.t[k],
+                    d: &d,
+                    z1: &z1,
+                    z2: &z2,
+                    y: &y,
+                    u: &u,
+                    uf: &uf,
+                    outputs: &z1,
+                    reference: &[],
+                });
+            }
+            stream.finish().unwrap().commit().unwrap()
         })
     });
     g.finish();

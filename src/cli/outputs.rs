@@ -36,8 +36,18 @@ pub fn resolved_text(sc: &Scenario, path: &Path) -> Result<String> {
         .context("writing the resolved scenario")
 }
 
+/// The peak resident memory of this process so far (`VmHWM` of `/proc/self/status`, bytes);
+/// `None` where there is no such file (not Linux).
+pub fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
 /// The text of `run.json`: `command` (`run`, `design`, `sweep`, `merge`), the scenario file
-/// and the scenario, if any.
+/// and the scenario, if any, and `peak_rss_mb`, the peak resident memory of the command
+/// when the file was made (MB = 1e6 bytes; `null` where the system does not tell).
 pub fn run_json(command: &str, scenario: Option<(&Path, &Scenario)>) -> Result<String> {
     let mut v = serde_json::json!({
         "format": "dss-nn-run",
@@ -58,6 +68,8 @@ pub fn run_json(command: &str, scenario: Option<(&Path, &Scenario)>) -> Result<S
         v["controllers"] =
             serde_json::json!(sc.controllers.iter().map(|c| c.id()).collect::<Vec<_>>());
     }
+    // written last, so the peak covers the runs and the figures
+    v["peak_rss_mb"] = serde_json::json!(peak_rss_bytes().map(|b| b as f64 / 1e6));
     Ok(serde_json::to_string_pretty(&v)? + "\n")
 }
 

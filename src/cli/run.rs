@@ -172,11 +172,18 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         let cl = &setup.closed_loop;
         (cl.b_d.ncols(), cl.c.nrows(), cl.b_u.ncols())
     };
-    let streams = sc
+    let streams = match sc
         .controllers
         .iter()
         .map(|&c| files::TimeseriesStream::create(&dir, c, ts, (nd, ny, nu)))
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>, _>>()
+    {
+        Ok(s) => s,
+        Err(e) => {
+            manifest.abandon();
+            return Err(e.into());
+        }
+    };
     // The controllers run in parallel, each on its own copy of the same truth (same seed):
     // the runs are independent, so the results are those of sequential runs, bit for bit.
     let multi = indicatif::MultiProgress::new();
@@ -209,6 +216,17 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
             Ok((r, file))
         })
         .collect();
+    // a failed or interrupted run: the temporary files are gone with the streams, and the
+    // folder is left as it was
+    if let Some(i) = runs.iter().position(Result::is_err) {
+        manifest.abandon();
+        return Err(runs
+            .into_iter()
+            .nth(i)
+            .expect("found")
+            .err()
+            .expect("an error"));
+    }
     let mut done = Vec::new();
     for (r, &c) in runs.into_iter().zip(&sc.controllers) {
         let (r, file) = r?;

@@ -66,6 +66,10 @@ pub struct OutputFiles {
     dir: PathBuf,
     old: Vec<String>,
     new: BTreeSet<String>,
+    /// `dir` did not exist before [`OutputFiles::begin`].
+    created_dir: bool,
+    /// `dir` had a manifest before.
+    had_manifest: bool,
 }
 
 impl OutputFiles {
@@ -76,6 +80,8 @@ impl OutputFiles {
     /// plain file name is an [`io::ErrorKind::InvalidInput`].
     pub fn begin(dir: &Path, new: impl IntoIterator<Item = String>) -> Result<Self, OutputError> {
         let io_err = |path: PathBuf| move |source| OutputError::Io { path, source };
+        let created_dir = !dir.exists();
+        let had_manifest = dir.join(MANIFEST).is_file();
         std::fs::create_dir_all(dir).map_err(io_err(dir.to_path_buf()))?;
         let new: BTreeSet<String> = new.into_iter().collect();
         if let Some(bad) = new.iter().find(|n| !is_plain_name(n)) {
@@ -100,6 +106,8 @@ impl OutputFiles {
             dir: dir.to_path_buf(),
             old,
             new,
+            created_dir,
+            had_manifest,
         })
     }
 
@@ -136,6 +144,26 @@ impl OutputFiles {
             .as_bytes(),
         )
         .map_err(|source| OutputError::Io { path, source })
+    }
+
+    /// Gives up before any new file was written (a run that failed or was interrupted):
+    /// the folder is left as it was, its earlier manifest back in place, or no manifest and
+    /// no folder when [`begin`](Self::begin) made them. Best effort: errors are ignored.
+    pub fn abandon(self) {
+        let path = self.dir.join(MANIFEST);
+        if self.had_manifest {
+            let old: BTreeSet<String> = self.old.iter().cloned().collect();
+            let _ = write_atomic(
+                &path,
+                manifest_text(&old, "the last complete run").as_bytes(),
+            );
+        } else {
+            let _ = std::fs::remove_file(&path);
+            if self.created_dir {
+                // only when empty: remove_dir refuses a folder with anything in it
+                let _ = std::fs::remove_dir(&self.dir);
+            }
+        }
     }
 
     /// The folder.

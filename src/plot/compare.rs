@@ -6,7 +6,9 @@
 //! (`controller,status,<metrics>`: every numeric column is compared, an empty field is an
 //! undefined metric) and `timeseries-<controller>.csv` (the columns `t`, `y<i>` and
 //! `ise_y<i>`; the others are not read). The label of a run is the scenario name in its
-//! `run.json`, else the folder's name; equal labels get `#2`, `#3`, ... appended.
+//! `run.json`, else the folder's name; equal labels get `#2`, `#3`, ... appended. A time
+//! series is read streaming and, beyond [`COMPARE_ROWS`] rows, kept as the M4 envelope of
+//! buckets of rows (what the overlays draw), so comparing hour-long runs needs bounded memory.
 //!
 //! Outputs:
 //! - the table (text, Markdown, `compare.csv`): one row per controller and metric, one
@@ -16,12 +18,15 @@
 //! - `compare-ise`: one panel per controller, the total running ISE `Σ_i ∫ y_i² dt` of every
 //!   run (mm² s).
 
+use std::fs::File;
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use super::figures::NamedFigure;
 use crate::io::OutputError;
 use crate::io::table::CsvTable;
+use crate::sim::trace::M4Bucket;
 
 /// Why run folders could not be compared.
 #[derive(Debug, thiserror::Error)]
@@ -125,6 +130,97 @@ fn records(path: &Path, text: &str) -> Result<(Vec<String>, Vec<csv::StringRecor
     Ok((header, rows))
 }
 
+/// Rows of a time series a comparison keeps (per run and controller): every row of a
+/// shorter file, else the M4 envelope ([`M4Bucket`]) of buckets of rows, so that comparing
+/// long runs needs bounded memory.
+pub const COMPARE_ROWS: usize = 1 << 16;
+
+/// Reads the `t`, `y<i>` and `ise_y<i>` columns of a time series, streaming: one pass
+/// counts the rows, the second keeps at most [`COMPARE_ROWS`] of them.
+fn read_series(path: &Path, controller: &str) -> Result<Series, CompareError> {
+    let io_err = |source| CompareError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let csv_err = |line: u64, problem: String| CompareError::Csv {
+        path: path.to_path_buf(),
+        line,
+        problem,
+    };
+    let open = || File::open(path).map(BufReader::new).map_err(io_err);
+    let mut lines = 0usize;
+    for chunk in open()?.split(b'\n') {
+        chunk.map_err(io_err)?;
+        lines += 1;
+    }
+    let rows = lines.saturating_sub(1);
+    let k = if rows <= COMPARE_ROWS {
+        1
+    } else {
+        rows.div_ceil(COMPARE_ROWS / 4)
+    };
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_reader(open()?);
+    let header: Vec<String> = rd
+        .headers()
+        .map_err(|e| csv_err(1, e.to_string()))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let t_at = col("t").ok_or_else(|| csv_err(1, "no `t` column".into()))?;
+    let ys: Vec<usize> = (1..).map_while(|i| col(&format!("y{i}"))).collect();
+    let ises: Vec<usize> = (1..).map_while(|i| col(&format!("ise_y{i}"))).collect();
+    if ys.is_empty() {
+        return Err(csv_err(1, "no `y1` column".into()));
+    }
+    let cap = rows.min(COMPARE_ROWS);
+    let mut out = Series {
+        controller: controller.to_string(),
+        t: Vec::with_capacity(cap),
+        y: vec![Vec::with_capacity(cap); ys.len()],
+        ise: vec![Vec::with_capacity(cap); ises.len()],
+    };
+    let mut keep = |t: f64, row: &[f64]| {
+        out.t.push(t);
+        for (c, v) in out.y.iter_mut().chain(out.ise.iter_mut()).zip(row) {
+            c.push(*v);
+        }
+    };
+    let mut rec = csv::StringRecord::new();
+    let mut bucket = M4Bucket::default();
+    let mut values = Vec::with_capacity(ys.len() + ises.len());
+    let mut line = 1u64;
+    while rd
+        .read_record(&mut rec)
+        .map_err(|e| csv_err(line + 1, e.to_string()))?
+    {
+        line += 1;
+        if rec.len() != header.len() {
+            return Err(csv_err(
+                line,
+                format!("{} fields, header has {}", rec.len(), header.len()),
+            ));
+        }
+        let t = number(path, line, "t", &rec[t_at])?;
+        values.clear();
+        for &j in ys.iter().chain(&ises) {
+            values.push(number(path, line, &header[j], &rec[j])?);
+        }
+        if k == 1 {
+            keep(t, &values);
+        } else {
+            bucket.push(t, &values);
+            if bucket.len() == k {
+                bucket.flush(&mut keep);
+            }
+        }
+    }
+    bucket.flush(&mut keep);
+    Ok(out)
+}
+
 fn number(path: &Path, line: u64, column: &str, s: &str) -> Result<f64, CompareError> {
     s.parse::<f64>()
         .ok()
@@ -188,42 +284,7 @@ pub fn read_run(dir: &Path) -> Result<RunDir, CompareError> {
     let mut series = Vec::new();
     for s in &summary {
         let path = dir.join(format!("timeseries-{}.csv", s.controller));
-        let text = read(&path)?;
-        let (header, rows) = records(&path, &text)?;
-        let col = |name: &str| header.iter().position(|h| h == name);
-        let t_at = col("t").ok_or_else(|| CompareError::Csv {
-            path: path.clone(),
-            line: 1,
-            problem: "no `t` column".into(),
-        })?;
-        let ys: Vec<usize> = (1..).map_while(|i| col(&format!("y{i}"))).collect();
-        let ises: Vec<usize> = (1..).map_while(|i| col(&format!("ise_y{i}"))).collect();
-        if ys.is_empty() {
-            return Err(CompareError::Csv {
-                path,
-                line: 1,
-                problem: "no `y1` column".into(),
-            });
-        }
-        let mut t = Vec::with_capacity(rows.len());
-        let mut y = vec![Vec::with_capacity(rows.len()); ys.len()];
-        let mut ise = vec![Vec::with_capacity(rows.len()); ises.len()];
-        for (i, r) in rows.iter().enumerate() {
-            let line = i as u64 + 2;
-            t.push(number(&path, line, "t", &r[t_at])?);
-            for (c, &j) in ys.iter().enumerate() {
-                y[c].push(number(&path, line, &header[j], &r[j])?);
-            }
-            for (c, &j) in ises.iter().enumerate() {
-                ise[c].push(number(&path, line, &header[j], &r[j])?);
-            }
-        }
-        series.push(Series {
-            controller: s.controller.clone(),
-            t,
-            y,
-            ise,
-        });
+        series.push(read_series(&path, &s.controller)?);
     }
     Ok(RunDir {
         label: label_of(dir),

@@ -120,7 +120,19 @@ pub struct Item {
 pub struct Estimate {
     /// The items.
     pub items: Vec<Item>,
+    /// The key that sets the samples of a run and their count, when the estimate is one of
+    /// a run of known length (the key named for too much work at an ordinary cost per
+    /// sample).
+    pub samples: Option<(String, f64)>,
 }
+
+/// Work per sample (flop, all controllers together) below which too much work of an
+/// abnormally long run is blamed on the number of samples rather than on the largest
+/// per-sample item: 20 times the paper's four controllers (about 5e4 flop per sample).
+const ORDINARY_FLOP_PER_SAMPLE: f64 = 1e6;
+/// Samples of a run beyond which, at an ordinary cost per sample, the sample count is named
+/// for too much work: 100 times the paper's 20 001.
+const ABNORMAL_SAMPLES: f64 = 2e6;
 
 /// Memory of the process before any scenario-dependent allocation (binary, design).
 const BASE_BYTES: f64 = 30e6;
@@ -173,8 +185,15 @@ impl Estimate {
         let flop = self.flop();
         if flop.is_nan() || flop > limits.work {
             let worst = self.largest(|i| i.flop);
+            // an ordinary cost per sample: the number of samples is the mistake
+            let key = match &self.samples {
+                Some((key, n)) if *n > ABNORMAL_SAMPLES && flop / n < ORDINARY_FLOP_PER_SAMPLE => {
+                    key.as_str()
+                }
+                _ => worst.map_or("limits.work", |w| w.key.as_str()),
+            };
             return Err(ConfigError::new(
-                worst.map_or("limits.work", |w| w.key.as_str()),
+                key,
                 format!(
                     "estimated work {} flop{} exceeds the limit of {} flop (about {} on 2 cores); \
                      lower it, or raise `limits.work` if this is meant",
@@ -426,10 +445,12 @@ fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
         let held = if keep { runs } else { 1.0 };
         let step = 2.0 * d.n_aug * (d.n_aug + d.nd + d.ny) + 2.0 * d.nu * d.n_aug + 200.0;
         // the key of the bytes: the sample count below the bound, the bound above it
+        let samples_key = sample_key(sc, t, duration_key);
+        e.samples = Some((samples_key.to_string(), n));
         let key = if n > sc.limits.trace_rows as f64 {
             "limits.trace_rows"
         } else {
-            sample_key(sc, t, duration_key)
+            samples_key
         };
         e.push(
             key,

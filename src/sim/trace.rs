@@ -173,9 +173,11 @@ pub fn flat_row(s: &Sample<'_>, ise: &[f64], row: &mut Vec<f64>) {
     row.extend_from_slice(s.reference);
 }
 
-/// The M4 state of the bucket being filled (first, min, max, last of every column).
+/// One bucket of the M4 decimation (module documentation): the first, smallest, largest
+/// and last value of every column of the rows pushed, given back as at most four rows.
+/// Allocation-free once its buffers have the width of a row.
 #[derive(Debug, Clone, Default)]
-struct Bucket {
+pub struct M4Bucket {
     count: usize,
     t0: f64,
     t1: f64,
@@ -185,8 +187,19 @@ struct Bucket {
     last: Vec<f64>,
 }
 
-impl Bucket {
-    fn push(&mut self, t: f64, row: &[f64]) {
+impl M4Bucket {
+    /// Rows pushed since the last flush.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// `true` when nothing was pushed since the last flush.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Adds the row `row` at time `t`.
+    pub fn push(&mut self, t: f64, row: &[f64]) {
         if self.count == 0 {
             self.t0 = t;
             for v in [&mut self.first, &mut self.min, &mut self.max] {
@@ -205,19 +218,21 @@ impl Bucket {
         self.count += 1;
     }
 
-    /// Appends the bucket's rows to `trace` and empties it.
-    fn flush(&mut self, trace: &mut Trace) {
+    /// Gives the bucket's rows to `emit` (the first; the minima and maxima at 1/3 and 2/3
+    /// of its span when it has three rows or more; the last when it has two or more) and
+    /// empties it.
+    pub fn flush(&mut self, mut emit: impl FnMut(f64, &[f64])) {
         let (c, t0, t1) = (self.count, self.t0, self.t1);
         if c == 0 {
             return;
         }
-        trace.push_row(t0, &self.first);
+        emit(t0, &self.first);
         if c >= 3 {
-            trace.push_row(t0 + (t1 - t0) / 3.0, &self.min);
-            trace.push_row(t0 + 2.0 * (t1 - t0) / 3.0, &self.max);
+            emit(t0 + (t1 - t0) / 3.0, &self.min);
+            emit(t0 + 2.0 * (t1 - t0) / 3.0, &self.max);
         }
         if c >= 2 {
-            trace.push_row(t1, &self.last);
+            emit(t1, &self.last);
         }
         self.count = 0;
     }
@@ -232,7 +247,7 @@ pub struct Recorder {
     cap: usize,
     ise: Option<RunningIse>,
     row: Vec<f64>,
-    bucket: Option<Bucket>,
+    bucket: Option<M4Bucket>,
 }
 
 impl Recorder {
@@ -265,7 +280,7 @@ impl Recorder {
         let k = n.div_ceil(buckets);
         let mut r = Self::new(ts, nd, ny, nu, 4 * n.div_ceil(k));
         r.trace.decimation = k;
-        r.bucket = Some(Bucket::default());
+        r.bucket = Some(M4Bucket::default());
         r
     }
 
@@ -277,7 +292,8 @@ impl Recorder {
     /// The trace recorded so far (a bounded recorder's last bucket included).
     pub fn into_trace(mut self) -> Trace {
         if let Some(b) = &mut self.bucket {
-            b.flush(&mut self.trace);
+            let trace = &mut self.trace;
+            b.flush(|t, row| trace.push_row(t, row));
         }
         self.trace
     }
@@ -285,7 +301,7 @@ impl Recorder {
 
 impl RunObserver for Recorder {
     fn sample(&mut self, s: &Sample<'_>) {
-        if self.trace.is_empty() && self.bucket.as_ref().is_none_or(|b| b.count == 0) {
+        if self.trace.is_empty() && self.bucket.as_ref().is_none_or(M4Bucket::is_empty) {
             let others = s.outputs.len().saturating_sub(s.y.len());
             self.trace
                 .open_extra_columns(others, s.reference.len(), self.cap);
@@ -299,8 +315,9 @@ impl RunObserver for Recorder {
             None => self.trace.push_row(s.t, &self.row),
             Some(b) => {
                 b.push(s.t, &self.row);
-                if b.count == self.trace.decimation {
-                    b.flush(&mut self.trace);
+                if b.len() == self.trace.decimation {
+                    let trace = &mut self.trace;
+                    b.flush(|t, row| trace.push_row(t, row));
                 }
             }
         }

@@ -81,14 +81,15 @@ fn refused(name: &str, command: &str, text: &str, extra: &[&str], key: &str, lim
 fn absurd_sizes_are_refused_before_anything_is_allocated_or_run() {
     let mem = "limits.memory_mb";
     let work = "limits.work";
-    // 2e13 samples per run: the allocation of the trace used to abort the process
+    // 2e13 samples per run: the allocation of the trace used to abort the process; now the
+    // trace is bounded and the time series streams to disk, so it is the work of the run
     refused(
         "ts",
         "run",
         "sample_time = 1e-12\n",
         &[],
         "sample_time",
-        mem,
+        work,
     );
     refused(
         "duration",
@@ -96,7 +97,7 @@ fn absurd_sizes_are_refused_before_anything_is_allocated_or_run() {
         "[signal]\nduration = 1e12\n",
         &[],
         "signal.duration",
-        mem,
+        work,
     );
     // RK4 substeps: the run would take centuries
     refused(
@@ -173,7 +174,7 @@ fn absurd_sizes_are_refused_before_anything_is_allocated_or_run() {
         "sample_time = 1e-12\n",
         &[],
         "sample_time",
-        mem,
+        work,
     );
 }
 
@@ -264,7 +265,7 @@ fn a_road_file_that_sets_a_huge_duration_is_refused_before_the_run() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("`sample_time`") && err.contains("limits.memory_mb"),
+        err.contains("`sample_time`") && err.contains("limits.work"),
         "{err}"
     );
     assert!(!out.exists());

@@ -6,6 +6,7 @@ mod cli;
 mod cli_interrupt;
 mod export_cli;
 mod limits_cli;
+mod memory_cli;
 mod overrides_cli;
 mod plots_cli;
 mod provenance_cli;

@@ -11,6 +11,7 @@ mod realtime_controller;
 mod signal_shapes;
 mod sim_nn;
 mod sim_nominal;
+mod sim_streaming;
 mod true_state;
 mod truth_effects;
 mod truth_models;
