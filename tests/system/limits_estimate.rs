@@ -67,9 +67,16 @@ fn items_scale_with_the_size_that_sets_them() {
     // the blamed key of the sample count: the one further from the paper's value
     let mut fine = sc.clone();
     fine.sample_time = 1e-5;
-    assert_eq!(estimate_run(&fine, Some(20.0)).items[0].key, "sample_time");
+    let e = estimate_run(&fine, Some(20.0));
+    assert_eq!(e.samples.as_ref().unwrap().0, "sample_time");
+    // beyond limits.trace_rows the memory is that of the bound, so the bound is its key
+    assert_eq!(e.items[0].key, "limits.trace_rows");
     let e = estimate_run(&sc, Some(2000.0));
-    assert_eq!(e.items[0].key, "signal.duration");
+    assert_eq!(
+        e.samples.as_ref().unwrap(),
+        &("signal.duration".to_string(), 2_000_001.0)
+    );
+    assert_eq!(e.items[0].key, "limits.trace_rows");
     // a sweep: the runs' work times the samples, one trace per worker
     let cfg = sweep_cfg(40);
     let one = estimate_sweep(&sc, &cfg, 1);
