@@ -218,14 +218,9 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         .collect();
     // a failed or interrupted run: the temporary files are gone with the streams, and the
     // folder is left as it was
-    if let Some(i) = runs.iter().position(Result::is_err) {
+    if runs.iter().any(Result::is_err) {
         manifest.abandon();
-        return Err(runs
-            .into_iter()
-            .nth(i)
-            .expect("found")
-            .err()
-            .expect("an error"));
+        return Err(runs.into_iter().find_map(Result::err).expect("an error"));
     }
     let mut done = Vec::new();
     for (r, &c) in runs.into_iter().zip(&sc.controllers) {

@@ -14,7 +14,10 @@
 //!   values as `null` (never NaN).
 //!
 //! Every CSV file is built by [`CsvTable`] (shortest round-trip numbers; a non-finite value
-//! is an [`OutputError`], never a silent `NaN` in a file).
+//! is an [`OutputError`], never a silent `NaN` in a file). The time series of `dss-nn run`
+//! is streamed while the run runs ([`TimeseriesStream`], bounded memory), with the bytes of
+//! [`timeseries_csv`] (which needs a full-rate trace); [`summarize`] reads the metrics the
+//! run accumulated from every sample, never the (possibly bounded) trace.
 
 use std::path::Path;
 

@@ -4,11 +4,14 @@
 //! Data flow of one run: [`setup`] turns a validated scenario into the design, the
 //! discretized blocks and the parts of a run (controller, truth, signal); [`rig`] steps the
 //! rig side of a sample (signal -> truth -> numerical substructure); [`executor`] runs the
-//! sample loop with observers, of which [`trace`]'s recorder fills the [`Trace`]; [`run`]
-//! puts these together for one controller; [`metrics`] computes synchronization measures; [`criteria`] the vRTHS
-//! benchmark's evaluation criteria J1-J9;
+//! sample loop with observers, of which [`trace`]'s recorder fills the (bounded) [`Trace`]
+//! and its metrics recorder accumulates the metrics from every sample; [`run`] puts these
+//! together for one controller; [`metrics`] computes synchronization measures, on slices and
+//! sample by sample ([`metrics::running`]); [`criteria`] the vRTHS benchmark's evaluation
+//! criteria J1-J9;
 //! [`summary`] holds a run's per-controller metrics (a `summary.csv` row) and [`files`]
-//! writes the files of a run or a design (through [`crate::io`]).
+//! writes the files of a run or a design (through [`crate::io`]), the time series streamed
+//! while the run runs ([`files::TimeseriesStream`]).
 
 pub mod components;
 pub mod criteria;

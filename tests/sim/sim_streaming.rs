@@ -57,9 +57,10 @@ fn the_accumulated_metrics_are_the_slice_metrics_bit_for_bit() {
         let r = run(&setup, kind, &mut Quiet);
         let got = r.metrics.sync.as_ref().unwrap();
         assert_eq!(r.metrics.samples, 3001);
-        for i in 0..2 {
+        assert_eq!(got.len(), 2);
+        for (i, g) in got.iter().enumerate() {
             let want = sync_metrics(&r.trace.z1[i], &r.trace.z2[i], 1e-3).unwrap();
-            assert_eq!(got[i], want, "{kind:?} channel {i}");
+            assert_eq!(*g, want, "{kind:?} channel {i}");
             // the delay of the paper's rig (one sample of transport delay, actuator lag) is
             // found inside the window, and the running ISE column ends at the ISE
             let delay = want.delay_s.unwrap();
