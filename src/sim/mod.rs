@@ -5,7 +5,7 @@
 //! discretized blocks and the parts of a run (controller, truth, signal); [`rig`] steps the
 //! rig side of a sample (signal -> truth -> numerical substructure); [`executor`] runs the
 //! sample loop with observers, of which [`trace`]'s recorder fills the [`Trace`]; [`run`]
-//! puts these together for one controller; [`metrics`] computes synchronization measures; [`criteria`] the vRTHS
+//! puts these together for one controller; [`metrics`] computes synchronization measures; [`spectrum`] the Welch PSD of the DSS error (streamed during the run); [`criteria`] the vRTHS
 //! benchmark's evaluation criteria J1-J9;
 //! [`summary`] holds a run's per-controller metrics (a `summary.csv` row) and [`files`]
 //! writes the files of a run or a design (through [`crate::io`]).
@@ -18,6 +18,7 @@ pub mod metrics;
 pub mod rig;
 pub mod run;
 pub mod setup;
+pub mod spectrum;
 pub mod summary;
 pub mod trace;
 

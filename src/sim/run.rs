@@ -1,5 +1,6 @@
 //! One controller's closed-loop test on the simulated rig: [`run_controller`] builds the
-//! controller and the rig from a [`Setup`], runs the [`Executor`] with a [`Recorder`] and
+//! controller and the rig from a [`Setup`], runs the [`Executor`] with a [`Recorder`] and a
+//! [`WelchAccumulator`] (the error spectrum) and
 //! returns the [`RunResult`] that writers and metrics read afterwards.
 
 use crate::controller::{ControllerKind, PiLead};
@@ -12,6 +13,7 @@ use super::executor::Executor;
 pub use super::executor::{Quiet, RunObserver};
 use super::rig::SimRig;
 use super::setup::Setup;
+use super::spectrum::{ErrorSpectrum, WelchAccumulator};
 use super::trace::Recorder;
 pub use super::trace::Trace;
 
@@ -63,6 +65,9 @@ pub struct RunResult {
     pub trace: Trace,
     /// NN monitors (None for `lqr`).
     pub nn: Option<NnSummary>,
+    /// Welch PSD of each DSS error channel, accumulated during the run
+    /// ([`super::spectrum`]); None when the run was too short for one segment.
+    pub spectrum: Option<ErrorSpectrum>,
 }
 
 /// Errors that prevent a run from starting at all.
@@ -143,6 +148,7 @@ pub fn run_with_parts(
     }
     let n_samples = (signal.duration() / ts).round() as usize;
     let mut recorder = Recorder::new(ts, nd, ny, nu, n_samples + 1);
+    let mut welch = WelchAccumulator::for_run(ts, ny, n_samples + 1);
     let outcome = match controller {
         ControllerKind::Ideal => {
             let parts = parts.ok_or_else(|| {
@@ -156,6 +162,7 @@ pub fn run_with_parts(
             Executor::ideal(&mut rig, n_samples)
                 .observe(observer)
                 .observe(&mut recorder)
+                .observe(&mut welch)
                 .run()?
         }
         ControllerKind::PiLead => {
@@ -165,6 +172,7 @@ pub fn run_with_parts(
             Executor::pi_lead(&mut rig, &mut ctrl, n_samples)
                 .observe(observer)
                 .observe(&mut recorder)
+                .observe(&mut welch)
                 .run()?
         }
         _ => {
@@ -175,6 +183,7 @@ pub fn run_with_parts(
             Executor::new(&mut rig, &mut ctrl, n_samples)
                 .observe(observer)
                 .observe(&mut recorder)
+                .observe(&mut welch)
                 .run()?
         }
     };
@@ -183,5 +192,6 @@ pub fn run_with_parts(
         status: outcome.status,
         trace: recorder.trace,
         nn: outcome.nn,
+        spectrum: welch.and_then(|w| w.spectrum()),
     })
 }
