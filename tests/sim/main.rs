@@ -11,6 +11,7 @@ mod realtime_controller;
 mod signal_shapes;
 mod sim_nn;
 mod sim_nominal;
+mod spectrum_welch;
 mod true_state;
 mod truth_effects;
 mod truth_models;
