@@ -14,7 +14,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use dss_nn::io::manifest::OutputFiles;
-use dss_nn::plot::{figures, report};
+use dss_nn::plot::{figures, report, views};
 use dss_nn::scenario::Scenario;
 use dss_nn::scenario::overrides::Override;
 use dss_nn::signal::{Chirp, SignalConfig};
@@ -213,7 +213,13 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
                 None
             }
         };
-        figs = figures::run_figures(&results, ts, chirp.as_ref());
+        figs = figures::run_figures(
+            &results,
+            ts,
+            chirp.as_ref(),
+            views::ExcitationQuantity::of(&sc.signal),
+        );
+        notes.extend(views::spectrum_note(&results));
     } else {
         notes.push("Plots were not written (--no-plots).".to_string());
     }

@@ -11,6 +11,7 @@
 //! | `compensation-<controller>` | `u_f1(t), u_f2(t)` of an NN controller (one y axis per figure, peaks in the titles) | Figs. 9, 10 |
 //! | `ise` | running ISE of each channel and of their sum, all controllers on each panel | Fig. 11 |
 //! | `error-vs-frequency` | sliding-window RMS of `y_i` against the chirp's instantaneous frequency, absolute and relative to the RMS of `d_i` | Sec. IV-B text |
+//! | `sync-<controller>`, `excitation`, `error-spectrum` | see [`super::views`] | - |
 //! | `bode-K` | gain (dB, `20 log10 |K|`) and phase of every entry of `K_y` (solid) and `K_d` (dashed) | Fig. 6 |
 //!
 //! `error-vs-frequency` exists only for chirp excitations. The window (see
@@ -24,6 +25,7 @@ use nalgebra::{Complex, DMatrix};
 
 use super::PlotError;
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
+use super::views::ExcitationQuantity;
 use crate::scenario::ControllerKind;
 use crate::signal::{Chirp, Excitation};
 use crate::sim::metrics::running_ise_channels;
@@ -417,8 +419,15 @@ pub fn error_vs_frequency_figure(results: &[RunResult], ts: f64, chirp: &Chirp) 
 }
 
 /// All figures of a run: `dss-error-y<i>` per channel, `compensation-<id>` per NN
-/// controller, `ise`, and `error-vs-frequency` when `chirp` is given (chirp excitation).
-pub fn run_figures(results: &[RunResult], ts: f64, chirp: Option<&Chirp>) -> Vec<NamedFigure> {
+/// controller, `ise`, a reference structure's figures ([`super::structure`]), the views of
+/// [`super::views`] (`sync-<id>`, `excitation`, `error-spectrum`; `excitation` tells the unit
+/// of `d`), and `error-vs-frequency` when `chirp` is given (chirp excitation).
+pub fn run_figures(
+    results: &[RunResult],
+    ts: f64,
+    chirp: Option<&Chirp>,
+    excitation: ExcitationQuantity,
+) -> Vec<NamedFigure> {
     let mut out = Vec::new();
     let ny = results.iter().map(|r| r.trace.y.len()).max().unwrap_or(0);
     for i in 0..ny {
@@ -449,6 +458,7 @@ pub fn run_figures(results: &[RunResult], ts: f64, chirp: Option<&Chirp>) -> Vec
         figure: ise_figure(results, ts),
     });
     out.extend(super::structure::structure_figures(results));
+    out.extend(super::views::view_figures(results, excitation));
     if let Some(c) = chirp {
         out.push(NamedFigure {
             stem: "error-vs-frequency".into(),

@@ -6,6 +6,8 @@
 //!   signals (Figs. 9, 10), running ISE (Fig. 11), error amplitude against the chirp's
 //!   instantaneous frequency (the low/high-frequency claim of Sec. IV-B), and the Bode
 //!   plots of `K_y`, `K_d` (Fig. 6).
+//! - [`views`]: per controller the synchronization (`z2` against `z1`), the excitation `d`
+//!   and the error spectrum (Welch PSD of `y`), for any signal.
 //! - [`report`]: `report.md`, the summary table and the plots of a run as one document.
 //! - [`compare`]: several run folders side by side (`dss-nn compare`): their summaries with
 //!   ratios, overlays of their DSS errors and running ISE.
@@ -21,6 +23,7 @@ pub mod figures;
 pub mod report;
 pub mod structure;
 mod ticks;
+pub mod views;
 
 use std::path::PathBuf;
 use std::sync::OnceLock;

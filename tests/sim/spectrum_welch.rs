@@ -75,7 +75,10 @@ fn welch_of_a_sine_on_a_bin_integrates_to_its_mean_square() {
         assert!(rel(total, a * a / 2.0) < 1e-12, "m {m}: {total:e}");
         // the Hann window puts the power on bins m-1, m, m+1 (1/6, 2/3, 1/6 of it)
         let peak = p[m] * df;
-        assert!(rel(peak, a * a / 2.0 * 2.0 / 3.0) < 1e-9, "m {m}: peak {peak:e}");
+        assert!(
+            rel(peak, a * a / 2.0 * 2.0 / 3.0) < 1e-9,
+            "m {m}: peak {peak:e}"
+        );
         assert!(rel(p[m - 1] * df, a * a / 2.0 / 6.0) < 1e-9);
         assert!(p[m + 3] * df < 1e-12 * a * a);
     }
@@ -105,7 +108,10 @@ fn welch_streaming_equals_the_slice_function() {
             let col: Vec<f64> = x.iter().map(|v| v[ch]).collect();
             let p = welch(&col, 1e-3, n).unwrap().unwrap();
             for (a, b) in sp.psd[ch].iter().zip(&p) {
-                assert!(rel(*a, *b) <= 1e-12, "len {len} n {n} ch {ch}: {a:e} vs {b:e}");
+                assert!(
+                    rel(*a, *b) <= 1e-12,
+                    "len {len} n {n} ch {ch}: {a:e} vs {b:e}"
+                );
             }
         }
     }

@@ -7,6 +7,7 @@ mod limits_estimate;
 mod output_atomic;
 mod output_manifest;
 mod plots_render;
+mod plots_views;
 mod scenario_include;
 mod scenario_proptest;
 mod sweep_lib;
