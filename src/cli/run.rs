@@ -225,15 +225,14 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
     }
     let data: Vec<String> = texts.iter().map(|(n, _)| n.clone()).collect();
     let test = dss_nn::scenario::describe::test_lines(&sc, signal.duration());
-    let md = report::run_report(
-        &sc.name,
-        &sc.description,
-        &test,
-        &rows,
-        &figs,
-        &data,
-        &notes,
-    );
+    let control = report::control_unit(sc.plant);
+    let head = report::ReportHead {
+        name: &sc.name,
+        description: &sc.description,
+        test: &test,
+        control,
+    };
+    let md = report::run_report(&head, &rows, &figs, &data, &notes);
     // written last: the report, and what made the run
     let last: Vec<(String, String)> = vec![
         ("report.md".into(), md),
@@ -274,7 +273,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
 
     if !quiet {
         println!("scenario {} -> {}", sc.name, dir.display());
-        print!("{}", report::summary_text(&rows));
+        print!("{}", report::summary_text(&rows, control));
     }
     Ok(())
 }

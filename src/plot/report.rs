@@ -2,21 +2,55 @@
 //!
 //! The table holds the `summary.csv` values of each controller (same quantities and units:
 //! ISE in m² s, RMS in m, NRMS and peak error in % of the numerical-substructure output,
-//! synchronization delay in ms, `max |u_f|` in actuator-demand units (m)); an undefined
-//! metric is shown as `-`. The report embeds the plots by relative links, so the output
+//! synchronization delay in ms, `max |u_f|` in the units of the control `u`, to which `u_f`
+//! is added ([`control_unit`]: m for the QM rig's actuator demand and a component plant's
+//! servo-valve command, a displacement demand; for a `tf` plant the units of the input of
+//! `G0` and `G2`, which the scenario does not name)); an undefined metric is shown as `-`. The report embeds the plots by relative links, so the output
 //! directory can be shared as it is.
 
 use std::fmt::Write as _;
 
 use super::figures::NamedFigure;
+use crate::scenario::PlantKind;
 use crate::sim::summary::SummaryRow;
+
+/// The units of the control `u` of a plant, and so of `u_f` (added to `u`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ControlUnit {
+    /// The unit as a column header shows it (`m`, or `units of u`).
+    pub unit: &'static str,
+    /// What `u` is, for a sentence in the report.
+    pub meaning: &'static str,
+}
+
+/// The units of `u` (and `u_f`) for `plant`: the QM rig's actuator demand (m: the actuators
+/// `G_Ay = 43.6 / (s + 37.6)` turn it into a displacement), a component plant's servo-valve
+/// command (m: the servo-hydraulic model's command `u`, times the command gain, is a
+/// displacement demand), a `tf` plant's input to `G0` and `G2` (units as declared by the
+/// scenario's transfer functions, not named in the file).
+pub fn control_unit(plant: PlantKind) -> ControlUnit {
+    match plant {
+        PlantKind::Qm => ControlUnit {
+            unit: "m",
+            meaning: "the actuator displacement demand of the QM rig",
+        },
+        PlantKind::Components => ControlUnit {
+            unit: "m",
+            meaning: "the servo-valve command, a displacement demand of the transfer system",
+        },
+        PlantKind::Tf => ControlUnit {
+            unit: "units of u",
+            meaning: "the input of G0 and G2, in the units their transfer functions take",
+        },
+    }
+}
 
 fn opt(v: Option<f64>, f: impl Fn(f64) -> String) -> String {
     v.map_or_else(|| "-".to_string(), f)
 }
 
 /// Header and cells of the summary table; `full` adds RMS, delay and the final ‖W‖.
-fn table(rows: &[SummaryRow], full: bool) -> (Vec<String>, Vec<Vec<String>>) {
+fn table(rows: &[SummaryRow], full: bool, u: ControlUnit) -> (Vec<String>, Vec<Vec<String>>) {
     let ny = rows.iter().map(|r| r.ise.len()).max().unwrap_or(0);
     let mut h = vec!["controller".to_string()];
     for i in 1..=ny {
@@ -39,7 +73,7 @@ fn table(rows: &[SummaryRow], full: bool) -> (Vec<String>, Vec<Vec<String>>) {
             h.push(format!("delay y{i} (ms)"));
         }
     }
-    h.push("max |u_f|".into());
+    h.push(format!("max |u_f| ({})", u.unit));
     if full {
         h.push("final ‖W‖".into());
     }
@@ -82,9 +116,10 @@ fn table(rows: &[SummaryRow], full: bool) -> (Vec<String>, Vec<Vec<String>>) {
 }
 
 /// The fixed-width summary table printed by `dss-nn run` (one line per controller):
-/// ISE per channel and total, NRMS and peak error per channel, `max |u_f|` and status.
-pub fn summary_text(rows: &[SummaryRow]) -> String {
-    let (h, cells) = table(rows, false);
+/// ISE per channel and total, NRMS and peak error per channel, `max |u_f|` (in `u`'s units)
+/// and status.
+pub fn summary_text(rows: &[SummaryRow], u: ControlUnit) -> String {
+    let (h, cells) = table(rows, false, u);
     let ncol = h.len();
     let mut width: Vec<usize> = h.iter().map(|s| s.chars().count()).collect();
     for row in &cells {
@@ -109,9 +144,9 @@ pub fn summary_text(rows: &[SummaryRow]) -> String {
     out
 }
 
-/// The summary table as Markdown (all `summary.csv` quantities).
-pub fn summary_markdown(rows: &[SummaryRow]) -> String {
-    let (h, cells) = table(rows, true);
+/// The summary table as Markdown (all `summary.csv` quantities; `max |u_f|` in `u`'s units).
+pub fn summary_markdown(rows: &[SummaryRow], u: ControlUnit) -> String {
+    let (h, cells) = table(rows, true, u);
     let esc = |s: &str| s.replace('|', "\\|");
     let mut out = String::new();
     let _ = writeln!(
@@ -141,21 +176,38 @@ pub fn summary_markdown(rows: &[SummaryRow]) -> String {
     out
 }
 
-/// The text of `report.md`: scenario name and description, the test (`test`: its first
+/// What a report is about: the scenario's name and description, the test (`test`: its first
 /// line, the excitation, is the section heading, the others (plant, rig, sampling,
 /// controllers) a list; from the scenario's values, see
-/// [`crate::scenario::describe::test_lines`]), the summary table,
+/// [`crate::scenario::describe::test_lines`]) and the units of the control `u`.
+#[derive(Debug, Clone, Copy)]
+pub struct ReportHead<'a> {
+    /// Scenario name.
+    pub name: &'a str,
+    /// Scenario description.
+    pub description: &'a str,
+    /// The test's lines.
+    pub test: &'a [String],
+    /// The units of `u` and `u_f` ([`control_unit`]).
+    pub control: ControlUnit,
+}
+
+/// The text of `report.md`: the [`ReportHead`], the summary table,
 /// the figures (`<stem>.png` embedded, `<stem>.svg` linked; paths relative to the report),
 /// the list of data files, and `notes` (e.g. why a figure is absent).
 pub fn run_report(
-    name: &str,
-    description: &str,
-    test: &[String],
+    head: &ReportHead<'_>,
     rows: &[SummaryRow],
     figures: &[NamedFigure],
     data_files: &[String],
     notes: &[String],
 ) -> String {
+    let ReportHead {
+        name,
+        description,
+        test,
+        control,
+    } = *head;
     let mut out = String::new();
     let _ = writeln!(out, "# DSS test `{name}`\n");
     if !description.trim().is_empty() {
@@ -169,10 +221,15 @@ pub fn run_report(
         out.push('\n');
     }
     let _ = writeln!(out, "## Summary\n");
-    out.push_str(&summary_markdown(rows));
+    out.push_str(&summary_markdown(rows, control));
     out.push_str(
         "\nISE = ∫ y_i² dt; NRMS and peak: RMS and peak of y_i in % of those of the numerical \
-         output z1_i; delay: lag of z2_i behind z1_i at the cross-correlation peak.\n",
+         output z1_i; delay: lag of z2_i behind z1_i at the cross-correlation peak.",
+    );
+    let _ = writeln!(
+        out,
+        " u_f is added to the control u, so it has u's units ({}): {}.",
+        control.unit, control.meaning
     );
     if !figures.is_empty() {
         let _ = writeln!(out, "\n## Plots\n");

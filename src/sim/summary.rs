@@ -4,7 +4,9 @@
 //! The metric columns for `n` DSS outputs `y = z1 - z2` (eq. 1), in file order:
 //! `ise_y1..ise_yn` (m^2 s), `ise_total` (their sum), `rms_y1..` (m), `nrms_percent_y1..`
 //! (% of the RMS of `z1`), `peak_percent_y1..` (% of the peak of `z1`), `delay_s_y1..` (s,
-//! `z2` behind `z1`), `max_abs_uf` (largest `|u_f|`), `weight_norm` (final `‖W‖_F`),
+//! `z2` behind `z1`), `max_abs_uf` (largest `|u_f|`, in the units of the control `u` it is added
+//! to: m of actuator demand for the QM rig and a component plant's servo command, the input
+//! units of `G0`, `G2` for a `tf` plant), `weight_norm` (final `‖W‖_F`),
 //! `min_eig_l` (smallest eigenvalue of the filtered regressor matrix `L`, Remark 4): `5 n + 4`
 //! columns; a scenario with a reference structure (a component plant's structural model)
 //! appends the vRTHS benchmark's criteria [`CRITERIA_COLUMNS`] `j1_ms,j2,...,j9`
