@@ -11,7 +11,8 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use dss_nn::io::manifest::OutputFiles;
 use dss_nn::sweep::resume::sweep_files;
 use dss_nn::sweep::{
-    Manifest, Partial, Shard, SweepTable, empty_table, merge_dirs, run_samples, write_dir,
+    Manifest, Partial, PlotFiles, Shard, SweepTable, empty_table, merge_dirs, run_samples,
+    write_dir,
 };
 
 use super::outputs;
@@ -221,7 +222,12 @@ fn write_sweep_dir(
         .chain(extra.iter().map(|(n, _)| n.clone()))
         .collect();
     let files = OutputFiles::begin(dir, names)?;
-    write_dir(dir, table, manifest)?;
+    let fig = dss_nn::plot::sweep::ise_cdf_figure(table);
+    let plots = PlotFiles {
+        png: fig.render_png().context("plot sweep-ise-cdf")?,
+        svg: fig.render_svg().context("plot sweep-ise-cdf")?,
+    };
+    write_dir(dir, table, manifest, &plots)?;
     for (name, text) in &extra {
         dss_nn::sim::files::write_file(dir, name, text)?;
     }

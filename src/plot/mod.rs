@@ -8,6 +8,7 @@
 //!   plots of `K_y`, `K_d` (Fig. 6).
 //! - [`views`]: per controller the synchronization (`z2` against `z1`), the excitation `d`
 //!   and the error spectrum (Welch PSD of `y`), for any signal.
+//! - [`sweep`]: the ISE distribution of a sweep (empirical CDF per controller).
 //! - [`report`]: `report.md`, the summary table and the plots of a run as one document.
 //! - [`compare`]: several run folders side by side (`dss-nn compare`): their summaries with
 //!   ratios, overlays of their DSS errors and running ISE.
@@ -22,6 +23,7 @@ pub mod compare;
 pub mod figures;
 pub mod report;
 pub mod structure;
+pub mod sweep;
 mod ticks;
 pub mod views;
 

@@ -79,7 +79,7 @@ pub fn thinned_path(a: &[f64], b: &[f64], s: f64) -> Vec<(f64, f64)> {
     }
     let m = n.div_ceil(MAX_PATH_POINTS).max(1);
     let mut out: Vec<(f64, f64)> = (0..n).step_by(m).map(|k| (a[k] * s, b[k] * s)).collect();
-    if (n - 1) % m != 0 {
+    if !(n - 1).is_multiple_of(m) {
         out.push((a[n - 1] * s, b[n - 1] * s));
     }
     out

@@ -158,10 +158,10 @@ impl Periodogram {
     /// Adds `c_m |X[m]|²` (2) of the segment `seg` (length `n`) to `acc` (`n/2 + 1`).
     fn add_segment(&mut self, seg: &[f64], acc: &mut [f64]) {
         let mean = seg.iter().sum::<f64>() / self.n as f64;
-        for k in 0..self.n {
-            self.re[k] = self.window[k] * (seg[k] - mean);
-            self.im[k] = 0.0;
+        for ((re, w), x) in self.re.iter_mut().zip(&self.window).zip(seg) {
+            *re = w * (x - mean);
         }
+        self.im.fill(0.0);
         self.fft();
         let last = self.n / 2;
         for (m, a) in acc.iter_mut().enumerate() {

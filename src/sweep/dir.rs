@@ -1,14 +1,15 @@
 //! A sweep directory: writing its files, and reading shard directories back for a merge.
 //!
 //! Files: `sweep.csv` and `sweep-summary.csv` ([`super::table`]), `sweep-ise-cdf.png` /
-//! `.svg` (the empirical CDF of the ISE totals per controller, [`super::plot`]) and
+//! `.svg` (the empirical CDF of the ISE totals per controller, [`super::cdf`], rendered by the
+//! caller with [`crate::plot::sweep`] and handed over as [`PlotFiles`]) and
 //! `sweep-manifest.json` ([`super::shards`]). Every file is written atomically, the manifest
 //! last: a directory with a manifest holds a finished run.
 
 use std::path::{Path, PathBuf};
 
+use super::cdf::{CDF_PNG, CDF_SVG};
 use super::error::SweepError;
-use super::plot::{CDF_PNG, CDF_SVG, cdf_png, cdf_svg};
 use super::shards::{MANIFEST_JSON, Manifest, ShardSet};
 use super::table::{SUMMARY_CSV, SWEEP_CSV, SweepTable, summary_csv};
 use crate::io::atomic::write_atomic;
@@ -35,12 +36,26 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, SweepError> {
         .map_err(|e| SweepError::Merge(format!("{}: invalid manifest: {e}", path.display())))
 }
 
+/// The rendered ISE distribution plot of a sweep ([`CDF_PNG`], [`CDF_SVG`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlotFiles {
+    /// The PNG file's bytes.
+    pub png: Vec<u8>,
+    /// The SVG text.
+    pub svg: String,
+}
+
 /// Writes the files of a sweep directory atomically, the manifest last (a stale manifest
 /// is removed first, so an interrupted rewrite never looks finished).
 ///
 /// # Errors
-/// I/O failures with the path, non-finite values, plot failures.
-pub fn write_dir(dir: &Path, table: &SweepTable, manifest: &Manifest) -> Result<(), SweepError> {
+/// I/O failures with the path, non-finite values.
+pub fn write_dir(
+    dir: &Path,
+    table: &SweepTable,
+    manifest: &Manifest,
+    plots: &PlotFiles,
+) -> Result<(), SweepError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let mpath = dir.join(MANIFEST_JSON);
     match std::fs::remove_file(&mpath) {
@@ -49,15 +64,14 @@ pub fn write_dir(dir: &Path, table: &SweepTable, manifest: &Manifest) -> Result<
     }
     let csv = table.to_csv()?;
     let summary = summary_csv(&table.summary())?;
-    let svg = cdf_svg(table)?;
     let put = |name: &str, bytes: &[u8]| -> Result<(), SweepError> {
         let p = dir.join(name);
         write_atomic(&p, bytes).map_err(io_err(&p))
     };
     put(SWEEP_CSV, csv.as_bytes())?;
     put(SUMMARY_CSV, summary.as_bytes())?;
-    put(CDF_SVG, svg.as_bytes())?;
-    cdf_png(table, &dir.join(CDF_PNG))?;
+    put(CDF_SVG, plots.svg.as_bytes())?;
+    put(CDF_PNG, &plots.png)?;
     let mut json = serde_json::to_string_pretty(manifest)
         .map_err(|e| SweepError::Merge(format!("manifest: {e}")))?;
     json.push('\n');

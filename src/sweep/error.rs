@@ -37,12 +37,4 @@ pub enum SweepError {
     /// Shard directories that do not form one complete sweep.
     #[error("merge: {0}")]
     Merge(String),
-    /// The plot could not be drawn.
-    #[error("plot {}: {message}", path.display())]
-    Plot {
-        /// The file.
-        path: PathBuf,
-        /// What failed.
-        message: String,
-    },
 }

@@ -8,7 +8,8 @@
 //! - [`draws`]: the SplitMix64 draws of sample `k` and the sampled scenario;
 //! - [`table`]: the rows (one per sample and controller), `sweep.csv`, `sweep-summary.csv`
 //!   and the per-controller statistics;
-//! - [`plot`]: the ISE distributions (empirical CDF);
+//! - [`cdf`]: the ISE distributions (empirical CDF) as data (drawn by
+//!   [`crate::plot::sweep`]: `plot` is above `sweep`);
 //! - [`shards`]: which samples a shard runs, manifests, the checks of a merge;
 //! - [`run`]: every controller on every sample of a shard, in parallel;
 //! - [`dir`]: writing a sweep directory and reading shard directories back;
@@ -16,20 +17,20 @@
 //!   interruption;
 //! - [`error`]: the error type, [`SweepError`].
 //!
-//! Order of use: `draws` and `table` use no sibling but `error`; `plot` and `shards` use
-//! `table`; `run` uses `draws`, `shards` and `table`; `dir` uses `plot`, `shards` and
+//! Order of use: `draws` and `table` use no sibling but `error`; `cdf` and `shards` use
+//! `table`; `run` uses `draws`, `shards` and `table`; `dir` uses `cdf`, `shards` and
 //! `table`; `resume` uses `dir`, `shards` and `table`.
 
+pub mod cdf;
 pub mod dir;
 pub mod draws;
 pub mod error;
-pub mod plot;
 pub mod resume;
 pub mod run;
 pub mod shards;
 pub mod table;
 
-pub use dir::{merge_dirs, write_dir};
+pub use dir::{PlotFiles, merge_dirs, write_dir};
 pub use error::SweepError;
 pub use resume::Partial;
 pub use run::{empty_table, run_sample, run_samples, run_sweep};

@@ -253,8 +253,8 @@ pub fn sweep_files() -> [&'static str; 5] {
     [
         SWEEP_CSV,
         super::table::SUMMARY_CSV,
-        super::plot::CDF_SVG,
-        super::plot::CDF_PNG,
+        super::cdf::CDF_SVG,
+        super::cdf::CDF_PNG,
         MANIFEST_JSON,
     ]
 }

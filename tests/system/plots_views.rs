@@ -267,3 +267,73 @@ fn views_figures_of_a_run() {
         .collect();
     assert_eq!(stems, ["sync-lqr", "excitation"]);
 }
+
+#[test]
+fn views_sweep_cdf_in_the_run_style() {
+    use dss_nn::plot::sweep::ise_cdf_figure;
+    use dss_nn::sweep::{SampleStatus, SweepRow, SweepTable};
+    // 1 output: metrics [ise_y1, ise_total, ...]; lqr ISE totals 1e-6..4e-6, emod 2e-7,
+    // 5e-7, 8e-7 and one diverged sample
+    let row = |sample: usize, controller: &str, ise: Option<f64>| SweepRow {
+        sample,
+        controller: controller.into(),
+        values: vec![],
+        status: if ise.is_some() {
+            SampleStatus::Ok
+        } else {
+            SampleStatus::Diverged
+        },
+        metrics: vec![ise, ise],
+        detail: String::new(),
+    };
+    let lqr = [1e-6, 4e-6, 2e-6, 3e-6];
+    let emod = [Some(5e-7), Some(2e-7), None, Some(8e-7)];
+    let mut rows = Vec::new();
+    for k in 0..4 {
+        rows.push(row(k, "lqr", Some(lqr[k])));
+        rows.push(row(k, "lqr-nn-emod", emod[k]));
+    }
+    let table = SweepTable {
+        columns: vec![],
+        n_outputs: 1,
+        criteria: false,
+        controllers: vec!["lqr".into(), "lqr-nn-emod".into()],
+        rows,
+    };
+    let fig = ise_cdf_figure(&table);
+    assert_eq!(
+        fig.title,
+        "ISE total over 4 samples: empirical CDF per controller"
+    );
+    let p = &fig.panels[0];
+    // the x range: smallest and largest ISE total widened by 1.5, log scale
+    assert!(p.x.log && (p.x.lo - 2e-7 / 1.5).abs() < 1e-20 && (p.x.hi - 6e-6).abs() < 1e-18);
+    assert_eq!(p.curves.len(), 2);
+    let (a, b) = (&p.curves[0], &p.curves[1]);
+    assert_eq!(a.color, controller_style(ControllerKind::Lqr).0);
+    assert_eq!(
+        (b.color, b.dashed),
+        controller_style(ControllerKind::LqrNnEmod)
+    );
+    assert_eq!(a.label.as_deref(), Some("LQR alone (lqr)"));
+    assert_eq!(
+        b.label.as_deref(),
+        Some("LQR + NN, law (18) (Theorem 1) (lqr-nn-emod): 1 of 4 not ok")
+    );
+    // staircase: (lo, 0), then two points per ok sample, then (hi, m / N)
+    assert_eq!(a.points.len(), 2 + 2 * 4);
+    assert_eq!(a.points[1], (1e-6, 0.0));
+    assert_eq!(a.points[2], (1e-6, 0.25));
+    assert_eq!(*a.points.last().unwrap(), (p.x.hi, 1.0));
+    assert_eq!(*b.points.last().unwrap(), (p.x.hi, 0.75));
+    let svg = fig.render_svg().unwrap();
+    let t = texts(&svg);
+    for want in [
+        "ISE total ∫ Σ y_i² dt (m² s), log scale",
+        "fraction of samples",
+        "LQR alone (lqr)",
+    ] {
+        assert!(t.iter().any(|s| s == want), "missing '{want}' in {t:?}");
+    }
+    assert!(svg.contains(&hex(controller_style(ControllerKind::LqrNnEmod).0)));
+}
