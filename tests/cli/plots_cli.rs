@@ -126,12 +126,12 @@ fn plots_run_writes_valid_png_svg_and_report() {
         "lqr-nn-emod",
         "lqr-nn-param-error",
         "NRMS y1 (%)",
-        "max |u_f|",
+        "max |u_f| (m)",
     ] {
         assert!(stdout.contains(c), "summary table lacks '{c}':\n{stdout}");
     }
     // (stem, size, texts expected in the SVG)
-    let figs: [(&str, (u32, u32), &[&str]); 6] = [
+    let figs: [(&str, (u32, u32), &[&str]); 11] = [
         (
             "dss-error-y1",
             (1200, 930),
@@ -162,22 +162,56 @@ fn plots_run_writes_valid_png_svg_and_report() {
             (1400, 930),
             &["instantaneous chirp frequency", "RMS y2 / RMS d2 (%)"],
         ),
+        (
+            "sync-lqr",
+            (1500, 1010),
+            &["Synchronization, LQR alone", "z2_2 against z1_2", "z1_1 (mm)"],
+        ),
+        (
+            "sync-lqr-nn-emod",
+            (1500, 1010),
+            &["Synchronization, LQR + NN, law (18)", "45° line"],
+        ),
+        (
+            "sync-lqr-nn-param-error",
+            (1500, 1010),
+            &["physical substructure z2_1 (mm)"],
+        ),
+        (
+            "excitation",
+            (1200, 640),
+            &["Excitation d (displacement)", "d2 (mm)", "excitation d1 (peak"],
+        ),
+        (
+            // 2001 samples: 128 per segment, 7.812 Hz resolution, 30 segments
+            "error-spectrum",
+            (1200, 810),
+            &[
+                "128 samples per segment",
+                "30 segments",
+                "PSD of y1 (mm²/Hz)",
+                "frequency f (Hz)",
+            ],
+        ),
     ];
     for (stem, size, texts) in figs {
         let png = out.join(format!("{stem}.png"));
         assert_eq!(png_size(&png), size, "{stem}.png");
-        assert!(coloured_pixels(&png) > 500, "{stem}.png has no curves");
+        // the excitation is drawn in dark grey (it is no controller's)
+        if stem != "excitation" {
+            assert!(coloured_pixels(&png) > 500, "{stem}.png has no curves");
+        }
         check_svg(&out.join(format!("{stem}.svg")), size, texts);
     }
     let all = names(&out);
     assert_eq!(
         all.iter().filter(|n| n.ends_with(".png")).count(),
-        6,
+        11,
         "{all:?}"
     );
     assert_eq!(
         all.iter().filter(|n| n.ends_with(".svg")).count(),
-        6,
+        11,
         "{all:?}"
     );
     assert!(
@@ -187,6 +221,8 @@ fn plots_run_writes_valid_png_svg_and_report() {
 
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.starts_with("# DSS test `short`"));
+    assert!(report.contains("| max \\|u_f\\| (m) |"), "{report}");
+    assert!(report.contains("u_f is added to the control u, so it has u's units (m)"));
     assert!(report.contains("2 s test for the plot tests"));
     for (stem, _, _) in figs {
         assert!(
@@ -325,7 +361,24 @@ fn plots_sine_has_no_frequency_plot_and_says_why() {
     ]);
     let all = names(&out);
     let pngs: Vec<&String> = all.iter().filter(|n| n.ends_with(".png")).collect();
-    assert_eq!(pngs, ["dss-error-y1.png", "dss-error-y2.png", "ise.png"]);
+    // no error-vs-frequency, but the views of any signal: the spectrum of a 1 s run (1001
+    // samples: 64 per segment, 30 segments), the excitation, the synchronization
+    assert_eq!(
+        pngs,
+        [
+            "dss-error-y1.png",
+            "dss-error-y2.png",
+            "error-spectrum.png",
+            "excitation.png",
+            "ise.png",
+            "sync-lqr.png"
+        ]
+    );
+    check_svg(
+        &out.join("error-spectrum.svg"),
+        (1200, 810),
+        &["64 samples per segment", "30 segments", "PSD of y2 (mm²/Hz)"],
+    );
     // one controller: one panel
     assert_eq!(png_size(&out.join("dss-error-y1.png")), (1200, 390));
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
