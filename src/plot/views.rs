@@ -283,7 +283,7 @@ pub fn error_spectrum_figure(results: &[RunResult]) -> Option<Figure> {
     let rows = panels.len().max(1);
     Some(Figure {
         title: format!(
-            "Error spectrum: Welch PSD of the DSS error y (Hann, {} samples per segment, {:.3} Hz resolution, {} segments)",
+            "Error spectrum (Welch PSD of y): Hann, {} samples per segment, {} segments, df {:.3} Hz",
             first.nperseg, f_lo, first.segments
         ),
         rows,
