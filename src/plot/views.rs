@@ -284,7 +284,7 @@ pub fn error_spectrum_figure(results: &[RunResult]) -> Option<Figure> {
     Some(Figure {
         title: format!(
             "Error spectrum (Welch PSD of y): Hann, {} samples per segment, {} segments, df {:.3} Hz",
-            first.nperseg, f_lo, first.segments
+            first.nperseg, first.segments, f_lo
         ),
         rows,
         cols: 1,

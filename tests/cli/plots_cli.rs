@@ -165,7 +165,11 @@ fn plots_run_writes_valid_png_svg_and_report() {
         (
             "sync-lqr",
             (1500, 1010),
-            &["Synchronization, LQR alone", "z2_2 against z1_2", "z1_1 (mm)"],
+            &[
+                "Synchronization, LQR alone",
+                "z2_2 against z1_2",
+                "z1_1 (mm)",
+            ],
         ),
         (
             "sync-lqr-nn-emod",
@@ -180,7 +184,11 @@ fn plots_run_writes_valid_png_svg_and_report() {
         (
             "excitation",
             (1200, 640),
-            &["Excitation d (displacement)", "d2 (mm)", "excitation d1 (peak"],
+            &[
+                "Excitation d (displacement)",
+                "d2 (mm)",
+                "excitation d1 (peak",
+            ],
         ),
         (
             // 2001 samples: 128 per segment, 7.812 Hz resolution, 30 segments
@@ -377,7 +385,11 @@ fn plots_sine_has_no_frequency_plot_and_says_why() {
     check_svg(
         &out.join("error-spectrum.svg"),
         (1200, 810),
-        &["64 samples per segment", "30 segments", "PSD of y2 (mm²/Hz)"],
+        &[
+            "64 samples per segment",
+            "30 segments",
+            "PSD of y2 (mm²/Hz)",
+        ],
     );
     // one controller: one panel
     assert_eq!(png_size(&out.join("dss-error-y1.png")), (1200, 390));
