@@ -14,7 +14,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use dss_nn::io::manifest::OutputFiles;
-use dss_nn::plot::{figures, report};
+use dss_nn::plot::{figures, report, views};
 use dss_nn::scenario::Scenario;
 use dss_nn::scenario::overrides::Override;
 use dss_nn::signal::{Chirp, SignalConfig};
@@ -265,7 +265,13 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
                 None
             }
         };
-        figs = figures::run_figures(&results, ts, chirp.as_ref());
+        figs = figures::run_figures(
+            &results,
+            ts,
+            chirp.as_ref(),
+            views::ExcitationQuantity::of(&sc.signal),
+        );
+        notes.extend(views::spectrum_note(&results));
     } else {
         notes.push("Plots were not written (--no-plots).".to_string());
     }
@@ -275,15 +281,14 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         .cloned()
         .collect();
     let test = dss_nn::scenario::describe::test_lines(&sc, signal.duration());
-    let md = report::run_report(
-        &sc.name,
-        &sc.description,
-        &test,
-        &rows,
-        &figs,
-        &data,
-        &notes,
-    );
+    let control = report::control_unit(sc.plant);
+    let head = report::ReportHead {
+        name: &sc.name,
+        description: &sc.description,
+        test: &test,
+        control,
+    };
+    let md = report::run_report(&head, &rows, &figs, &data, &notes);
     // written last: the report, and what made the run
     let last: Vec<(String, String)> = vec![
         ("report.md".into(), md),
@@ -323,7 +328,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
 
     if !quiet {
         println!("scenario {} -> {}", sc.name, dir.display());
-        print!("{}", report::summary_text(&rows));
+        print!("{}", report::summary_text(&rows, control));
     }
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! One controller's closed-loop test on the simulated rig: [`run_controller`] builds the
-//! controller and the rig from a [`Setup`], runs the [`Executor`] with a [`Recorder`] and
+//! controller and the rig from a [`Setup`], runs the [`Executor`] with a [`Recorder`] and a
+//! [`WelchAccumulator`] (the error spectrum) and
 //! returns the [`RunResult`] that writers and metrics read afterwards.
 
 use crate::controller::{ControllerKind, PiLead};
@@ -12,6 +13,7 @@ use super::executor::Executor;
 pub use super::executor::{Quiet, RunObserver};
 use super::rig::SimRig;
 use super::setup::Setup;
+use super::spectrum::{ErrorSpectrum, WelchAccumulator};
 use super::trace::{MetricsRecorder, Recorder};
 pub use super::trace::{RunMetrics, Trace};
 
@@ -66,6 +68,9 @@ pub struct RunResult {
     pub metrics: RunMetrics,
     /// NN monitors (None for `lqr`).
     pub nn: Option<NnSummary>,
+    /// Welch PSD of each DSS error channel, accumulated during the run
+    /// ([`super::spectrum`]); None when the run was too short for one segment.
+    pub spectrum: Option<ErrorSpectrum>,
 }
 
 /// Errors that prevent a run from starting at all.
@@ -154,6 +159,7 @@ pub fn run_with_parts(
         setup.scenario.limits.trace_rows,
     );
     let mut metrics = MetricsRecorder::new(ts, ny);
+    let mut welch = WelchAccumulator::for_run(ts, ny, n_samples + 1);
     let outcome = match controller {
         ControllerKind::Ideal => {
             let parts = parts.ok_or_else(|| {
@@ -168,6 +174,7 @@ pub fn run_with_parts(
                 .observe(observer)
                 .observe(&mut recorder)
                 .observe(&mut metrics)
+                .observe(&mut welch)
                 .run()?
         }
         ControllerKind::PiLead => {
@@ -178,6 +185,7 @@ pub fn run_with_parts(
                 .observe(observer)
                 .observe(&mut recorder)
                 .observe(&mut metrics)
+                .observe(&mut welch)
                 .run()?
         }
         _ => {
@@ -189,6 +197,7 @@ pub fn run_with_parts(
                 .observe(observer)
                 .observe(&mut recorder)
                 .observe(&mut metrics)
+                .observe(&mut welch)
                 .run()?
         }
     };
@@ -198,5 +207,6 @@ pub fn run_with_parts(
         trace: recorder.into_trace(),
         metrics: metrics.finish(),
         nn: outcome.nn,
+        spectrum: welch.and_then(|w| w.spectrum()),
     })
 }

@@ -337,6 +337,29 @@ pub struct RunMetrics {
     pub criteria: Option<Result<Criteria, CriteriaError>>,
 }
 
+impl RunMetrics {
+    /// The metrics of a full-rate trace made elsewhere (e.g. a recorded test), from its
+    /// slices: the same numbers as a [`MetricsRecorder`] fed with its samples.
+    pub fn of_trace(trace: &Trace) -> Self {
+        let sync = trace
+            .z1
+            .iter()
+            .zip(&trace.z2)
+            .map(|(z1, z2)| super::metrics::sync_metrics(z1, z2, trace.ts))
+            .collect();
+        let criteria = (!trace.reference.is_empty()).then(|| {
+            let refs: Vec<&[f64]> = trace.reference.iter().map(Vec::as_slice).collect();
+            let x_m = trace.z2.first().map_or(&[][..], Vec::as_slice);
+            Criteria::from_series(trace.ts, x_m, &trace.floors(), &refs)
+        });
+        Self {
+            samples: trace.len(),
+            sync,
+            criteria,
+        }
+    }
+}
+
 /// The observer that accumulates [`RunMetrics`] in memory that does not grow with the run.
 #[derive(Debug, Clone)]
 pub struct MetricsRecorder {

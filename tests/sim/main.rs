@@ -12,6 +12,7 @@ mod signal_shapes;
 mod sim_nn;
 mod sim_nominal;
 mod sim_streaming;
+mod spectrum_welch;
 mod true_state;
 mod truth_effects;
 mod truth_models;

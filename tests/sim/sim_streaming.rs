@@ -8,7 +8,7 @@ use std::path::Path;
 use dss_nn::scenario::{ControllerKind, Scenario};
 use dss_nn::sim::files::{TimeseriesStream, timeseries_csv};
 use dss_nn::sim::metrics::{DelayCorrelator, SyncAccumulator, sync_delay, sync_metrics};
-use dss_nn::sim::run::{Quiet, RunObserver, RunResult, run_controller};
+use dss_nn::sim::run::{Quiet, RunMetrics, RunObserver, RunResult, run_controller};
 use dss_nn::sim::setup::Setup;
 
 use crate::common;
@@ -58,6 +58,10 @@ fn the_accumulated_metrics_are_the_slice_metrics_bit_for_bit() {
         let got = r.metrics.sync.as_ref().unwrap();
         assert_eq!(r.metrics.samples, 3001);
         assert_eq!(got.len(), 2);
+        // the metrics of a trace made elsewhere, from its slices: the same
+        let of_trace = RunMetrics::of_trace(&r.trace);
+        assert_eq!(of_trace.sync.as_ref().unwrap(), got);
+        assert_eq!(of_trace.samples, 3001);
         for (i, g) in got.iter().enumerate() {
             let want = sync_metrics(&r.trace.z1[i], &r.trace.z2[i], 1e-3).unwrap();
             assert_eq!(*g, want, "{kind:?} channel {i}");
