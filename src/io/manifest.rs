@@ -10,6 +10,9 @@
 //! 3. [`OutputFiles::finish`] writes the manifest `new` and only then removes the files of
 //!    `old` that are not in `new` (stale files of the earlier run).
 //!
+//! A temporary file of a listed name left by a process that no longer runs (a command
+//! killed while it wrote) is removed at [`OutputFiles::begin`].
+//!
 //! So an interrupted command leaves complete files only, the stale ones of the earlier run
 //! are removed only once the new ones are in place, and nothing but a name listed in a
 //! manifest is ever removed. A listed name is removed only when it is a plain file name
@@ -45,6 +48,44 @@ pub fn read_manifest(dir: &Path) -> Vec<String> {
         .filter(|l| !l.starts_with('#') && is_plain_name(l))
         .map(str::to_string)
         .collect()
+}
+
+/// Removes the temporary files `.<name>.tmp-<pid>-<n>` ([`super::atomic`]) of the listed
+/// names that a process no longer running left behind (killed while it wrote, e.g. the
+/// streamed time series of a long run): on Linux, `/proc/<pid>` tells whether it runs;
+/// elsewhere nothing is removed. Best effort: errors are ignored.
+fn remove_orphan_temporaries(dir: &Path, names: &BTreeSet<String>) {
+    let proc = Path::new("/proc/self");
+    if !proc.exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let file = e.file_name();
+        let Some(file) = file.to_str() else { continue };
+        let Some((name, pid)) = orphan_of(file) else {
+            continue;
+        };
+        if names.contains(name)
+            && pid != std::process::id()
+            && !Path::new(&format!("/proc/{pid}")).exists()
+            && e.file_type().is_ok_and(|t| t.is_file())
+        {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
+/// `(name, pid)` of a temporary file name `.<name>.tmp-<pid>-<n>`.
+fn orphan_of(file: &str) -> Option<(&str, u32)> {
+    let rest = file.strip_prefix('.')?;
+    let at = rest.rfind(".tmp-")?;
+    let (name, tail) = (&rest[..at], &rest[at + 5..]);
+    let (pid, n) = tail.split_once('-')?;
+    n.parse::<u64>().ok()?;
+    Some((name, pid.parse().ok()?))
 }
 
 fn manifest_text(names: &BTreeSet<String>, note: &str) -> String {
@@ -92,6 +133,7 @@ impl OutputFiles {
         }
         let old = read_manifest(dir);
         let union: BTreeSet<String> = old.iter().cloned().chain(new.iter().cloned()).collect();
+        remove_orphan_temporaries(dir, &union);
         let path = dir.join(MANIFEST);
         write_atomic(
             &path,

@@ -100,3 +100,47 @@ fn nothing_but_a_listed_plain_file_is_ever_removed() {
         assert_eq!(is_plain_name(name), ok, "{name:?}");
     }
 }
+
+#[test]
+fn names_added_later_are_listed_before_they_are_written_and_abandon_restores_the_folder() {
+    // a new folder: abandon removes the manifest and the folder it made
+    let d = tmp("abandon-new");
+    let run = OutputFiles::begin(&d, strings(&["t.csv"])).unwrap();
+    assert!(d.join(MANIFEST).is_file());
+    run.abandon();
+    assert!(!d.exists());
+    // a folder of an earlier run: abandon puts its manifest back, its files untouched
+    let d = tmp("abandon-old");
+    let run = OutputFiles::begin(&d, strings(&["a.csv", "b.csv"])).unwrap();
+    write(&d, &["a.csv", "b.csv"]);
+    run.finish().unwrap();
+    let mut run = OutputFiles::begin(&d, strings(&["t.csv"])).unwrap();
+    run.add(strings(&["fig.svg"])).unwrap();
+    assert_eq!(
+        read_manifest(&d),
+        strings(&["a.csv", "b.csv", "fig.svg", "t.csv"])
+    );
+    assert!(run.add(strings(&["../x"])).is_err());
+    run.abandon();
+    assert_eq!(read_manifest(&d), strings(&["a.csv", "b.csv"]));
+    assert!(d.join("a.csv").is_file() && d.join("b.csv").is_file());
+}
+
+#[test]
+fn temporaries_of_a_killed_command_are_removed_and_no_other_file() {
+    let d = tmp("orphans");
+    let run = OutputFiles::begin(&d, strings(&["t.csv"])).unwrap();
+    run.finish().unwrap();
+    // pid 0x7fff_fff0 does not run (above Linux's pid_max); ours does
+    let dead = ".t.csv.tmp-2147483632-0";
+    let ours = format!(".t.csv.tmp-{}-9", std::process::id());
+    let other = ".other.csv.tmp-2147483632-0"; // not a listed name
+    write(&d, &[dead, &ours, other, "t.csv"]);
+    let run = OutputFiles::begin(&d, strings(&["t.csv"])).unwrap();
+    assert!(
+        !d.join(dead).exists(),
+        "the dead command's temporary file stays"
+    );
+    assert!(d.join(&ours).is_file() && d.join(other).is_file() && d.join("t.csv").is_file());
+    run.finish().unwrap();
+}
