@@ -106,7 +106,8 @@ pub struct DelayCorrelator {
     finite: bool,
     /// `Σ_k z1[k] z2[k+l]` at index `l + m`.
     num: Vec<f64>,
-    /// The last `m + 1` samples, sample `j` at `j % (m + 1)`.
+    /// The last `m + 1` samples, twice: sample `j` at `j % (m + 1)` and `j % (m + 1) + m + 1`,
+    /// so that they are the contiguous `z[p + 1..=p + m + 1]` (oldest first), `p = j % (m + 1)`.
     z1: Vec<f64>,
     z2: Vec<f64>,
     /// Prefix sums of squares `p[i] = Σ_{k<i} z[k]²`: `p[0..=m]` ...
@@ -128,8 +129,8 @@ impl DelayCorrelator {
             n: 0,
             finite: true,
             num: vec![0.0; 2 * m + 1],
-            z1: vec![0.0; w],
-            z2: vec![0.0; w],
+            z1: vec![0.0; 2 * w],
+            z2: vec![0.0; 2 * w],
             head1: vec![0.0; w],
             head2: vec![0.0; w],
             tail1: vec![0.0; w],
@@ -151,15 +152,25 @@ impl DelayCorrelator {
         }
         let (m, j) = (self.m, self.n);
         let w = m + 1;
-        self.z1[j % w] = a;
-        self.z2[j % w] = b;
+        let p = j % w;
+        for (buf, v) in [(&mut self.z1, a), (&mut self.z2, b)] {
+            buf[p] = v;
+            buf[p + w] = v;
+        }
+        // the window, oldest first: win[w - 1 - l] = z[j - l]
+        let (win1, win2) = (&self.z1[p + 1..=p + w], &self.z2[p + 1..=p + w]);
+        let mj = m.min(j);
         // lag l >= 0: the term k = j - l, z1[j - l] z2[j]
-        for l in 0..=m.min(j) {
-            self.num[m + l] += self.z1[(j - l) % w] * b;
+        for (acc, &x) in self.num[m..=m + mj].iter_mut().zip(win1.iter().rev()) {
+            *acc += x * b;
         }
         // lag -q < 0: the term k = j, z1[j] z2[j - q]
-        for q in 1..=m.min(j) {
-            self.num[m - q] += a * self.z2[(j - q) % w];
+        for (acc, &x) in self.num[m - mj..m]
+            .iter_mut()
+            .rev()
+            .zip(win2.iter().rev().skip(1))
+        {
+            *acc += a * x;
         }
         self.p1 += a * a;
         self.p2 += b * b;
