@@ -4,7 +4,9 @@
 //! Rules: the include path is relative to the including file's directory; an included file
 //! may include another (a cycle is refused, naming the chain); tables merge key by key,
 //! deepest first, and any other value (numbers, strings, arrays, `controllers`) of the
-//! including file replaces the included one; `name` is never inherited (a scenario without
+//! including file replaces the included one; a table that names another variant than the
+//! included one (`[signal] kind = "road-iso8608"` over a chirp, `[truth] model = ...`; both
+//! give the tag) replaces it whole, since the other variant's keys would not be its keys; `name` is never inherited (a scenario without
 //! `name` is named after its own file). Relative paths inside the scenario (a road or
 //! ground-motion record) are resolved against the top-level scenario's directory, as for any
 //! scenario, whichever file they come from.
@@ -42,11 +44,20 @@ fn read_table(path: &Path) -> Result<Table, ScenarioError> {
         })
 }
 
+/// The keys that name the variant of a tagged table (`[signal] kind`, `[truth] model`).
+const TAGS: [&str; 2] = ["kind", "model"];
+
+/// Whether `top` names another variant than `base` (both give the tag, with different values).
+fn other_variant(base: &Table, top: &Table) -> bool {
+    TAGS.iter()
+        .any(|tag| matches!((base.get(*tag), top.get(*tag)), (Some(a), Some(b)) if a != b))
+}
+
 /// `top` merged onto `base` (module docs).
 fn merge(base: &mut Table, top: Table) {
     for (k, v) in top {
         match (base.get_mut(&k), v) {
-            (Some(Value::Table(b)), Value::Table(t)) => merge(b, t),
+            (Some(Value::Table(b)), Value::Table(t)) if !other_variant(b, &t) => merge(b, t),
             (_, v) => {
                 base.insert(k, v);
             }

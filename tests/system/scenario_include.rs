@@ -4,7 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
+use dss_nn::design::DesignMethod;
 use dss_nn::scenario::{ControllerKind, PlantKind, Scenario};
+use dss_nn::signal::SignalConfig;
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("dss-nn-include-{name}-{}", std::process::id()));
@@ -85,4 +87,108 @@ fn cycles_missing_files_and_bad_values_are_refused() {
         "{e}"
     );
     let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_table_of_another_variant_replaces_the_included_one() {
+    let d = dir("variant");
+    write(
+        &d,
+        "base.toml",
+        "[signal]\nkind = \"chirp\"\namplitude = 1e-3\nf0_hz = 5.0\n",
+    );
+    // another kind: the chirp's keys are not merged in (they would be unknown keys of a sine)
+    let s = write(
+        &d,
+        "sine.toml",
+        "include = \"base.toml\"\n[signal]\nkind = \"sine\"\nfrequency_hz = 3.0\n",
+    );
+    let sc = Scenario::load(&s).unwrap();
+    let SignalConfig::Sine(c) = &sc.signal else {
+        panic!("{:?}", sc.signal)
+    };
+    assert_eq!(
+        (c.frequency_hz, c.amplitude),
+        (3.0, 2.5e-3),
+        "the sine's default amplitude"
+    );
+    // the same kind, or no kind on top: merged key by key
+    let c2 = write(
+        &d,
+        "same.toml",
+        "include = \"base.toml\"\n[signal]\nf0_hz = 7.0\n",
+    );
+    let SignalConfig::Chirp(c) = Scenario::load(&c2).unwrap().signal else {
+        panic!()
+    };
+    assert_eq!((c.f0_hz, c.amplitude), (7.0, 1e-3));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The configs that include `paper.toml` are it with only their differences: the values the
+/// copies they replaced had (checked key by key against `paper.toml` here).
+#[test]
+fn shipped_configs_include_paper_toml_with_their_differences() {
+    let cfg = |f: &str| {
+        Scenario::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("configs")
+                .join(f),
+        )
+        .unwrap()
+    };
+    let paper = cfg("paper.toml");
+    let same_but = |mut sc: Scenario, f: &dyn Fn(&mut Scenario)| {
+        f(&mut sc);
+        sc.name = paper.name.clone();
+        sc.description = paper.description.clone();
+        sc.sweep = None;
+        assert_eq!(sc, paper);
+    };
+    let sweep = cfg("paper-sweep.toml");
+    assert_eq!(sweep.name, "paper-sweep");
+    let s = sweep.sweep.clone().unwrap();
+    assert_eq!((s.samples, s.seed, s.params.len()), (40, 2024, 17));
+    same_but(sweep.clone(), &|_| {});
+    let sd = cfg("paper-sweep-discrete.toml");
+    assert_eq!(sd.sweep, sweep.sweep);
+    assert_eq!(
+        (sd.design.method, sd.design.delay_samples),
+        (DesignMethod::Discrete, 1)
+    );
+    same_but(sd, &|sc| sc.design = paper.design.clone());
+    let pd = cfg("paper-discrete.toml");
+    assert_eq!(
+        (pd.design.method, pd.design.delay_samples),
+        (DesignMethod::Discrete, 1)
+    );
+    same_but(pd, &|sc| sc.design = paper.design.clone());
+    let long = cfg("paper-60s.toml");
+    let SignalConfig::Chirp(c) = &long.signal else {
+        panic!()
+    };
+    assert_eq!((c.duration, c.ramp_time, c.f0_hz), (60.0, 60.0, 10.0));
+    same_but(long, &|sc| sc.signal = paper.signal.clone());
+    let up = cfg("upchirp.toml");
+    let SignalConfig::Chirp(c) = &up.signal else {
+        panic!()
+    };
+    assert_eq!((c.f0_hz, c.f1_hz, c.duration), (2.0, 10.0, 20.0));
+    assert_eq!(up.nn.composite.rate_scale, 6.4);
+    same_but(up, &|sc| {
+        sc.signal = paper.signal.clone();
+        sc.nn.composite.rate_scale = paper.nn.composite.rate_scale;
+    });
+    let road = cfg("road.toml");
+    assert!(
+        matches!(road.signal, SignalConfig::RoadIso8608(_)),
+        "{:?}",
+        road.signal
+    );
+    assert_eq!(road.nn.composite.rate_scale, 15.0);
+    same_but(road, &|sc| {
+        sc.signal = paper.signal.clone();
+        sc.nn.composite.input_scale = paper.nn.composite.input_scale.clone();
+        sc.nn.composite.rate_scale = paper.nn.composite.rate_scale;
+    });
 }
