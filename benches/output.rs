@@ -17,7 +17,7 @@ fn bench(c: &mut Criterion) {
     let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/paper.toml"));
     let sc = Scenario::load(path).unwrap();
     let setup = Setup::new(&sc).unwrap();
-    let signal = setup.signal(path.parent().unwrap()).unwrap();
+    let signal = setup.signal().unwrap();
     let mut truth = setup.truth().unwrap();
     let run = run_controller(
         &setup,

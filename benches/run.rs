@@ -54,12 +54,11 @@ fn vrths(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>
         env!("CARGO_MANIFEST_DIR"),
         "/configs/vrths-case1.toml"
     ));
-    let dir = path.parent().unwrap();
     let sc = Scenario::load(path).unwrap();
     g.bench_function("vrths-case1", |b| {
         b.iter(|| {
             let setup = Setup::new(&sc).unwrap();
-            let signal = setup.signal(dir).unwrap();
+            let signal = setup.signal().unwrap();
             let runs: Vec<_> = sc
                 .controllers
                 .par_iter()
@@ -74,7 +73,7 @@ fn vrths(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>
         })
     });
     let setup = Setup::new(&sc).unwrap();
-    let signal = setup.signal(dir).unwrap();
+    let signal = setup.signal().unwrap();
     let mut truth = setup.truth().unwrap();
     for &kind in &sc.controllers {
         g.bench_function(format!("vrths-case1/{}", kind.id()), |b| {

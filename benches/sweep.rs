@@ -44,7 +44,7 @@ fn bench(c: &mut Criterion) {
         g.bench_function(format!("threads-{threads}"), |b| {
             b.iter(|| {
                 let t = pool
-                    .install(|| run_sweep(&setup, &cfg, Path::new("configs"), Shard::ALL, &|| {}))
+                    .install(|| run_sweep(&setup, &cfg, Shard::ALL, &|| {}))
                     .expect("sweep");
                 black_box(t.rows.len())
             })

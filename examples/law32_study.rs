@@ -40,11 +40,7 @@ fn load(name: &str) -> Result<Scenario> {
 fn run(sc: &Scenario, kind: ControllerKind) -> Result<RunResult> {
     sc.validate()?;
     let setup = Setup::new(sc)?;
-    let signal = setup.signal(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("configs")
-            .as_path(),
-    )?;
+    let signal = setup.signal()?;
     let mut truth = setup.truth()?;
     Ok(run_controller(
         &setup,

@@ -27,13 +27,14 @@ impl RunObserver for PeakError {
 }
 
 fn main() -> Result<()> {
-    // A scenario from a file (or `Scenario::default()`: the paper's values, built in code).
+    // A scenario from a file (or `Scenario::default()`: the paper's values, built in code);
+    // its relative paths (a road CSV) are relative to the file's directory, as for the CLI.
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml");
     let sc = Scenario::load(&path)?;
     // Design (36)-(39), closed loop (12), observer, discretization: built once.
     let setup = Setup::new(&sc)?;
     let ts = sc.sample_time;
-    let signal = setup.signal(path.parent().unwrap_or(Path::new(".")))?;
+    let signal = setup.signal()?;
     let mut truth = setup.truth()?;
     for kind in [ControllerKind::Lqr, ControllerKind::LqrNnEmod] {
         let mut ctrl = setup.controller(kind)?;

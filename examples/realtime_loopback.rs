@@ -30,12 +30,11 @@ fn main() -> Result<()> {
     let sc = Scenario::load(&path)?;
     let setup = Setup::new(&sc).with_context(|| format!("designing {}", path.display()))?;
     let ts = sc.sample_time;
-    let base = path.parent().unwrap_or(Path::new("."));
     println!(
         "{}: {seconds} s at {:.0} Hz per controller (the signal lasts {} s)",
         path.display(),
         1.0 / ts,
-        setup.signal(base)?.duration()
+        setup.signal()?.duration()
     );
     println!(
         "{:<20} {:>7} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>11} {:>11}",
@@ -53,7 +52,7 @@ fn main() -> Result<()> {
     );
     for &kind in &sc.controllers {
         let cycles = (seconds / ts).round() as usize;
-        let signal = setup.signal(base)?;
+        let signal = setup.signal()?;
         let mut truth = setup.truth()?;
         let mut rig = SimRig::with_record(&setup, truth.as_mut(), signal.as_ref(), cycles);
         let mut ctrl = setup.controller(kind)?;

@@ -110,7 +110,7 @@ fn c_replay_is_bit_identical_to_the_rust_controller_for_every_dss_controller() {
     compile(&repo("ffi/examples/replay.c"), &replay);
 
     let mut truth = setup.truth().unwrap();
-    let signal = setup.signal(scenario.parent().unwrap()).unwrap();
+    let signal = setup.signal().unwrap();
     for kind in ControllerKind::ALL {
         let id = kind.id();
         // the recorded run, as `dss-nn run` writes it

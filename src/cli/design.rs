@@ -128,7 +128,7 @@ pub fn cmd_design(
     }
     texts.push((
         outputs::RESOLVED.into(),
-        outputs::resolved_text(&sc, path)?.into_bytes(),
+        outputs::resolved_text(&sc)?.into_bytes(),
     ));
     texts.push((
         outputs::RUN_JSON.into(),

@@ -22,16 +22,10 @@ pub const RESOLVED: &str = "scenario.resolved.toml";
 /// The provenance file's name.
 pub const RUN_JSON: &str = "run.json";
 
-/// The directory the scenario file's relative paths are relative to.
-pub fn base_dir(path: &Path) -> &Path {
-    path.parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."))
-}
-
-/// The text of `scenario.resolved.toml` for the scenario read from `path`.
-pub fn resolved_text(sc: &Scenario, path: &Path) -> Result<String> {
-    resolved::resolved_toml(sc, base_dir(path))
+/// The text of `scenario.resolved.toml` for the scenario `sc` (its relative paths made
+/// absolute against [`Scenario::base_dir`], the scenario file's directory).
+pub fn resolved_text(sc: &Scenario) -> Result<String> {
+    resolved::resolved_toml(sc)
         .map_err(anyhow::Error::msg)
         .context("writing the resolved scenario")
 }

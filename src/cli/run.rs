@@ -141,9 +141,8 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         strict,
     } = args;
     let (sc, setup) = load(path)?;
-    let base = outputs::base_dir(path);
     let signal = setup
-        .signal(base)
+        .signal()
         .with_context(|| format!("{}", path.display()))?;
     // a road file sets the duration: the limits once more, before anything runs
     dss_nn::scenario::limits::check_run_duration(&sc, signal.duration())
@@ -231,7 +230,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
     // written last: the report, and what made the run
     let last: Vec<(String, String)> = vec![
         ("report.md".into(), md),
-        (outputs::RESOLVED.into(), outputs::resolved_text(&sc, path)?),
+        (outputs::RESOLVED.into(), outputs::resolved_text(&sc)?),
         (
             outputs::RUN_JSON.into(),
             outputs::run_json("run", Some((path, &sc)))?,

@@ -97,10 +97,9 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     if let Some(n) = args.samples {
         cfg.samples = n;
     }
-    let base = outputs::base_dir(&args.scenario);
     {
         let signal = setup
-            .signal(base)
+            .signal()
             .with_context(|| format!("{}", args.scenario.display()))?;
         outputs::check_warnings(&sc, &args.scenario, signal.as_ref(), args.strict)?;
     }
@@ -137,7 +136,7 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     let save_error = std::sync::Mutex::new(None);
     let new_rows = pool
         .install(|| {
-            run_samples(&setup, &cfg, base, &todo, &|k, rows| {
+            run_samples(&setup, &cfg, &todo, &|k, rows| {
                 let Ok(mut slot) = save_error.lock() else {
                     return;
                 };
@@ -212,8 +211,8 @@ fn write_sweep_dir(
         outputs::RUN_JSON.to_string(),
         outputs::run_json(command, scenario)?,
     )];
-    if let Some((path, sc)) = scenario {
-        extra.push((outputs::RESOLVED.into(), outputs::resolved_text(sc, path)?));
+    if let Some((_, sc)) = scenario {
+        extra.push((outputs::RESOLVED.into(), outputs::resolved_text(sc)?));
     }
     let names: Vec<String> = sweep_files()
         .iter()

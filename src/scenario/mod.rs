@@ -214,6 +214,18 @@ pub struct Scenario {
     /// Resource limits checked before anything is allocated or run ([`limits`]).
     #[serde(default, skip_serializing_if = "limits::Limits::is_default")]
     pub limits: limits::Limits,
+    /// The directory relative paths of the scenario (a road CSV, a ground-motion record) are
+    /// relative to: the scenario file's directory ([`Scenario::base_dir`]); not a key.
+    #[serde(skip)]
+    base_dir: PathBuf,
+}
+
+/// The directory of the scenario file `path`, which its relative paths are relative to
+/// (`.` for a bare file name).
+pub fn dir_of(path: &Path) -> &Path {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
 }
 
 impl Default for Scenario {
@@ -225,6 +237,9 @@ impl Default for Scenario {
 impl Scenario {
     /// Parses and validates a scenario from TOML text; `origin` names it in messages.
     ///
+    /// Its relative paths (a road CSV, a ground-motion record) are relative to the current
+    /// directory; give them another with [`Scenario::with_base_dir`].
+    ///
     /// # Errors
     /// [`ScenarioError::Parse`] (syntax, unknown key, wrong type; with line and column) or
     /// [`ScenarioError::Invalid`] (key path and problem).
@@ -235,7 +250,23 @@ impl Scenario {
         parse::from_toml(text, origin)
     }
 
-    /// Reads, parses and validates a scenario file.
+    /// Reads, parses and validates a scenario file; its relative paths (a road CSV, a
+    /// ground-motion record, an include) are relative to the file's directory
+    /// ([`Scenario::base_dir`]), whatever the current directory.
+    ///
+    /// # Examples
+    /// ```
+    /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+    /// use std::path::Path;
+    /// use dss_nn::scenario::Scenario;
+    ///
+    /// let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/road.toml");
+    /// let sc = Scenario::load(&file)?; // includes paper.toml, next to it
+    /// assert_eq!(sc.name, "road");
+    /// assert_eq!(sc.base_dir(), file.parent().unwrap());
+    /// # Ok(())
+    /// # }
+    /// ```
     ///
     /// # Errors
     /// As [`Scenario::from_toml_str`], plus [`ScenarioError::Io`] (missing file, not UTF-8).
@@ -249,6 +280,10 @@ impl Scenario {
     /// # Errors
     /// As [`Scenario::load`], and an override that does not fit the document.
     pub fn load_with(path: &Path, set: &[overrides::Override]) -> Result<Self, ScenarioError> {
+        Ok(Self::parse_file(path, set)?.with_base_dir(dir_of(path)))
+    }
+
+    fn parse_file(path: &Path, set: &[overrides::Override]) -> Result<Self, ScenarioError> {
         let text = include::read_text(path)?;
         if text.trim().is_empty() {
             return Err(ScenarioError::Parse {
@@ -285,6 +320,41 @@ impl Scenario {
             _ => "with --set",
         };
         Self::from_toml_str(&text, &format!("{origin} ({what})"))
+    }
+
+    /// The directory the scenario's relative paths are relative to: the scenario file's
+    /// directory for [`Scenario::load`], the current directory (`.`) for a scenario parsed
+    /// from a string or built in code, unless [`Scenario::with_base_dir`] set another.
+    /// [`crate::sim::setup::Setup::signal`] and [`resolved::resolved_toml`] resolve against it.
+    pub fn base_dir(&self) -> &Path {
+        if self.base_dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            &self.base_dir
+        }
+    }
+
+    /// The scenario with its relative paths relative to `dir` (e.g. the directory of the
+    /// file its text came from).
+    ///
+    /// # Examples
+    /// ```
+    /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+    /// use std::path::Path;
+    /// use dss_nn::scenario::Scenario;
+    ///
+    /// let text = "[signal]\nkind = \"road-csv\"\npath = \"road.csv\"\n";
+    /// let sc = Scenario::from_toml_str(text, "my-road.toml")?;
+    /// assert_eq!(sc.base_dir(), Path::new(".")); // the current directory
+    /// let sc = sc.with_base_dir("/data/tests");
+    /// assert_eq!(sc.base_dir(), Path::new("/data/tests")); // road.csv is /data/tests/road.csv
+    /// # Ok(())
+    /// # }
+    /// ```
+    #[must_use]
+    pub fn with_base_dir(mut self, dir: impl Into<PathBuf>) -> Self {
+        self.base_dir = dir.into();
+        self
     }
 
     /// Checks every value; the error names the key path.

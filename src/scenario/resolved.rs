@@ -10,18 +10,17 @@
 //! velocity or stroke limit, `output.dir`, a road file's own duration) stay absent, as
 //! said in the header.
 
-use std::path::Path;
-
 use super::Scenario;
 use crate::signal::{PAPER_DELAYS, SignalConfig};
 use crate::truth::TruthConfig;
 
-/// The text of the resolved scenario; `base_dir` is the directory the scenario's relative
-/// paths are relative to (its file's directory).
+/// The text of the resolved scenario; relative record paths are made absolute against
+/// [`Scenario::base_dir`].
 ///
 /// # Errors
 /// A serialization failure (not expected for a validated scenario), as text.
-pub fn resolved_toml(sc: &Scenario, base_dir: &Path) -> Result<String, String> {
+pub fn resolved_toml(sc: &Scenario) -> Result<String, String> {
+    let base_dir = sc.base_dir().to_path_buf();
     let mut sc = sc.clone();
     match &mut sc.signal {
         SignalConfig::Chirp(c) if c.delays.is_none() && c.wheelbase.is_none() => {

@@ -7,8 +7,6 @@
 //! simulated physical substructure) and [`Setup::signal`] (the excitation). Nothing
 //! downstream reads the scenario's sections again.
 
-use std::path::Path;
-
 use nalgebra::DMatrix;
 
 use crate::config::ConfigError;
@@ -412,13 +410,16 @@ impl Setup {
             .map_err(|e| SetupError::Truth(e.to_string()))
     }
 
-    /// The excitation of the scenario; relative paths (a road CSV) are resolved against
-    /// `base_dir`, the scenario file's directory.
+    /// The excitation of the scenario; a relative path (a road CSV, a ground-motion record)
+    /// is resolved against [`Scenario::base_dir`]: the scenario file's directory for a
+    /// loaded scenario, for the library as for the CLI.
     ///
     /// # Errors
-    /// [`SetupError::Signal`] when the signal cannot be built.
-    pub fn signal(&self, base_dir: &Path) -> Result<Box<dyn Excitation>, SetupError> {
-        build_signal(&self.scenario.signal, base_dir).map_err(|e| SetupError::Signal(e.to_string()))
+    /// [`SetupError::Signal`] when the signal cannot be built (e.g. a missing road file,
+    /// named with the path it was looked for at).
+    pub fn signal(&self) -> Result<Box<dyn Excitation>, SetupError> {
+        build_signal(&self.scenario.signal, self.scenario.base_dir())
+            .map_err(|e| SetupError::Signal(e.to_string()))
     }
 
     /// What the numerical substructure receives besides `d`: the measured interface force

@@ -15,7 +15,6 @@
 //! stops early becomes a `diverged` row; neither stops the sweep.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::Path;
 
 use rayon::prelude::*;
 
@@ -42,9 +41,9 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 
 /// The rows of sample `k`, one per controller of `setup.scenario` in its order.
 ///
-/// `setup` must be built from the scenario `cfg` belongs to; `base_dir` resolves a road
-/// file of the signal (the scenario file's directory).
-pub fn run_sample(setup: &Setup, cfg: &SweepConfig, base_dir: &Path, k: usize) -> Vec<SweepRow> {
+/// `setup` must be built from the scenario `cfg` belongs to; a relative road file of the
+/// signal is resolved against the scenario's [`Scenario::base_dir`].
+pub fn run_sample(setup: &Setup, cfg: &SweepConfig, k: usize) -> Vec<SweepRow> {
     let base = &setup.scenario;
     let ny = setup.closed_loop.c.nrows();
     let n_metrics = SummaryRow::metric_columns(ny, setup.has_reference()).len();
@@ -75,7 +74,7 @@ pub fn run_sample(setup: &Setup, cfg: &SweepConfig, base_dir: &Path, k: usize) -
         Err(e) => return failed_all(format!("sampled scenario: {e}")),
     };
     let work = || -> Result<Vec<SweepRow>, String> {
-        let signal = build_signal(&sc.signal, base_dir).map_err(|e| e.to_string())?;
+        let signal = build_signal(&sc.signal, base.base_dir()).map_err(|e| e.to_string())?;
         let mut truth = setup.truth_of(&sc).map_err(|e| e.to_string())?;
         // a component plant's sample changes the numerical substructure too (the specimen's
         // share); the design stays the nominal one
@@ -150,17 +149,10 @@ pub fn run_sample(setup: &Setup, cfg: &SweepConfig, base_dir: &Path, k: usize) -
 pub fn run_sweep(
     setup: &Setup,
     cfg: &SweepConfig,
-    base_dir: &Path,
     shard: Shard,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepTable, SweepError> {
-    let rows = run_samples(
-        setup,
-        cfg,
-        base_dir,
-        &shard.samples(cfg.samples),
-        &|_, _| progress(),
-    )?;
+    let rows = run_samples(setup, cfg, &shard.samples(cfg.samples), &|_, _| progress())?;
     Ok(SweepTable {
         rows,
         ..empty_table(setup, cfg)
@@ -192,7 +184,6 @@ pub fn empty_table(setup: &Setup, cfg: &SweepConfig) -> SweepTable {
 pub fn run_samples(
     setup: &Setup,
     cfg: &SweepConfig,
-    base_dir: &Path,
     samples: &[usize],
     done: &(dyn Fn(usize, &[SweepRow]) + Sync),
 ) -> Result<Vec<SweepRow>, SweepError> {
@@ -202,7 +193,7 @@ pub fn run_samples(
     let rows: Vec<Vec<SweepRow>> = samples
         .par_iter()
         .map(|&k| {
-            let r = run_sample(setup, cfg, base_dir, k);
+            let r = run_sample(setup, cfg, k);
             done(k, &r);
             r
         })

@@ -88,7 +88,7 @@ pub fn true_state_and_balanced_steps_do_not_allocate() {
     let mut sc = Scenario::load(&root.join("configs/matched.toml")).unwrap();
     sc.nn.state_estimate = StateEstimate::TrueState;
     let setup = Setup::new(&sc).unwrap();
-    let signal = setup.signal(&root.join("configs")).unwrap();
+    let signal = setup.signal().unwrap();
     let mut truth = setup.truth().unwrap();
     let mut rig = SimRig::new(&setup, truth.as_mut(), signal.as_ref());
     let mut c = setup.controller(ControllerKind::LqrNnParamError).unwrap();

@@ -41,7 +41,7 @@ fn matched(seconds: f64) -> Scenario {
 fn true_state_is_the_rigs_state_in_the_coordinates_of_36() {
     let sc = matched(3.0);
     let setup = Setup::new(&sc).unwrap();
-    let signal = setup.signal(&repo("configs")).unwrap();
+    let signal = setup.signal().unwrap();
     let mut truth = setup.truth().unwrap();
     let mut rig = SimRig::new(&setup, truth.as_mut(), signal.as_ref());
     let mut ctrl = setup.controller(ControllerKind::LqrNnParamError).unwrap();
@@ -108,7 +108,7 @@ fn true_state_is_refused_where_the_rig_does_not_determine_it() {
         // the other controllers do not use a state source
         assert!(setup.controller(ControllerKind::LqrNnEmod).is_ok());
         // the QM rig has no plant state of (36)
-        let signal = setup.signal(&repo("configs")).unwrap();
+        let signal = setup.signal().unwrap();
         let mut truth = setup.truth().unwrap();
         let rig = SimRig::new(&setup, truth.as_mut(), signal.as_ref());
         let mut x_p = vec![0.0; setup.design_model.n_states()];
@@ -156,7 +156,7 @@ fn model_state_equals_true_state_on_the_dss_linear_truth() {
     for est in [StateEstimate::TrueState, StateEstimate::ModelState] {
         sc.nn.state_estimate = est;
         let setup = Setup::new(&sc).unwrap();
-        let signal = setup.signal(&repo("configs")).unwrap();
+        let signal = setup.signal().unwrap();
         let mut truth = setup.truth().unwrap();
         let r = dss_nn::sim::run::run_controller(
             &setup,

@@ -21,7 +21,7 @@ fn configs() -> &'static Path {
 
 fn run(sc: &Scenario, kind: ControllerKind) -> dss_nn::sim::run::RunResult {
     let setup = Setup::new(sc).unwrap();
-    let signal = setup.signal(configs()).unwrap();
+    let signal = setup.signal().unwrap();
     let mut truth = setup.truth().unwrap();
     let r = run_controller(&setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap();
     assert_eq!(r.status, RunStatus::Completed, "{:?}", r.status);
@@ -77,7 +77,7 @@ fn reference_in_the_trace_is_the_unpartitioned_structures_response() {
     let ts = sc.sample_time;
     let mut block =
         DiscreteBlock::zoh(models.reference.as_ref().unwrap(), ts / fine as f64).unwrap();
-    let signal = Setup::new(&sc).unwrap().signal(configs()).unwrap();
+    let signal = Setup::new(&sc).unwrap().signal().unwrap();
     let (mut ag, mut y) = ([0.0], [0.0; 3]);
     let peak = r.trace.reference[0]
         .iter()

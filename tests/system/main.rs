@@ -8,6 +8,7 @@ mod output_atomic;
 mod output_manifest;
 mod plots_render;
 mod scenario_include;
+mod scenario_paths;
 mod scenario_proptest;
 mod sweep_lib;
 mod sweep_resume;

@@ -38,7 +38,7 @@ fn sweep(sc: &Scenario, shard: Shard, threads: usize) -> SweepTable {
     let setup = Setup::new(sc).unwrap();
     let cfg = sc.sweep.clone().unwrap();
     pool(threads)
-        .install(|| run_sweep(&setup, &cfg, Path::new("configs"), shard, &|| {}))
+        .install(|| run_sweep(&setup, &cfg, shard, &|| {}))
         .unwrap()
 }
 

@@ -2,7 +2,7 @@
 //! exactly the rows it saved, only complete samples count, and the partial results of
 //! another sweep are refused.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use dss_nn::scenario::Scenario;
 use dss_nn::sim::setup::Setup;
@@ -36,14 +36,7 @@ fn saved_samples_read_back_exactly_and_only_complete_ones_count() {
     let layout = empty_table(&setup, &cfg);
     let manifest = Manifest::new(&sc, &cfg, Shard::ALL, &layout);
     let out = tmp("exact");
-    let all = run_samples(
-        &setup,
-        &cfg,
-        Path::new("."),
-        &[0, 1, 2, 3, 4, 5],
-        &|_, _| {},
-    )
-    .unwrap();
+    let all = run_samples(&setup, &cfg, &[0, 1, 2, 3, 4, 5], &|_, _| {}).unwrap();
     // some samples fail (a negative stiffness scale): their rows carry a detail text
     assert!(
         all.iter().any(|r| !r.detail.is_empty()),
@@ -77,7 +70,7 @@ fn saved_samples_read_back_exactly_and_only_complete_ones_count() {
         .collect();
     assert_eq!(done, expect);
     // the table of the resumed sweep is the uninterrupted one, byte for byte
-    let rest = run_samples(&setup, &cfg, Path::new("."), &[1, 4], &|_, _| {}).unwrap();
+    let rest = run_samples(&setup, &cfg, &[1, 4], &|_, _| {}).unwrap();
     let mut resumed = SweepTable {
         rows: done.into_iter().chain(rest).collect(),
         ..layout.clone()
@@ -101,7 +94,7 @@ fn partial_results_of_another_sweep_are_refused_and_a_fresh_start_clears_them() 
         let cfg = sc.sweep.clone().unwrap();
         let layout = empty_table(&setup, &cfg);
         let m = Manifest::new(&sc, &cfg, Shard::ALL, &layout);
-        let rows = run_samples(&setup, &cfg, Path::new("."), &[0], &|_, _| {}).unwrap();
+        let rows = run_samples(&setup, &cfg, &[0], &|_, _| {}).unwrap();
         (Partial::open(&out, &m, &layout, Shard::ALL, resume), rows)
     };
     let (p, rows) = open(1, false);
