@@ -36,11 +36,14 @@ pub fn positive(field: &str, value: f64) -> Result<(), ConfigError> {
     if !value.is_finite() {
         return Err(ConfigError::new(
             field,
-            format!("must be finite, got {value}"),
+            format!("must be finite, got {}", human(value)),
         ));
     }
     if value <= 0.0 {
-        return Err(ConfigError::new(field, format!("must be > 0, got {value}")));
+        return Err(ConfigError::new(
+            field,
+            format!("must be > 0, got {}", human(value)),
+        ));
     }
     Ok(())
 }
@@ -50,13 +53,13 @@ pub fn non_negative(field: &str, value: f64) -> Result<(), ConfigError> {
     if !value.is_finite() {
         return Err(ConfigError::new(
             field,
-            format!("must be finite, got {value}"),
+            format!("must be finite, got {}", human(value)),
         ));
     }
     if value < 0.0 {
         return Err(ConfigError::new(
             field,
-            format!("must be >= 0, got {value}"),
+            format!("must be >= 0, got {}", human(value)),
         ));
     }
     Ok(())
@@ -67,13 +70,16 @@ pub fn finite(field: &str, value: f64) -> Result<(), ConfigError> {
     if !value.is_finite() {
         return Err(ConfigError::new(
             field,
-            format!("must be finite, got {value}"),
+            format!("must be finite, got {}", human(value)),
         ));
     }
     Ok(())
 }
 
+pub mod human;
 pub mod tagged;
+
+pub use human::human;
 
 /// Serde helpers for per-channel arrays (`[front, rear]`): a TOML array with more or fewer
 /// values than the rig has channels is refused with "invalid length", never truncated.

@@ -19,6 +19,7 @@ use nalgebra::{Complex, DMatrix};
 use serde::{Deserialize, Serialize};
 
 use super::{DesignError, LqgDesign};
+use crate::io::float::human;
 use crate::lti::lyapunov::{dlyap, lyap};
 use crate::lti::{StateSpace, TimeBase};
 
@@ -228,7 +229,8 @@ impl ClosedLoop {
                 }
                 if !gain.is_finite() {
                     return Err(DesignError::MatchingF(format!(
-                        "gain must be finite, got {gain}"
+                        "gain must be finite, got {}",
+                        human(*gain)
                     )));
                 }
                 DMatrix::identity(nu, ny) * *gain

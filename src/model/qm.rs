@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ConfigError, positive};
+use crate::config::{ConfigError, human, positive};
 
 /// QM rig parameters (Table II) and the identified actuators of eqs. (9)-(10).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -102,7 +102,7 @@ impl QmParams {
         if (sum - self.l).abs() > 1e-9 * self.l {
             return Err(ConfigError::new(
                 "l",
-                format!("L1 + L2 = {sum} must equal L = {}", self.l),
+                format!("L1 + L2 = {} must equal L = {}", human(sum), human(self.l)),
             ));
         }
         Ok(())

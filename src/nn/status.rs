@@ -6,7 +6,7 @@ use std::fmt;
 
 use nalgebra::DMatrix;
 
-use crate::config::ConfigError;
+use crate::config::{ConfigError, human};
 
 /// Failure to build an [`NnCompensator`](super::NnCompensator).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -124,9 +124,11 @@ pub struct NnMonitor {
 pub(super) fn check_ts_and_bound(ts: f64, weight_bound: f64) -> Result<(), NnError> {
     crate::config::positive("ts", ts)?;
     if weight_bound.is_nan() || weight_bound <= 0.0 {
-        return Err(
-            ConfigError::new("weight_bound", format!("must be > 0, got {weight_bound}")).into(),
-        );
+        return Err(ConfigError::new(
+            "weight_bound",
+            format!("must be > 0, got {}", human(weight_bound)),
+        )
+        .into());
     }
     Ok(())
 }

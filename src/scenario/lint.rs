@@ -18,6 +18,7 @@
 use std::fmt;
 
 use super::{ControllerKind, Scenario};
+use crate::io::float::human;
 use crate::signal::{Excitation, SignalConfig};
 use crate::truth::TruthConfig;
 
@@ -122,7 +123,7 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
         })
     };
     let ts = sc.sample_time;
-    let mm = |v: f64| format!("{:.4} mm", v * 1e3);
+    let mm = |v: f64| format!("{} mm", human(v * 1e3));
     if let TruthConfig::RigidBody(rb) = &sc.truth {
         let a = &rb.actuator;
         for (j, (&peak, &rate)) in stats.max_abs.iter().zip(&stats.max_rate).enumerate() {
@@ -152,10 +153,11 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
                 warn(
                     amplitude_key(&sc.signal),
                     format!(
-                        "the rate of d{} reaches {:.4} m/s, beyond the actuator's velocity limit \
-                         `truth.actuator.velocity_limit[{j}]` = {v} m/s{hint}",
+                        "the rate of d{} reaches {} m/s, beyond the actuator's velocity limit \
+                         `truth.actuator.velocity_limit[{j}]` = {} m/s{hint}",
                         j + 1,
-                        rate
+                        human(rate),
+                        human(v)
                     ),
                 );
             }
@@ -165,9 +167,11 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
             warn(
                 "truth.actuator.delay_samples",
                 format!(
-                    "{} samples = {delay} s of transport delay, not shorter than the test ({} s): \
+                    "{} samples = {} s of transport delay, not shorter than the test ({} s): \
                      no command reaches the rig",
-                    a.delay_samples, stats.duration
+                    a.delay_samples,
+                    human(delay),
+                    human(stats.duration)
                 ),
             );
         }
@@ -179,8 +183,11 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
         warn(
             &format!("signal.{key}"),
             format!(
-                "{f} Hz is not below the Nyquist frequency {nyquist} Hz of sample_time = {ts} s: \
-                 the sampled excitation aliases"
+                "{} Hz is not below the Nyquist frequency {} Hz of sample_time = {} s: \
+                 the sampled excitation aliases",
+                human(f),
+                human(nyquist),
+                human(ts)
             ),
         );
     }
@@ -190,10 +197,11 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
                 warn(
                     &format!("signal.{}", sc.signal.delay_key()),
                     format!(
-                        "channel {} is delayed by {tau} s, not less than the test duration {} s: \
+                        "channel {} is delayed by {} s, not less than the test duration {} s: \
                          d{} stays zero",
                         j + 1,
-                        stats.duration,
+                        human(tau),
+                        human(stats.duration),
                         j + 1
                     ),
                 );
@@ -208,15 +216,17 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
             warn(
                 "nn.composite.input_scale",
                 format!(
-                    "input_scale x max|d| = {r:.3} (input_scale = {s} /m, max|d| = {}): the basis \
-                     is {} ; 1 / max|d| = {:.6} /m, or `input_scale = \"auto\"`",
+                    "input_scale x max|d| = {} (input_scale = {} /m, max|d| = {}): the basis \
+                     is {} ; 1 / max|d| = {} /m, or `input_scale = \"auto\"`",
+                    human(r),
+                    human(s),
                     mm(peak),
                     if r > 1.0 {
                         "saturated most of the time"
                     } else {
                         "almost linear"
                     },
-                    1.0 / peak
+                    human(1.0 / peak)
                 ),
             );
         }

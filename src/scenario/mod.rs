@@ -23,6 +23,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::design::{DesignWeights, FChoice, Realization};
+use crate::io::float::human;
 use crate::model::qm::QmParams;
 use crate::nn::{BasisConfig, CompositeLaw, EModLaw, ParamErrorLaw};
 use crate::signal::SignalConfig;
@@ -380,7 +381,7 @@ impl Scenario {
                 "sample_time",
                 format!(
                     "{} s is too coarse for a real-time DSS test (max 0.1 s)",
-                    self.sample_time
+                    human(self.sample_time)
                 ),
             ));
         }

@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ConfigError, non_negative, positive};
+use crate::config::{ConfigError, human, non_negative, positive};
 
 use super::Excitation;
 use super::delay::eval_delayed;
@@ -94,7 +94,11 @@ impl RoadIso8608Config {
         if self.n_max <= self.n_min {
             return Err(ConfigError::new(
                 "n_max",
-                format!("must exceed n_min = {}, got {}", self.n_min, self.n_max),
+                format!(
+                    "must exceed n_min = {}, got {}",
+                    human(self.n_min),
+                    human(self.n_max)
+                ),
             ));
         }
         if self.components == 0 {

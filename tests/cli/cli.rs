@@ -336,3 +336,15 @@ fn a_truth_model_that_blows_up_is_a_per_controller_status() {
     let ts = std::fs::read_to_string(dir.join("out/timeseries-lqr.csv")).unwrap();
     assert!(!ts.to_lowercase().contains("nan") && !ts.contains("inf"));
 }
+
+#[test]
+fn numbers_in_messages_are_rounded_for_people() {
+    // 0.8 + 0.9 = 1.7000000000000002 in f64; the message shows six significant digits
+    let (ok, err, _) = run_text("human", b"[rig]\nl = 1.6\nl1 = 0.8\nl2 = 0.9\n");
+    assert!(!ok);
+    assert!(
+        err.contains("`rig.l`") && err.contains("L1 + L2 = 1.7 must equal L = 1.6"),
+        "{err}"
+    );
+    assert!(!err.contains("1.7000000000000002"), "{err}");
+}
