@@ -5,6 +5,7 @@
 mod cli;
 mod cli_interrupt;
 mod export_cli;
+mod first_scenario_cli;
 mod limits_cli;
 mod overrides_cli;
 mod plots_cli;
