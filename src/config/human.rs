@@ -20,7 +20,7 @@ pub const DIGITS: usize = 6;
 ///
 /// assert_eq!(human(0.8 + 0.9).to_string(), "1.7"); // 1.7000000000000002
 /// assert_eq!(human(0.1 + 0.2).to_string(), "0.3");
-/// assert_eq!(human(1.0 / 1.1228e-4).to_string(), "8906.32");
+/// assert_eq!(human(1.0 / 1.1228e-4).to_string(), "8906.31");
 /// assert_eq!(human(2.5e-7).to_string(), "2.5e-7");
 /// assert_eq!(human(-3.0).to_string(), "-3");
 /// ```

@@ -23,6 +23,16 @@ pub use crate::config::human::{Human, human};
 /// short. Both forms are shortest round-trip and are read by Rust, numpy, pandas and
 /// spreadsheets. Non-finite values are written as `NaN`/`inf`; the CSV writer
 /// ([`super::table`]) refuses them first.
+///
+/// # Examples
+/// ```
+/// use dss_nn::io::float::format_f64;
+///
+/// let mut s = String::new();
+/// format_f64(0.1 + 0.2, &mut s);
+/// assert_eq!(s, "0.30000000000000004"); // every digit: parses back to the same f64
+/// assert_eq!(s.parse::<f64>().unwrap(), 0.1 + 0.2);
+/// ```
 pub fn format_f64(x: f64, out: &mut String) {
     if !x.is_finite() {
         let _ = write!(out, "{x}");

@@ -99,6 +99,21 @@ impl StateSpace {
     /// [`LtiError::WrongTimeBase`] for a discrete system, [`LtiError::BadSamplePeriod`] unless
     /// `ts` is finite and > 0, [`LtiError::Singular`] for Tustin if `I - (ts/2) A` is singular
     /// (a pole at `s = 2/ts`), [`LtiError::NonFinite`] if the result overflows.
+    ///
+    /// # Examples
+    /// ZOH of the lag `x' = -2 x + u`, `y = x` at `ts = 0.1` s: `Ad = e^(-0.2)`,
+    /// `Bd = (1 - e^(-0.2)) / 2`.
+    /// ```
+    /// use nalgebra::DMatrix;
+    /// use dss_nn::lti::discretize::Discretization;
+    /// use dss_nn::lti::{StateSpace, TimeBase};
+    ///
+    /// let m = |v: f64| DMatrix::from_element(1, 1, v);
+    /// let sys = StateSpace::new(m(-2.0), m(1.0), m(1.0), m(0.0), TimeBase::Continuous).unwrap();
+    /// let d = sys.c2d(0.1, Discretization::Zoh).unwrap();
+    /// assert!((d.a()[(0, 0)] - (-0.2f64).exp()).abs() < 1e-15);
+    /// assert!((d.b()[(0, 0)] - (1.0 - (-0.2f64).exp()) / 2.0).abs() < 1e-15);
+    /// ```
     pub fn c2d(&self, ts: f64, method: Discretization) -> Result<StateSpace, LtiError> {
         if self.time() != TimeBase::Continuous {
             return Err(LtiError::WrongTimeBase {

@@ -80,6 +80,21 @@ impl Chirp {
     ///
     /// # Errors
     /// An invalid value (named).
+    ///
+    /// # Examples
+    /// The paper's chirp at `t = 0.5` s: `A(t) = 2.5 mm * 0.5 / 20`, `phi = 2 pi * 4.95`; the
+    /// rear wheel's channel, delayed 0.85 s, is still zero.
+    /// ```
+    /// use dss_nn::signal::Excitation;
+    /// use dss_nn::signal::{Chirp, ChirpConfig};
+    ///
+    /// let chirp = Chirp::new(&ChirpConfig::default()).unwrap();
+    /// let mut d = [0.0; 2];
+    /// chirp.eval(0.5, &mut d);
+    /// let expected = 2.5e-3 * 0.5 / 20.0 * (2.0 * std::f64::consts::PI * 4.95).sin();
+    /// assert!((d[0] - expected).abs() < 1e-18 && d[1] == 0.0);
+    /// assert_eq!(chirp.frequency_hz(5.0), 8.0); // f0 + (f1 - f0) t / T = 10 - 8 * 5 / 20
+    /// ```
     pub fn new(cfg: &ChirpConfig) -> Result<Self, ConfigError> {
         cfg.validate()?;
         Ok(Self {

@@ -9,6 +9,15 @@
 //! benchmark's evaluation criteria J1-J9;
 //! [`summary`] holds a run's per-controller metrics (a `summary.csv` row) and [`files`]
 //! writes the files of a run or a design (through [`crate::io`]).
+//!
+//! # Examples
+//! The ISE `∫ y² dt` of [`metrics::ise`] by the trapezoid rule: `y = t` sampled at 0, 0.5,
+//! 1 s gives `0.5 (0/2 + 0.25 + 1/2) = 0.375` m² s (the exact integral is 1/3).
+//! ```
+//! use dss_nn::sim::metrics::ise;
+//!
+//! assert!((ise(&[0.0, 0.5, 1.0], 0.5) - 0.375).abs() < 1e-15);
+//! ```
 
 pub mod components;
 pub mod criteria;

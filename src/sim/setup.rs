@@ -167,6 +167,30 @@ impl Setup {
     ///
     /// # Errors
     /// [`SetupError`] naming the block or design step that failed.
+    ///
+    /// # Examples
+    /// A scenario from a TOML string (every other key the paper's), its design and one
+    /// controller step:
+    /// ```
+    /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+    /// use dss_nn::controller::StepStatus;
+    /// use dss_nn::scenario::{ControllerKind, Scenario};
+    /// use dss_nn::sim::setup::Setup;
+    ///
+    /// let sc = Scenario::from_toml_str("[design]\nlqr_r = 0.02\n", "my.toml")?;
+    /// assert_eq!(sc.name, "my"); // named after the origin's file stem
+    /// let setup = Setup::new(&sc)?;
+    /// // the closed loop (12) is stable (Assumption 1)
+    /// assert!(setup.closed_loop.a.complex_eigenvalues().iter().all(|p| p.re < 0.0));
+    /// let mut ctrl = setup.controller(ControllerKind::Lqr)?;
+    /// let (mut u, mut uf) = ([0.0; 2], [0.0; 2]);
+    /// assert!(matches!(ctrl.step(&[0.0; 2], &[0.0; 2], &mut u, &mut uf), StepStatus::Ok));
+    /// assert_eq!((u, uf), ([0.0; 2], [0.0; 2])); // at rest, no excitation: no command
+    /// let signal = setup.signal()?; // the paper's chirp, 20 s
+    /// assert_eq!(signal.duration(), 20.0);
+    /// # Ok(())
+    /// # }
+    /// ```
     pub fn new(sc: &Scenario) -> Result<Self, SetupError> {
         Self::with_plant(sc, dss_plant(sc)?)
     }
