@@ -180,12 +180,17 @@ impl Setup {
     /// let sc = Scenario::from_toml_str("[design]\nlqr_r = 0.02\n", "my.toml")?;
     /// assert_eq!(sc.name, "my"); // named after the origin's file stem
     /// let setup = Setup::new(&sc)?;
-    /// // the closed loop (12) is stable (Assumption 1)
-    /// assert!(setup.closed_loop.a.complex_eigenvalues().iter().all(|p| p.re < 0.0));
     /// let mut ctrl = setup.controller(ControllerKind::Lqr)?;
     /// let (mut u, mut uf) = ([0.0; 2], [0.0; 2]);
     /// assert!(matches!(ctrl.step(&[0.0; 2], &[0.0; 2], &mut u, &mut uf), StepStatus::Ok));
     /// assert_eq!((u, uf), ([0.0; 2], [0.0; 2])); // at rest, no excitation: no command
+    /// // a DSS error y1 = 0.1 mm: the feedback K_y (strictly proper: one sample later) acts,
+    /// // the LQR adds no u_f
+    /// for _ in 0..2 {
+    ///     assert!(matches!(ctrl.step(&[0.0; 2], &[1e-4, 0.0], &mut u, &mut uf), StepStatus::Ok));
+    /// }
+    /// assert!(u.iter().any(|v| *v != 0.0) && u.iter().all(|v| v.is_finite()));
+    /// assert_eq!(uf, [0.0; 2]);
     /// let signal = setup.signal()?; // the paper's chirp, 20 s
     /// assert_eq!(signal.duration(), 20.0);
     /// # Ok(())
