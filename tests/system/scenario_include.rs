@@ -188,7 +188,7 @@ fn shipped_configs_include_paper_toml_with_their_differences() {
     assert_eq!(road.nn.composite.rate_scale, 15.0);
     same_but(road, &|sc| {
         sc.signal = paper.signal.clone();
-        sc.nn.composite.input_scale = paper.nn.composite.input_scale.clone();
+        sc.nn.composite.input_scale = paper.nn.composite.input_scale;
         sc.nn.composite.rate_scale = paper.nn.composite.rate_scale;
     });
 }
