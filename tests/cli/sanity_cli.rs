@@ -232,7 +232,7 @@ fn probable_mistakes_warn_and_strict_refuses_them() {
             "stroke",
             "[signal]\nkind = \"sine\"\namplitude = 0.06\nfrequency_hz = 0.2\nduration = 3.0\n\
              delays = [0.0, 0.1]\n[truth.actuator]\nstroke_limit = [0.05, 0.1]\n",
-            "`signal.amplitude`: max |d1| = 60.0000 mm exceeds the actuator stroke",
+            "`signal.amplitude`: max |d1| = 60 mm exceeds the actuator stroke",
         ),
         (
             "velocity",

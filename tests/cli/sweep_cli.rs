@@ -18,13 +18,17 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-/// configs/paper-sweep.toml with a 2 s chirp, written to `dir`; `edit` changes the text.
+/// configs/paper-sweep.toml with a 2 s chirp, written to `dir` (including the checkout's
+/// paper.toml); `edit` changes the text.
 fn scenario_file(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
     let text = std::fs::read_to_string("configs/paper-sweep.toml").unwrap();
-    let text = text
-        .replace("duration = 20.0 ", "duration = 2.0 ")
-        .replace("ramp_time = 20.0 ", "ramp_time = 2.0 ");
-    assert!(text.contains("duration = 2.0 "));
+    let paper = std::fs::canonicalize("configs/paper.toml").unwrap();
+    let include = "include = \"paper.toml\"";
+    assert!(text.contains(include));
+    let text = text.replace(
+        include,
+        &format!("include = {:?}", paper.display().to_string()),
+    ) + "\n[signal]\nduration = 2.0\nramp_time = 2.0\n";
     let p = dir.join("scenario.toml");
     std::fs::write(&p, edit(text)).unwrap();
     p
