@@ -12,7 +12,7 @@
 
 use std::fmt::Write as _;
 
-/// Numbers in messages for people: six significant digits ([`crate::config::human`], defined
+/// Numbers in messages for people: six significant digits ([`crate::config::human()`], defined
 /// below `io` so that the validation of every section can use it).
 pub use crate::config::human::{Human, human};
 
