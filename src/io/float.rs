@@ -1,4 +1,5 @@
-//! The one number format of every CSV file the crate writes.
+//! The one number format of every CSV file the crate writes (and, re-exported, [`human`]:
+//! the format of numbers in messages).
 //!
 //! A number is written as the shortest decimal string that parses back to the identical
 //! `f64`, so reading a file back gives the exact values and rewriting it gives the same bytes.
@@ -11,6 +12,10 @@
 
 use std::fmt::Write as _;
 
+/// Numbers in messages for people: six significant digits ([`crate::config::human()`], defined
+/// below `io` so that the validation of every section can use it).
+pub use crate::config::human::{Human, human};
+
 /// Appends the shortest decimal form of `x` that parses back to exactly `x`.
 ///
 /// Plain notation (as `Display`) for `x = 0` and `1e-5 <= |x| < 1e16`, scientific (as
@@ -18,6 +23,16 @@ use std::fmt::Write as _;
 /// short. Both forms are shortest round-trip and are read by Rust, numpy, pandas and
 /// spreadsheets. Non-finite values are written as `NaN`/`inf`; the CSV writer
 /// ([`super::table`]) refuses them first.
+///
+/// # Examples
+/// ```
+/// use dss_nn::io::float::format_f64;
+///
+/// let mut s = String::new();
+/// format_f64(0.1 + 0.2, &mut s);
+/// assert_eq!(s, "0.30000000000000004"); // every digit: parses back to the same f64
+/// assert_eq!(s.parse::<f64>().unwrap(), 0.1 + 0.2);
+/// ```
 pub fn format_f64(x: f64, out: &mut String) {
     if !x.is_finite() {
         let _ = write!(out, "{x}");

@@ -7,8 +7,6 @@
 //! simulated physical substructure) and [`Setup::signal`] (the excitation). Nothing
 //! downstream reads the scenario's sections again.
 
-use std::path::Path;
-
 use nalgebra::DMatrix;
 
 use crate::config::ConfigError;
@@ -169,6 +167,35 @@ impl Setup {
     ///
     /// # Errors
     /// [`SetupError`] naming the block or design step that failed.
+    ///
+    /// # Examples
+    /// A scenario from a TOML string (every other key the paper's), its design and one
+    /// controller step:
+    /// ```
+    /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+    /// use dss_nn::controller::StepStatus;
+    /// use dss_nn::scenario::{ControllerKind, Scenario};
+    /// use dss_nn::sim::setup::Setup;
+    ///
+    /// let sc = Scenario::from_toml_str("[design]\nlqr_r = 0.02\n", "my.toml")?;
+    /// assert_eq!(sc.name, "my"); // named after the origin's file stem
+    /// let setup = Setup::new(&sc)?;
+    /// let mut ctrl = setup.controller(ControllerKind::Lqr)?;
+    /// let (mut u, mut uf) = ([0.0; 2], [0.0; 2]);
+    /// assert!(matches!(ctrl.step(&[0.0; 2], &[0.0; 2], &mut u, &mut uf), StepStatus::Ok));
+    /// assert_eq!((u, uf), ([0.0; 2], [0.0; 2])); // at rest, no excitation: no command
+    /// // a DSS error y1 = 0.1 mm: the feedback K_y (strictly proper: one sample later) acts,
+    /// // the LQR adds no u_f
+    /// for _ in 0..2 {
+    ///     assert!(matches!(ctrl.step(&[0.0; 2], &[1e-4, 0.0], &mut u, &mut uf), StepStatus::Ok));
+    /// }
+    /// assert!(u.iter().any(|v| *v != 0.0) && u.iter().all(|v| v.is_finite()));
+    /// assert_eq!(uf, [0.0; 2]);
+    /// let signal = setup.signal()?; // the paper's chirp, 20 s
+    /// assert_eq!(signal.duration(), 20.0);
+    /// # Ok(())
+    /// # }
+    /// ```
     pub fn new(sc: &Scenario) -> Result<Self, SetupError> {
         Self::with_plant(sc, dss_plant(sc)?)
     }
@@ -412,13 +439,16 @@ impl Setup {
             .map_err(|e| SetupError::Truth(e.to_string()))
     }
 
-    /// The excitation of the scenario; relative paths (a road CSV) are resolved against
-    /// `base_dir`, the scenario file's directory.
+    /// The excitation of the scenario; a relative path (a road CSV, a ground-motion record)
+    /// is resolved against [`Scenario::base_dir`]: the scenario file's directory for a
+    /// loaded scenario, for the library as for the CLI.
     ///
     /// # Errors
-    /// [`SetupError::Signal`] when the signal cannot be built.
-    pub fn signal(&self, base_dir: &Path) -> Result<Box<dyn Excitation>, SetupError> {
-        build_signal(&self.scenario.signal, base_dir).map_err(|e| SetupError::Signal(e.to_string()))
+    /// [`SetupError::Signal`] when the signal cannot be built (e.g. a missing road file,
+    /// named with the path it was looked for at).
+    pub fn signal(&self) -> Result<Box<dyn Excitation>, SetupError> {
+        build_signal(&self.scenario.signal, self.scenario.base_dir())
+            .map_err(|e| SetupError::Signal(e.to_string()))
     }
 
     /// What the numerical substructure receives besides `d`: the measured interface force

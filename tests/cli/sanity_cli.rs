@@ -232,7 +232,7 @@ fn probable_mistakes_warn_and_strict_refuses_them() {
             "stroke",
             "[signal]\nkind = \"sine\"\namplitude = 0.06\nfrequency_hz = 0.2\nduration = 3.0\n\
              delays = [0.0, 0.1]\n[truth.actuator]\nstroke_limit = [0.05, 0.1]\n",
-            "`signal.amplitude`: max |d1| = 60.0000 mm exceeds the actuator stroke",
+            "`signal.amplitude`: max |d1| = 60 mm exceeds the actuator stroke",
         ),
         (
             "velocity",
@@ -293,7 +293,7 @@ fn probable_mistakes_warn_and_strict_refuses_them() {
             .join(cfg);
         let sc = dss_nn::scenario::Scenario::load(&p).unwrap();
         let setup = dss_nn::sim::setup::Setup::new(&sc).unwrap();
-        let signal = setup.signal(p.parent().unwrap()).unwrap();
+        let signal = setup.signal().unwrap();
         let stats = dss_nn::scenario::lint::SignalStats::of(signal.as_ref(), sc.sample_time);
         let w = dss_nn::scenario::lint::warnings(&sc, &stats);
         assert!(w.is_empty(), "{cfg}: {w:?}");

@@ -9,6 +9,7 @@ mod output_manifest;
 mod plots_render;
 mod plots_views;
 mod scenario_include;
+mod scenario_paths;
 mod scenario_proptest;
 mod sweep_lib;
 mod sweep_resume;
