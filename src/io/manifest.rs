@@ -101,6 +101,17 @@ fn manifest_text(names: &BTreeSet<String>, note: &str) -> String {
     s
 }
 
+/// Refuses a name that is not a plain file name ([`is_plain_name`]).
+fn check_plain(dir: &Path, names: &BTreeSet<String>) -> Result<(), OutputError> {
+    match names.iter().find(|n| !is_plain_name(n)) {
+        Some(bad) => Err(OutputError::Io {
+            path: dir.join(bad),
+            source: io::Error::new(io::ErrorKind::InvalidInput, "not a plain file name"),
+        }),
+        None => Ok(()),
+    }
+}
+
 /// The files a command is writing into a folder (see the module documentation).
 #[derive(Debug)]
 pub struct OutputFiles {
@@ -120,72 +131,57 @@ impl OutputFiles {
     /// [`OutputError::Io`] naming the folder or the manifest; a name of `new` that is not a
     /// plain file name is an [`io::ErrorKind::InvalidInput`].
     pub fn begin(dir: &Path, new: impl IntoIterator<Item = String>) -> Result<Self, OutputError> {
-        let io_err = |path: PathBuf| move |source| OutputError::Io { path, source };
         let created_dir = !dir.exists();
         let had_manifest = dir.join(MANIFEST).is_file();
-        std::fs::create_dir_all(dir).map_err(io_err(dir.to_path_buf()))?;
+        std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
         let new: BTreeSet<String> = new.into_iter().collect();
-        if let Some(bad) = new.iter().find(|n| !is_plain_name(n)) {
-            return Err(OutputError::Io {
-                path: dir.join(bad),
-                source: io::Error::new(io::ErrorKind::InvalidInput, "not a plain file name"),
-            });
-        }
-        let old = read_manifest(dir);
-        let union: BTreeSet<String> = old.iter().cloned().chain(new.iter().cloned()).collect();
-        remove_orphan_temporaries(dir, &union);
-        let path = dir.join(MANIFEST);
-        write_atomic(
-            &path,
-            manifest_text(
-                &union,
-                "a run in progress: the earlier run's and this run's files",
-            )
-            .as_bytes(),
-        )
-        .map_err(io_err(path))?;
-        Ok(Self {
+        check_plain(dir, &new)?;
+        let files = Self {
             dir: dir.to_path_buf(),
-            old,
+            old: read_manifest(dir),
             new,
             created_dir,
             had_manifest,
-        })
+        };
+        remove_orphan_temporaries(dir, &files.union());
+        files.write_in_progress()?;
+        Ok(files)
     }
 
     /// Adds `names` to the files of this run (known only once it ran, e.g. its figures)
     /// and rewrites the in-progress manifest, before any of them is written.
     ///
     /// # Errors
-    /// As [`begin`](Self::begin).
+    /// As [`begin`](Self::begin); a refused name is not added.
     pub fn add(&mut self, names: impl IntoIterator<Item = String>) -> Result<(), OutputError> {
-        let before = self.new.len();
-        self.new.extend(names);
-        if self.new.len() == before {
+        let names: BTreeSet<String> = names
+            .into_iter()
+            .filter(|n| !self.new.contains(n))
+            .collect();
+        if names.is_empty() {
             return Ok(());
         }
-        if let Some(bad) = self.new.iter().find(|n| !is_plain_name(n)) {
-            return Err(OutputError::Io {
-                path: self.dir.join(bad),
-                source: io::Error::new(io::ErrorKind::InvalidInput, "not a plain file name"),
-            });
-        }
-        let union: BTreeSet<String> = self
-            .old
-            .iter()
-            .cloned()
-            .chain(self.new.iter().cloned())
-            .collect();
+        check_plain(&self.dir, &names)?;
+        self.new.extend(names);
+        self.write_in_progress()
+    }
+
+    /// The earlier run's files and this run's.
+    fn union(&self) -> BTreeSet<String> {
+        self.old.iter().chain(&self.new).cloned().collect()
+    }
+
+    /// The manifest of a run in progress: [`union`](Self::union).
+    fn write_in_progress(&self) -> Result<(), OutputError> {
         let path = self.dir.join(MANIFEST);
-        write_atomic(
-            &path,
-            manifest_text(
-                &union,
-                "a run in progress: the earlier run's and this run's files",
-            )
-            .as_bytes(),
-        )
-        .map_err(|source| OutputError::Io { path, source })
+        let text = manifest_text(
+            &self.union(),
+            "a run in progress: the earlier run's and this run's files",
+        );
+        write_atomic(&path, text.as_bytes()).map_err(|source| OutputError::Io { path, source })
     }
 
     /// Gives up before any new file was written (a run that failed or was interrupted):

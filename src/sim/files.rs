@@ -2,7 +2,7 @@
 //!
 //! - `timeseries-<controller>.csv`: `t,d1,d2,z1_1,z1_2,z2_1,z2_2,y1,y2,u1,u2,uf1,uf2,ise_y1,ise_y2`
 //!   (SI units; channel counts follow the plant; `u_f` is the NN compensation added to the
-//!   control; `ise_*` is the running ISE, [`running_ise_channels`]); a component plant's
+//!   control; `ise_*` is the running ISE, [`RunningIse`]); a component plant's
 //!   structure adds its other floors `yn_2,yn_3,...` (`z1_1` is floor 1, `y_n1`) and the
 //!   reference structure's response `xr_1,xr_2,...`.
 //! - `summary.csv`: one row per controller, `controller,status,<metric columns>` with the

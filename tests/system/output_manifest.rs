@@ -120,7 +120,12 @@ fn names_added_later_are_listed_before_they_are_written_and_abandon_restores_the
         read_manifest(&d),
         strings(&["a.csv", "b.csv", "fig.svg", "t.csv"])
     );
-    assert!(run.add(strings(&["../x"])).is_err());
+    assert!(run.add(strings(&["../x", "ok.csv"])).is_err());
+    // a refused batch adds nothing
+    assert_eq!(
+        read_manifest(&d),
+        strings(&["a.csv", "b.csv", "fig.svg", "t.csv"])
+    );
     run.abandon();
     assert_eq!(read_manifest(&d), strings(&["a.csv", "b.csv"]));
     assert!(d.join("a.csv").is_file() && d.join("b.csv").is_file());
