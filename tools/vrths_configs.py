@@ -132,6 +132,12 @@ key = "components.specimen.k_e"
 normal = {{ mean = 1.19e6, std = 5e4 }}
 """
 
+SWEEP_BODY = """
+include = "vrths-case{n}.toml"   # the nominal case: every key but the name, the description and the sweep
+name = "vrths-case{n}-sweep"
+description = "vRTHS benchmark case {n} (zeta = {zeta}), El Centro 1940 NS at 40 %, 4096 Hz, perturbed plants"
+"""
+
 for i in range(1, 5):
     c = cases[f"case{i}"]
     for sweep in (False, True):
@@ -139,11 +145,11 @@ for i in range(1, 5):
                                          f"configs/vrths-case{i}{'-sweep' if sweep else ''}.toml")
         if sweep:
             text = text.replace("-- run ", "-- sweep ").replace("nominal plant.", "perturbed plants (20 draws).")
-        text += BODY.format(n=i, suffix="-sweep" if sweep else "", zeta=c["zeta"],
-                            desc=", perturbed plants" if sweep else "",
-                            m=mat(c["m"]), c=mat(c["c"]), k=mat(c["k"]), design=DESIGN.format())
-        if sweep:
+            text += SWEEP_BODY.format(n=i, zeta=c["zeta"])
             text += SWEEP.format(seed=2020 + i)
+        else:
+            text += BODY.format(n=i, suffix="", zeta=c["zeta"], desc="",
+                                m=mat(c["m"]), c=mat(c["c"]), k=mat(c["k"]), design=DESIGN.format())
         name = f"configs/vrths-case{i}{'-sweep' if sweep else ''}.toml"
         with open(name, "w") as fh:
             fh.write(text)
