@@ -32,18 +32,16 @@ fn bench(c: &mut Criterion) {
     )
     .unwrap();
     let ts = sc.sample_time;
-    let bytes = timeseries_csv(&run, ts).unwrap().len() as u64;
+    let bytes = timeseries_csv(&run).unwrap().len() as u64;
     let dir = std::env::temp_dir().join(format!("dss-nn-bench-output-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut g = c.benchmark_group("output");
     g.sample_size(20);
     g.throughput(Throughput::Bytes(bytes));
-    g.bench_function("timeseries", |b| {
-        b.iter(|| timeseries_csv(&run, ts).unwrap())
-    });
+    g.bench_function("timeseries", |b| b.iter(|| timeseries_csv(&run).unwrap()));
     g.bench_function("timeseries-write", |b| {
         b.iter(|| {
-            let text = timeseries_csv(&run, ts).unwrap();
+            let text = timeseries_csv(&run).unwrap();
             write_file(&dir, "timeseries-lqr-nn-emod.csv", &text).unwrap()
         })
     });

@@ -116,7 +116,7 @@ fn c_replay_is_bit_identical_to_the_rust_controller_for_every_dss_controller() {
         // the recorded run, as `dss-nn run` writes it
         let r = run_controller(&setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap();
         let input = dir.join(format!("timeseries-{id}.csv"));
-        std::fs::write(&input, timeseries_csv(&r, sc.sample_time).unwrap()).unwrap();
+        std::fs::write(&input, timeseries_csv(&r).unwrap()).unwrap();
         let recorded = columns(
             &std::fs::read_to_string(&input).unwrap(),
             &["d1", "d2", "y1", "y2", "u1", "u2"],

@@ -167,14 +167,11 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         .map(|c| format!("timeseries-{}.csv", c.id()))
         .collect();
     let mut manifest = OutputFiles::begin(&dir, series.iter().cloned())?;
-    let (nd, ny, nu) = {
-        let cl = &setup.closed_loop;
-        (cl.b_d.ncols(), cl.c.nrows(), cl.b_u.ncols())
-    };
+    let dims = setup.closed_loop.channels();
     let streams = match sc
         .controllers
         .iter()
-        .map(|&c| files::TimeseriesStream::create(&dir, c, ts, (nd, ny, nu)))
+        .map(|&c| files::TimeseriesStream::create(&dir, c, ts, dims))
         .collect::<Result<Vec<_>, _>>()
     {
         Ok(s) => s,
@@ -227,7 +224,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         if let dss_nn::sim::run::RunStatus::Diverged { .. } = &r.status {
             eprintln!("warning: {}: {}", c.id(), r.status);
         }
-        rows.push(files::summarize(&r, ts)?);
+        rows.push(files::summarize(&r)?);
         results.push(r);
         done.push(file);
     }

@@ -151,6 +151,10 @@ impl ClosedLoop {
     pub fn n_states(&self) -> usize {
         self.a.nrows()
     }
+    /// Channel counts `(n_d, n_y, n_u)`: excitations, DSS errors, controls.
+    pub fn channels(&self) -> (usize, usize, usize) {
+        (self.b_d.ncols(), self.c.nrows(), self.b_u.ncols())
+    }
     /// Closed-loop poles (all with negative real part).
     pub fn poles(&self) -> &[Complex<f64>] {
         &self.poles

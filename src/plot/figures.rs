@@ -235,7 +235,7 @@ pub fn compensation_figure(r: &RunResult) -> Figure {
 
 /// Fig. 11: running ISE `∫_0^t y_i² dt` of each channel and of their sum, every controller
 /// on each panel (the trace's running ISE, integrated at the full rate, in mm² s).
-pub fn ise_figure(results: &[RunResult], _ts: f64) -> Figure {
+pub fn ise_figure(results: &[RunResult]) -> Figure {
     let ny = results.iter().map(|r| r.trace.y.len()).max().unwrap_or(0);
     // running[r][i]: running ISE of controller r, channel i (mm^2 s); last entry the sum
     let mut running: Vec<Vec<Vec<f64>>> = Vec::with_capacity(results.len());
@@ -454,7 +454,7 @@ pub fn run_figures(
         stem: "ise".into(),
         caption: "Running integral squared error of each channel and in total (cf. Fig. 11)."
             .into(),
-        figure: ise_figure(results, ts),
+        figure: ise_figure(results),
     });
     out.extend(super::structure::structure_figures(results));
     out.extend(super::views::view_figures(results, excitation));

@@ -74,7 +74,7 @@ pub fn timeseries_header(
 /// # Errors
 /// [`OutputError::NonFinite`] for a NaN or infinite sample, [`OutputError::Decimated`] for
 /// a bounded trace of a longer run (its rows are not the time series).
-pub fn timeseries_csv(r: &RunResult, _ts: f64) -> Result<String, OutputError> {
+pub fn timeseries_csv(r: &RunResult) -> Result<String, OutputError> {
     let tr = &r.trace;
     let file = format!("timeseries-{}.csv", r.controller.id());
     if !tr.is_full_rate() {
@@ -119,7 +119,7 @@ pub struct TimeseriesStream {
     writer: Option<AtomicWriter>,
     stream: Option<CsvStream>,
     ise: RunningIse,
-    flat: Vec<f64>,
+    /// `t` and the flat row of the sample being written.
     row: Vec<f64>,
     error: Option<OutputError>,
 }
@@ -144,19 +144,18 @@ impl TimeseriesStream {
             writer: Some(writer),
             stream: None,
             ise: RunningIse::new(ts, dims.1),
-            flat: Vec::new(),
             row: Vec::new(),
             error: None,
         })
     }
 
-    /// The header once the first sample told the counts of the extra columns.
-    fn open(&mut self, n_others: usize, n_reference: usize) -> Option<&mut CsvStream> {
+    /// Writes the header once the first sample (or the end) told the counts of the extra
+    /// columns.
+    fn open(&mut self, n_others: usize, n_reference: usize) {
         if let Some(w) = self.writer.take() {
             let header = timeseries_header(self.dims, n_others, n_reference);
             self.stream = Some(CsvStream::with_writer(w, header));
         }
-        self.stream.as_mut()
     }
 
     /// The file of the samples seen, complete, to be committed.
@@ -181,19 +180,15 @@ impl RunObserver for TimeseriesStream {
         if self.error.is_some() {
             return;
         }
-        let ise = self.ise.push(s.y);
-        flat_row(s, ise, &mut self.flat);
+        self.open(s.outputs.len().saturating_sub(s.y.len()), s.reference.len());
         self.row.clear();
         self.row.push(s.t);
-        self.row.extend_from_slice(&self.flat);
-        let others = s.outputs.len().saturating_sub(s.y.len());
-        let row = std::mem::take(&mut self.row);
-        if let Some(stream) = self.open(others, s.reference.len())
-            && let Err(e) = stream.number_row(&row)
+        flat_row(s, self.ise.push(s.y), &mut self.row);
+        if let Some(stream) = &mut self.stream
+            && let Err(e) = stream.number_row(&self.row)
         {
             self.error = Some(e);
         }
-        self.row = row;
     }
 }
 
@@ -202,7 +197,7 @@ impl RunObserver for TimeseriesStream {
 ///
 /// # Errors
 /// [`SummaryError`] when a channel's metrics cannot be computed (non-finite samples).
-pub fn summarize(r: &RunResult, _ts: f64) -> Result<SummaryRow, SummaryError> {
+pub fn summarize(r: &RunResult) -> Result<SummaryRow, SummaryError> {
     let ny = r.trace.y.len();
     let mut row = SummaryRow {
         controller: r.controller.id().to_string(),

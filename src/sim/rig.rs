@@ -170,7 +170,7 @@ impl<'a> SimRig<'a> {
         capacity: usize,
     ) -> Self {
         let cl = &setup.closed_loop;
-        let (nu, nd, ny) = (cl.b_u.ncols(), cl.b_d.ncols(), cl.c.nrows());
+        let (nd, ny, nu) = cl.channels();
         let (mut numerical, mut reference, force_delay) = match parts {
             Some(p) => (p.numerical.clone(), p.reference.clone(), p.force_delay),
             None => (NumericalBlock::Zoh(setup.numerical.clone()), None, 0),

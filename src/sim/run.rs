@@ -138,7 +138,7 @@ pub fn run_with_parts(
 ) -> Result<RunResult, RunError> {
     let ts = setup.scenario.sample_time;
     let cl = &setup.closed_loop;
-    let (nu, nd, ny) = (cl.b_u.ncols(), cl.b_d.ncols(), cl.c.nrows());
+    let (nd, ny, nu) = cl.channels();
     if signal.n_channels() != nd {
         return Err(RunError::Channels(format!(
             "signal has {} channels, the plant has {nd} excitation inputs",

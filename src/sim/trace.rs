@@ -158,10 +158,9 @@ impl RunningIse {
     }
 }
 
-/// The values of one sample in the column order of a trace and of `timeseries-*.csv`
-/// after `t`: `d, z1, z2, y, u, uf, ise, others, reference` (into `row`, cleared first).
+/// Appends the values of one sample in the column order of a trace and of
+/// `timeseries-*.csv` after `t`: `d, z1, z2, y, u, uf, ise, others, reference`.
 pub fn flat_row(s: &Sample<'_>, ise: &[f64], row: &mut Vec<f64>) {
-    row.clear();
     row.extend_from_slice(s.d);
     row.extend_from_slice(s.z1);
     row.extend_from_slice(s.z2);
@@ -310,6 +309,7 @@ impl RunObserver for Recorder {
             Some(i) => i.push(s.y),
             None => &[],
         };
+        self.row.clear();
         flat_row(s, ise, &mut self.row);
         match &mut self.bucket {
             None => self.trace.push_row(s.t, &self.row),

@@ -109,7 +109,7 @@ pub fn run_sample(setup: &Setup, cfg: &SweepConfig, k: usize) -> Vec<SweepRow> {
                 ));
                 continue;
             }
-            match summarize(&run, sc.sample_time) {
+            match summarize(&run) {
                 Ok(s) => {
                     let m = s.metrics();
                     if m.iter().flatten().all(|v| v.is_finite()) {

@@ -96,7 +96,7 @@ fn absurd_gain_is_reported_as_divergence_and_other_results_survive() {
         .into_iter()
         .map(|k| {
             let r = run(&setup, k);
-            (r.status.clone(), summarize(&r, sc.sample_time).unwrap())
+            (r.status.clone(), summarize(&r).unwrap())
         })
         .collect();
     assert_eq!(rows[0].0, RunStatus::Completed);
@@ -121,7 +121,7 @@ fn paper_scenario_nn_runs_finish_and_emod_beats_lqr() {
     let ise = |k| {
         let r = run(&setup, k);
         assert_eq!(r.status, RunStatus::Completed, "{k:?}");
-        summarize(&r, sc.sample_time).unwrap().ise_total
+        summarize(&r).unwrap().ise_total
     };
     let lqr = ise(ControllerKind::Lqr);
     let emod = ise(ControllerKind::LqrNnEmod);

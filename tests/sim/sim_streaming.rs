@@ -45,7 +45,7 @@ fn the_streamed_time_series_is_the_in_memory_one_byte_for_byte() {
     assert!(!file.exists());
     pending.commit().unwrap();
     let streamed = std::fs::read_to_string(&file).unwrap();
-    assert_eq!(streamed, timeseries_csv(&r, 1e-3).unwrap());
+    assert_eq!(streamed, timeseries_csv(&r).unwrap());
     assert_eq!(streamed.lines().count(), 1502);
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -184,7 +184,7 @@ fn a_bounded_trace_keeps_the_envelope_and_the_running_ise() {
     }
     // and the in-memory time series of a bounded trace is refused, not written wrong
     assert!(matches!(
-        timeseries_csv(&b, 1e-3),
+        timeseries_csv(&b),
         Err(dss_nn::io::OutputError::Decimated { decimation: 61, .. })
     ));
 }

@@ -71,7 +71,7 @@ fn sweep_rows_equal_individual_runs_of_the_sampled_scenarios() {
             assert_eq!((row.sample, row.controller.as_str()), (k, c.id()));
             assert_eq!(row.values, draws);
             assert_eq!(row.status, SampleStatus::Ok, "{}", row.detail);
-            let s = summarize(&r, sk.sample_time).unwrap();
+            let s = summarize(&r).unwrap();
             // Exact equality: the same arithmetic in the same order.
             assert_eq!(row.metrics, s.metrics(), "sample {k} {}", c.id());
         }
