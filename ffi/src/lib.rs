@@ -123,18 +123,21 @@ fn guard<T>(name: &str, on_panic: T, f: impl FnOnce() -> T) -> T {
     }
 }
 
-/// A C string argument as `&str`.
+/// A C string argument, copied. The copy matters: a caller may pass
+/// [`dss_nn_last_error`]'s buffer itself (e.g. as `controller_id`), and an error message
+/// formatted from a borrowed argument would then be written into the memory it is read
+/// from. Nothing borrowed from the caller outlives this function.
 ///
 /// # Safety
 /// `p` is NULL or a NUL-terminated string.
-unsafe fn str_arg<'a>(name: &str, what: &str, p: *const c_char) -> Option<&'a str> {
+unsafe fn str_arg(name: &str, what: &str, p: *const c_char) -> Option<String> {
     if p.is_null() {
         set_error(format_args!("{name}: {what} is NULL"));
         return None;
     }
     // SAFETY: non-NULL and NUL-terminated by the caller's contract.
     match unsafe { CStr::from_ptr(p) }.to_str() {
-        Ok(s) => Some(s),
+        Ok(s) => Some(s.to_owned()),
         Err(e) => {
             set_error(format_args!("{name}: {what} is not valid UTF-8: {e}"));
             None
@@ -184,9 +187,10 @@ pub unsafe extern "C" fn dss_nn_controller_new(
         ) else {
             return std::ptr::null_mut();
         };
-        let Some(kind) = kind_arg(NAME, id) else {
+        let Some(kind) = kind_arg(NAME, &id) else {
             return std::ptr::null_mut();
         };
+        let path = path.as_str();
         let built = Scenario::load(Path::new(path))
             .map_err(|e| e.to_string())
             .and_then(|sc| {
@@ -236,10 +240,10 @@ pub unsafe extern "C" fn dss_nn_controller_from_export(
         }) else {
             return std::ptr::null_mut();
         };
-        if kind_arg(NAME, id).is_none() {
+        if kind_arg(NAME, &id).is_none() {
             return std::ptr::null_mut();
         }
-        match dss_nn::export::from_export(Path::new(dir), id) {
+        match dss_nn::export::from_export(Path::new(&dir), &id) {
             Ok(c) => boxed(c),
             Err(e) => {
                 set_error(format_args!("{NAME}: {e}"));

@@ -53,6 +53,14 @@
 //!   `[u; d]`), and its discrete `A`, `B`, `C`, `D`. The simulation-only `true-state`
 //!   source cannot be exported.
 //!
+//! # Sizes
+//! Reading allocates nothing for a declared size before it is checked: every `rows` and
+//! `cols` at most [`MAX_DIMENSION`], `rows x cols` (checked multiplication) no more numbers
+//! than the CSV's bytes can hold, and the law's `taps`, `tap_spacing`, `rate_lag`, ... (which
+//! no file backs) within [`nn::MAX_TAP_SPAN`](crate::nn::MAX_TAP_SPAN) samples of delay line
+//! and [`nn::MAX_STATE_VALUES`](crate::nn::MAX_STATE_VALUES) values of compensator state. A
+//! damaged export is an [`ExportError::Invalid`], never an aborted process.
+//!
 //! A matrix is `{"file": "A.csv", "rows": r, "cols": c}`: the CSV in the same folder has `r`
 //! lines of `c` comma-separated numbers, no header (an empty file when `r` or `c` is 0).
 //! Every number, in the JSON and the CSVs, is the shortest decimal that parses back to the
@@ -82,6 +90,11 @@ pub const FORMAT_VERSION: u32 = 2;
 pub const MANIFEST_FILE: &str = "export.json";
 /// A controller folder's JSON file name.
 pub const CONTROLLER_FILE: &str = "controller.json";
+/// The largest `rows` or `cols` a reader accepts for one matrix. Larger declared sizes,
+/// sizes that the CSV's bytes cannot hold, and law parameters beyond
+/// [`nn::MAX_TAP_SPAN`](crate::nn::MAX_TAP_SPAN) / [`nn::MAX_STATE_VALUES`](crate::nn::MAX_STATE_VALUES)
+/// are refused before anything is allocated for them.
+pub const MAX_DIMENSION: usize = 1 << 12;
 
 /// Why an export could not be written or read.
 #[derive(Debug, thiserror::Error)]

@@ -51,10 +51,41 @@ fn read_matrix(
         }
     }
     let path = folder.join(&m.file);
+    for (dim, got) in [("rows", m.rows), ("cols", m.cols)] {
+        if got > super::MAX_DIMENSION {
+            return Err(invalid(
+                &json,
+                format!(
+                    "{what}: {dim} = {got} exceeds the cap of {}",
+                    super::MAX_DIMENSION
+                ),
+            ));
+        }
+    }
     let text = std::fs::read_to_string(&path).map_err(|source| ExportError::Io {
         path: path.clone(),
         source,
     })?;
+    // Nothing is allocated from a declared size before the file is seen to hold that many
+    // numbers: each takes at least one character and one separator.
+    let entries = m.rows.checked_mul(m.cols).ok_or_else(|| {
+        invalid(
+            &json,
+            format!("{what}: {} x {} entries overflow", m.rows, m.cols),
+        )
+    })?;
+    if entries > text.len().div_ceil(2) {
+        return Err(invalid(
+            &path,
+            format!(
+                "{} bytes cannot hold the {} x {} numbers declared for {what} in {}",
+                text.len(),
+                m.rows,
+                m.cols,
+                super::CONTROLLER_FILE
+            ),
+        ));
+    }
     let mut out = DMatrix::zeros(m.rows, m.cols);
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     let expect_rows = if m.cols == 0 { 0 } else { m.rows };
@@ -215,6 +246,11 @@ pub fn read_parts(dir: &Path, id: &str) -> Result<ControllerParts, ExportError> 
             ));
         }
     };
+    let caps = |sizes: Result<crate::nn::LawSizes, crate::config::ConfigError>, section: &str| {
+        sizes
+            .and_then(|s| s.check_caps())
+            .map_err(|e| invalid(&json_path, e.within(section).to_string()))
+    };
     let compensator = match &file.compensator {
         None => None,
         Some(CompensatorFile::Paper {
@@ -226,6 +262,11 @@ pub fn read_parts(dir: &Path, id: &str) -> Result<ControllerParts, ExportError> 
             T,
             W0,
         }) => {
+            let nx = A_cl.as_ref().map_or(0, |a| a.rows);
+            caps(
+                crate::nn::paper_sizes(basis, nd, nu, nx.min(super::MAX_DIMENSION)),
+                "compensator.basis",
+            )?;
             let f = rd("compensator.F", F, Some(nu), Some(ny))?;
             let (a_cl, b_u_cl) = match (A_cl, B_u_cl) {
                 (Some(a), Some(b)) => {
@@ -270,6 +311,10 @@ pub fn read_parts(dir: &Path, id: &str) -> Result<ControllerParts, ExportError> 
             W0,
         }) => {
             let nx = filter.A.rows;
+            caps(
+                crate::nn::composite_sizes(law, nd, ny, nu, nx.min(super::MAX_DIMENSION)),
+                "compensator.law",
+            )?;
             if filter.D.is_some() {
                 return Err(invalid(&json_path, "compensator.filter: has no D"));
             }

@@ -116,6 +116,9 @@ impl SigmoidBasis {
         if n_channels == 0 {
             return Err(ConfigError::new("n_channels", "must be >= 1, got 0"));
         }
+        // N and the delay line must be representable: n_basis() and history_len() are
+        // unchecked afterwards
+        super::sizes::paper_sizes(config, n_channels, 1, 0).map_err(|e| e.within("basis"))?;
         Ok(Self {
             a: config.a,
             b: config.b,

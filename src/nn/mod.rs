@@ -88,12 +88,14 @@ mod compensator;
 mod composite;
 mod law;
 mod param_error;
+mod sizes;
 mod status;
 
 pub use basis::{BasisConfig, SigmoidBasis, TapHistory};
 pub use compensator::NnCompensator;
 pub use composite::{BasisShape, CompositeCompensator, CompositeLaw};
 pub use law::{EModLaw, LawConfig, MatrixFilter, ParamErrorLaw, WeightIntegrator};
+pub use sizes::{LawSizes, MAX_STATE_VALUES, MAX_TAP_SPAN, composite_sizes, paper_sizes};
 pub use status::{Divergence, NnError, NnMonitor, NnStatus};
 
 /// A feedforward compensator of any law: the paper's (18)/(32) or the composite

@@ -267,9 +267,12 @@ pub fn read_run(dir: &Path) -> Result<RunDir, CompareError> {
     for (i, r) in rows.iter().enumerate() {
         let line = i as u64 + 2;
         let mut values = Vec::with_capacity(metrics.len());
+        // a run that stopped early has no metrics of the test (summary.csv of older
+        // versions wrote those of the partial run): only its diverged_at_s is kept
+        let completed = &r[1] == "ok";
         for (j, m) in metrics.iter().enumerate() {
             let s = &r[j + 2];
-            values.push(if s.is_empty() {
+            values.push(if s.is_empty() || (!completed && m != "diverged_at_s") {
                 None
             } else {
                 Some(number(&path, line, m, s)?)

@@ -82,6 +82,12 @@ fn table(rows: &[SummaryRow], full: bool, u: ControlUnit) -> (Vec<String>, Vec<V
         .iter()
         .map(|r| {
             let mut c = vec![r.controller.clone()];
+            if !r.completed() {
+                // a partial run's metrics are not the test's: empty cells, the status says why
+                c.extend(std::iter::repeat_n("-".to_string(), h.len() - 2));
+                c.push(r.status.clone());
+                return c;
+            }
             let get = |v: &Vec<f64>, i: usize| v.get(i).copied();
             let getn = |v: &Vec<Option<f64>>, i: usize| v.get(i).copied().flatten();
             for i in 0..ny {

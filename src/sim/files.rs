@@ -5,8 +5,10 @@
 //!   control; `ise_*` is the running ISE, [`RunningIse`]); a component plant's
 //!   structure adds its other floors `yn_2,yn_3,...` (`z1_1` is floor 1, `y_n1`) and the
 //!   reference structure's response `xr_1,xr_2,...`.
-//! - `summary.csv`: one row per controller, `controller,status,<metric columns>` with the
-//!   metric columns of [`SummaryRow::metric_columns`].
+//! - `summary.csv`: one row per controller, `controller,status,diverged_at_s,<metric
+//!   columns>` with the metric columns of [`SummaryRow::metric_columns`]; the columns follow
+//!   the scenario, never the outcome. A run that stopped early has `diverged_at_s` (s, the
+//!   last completed sample) and every metric empty.
 //! - `bode.csv`: `system,output,input,freq_hz,magnitude,phase_deg`.
 //! - the `margins` key of `design.json` ([`margins_json`]) and its terminal summary
 //!   ([`margins_summary`]): per break point (`input_u`, `output_y`) and channel the gain,
@@ -23,7 +25,6 @@ use std::path::Path;
 
 use nalgebra::{Complex, DMatrix};
 
-use super::criteria::Criteria;
 use super::executor::{RunObserver, Sample};
 use super::metrics::MetricsError;
 use super::run::RunResult;
@@ -202,6 +203,10 @@ pub fn summarize(r: &RunResult) -> Result<SummaryRow, SummaryError> {
     let mut row = SummaryRow {
         controller: r.controller.id().to_string(),
         status: r.status.to_string(),
+        diverged_at_s: match r.status {
+            super::run::RunStatus::Completed => None,
+            super::run::RunStatus::Diverged { t, .. } => Some(t),
+        },
         ise: Vec::with_capacity(ny),
         ise_total: 0.0,
         rms: Vec::new(),
@@ -214,11 +219,13 @@ pub fn summarize(r: &RunResult) -> Result<SummaryRow, SummaryError> {
         criteria: None,
     };
     // the benchmark's criteria, over a completed run with a reference structure; undefined
-    // criteria (a constant signal) are empty fields, as the other metrics
-    if r.status == super::run::RunStatus::Completed
-        && let Some(c) = &r.metrics.criteria
-    {
-        row.criteria = c.as_ref().ok().map(Criteria::values);
+    // criteria (a constant signal) and those of a run that stopped early are empty fields,
+    // as the other metrics: the columns follow the scenario, not the outcome
+    if let Some(c) = &r.metrics.criteria {
+        row.criteria = Some(match c {
+            Ok(c) if r.status == super::run::RunStatus::Completed => c.values(),
+            _ => [None; 9],
+        });
     }
     if r.metrics.samples == 0 {
         for _ in 0..ny {
@@ -253,13 +260,15 @@ pub fn summarize(r: &RunResult) -> Result<SummaryRow, SummaryError> {
 pub fn summary_csv(rows: &[SummaryRow]) -> Result<String, OutputError> {
     let ny = rows.first().map_or(0, SummaryRow::n_outputs);
     let criteria = rows.iter().any(SummaryRow::has_criteria);
-    let header = ["controller".to_string(), "status".to_string()]
+    let header = ["controller", "status", "diverged_at_s"]
+        .map(String::from)
         .into_iter()
         .chain(SummaryRow::metric_columns(ny, criteria));
     let mut table = CsvTable::new("summary.csv", header);
     for r in rows {
         table.text(&r.controller);
         table.quoted(&r.status);
+        table.optional(r.diverged_at_s)?;
         for v in r.metrics() {
             table.optional(v)?;
         }

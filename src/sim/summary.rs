@@ -21,6 +21,11 @@ pub struct SummaryRow {
     pub controller: String,
     /// `ok` or `diverged at t = ...`.
     pub status: String,
+    /// Time of the last completed sample (s) of a run that stopped early; `None` for a
+    /// completed run. A diverged row's metrics are not those of the test: every file and
+    /// table leaves them empty ([`SummaryRow::metrics`]), the fields below keep them for a
+    /// caller that wants to see how far it got.
+    pub diverged_at_s: Option<f64>,
     /// ISE per channel (m^2 s).
     pub ise: Vec<f64>,
     /// Sum of the channel ISEs.
@@ -41,8 +46,10 @@ pub struct SummaryRow {
     /// Smallest eigenvalue of the filtered regressor matrix `L` at the end (the persistent
     /// excitation monitor of Remark 4; None for `lqr` and law (18), which have no `L`).
     pub min_eig_l: Option<f64>,
-    /// The benchmark's criteria J1 (ms), J2-J9 (%) when the run has a reference structure
-    /// (J6-J9 need three floors).
+    /// The benchmark's criteria J1 (ms), J2-J9 (%) when the scenario has a reference
+    /// structure (J6-J9 need three floors; all `None` when the run stopped early or a
+    /// criterion is undefined), `None` without one: the columns follow the scenario, not the
+    /// outcome.
     pub criteria: Option<[Option<f64>; 9]>,
 }
 
@@ -166,7 +173,14 @@ impl SummaryRow {
         self.ise.len()
     }
 
-    /// The metrics in [`SummaryRow::metric_columns`] order (`None`: an empty field).
+    /// Whether the run completed (its metrics are those of the whole test).
+    pub fn completed(&self) -> bool {
+        self.diverged_at_s.is_none()
+    }
+
+    /// The metrics in [`SummaryRow::metric_columns`] order (`None`: an empty field). All
+    /// `None` for a run that stopped early: the metrics of a partial run (an ISE over 5 ms)
+    /// would rank it best.
     pub fn metrics(&self) -> Vec<Option<f64>> {
         let mut v = Vec::new();
         for_each_column(self.n_outputs(), |m, ch| {
@@ -174,6 +188,9 @@ impl SummaryRow {
         });
         if let Some(c) = &self.criteria {
             v.extend_from_slice(c);
+        }
+        if !self.completed() {
+            v.iter_mut().for_each(|x| *x = None);
         }
         v
     }
@@ -213,6 +230,7 @@ mod tests {
         let r = SummaryRow {
             controller: "lqr".into(),
             status: "ok".into(),
+            diverged_at_s: None,
             ise: vec![1.0, 2.0],
             ise_total: 3.0,
             rms: vec![4.0, 5.0],
@@ -244,5 +262,11 @@ mod tests {
                 None
             ]
         );
+        let diverged = SummaryRow {
+            diverged_at_s: Some(0.005),
+            criteria: Some([Some(1.0); 9]),
+            ..r
+        };
+        assert_eq!(diverged.metrics(), vec![None; 14 + 9]);
     }
 }

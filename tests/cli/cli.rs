@@ -246,7 +246,7 @@ fn msd_tf_scenario_designs_and_runs() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
     assert!(
-        summary.starts_with("controller,status,ise_y1,ise_total,"),
+        summary.starts_with("controller,status,diverged_at_s,ise_y1,ise_total,"),
         "{summary}"
     );
     assert_eq!(summary.lines().count(), 3);

@@ -4,7 +4,9 @@
 
 mod cli;
 mod cli_interrupt;
+mod diverged_cli;
 mod export_cli;
+mod export_fuzz_cli;
 mod first_scenario_cli;
 mod limits_cli;
 mod memory_cli;

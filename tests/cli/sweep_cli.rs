@@ -119,11 +119,13 @@ fn sweep_rows_equal_dss_nn_run_on_the_sampled_scenarios() {
             let fields: Vec<&str> = line.split(',').collect();
             let row = &table.rows[base.controllers.len() * k + ci];
             assert_eq!(fields[0], row.controller);
-            // summary.csv: controller,status,<metrics>; every metric equal to the bit.
+            // summary.csv: controller,status,diverged_at_s,<metrics>; every metric equal to
+            // the bit.
             assert_eq!(fields[1], "\"ok\"");
-            assert_eq!(fields.len() - 2, row.metrics.len());
+            assert_eq!(fields[2], "");
+            assert_eq!(fields.len() - 3, row.metrics.len());
             for (j, m) in row.metrics.iter().enumerate() {
-                let from_run = fields[2 + j].parse::<f64>().ok();
+                let from_run = fields[3 + j].parse::<f64>().ok();
                 assert_eq!(
                     from_run,
                     *m,

@@ -18,6 +18,7 @@ static void check(int ok, const char *what) {
 }
 
 static int error_has(const char *s) { return strstr(dss_nn_last_error(), s) != NULL; }
+static int error_starts(const char *s) { return strncmp(dss_nn_last_error(), s, strlen(s)) == 0; }
 
 int main(int argc, char **argv) {
     if (argc != 6) {
@@ -48,6 +49,21 @@ int main(int argc, char **argv) {
           "from_export: malformed controller.json");
     check(!dss_nn_controller_from_export(export_dir, "lqr-nn") && error_has("unknown controller id"),
           "from_export: unknown id");
+
+    /* the error buffer passed back as an argument: the message is formatted from a copy */
+    check(!dss_nn_controller_from_export(export_dir, dss_nn_last_error()) &&
+              error_starts("dss_nn_controller_from_export: unknown controller id `dss_nn_controller_from_export: "
+                           "unknown controller id `lqr-nn`, expected one of"),
+          "from_export: last error as controller_id");
+    check(!dss_nn_controller_new(scenario, dss_nn_last_error()) &&
+              error_starts("dss_nn_controller_new: unknown controller id `dss_nn_controller_from_export: "
+                           "unknown controller id `dss_nn_controller_from_export: "),
+          "new: last error as controller_id");
+    check(!dss_nn_controller_new(dss_nn_last_error(), "lqr") && error_has("dss_nn_controller_new: ") &&
+              strlen(dss_nn_last_error()) < 2048,
+          "new: last error as scenario_path");
+    check(!dss_nn_controller_from_export(dss_nn_last_error(), "lqr") && error_has("controller.json"),
+          "from_export: last error as export_dir");
 
     /* queries and free on NULL */
     check(dss_nn_controller_n_excitations(NULL) == 0 && dss_nn_controller_n_outputs(NULL) == 0 &&

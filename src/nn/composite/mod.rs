@@ -423,6 +423,8 @@ impl CompositeCompensator {
         velocity_model: Option<&StateSpace>,
     ) -> Result<Self, NnError> {
         law.validate().map_err(|e| e.within("law"))?;
+        // every size the layout computes must be representable (unchecked afterwards)
+        super::sizes::composite_sizes(law, nd, 1, 1, 0).map_err(|e| e.within("law"))?;
         check_ts_and_bound(ts, weight_bound)?;
         let basis = SigmoidBasis::new(&law.basis_config(), nd)?;
         let channel = Channel::from_closed_loop(a_cl, b_u_cl, c_cl, time_base, ts, law.filter_tol)?;
@@ -462,6 +464,8 @@ impl CompositeCompensator {
         weight_bound: f64,
     ) -> Result<Self, NnError> {
         law.validate().map_err(|e| e.within("law"))?;
+        // every size the layout computes must be representable (unchecked afterwards)
+        super::sizes::composite_sizes(law, nd, 1, 1, 0).map_err(|e| e.within("law"))?;
         check_ts_and_bound(ts, weight_bound)?;
         let basis = SigmoidBasis::new(&law.basis_config(), nd)?;
         let channel = Channel::from_matrices(filter.0, filter.1, filter.2)?;
