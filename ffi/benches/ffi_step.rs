@@ -38,10 +38,10 @@ fn benches(c: &mut Criterion) {
     let sc = Scenario::load(&root.join("configs/paper.toml")).unwrap();
     let setup = Setup::new(&sc).unwrap();
     let export = std::env::temp_dir().join(format!("dss-nn-ffi-bench-{}", std::process::id()));
-    dss_nn::export::write_export(&setup, &ControllerKind::ALL, &export).unwrap();
+    dss_nn::export::write_export(&setup, &ControllerKind::DSS, &export).unwrap();
     let dir = CString::new(export.to_str().unwrap()).unwrap();
     let inp = inputs();
-    for kind in ControllerKind::ALL {
+    for kind in ControllerKind::DSS {
         let id = CString::new(kind.id()).unwrap();
         // SAFETY: NUL-terminated strings.
         let ctrl = unsafe { dss_nn_controller_from_export(dir.as_ptr(), id.as_ptr()) };

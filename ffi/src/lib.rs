@@ -146,15 +146,9 @@ unsafe fn str_arg(name: &str, what: &str, p: *const c_char) -> Option<String> {
 }
 
 fn kind_arg(name: &str, id: &str) -> Option<ControllerKind> {
-    let kind = ControllerKind::from_id(id);
-    if kind.is_none() {
-        let ids: Vec<_> = ControllerKind::ALL.iter().map(|k| k.id()).collect();
-        set_error(format_args!(
-            "{name}: unknown controller id `{id}`, expected one of {}",
-            ids.join(", ")
-        ));
-    }
-    kind
+    ControllerKind::dss_from_id(id)
+        .map_err(|problem| set_error(format_args!("{name}: {problem}")))
+        .ok()
 }
 
 fn boxed(inner: DssController) -> *mut DssNnController {

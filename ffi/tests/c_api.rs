@@ -105,13 +105,13 @@ fn c_replay_is_bit_identical_to_the_rust_controller_for_every_dss_controller() {
     let sc = Scenario::load(&scenario).unwrap();
     let setup = Setup::new(&sc).unwrap();
     let export = dir.join("export");
-    write_export(&setup, &ControllerKind::ALL, &export).unwrap();
+    write_export(&setup, &ControllerKind::DSS, &export).unwrap();
     let replay = dir.join("replay");
     compile(&repo("ffi/examples/replay.c"), &replay);
 
     let mut truth = setup.truth().unwrap();
     let signal = setup.signal().unwrap();
-    for kind in ControllerKind::ALL {
+    for kind in ControllerKind::DSS {
         let id = kind.id();
         // the recorded run, as `dss-nn run` writes it
         let r = run_controller(&setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap();

@@ -62,6 +62,16 @@ impl fmt::Display for Human {
     }
 }
 
+/// A size or count of a resource estimate's message: `{:.2e}` at or beyond `1e5` and below
+/// `1e-2` (except 0), else rounded to two decimals (`4.5`, `20001`).
+pub(crate) fn rounded(v: f64) -> String {
+    if v.abs() >= 1e5 || (v != 0.0 && v.abs() < 1e-2) {
+        format!("{v:.2e}")
+    } else {
+        format!("{}", (v * 100.0).round() / 100.0)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

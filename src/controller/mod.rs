@@ -7,7 +7,9 @@
 //!   without allocation; the simulation ([`crate::sim`]) and the fixed-rate loop of a rig
 //!   ([`crate::realtime`]) step the same object, so both share one implementation.
 //! - [`StepStatus`], [`Fault`]: what a step reports on bad data or divergence.
-//! - [`ControllerKind`], [`StateEstimate`]: the names scenarios use.
+//! - [`ControllerKind`], [`StateEstimate`]: the names scenarios use; every kind is one unit,
+//!   its file in `controller/kinds/` behind [`ControllerSpec`] (module docs there).
+//! - [`NnSection`]: the `[nn]` section, the settings of the compensator kinds.
 //! - [`ControllerParts`], [`CompensatorParts`]: the design parts as data, from which
 //!   [`ControllerParts::build`] makes the controller without a design step (what an exported
 //!   controller holds).
@@ -18,16 +20,22 @@
 //! enters the closed loop (12) as `-u_f`. `y = z1 - z2` (numerical minus physical output, m).
 //! Time in seconds.
 
-mod kind;
+mod kinds;
+mod nn_section;
 mod parts;
 mod pi_lead;
 mod source;
+mod state_estimate;
 mod status;
 
-pub use kind::{ControllerKind, StateEstimate};
+pub use kinds::{
+    ControllerKind, ControllerSpec, DesignContext, LoopKind, PartsError, WorkDims, WorkItem,
+};
+pub use nn_section::NnSection;
 pub use parts::{CompensatorParts, ControllerParts};
 pub use pi_lead::{ConverterConfig, PiLead, PiLeadCoefficients, PiLeadConfig};
 pub use source::{SourceParts, StateSource};
+pub use state_estimate::StateEstimate;
 pub use status::{ControllerError, Fault, StepStatus};
 
 use nalgebra::{DMatrix, DVector};
@@ -113,13 +121,12 @@ impl DssController {
                 "not an LQR/Kalman 2-DOF controller (pi-lead and ideal are rows of a run)".into(),
             ));
         }
-        match (kind, &nn) {
-            (ControllerKind::Lqr, Some(_)) => {
-                return Err(parts("`lqr` takes no NN compensator".into()));
+        match (kind.spec().compensated(), &nn) {
+            (false, Some(_)) => {
+                return Err(parts(format!("`{}` takes no NN compensator", kind.id())));
             }
-            (ControllerKind::Lqr, None) => {}
-            (_, None) => return Err(parts("an NN controller needs its compensator".into())),
-            (_, Some(_)) => {}
+            (true, None) => return Err(parts("an NN controller needs its compensator".into())),
+            (false, None) | (true, Some(_)) => {}
         }
         let needs_state = nn.as_ref().is_some_and(|n| n.needs_state());
         // Length of x for law (32): the observer estimates all of (12); the design model

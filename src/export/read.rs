@@ -175,16 +175,7 @@ fn read_block(
 pub fn read_parts(dir: &Path, id: &str) -> Result<ControllerParts, ExportError> {
     let folder: PathBuf = dir.join(id);
     let json_path = folder.join(CONTROLLER_FILE);
-    let kind = ControllerKind::from_id(id).ok_or_else(|| {
-        let ids: Vec<_> = ControllerKind::ALL.iter().map(|k| k.id()).collect();
-        invalid(
-            dir,
-            format!(
-                "unknown controller id `{id}`, expected one of {}",
-                ids.join(", ")
-            ),
-        )
-    })?;
+    let kind = ControllerKind::dss_from_id(id).map_err(|problem| invalid(dir, problem))?;
     let text = std::fs::read_to_string(&json_path).map_err(|source| ExportError::Io {
         path: json_path.clone(),
         source,

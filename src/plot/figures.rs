@@ -41,30 +41,17 @@ pub struct NamedFigure {
     pub figure: Figure,
 }
 
-/// Colour and dash of a controller's curves, the same in every figure: `lqr` blue solid,
+/// Colour and dash of a controller's curves, the same in every figure (the kind's
+/// [`ControllerSpec::style`](crate::controller::ControllerSpec::style)): `lqr` blue solid,
 /// `lqr-nn-emod` red dashed, `lqr-nn-param-error` green solid, `lqr-nn-composite` purple solid,
 /// `pi-lead` orange dashed, `ideal` grey dashed.
 pub fn controller_style(c: ControllerKind) -> ((u8, u8, u8), bool) {
-    match c {
-        ControllerKind::Lqr => ((31, 119, 180), false),
-        ControllerKind::LqrNnEmod => ((214, 39, 40), true),
-        ControllerKind::LqrNnParamError => ((44, 160, 44), false),
-        ControllerKind::LqrNnComposite => ((148, 103, 189), false),
-        ControllerKind::PiLead => ((255, 127, 14), true),
-        ControllerKind::Ideal => ((90, 90, 90), true),
-    }
+    c.spec().style()
 }
 
 /// A readable name of a controller for titles and legends.
 pub fn controller_title(c: ControllerKind) -> &'static str {
-    match c {
-        ControllerKind::Lqr => "LQR alone",
-        ControllerKind::LqrNnEmod => "LQR + NN, law (18) (Theorem 1)",
-        ControllerKind::LqrNnParamError => "LQR + NN, law (32) (Theorem 2)",
-        ControllerKind::LqrNnComposite => "LQR + NN, composite filtered-regressor law",
-        ControllerKind::PiLead => "PI + lead (vRTHS baseline)",
-        ControllerKind::Ideal => "ideal transfer system (reference row)",
-    }
+    c.spec().title()
 }
 
 fn status_note(r: &RunResult) -> String {
@@ -213,11 +200,7 @@ pub fn compensation_figure(r: &RunResult) -> Figure {
         })
         .collect();
     let rows = panels.len().max(1);
-    let fig = match r.controller {
-        ControllerKind::LqrNnEmod => " (cf. Fig. 9)",
-        ControllerKind::LqrNnParamError => " (cf. Fig. 10)",
-        _ => "",
-    };
+    let fig = r.controller.spec().paper_figure();
     Figure {
         title: format!(
             "NN compensation, {}{}{}",

@@ -14,7 +14,8 @@ use crate::scenario::ControllerKind;
 use crate::sweep::SweepTable;
 use crate::sweep::cdf::ise_cdfs;
 
-/// Colours of controller ids that are not a known controller (none today).
+/// Colours of controller ids that are no kind of this version (a `sweep.csv` written by
+/// another one).
 const OTHER: [(u8, u8, u8); 2] = [(140, 86, 75), (23, 190, 207)];
 
 /// The ISE distribution figure of `table` (stem [`crate::sweep::cdf::CDF_STEM`]).

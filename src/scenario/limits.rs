@@ -41,8 +41,10 @@ use serde::{Deserialize, Serialize};
 use super::checks::plant_excitations;
 use super::components::NumericalConfig;
 use super::sweep::SweepConfig;
-use super::{ControllerKind, PlantKind, Scenario};
+use super::{PlantKind, Scenario};
+use crate::config::human::rounded as num;
 use crate::config::{ConfigError, positive};
+use crate::controller::WorkDims;
 use crate::design::DesignMethod;
 use crate::signal::SignalConfig;
 use crate::truth::TruthConfig;
@@ -215,14 +217,6 @@ impl Estimate {
     }
 }
 
-fn num(v: f64) -> String {
-    if v.abs() >= 1e5 || (v != 0.0 && v.abs() < 1e-2) {
-        format!("{v:.2e}")
-    } else {
-        format!("{}", (v * 100.0).round() / 100.0)
-    }
-}
-
 fn duration_text(s: f64) -> String {
     if s < 120.0 {
         format!("{s:.0} s")
@@ -306,124 +300,6 @@ fn sample_key(sc: &Scenario, duration: f64, duration_is_a_key: bool) -> &'static
         "signal.duration"
     } else {
         "sample_time"
-    }
-}
-
-/// The per-step cost and state of one controller (flop per step, bytes), with the key that
-/// sets its size, for the NN laws.
-fn controller_items(
-    sc: &Scenario,
-    d: &Dims,
-    c: ControllerKind,
-    runs: f64,
-    n: f64,
-    e: &mut Estimate,
-) {
-    let nn = &sc.nn;
-    match c {
-        // the controller (39) alone, or the vRTHS baselines: counted with the samples
-        ControllerKind::Lqr | ControllerKind::PiLead | ControllerKind::Ideal => {}
-        ControllerKind::LqrNnEmod | ControllerKind::LqrNnParamError => {
-            let b = &nn.basis;
-            let nb = d.nd * b.taps as f64 + f64::from(u8::from(b.bias));
-            let hist = (b.taps as f64 - 1.0) * b.tap_spacing as f64 + 1.0;
-            let (mut bytes, mut flop) = (8.0 * 3.0 * nb * d.nu, nb * (40.0 + 4.0 * d.nu));
-            if c == ControllerKind::LqrNnParamError {
-                bytes += 8.0 * (nb * nb * (1.0 + d.nu) + 2.0 * d.n_cl * nb);
-                flop += 2.0 * nb.powi(3) / 3.0
-                    + 2.0 * nb * nb * d.nu
-                    + 4.0 * d.n_cl * nb
-                    + 2.0 * d.n_cl * d.n_cl;
-            }
-            e.push(
-                "nn.basis.taps",
-                format!(
-                    "{}: {} basis functions, {} samples",
-                    c.id(),
-                    num(nb),
-                    num(n)
-                ),
-                runs * bytes,
-                runs * n * flop,
-            );
-            let key = if b.taps > b.tap_spacing {
-                "nn.basis.taps"
-            } else {
-                "nn.basis.tap_spacing"
-            };
-            e.push(
-                key,
-                format!("{}: basis delay line of {} samples", c.id(), num(hist)),
-                runs * 8.0 * d.nd * hist,
-                0.0,
-            );
-        }
-        ControllerKind::LqrNnComposite => {
-            let law = &nn.composite;
-            let spacing = |s: usize| {
-                if s == 0 { law.tap_spacing } else { s }
-            };
-            // (taps, spacing, taps key, spacing key, groups per channel)
-            let mut groups = vec![(law.taps, law.tap_spacing, "taps", "tap_spacing", 1.0)];
-            if law.rate_taps > 0 {
-                let g = if law.rate_abs { 2.0 } else { 1.0 };
-                groups.push((
-                    law.rate_taps,
-                    spacing(law.rate_tap_spacing),
-                    "rate_taps",
-                    "rate_tap_spacing",
-                    g,
-                ));
-            }
-            if law.velocity_taps > 0 {
-                groups.push((
-                    law.velocity_taps,
-                    spacing(law.velocity_tap_spacing),
-                    "velocity_taps",
-                    "velocity_tap_spacing",
-                    1.0,
-                ));
-            }
-            let nq: f64 = groups.iter().map(|g| g.4 * d.nd).sum();
-            let nb: f64 = groups.iter().map(|g| g.4 * d.nd * g.0 as f64).sum::<f64>()
-                + f64::from(u8::from(law.bias));
-            let p = nb * d.nu;
-            let nx = d.n_aug;
-            let nz = nq * d.nu + d.nu + 1.0;
-            let widest = groups
-                .iter()
-                .max_by_key(|g| g.0)
-                .copied()
-                .unwrap_or(groups[0]);
-            e.push(
-                format!("nn.composite.{}", widest.2),
-                format!("{}: {} weights, {} samples", c.id(), num(p), num(n)),
-                runs * 8.0 * (4.0 * p * p + nx * nz),
-                runs * n * (p.powi(3) / 3.0 + 8.0 * p * p + 2.0 * nx * nx * nz + 40.0 * nb),
-            );
-            let (hist, g) = groups
-                .iter()
-                .map(|g| ((g.0 as f64 - 1.0) * g.1 as f64 + 1.0, g))
-                .max_by(|a, b| a.0.total_cmp(&b.0))
-                .expect("the displacement channels are always there");
-            let key = if g.0 > g.1 { g.2 } else { g.3 };
-            e.push(
-                format!("nn.composite.{key}"),
-                format!("{}: tap ring buffers of {} samples", c.id(), num(hist)),
-                runs * 8.0 * hist * (d.ny * nq * d.nu + nq),
-                runs * n * d.ny * p,
-            );
-            e.push(
-                "nn.composite.rate_lag",
-                format!(
-                    "{}: excitation history of {} samples",
-                    c.id(),
-                    law.rate_lag as f64 + 1.0
-                ),
-                runs * 8.0 * d.nd * (law.rate_lag as f64 + 1.0),
-                0.0,
-            );
-        }
     }
 }
 
@@ -532,8 +408,18 @@ fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
             runs * n * 40.0 * d.nd * k,
         );
     }
+    // each kind's own memory and work (controller/kinds/)
+    let kd = WorkDims {
+        nd: d.nd,
+        ny: d.ny,
+        nu: d.nu,
+        n_aug: d.n_aug,
+        n_cl: d.n_cl,
+    };
     for &c in &sc.controllers {
-        controller_items(sc, &d, c, 1.0, n, &mut e);
+        for item in c.spec().work(&sc.nn, &kd, n) {
+            e.push(item.key, item.what, item.bytes, item.flop);
+        }
     }
     // the design: fixed (and negligible) for the QM rig, unless a discrete design's delay
     // or a transfer-function plant sets its size

@@ -17,7 +17,7 @@
 
 use std::fmt;
 
-use super::{ControllerKind, Scenario};
+use super::Scenario;
 use crate::io::float::human;
 use crate::signal::{Excitation, SignalConfig};
 use crate::truth::TruthConfig;
@@ -209,26 +209,10 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
         }
     }
     let peak = stats.peak();
-    if sc.controllers.contains(&ControllerKind::LqrNnComposite) && peak > 0.0 {
-        let s = sc.nn.composite.input_scale;
-        let r = s * peak;
-        if !(1.0 / 3.0..=3.0).contains(&r) {
-            warn(
-                "nn.composite.input_scale",
-                format!(
-                    "input_scale x max|d| = {} (input_scale = {} /m, max|d| = {}): the basis \
-                     is {} ; 1 / max|d| = {} /m, or `input_scale = \"auto\"`",
-                    human(r),
-                    human(s),
-                    mm(peak),
-                    if r > 1.0 {
-                        "saturated most of the time"
-                    } else {
-                        "almost linear"
-                    },
-                    human(1.0 / peak)
-                ),
-            );
+    // each kind's own warnings (controller/kinds/)
+    for c in &sc.controllers {
+        for (key, message) in c.spec().lint(&sc.nn, peak) {
+            warn(&key, message);
         }
     }
     out

@@ -16,16 +16,16 @@ pub mod sweep;
 pub use parse::name_from_origin;
 
 pub use crate::config::{ConfigError, finite, non_negative, positive};
-pub use crate::controller::{ControllerKind, StateEstimate};
+pub use crate::controller::{ControllerKind, NnSection, StateEstimate};
+pub use crate::model::PlantKind;
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::design::{DesignWeights, FChoice, Realization};
+use crate::design::{DesignWeights, FChoice};
 use crate::io::float::human;
 use crate::model::qm::QmParams;
-use crate::nn::{BasisConfig, CompositeLaw, EModLaw, ParamErrorLaw};
 use crate::signal::SignalConfig;
 use crate::truth::{SensorConfig, TruthConfig};
 use sweep::SweepConfig;
@@ -62,19 +62,6 @@ pub enum ScenarioError {
     },
 }
 
-/// Which plant the scenario designs for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PlantKind {
-    /// The quasi-motorcycle rig of Sec. II-B, parameters in `[rig]`.
-    #[default]
-    Qm,
-    /// A general DSS given as transfer-function matrices in `[tf]`.
-    Tf,
-    /// A DSS assembled from component substructures in `[components]`.
-    Components,
-}
-
 /// One SISO transfer function, coefficients highest power of `s` first.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -95,46 +82,6 @@ pub struct TfPlant {
     pub g1: Vec<Vec<TfEntry>>,
     /// `G2` (ny x nu): the transfer system of the physical substructure.
     pub g2: Vec<Vec<TfEntry>>,
-}
-
-/// NN compensator settings shared by both laws.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct NnSection {
-    /// Basis (16).
-    pub basis: BasisConfig,
-    /// Matching matrix `F` of laws (18) and (32).
-    pub f: FChoice,
-    /// A run whose weight norm ‖W‖_F exceeds this is stopped as diverged.
-    pub weight_bound: f64,
-    /// Source of `x` for law (32).
-    pub state_estimate: StateEstimate,
-    /// Coordinates of (12) law (32) works in (left out of the serialized form when it is
-    /// the default `physical`, so that scenario hashes do not change with the key).
-    #[serde(skip_serializing_if = "Realization::is_physical")]
-    pub realization: Realization,
-    /// Law (18) gains.
-    pub emod: EModLaw,
-    /// Law (32) gains.
-    pub param_error: ParamErrorLaw,
-    /// Basis and gains of the composite law (`lqr-nn-composite`).
-    #[serde(default)]
-    pub composite: CompositeLaw,
-}
-
-impl Default for NnSection {
-    fn default() -> Self {
-        Self {
-            basis: BasisConfig::default(),
-            f: FChoice::default(),
-            weight_bound: 1e3,
-            state_estimate: StateEstimate::default(),
-            realization: Realization::default(),
-            emod: EModLaw::default(),
-            param_error: ParamErrorLaw::default(),
-            composite: CompositeLaw::default(),
-        }
-    }
 }
 
 /// Output settings.
@@ -429,26 +376,13 @@ impl Scenario {
             .composite
             .validate()
             .map_err(|e| e.within("nn.composite"))?;
-        if self.plant != PlantKind::Qm
-            && self.nn.composite.velocity_taps > 0
-            && self.controllers.contains(&ControllerKind::LqrNnComposite)
-        {
-            return Err(ConfigError::new(
-                "nn.composite.velocity_taps",
-                "velocity channels predict the QM struts' velocity and need plant = \"qm\"; \
-                 set velocity_taps = 0 for a transfer-function or component plant",
-            ));
+        // each kind's fit to the plant and the [nn] section (controller/kinds/)
+        for c in &self.controllers {
+            c.spec().check(self.plant, &self.nn)?;
         }
         self.check_state_estimate()?;
         positive("nn.weight_bound", self.nn.weight_bound)?;
         self.pi_lead.validate()?;
-        if self.controllers.contains(&ControllerKind::Ideal) && self.plant != PlantKind::Components
-        {
-            return Err(ConfigError::new(
-                "controllers",
-                "`ideal` (a perfect transfer system) needs plant = \"components\"",
-            ));
-        }
         if let FChoice::Identity { gain } = self.nn.f {
             finite("nn.f.gain", gain)?;
         }

@@ -3,7 +3,7 @@
 //! [`WelchAccumulator`] (the error spectrum) and
 //! returns the [`RunResult`] that writers and metrics read afterwards.
 
-use crate::controller::{ControllerKind, PiLead};
+use crate::controller::{ControllerKind, LoopKind, PiLead};
 use crate::signal::Excitation;
 use crate::truth::PhysicalSubstructure;
 use crate::truth::SensorModel;
@@ -160,8 +160,8 @@ pub fn run_with_parts(
     );
     let mut metrics = MetricsRecorder::new(ts, ny);
     let mut welch = WelchAccumulator::for_run(ts, ny, n_samples + 1);
-    let outcome = match controller {
-        ControllerKind::Ideal => {
+    let outcome = match controller.spec().loop_kind() {
+        LoopKind::Ideal => {
             let parts = parts.ok_or_else(|| {
                 RunError::Channels(
                     "the `ideal` row needs a component plant (plant = \"components\")".into(),
@@ -177,7 +177,7 @@ pub fn run_with_parts(
                 .observe(&mut welch)
                 .run()?
         }
-        ControllerKind::PiLead => {
+        LoopKind::PiLead => {
             let mut rig = SimRig::with_parts(setup, parts, truth, signal);
             let mut ctrl = PiLead::new(&setup.scenario.pi_lead, ny, ts)
                 .map_err(|e| RunError::Nn(e.to_string()))?;
@@ -188,7 +188,7 @@ pub fn run_with_parts(
                 .observe(&mut welch)
                 .run()?
         }
-        _ => {
+        LoopKind::Dss => {
             let mut rig = SimRig::with_parts(setup, parts, truth, signal);
             let mut ctrl = setup
                 .controller(controller)

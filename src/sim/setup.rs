@@ -9,9 +9,8 @@
 
 use nalgebra::DMatrix;
 
-use crate::config::ConfigError;
 use crate::controller::{
-    CompensatorParts, ControllerKind, ControllerParts, DssController, SourceParts, StateEstimate,
+    ControllerKind, ControllerParts, DesignContext, DssController, PartsError,
 };
 use crate::design::DiscreteController;
 use crate::design::{
@@ -19,7 +18,6 @@ use crate::design::{
 };
 use crate::lti::poly::TransferFunction;
 use crate::lti::{DiscreteBlock, LtiError, StateSpace, TimeBase};
-use crate::nn::{CompositeCompensator, LawConfig, NnError, SigmoidBasis};
 use crate::scenario::{PlantKind, Scenario, TfEntry};
 use crate::signal::{Excitation, build_signal};
 use crate::truth::{PhysicalSubstructure, TruthPlant, build_truth};
@@ -309,99 +307,22 @@ impl Setup {
     /// # Errors
     /// As [`Setup::controller`].
     pub fn controller_parts(&self, kind: ControllerKind) -> Result<ControllerParts, SetupError> {
-        use crate::controller::ControllerError;
         let sc = &self.scenario;
-        let cl = &self.closed_loop;
-        let nd = cl.b_d.ncols();
-        let nn_error = |e: NnError| SetupError::Controller(ControllerError::Nn(e));
-        let parts = |compensator, source| ControllerParts {
-            kind,
-            linear: self.controller.clone(),
-            compensator,
-            weight_bound: sc.nn.weight_bound,
-            source,
+        let ctx = DesignContext {
+            closed_loop: &self.closed_loop,
+            linear: &self.controller,
+            f: &self.f.f,
+            observer: &self.observer,
+            design_model: &self.design_model,
+            nn: &sc.nn,
+            qm_rig: (sc.plant == PlantKind::Qm).then_some(&sc.rig),
+            ts: sc.sample_time,
+            true_state: sc.check_state_estimate(),
         };
-        let law = match kind {
-            ControllerKind::PiLead | ControllerKind::Ideal => {
-                return Err(SetupError::Controller(ControllerError::Parts {
-                    kind: kind.id(),
-                    problem: "not an LQR/Kalman 2-DOF controller: it has no design parts (run it with `dss-nn run`; it cannot be exported)".into(),
-                }));
-            }
-            ControllerKind::Lqr => return Ok(parts(None, None)),
-            ControllerKind::LqrNnEmod => LawConfig::EMod(sc.nn.emod.clone()),
-            ControllerKind::LqrNnParamError => LawConfig::ParamError(sc.nn.param_error.clone()),
-            ControllerKind::LqrNnComposite => {
-                // Velocity channels predict the strut velocity with the emulated QM model.
-                let velocity = match sc.plant {
-                    PlantKind::Qm if sc.nn.composite.velocity_taps > 0 => {
-                        Some(sc.rig.strut_velocity_model().map_err(|e| {
-                            nn_error(NnError::Config(ConfigError::new("rig", e.to_string())))
-                        })?)
-                    }
-                    _ => None,
-                };
-                let comp = CompositeCompensator::for_closed_loop(
-                    &sc.nn.composite,
-                    nd,
-                    &cl.a,
-                    &cl.b_u,
-                    &cl.c,
-                    cl.time_base,
-                    sc.sample_time,
-                    sc.nn.weight_bound,
-                    velocity.as_ref(),
-                )
-                .map_err(nn_error)?;
-                let (ad, bd, c) = comp.regressor_filter();
-                let nn = CompensatorParts::Composite {
-                    law: sc.nn.composite.clone(),
-                    filter: (ad.clone(), bd.clone(), c.clone()),
-                    velocity: comp.velocity_model().cloned(),
-                    w0: DMatrix::zeros(comp.n_basis(), comp.n_outputs()),
-                };
-                return Ok(parts(Some(nn), None));
-            }
-        };
-        // validated here for the error message and N
-        let basis = SigmoidBasis::new(&sc.nn.basis, nd).map_err(|e| nn_error(NnError::from(e)))?;
-        let nu = self.f.f.nrows();
-        // laws (18), (32) are continuous-time laws: a discrete loop enters through its rate
-        // model (ClosedLoop::rate_model); law (32) in the coordinates of nn.realization
-        let (a_rate, b_u_rate, x_map) = match &law {
-            LawConfig::ParamError(_) => {
-                let lc = cl.law_coordinates(sc.nn.realization)?;
-                (lc.a, lc.b_u, lc.t)
-            }
-            LawConfig::EMod(_) => {
-                let (a, b) = cl.rate_model();
-                (a, b, None)
-            }
-        };
-        let source = match &law {
-            LawConfig::ParamError(_) => Some(match sc.nn.state_estimate {
-                StateEstimate::Observer => SourceParts::Observer(self.observer.clone()),
-                StateEstimate::ModelState => SourceParts::ModelState(self.design_model.clone()),
-                StateEstimate::TrueState => {
-                    sc.check_state_estimate()
-                        .map_err(|e| nn_error(NnError::Config(e)))?;
-                    SourceParts::TrueState {
-                        n_plant: self.design_model.n_states(),
-                    }
-                }
-            }),
-            LawConfig::EMod(_) => None,
-        };
-        let nn = CompensatorParts::Paper {
-            basis: sc.nn.basis.clone(),
-            law,
-            f: self.f.f.clone(),
-            a_cl: a_rate,
-            b_u_cl: b_u_rate,
-            x_map,
-            w0: DMatrix::zeros(basis.n_basis(), nu),
-        };
-        Ok(parts(Some(nn), source))
+        kind.spec().parts(&ctx).map_err(|e| match e {
+            PartsError::Design(e) => SetupError::Design(e),
+            PartsError::Controller(e) => SetupError::Controller(e),
+        })
     }
 
     /// The truth model of the scenario: `paper-linear` / `rigid-body` for the QM rig,

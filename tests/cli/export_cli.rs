@@ -93,8 +93,8 @@ fn cli_export_steps_bit_identically_to_the_designed_controller_for_every_kind() 
     assert_eq!(manifest["sample_time_s"], 1e-3);
     let sc = Scenario::load(&repo("configs/paper.toml")).unwrap();
     let setup = Setup::new(&sc).unwrap();
-    assert_eq!(sc.controllers, ControllerKind::ALL.to_vec());
-    for kind in ControllerKind::ALL {
+    assert_eq!(sc.controllers, ControllerKind::DSS.to_vec());
+    for kind in ControllerKind::DSS {
         let mut designed = setup.controller(kind).unwrap();
         let mut loaded = from_export(&exp, kind.id()).unwrap();
         assert_eq!(loaded.kind(), kind);
@@ -122,8 +122,8 @@ fn parts_read_back_bit_exactly_and_model_state_source_round_trips() {
     sc.nn.state_estimate = StateEstimate::ModelState;
     let setup = Setup::new(&sc).unwrap();
     let exp = tmp("model-state");
-    write_export(&setup, &ControllerKind::ALL, &exp).unwrap();
-    for kind in ControllerKind::ALL {
+    write_export(&setup, &ControllerKind::DSS, &exp).unwrap();
+    for kind in ControllerKind::DSS {
         let written = setup.controller_parts(kind).unwrap();
         let read = read_parts(&exp, kind.id()).unwrap();
         let (lw, lr) = (&written.linear, &read.linear);
@@ -325,11 +325,11 @@ fn discrete_delay_aware_design_exports_bit_identically() {
     // configs/paper-discrete.toml: the discrete closed loop (12) with input delay; laws (18),
     // (32) take its rate model, the composite law its discrete G_yu
     let mut sc = Scenario::load(&repo("configs/paper-discrete.toml")).unwrap();
-    sc.controllers = ControllerKind::ALL.to_vec();
+    sc.controllers = ControllerKind::DSS.to_vec();
     let setup = Setup::new(&sc).unwrap();
     let exp = tmp("discrete");
-    write_export(&setup, &ControllerKind::ALL, &exp).unwrap();
-    for kind in ControllerKind::ALL {
+    write_export(&setup, &ControllerKind::DSS, &exp).unwrap();
+    for kind in ControllerKind::DSS {
         let mut designed = setup.controller(kind).unwrap();
         let mut loaded = from_export(&exp, kind.id()).unwrap();
         let max_uf = assert_same_steps(&mut designed, &mut loaded, 2000, kind.id());

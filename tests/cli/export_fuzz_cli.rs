@@ -35,7 +35,7 @@ fn pristine() -> &'static [PathBuf; 2] {
             .unwrap();
             let setup = Setup::new(&sc).unwrap();
             let dir = root.join(name);
-            write_export(&setup, &ControllerKind::ALL, &dir).unwrap();
+            write_export(&setup, &ControllerKind::DSS, &dir).unwrap();
             dir
         })
     })
@@ -245,11 +245,11 @@ proptest! {
     #[test]
     fn damaged_exports_are_refused_never_aborted(
         base in 0..2usize,
-        kind in 0..ControllerKind::ALL.len(),
+        kind in 0..ControllerKind::DSS.len(),
         mutations in proptest::collection::vec(mutation(), 1..4),
         case in any::<u64>(),
     ) {
-        let id = ControllerKind::ALL[kind].id();
+        let id = ControllerKind::DSS[kind].id();
         let from = pristine()[base].join(id);
         let dir = pristine()[base].parent().unwrap().join(format!("case-{case:016x}"));
         copy_dir(&from, &dir.join(id));
