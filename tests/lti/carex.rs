@@ -72,18 +72,12 @@ fn dare_abs_residual(
 ///   scipy returns the symmetric solution `[[2, 1], [1, 1]]` whose closed loop has its
 ///   eigenvalues at `-3.8e-8 ± i`, i.e. on the axis to rounding; `care` promises a
 ///   stabilizing solution and refuses.
-/// - `darex3` (`R = 0`) and `darex4` (`R = [[9, 3], [3, 1]]`, singular): `dare` requires `R`
-///   symmetric positive definite (scipy only needs `R + Bᵀ X B` invertible).
+///
+/// DAREX 3 (`R = 0`) and 4 (`R = [[9, 3], [3, 1]]`, singular) are solved (the compressed
+/// extended pencil; compared with scipy's `X` in `lti_dare_singular_r.rs`).
 fn expected_refusal(name: &str, e: &LtiError) -> bool {
     match name {
         "carex11" => *e == LtiError::ImaginaryAxisEigenvalues,
-        "darex3" | "darex4" => matches!(
-            e,
-            LtiError::NotDefinite {
-                what: "dare: R",
-                ..
-            }
-        ),
         _ => false,
     }
 }
@@ -144,8 +138,8 @@ fn carex_darex_collection() {
             }
         }
     }
-    assert_eq!(refused, ["carex11", "darex3", "darex4"]);
-    assert_eq!(solved, 19 + 16 - 3);
+    assert_eq!(refused, ["carex11"]);
+    assert_eq!(solved, 19 + 16 - 1);
 }
 
 /// Closed loop `A - B K` of a CARE (`K = R⁻¹ Bᵀ X`) or DARE (`K = (R + Bᵀ X B)⁻¹ Bᵀ X A`)

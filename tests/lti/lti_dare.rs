@@ -1,6 +1,7 @@
 //! `dare`, `dlqr` and `dlqe`: scalar closed forms, residual identities on seeded random
 //! systems (n = 1..50, also with singular `A`), the Joseph / Lyapunov form of the optimal cost,
-//! the Kalman predictor-corrector fixed point, and typed errors.
+//! the Kalman predictor-corrector fixed point, and typed errors (an `R` that is not positive
+//! definite: `lti_dare_singular_r.rs`).
 //!
 //! Residuals are computed here from their own formula (not the library's):
 //! `‖Aᵀ X A - X - Aᵀ X B (R + Bᵀ X B)⁻¹ Bᵀ X A + Q‖_F / (‖Q‖_F + ‖X‖_F + ‖Aᵀ X A‖_F + ‖T‖_F)`
@@ -260,18 +261,8 @@ fn lti_dare_errors() {
         }
         other => panic!("expected UnitCircleEigenvalues, got {other:?}"),
     }
-    // Bad input.
-    assert!(matches!(
-        dare(&a, &m(2, 1, &[1.0, 1.0]), &eye(2), &one(0.0)),
-        Err(LtiError::NotDefinite {
-            what: "dare: R",
-            ..
-        })
-    ));
-    assert!(matches!(
-        dare(&a, &m(2, 1, &[1.0, 1.0]), &eye(2), &one(-1.0)),
-        Err(LtiError::NotDefinite { .. })
-    ));
+    // Bad input. (An R that is not positive definite is not bad input by itself: R = 0 and
+    // R = -1 for this pair are solved / refused in lti_dare_singular_r.rs.)
     assert!(matches!(
         dare(&m(2, 3, &[0.0; 6]), &b, &eye(2), &one(1.0)),
         Err(LtiError::NotSquare { .. })

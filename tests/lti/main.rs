@@ -11,6 +11,7 @@ mod lti_are_residuals;
 mod lti_balred;
 mod lti_care_regressions;
 mod lti_dare;
+mod lti_dare_singular_r;
 mod lti_dlq_golden;
 mod lti_margins;
 mod lti_sampled;

@@ -43,6 +43,20 @@ pub(super) fn checked_problem(
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), LtiError> {
+    let q = checked_weights(names, a, b, q, r)?;
+    let bt = input_factor(b, r, names.r)?;
+    Ok((bt, q))
+}
+
+/// [`checked_problem`] without the definiteness of `R`: shapes, finite entries, symmetric `Q`
+/// and `R`. Returns the symmetrized `Q`.
+pub(super) fn checked_weights(
+    names: &ArgNames,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, LtiError> {
     check_square(names.a, a)?;
     let n = a.nrows();
     check_shape(names.b, b, n, b.ncols())?;
@@ -55,8 +69,7 @@ pub(super) fn checked_problem(
     check_finite(names.r, r)?;
     check_symmetric(names.q, q)?;
     check_symmetric(names.r, r)?;
-    let bt = input_factor(b, r, names.r)?;
-    Ok((bt, symmetrized(q)))
+    Ok(symmetrized(q))
 }
 
 /// `(M + Mᵀ) / 2`.

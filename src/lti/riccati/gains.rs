@@ -198,7 +198,8 @@ fn check_schur(what: &'static str, poles: &[Complex<f64>]) -> Result<(), LtiErro
 /// Minimizes `J = Σₖ (x[k]ᵀ Q x[k] + u[k]ᵀ R u[k])` subject to `x[k+1] = A x[k] + B u[k]`
 /// with the state feedback **`u[k] = -K x[k]`**, `K = (R + Bᵀ S B)⁻¹ Bᵀ S A`, where `S` is the
 /// stabilizing solution of `Aᵀ S A - S - Aᵀ S B (R + Bᵀ S B)⁻¹ Bᵀ S A + Q = 0` ([`dare`]).
-/// Poles are `eig(A - B K)`, checked inside the unit circle.
+/// Poles are `eig(A - B K)`, checked inside the unit circle. `R` as for [`dare`]: positive
+/// definite, or singular / indefinite with `R + Bᵀ S B` positive definite.
 ///
 /// # Errors
 /// Those of [`dare`], and [`LtiError::NotSchurStable`] if the poles are not inside the unit

@@ -75,7 +75,9 @@
 //! 1. Checks as for [`care`], with the unit circle in place of the imaginary axis: PBH test
 //!    of `(A, B)` for every eigenvalue with `|λ| ≥ 1`, and of `(Q, A)` for `|λ| = 1`; the
 //!    solve runs in the same balanced coordinates. `R` is factored, `R = L_R L_Rᵀ`,
-//!    `B̃ = B L_R⁻ᵀ`, which turns the equation into one with `R = I`.
+//!    `B̃ = B L_R⁻ᵀ`, which turns the equation into one with `R = I`. If `R` has no Cholesky
+//!    factor (singular or indefinite), steps 2-4 run on the compressed extended pencil
+//!    instead (next section).
 //! 2. Cayley transform `T = (L - M)⁻¹ (L + M)` (eigenvalues `μ = (λ + 1)/(λ - 1)`) or
 //!    `T = (L + M)⁻¹ (L - M)` (`μ = (λ - 1)/(λ + 1)`), whichever needs the better
 //!    conditioned LU solve: both map `|λ| < 1` to `Re μ < 0` and the unit circle to the
@@ -91,9 +93,64 @@
 //! 5. Final checks: relative residual ([`dare_residual`]) at most [`RESIDUAL_TOL`] and
 //!    `A - B K` Schur stable.
 //!
+//! ## [`dare`] with a singular or indefinite `R`
+//!
+//! Without a factor of `R` there is no `G = B R⁻¹ Bᵀ`, but the DARE only needs
+//! `S = R + Bᵀ X B` invertible (DAREX 3 has `R = 0`, DAREX 4 `R = [[9, 3], [3, 1]]`). The
+//! input is then kept as a variable of the extended `(2n + m) x (2n + m)` pencil (Van Dooren
+//! 1981, "A generalized eigenvalue approach for solving Riccati equations", SIAM J. Sci.
+//! Stat. Comput. 2; the form SLICOT `SB02OD` and scipy's `solve_discrete_are` use)
+//!
+//! `M - λ N`, `M = [[A, 0, B], [-Q, I, 0], [0, 0, R]]`, `N = [[I, 0, 0], [0, Aᵀ, 0], [0, -Bᵀ, 0]]`,
+//!
+//! whose stable deflating subspace is spanned by `[I; X; -K]`: the block rows of
+//! `M [I; X; -K] = N [I; X; -K] A_c` are `A_c = A - B K`, `X = Q + Aᵀ X A_c` and
+//! `(R + Bᵀ X B) K = Bᵀ X A`, i.e. the closed loop, the DARE and the gain.
+//!
+//! 1. Compression: `[B; 0; R]` must have full column rank (else `S` is singular for every
+//!    `X`: refused, [`LtiError::Singular`](super::LtiError::Singular)). With `Z` an
+//!    orthonormal basis of the orthogonal complement of its range (the last `2n` columns of
+//!    the square `Q` of a Householder QR of `[[B; 0; R], I]`), `F = Zᵀ M[:, :2n]` and
+//!    `E = Zᵀ N[:, :2n]` (the last block column of `N` is zero) give the `2n x 2n` pencil
+//!    `F - λ E` with `F [I; X] = E [I; X] A_c`. `E` may be singular: eigenvalues at infinity
+//!    are the reciprocals of closed-loop eigenvalues at 0 (DAREX 3 and 4 have a nilpotent
+//!    closed loop).
+//! 2. Regularity and the Cayley transform. For a stabilizing `X`, the elimination
+//!    `(M - λ N) [[I, 0, 0], [X, I, 0], [-K, 0, I]]` followed by the row operations
+//!    `[[I, 0, 0], [-Aᵀ X, I, 0], [Bᵀ X, 0, I]]` gives
+//!    `det(M - λ N) = det(S) det(A_c - λ I) det(I - λ A_cᵀ)`, and
+//!    `det(M - λ N) = ± det(R₁) det(F - λ E)` (`R₁` the triangular factor of `[B; 0; R]`).
+//!    Hence (a) if the pencil is singular there is no stabilizing `X` with `S` invertible:
+//!    `dare` refuses ([`LtiError::Singular`](super::LtiError::Singular)) when
+//!    `σ_min(F - λ E) ≤ 1e-13 ‖F - λ E‖_F` at two probe points, `λ = (√5 - 1)/2` and
+//!    `λ = -√2` (an input that does not change the cost is the typical case);
+//!    (b) otherwise `λ = ±1` are not eigenvalues (`A_c` is Schur stable), so `F - E` and
+//!    `F + E` are invertible, and on `V = [I; X]`, `(F - E)⁻¹ (F + E) V = V (A_c - I)⁻¹ (A_c + I)`
+//!    (eigenvalues `(λ + 1)/(λ - 1)`, real part `< 0` for `|λ| < 1`), while the other `n`
+//!    eigenvalues, `λ = ∞` included (`μ = 1`), have real part `> 0`. Steps 2 and 3 above
+//!    therefore apply to `(F, E)` in place of `(L, M)` unchanged.
+//! 3. Newton-Hewer refinement as in step 4, with `S` formed explicitly (Cholesky, LU if
+//!    indefinite) instead of the factored input.
+//! 4. Final checks as in step 5, and `S = R + Bᵀ X B` positive definite, else
+//!    [`LtiError::NotDefinite`](super::LtiError::NotDefinite) (`dare: R + B^T X B`): that is
+//!    what makes the one-step minimization over `u` of `uᵀ R u + (A x + B u)ᵀ X (A x + B u)`
+//!    convex when `R` itself is not positive definite. An indefinite `R` is accepted on this
+//!    condition (the pencil is symplectic whatever the sign of `R`).
+//!
+//! Why not QZ: nalgebra has none, and a QZ with reordering (Hessenberg-triangular reduction,
+//! implicit double-shift sweeps, swapping of generalized Schur blocks) is a large piece of
+//! code to validate. The sign function of the Cayley transform reuses the path tested on
+//! every `R > 0` problem; its initial accuracy is limited by `cond(F ∓ E)`, finite by (b)
+//! for a well-posed problem, and the Newton-Hewer steps then bring the residual to rounding
+//! level. The `R > 0` path is not touched by any of this (same arithmetic, same results).
+//!
 //! Observed (tests, [`care`]): CAREX 1-19 solved to scipy's accuracy except CAREX 11, refused
-//! (its Hamiltonian has eigenvalues `±i`); ([`dare`]): every real DAREX case with `R > 0`
-//! solved to scipy's accuracy, random systems up to n = 50 to relative residuals `≤ n · 1e-14`.
+//! (its Hamiltonian has eigenvalues `±i`); ([`dare`]): every real DAREX case solved to
+//! scipy's accuracy, including DAREX 3 and 4 (singular `R`; relative difference from scipy's
+//! `X` `0` and `1.5e-15`, from the exact solutions `X = I` and `X = Q` `0` and `6e-16`),
+//! random systems up to n = 50 to relative residuals `≤ n · 1e-14`, and seeded random
+//! systems with `R = 0`, `R ≥ 0` of rank 1 or 2 and `R` indefinite within `1e-14` relative of
+//! scipy (`≤ 1.5 κ ε`, `κ` the condition number of `X`).
 //! Continuous: relative residuals `1e-16…1e-14` for well-conditioned random systems,
 //! up to `~4e-12` for random `n ≤ 50` systems with `‖X‖ ~ 1e8`, and agreement with scipy's
 //! `solve_continuous_are` to `≤ 6e-11` relative on the committed golden cases.
