@@ -77,6 +77,7 @@ pub fn finite(field: &str, value: f64) -> Result<(), ConfigError> {
 }
 
 pub mod human;
+pub mod slot;
 pub mod tagged;
 
 pub use human::human;

@@ -17,7 +17,7 @@ use dss_nn::io::manifest::OutputFiles;
 use dss_nn::plot::{figures, report, views};
 use dss_nn::scenario::Scenario;
 use dss_nn::scenario::overrides::Override;
-use dss_nn::signal::{Chirp, SignalConfig};
+use dss_nn::signal::Chirp;
 use dss_nn::sim::files;
 use dss_nn::sim::run::{RunObserver, run_controller};
 use dss_nn::sim::setup::Setup;
@@ -240,8 +240,8 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
     let mut figs = Vec::new();
     if plots {
         let full_rate = results.iter().all(|r| r.trace.is_full_rate());
-        let chirp = match &sc.signal {
-            SignalConfig::Chirp(_) if !full_rate => {
+        let chirp = match sc.signal.spec().chirp() {
+            Some(_) if !full_rate => {
                 notes.push(format!(
                     "No error-vs-frequency plot: its sliding windows need every sample, and the \
                      figures of this run keep at most limits.trace_rows = {} rows per controller \
@@ -251,8 +251,8 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
                 ));
                 None
             }
-            SignalConfig::Chirp(c) => Some(Chirp::new(c).context("signal")?),
-            _ => {
+            Some(c) => Some(Chirp::new(c).context("signal")?),
+            None => {
                 notes.push(
                     "No error-vs-frequency plot: the excitation is not a chirp, so it has no \
                      instantaneous frequency."
@@ -261,12 +261,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
                 None
             }
         };
-        figs = figures::run_figures(
-            &results,
-            ts,
-            chirp.as_ref(),
-            views::ExcitationQuantity::of(&sc.signal),
-        );
+        figs = figures::run_figures(&results, ts, chirp.as_ref(), sc.signal.quantity());
         notes.extend(views::spectrum_note(&results));
     } else {
         notes.push("Plots were not written (--no-plots).".to_string());

@@ -25,8 +25,8 @@ use nalgebra::{Complex, DMatrix};
 
 use super::PlotError;
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
-use super::views::ExcitationQuantity;
 use crate::scenario::ControllerKind;
+use crate::signal::ExcitationQuantity;
 use crate::signal::{Chirp, Excitation};
 use crate::sim::run::{RunResult, RunStatus};
 

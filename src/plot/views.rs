@@ -21,7 +21,7 @@
 
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use super::figures::{NamedFigure, controller_style, controller_title, max_abs, time_axis};
-use crate::signal::SignalConfig;
+use crate::signal::ExcitationQuantity;
 use crate::sim::run::{RunResult, RunStatus};
 
 /// The target `z1` and the 45° line: dark grey, dashed (as the references of
@@ -35,30 +35,11 @@ pub const MAX_PATH_POINTS: usize = 4000;
 /// rounding level would otherwise flatten the plot).
 const PSD_DECADES: f64 = 12.0;
 
-/// What the excitation `d` is, for its unit on the plots.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ExcitationQuantity {
-    /// A displacement (m, plotted in mm): chirp, sine, step, road profiles.
-    Displacement,
-    /// The ground acceleration of a ground-motion record (m/s²).
-    Acceleration,
-}
-
-impl ExcitationQuantity {
-    /// The quantity of `signal`'s `d`.
-    pub fn of(signal: &SignalConfig) -> Self {
-        match signal {
-            SignalConfig::GroundMotion(_) => Self::Acceleration,
-            _ => Self::Displacement,
-        }
-    }
-
-    /// The factor from SI to plotted units and the unit.
-    fn scale_unit(self) -> (f64, &'static str) {
-        match self {
-            Self::Displacement => (1e3, "mm"),
-            Self::Acceleration => (1.0, "m/s²"),
-        }
+/// The factor from SI to plotted units of the excitation, and the unit.
+fn scale_unit(q: ExcitationQuantity) -> (f64, &'static str) {
+    match q {
+        ExcitationQuantity::Displacement => (1e3, "mm"),
+        ExcitationQuantity::Acceleration => (1.0, "m/s²"),
     }
 }
 
@@ -183,7 +164,7 @@ pub fn excitation_figure(results: &[RunResult], q: ExcitationQuantity) -> Option
     if r.trace.is_empty() || r.trace.d.is_empty() {
         return None;
     }
-    let (s, unit) = q.scale_unit();
+    let (s, unit) = scale_unit(q);
     let y = Axis::symmetric(s * max_abs(&r.trace.d));
     let x = time_axis(results);
     let panels: Vec<Panel> = r

@@ -18,8 +18,8 @@ use std::fmt;
 use std::str::FromStr;
 
 use super::Scenario;
-use crate::signal::SignalConfig;
-use crate::truth::{N_CHANNELS, TruthConfig};
+use crate::config::slot::{Slot, SlotResult, channels, opt_scalar, scalar};
+use crate::truth::TruthConfig;
 
 /// A parsed key path: `name` and an optional channel index (`name[j]`).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -71,16 +71,6 @@ impl fmt::Display for ParamPath {
     }
 }
 
-/// What a key path resolves to inside a scenario.
-enum Slot<'a> {
-    /// Real values (one, or both channels of a per-channel value).
-    Real(Vec<&'a mut f64>),
-    /// An integer count.
-    Usize(&'a mut usize),
-    /// A 64-bit integer (seed).
-    U64(&'a mut u64),
-}
-
 /// Whether a path holds a real number or an integer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ParamKind {
@@ -89,38 +79,6 @@ pub enum ParamKind {
     /// A non-negative integer.
     Integer,
 }
-
-fn channels<'a>(
-    arr: &'a mut [f64; N_CHANNELS],
-    index: Option<usize>,
-    path: &str,
-) -> SlotResult<'a> {
-    match index {
-        None => Ok(Slot::Real(arr.iter_mut().collect())),
-        Some(j) if j < N_CHANNELS => Ok(Slot::Real(vec![&mut arr[j]])),
-        Some(j) => Err(format!(
-            "channel index {j} out of range in `{path}` (channels 0..{N_CHANNELS})"
-        )),
-    }
-}
-
-fn scalar<'a>(x: &'a mut f64, index: Option<usize>, path: &str) -> SlotResult<'a> {
-    match index {
-        None => Ok(Slot::Real(vec![x])),
-        Some(_) => Err(format!("`{path}` is a scalar and takes no index")),
-    }
-}
-
-fn opt_scalar<'a>(x: &'a mut Option<f64>, index: Option<usize>, path: &str) -> SlotResult<'a> {
-    match x {
-        Some(v) => scalar(v, index, path),
-        None => Err(format!(
-            "`{path}` is not set in the scenario: set it to sample it"
-        )),
-    }
-}
-
-type SlotResult<'a> = Result<Slot<'a>, String>;
 
 /// Paths of the rigid-body truth (per-channel ones also take `[j]`).
 const RIGID_BODY_PATHS: &[&str] = &[
@@ -168,47 +126,6 @@ const SENSOR_PATHS: &[&str] = &[
     "sensors.lvdt_span",
 ];
 
-fn signal_paths(sig: &SignalConfig) -> &'static [&'static str] {
-    match sig {
-        SignalConfig::Chirp(_) => &[
-            "signal.amplitude",
-            "signal.f0_hz",
-            "signal.f1_hz",
-            "signal.duration",
-            "signal.ramp_time",
-            "signal.delays",
-            "signal.wheelbase",
-            "signal.speed",
-        ],
-        SignalConfig::Sine(_) => &[
-            "signal.amplitude",
-            "signal.frequency_hz",
-            "signal.phase",
-            "signal.duration",
-            "signal.delays",
-            "signal.wheelbase",
-            "signal.speed",
-        ],
-        SignalConfig::Step(_) => &[
-            "signal.amplitude",
-            "signal.time",
-            "signal.duration",
-            "signal.delays",
-            "signal.wheelbase",
-            "signal.speed",
-        ],
-        SignalConfig::RoadCsv(_) => &["signal.wheelbase", "signal.speed", "signal.duration"],
-        SignalConfig::GroundMotion(_) => &["signal.scale"],
-        SignalConfig::RoadIso8608(_) => &[
-            "signal.speed",
-            "signal.wheelbase",
-            "signal.duration",
-            "signal.seed",
-            "signal.ramp_time",
-        ],
-    }
-}
-
 /// The key paths that can be sampled in `sc` (per-channel ones also take `[j]`).
 pub fn known_paths(sc: &Scenario) -> Vec<&'static str> {
     let mut v = Vec::new();
@@ -219,7 +136,7 @@ pub fn known_paths(sc: &Scenario) -> Vec<&'static str> {
         v.extend_from_slice(COMPONENT_PATHS);
     }
     v.extend_from_slice(SENSOR_PATHS);
-    v.extend_from_slice(signal_paths(&sc.signal));
+    v.extend_from_slice(sc.signal.spec().sweep_paths());
     v
 }
 
@@ -317,70 +234,11 @@ fn slot<'a>(sc: &'a mut Scenario, path: &ParamPath) -> SlotResult<'a> {
         };
     }
     if let Some(rest) = name.strip_prefix("signal.") {
-        if !signal_paths(&sc.signal).contains(&name) {
+        if !sc.signal.spec().sweep_paths().contains(&name) {
             return Err(msg);
         }
-        // The fields every periodic/step signal shares.
-        macro_rules! common {
-            ($c:expr) => {
-                match rest {
-                    "amplitude" => scalar(&mut $c.amplitude, idx, &p),
-                    "duration" => scalar(&mut $c.duration, idx, &p),
-                    "wheelbase" => opt_scalar(&mut $c.wheelbase, idx, &p),
-                    "speed" => opt_scalar(&mut $c.speed, idx, &p),
-                    "delays" => match &mut $c.delays {
-                        None => Err(format!(
-                            "`signal.delays` is not set in the scenario (delays come from \
-                             wheelbase/speed or the default): set it, or sample `signal.speed`"
-                        )),
-                        Some(d) => match idx {
-                            None => Ok(Slot::Real(d.iter_mut().collect())),
-                            Some(j) if j < d.len() => Ok(Slot::Real(vec![&mut d[j]])),
-                            Some(j) => Err(format!(
-                                "channel index {j} out of range in `{p}` (channels 0..{})",
-                                d.len()
-                            )),
-                        },
-                    },
-                    _ => Err(msg),
-                }
-            };
-        }
-        return match &mut sc.signal {
-            SignalConfig::Chirp(c) => match rest {
-                "f0_hz" => scalar(&mut c.f0_hz, idx, &p),
-                "f1_hz" => scalar(&mut c.f1_hz, idx, &p),
-                "ramp_time" => scalar(&mut c.ramp_time, idx, &p),
-                _ => common!(c),
-            },
-            SignalConfig::Sine(c) => match rest {
-                "frequency_hz" => scalar(&mut c.frequency_hz, idx, &p),
-                "phase" => scalar(&mut c.phase, idx, &p),
-                _ => common!(c),
-            },
-            SignalConfig::Step(c) => match rest {
-                "time" => scalar(&mut c.time, idx, &p),
-                _ => common!(c),
-            },
-            SignalConfig::RoadCsv(c) => match rest {
-                "wheelbase" => scalar(&mut c.wheelbase, idx, &p),
-                "speed" => scalar(&mut c.speed, idx, &p),
-                "duration" => opt_scalar(&mut c.duration, idx, &p),
-                _ => Err(msg),
-            },
-            SignalConfig::GroundMotion(c) => match rest {
-                "scale" => scalar(&mut c.scale, idx, &p),
-                _ => Err(msg),
-            },
-            SignalConfig::RoadIso8608(c) => match rest {
-                "wheelbase" => scalar(&mut c.wheelbase, idx, &p),
-                "speed" => scalar(&mut c.speed, idx, &p),
-                "duration" => scalar(&mut c.duration, idx, &p),
-                "ramp_time" => scalar(&mut c.ramp_time, idx, &p),
-                "seed" if idx.is_none() => Ok(Slot::U64(&mut c.seed)),
-                _ => Err(msg),
-            },
-        };
+        // the kind's own fields (signal/)
+        return sc.signal.spec_mut().slot(rest, idx, &p).unwrap_or(Err(msg));
     }
     Err(msg)
 }

@@ -46,7 +46,6 @@ use crate::config::human::rounded as num;
 use crate::config::{ConfigError, positive};
 use crate::controller::WorkDims;
 use crate::design::DesignMethod;
-use crate::signal::SignalConfig;
 use crate::truth::TruthConfig;
 
 /// `[limits]`: the largest memory and work a command may be estimated to need.
@@ -399,14 +398,8 @@ fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
         }
         TruthConfig::DssLinear => {}
     }
-    if let SignalConfig::RoadIso8608(c) = &sc.signal {
-        let k = c.components as f64;
-        e.push(
-            "signal.components",
-            format!("ISO 8608 road: {} cosines x {} samples", num(k), num(n)),
-            24.0 * k * runs,
-            runs * n * 40.0 * d.nd * k,
-        );
+    if let Some((key, what, bytes, flop)) = sc.signal.spec().work(n, runs, d.nd) {
+        e.push(key, what, bytes, flop);
     }
     // each kind's own memory and work (controller/kinds/)
     let kd = WorkDims {

@@ -19,7 +19,7 @@ use std::fmt;
 
 use super::Scenario;
 use crate::io::float::human;
-use crate::signal::{Excitation, SignalConfig};
+use crate::signal::Excitation;
 use crate::truth::TruthConfig;
 
 /// A probable mistake: the key and what is wrong.
@@ -101,18 +101,6 @@ impl SignalStats {
     }
 }
 
-/// The key that sets the signal's amplitude.
-fn amplitude_key(s: &SignalConfig) -> &'static str {
-    match s {
-        SignalConfig::Chirp(_) | SignalConfig::Sine(_) | SignalConfig::Step(_) => {
-            "signal.amplitude"
-        }
-        SignalConfig::RoadCsv(_) => "signal.path",
-        SignalConfig::RoadIso8608(_) => "signal.class",
-        SignalConfig::GroundMotion(_) => "signal.scale",
-    }
-}
-
 /// The warnings of `sc` with its excitation sampled as `stats`.
 pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
     let mut out = Vec::new();
@@ -131,7 +119,7 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
                 && peak > s
             {
                 warn(
-                    amplitude_key(&sc.signal),
+                    sc.signal.spec().amplitude_key(),
                     format!(
                         "max |d{}| = {} exceeds the actuator stroke `truth.actuator.stroke_limit[{j}]` \
                          = {}: the actuator will sit at its end stop",
@@ -144,14 +132,9 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
             if let Some(v) = a.velocity_limit.and_then(|v| v.get(j).copied())
                 && rate > v
             {
-                let hint = match &sc.signal {
-                    SignalConfig::Step(c) if c.fade_in == 0.0 => {
-                        "; an ideal step needs amplitude / sample_time: set `signal.fade_in`"
-                    }
-                    _ => "",
-                };
+                let hint = sc.signal.spec().rate_hint();
                 warn(
-                    amplitude_key(&sc.signal),
+                    sc.signal.spec().amplitude_key(),
                     format!(
                         "the rate of d{} reaches {} m/s, beyond the actuator's velocity limit \
                          `truth.actuator.velocity_limit[{j}]` = {} m/s{hint}",

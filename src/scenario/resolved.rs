@@ -11,7 +11,6 @@
 //! said in the header.
 
 use super::Scenario;
-use crate::signal::{PAPER_DELAYS, SignalConfig};
 use crate::truth::TruthConfig;
 
 /// The text of the resolved scenario; relative record paths are made absolute against
@@ -22,26 +21,8 @@ use crate::truth::TruthConfig;
 pub fn resolved_toml(sc: &Scenario) -> Result<String, String> {
     let base_dir = sc.base_dir().to_path_buf();
     let mut sc = sc.clone();
-    match &mut sc.signal {
-        SignalConfig::Chirp(c) if c.delays.is_none() && c.wheelbase.is_none() => {
-            c.delays = Some(PAPER_DELAYS.to_vec());
-        }
-        SignalConfig::Sine(c) if c.delays.is_none() && c.wheelbase.is_none() => {
-            c.delays = Some(PAPER_DELAYS.to_vec());
-        }
-        SignalConfig::Step(c) if c.delays.is_none() && c.wheelbase.is_none() => {
-            c.delays = Some(PAPER_DELAYS.to_vec());
-        }
-        SignalConfig::RoadCsv(c) => {
-            let p = base_dir.join(&c.path);
-            c.path = std::fs::canonicalize(&p).unwrap_or(p);
-        }
-        SignalConfig::GroundMotion(c) => {
-            let p = base_dir.join(&c.path);
-            c.path = std::fs::canonicalize(&p).unwrap_or(p);
-        }
-        _ => {}
-    }
+    // the kind's own resolution: default delays written out, a file path made absolute
+    sc.signal.spec_mut().resolve(&base_dir);
     if let TruthConfig::RigidBody(rb) = &mut sc.truth {
         rb.actuator.gain.get_or_insert(sc.rig.actuator_gain);
         rb.actuator.pole.get_or_insert(sc.rig.actuator_pole);
@@ -55,8 +36,8 @@ pub fn resolved_toml(sc: &Scenario) -> Result<String, String> {
             s.insert(key.into(), v);
         }
     };
-    if matches!(sc.signal, SignalConfig::Sine(_) | SignalConfig::Step(_)) {
-        put(&mut table, "signal", "fade_in", toml::Value::Float(0.0));
+    for &(key, v) in sc.signal.spec().unserialized_defaults() {
+        put(&mut table, "signal", key, toml::Value::Float(v));
     }
     put(
         &mut table,

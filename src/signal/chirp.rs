@@ -10,7 +10,11 @@ use serde::{Deserialize, Serialize};
 use crate::config::{ConfigError, finite, non_negative, positive};
 
 use super::Excitation;
+use super::delay::{default_delays, delay_key, delay_slot};
 use super::delay::{eval_delayed, resolve_delays};
+use super::kinds::{mm, sig};
+use super::{SignalError, SignalSpec};
+use crate::config::slot::{SlotResult, scalar};
 
 /// Configuration of [`Chirp`]; defaults are the paper's test.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -154,5 +158,82 @@ impl Excitation for Chirp {
 
     fn duration(&self) -> f64 {
         self.duration
+    }
+}
+
+impl SignalSpec for ChirpConfig {
+    fn validate(&self) -> Result<(), ConfigError> {
+        ChirpConfig::validate(self)
+    }
+    fn channel_delays(&self) -> Result<Vec<f64>, ConfigError> {
+        resolve_delays(&self.delays, self.wheelbase, self.speed)
+    }
+    fn delay_key(&self) -> &'static str {
+        delay_key(&self.delays)
+    }
+    fn duration(&self) -> Option<f64> {
+        Some(self.duration)
+    }
+    fn highest_frequency_hz(&self) -> Option<(f64, &'static str)> {
+        Some(if self.f0_hz >= self.f1_hz {
+            (self.f0_hz, "f0_hz")
+        } else {
+            (self.f1_hz, "f1_hz")
+        })
+    }
+    fn summary(&self, delays: &str) -> String {
+        format!(
+            "chirp {} → {} Hz, {}, {} s{}{delays}",
+            sig(self.f0_hz),
+            sig(self.f1_hz),
+            mm(self.amplitude),
+            sig(self.duration),
+            if self.ramp_time > 0.0 {
+                format!(", amplitude ramp {} s", sig(self.ramp_time))
+            } else {
+                String::new()
+            }
+        )
+    }
+    fn build(&self, _base_dir: &std::path::Path) -> Result<Box<dyn Excitation>, SignalError> {
+        Ok(Box::new(Chirp::new(self)?))
+    }
+    fn amplitude_key(&self) -> &'static str {
+        "signal.amplitude"
+    }
+    fn chirp(&self) -> Option<&ChirpConfig> {
+        Some(self)
+    }
+    fn resolve(&mut self, _base_dir: &std::path::Path) {
+        default_delays(&mut self.delays, self.wheelbase);
+    }
+    fn sweep_paths(&self) -> &'static [&'static str] {
+        &[
+            "signal.amplitude",
+            "signal.f0_hz",
+            "signal.f1_hz",
+            "signal.duration",
+            "signal.ramp_time",
+            "signal.delays",
+            "signal.wheelbase",
+            "signal.speed",
+        ]
+    }
+    fn slot(&mut self, field: &str, index: Option<usize>, path: &str) -> Option<SlotResult<'_>> {
+        match field {
+            "amplitude" => Some(scalar(&mut self.amplitude, index, path)),
+            "f0_hz" => Some(scalar(&mut self.f0_hz, index, path)),
+            "f1_hz" => Some(scalar(&mut self.f1_hz, index, path)),
+            "duration" => Some(scalar(&mut self.duration, index, path)),
+            "ramp_time" => Some(scalar(&mut self.ramp_time, index, path)),
+            _ => delay_slot(
+                &mut self.delays,
+                &mut self.wheelbase,
+                &mut self.speed,
+                field,
+                index,
+                path,
+            ),
+        }
     }
 }

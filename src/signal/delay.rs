@@ -2,6 +2,7 @@
 //! delayed by `tau_j` (s) and zero before its delay, `d_j(t) = s(t - tau_j)`, `s(t) = 0` for
 //! `t < 0`. The delays are given directly or derived as `[0, wheelbase / speed]`.
 
+use crate::config::slot::{Slot, SlotResult, opt_scalar};
 use crate::config::{ConfigError, non_negative, positive};
 
 /// Delays of the paper's test: `d2` lags `d1` by 0.85 s (1.7 m wheelbase at 2 m/s).
@@ -57,4 +58,54 @@ pub(super) fn eval_delayed(delays: &[f64], t: f64, out: &mut [f64], base: impl F
         let tl = t - tau;
         *o = if tl < 0.0 { 0.0 } else { base(tl) };
     }
+}
+
+/// The key that sets a periodic or step signal's channels: `delays` when given, else
+/// `wheelbase`.
+pub(super) fn delay_key(delays: &Option<Vec<f64>>) -> &'static str {
+    if delays.is_some() {
+        "delays"
+    } else {
+        "wheelbase"
+    }
+}
+
+/// The paper's delays written out when neither `delays` nor `wheelbase` is given (the
+/// resolved scenario).
+pub(super) fn default_delays(delays: &mut Option<Vec<f64>>, wheelbase: Option<f64>) {
+    if delays.is_none() && wheelbase.is_none() {
+        *delays = Some(PAPER_DELAYS.to_vec());
+    }
+}
+
+/// The sweep slot of the delay keys a periodic or step signal shares (`delays`, `wheelbase`,
+/// `speed`); `None` for another field.
+pub(super) fn delay_slot<'a>(
+    delays: &'a mut Option<Vec<f64>>,
+    wheelbase: &'a mut Option<f64>,
+    speed: &'a mut Option<f64>,
+    field: &str,
+    index: Option<usize>,
+    path: &str,
+) -> Option<SlotResult<'a>> {
+    Some(match field {
+        "wheelbase" => opt_scalar(wheelbase, index, path),
+        "speed" => opt_scalar(speed, index, path),
+        "delays" => match delays {
+            None => Err(
+                "`signal.delays` is not set in the scenario (delays come from \
+                 wheelbase/speed or the default): set it, or sample `signal.speed`"
+                    .to_string(),
+            ),
+            Some(d) => match index {
+                None => Ok(Slot::Real(d.iter_mut().collect())),
+                Some(j) if j < d.len() => Ok(Slot::Real(vec![&mut d[j]])),
+                Some(j) => Err(format!(
+                    "channel index {j} out of range in `{path}` (channels 0..{})",
+                    d.len()
+                )),
+            },
+        },
+        _ => return None,
+    })
 }

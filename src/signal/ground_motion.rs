@@ -19,7 +19,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{ConfigError, finite};
 
+use super::kinds::{absolute, sig};
 use super::{Excitation, SignalError};
+use super::{ExcitationQuantity, SignalSpec};
+use crate::config::slot::{SlotResult, scalar};
 
 /// The key the errors of a record name.
 const PATH_KEY: &str = "signal.path";
@@ -229,5 +232,57 @@ impl Excitation for GroundMotion {
 
     fn duration(&self) -> f64 {
         self.t[self.t.len() - 1]
+    }
+}
+
+impl SignalSpec for GroundMotionConfig {
+    fn validate(&self) -> Result<(), ConfigError> {
+        GroundMotionConfig::validate(self)
+    }
+    fn channel_delays(&self) -> Result<Vec<f64>, ConfigError> {
+        Ok(vec![0.0; self.channels])
+    }
+    fn n_channels(&self) -> Result<usize, ConfigError> {
+        Ok(self.channels)
+    }
+    fn delay_key(&self) -> &'static str {
+        "channels"
+    }
+    fn duration(&self) -> Option<f64> {
+        None
+    }
+    fn summary(&self, _delays: &str) -> String {
+        format!(
+            "ground-motion record {} x {}, {} channel{}",
+            self.path.display(),
+            sig(self.scale),
+            self.channels,
+            if self.channels == 1 { "" } else { "s" }
+        )
+    }
+    fn build(&self, base_dir: &Path) -> Result<Box<dyn Excitation>, SignalError> {
+        GroundMotionConfig::validate(self)?;
+        Ok(Box::new(GroundMotion::from_file(
+            &base_dir.join(&self.path),
+            self,
+        )?))
+    }
+    fn quantity(&self) -> ExcitationQuantity {
+        ExcitationQuantity::Acceleration
+    }
+    fn amplitude_key(&self) -> &'static str {
+        "signal.scale"
+    }
+    fn resolve(&mut self, base_dir: &Path) {
+        self.path = absolute(base_dir, &self.path);
+    }
+    fn sweep_paths(&self) -> &'static [&'static str] {
+        &["signal.scale"]
+    }
+    fn slot(&mut self, field: &str, index: Option<usize>, path: &str) -> Option<SlotResult<'_>> {
+        match field {
+            "scale" => Some(scalar(&mut self.scale, index, path)),
+            _ => None,
+        }
     }
 }

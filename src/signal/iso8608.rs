@@ -10,6 +10,10 @@ use crate::config::{ConfigError, human, non_negative, positive};
 
 use super::Excitation;
 use super::delay::eval_delayed;
+use super::kinds::sig;
+use super::{SignalError, SignalSpec};
+use crate::config::human::rounded;
+use crate::config::slot::{Slot, SlotResult, scalar};
 
 /// ISO 8608 roughness class, A (smoothest) to H.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -210,5 +214,70 @@ impl Excitation for RoadIso8608 {
 
     fn duration(&self) -> f64 {
         self.duration
+    }
+}
+
+impl SignalSpec for RoadIso8608Config {
+    fn validate(&self) -> Result<(), ConfigError> {
+        RoadIso8608Config::validate(self)
+    }
+    fn channel_delays(&self) -> Result<Vec<f64>, ConfigError> {
+        Ok(vec![0.0, self.wheelbase / self.speed])
+    }
+    fn delay_key(&self) -> &'static str {
+        "wheelbase"
+    }
+    fn duration(&self) -> Option<f64> {
+        Some(self.duration)
+    }
+    fn highest_frequency_hz(&self) -> Option<(f64, &'static str)> {
+        Some((self.n_max * self.speed, "n_max"))
+    }
+    fn summary(&self, delays: &str) -> String {
+        format!(
+            "ISO 8608 class {:?} random road at {} m/s, {} s (seed {}){delays}",
+            self.class,
+            sig(self.speed),
+            sig(self.duration),
+            self.seed
+        )
+    }
+    fn build(&self, _base_dir: &std::path::Path) -> Result<Box<dyn Excitation>, SignalError> {
+        Ok(Box::new(RoadIso8608::new(self)?))
+    }
+    fn amplitude_key(&self) -> &'static str {
+        "signal.class"
+    }
+    fn sweep_paths(&self) -> &'static [&'static str] {
+        &[
+            "signal.speed",
+            "signal.wheelbase",
+            "signal.duration",
+            "signal.seed",
+            "signal.ramp_time",
+        ]
+    }
+    fn slot(&mut self, field: &str, index: Option<usize>, path: &str) -> Option<SlotResult<'_>> {
+        match field {
+            "wheelbase" => Some(scalar(&mut self.wheelbase, index, path)),
+            "speed" => Some(scalar(&mut self.speed, index, path)),
+            "duration" => Some(scalar(&mut self.duration, index, path)),
+            "ramp_time" => Some(scalar(&mut self.ramp_time, index, path)),
+            "seed" if index.is_none() => Some(Ok(Slot::U64(&mut self.seed))),
+            _ => None,
+        }
+    }
+    fn work(&self, n: f64, runs: f64, nd: f64) -> Option<(&'static str, String, f64, f64)> {
+        let k = self.components as f64;
+        Some((
+            "signal.components",
+            format!(
+                "ISO 8608 road: {} cosines x {} samples",
+                rounded(k),
+                rounded(n)
+            ),
+            24.0 * k * runs,
+            runs * n * 40.0 * nd * k,
+        ))
     }
 }

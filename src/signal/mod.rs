@@ -34,8 +34,6 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
-
 use crate::config::ConfigError;
 
 mod chirp;
@@ -45,14 +43,17 @@ mod iso8608;
 mod kinds;
 mod road_csv;
 mod sine;
+mod spec;
 mod step;
 
 pub use chirp::{Chirp, ChirpConfig};
 pub use delay::PAPER_DELAYS;
 pub use ground_motion::{GroundMotion, GroundMotionConfig};
 pub use iso8608::{ISO8608_N0, RoadIso8608, RoadIso8608Config, RoughnessClass};
+pub use kinds::SignalConfig;
 pub use road_csv::{RoadCsv, RoadCsvConfig};
 pub use sine::{Sine, SineConfig};
+pub use spec::{ExcitationQuantity, SignalSpec};
 pub use step::{Step, StepConfig};
 
 /// A multichannel excitation signal `d(t)`.
@@ -122,47 +123,6 @@ fn column_suffix(column: &Option<(usize, String)>) -> String {
     }
 }
 
-/// Which excitation drives the test (`kind = "..."`, default `"chirp"`).
-///
-/// Deserialized by [`crate::config::tagged`] (errors inside the section at their line; a
-/// new variant needs its arm in `kinds.rs`: `KINDS`, `deserialize_kind`, `kind`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
-pub enum SignalConfig {
-    /// Linear sine sweep with amplitude ramp (the paper's test).
-    Chirp(ChirpConfig),
-    /// Sinusoid.
-    Sine(SineConfig),
-    /// Step.
-    Step(StepConfig),
-    /// Road profile from a CSV file.
-    RoadCsv(RoadCsvConfig),
-    /// Random road profile after ISO 8608.
-    RoadIso8608(RoadIso8608Config),
-    /// Ground-acceleration record from a CSV file.
-    GroundMotion(GroundMotionConfig),
-}
-
-impl Default for SignalConfig {
-    fn default() -> Self {
-        Self::Chirp(ChirpConfig::default())
-    }
-}
-
-impl SignalConfig {
-    /// Checks every value; key paths are relative to the signal section (e.g. `f0_hz`).
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        match self {
-            Self::Chirp(c) => c.validate(),
-            Self::Sine(c) => c.validate(),
-            Self::Step(c) => c.validate(),
-            Self::RoadCsv(c) => c.validate(),
-            Self::RoadIso8608(c) => c.validate(),
-            Self::GroundMotion(c) => c.validate(),
-        }
-    }
-}
-
 /// `skip_serializing_if` of keys added after the first release: a key at its default is not
 /// serialized, so the scenario hash of a sweep (`sweep::shards`) stays what it was.
 pub(crate) fn is_zero(v: &f64) -> bool {
@@ -181,19 +141,8 @@ pub fn build_signal(
     cfg: &SignalConfig,
     base_dir: &Path,
 ) -> Result<Box<dyn Excitation>, SignalError> {
-    let prefix = |e: ConfigError| SignalError::Config(e.within("signal"));
-    Ok(match cfg {
-        SignalConfig::Chirp(c) => Box::new(Chirp::new(c).map_err(prefix)?),
-        SignalConfig::Sine(c) => Box::new(Sine::new(c).map_err(prefix)?),
-        SignalConfig::Step(c) => Box::new(Step::new(c).map_err(prefix)?),
-        SignalConfig::RoadCsv(c) => {
-            c.validate().map_err(prefix)?;
-            Box::new(RoadCsv::from_file(&base_dir.join(&c.path), c)?)
-        }
-        SignalConfig::RoadIso8608(c) => Box::new(RoadIso8608::new(c).map_err(prefix)?),
-        SignalConfig::GroundMotion(c) => {
-            c.validate().map_err(prefix)?;
-            Box::new(GroundMotion::from_file(&base_dir.join(&c.path), c)?)
-        }
+    cfg.spec().build(base_dir).map_err(|e| match e {
+        SignalError::Config(e) => SignalError::Config(e.within("signal")),
+        other => other,
     })
 }

@@ -18,7 +18,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{ConfigError, positive};
 
+use super::SignalSpec;
+use super::kinds::{absolute, sig};
 use super::{Excitation, SignalError};
+use crate::config::slot::{SlotResult, opt_scalar, scalar};
 
 /// Configuration of [`RoadCsv`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -263,5 +266,53 @@ impl Excitation for RoadCsv {
 
     fn duration(&self) -> f64 {
         self.duration
+    }
+}
+
+impl SignalSpec for RoadCsvConfig {
+    fn validate(&self) -> Result<(), ConfigError> {
+        RoadCsvConfig::validate(self)
+    }
+    fn channel_delays(&self) -> Result<Vec<f64>, ConfigError> {
+        Ok(vec![0.0, self.wheelbase / self.speed])
+    }
+    fn delay_key(&self) -> &'static str {
+        "wheelbase"
+    }
+    fn duration(&self) -> Option<f64> {
+        self.duration
+    }
+    fn summary(&self, delays: &str) -> String {
+        format!(
+            "measured road profile {} at {} m/s{}{delays}",
+            self.path.display(),
+            sig(self.speed),
+            self.duration
+                .map_or(String::new(), |d| format!(", {} s", sig(d)))
+        )
+    }
+    fn build(&self, base_dir: &Path) -> Result<Box<dyn Excitation>, SignalError> {
+        RoadCsvConfig::validate(self)?;
+        Ok(Box::new(RoadCsv::from_file(
+            &base_dir.join(&self.path),
+            self,
+        )?))
+    }
+    fn amplitude_key(&self) -> &'static str {
+        "signal.path"
+    }
+    fn resolve(&mut self, base_dir: &Path) {
+        self.path = absolute(base_dir, &self.path);
+    }
+    fn sweep_paths(&self) -> &'static [&'static str] {
+        &["signal.wheelbase", "signal.speed", "signal.duration"]
+    }
+    fn slot(&mut self, field: &str, index: Option<usize>, path: &str) -> Option<SlotResult<'_>> {
+        match field {
+            "wheelbase" => Some(scalar(&mut self.wheelbase, index, path)),
+            "speed" => Some(scalar(&mut self.speed, index, path)),
+            "duration" => Some(opt_scalar(&mut self.duration, index, path)),
+            _ => None,
+        }
     }
 }

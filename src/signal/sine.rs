@@ -9,7 +9,11 @@ use serde::{Deserialize, Serialize};
 use crate::config::{ConfigError, finite, non_negative, positive};
 
 use super::Excitation;
+use super::delay::{default_delays, delay_key, delay_slot};
 use super::delay::{eval_delayed, resolve_delays};
+use super::kinds::{fade as fade_text, mm, sig};
+use super::{SignalError, SignalSpec};
+use crate::config::slot::{SlotResult, scalar};
 
 /// Configuration of [`Sine`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -115,5 +119,71 @@ impl Excitation for Sine {
 
     fn duration(&self) -> f64 {
         self.duration
+    }
+}
+
+impl SignalSpec for SineConfig {
+    fn validate(&self) -> Result<(), ConfigError> {
+        SineConfig::validate(self)
+    }
+    fn channel_delays(&self) -> Result<Vec<f64>, ConfigError> {
+        resolve_delays(&self.delays, self.wheelbase, self.speed)
+    }
+    fn delay_key(&self) -> &'static str {
+        delay_key(&self.delays)
+    }
+    fn duration(&self) -> Option<f64> {
+        Some(self.duration)
+    }
+    fn highest_frequency_hz(&self) -> Option<(f64, &'static str)> {
+        Some((self.frequency_hz, "frequency_hz"))
+    }
+    fn summary(&self, delays: &str) -> String {
+        format!(
+            "sine {} Hz, {}, {} s{}{delays}",
+            sig(self.frequency_hz),
+            mm(self.amplitude),
+            sig(self.duration),
+            fade_text(self.fade_in)
+        )
+    }
+    fn build(&self, _base_dir: &std::path::Path) -> Result<Box<dyn Excitation>, SignalError> {
+        Ok(Box::new(Sine::new(self)?))
+    }
+    fn amplitude_key(&self) -> &'static str {
+        "signal.amplitude"
+    }
+    fn resolve(&mut self, _base_dir: &std::path::Path) {
+        default_delays(&mut self.delays, self.wheelbase);
+    }
+    fn unserialized_defaults(&self) -> &'static [(&'static str, f64)] {
+        &[("fade_in", 0.0)]
+    }
+    fn sweep_paths(&self) -> &'static [&'static str] {
+        &[
+            "signal.amplitude",
+            "signal.frequency_hz",
+            "signal.phase",
+            "signal.duration",
+            "signal.delays",
+            "signal.wheelbase",
+            "signal.speed",
+        ]
+    }
+    fn slot(&mut self, field: &str, index: Option<usize>, path: &str) -> Option<SlotResult<'_>> {
+        match field {
+            "amplitude" => Some(scalar(&mut self.amplitude, index, path)),
+            "frequency_hz" => Some(scalar(&mut self.frequency_hz, index, path)),
+            "phase" => Some(scalar(&mut self.phase, index, path)),
+            "duration" => Some(scalar(&mut self.duration, index, path)),
+            _ => delay_slot(
+                &mut self.delays,
+                &mut self.wheelbase,
+                &mut self.speed,
+                field,
+                index,
+                path,
+            ),
+        }
     }
 }

@@ -7,7 +7,11 @@ use serde::{Deserialize, Serialize};
 use crate::config::{ConfigError, finite, non_negative, positive};
 
 use super::Excitation;
+use super::delay::{default_delays, delay_key, delay_slot};
 use super::delay::{eval_delayed, resolve_delays};
+use super::kinds::{fade as fade_text, mm, sig};
+use super::{SignalError, SignalSpec};
+use crate::config::slot::{SlotResult, scalar};
 
 /// Configuration of [`Step`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -102,5 +106,73 @@ impl Excitation for Step {
 
     fn duration(&self) -> f64 {
         self.duration
+    }
+}
+
+impl SignalSpec for StepConfig {
+    fn validate(&self) -> Result<(), ConfigError> {
+        StepConfig::validate(self)
+    }
+    fn channel_delays(&self) -> Result<Vec<f64>, ConfigError> {
+        resolve_delays(&self.delays, self.wheelbase, self.speed)
+    }
+    fn delay_key(&self) -> &'static str {
+        delay_key(&self.delays)
+    }
+    fn duration(&self) -> Option<f64> {
+        Some(self.duration)
+    }
+    fn summary(&self, delays: &str) -> String {
+        format!(
+            "step of {} at {} s, {} s{}{delays}",
+            mm(self.amplitude),
+            sig(self.time),
+            sig(self.duration),
+            fade_text(self.fade_in)
+        )
+    }
+    fn build(&self, _base_dir: &std::path::Path) -> Result<Box<dyn Excitation>, SignalError> {
+        Ok(Box::new(Step::new(self)?))
+    }
+    fn amplitude_key(&self) -> &'static str {
+        "signal.amplitude"
+    }
+    fn rate_hint(&self) -> &'static str {
+        if self.fade_in == 0.0 {
+            "; an ideal step needs amplitude / sample_time: set `signal.fade_in`"
+        } else {
+            ""
+        }
+    }
+    fn resolve(&mut self, _base_dir: &std::path::Path) {
+        default_delays(&mut self.delays, self.wheelbase);
+    }
+    fn unserialized_defaults(&self) -> &'static [(&'static str, f64)] {
+        &[("fade_in", 0.0)]
+    }
+    fn sweep_paths(&self) -> &'static [&'static str] {
+        &[
+            "signal.amplitude",
+            "signal.time",
+            "signal.duration",
+            "signal.delays",
+            "signal.wheelbase",
+            "signal.speed",
+        ]
+    }
+    fn slot(&mut self, field: &str, index: Option<usize>, path: &str) -> Option<SlotResult<'_>> {
+        match field {
+            "amplitude" => Some(scalar(&mut self.amplitude, index, path)),
+            "time" => Some(scalar(&mut self.time, index, path)),
+            "duration" => Some(scalar(&mut self.duration, index, path)),
+            _ => delay_slot(
+                &mut self.delays,
+                &mut self.wheelbase,
+                &mut self.speed,
+                field,
+                index,
+                path,
+            ),
+        }
     }
 }

@@ -4,10 +4,11 @@
 
 use dss_nn::plot::figures::controller_style;
 use dss_nn::plot::views::{
-    ExcitationQuantity, MAX_PATH_POINTS, error_spectrum_figure, excitation_figure, spectrum_note,
-    sync_figure, thinned_path, view_figures,
+    MAX_PATH_POINTS, error_spectrum_figure, excitation_figure, spectrum_note, sync_figure,
+    thinned_path, view_figures,
 };
 use dss_nn::scenario::ControllerKind;
+use dss_nn::signal::ExcitationQuantity;
 use dss_nn::sim::run::{RunMetrics, RunResult, RunStatus, Trace};
 use dss_nn::sim::spectrum::WelchAccumulator;
 
