@@ -166,7 +166,7 @@ pub fn cmd_design(
             let largest = poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
             println!(
                 "discrete, delay-aware design at {} s with {} samples of input delay: closed loop (12) discrete, largest pole modulus {largest:.6} (Assumption 1 holds); K_y, K_d, bode.csv and the poles below are those of the continuous reference design",
-                dss_nn::io::float::human(dd.ts()),
+                dss_nn::config::human(dd.ts()),
                 dd.delay_samples()
             );
         }

@@ -16,7 +16,7 @@ pub const DIGITS: usize = 6;
 ///
 /// # Examples
 /// ```
-/// use dss_nn::io::float::human;
+/// use dss_nn::config::human;
 ///
 /// assert_eq!(human(0.8 + 0.9).to_string(), "1.7"); // 1.7000000000000002
 /// assert_eq!(human(0.1 + 0.2).to_string(), "0.3");
@@ -69,6 +69,31 @@ pub(crate) fn rounded(v: f64) -> String {
         format!("{v:.2e}")
     } else {
         format!("{}", (v * 100.0).round() / 100.0)
+    }
+}
+
+/// A number with at most 4 significant digits, without trailing zeros, for one-line
+/// descriptions (`2.5`, `0.85`, `1.234e-5` as `0.00001234`).
+pub(crate) fn sig4(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// A per-channel pair scaled by `scale` in [`sig4`] digits: `a` when both are equal, else
+/// `a/b`.
+pub(crate) fn pair4(v: [f64; 2], scale: f64) -> String {
+    if v[0] == v[1] {
+        sig4(v[0] * scale)
+    } else {
+        format!("{}/{}", sig4(v[0] * scale), sig4(v[1] * scale))
     }
 }
 

@@ -19,7 +19,7 @@ use nalgebra::{Complex, DMatrix};
 use serde::{Deserialize, Serialize};
 
 use super::{DesignError, LqgDesign};
-use crate::io::float::human;
+use crate::config::human;
 use crate::lti::lyapunov::{dlyap, lyap};
 use crate::lti::{StateSpace, TimeBase};
 

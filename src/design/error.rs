@@ -1,3 +1,6 @@
+//! The failures of the design steps (realization, Riccati equations, the closed loop's
+//! assumptions, `P` and `F`): [`DesignError`], each variant naming the step and why.
+
 use crate::lti::LtiError;
 
 /// Failure of a design step; each variant says which step and why.

@@ -1,5 +1,5 @@
-//! The one number format of every CSV file the crate writes (and, re-exported, [`human`]:
-//! the format of numbers in messages).
+//! The one number format of every CSV file the crate writes (numbers in messages for people
+//! are [`crate::config::human()`]).
 //!
 //! A number is written as the shortest decimal string that parses back to the identical
 //! `f64`, so reading a file back gives the exact values and rewriting it gives the same bytes.
@@ -11,10 +11,6 @@
 //! Python's `repr`, `Display` up; both parse back to `x`.
 
 use std::fmt::Write as _;
-
-/// Numbers in messages for people: six significant digits ([`crate::config::human()`], defined
-/// below `io` so that the validation of every section can use it).
-pub use crate::config::human::{Human, human};
 
 /// Appends the shortest decimal form of `x` that parses back to exactly `x`.
 ///

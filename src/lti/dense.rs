@@ -91,7 +91,7 @@ pub(crate) fn eigenvalues(
     );
     let max_iter = SCHUR_ITER_PER_STATE * n.max(1);
     let schur =
-        super::lyapunov::schur_with_fallback(&ab, max_iter).ok_or(LtiError::NoConvergence {
+        super::schur::schur_with_fallback(&ab, max_iter).ok_or(LtiError::NoConvergence {
             what,
             iterations: max_iter,
         })?;

@@ -29,6 +29,7 @@ pub mod poly;
 pub mod riccati;
 pub mod rk4;
 pub mod sampled;
+pub mod schur;
 pub mod statespace;
 
 pub use block::DiscreteBlock;

@@ -21,3 +21,23 @@ pub enum PlantKind {
     /// A DSS assembled from component substructures in `[components]`.
     Components,
 }
+
+impl PlantKind {
+    /// The name a scenario file gives (`plant = "qm"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Qm => "qm",
+            Self::Tf => "tf",
+            Self::Components => "components",
+        }
+    }
+
+    /// What the plant is, for messages (`QM rig`).
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Qm => "QM rig",
+            Self::Tf => "transfer-function plant",
+            Self::Components => "component plant",
+        }
+    }
+}

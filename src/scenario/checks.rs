@@ -1,13 +1,11 @@
 //! Checks across sections that no section can make alone: the truth model fits the plant
-//! (`dss-linear` for a transfer-function plant, `servo-hydraulic` for a component plant,
-//! `paper-linear` or `rigid-body` for the QM rig), and the excitation has one channel per
+//! (each model's spec says which, `truth/spec.rs`), and the excitation has one channel per
 //! excitation input of the plant (`d1, d2` of the QM rig; the columns of `G1` of a
 //! transfer-function plant; the excitations of a component plant's numerical substructure).
 
 use super::components::NumericalConfig;
 use super::{PlantKind, Scenario};
 use crate::config::ConfigError;
-use crate::truth::TruthConfig;
 
 /// The number of excitation channels `d` of the scenario's plant.
 pub fn plant_excitations(sc: &Scenario) -> usize {
@@ -21,39 +19,10 @@ pub fn plant_excitations(sc: &Scenario) -> usize {
     }
 }
 
-/// Refuses a truth model that does not fit the plant.
+/// Refuses a truth model that does not fit the plant (each model's spec names its plant,
+/// [`crate::truth::fits`]).
 pub(super) fn truth_fits(sc: &Scenario) -> Result<(), ConfigError> {
-    let needs = |plant: &str, model: &str, what: &str| {
-        Err(ConfigError::new(
-            "truth.model",
-            format!(
-                "a `plant = \"{plant}\"` scenario needs `truth.model = \"{model}\"` ({what}), got \
-                 \"{}\"",
-                sc.truth.model_name()
-            ),
-        ))
-    };
-    match (sc.plant, &sc.truth) {
-        (PlantKind::Tf, TruthConfig::DssLinear) => Ok(()),
-        (PlantKind::Tf, _) => needs("tf", "dss-linear", "the plant's own G2"),
-        (PlantKind::Components, TruthConfig::ServoHydraulic(_)) => Ok(()),
-        (PlantKind::Components, _) => needs(
-            "components",
-            "servo-hydraulic",
-            "the transfer system of `[components.transfer]`",
-        ),
-        (PlantKind::Qm, TruthConfig::DssLinear | TruthConfig::ServoHydraulic(_)) => {
-            Err(ConfigError::new(
-                "truth.model",
-                format!(
-                    "`{}` needs another plant (`dss-linear`: plant = \"tf\"; `servo-hydraulic`: \
-                     plant = \"components\"); the QM rig uses \"paper-linear\" or \"rigid-body\"",
-                    sc.truth.model_name()
-                ),
-            ))
-        }
-        (PlantKind::Qm, _) => Ok(()),
-    }
+    crate::truth::fits(&sc.truth, sc.plant).map_err(|m| ConfigError::new("truth.model", m))
 }
 
 /// Refuses a signal whose channel count is not the plant's, naming the key that sets it.

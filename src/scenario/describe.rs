@@ -3,29 +3,9 @@
 
 use super::components::NumericalConfig;
 use super::{PlantKind, Scenario};
-use crate::truth::TruthConfig;
 
 /// A number with at most 4 significant digits, without trailing zeros.
-fn sig(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
-    let s = format!("{v:.digits$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
-}
-
-fn pair(v: [f64; 2], scale: f64) -> String {
-    if v[0] == v[1] {
-        sig(v[0] * scale)
-    } else {
-        format!("{}/{}", sig(v[0] * scale), sig(v[1] * scale))
-    }
-}
+use crate::config::human::{pair4 as pair, sig4 as sig};
 
 /// The plant the controller is designed for, e.g. `QM rig (m3 = 229 kg, J = 62.7 kg m², L =
 /// 1.6 m)` or `general DSS from transfer functions (1 output, 1 input, 1 excitation)`.
@@ -74,56 +54,7 @@ pub fn plant_summary(sc: &Scenario) -> String {
 /// strut friction 15 N, actuator gain 40, pole 34 rad/s, lag 2 ms, delay 1 sample, 8 RK4
 /// substeps`.
 pub fn truth_summary(sc: &Scenario) -> String {
-    match &sc.truth {
-        TruthConfig::PaperLinear(_) => "paper-linear truth (the design model itself)".into(),
-        TruthConfig::DssLinear => "dss-linear truth (the plant's own G2)".into(),
-        TruthConfig::ServoHydraulic(c) => format!(
-            "servo-hydraulic truth: {} RK4 substeps, force limit {} N, stroke {} mm, velocity {} m/s",
-            c.substeps,
-            sig(c.force_limit),
-            sig(c.stroke_limit * 1e3),
-            sig(c.velocity_limit)
-        ),
-        TruthConfig::RigidBody(c) => {
-            let mut parts = Vec::new();
-            if c.body.mass_scale != 1.0 || c.body.inertia_scale != 1.0 {
-                parts.push(format!(
-                    "body mass x{}, inertia x{}",
-                    sig(c.body.mass_scale),
-                    sig(c.body.inertia_scale)
-                ));
-            }
-            let s = &c.strut;
-            if s.coulomb_friction != [0.0; 2] {
-                parts.push(format!(
-                    "strut friction {} N",
-                    pair(s.coulomb_friction, 1.0)
-                ));
-            }
-            if s.cubic_stiffness != [0.0; 2] || s.rebound_ratio != [1.0; 2] {
-                parts.push("nonlinear struts".into());
-            }
-            let a = &c.actuator;
-            if let Some(g) = a.gain {
-                parts.push(format!("actuator gain {}", pair(g, 1.0)));
-            }
-            if let Some(p) = a.pole {
-                parts.push(format!("pole {} rad/s", pair(p, 1.0)));
-            }
-            if a.lag != [0.0; 2] {
-                parts.push(format!("lag {} ms", pair(a.lag, 1e3)));
-            }
-            if a.delay_samples > 0 {
-                parts.push(format!(
-                    "delay {} sample{}",
-                    a.delay_samples,
-                    if a.delay_samples == 1 { "" } else { "s" }
-                ));
-            }
-            parts.push(format!("{} RK4 substeps", c.substeps));
-            format!("rigid-body truth: {}", parts.join(", "))
-        }
-    }
+    sc.truth.spec().summary()
 }
 
 /// The lines of a report's "Test" section: the excitation (the section heading), plant,

@@ -18,8 +18,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use super::Scenario;
-use crate::config::slot::{Slot, SlotResult, channels, opt_scalar, scalar};
-use crate::truth::TruthConfig;
+use crate::config::slot::{Slot, SlotResult, opt_scalar, scalar};
 
 /// A parsed key path: `name` and an optional channel index (`name[j]`).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -80,25 +79,6 @@ pub enum ParamKind {
     Integer,
 }
 
-/// Paths of the rigid-body truth (per-channel ones also take `[j]`).
-const RIGID_BODY_PATHS: &[&str] = &[
-    "truth.body.mass_scale",
-    "truth.body.inertia_scale",
-    "truth.strut.stiffness_scale",
-    "truth.strut.damping_scale",
-    "truth.strut.cubic_stiffness",
-    "truth.strut.rebound_ratio",
-    "truth.strut.coulomb_friction",
-    "truth.strut.damping_switch_velocity",
-    "truth.strut.friction_velocity",
-    "truth.actuator.gain",
-    "truth.actuator.pole",
-    "truth.actuator.lag",
-    "truth.actuator.velocity_limit",
-    "truth.actuator.stroke_limit",
-    "truth.actuator.delay_samples",
-];
-
 /// Paths of a component plant's physical substructure (`plant = "components"`): the transfer
 /// system and the specimen, which the truth model and the numerical substructure (the
 /// specimen's share removed from the structure) read; the design keeps the nominal values.
@@ -129,9 +109,7 @@ const SENSOR_PATHS: &[&str] = &[
 /// The key paths that can be sampled in `sc` (per-channel ones also take `[j]`).
 pub fn known_paths(sc: &Scenario) -> Vec<&'static str> {
     let mut v = Vec::new();
-    if let TruthConfig::RigidBody(_) = sc.truth {
-        v.extend_from_slice(RIGID_BODY_PATHS);
-    }
+    v.extend_from_slice(sc.truth.spec().sweep_paths());
     if sc.components.is_some() {
         v.extend_from_slice(COMPONENT_PATHS);
     }
@@ -175,46 +153,16 @@ fn slot<'a>(sc: &'a mut Scenario, path: &ParamPath) -> SlotResult<'a> {
         };
     }
     if let Some(rest) = name.strip_prefix("truth.") {
-        let rig_gain = sc.rig.actuator_gain;
-        let rig_pole = sc.rig.actuator_pole;
-        let TruthConfig::RigidBody(rb) = &mut sc.truth else {
+        if !sc.truth.spec().sweep_paths().contains(&name) {
             return Err(msg);
-        };
-        return match rest {
-            "body.mass_scale" => scalar(&mut rb.body.mass_scale, idx, &p),
-            "body.inertia_scale" => scalar(&mut rb.body.inertia_scale, idx, &p),
-            "strut.stiffness_scale" => channels(&mut rb.strut.stiffness_scale, idx, &p),
-            "strut.damping_scale" => channels(&mut rb.strut.damping_scale, idx, &p),
-            "strut.cubic_stiffness" => channels(&mut rb.strut.cubic_stiffness, idx, &p),
-            "strut.rebound_ratio" => channels(&mut rb.strut.rebound_ratio, idx, &p),
-            "strut.coulomb_friction" => channels(&mut rb.strut.coulomb_friction, idx, &p),
-            "strut.damping_switch_velocity" => {
-                scalar(&mut rb.strut.damping_switch_velocity, idx, &p)
-            }
-            "strut.friction_velocity" => scalar(&mut rb.strut.friction_velocity, idx, &p),
-            "actuator.gain" => channels(rb.actuator.gain.get_or_insert(rig_gain), idx, &p),
-            "actuator.pole" => channels(rb.actuator.pole.get_or_insert(rig_pole), idx, &p),
-            "actuator.lag" => channels(&mut rb.actuator.lag, idx, &p),
-            "actuator.velocity_limit" | "actuator.stroke_limit" => {
-                let v = if rest == "actuator.velocity_limit" {
-                    &mut rb.actuator.velocity_limit
-                } else {
-                    &mut rb.actuator.stroke_limit
-                };
-                match v {
-                    Some(a) => channels(a, idx, &p),
-                    None => Err(format!(
-                        "`{}` is not set in the scenario (no limit): set it to sample it",
-                        path.name
-                    )),
-                }
-            }
-            "actuator.delay_samples" => match idx {
-                None => Ok(Slot::Usize(&mut rb.actuator.delay_samples)),
-                Some(_) => Err(format!("`{p}` is a scalar and takes no index")),
-            },
-            _ => Err(msg),
-        };
+        }
+        // the model's own fields (truth/); an unset actuator gain or pole is the rig's
+        let rig = sc.rig.clone();
+        return sc
+            .truth
+            .spec_mut()
+            .slot(rest, idx, &p, &rig)
+            .unwrap_or(Err(msg));
     }
     if let Some(rest) = name.strip_prefix("sensors.") {
         let s = &mut sc.sensors;

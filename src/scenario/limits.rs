@@ -46,7 +46,6 @@ use crate::config::human::rounded as num;
 use crate::config::{ConfigError, positive};
 use crate::controller::WorkDims;
 use crate::design::DesignMethod;
-use crate::truth::TruthConfig;
 
 /// `[limits]`: the largest memory and work a command may be estimated to need.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -140,8 +139,6 @@ const BASE_BYTES: f64 = 30e6;
 /// Buffers of one streamed time series (the CSV chunk, the file buffer) and the running
 /// metrics (the delay's correlation window).
 const STREAM_BYTES: f64 = 200e3;
-/// One RK4 substep of the rigid-body truth (4 derivative evaluations with 4 `tanh` each).
-const RIGID_SUBSTEP_FLOP: f64 = 600.0;
 
 impl Estimate {
     fn push(&mut self, key: impl Into<String>, what: String, bytes: f64, flop: f64) {
@@ -342,61 +339,9 @@ fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
             runs * n * step,
         );
     }
-    match &sc.truth {
-        TruthConfig::RigidBody(c) => {
-            e.push(
-                "truth.substeps",
-                format!(
-                    "truth: {} runs x {} samples x {} RK4 substeps",
-                    num(runs),
-                    num(n),
-                    c.substeps
-                ),
-                0.0,
-                runs * n * c.substeps as f64 * RIGID_SUBSTEP_FLOP,
-            );
-            e.push(
-                "truth.actuator.delay_samples",
-                format!(
-                    "truth: actuator delay line of {} samples x {} runs",
-                    c.actuator.delay_samples,
-                    num(runs)
-                ),
-                runs * 16.0 * c.actuator.delay_samples as f64,
-                0.0,
-            );
-        }
-        TruthConfig::PaperLinear(c) => {
-            let steps = match c.integrator {
-                crate::truth::LinearIntegrator::Exact => 1.0,
-                crate::truth::LinearIntegrator::Rk4 => 4.0 * c.substeps as f64,
-            };
-            e.push(
-                "truth.substeps",
-                format!(
-                    "truth: {} runs x {} samples x {} steps",
-                    num(runs),
-                    num(n),
-                    num(steps)
-                ),
-                0.0,
-                runs * n * steps * 240.0,
-            );
-        }
-        TruthConfig::ServoHydraulic(c) => {
-            e.push(
-                "truth.substeps",
-                format!(
-                    "truth: {} runs x {} samples x {} RK4 substeps",
-                    num(runs),
-                    num(n),
-                    c.substeps
-                ),
-                0.0,
-                runs * n * c.substeps as f64 * 320.0 * d.nu,
-            );
-        }
-        TruthConfig::DssLinear => {}
+    // the truth model's own items (truth/)
+    for (key, what, bytes, flop) in sc.truth.spec().work(runs, n, d.nu) {
+        e.push(key, what, bytes, flop);
     }
     if let Some((key, what, bytes, flop)) = sc.signal.spec().work(n, runs, d.nd) {
         e.push(key, what, bytes, flop);

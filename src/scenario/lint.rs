@@ -18,9 +18,8 @@
 use std::fmt;
 
 use super::Scenario;
-use crate::io::float::human;
+use crate::config::human;
 use crate::signal::Excitation;
-use crate::truth::TruthConfig;
 
 /// A probable mistake: the key and what is wrong.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,10 +111,10 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
     };
     let ts = sc.sample_time;
     let mm = |v: f64| format!("{} mm", human(v * 1e3));
-    if let TruthConfig::RigidBody(rb) = &sc.truth {
-        let a = &rb.actuator;
+    {
         for (j, (&peak, &rate)) in stats.max_abs.iter().zip(&stats.max_rate).enumerate() {
-            if let Some(s) = a.stroke_limit.and_then(|s| s.get(j).copied())
+            let (stroke, velocity) = sc.truth.spec().actuator_limits(j);
+            if let Some(s) = stroke
                 && peak > s
             {
                 warn(
@@ -129,7 +128,7 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
                     ),
                 );
             }
-            if let Some(v) = a.velocity_limit.and_then(|v| v.get(j).copied())
+            if let Some(v) = velocity
                 && rate > v
             {
                 let hint = sc.signal.spec().rate_hint();
@@ -145,14 +144,15 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
                 );
             }
         }
-        let delay = a.delay_samples as f64 * ts;
-        if a.delay_samples > 0 && delay >= stats.duration {
+        let delay_samples = sc.truth.spec().delay_samples();
+        let delay = delay_samples as f64 * ts;
+        if delay_samples > 0 && delay >= stats.duration {
             warn(
                 "truth.actuator.delay_samples",
                 format!(
                     "{} samples = {} s of transport delay, not shorter than the test ({} s): \
                      no command reaches the rig",
-                    a.delay_samples,
+                    delay_samples,
                     human(delay),
                     human(stats.duration)
                 ),

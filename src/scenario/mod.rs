@@ -23,8 +23,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::config::human;
 use crate::design::{DesignWeights, FChoice};
-use crate::io::float::human;
 use crate::model::qm::QmParams;
 use crate::signal::SignalConfig;
 use crate::truth::{SensorConfig, TruthConfig};
@@ -430,7 +430,7 @@ impl Scenario {
         if self.nn.state_estimate != StateEstimate::TrueState {
             return Ok(());
         }
-        if self.plant != PlantKind::Tf || self.truth != TruthConfig::DssLinear {
+        if self.plant != PlantKind::Tf || !matches!(self.truth, TruthConfig::DssLinear(_)) {
             return Err(ConfigError::new(
                 "nn.state_estimate",
                 "\"true-state\" exists only where the simulated rig's state determines the state \

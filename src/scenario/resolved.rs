@@ -11,7 +11,6 @@
 //! said in the header.
 
 use super::Scenario;
-use crate::truth::TruthConfig;
 
 /// The text of the resolved scenario; relative record paths are made absolute against
 /// [`Scenario::base_dir`].
@@ -23,10 +22,8 @@ pub fn resolved_toml(sc: &Scenario) -> Result<String, String> {
     let mut sc = sc.clone();
     // the kind's own resolution: default delays written out, a file path made absolute
     sc.signal.spec_mut().resolve(&base_dir);
-    if let TruthConfig::RigidBody(rb) = &mut sc.truth {
-        rb.actuator.gain.get_or_insert(sc.rig.actuator_gain);
-        rb.actuator.pole.get_or_insert(sc.rig.actuator_pole);
-    }
+    let rig = sc.rig.clone();
+    sc.truth.spec_mut().resolve(&rig);
     let mut table = toml::Table::try_from(&sc).map_err(|e| e.to_string())?;
     // keys left out of the serialized form at their defaults (scenario hashes), written here
     let put = |t: &mut toml::Table, section: &str, key: &str, v: toml::Value| {

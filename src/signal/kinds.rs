@@ -177,19 +177,7 @@ pub(super) fn mm(a: f64) -> String {
     format!("{} mm", sig(a * 1e3))
 }
 
-/// A number with at most 4 significant digits, without trailing zeros.
-pub(super) fn sig(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
-    let s = format!("{v:.digits$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
-}
+pub(super) use crate::config::human::sig4 as sig;
 
 /// `path` joined to `base_dir`, canonical when it exists (the resolved scenario lives in the
 /// output folder, not next to the file).

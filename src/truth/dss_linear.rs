@@ -8,6 +8,10 @@ use nalgebra::{DMatrix, DVector};
 use super::{PhysicalSubstructure, SensorConfig, SensorModel, TruthError};
 use crate::lti::discretize::zoh_matrices;
 use crate::lti::{DiscreteBlock, LtiError, StateSpace};
+use serde::{Deserialize, Serialize};
+
+use crate::config::ConfigError;
+use crate::model::PlantKind;
 
 /// `G2` as a truth model (`model = "dss-linear"`).
 #[derive(Debug)]
@@ -86,5 +90,46 @@ impl PhysicalSubstructure for LinearTruth {
     /// The state of `G2`'s realization (the one the design model (36) holds as `x2`).
     fn g2_state(&self) -> Option<&[f64]> {
         Some(self.block.state().as_slice())
+    }
+}
+
+/// `model = "dss-linear"`: no keys (the model is the plant's own `G2`).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DssLinearConfig {}
+
+impl super::TruthSpec for DssLinearConfig {
+    fn model(&self) -> &'static str {
+        "dss-linear"
+    }
+    fn plant(&self) -> PlantKind {
+        PlantKind::Tf
+    }
+    fn role(&self) -> &'static str {
+        "the plant's own G2"
+    }
+    fn validate(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
+    fn summary(&self) -> String {
+        "dss-linear truth (the plant's own G2)".into()
+    }
+    fn work(&self, _runs: f64, _n: f64, _nu: f64) -> Vec<(&'static str, String, f64, f64)> {
+        Vec::new()
+    }
+    fn build(
+        &self,
+        sensors: &SensorConfig,
+        plant: super::TruthPlant<'_>,
+        ts: f64,
+    ) -> Result<Box<dyn PhysicalSubstructure>, TruthError> {
+        let super::TruthPlant::Dss(g2) = plant else {
+            return Err(TruthError::Plant(
+                "`dss-linear` needs a `plant = \"tf\"`".into(),
+            ));
+        };
+        Ok(Box::new(LinearTruth::new(g2, sensors, ts).map_err(
+            |e| TruthError::Plant(format!("dss-linear truth discretization: {e}")),
+        )?))
     }
 }

@@ -45,15 +45,17 @@ pub mod paper_linear;
 pub mod rigid_body;
 pub mod sensor;
 pub mod servo_hydraulic;
-
-use serde::Serialize;
+mod spec;
 
 use crate::config::{ConfigError, positive};
 use crate::lti::StateSpace;
+use crate::model::PlantKind;
 use crate::model::qm::QmParams;
 use crate::model::servo_hydraulic::{ServoHydraulicParams, SpecimenParams};
 
-pub use dss_linear::LinearTruth;
+pub use dss_linear::{DssLinearConfig, LinearTruth};
+pub use models::TruthConfig;
+pub use spec::{TruthSpec, fits};
 
 pub use paper_linear::{
     LinearIntegrator, PaperLinearConfig, PaperLinearTruth, paper_linear_matrices,
@@ -170,46 +172,6 @@ pub trait PhysicalSubstructure: Send {
     }
 }
 
-/// Which truth model simulates the physical substructure (`model = "..."`, default
-/// `"rigid-body"`).
-///
-/// Deserialized by [`crate::config::tagged`] (errors inside the section at their line; a
-/// new variant needs its arm in `models.rs`: `KINDS`, `deserialize_kind`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "model", rename_all = "kebab-case")]
-#[allow(clippy::large_enum_variant)] // read once per scenario; plain variants match simply
-pub enum TruthConfig {
-    /// The paper's linear design model, eqs. (5)-(10).
-    PaperLinear(PaperLinearConfig),
-    /// One rigid body in heave and pitch with optional nonlinearities.
-    RigidBody(RigidBodyConfig),
-    /// For `plant = "tf"` scenarios: the plant's own transfer system `G2`, stepped exactly
-    /// (built by `sim::setup::build_truth`, not by [`build_truth`]).
-    DssLinear,
-    /// A servo-hydraulic transfer system on a linear specimen (its parameters come from the
-    /// plant, [`TruthPlant::ServoHydraulic`]).
-    ServoHydraulic(ServoHydraulicTruthConfig),
-}
-
-impl Default for TruthConfig {
-    fn default() -> Self {
-        Self::RigidBody(RigidBodyConfig::default())
-    }
-}
-
-impl TruthConfig {
-    /// Checks every value; the key path is relative to the truth section (e.g.
-    /// `actuator.gain[0]`).
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        match self {
-            Self::PaperLinear(c) => c.validate(),
-            Self::RigidBody(c) => c.validate(),
-            Self::DssLinear => Ok(()),
-            Self::ServoHydraulic(c) => c.validate(),
-        }
-    }
-}
-
 /// The plant a truth model is built for: the QM rig's parameters, or the transfer system
 /// `G2` of a general DSS (`plant = "tf"`).
 #[derive(Debug, Clone, Copy)]
@@ -227,23 +189,22 @@ pub enum TruthPlant<'a> {
     },
 }
 
+impl TruthPlant<'_> {
+    /// The plant kind this is.
+    pub fn kind(&self) -> PlantKind {
+        match self {
+            Self::Qm(_) => PlantKind::Qm,
+            Self::Dss(_) => PlantKind::Tf,
+            Self::ServoHydraulic { .. } => PlantKind::Components,
+        }
+    }
+}
+
 /// Key path of the servo-hydraulic parameters in a scenario (prefix of their validation
 /// errors in [`build_truth`]).
 pub const SERVO_HYDRAULIC_SECTION: &str = "components.transfer";
 /// Key path of the specimen parameters in a scenario.
 pub const SPECIMEN_SECTION: &str = "components.specimen";
-
-impl TruthConfig {
-    /// The model's name as a scenario file spells it (`truth.model`).
-    pub fn model_name(&self) -> &'static str {
-        match self {
-            Self::PaperLinear(_) => "paper-linear",
-            Self::RigidBody(_) => "rigid-body",
-            Self::DssLinear => "dss-linear",
-            Self::ServoHydraulic(_) => "servo-hydraulic",
-        }
-    }
-}
 
 /// Builds the truth model selected by `cfg` for `plant` and the sample period `ts`: the one
 /// constructor of every truth model.
@@ -263,57 +224,25 @@ pub fn build_truth(
     plant: TruthPlant<'_>,
     ts: f64,
 ) -> Result<Box<dyn PhysicalSubstructure>, TruthError> {
-    let params = match plant {
-        TruthPlant::Dss(g2) => {
-            return match cfg {
-                TruthConfig::DssLinear => Ok(Box::new(LinearTruth::new(g2, sensors, ts).map_err(
-                    |e| TruthError::Plant(format!("dss-linear truth discretization: {e}")),
-                )?)),
-                _ => Err(TruthError::Plant(
-                    "a `plant = \"tf\"` scenario needs `truth.model = \"dss-linear\"`".into(),
-                )),
-            };
-        }
-        TruthPlant::ServoHydraulic { params, specimen } => {
-            let TruthConfig::ServoHydraulic(c) = cfg else {
-                return Err(TruthError::Plant(format!(
-                    "a servo-hydraulic transfer system needs `truth.model = \"servo-hydraulic\"`, got \"{}\"",
-                    cfg.model_name()
-                )));
-            };
-            positive("ts", ts)?;
-            params
-                .validate()
-                .map_err(|e| e.within(SERVO_HYDRAULIC_SECTION))?;
-            specimen
-                .validate()
-                .map_err(|e| e.within(SPECIMEN_SECTION))?;
-            sensors.validate().map_err(|e| e.within("sensors"))?;
-            c.validate().map_err(|e| e.within("truth"))?;
-            return Ok(Box::new(ServoHydraulicTruth::new(
-                c, sensors, params, specimen, ts,
-            )?));
-        }
-        TruthPlant::Qm(params) => params,
-    };
+    // which model fits which plant: stated once, by each model's spec
+    fits(cfg, plant.kind()).map_err(TruthError::Plant)?;
     positive("ts", ts)?;
+    cfg.spec().build(sensors, plant, ts)
+}
+
+/// The QM rig's parameters of `plant` with the rig and sensor sections validated, for the
+/// QM models' constructors.
+fn qm_plant<'a>(
+    plant: TruthPlant<'a>,
+    sensors: &SensorConfig,
+    model: &str,
+) -> Result<&'a QmParams, TruthError> {
+    let TruthPlant::Qm(params) = plant else {
+        return Err(TruthError::Plant(format!("`{model}` needs the QM rig")));
+    };
     params.validate().map_err(|e| e.within("rig"))?;
     sensors.validate().map_err(|e| e.within("sensors"))?;
-    cfg.validate().map_err(|e| e.within("truth"))?;
-    Ok(match cfg {
-        TruthConfig::PaperLinear(c) => Box::new(PaperLinearTruth::new(c, sensors, params, ts)?),
-        TruthConfig::RigidBody(c) => Box::new(RigidBodyTruth::new(c, sensors, params, ts)?),
-        TruthConfig::DssLinear => {
-            return Err(TruthError::Plant(
-                "`truth.model = \"dss-linear\"` needs `plant = \"tf\"`; the QM rig uses \"paper-linear\" or \"rigid-body\"".into(),
-            ));
-        }
-        TruthConfig::ServoHydraulic(_) => {
-            return Err(TruthError::Plant(
-                "`truth.model = \"servo-hydraulic\"` needs `plant = \"components\"` (a servo-hydraulic transfer system in `[components.transfer]`); the QM rig uses \"paper-linear\" or \"rigid-body\"".into(),
-            ));
-        }
-    })
+    Ok(params)
 }
 
 /// Checks `u` against the channel count and for finiteness.

@@ -23,7 +23,9 @@ use super::{
     N_CHANNELS, PhysicalSubstructure, SensorConfig, SensorModel, TruthError, check_input,
     check_outputs,
 };
+use crate::config::human::rounded;
 use crate::config::{ConfigError, positive};
+use crate::model::PlantKind;
 use crate::model::qm::QmParams;
 
 const NX: usize = 6;
@@ -242,5 +244,47 @@ impl PhysicalSubstructure for PaperLinearTruth {
         self.u_held = SVector::zeros();
         self.k = 0;
         self.sensors.reset();
+    }
+}
+
+impl super::TruthSpec for PaperLinearConfig {
+    fn model(&self) -> &'static str {
+        "paper-linear"
+    }
+    fn plant(&self) -> PlantKind {
+        PlantKind::Qm
+    }
+    fn validate(&self) -> Result<(), ConfigError> {
+        PaperLinearConfig::validate(self)
+    }
+    fn summary(&self) -> String {
+        "paper-linear truth (the design model itself)".into()
+    }
+    fn work(&self, runs: f64, n: f64, _nu: f64) -> Vec<(&'static str, String, f64, f64)> {
+        let steps = match self.integrator {
+            LinearIntegrator::Exact => 1.0,
+            LinearIntegrator::Rk4 => 4.0 * self.substeps as f64,
+        };
+        vec![(
+            "truth.substeps",
+            format!(
+                "truth: {} runs x {} samples x {} steps",
+                rounded(runs),
+                rounded(n),
+                rounded(steps)
+            ),
+            0.0,
+            runs * n * steps * 240.0,
+        )]
+    }
+    fn build(
+        &self,
+        sensors: &SensorConfig,
+        plant: super::TruthPlant<'_>,
+        ts: f64,
+    ) -> Result<Box<dyn super::PhysicalSubstructure>, TruthError> {
+        let params = super::qm_plant(plant, sensors, "paper-linear")?;
+        PaperLinearConfig::validate(self).map_err(|e| e.within("truth"))?;
+        Ok(Box::new(PaperLinearTruth::new(self, sensors, params, ts)?))
     }
 }

@@ -25,7 +25,9 @@ use serde::{Deserialize, Serialize};
 
 use super::sensor::Converter;
 use super::{PhysicalSubstructure, SensorConfig, SensorModel, TruthError};
+use crate::config::human::{rounded, sig4};
 use crate::config::{ConfigError, non_negative, positive};
+use crate::model::PlantKind;
 use crate::model::servo_hydraulic::{
     N_SERVO_STATES, STATE_DISPLACEMENT, STATE_FORCE, STATE_VALVE, STATE_VALVE_RATE, STATE_VELOCITY,
     ServoHydraulicParams, SpecimenParams,
@@ -319,5 +321,66 @@ impl PhysicalSubstructure for ServoHydraulicTruth {
         self.u_held = 0.0;
         self.k = 0;
         self.sensors.reset();
+    }
+}
+
+impl super::TruthSpec for ServoHydraulicTruthConfig {
+    fn model(&self) -> &'static str {
+        "servo-hydraulic"
+    }
+    fn plant(&self) -> PlantKind {
+        PlantKind::Components
+    }
+    fn role(&self) -> &'static str {
+        "the transfer system of `[components.transfer]`"
+    }
+    fn validate(&self) -> Result<(), ConfigError> {
+        ServoHydraulicTruthConfig::validate(self)
+    }
+    fn summary(&self) -> String {
+        format!(
+            "servo-hydraulic truth: {} RK4 substeps, force limit {} N, stroke {} mm, velocity {} m/s",
+            self.substeps,
+            sig4(self.force_limit),
+            sig4(self.stroke_limit * 1e3),
+            sig4(self.velocity_limit)
+        )
+    }
+    fn work(&self, runs: f64, n: f64, nu: f64) -> Vec<(&'static str, String, f64, f64)> {
+        vec![(
+            "truth.substeps",
+            format!(
+                "truth: {} runs x {} samples x {} RK4 substeps",
+                rounded(runs),
+                rounded(n),
+                self.substeps
+            ),
+            0.0,
+            runs * n * self.substeps as f64 * 320.0 * nu,
+        )]
+    }
+    fn build(
+        &self,
+        sensors: &SensorConfig,
+        plant: super::TruthPlant<'_>,
+        ts: f64,
+    ) -> Result<Box<dyn super::PhysicalSubstructure>, TruthError> {
+        let super::TruthPlant::ServoHydraulic { params, specimen } = plant else {
+            return Err(TruthError::Plant(
+                "`servo-hydraulic` needs a servo-hydraulic transfer system (`plant = \"components\"`)"
+                    .into(),
+            ));
+        };
+        params
+            .validate()
+            .map_err(|e| e.within(super::SERVO_HYDRAULIC_SECTION))?;
+        specimen
+            .validate()
+            .map_err(|e| e.within(super::SPECIMEN_SECTION))?;
+        sensors.validate().map_err(|e| e.within("sensors"))?;
+        ServoHydraulicTruthConfig::validate(self).map_err(|e| e.within("truth"))?;
+        Ok(Box::new(ServoHydraulicTruth::new(
+            self, sensors, params, specimen, ts,
+        )?))
     }
 }

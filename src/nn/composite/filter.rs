@@ -13,7 +13,7 @@ use nalgebra::DMatrix;
 use crate::config::ConfigError;
 use crate::lti::balred::{balred, hsvd, order_for_tolerance};
 use crate::lti::discretize::Discretization;
-use crate::lti::lyapunov::real_schur;
+use crate::lti::schur::real_schur;
 use crate::lti::{StateSpace, TimeBase};
 use crate::nn::NnError;
 use crate::nn::status::{check_finite, dim_err};

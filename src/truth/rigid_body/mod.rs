@@ -34,6 +34,8 @@ use super::{
 use crate::config::{ConfigError, non_negative, positive};
 use crate::model::qm::QmParams;
 
+mod spec;
+
 const NX: usize = 8;
 type State = [f64; NX];
 
