@@ -84,7 +84,16 @@ pub fn cmd_design(
         ),
         None => None,
     };
-    let json = design_json(&setup, &margins, discrete_margins.as_ref())?;
+    let comparison = match &setup.discrete {
+        Some(dd) => Some(sampled_comparison(&setup, dd)?),
+        None => None,
+    };
+    let json = design_json(
+        &setup,
+        &margins,
+        discrete_margins.as_ref(),
+        comparison.as_ref(),
+    )?;
     let dir = out.unwrap_or_else(|| sc.output_dir().join("design"));
     let mut texts: Vec<(String, Vec<u8>)> = vec![
         ("bode.csv".into(), bode.into_bytes()),
@@ -189,7 +198,97 @@ pub fn cmd_design(
             print!("{}", files::margins_summary(m));
         }
     }
+    if let (Some(c), Some(dd)) = (&comparison, &setup.discrete) {
+        print!("{}", comparison_summary(c));
+        // y[k + 1] = C Φ^k Γ_d d[0] for k <= delay: before any control reaches the plant
+        let pb = dd.lq_problem();
+        let mut m = pb.gamma_d.clone();
+        let mut fixed = Vec::new();
+        for _ in 0..=dd.delay_samples() {
+            fixed.push(format!("{:.4}", (&pb.c * &m).singular_values().max()));
+            m = &pb.phi * m;
+        }
+        println!(
+            "  d -> y pulse response, first {} samples (the same for every causal controller), sigma_max: {}",
+            fixed.len(),
+            fixed.join(" ")
+        );
+    }
     Ok(())
+}
+
+/// Frequencies (Hz) at which the summary gives the largest singular value of `d -> y`.
+const GAIN_FREQS_HZ: [f64; 6] = [0.0, 2.0, 10.0, 20.0, 50.0, 100.0];
+
+/// One controller on the discrete design's sampled problem (`design::SampledLqProblem`).
+struct Evaluated {
+    name: &'static str,
+    cost: f64,
+    pulse_cost: f64,
+    h2: f64,
+    gains: Vec<f64>,
+}
+
+/// The discrete design's controller and the ZOH-discretized continuous one, both on the
+/// discrete design's sampled model with its delay: the design's own cost (noise), its cost
+/// of `d` pulses, the H2 norm of `d -> y` and the largest singular value of `d -> y` at
+/// [`GAIN_FREQS_HZ`].
+fn sampled_comparison(
+    setup: &Setup,
+    dd: &dss_nn::design::DiscreteLqgDesign,
+) -> Result<Vec<Evaluated>> {
+    let pb = dd.lq_problem();
+    let cont = setup
+        .design
+        .discretize(dd.ts())
+        .context("ZOH of the continuous design")?;
+    let omega: Vec<f64> = GAIN_FREQS_HZ
+        .iter()
+        .map(|f| 2.0 * std::f64::consts::PI * f)
+        .collect();
+    [
+        ("discrete, delay-aware", dd.controller()),
+        ("continuous, ZOH", cont),
+    ]
+    .into_iter()
+    .map(|(name, ctrl)| {
+        let what = || format!("{name} controller on the sampled design problem");
+        let gains = pb
+            .g_yd(&ctrl)
+            .with_context(what)?
+            .freq_response(&omega)
+            .with_context(what)?
+            .into_iter()
+            .map(|g| g.singular_values().max())
+            .collect();
+        Ok(Evaluated {
+            name,
+            cost: pb.lq_cost(&ctrl).with_context(what)?.total,
+            pulse_cost: pb.d_pulse_cost(&ctrl).with_context(what)?.total,
+            h2: pb.h2_d_to_y(&ctrl).with_context(what)?,
+            gains,
+        })
+    })
+    .collect()
+}
+
+fn comparison_summary(c: &[Evaluated]) -> String {
+    let mut s = String::from(
+        "on the discrete design's sampled model (its delay, noise and exact sampled cost):\n",
+    );
+    for e in c {
+        let gains: Vec<String> = e.gains.iter().map(|g| format!("{g:.4}")).collect();
+        s += &format!(
+            "  {}: own cost {:.6e} per sample, d-pulse cost {:.6e}, H2 d->y {:.6}, sigma_max(d->y) at {:?} Hz: {}\n",
+            e.name,
+            e.cost,
+            e.pulse_cost,
+            e.h2,
+            GAIN_FREQS_HZ,
+            gains.join(" ")
+        );
+    }
+    s
 }
 
 fn cplx(v: &[Complex<f64>]) -> serde_json::Value {
@@ -208,6 +307,7 @@ fn design_json(
     setup: &Setup,
     margins: &dss_nn::design::LoopMargins,
     discrete_margins: Option<&dss_nn::design::LoopMargins>,
+    comparison: Option<&Vec<Evaluated>>,
 ) -> Result<String> {
     let aug = setup.design.augmented();
     let cl = &setup.closed_loop;
@@ -245,6 +345,19 @@ fn design_json(
             "kalman_poles_z": cplx(dd.kalman_poles()),
             "K": mat(dd.k()),
             "L_predictor": mat(dd.l()),
+        });
+    }
+    if let Some(c) = comparison {
+        v["discrete_design"]["sampled_comparison"] = serde_json::json!({
+            "note": "both controllers on the discrete design's sampled model with its delay: cost = stationary E[x'Qx + 2x'Nu + u'Ru] per sample under the design's noise; d_pulse_cost = that cost summed over unit pulses of each d channel; h2_d_to_y with unit-variance white d per channel; sigma_max_d_to_y at freq_hz",
+            "freq_hz": GAIN_FREQS_HZ,
+            "controllers": c.iter().map(|e| serde_json::json!({
+                "controller": e.name,
+                "cost": e.cost,
+                "d_pulse_cost": e.pulse_cost,
+                "h2_d_to_y": e.h2,
+                "sigma_max_d_to_y": e.gains,
+            })).collect::<Vec<_>>(),
         });
     }
     if serde_json::to_string(&v)?.contains("null") {

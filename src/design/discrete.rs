@@ -47,10 +47,19 @@
 //! A = [[Φ_a, -Γ_a K], [L C_a, A_c]],   B_u = [[-Γ_a], [0]],   B_d = [[Γ_da], [Γ_da]],   C = [C_a, 0]
 //! ```
 //! with the poles of `Φ_a - Γ_a K` and of `Φ_a - L C_a` (separation principle).
+//!
+//! # The problem it solves
+//! [`DiscreteLqgDesign::lq_problem`] returns the model, the stage cost
+//! `[x_a; u]ᵀ [[Q, N], [Nᵀ, R]] [x_a; u]` (without delay `Q = Q_d`, `N`, `R = R_q + ts r I`;
+//! with delay the `Q_a` above, `N = 0`, `R = ts r I`) and the noise covariances the gains are
+//! optimal for, so that any strictly proper controller (e.g. the ZOH-discretized continuous
+//! design) can be evaluated on it ([`super::SampledLqProblem`]).
 
 use nalgebra::{Complex, DMatrix};
 
-use super::{ClosedLoop, DesignError, DesignWeights, DiscreteController, DssPlant};
+use super::{
+    ClosedLoop, DesignError, DesignWeights, DiscreteController, DssPlant, SampledLqProblem,
+};
 use crate::lti::discretize::zoh_matrices;
 use crate::lti::riccati::{dlqe, dlqr};
 use crate::lti::sampled::{sampled_cost, sampled_noise};
@@ -71,6 +80,9 @@ pub struct DiscreteLqgDesign {
     a_c: DMatrix<f64>,
     lqr_poles: Vec<Complex<f64>>,
     kalman_poles: Vec<Complex<f64>>,
+    problem: SampledLqProblem,
+    lqr_s: DMatrix<f64>,
+    kalman_p: DMatrix<f64>,
 }
 
 impl DiscreteLqgDesign {
@@ -128,24 +140,9 @@ impl DiscreteLqgDesign {
         let (q_d, n_x, r_q) = sampled_cost(&aug.a, &aug.b_u, &q_c, &DMatrix::zeros(nu, nu), ts)
             .map_err(DesignError::lti("sampled LQR cost"))?;
         let r_u = DMatrix::identity(nu, nu) * (w.lqr_r * ts);
-        let lqr = if nd_s == 0 {
-            // cross term: u = -K x with K = K~ + R_d^-1 Nᵀ, K~ the gain of
-            // (Φ - Γ R_d^-1 Nᵀ, Γ, Q_d - N R_d^-1 Nᵀ, R_d)
-            let r_d = &r_q + &r_u;
-            let r_inv_nt = r_d
-                .clone()
-                .cholesky()
-                .ok_or(DesignError::Lqr(crate::lti::LtiError::NotDefinite {
-                    what: "sampled input weight R_d",
-                    kind: "",
-                }))?
-                .solve(&n_x.transpose());
-            let phi_t = &phi - &gamma_u * &r_inv_nt;
-            let q_t = &q_d - &n_x * &r_inv_nt;
-            let q_t = (&q_t + q_t.transpose()) * 0.5;
-            let mut g = dlqr(&phi_t, &gamma_u, &q_t, &r_d).map_err(DesignError::Lqr)?;
-            g.k += r_inv_nt;
-            g
+        // the stage cost [x_a; u]ᵀ [[Q, N], [Nᵀ, R]] [x_a; u] (module docs)
+        let (q_x, n_xu, r_uu) = if nd_s == 0 {
+            (q_d, n_x, &r_q + &r_u)
         } else {
             let u_p = n + (nd_s - 1) * nu;
             let mut q_a = DMatrix::zeros(na, na);
@@ -153,7 +150,27 @@ impl DiscreteLqgDesign {
             q_a.view_mut((0, u_p), (n, nu)).copy_from(&n_x);
             q_a.view_mut((u_p, 0), (nu, n)).copy_from(&n_x.transpose());
             q_a.view_mut((u_p, u_p), (nu, nu)).copy_from(&r_q);
-            dlqr(&phi, &gamma_u, &q_a, &r_u).map_err(DesignError::Lqr)?
+            (q_a, DMatrix::zeros(na, nu), r_u)
+        };
+        let lqr = if nd_s == 0 {
+            // cross term: u = -K x with K = K~ + R^-1 Nᵀ, K~ the gain of
+            // (Φ - Γ R^-1 Nᵀ, Γ, Q - N R^-1 Nᵀ, R)
+            let r_inv_nt = r_uu
+                .clone()
+                .cholesky()
+                .ok_or(DesignError::Lqr(crate::lti::LtiError::NotDefinite {
+                    what: "sampled input weight R_d",
+                    kind: "",
+                }))?
+                .solve(&n_xu.transpose());
+            let phi_t = &phi - &gamma_u * &r_inv_nt;
+            let q_t = &q_x - &n_xu * &r_inv_nt;
+            let q_t = (&q_t + q_t.transpose()) * 0.5;
+            let mut g = dlqr(&phi_t, &gamma_u, &q_t, &r_uu).map_err(DesignError::Lqr)?;
+            g.k += r_inv_nt;
+            g
+        } else {
+            dlqr(&phi, &gamma_u, &q_x, &r_uu).map_err(DesignError::Lqr)?
         };
         let q_w = sampled_noise(
             &aug.a,
@@ -168,6 +185,18 @@ impl DiscreteLqgDesign {
         let rn = DMatrix::identity(ny, ny) * (w.kalman_rn / ts);
         let lqe = dlqe(&phi, &g_w, &c, &q_w, &rn).map_err(DesignError::Kalman)?;
         let a_c = &phi - &gamma_u * &lqr.k - &lqe.l * &c;
+        let problem = SampledLqProblem {
+            phi: phi.clone(),
+            gamma_u: gamma_u.clone(),
+            gamma_d: gamma_d.clone(),
+            c: c.clone(),
+            q: q_x,
+            n: n_xu,
+            r: r_uu,
+            w: &g_w * q_w * g_w.transpose(),
+            v: rn,
+            ts,
+        };
         Ok(Self {
             ts,
             delay_samples: nd_s,
@@ -181,7 +210,26 @@ impl DiscreteLqgDesign {
             a_c,
             lqr_poles: lqr.poles,
             kalman_poles: lqe.poles,
+            problem,
+            lqr_s: lqr.s,
+            kalman_p: lqe.p,
         })
+    }
+
+    /// The sampled LQG problem this design solves (model, stage cost, noise; see
+    /// [`SampledLqProblem`]), on which any strictly proper controller can be evaluated.
+    pub fn lq_problem(&self) -> &SampledLqProblem {
+        &self.problem
+    }
+    /// The discrete LQR's Riccati solution `S` (cost to go `xᵀ S x` of the stage cost of
+    /// [`Self::lq_problem`]).
+    pub fn lqr_s(&self) -> &DMatrix<f64> {
+        &self.lqr_s
+    }
+    /// The Kalman predictor's a-priori error covariance `P` under the noise of
+    /// [`Self::lq_problem`].
+    pub fn kalman_p(&self) -> &DMatrix<f64> {
+        &self.kalman_p
     }
 
     /// Sample time (s).

@@ -7,13 +7,16 @@
 //! (36)) in [`ClosedLoop::observer`] and [`LqgDesign::design_model`]; the coordinates of
 //! (12) law (32) works in and the residuals of Theorem 2's assumptions in
 //! [`ClosedLoop::law_coordinates`]; the loop-at-a-time
-//! stability margins of the feedback loop `K_y Gu` in [`LoopMargins`].
+//! stability margins of the feedback loop `K_y Gu` in [`LoopMargins`]; the discrete design's
+//! own cost and the H2 norm of `d -> y` of any strictly proper controller on its sampled
+//! problem in [`SampledLqProblem`].
 
 mod closed_loop;
 mod coordinates;
 mod discrete;
 mod dss;
 mod error;
+mod lq_eval;
 mod lqg;
 mod margins;
 mod observer;
@@ -23,6 +26,7 @@ pub use coordinates::{LawCoordinates, MINIMAL_HSV_TOL, Realization, disturbance_
 pub use discrete::DiscreteLqgDesign;
 pub use dss::{Augmented, DssPlant};
 pub use error::DesignError;
+pub use lq_eval::{LqCost, SampledLqProblem};
 pub use lqg::{
     DesignMethod, DesignWeights, DiscreteController, LqgDesign, MAX_DESIGN_DELAY_SAMPLES,
 };

@@ -231,6 +231,72 @@ fn design_writes_bode_and_json_for_the_listed_frequencies() {
 }
 
 #[test]
+fn design_of_a_discrete_scenario_prints_and_writes_both_controllers_on_its_sampled_problem() {
+    // the values against the library (`design::SampledLqProblem`, tests/design/lq_eval.rs)
+    let dir = tmp("design-discrete");
+    let o = bin()
+        .args([
+            "design",
+            repo("configs/paper-discrete.toml").to_str().unwrap(),
+            "--no-plots",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("own cost 4.210034e-2 per sample"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("own cost 4.269636e-2 per sample"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("first 2 samples"), "{stdout}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("design.json")).unwrap()).unwrap();
+    let c = &json["discrete_design"]["sampled_comparison"];
+    assert_eq!(c["freq_hz"].as_array().unwrap().len(), 6);
+    let ctrls = c["controllers"].as_array().unwrap();
+    assert_eq!(ctrls.len(), 2);
+    let sc = dss_nn::scenario::Scenario::load(&repo("configs/paper-discrete.toml")).unwrap();
+    let setup = dss_nn::sim::setup::Setup::new(&sc).unwrap();
+    let dd = setup.discrete.as_ref().unwrap();
+    let pb = dd.lq_problem();
+    let want = [dd.controller(), setup.design.discretize(1e-3).unwrap()];
+    for (e, ctrl) in ctrls.iter().zip(&want) {
+        assert_eq!(e["cost"].as_f64().unwrap(), pb.lq_cost(ctrl).unwrap().total);
+        assert_eq!(
+            e["d_pulse_cost"].as_f64().unwrap(),
+            pb.d_pulse_cost(ctrl).unwrap().total
+        );
+        assert_eq!(
+            e["h2_d_to_y"].as_f64().unwrap(),
+            pb.h2_d_to_y(ctrl).unwrap()
+        );
+        assert_eq!(e["sigma_max_d_to_y"].as_array().unwrap().len(), 6);
+    }
+    // the continuous design has no such comparison
+    let p = tmp("design-continuous");
+    let o = bin()
+        .args([
+            "design",
+            repo("configs/paper.toml").to_str().unwrap(),
+            "--no-plots",
+            "--out",
+        ])
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.join("design.json")).unwrap()).unwrap();
+    assert!(json.get("discrete_design").is_none());
+}
+
+#[test]
 fn msd_tf_scenario_designs_and_runs() {
     let dir = tmp("msd");
     let o = bin()
