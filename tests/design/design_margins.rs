@@ -186,6 +186,11 @@ fn margins_json_and_summary() {
 /// 2 ms first-order valve lag, both ZOH-discretized at 1 ms, with one sample of I/O delay.
 /// It stays stable and keeps more than 100° of phase margin in every channel (the continuous
 /// design has 141-145°): delay, ZOH and lag cost about 7° at the 5 Hz crossover.
+///
+/// The values the README quotes are asserted to the digits it prints (half a unit of the
+/// last digit): phase margins 134.0° / 138.2°, delay margins 74.8 / 81.1 ms (75 / 81
+/// samples), disk margin α 1.73 -> 1.25 (`u1`) and 1.72 -> 1.20 (`u2`), its phase
+/// ±81.7° -> ±63.9° (`u1`).
 #[test]
 fn sampled_loop_with_delay_and_valve_lag_keeps_its_margins() {
     use dss_nn::lti::TimeBase;
@@ -241,5 +246,53 @@ fn sampled_loop_with_delay_and_valve_lag_keeps_its_margins() {
         assert!(m.phase_margin_deg > 100.0, "{m:?}");
         assert!(m.phase_margin_deg < c.phase_margin_deg, "{m:?}");
         assert!(m.delay_margin > 0.05, "{m:?}");
+        let q = &QUOTED[ch];
+        let near = |what: &str, got: f64, want: f64, half_unit: f64| {
+            assert!(
+                (got - want).abs() <= half_unit,
+                "channel {}: {what} {got} is not the README's {want} (±{half_unit})",
+                ch + 1
+            );
+        };
+        near("PM (deg)", m.phase_margin_deg, q.pm_deg, 0.05);
+        near("delay margin (ms)", m.delay_margin * 1e3, q.dm_ms, 0.05);
+        let samples = m.delay_margin_samples().unwrap().round();
+        near("delay margin (samples)", samples, q.dm_samples, 0.0);
+        near("sampled disk alpha", m.disk.alpha, q.alpha, 0.005);
+        near("continuous disk alpha", c.disk.alpha, q.alpha_cont, 0.005);
+        if let Some((cont, sampled)) = q.disk_phase_deg {
+            near("continuous disk phase (deg)", c.disk.phase_deg, cont, 0.05);
+            near("sampled disk phase (deg)", m.disk.phase_deg, sampled, 0.05);
+        }
     }
 }
+
+/// README, "Reproducing the paper": the sampled loop's margins per input channel.
+struct Quoted {
+    pm_deg: f64,
+    dm_ms: f64,
+    dm_samples: f64,
+    alpha_cont: f64,
+    alpha: f64,
+    /// (continuous, sampled) phase of the disk margin, quoted for `u1` only
+    disk_phase_deg: Option<(f64, f64)>,
+}
+
+const QUOTED: [Quoted; 2] = [
+    Quoted {
+        pm_deg: 134.0,
+        dm_ms: 74.8,
+        dm_samples: 75.0,
+        alpha_cont: 1.73,
+        alpha: 1.25,
+        disk_phase_deg: Some((81.7, 63.9)),
+    },
+    Quoted {
+        pm_deg: 138.2,
+        dm_ms: 81.1,
+        dm_samples: 81.0,
+        alpha_cont: 1.72,
+        alpha: 1.20,
+        disk_phase_deg: None,
+    },
+];

@@ -339,10 +339,11 @@ fn linear_basis_in_sampled_loop_learns_sampled_data_inverse() {
 ///   (ratio within 2 +- 0.25; measured 2.19, 2.09 at 3 Hz and 2.06, 2.03 at 7 Hz). A limit
 ///   other than `H*` would leave a constant gap (ratio -> 1);
 /// - the three-point Richardson extrapolation `(H_w(ts) - 6 H_w(ts/2) + 8 H_w(ts/4)) / 3` to
-///   `ts = 0` matches `H*` to 1e-4 relative (measured 5.3e-6 at 3 Hz, 2.7e-5 at 7 Hz, against
-///   gaps of 2.0 % and 7.5 % at 1 kHz, and 5.0e-4 / 1.1e-3 for the two-point extrapolation
-///   of the finest pair, which cancels the `ts` term only): it passes only if the `ts` and
-///   `ts^2` terms cancel, i.e. if the limit is `H*`.
+///   `ts = 0` matches `H*` to 1e-5 relative at 3 Hz and 5e-5 at 7 Hz (measured 5.3e-6 and
+///   2.7e-5, against gaps of 2.0 % and 7.5 % at 1 kHz, and 5.0e-4 / 1.1e-3 for the two-point
+///   extrapolation of the finest pair, which cancels the `ts` term only): it passes only if
+///   the `ts` and `ts^2` terms cancel, i.e. if the limit is `H*`;
+/// - the README's gaps at 3 Hz, 2.0 / 0.91 / 0.44 % at 1 / 2 / 4 kHz, to their digits.
 ///
 /// At 1 kHz the gap (2.0 % at 3 Hz, 7.5 % at 7 Hz) is 2.1 and 3.4 times the half-sample
 /// phase `w ts / 2` of a single ZOH: `u`, `d` (into the wheels and the controller) and `f`
@@ -398,9 +399,25 @@ fn learned_feedforward_converges_to_continuous_inverse_as_ts_shrinks() {
             );
         }
         assert!(
-            r3 <= 1e-4,
-            "{} Hz: extrapolated to ts = 0, rel err to H* {r3:e} (gaps {gaps:?})",
-            hz
+            r3 <= RICHARDSON_TOL[c],
+            "{} Hz: extrapolated to ts = 0, rel err to H* {r3:e} > {:e} (gaps {gaps:?})",
+            hz,
+            RICHARDSON_TOL[c]
         );
+        if c == 0 {
+            for (k, (&g, (want, half))) in gaps.iter().zip(GAPS_3HZ_PERCENT).enumerate() {
+                assert!(
+                    (100.0 * g - want).abs() <= half,
+                    "3 Hz, ts {:e}: gap {} % is not the README's {want} %",
+                    tss[k],
+                    100.0 * g
+                );
+            }
+        }
     }
 }
+
+/// Bound on the three-point extrapolation's relative error per excitation frequency (3, 7 Hz).
+const RICHARDSON_TOL: [f64; 2] = [1e-5, 5e-5];
+/// README: the gap at 3 Hz for 1 / 2 / 4 kHz in %, with half a unit of its last printed digit.
+const GAPS_3HZ_PERCENT: [(f64, f64); 3] = [(2.0, 0.05), (0.91, 0.005), (0.44, 0.005)];

@@ -311,7 +311,7 @@ fn velocity_channels_need_a_model() {
 /// 160x after the 12th); the regressor stays within 1e-4 of its peak of the full filter's
 /// (measured 1.3e-5; the H-infinity error bound is 1e-3 of the largest HSV), and the full
 /// closed-loop run on the rigid-body rig (paper chirp, 8 s) changes its ISE by less than
-/// 0.5 % (measured < 0.1 %).
+/// 0.02 % (the README's "ISE unchanged to 0.02 %"; measured 0.005 %).
 #[test]
 fn balanced_truncation_of_the_regressor_filter_keeps_results() {
     use dss_nn::scenario::ControllerKind;
@@ -373,9 +373,10 @@ fn balanced_truncation_of_the_regressor_filter_keeps_results() {
     };
     let (ise_full, ise_reduced) = (run(&full_law), run(&sc.nn.composite));
     let rel = (ise_reduced - ise_full).abs() / ise_full;
+    println!("ISE full {ise_full:e}, reduced {ise_reduced:e}: relative change {rel:e}");
     assert!(ise_full > 1e-10 && ise_full < 1e-7, "ISE {ise_full:e}");
     assert!(
-        rel < 5e-3,
+        rel < 2e-4,
         "ISE full {ise_full:e}, reduced {ise_reduced:e} ({rel:e})"
     );
 }

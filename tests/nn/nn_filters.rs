@@ -9,7 +9,8 @@
 //! `h λ ≤ 5e-3` and RK4's global error is at the `1e-13` level relative; the exact
 //! sampling must agree to `1e-10` relative (measured: at most `1.1e-12`), while the
 //! exponential-Euler sampling is off by about 1 % in `L` and 60 % in `Q` with `k = ts`
-//! (measured `1.1e-2`, `6.2e-1`; asserted `> 5e-3`, `> 0.1`), and first order in `ts`.
+//! (measured `1.07e-2`, `6.23e-1`; asserted to the README's digits: `L` within 1 ± 0.5 %,
+//! `Q` within 60 ± 5 %), and first order in `ts`.
 
 use dss_nn::nn::{
     BasisConfig, LawConfig, MatrixFilter, NnCompensator, ParamErrorLaw, SigmoidBasis,
@@ -186,10 +187,14 @@ fn exact_matrix_filters_match_a_fine_step_integration() {
             "k = {k}, l = {l}: L {gl:.2e}, Q {gq:.2e}"
         );
     }
-    // the exponential-Euler sampling is first order: far off with k = ts
+    // the exponential-Euler sampling is first order: far off with k = ts (README: "off by
+    // 1 % in `L` and 60 % in `Q`", asserted to those digits)
     let (gl, gq) = worst_gap(TS, 1e-3, 100.0, MatrixFilter::ExponentialEuler, 60);
     println!("exponential Euler, k = 1e-3, l = 100: L {gl:.2e}, Q {gq:.2e}");
-    assert!(gl > 5e-3 && gq > 0.1, "L {gl:.2e}, Q {gq:.2e}");
+    assert!(
+        (0.005..0.015).contains(&gl) && (0.55..0.65).contains(&gq),
+        "L {gl:.2e}, Q {gq:.2e}"
+    );
 }
 
 #[test]
