@@ -21,6 +21,14 @@ Accuracy, as scipy's tests check it:
         (scipy's `max_tol`, with the two relaxations scipy applies).
 A case scipy marks as a known failure (`xfail`) has no required accuracy here.
 
+Accuracy of X (issue 30, item 5; riccati_conditioning.py): per solved case the relative
+condition numbers `kappa` (data) and `kappa_residual` (rounding of the equation's terms,
+||L^-1|| with L the Lyapunov / Stein operator of the closed loop), `sep_inv` = ||L^-1||_2,
+scipy's own first-order error `scipy_error` = ||L^-1 F(X)||_F / ||X||_F with the residual
+F(X) in extended precision, and `x_newton`: scipy's X after Newton steps with
+extended-precision residuals (error `newton_error`), the reference a solution is compared
+with where scipy's X is itself inaccurate (CAREX 12: 6.3e-4).
+
 Not written: CAREX example 20 (n = 421: its matrices alone would be ~14 MB of JSON; scipy
 marks it a known failure) and the three complex-valued DARE cases (the Rust API is real);
 both are listed under "omitted" with the reason.
@@ -35,6 +43,8 @@ import numpy as np
 import scipy
 import scipy.linalg as sla
 from scipy.linalg import block_diag
+
+import riccati_conditioning as rc
 
 DATA = pathlib.Path(os.path.dirname(scipy.__file__)) / "linalg" / "tests" / "data"
 
@@ -219,7 +229,16 @@ def entry(name, a, b, q, r, fail, solver, resid):
         case["scipy_max_abs_residual"] = float(np.max(np.abs(resid(a, b, q, r, x))))
     except (np.linalg.LinAlgError, ValueError) as e:
         case["x"] = None
-        case["scipy_error"] = str(e)
+        case["scipy_failure"] = str(e)
+        return case
+    kind = "care" if solver is sla.solve_continuous_are else "dare"
+    case.update(rc.conditioning(kind, a, b, q, r, x))
+    first, xn, err = rc.newton_refine(kind, a, b, q, r, x)
+    case["scipy_error"] = first
+    case["x_newton"] = xn.tolist()
+    case["newton_error"] = err
+    print(f"{name}: n {a.shape[0]}, kappa {case['kappa']:.2e}, kappa_residual "
+          f"{case['kappa_residual']:.2e}, scipy error {first:.2e} -> {err:.2e} after Newton")
     return case
 
 
@@ -238,6 +257,7 @@ def main():
     out = {
         "generator": "tools/golden/lti_carex_golden.py",
         "versions": {"numpy": np.__version__, "scipy": scipy.__version__},
+        "extended_precision_eps": float(np.finfo(np.longdouble).eps),
         "care": care,
         "dare": dare,
         "omitted": [
