@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use dss_nn::io::manifest::OutputFiles;
 use dss_nn::sweep::resume::sweep_files;
 use dss_nn::sweep::{
-    Manifest, Partial, PlotFiles, Shard, SweepTable, empty_table, merge_dirs, run_samples,
+    Manifest, Partial, PlotFiles, Shard, SweepTable, empty_table, merge_dirs, run_samples_until,
     write_dir,
 };
 
@@ -135,28 +135,37 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     let pb = progress_bar(todo.len() as u64, args.quiet);
     // one sample file at a time: a Ctrl-C exits between two files, never during one
     let save_error = std::sync::Mutex::new(None);
+    // the samples poll the Ctrl-C flag while they simulate: an interrupted sample stops
+    // within a few hundred simulated samples and is not kept
+    let interrupted = || super::interrupt::requested();
     let new_rows = pool
         .install(|| {
-            run_samples(&setup, &cfg, &todo, &|k, rows| {
-                let Ok(mut slot) = save_error.lock() else {
-                    return;
-                };
-                if let Err(e) = partial.save(k, rows) {
-                    slot.get_or_insert(e);
-                }
-                pb.inc(1);
-                if super::interrupt::requested() {
-                    eprintln!(
-                        "Error: interrupted: the finished samples are kept in {}; rerun the same \
-                         command with --resume to run only the others (no sweep file was written)",
-                        partial.dir().display()
-                    );
-                    std::process::exit(super::interrupt::EXIT_CODE.into());
-                }
-            })
+            run_samples_until(
+                &setup,
+                &cfg,
+                &todo,
+                &|k, rows| {
+                    let Ok(mut slot) = save_error.lock() else {
+                        return;
+                    };
+                    if let Err(e) = partial.save(k, rows) {
+                        slot.get_or_insert(e);
+                    }
+                    pb.inc(1);
+                },
+                &interrupted,
+            )
         })
         .with_context(|| format!("{}", args.scenario.display()))?;
     pb.finish_and_clear();
+    if interrupted() {
+        eprintln!(
+            "Error: interrupted: the finished samples are kept in {}; rerun the same command \
+             with --resume to run only the others (no sweep file was written)",
+            partial.dir().display()
+        );
+        std::process::exit(super::interrupt::EXIT_CODE.into());
+    }
     if let Some(e) = save_error.into_inner().ok().flatten() {
         return Err(e).context("keeping a finished sample for --resume");
     }

@@ -33,6 +33,8 @@ pub mod table;
 pub use dir::{PlotFiles, merge_dirs, write_dir};
 pub use error::SweepError;
 pub use resume::Partial;
-pub use run::{empty_table, run_sample, run_samples, run_sweep};
+pub use run::{
+    empty_table, run_sample, run_sample_until, run_samples, run_samples_until, run_sweep,
+};
 pub use shards::{Manifest, Shard};
 pub use table::{ControllerSummary, SampleStatus, SweepRow, SweepTable};

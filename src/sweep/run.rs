@@ -25,7 +25,7 @@ use crate::scenario::Scenario;
 use crate::scenario::sweep::SweepConfig;
 use crate::signal::build_signal;
 use crate::sim::files::summarize;
-use crate::sim::run::{Quiet, RunStatus, run_with_parts};
+use crate::sim::run::{RunObserver, RunStatus, run_with_parts};
 use crate::sim::setup::Setup;
 use crate::sim::summary::SummaryRow;
 
@@ -44,6 +44,27 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 /// `setup` must be built from the scenario `cfg` belongs to; a relative road file of the
 /// signal is resolved against the scenario's [`Scenario::base_dir`].
 pub fn run_sample(setup: &Setup, cfg: &SweepConfig, k: usize) -> Vec<SweepRow> {
+    run_sample_until(setup, cfg, k, &|| false).unwrap_or_default()
+}
+
+/// A run observer that stops the run when `stop` says so.
+struct StopWhen<'a>(&'a (dyn Fn() -> bool + Sync));
+
+impl RunObserver for StopWhen<'_> {
+    fn should_stop(&self) -> bool {
+        (self.0)()
+    }
+}
+
+/// As [`run_sample`], polling `stop` while the controllers run (every
+/// `<dyn RunObserver>::EVERY` samples): `None` once it returns `true`, so that an
+/// interrupted sample is never taken for a finished one.
+pub fn run_sample_until(
+    setup: &Setup,
+    cfg: &SweepConfig,
+    k: usize,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Option<Vec<SweepRow>> {
     let base = &setup.scenario;
     let ny = setup.closed_loop.c.nrows();
     let n_metrics = SummaryRow::metric_columns(ny, setup.has_reference()).len();
@@ -71,7 +92,7 @@ pub fn run_sample(setup: &Setup, cfg: &SweepConfig, k: usize) -> Vec<SweepRow> {
     };
     let sc = match sampled {
         Ok(sc) => sc,
-        Err(e) => return failed_all(format!("sampled scenario: {e}")),
+        Err(e) => return Some(failed_all(format!("sampled scenario: {e}"))),
     };
     let work = || -> Result<Vec<SweepRow>, String> {
         let signal = build_signal(&sc.signal, base.base_dir()).map_err(|e| e.to_string())?;
@@ -87,7 +108,7 @@ pub fn run_sample(setup: &Setup, cfg: &SweepConfig, k: usize) -> Vec<SweepRow> {
                 c,
                 truth.as_mut(),
                 signal.as_ref(),
-                &mut Quiet,
+                &mut StopWhen(stop),
             ) {
                 Ok(r) => r,
                 Err(e) => {
@@ -133,11 +154,13 @@ pub fn run_sample(setup: &Setup, cfg: &SweepConfig, k: usize) -> Vec<SweepRow> {
         }
         Ok(rows)
     };
-    match catch_unwind(AssertUnwindSafe(work)) {
+    let rows = match catch_unwind(AssertUnwindSafe(work)) {
         Ok(Ok(rows)) => rows,
         Ok(Err(e)) => failed_all(e),
         Err(p) => failed_all(format!("panic: {}", panic_message(p.as_ref()))),
-    }
+    };
+    // a run stopped by `stop` reads as failed: the sample did not finish
+    (!stop()).then_some(rows)
 }
 
 /// Runs shard `shard` of the sweep `cfg` of `setup.scenario` on the current rayon pool;
@@ -187,15 +210,35 @@ pub fn run_samples(
     samples: &[usize],
     done: &(dyn Fn(usize, &[SweepRow]) + Sync),
 ) -> Result<Vec<SweepRow>, SweepError> {
+    run_samples_until(setup, cfg, samples, done, &|| false)
+}
+
+/// As [`run_samples`], stopping early when `stop` returns `true` (polled while each sample
+/// simulates, e.g. a Ctrl-C flag): the samples that finished before are returned (and were
+/// passed to `done`), an interrupted one is neither returned nor passed to `done`, and the
+/// samples not started yet are skipped. The caller tells an early stop by `stop()`.
+///
+/// # Errors
+/// As [`run_sweep`].
+pub fn run_samples_until(
+    setup: &Setup,
+    cfg: &SweepConfig,
+    samples: &[usize],
+    done: &(dyn Fn(usize, &[SweepRow]) + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Vec<SweepRow>, SweepError> {
     let sc: &Scenario = &setup.scenario;
     cfg.validate(sc).map_err(|e| e.within("sweep"))?;
     crate::scenario::limits::check_sweep(sc, cfg, rayon::current_num_threads())?;
     let rows: Vec<Vec<SweepRow>> = samples
         .par_iter()
-        .map(|&k| {
-            let r = run_sample(setup, cfg, k);
+        .filter_map(|&k| {
+            if stop() {
+                return None;
+            }
+            let r = run_sample_until(setup, cfg, k, stop)?;
             done(k, &r);
-            r
+            Some(r)
         })
         .collect();
     Ok(rows.into_iter().flatten().collect())

@@ -370,3 +370,57 @@ fn bad_shard_specs_are_rejected_clearly() {
     assert_eq!("2/3".parse::<Shard>(), Ok(Shard { index: 2, count: 3 }));
     assert_eq!(Shard { index: 2, count: 3 }.to_string(), "2/3");
 }
+
+#[test]
+fn a_stopped_sweep_returns_and_reports_only_finished_samples() {
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    // one worker, 6 samples; the stop flag is raised when the second sample is reported
+    let sc = short_sweep(6);
+    let setup = Setup::new(&sc).unwrap();
+    let cfg = sc.sweep.clone().unwrap();
+    let stop = AtomicBool::new(false);
+    let reported = Mutex::new(Vec::new());
+    let rows = pool(1)
+        .install(|| {
+            dss_nn::sweep::run_samples_until(
+                &setup,
+                &cfg,
+                &[0, 1, 2, 3, 4, 5],
+                &|k, _| {
+                    let mut r = reported.lock().unwrap();
+                    r.push(k);
+                    if r.len() == 2 {
+                        stop.store(true, Ordering::SeqCst);
+                    }
+                },
+                &|| stop.load(Ordering::SeqCst),
+            )
+        })
+        .unwrap();
+    let reported = reported.into_inner().unwrap();
+    assert_eq!(reported, [0, 1]);
+    let samples: Vec<usize> = rows.iter().map(|r| r.sample).collect();
+    let n_ctrl = sc.controllers.len();
+    assert_eq!(samples.len(), 2 * n_ctrl);
+    assert!(samples[..n_ctrl].iter().all(|&k| k == 0));
+    assert!(samples[n_ctrl..].iter().all(|&k| k == 1));
+    // the finished samples are those of an uninterrupted sweep
+    let full = sweep(&sc, Shard::ALL, 1);
+    assert_eq!(rows, full.rows[..2 * n_ctrl]);
+
+    // a stop raised while a sample simulates interrupts it: not returned, not reported
+    let polls = std::sync::atomic::AtomicUsize::new(0);
+    let none = pool(1)
+        .install(|| {
+            dss_nn::sweep::run_samples_until(
+                &setup,
+                &cfg,
+                &[0, 1],
+                &|k, _| panic!("sample {k} reported"),
+                &|| polls.fetch_add(1, Ordering::SeqCst) > 3,
+            )
+        })
+        .unwrap();
+    assert!(none.is_empty());
+}

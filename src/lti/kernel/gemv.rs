@@ -95,3 +95,94 @@ pub(crate) fn gemm_by_columns(
         out.column_mut(j).gemv(alpha, a, &b.column(j), beta);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{DMatrix, DVector};
+
+    use super::*;
+
+    /// A deterministic value stream with mixed magnitudes and signs, subnormals, negative
+    /// zero and large values: where a fused multiply-add or a reordered sum would round
+    /// differently.
+    fn values(seed: u64, n: usize) -> Vec<f64> {
+        let mut s = seed ^ 0x9E37_79B9_7F4A_7C15;
+        (0..n)
+            .map(|k| {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                let u = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                match k % 11 {
+                    0 => u * 1e150,
+                    1 => u * 1e-310,
+                    2 => -0.0,
+                    3 => u * 3.0e7,
+                    _ => u,
+                }
+            })
+            .collect()
+    }
+
+    /// The AVX build and the portable build of `gemv_acc` give the same bits (no FMA: the
+    /// same roundings), and both equal successive nalgebra `gemv` calls with `beta = 1`, for
+    /// every row-block remainder (n = 1..40) and one to three terms of 0..9 columns.
+    #[test]
+    fn avx_and_portable_kernels_give_the_same_bits_as_nalgebra() {
+        #[cfg(target_arch = "x86_64")]
+        let avx = std::arch::is_x86_feature_detected!("avx");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx = false;
+        if !avx {
+            eprintln!("no AVX on this CPU: only the portable kernel is compared");
+        }
+        let mut cases = 0;
+        for n in 1..=40 {
+            for (t, cols) in [
+                (1, vec![3]),
+                (2, vec![0, 5]),
+                (3, vec![1, 9, 4]),
+                (1, vec![7]),
+            ] {
+                let seed = (n * 131 + t * 7 + cols.iter().sum::<usize>()) as u64;
+                let mats: Vec<Vec<f64>> = cols
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &c)| values(seed + 10 * i as u64, n * c))
+                    .collect();
+                let xs: Vec<Vec<f64>> = cols
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &c)| values(seed + 100 + i as u64, c))
+                    .collect();
+                let alphas = [1.0, -1.0, 1.0];
+                let terms: Vec<GemvTerm<'_>> = (0..t)
+                    .map(|i| (alphas[i], mats[i].as_slice(), xs[i].as_slice()))
+                    .collect();
+                let y0 = values(seed + 1000, n);
+                let mut portable = y0.clone();
+                gemv_acc_portable(&mut portable, &terms);
+                let mut reference = DVector::from_vec(y0.clone());
+                for &(alpha, a, x) in &terms {
+                    let a = DMatrix::from_column_slice(n, x.len(), a);
+                    reference.gemv(alpha, &a, &DVector::from_column_slice(x), 1.0);
+                }
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&portable),
+                    bits(reference.as_slice()),
+                    "n = {n}, cols {cols:?}"
+                );
+                #[cfg(target_arch = "x86_64")]
+                if avx {
+                    let mut fast = y0.clone();
+                    // SAFETY: AVX was detected above.
+                    unsafe { gemv_acc_avx(&mut fast, &terms) };
+                    assert_eq!(bits(&fast), bits(&portable), "AVX, n = {n}, cols {cols:?}");
+                }
+                cases += 1;
+            }
+        }
+        assert_eq!(cases, 160);
+    }
+}
