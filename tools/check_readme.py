@@ -35,6 +35,7 @@ The mapping, README table -> command -> file and column (`CHECKS` below):
                  law32_study -> its markdown tables on stdout, row by row
     sweep        "Robustness sweep": sweep configs/paper-sweep.toml -> sweep-summary.csv
                  (median, p90, worst, wins, median ratio) and sweep.csv (worst ratio per rig)
+    sweep-holdout "Hold-out: a fresh seed": the same with --set sweep.seed=7
     vrths-*      "The RTHS benchmark" (three tables): run configs/vrths-case<i>.toml and
                  sweep configs/vrths-case<i>-sweep.toml -> summary.csv j1_ms..j9, status;
                  sweep-summary.csv median_j2, worst_j2, median_j4, worst_j4, diverged + failed
@@ -387,8 +388,8 @@ def check_law32_coordinates(t, run, rep):
     compare_rows("law32-coordinates", t, src, rep, [None, 1, 2, 3, 4], key=lambda r: tick(r[0]))
 
 
-def check_sweep(t, run, rep):
-    folder = run.sweep("paper-sweep")
+def check_sweep(t, run, rep, folder=None):
+    folder = folder or run.sweep("paper-sweep")
     summ = {r["controller"]: r for r in csv.DictReader(open(os.path.join(folder,
                                                                           "sweep-summary.csv")))}
     per = {}
@@ -410,6 +411,13 @@ def check_sweep(t, run, rep):
         rep.cell(f"sweep {c} / median ratio", row[5], [f(s["median_ise_ratio_vs_lqr"])])
         worst = max(v / per["lqr"][k] for k, v in per[c].items())
         rep.cell(f"sweep {c} / worst ratio", row[6], [worst])
+
+
+def check_sweep_holdout(t, run, rep):
+    # the fresh seed (hold-out): the same sweep with sweep.seed = 7
+    folder = run.dss("paper-sweep-seed7", ["sweep", "configs/paper-sweep.toml", "--set",
+                                          "sweep.seed=7"], "sweep-summary.csv")
+    check_sweep(t, run, rep, folder)
 
 
 J = ["j1_ms", "j2", "j3", "j4", "j5", "j6", "j7", "j8", "j9"]
@@ -471,6 +479,7 @@ CHECKS = [
     ("law32-coordinates", True, "Law (32), Theorem 2", ["balanced, minimal part", "physical"],
      check_law32_coordinates),
     ("sweep", True, "Robustness sweep", ["median ISE", "wins vs `lqr`"], check_sweep),
+    ("sweep-holdout", True, "Hold-out", ["median ISE", "wins vs `lqr`"], check_sweep_holdout),
     ("vrths-published", True, "The RTHS benchmark", ["J1 (ms)"], check_vrths_published),
     ("vrths-nominal", True, "The RTHS benchmark", ["case", "row", "J9"], check_vrths_nominal),
     ("vrths-perturbed", True, "The RTHS benchmark", ["J2 median", "failed"],
