@@ -109,3 +109,51 @@ pub fn check_warnings(
     }
     Ok(())
 }
+
+/// Refuses an output beyond the free space of `dir`'s file system (its nearest existing
+/// ancestor when it does not exist yet), and prints the estimated wall time of a command
+/// predicted to take more than a minute (stderr, one line).
+pub fn check_disk_and_note(
+    estimate: &dss_nn::scenario::limits::Estimate,
+    sc: &Scenario,
+    path: &Path,
+    dir: &Path,
+) -> Result<()> {
+    let free = available_bytes(dir);
+    estimate
+        .check_disk(&sc.limits, free.map(|b| (b, dir)))
+        .with_context(|| format!("{}", path.display()))?;
+    if let Some(note) = estimate.wall_note() {
+        eprintln!("note: {}: {note}", path.display());
+    }
+    Ok(())
+}
+
+/// Bytes available to an unprivileged user on the file system of `dir`, or of its nearest
+/// existing ancestor when it does not exist yet (`statvfs`); `None` where that cannot be
+/// told (not Unix, no ancestor, a failed call).
+fn available_bytes(dir: &std::path::Path) -> Option<f64> {
+    let abs = std::path::absolute(dir).ok()?;
+    let existing = abs.ancestors().find(|p| p.exists())?;
+    statvfs_available(existing)
+}
+
+#[cfg(unix)]
+fn statvfs_available(path: &std::path::Path) -> Option<f64> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(path.as_os_str().as_bytes()).ok()?;
+    let mut st = std::mem::MaybeUninit::<libc::statvfs>::uninit();
+    // SAFETY: `c` is a NUL-terminated path, `st` a buffer of the struct statvfs fills.
+    let rc = unsafe { libc::statvfs(c.as_ptr(), st.as_mut_ptr()) };
+    if rc != 0 {
+        return None;
+    }
+    // SAFETY: statvfs returned 0, so it initialized `st`.
+    let st = unsafe { st.assume_init() };
+    Some(st.f_bavail as f64 * st.f_frsize as f64)
+}
+
+#[cfg(not(unix))]
+fn statvfs_available(_: &std::path::Path) -> Option<f64> {
+    None
+}

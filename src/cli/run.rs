@@ -144,9 +144,12 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
     let signal = setup
         .signal()
         .with_context(|| format!("{}", path.display()))?;
-    // a road file sets the duration: the limits once more, before anything runs
-    dss_nn::scenario::limits::check_run_duration(&sc, signal.duration())
+    let dir = out.unwrap_or_else(|| sc.output_dir());
+    // a road file sets the duration: the limits once more, before anything runs, and the
+    // output against the free space of the folder's file system
+    let estimate = dss_nn::scenario::limits::check_run_duration(&sc, signal.duration())
         .with_context(|| format!("{}", path.display()))?;
+    outputs::check_disk_and_note(&estimate, &sc, path, &dir)?;
     outputs::check_warnings(&sc, path, signal.as_ref(), strict)?;
     // Fail early on a truth that does not fit the plant, before any run starts.
     setup
@@ -157,7 +160,6 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
     let mut texts = Vec::new();
     let mut rows = Vec::new();
     let mut results = Vec::new();
-    let dir = out.unwrap_or_else(|| sc.output_dir());
     // The time series stream into the folder while the controllers run (bounded memory):
     // the manifest first, then one temporary file per controller, committed only once every
     // run has finished (an error or Ctrl-C removes them all and writes nothing).

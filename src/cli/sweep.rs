@@ -98,12 +98,14 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     if let Some(n) = args.samples {
         cfg.samples = n;
     }
-    {
+    // the built signal's duration (a record sets it) for the limits
+    let duration = {
         let signal = setup
             .signal()
             .with_context(|| format!("{}", args.scenario.display()))?;
         outputs::check_warnings(&sc, &args.scenario, signal.as_ref(), args.strict)?;
-    }
+        signal.duration()
+    };
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = args.threads {
         builder = builder.num_threads(t);
@@ -113,9 +115,18 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     let layout = empty_table(&setup, &cfg);
     let manifest = Manifest::new(&sc, &cfg, shard, &layout);
     // refuse a sweep beyond the limits before the partial folder is touched
-    pool.install(|| dss_nn::scenario::limits::check_sweep(&sc, &cfg, rayon::current_num_threads()))
+    let estimate = pool
+        .install(|| {
+            dss_nn::scenario::limits::check_sweep_duration(
+                &sc,
+                &cfg,
+                rayon::current_num_threads(),
+                Some(duration),
+            )
+        })
         .map_err(dss_nn::sweep::SweepError::Config)
         .with_context(|| format!("{}", args.scenario.display()))?;
+    outputs::check_disk_and_note(&estimate, &sc, &args.scenario, &dir)?;
     let (partial, done) = Partial::open(&dir, &manifest, &layout, shard, args.resume)?;
     let done_samples: std::collections::BTreeSet<usize> = done.iter().map(|r| r.sample).collect();
     let todo: Vec<usize> = shard

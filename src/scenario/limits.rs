@@ -22,15 +22,30 @@
 //!
 //! Work is counted in floating-point operations (flop), roughly: one RK4 substep of the
 //! rigid-body truth is taken as 600 flop; the paper scenario (4 controllers, 20 s at 1 kHz)
-//! is about 1e9 flop and runs in about 0.5 s on two cores. The defaults refuse what would
-//! need more than 8 GB ([`Limits::memory_mb`] = 8192) or about a day of computing
-//! ([`Limits::work`] = 1e14 flop); both can be raised in `[limits]`:
+//! is about 1.1e9 flop. The defaults refuse what would need more than 8 GB
+//! ([`Limits::memory_mb`] = 8192) or about a day of computing ([`Limits::work`] = 1e14
+//! flop); both can be raised in `[limits]`:
 //!
 //! ```toml
 //! [limits]
 //! memory_mb = 32000
 //! work = 1e15
+//! disk_mb = 20000
+//! wall_s = 3600
 //! ```
+//!
+//! The output on disk is estimated per file, rows x columns x [`BYTES_PER_VALUE`]:
+//! `timeseries-<controller>.csv` of a run (one row per sample, `1 + n_d + 4 n_y + 2 n_u`
+//! columns and a structure's other floors and reference outputs; keyed as the samples
+//! above), a sweep's `sweep.csv` (one row per sample and controller, `4 + params + 5 n_y +
+//! 13` columns, counted twice: the partial folder's rows and the final file; keyed
+//! `sweep.samples`) and a fixed [`OTHER_FILES_BYTES`] for the figures, `summary.csv` and the
+//! report. It is refused beyond [`Limits::disk_mb`] (default [`DEFAULT_DISK_MB`]) and beyond
+//! the free space of the output's file system ([`Estimate::check_disk`]).
+//!
+//! The wall time is the work at [`FLOP_PER_S`], a rate measured on the whole paper run;
+//! the CLI prints it for a command predicted to take more than a minute
+//! ([`Estimate::wall_note`]) and refuses it beyond [`Limits::wall_s`] (no limit by default).
 //!
 //! The estimate is an upper-bound model of what the current code holds at once (a `run`
 //! keeps every controller's bounded trace until all runs finished), within a factor of
@@ -59,6 +74,18 @@ pub struct Limits {
     /// run; a longer one keeps four rows per bucket of samples, [`crate::sim::Trace`]).
     /// The time series on disk and the metrics always have every sample.
     pub trace_rows: usize,
+    /// Largest estimated output on disk (MB = 1e6 bytes); the free space of the output's
+    /// file system bounds it further. Serialized only when not the default (a sweep's hash
+    /// does not change with the key's existence).
+    #[serde(skip_serializing_if = "is_default_disk")]
+    pub disk_mb: f64,
+    /// Longest estimated wall time (s) of a command ([`FLOP_PER_S`]); no limit when unset.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_s: Option<f64>,
+}
+
+fn is_default_disk(mb: &f64) -> bool {
+    *mb == DEFAULT_DISK_MB
 }
 
 /// Default of [`Limits::memory_mb`].
@@ -70,6 +97,24 @@ pub const DEFAULT_WORK: f64 = 1e14;
 pub const DEFAULT_TRACE_ROWS: usize = 1 << 18;
 /// Smallest [`Limits::trace_rows`] (two buckets of four rows).
 pub const MIN_TRACE_ROWS: usize = 8;
+/// Default of [`Limits::disk_mb`]: 2 GB, which a laptop survives (the paper run writes
+/// 4 x 6 MB of time series and 21 MB of figures).
+pub const DEFAULT_DISK_MB: f64 = 2000.0;
+/// Bytes a value takes in a CSV file, separator included: the shortest round-trip form
+/// (ryu) of an `f64` is at most 24 characters (`-1.2345678901234567e-100`); the paper's
+/// time series average 20.
+pub const BYTES_PER_VALUE: f64 = 24.0;
+/// The files of a command besides the time series and `sweep.csv`: the figures (PNG and
+/// SVG; the paper run's 34 files are 21 MB), `summary.csv`, the report and the scenario.
+pub const OTHER_FILES_BYTES: f64 = 50e6;
+/// The rate (flop/s) the wall time is estimated at, measured on the paper run: `cargo run
+/// --release -- run configs/paper.toml` (1.12e9 flop by this estimate, plots included)
+/// took 1.4-1.9 s wall on the two shared cores (load average 4.6), and the same run at
+/// `--set signal.duration=200 --set signal.ramp_time=200 --no-plots` (1.12e10 flop) 16.0 s:
+/// 7.0e8 flop/s.
+pub const FLOP_PER_S: f64 = 7e8;
+/// Estimated wall time (s) beyond which the CLI says how long a command will take.
+pub const WALL_NOTE_S: f64 = 60.0;
 
 impl Default for Limits {
     fn default() -> Self {
@@ -77,6 +122,8 @@ impl Default for Limits {
             memory_mb: DEFAULT_MEMORY_MB,
             work: DEFAULT_WORK,
             trace_rows: DEFAULT_TRACE_ROWS,
+            disk_mb: DEFAULT_DISK_MB,
+            wall_s: None,
         }
     }
 }
@@ -88,10 +135,14 @@ impl Limits {
         *self == Self::default()
     }
 
-    /// Both limits finite and > 0, and at least [`MIN_TRACE_ROWS`] trace rows.
+    /// Every limit finite and > 0, and at least [`MIN_TRACE_ROWS`] trace rows.
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("memory_mb", self.memory_mb)?;
         positive("work", self.work)?;
+        positive("disk_mb", self.disk_mb)?;
+        if let Some(w) = self.wall_s {
+            positive("wall_s", w)?;
+        }
         if self.trace_rows < MIN_TRACE_ROWS {
             return Err(ConfigError::new(
                 "trace_rows",
@@ -115,11 +166,24 @@ pub struct Item {
     pub flop: f64,
 }
 
+/// One output file of an estimate, tied to the key that sets its size.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FileItem {
+    /// The key that sets the rows (`sample_time`, `sweep.samples`).
+    pub key: String,
+    /// What is counted (`timeseries-lqr.csv: 20001 rows x 15 columns`).
+    pub what: String,
+    /// Size (bytes).
+    pub bytes: f64,
+}
+
 /// The estimated resources of a command, item by item.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Estimate {
     /// The items.
     pub items: Vec<Item>,
+    /// The output files (besides [`OTHER_FILES_BYTES`]).
+    pub files: Vec<FileItem>,
     /// The key that sets the samples of a run and their count, when the estimate is one of
     /// a run of known length (the key named for too much work at an ordinary cost per
     /// sample).
@@ -184,12 +248,7 @@ impl Estimate {
         if flop.is_nan() || flop > limits.work {
             let worst = self.largest(|i| i.flop);
             // an ordinary cost per sample: the number of samples is the mistake
-            let key = match &self.samples {
-                Some((key, n)) if *n > ABNORMAL_SAMPLES && flop / n < ORDINARY_FLOP_PER_SAMPLE => {
-                    key.as_str()
-                }
-                _ => worst.map_or("limits.work", |w| w.key.as_str()),
-            };
+            let key = self.work_key();
             return Err(ConfigError::new(
                 key,
                 format!(
@@ -198,7 +257,110 @@ impl Estimate {
                     num(flop),
                     worst.map_or(String::new(), |w| format!(" ({})", w.what)),
                     num(limits.work),
-                    duration_text(flop / 2e9)
+                    duration_text(flop / FLOP_PER_S)
+                ),
+            ));
+        }
+        self.check_disk(limits, None)?;
+        if let Some(wall) = limits.wall_s
+            && (self.wall_s().is_nan() || self.wall_s() > wall)
+        {
+            return Err(ConfigError::new(
+                self.work_key(),
+                format!(
+                    "estimated wall time {} ({} flop at {} flop/s) exceeds the limit of {} s; \
+                     lower it, or raise `limits.wall_s` if this is meant",
+                    duration_text(self.wall_s()),
+                    num(flop),
+                    num(FLOP_PER_S),
+                    num(wall)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The key blamed for too much work: the sample count of an abnormally long run at an
+    /// ordinary cost per sample, else the largest item's.
+    fn work_key(&self) -> &str {
+        let flop = self.flop();
+        let worst = self.largest(|i| i.flop);
+        match &self.samples {
+            Some((key, n)) if *n > ABNORMAL_SAMPLES && flop / n < ORDINARY_FLOP_PER_SAMPLE => {
+                key.as_str()
+            }
+            _ => worst.map_or("limits.work", |w| w.key.as_str()),
+        }
+    }
+
+    /// Total output on disk (bytes), [`OTHER_FILES_BYTES`] included.
+    pub fn disk_bytes(&self) -> f64 {
+        OTHER_FILES_BYTES + self.files.iter().map(|f| f.bytes).sum::<f64>()
+    }
+
+    /// Estimated wall time (s) at [`FLOP_PER_S`].
+    pub fn wall_s(&self) -> f64 {
+        self.flop() / FLOP_PER_S
+    }
+
+    /// The line the CLI prints for a command predicted to take more than [`WALL_NOTE_S`]
+    /// (`None` for a shorter one).
+    pub fn wall_note(&self) -> Option<String> {
+        let wall = self.wall_s();
+        (wall > WALL_NOTE_S).then(|| {
+            format!(
+                "estimated wall time about {} ({} flop at {} flop/s; `{}` sets most of it)",
+                duration_text(wall),
+                num(self.flop()),
+                num(FLOP_PER_S),
+                self.work_key()
+            )
+        })
+    }
+
+    /// Refuses an output beyond [`Limits::disk_mb`] or beyond `free` (the bytes available
+    /// on the output's file system, and the folder named), naming the key of the largest
+    /// file.
+    ///
+    /// # Errors
+    /// A [`ConfigError`] on that key with the estimate, the file and the limit.
+    pub fn check_disk(
+        &self,
+        limits: &Limits,
+        free: Option<(f64, &std::path::Path)>,
+    ) -> Result<(), ConfigError> {
+        let bytes = self.disk_bytes();
+        let limit = limits.disk_mb * 1e6;
+        let worst = self
+            .files
+            .iter()
+            .filter(|f| f.bytes > 0.0)
+            .max_by(|a, b| a.bytes.total_cmp(&b.bytes));
+        let key = worst.map_or("limits.disk_mb", |w| w.key.as_str());
+        let what = worst.map_or(String::new(), |w| format!(" ({})", w.what));
+        if bytes.is_nan() || bytes > limit {
+            return Err(ConfigError::new(
+                key,
+                format!(
+                    "estimated output {} MB{what} exceeds the limit of {} MB; lower it, or \
+                     raise `limits.disk_mb` if this is meant",
+                    num(bytes / 1e6),
+                    num(limits.disk_mb)
+                ),
+            ));
+        }
+        if let Some((free, dir)) = free
+            && bytes > free
+        {
+            return Err(ConfigError::new(
+                key,
+                format!(
+                    "estimated output {} MB{what} exceeds the {} MB free on the file system \
+                     of {} (`limits.disk_mb` = {} MB); lower it, or free space",
+                    num(bytes / 1e6),
+                    num(free / 1e6),
+                    dir.display(),
+                    num(limits.disk_mb)
                 ),
             ));
         }
@@ -235,16 +397,22 @@ struct Dims {
     n_aug: f64,
     /// States of the closed loop (12).
     n_cl: f64,
+    /// Time-series columns besides `t, d, z1, z2, y, u, uf, ise`: a structure's other floors
+    /// and (at most) its reference structure's outputs.
+    extra: f64,
 }
 
 fn dims(sc: &Scenario) -> Dims {
     let nd = plant_excitations(sc) as f64;
+    let mut extra = 0.0;
     let (ny, nu, n_plant) = match (sc.plant, &sc.tf, &sc.components) {
         (PlantKind::Components, _, Some(c)) => {
             // the numerical substructure's states and 5 servo-hydraulic states per interface
             let (states, n_if) = match &c.numerical {
                 NumericalConfig::Structure(s) => {
-                    (2.0 * s.n_dofs() as f64, s.interface_dofs.len() as f64)
+                    let (n, n_if) = (s.n_dofs() as f64, s.interface_dofs.len() as f64);
+                    extra = (n - n_if).max(0.0) + n;
+                    (2.0 * n, n_if)
                 }
                 NumericalConfig::StateSpace(s) => (
                     s.a.len() as f64,
@@ -279,6 +447,7 @@ fn dims(sc: &Scenario) -> Dims {
         nu,
         n_aug,
         n_cl: 2.0 * n_aug,
+        extra,
     }
 }
 
@@ -288,14 +457,15 @@ fn samples(duration: f64, ts: f64) -> f64 {
 }
 
 /// The key blamed for the sample count of a test of `duration` s: the one further from the
-/// paper's value (1 ms, 20 s).
+/// paper's value (1 ms, 20 s); `signal.path` for a duration that a file (a road, a
+/// ground-motion record) sets.
 fn sample_key(sc: &Scenario, duration: f64, duration_is_a_key: bool) -> &'static str {
     let finer = 1e-3 / sc.sample_time;
     let longer = duration / 20.0;
-    if duration_is_a_key && longer > finer {
-        "signal.duration"
-    } else {
-        "sample_time"
+    match (longer > finer, duration_is_a_key) {
+        (true, true) => "signal.duration",
+        (true, false) => "signal.path",
+        (false, _) => "sample_time",
     }
 }
 
@@ -338,6 +508,23 @@ fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
             held * (rows * per_row + STREAM_BYTES),
             runs * n * step,
         );
+        if keep {
+            // `run` streams one time series per controller: a header and a row per sample
+            let columns = 1.0 + d.nd + 4.0 * d.ny + 2.0 * d.nu + d.extra;
+            for c in &sc.controllers {
+                e.files.push(FileItem {
+                    key: samples_key.to_string(),
+                    what: format!(
+                        "timeseries-{}.csv: {} rows x {} columns x {} bytes",
+                        c.id(),
+                        num(n + 1.0),
+                        num(columns),
+                        num(BYTES_PER_VALUE)
+                    ),
+                    bytes: (n + 1.0) * columns * BYTES_PER_VALUE,
+                });
+            }
+        }
     }
     // the truth model's own items (truth/)
     for (key, what, bytes, flop) in sc.truth.spec().work(runs, n, d.nu) {
@@ -392,7 +579,17 @@ pub fn estimate_run(sc: &Scenario, duration: Option<f64>) -> Estimate {
 /// samples at a time, each running the controllers one after the other; the runs' work
 /// and 200 bytes per `sweep.csv` row.
 pub fn estimate_sweep(sc: &Scenario, cfg: &SweepConfig, threads: usize) -> Estimate {
-    let one = run_estimate(sc, sc.signal.duration(), false);
+    estimate_sweep_of(sc, cfg, threads, sc.signal.duration())
+}
+
+/// As [`estimate_sweep`] for samples of `duration` s (`None`: not known yet).
+fn estimate_sweep_of(
+    sc: &Scenario,
+    cfg: &SweepConfig,
+    threads: usize,
+    duration: Option<f64>,
+) -> Estimate {
+    let one = run_estimate(sc, duration, false);
     let s = cfg.samples as f64;
     let par = (threads.max(1) as f64).min(s);
     let rows = s * sc.controllers.len() as f64;
@@ -408,6 +605,19 @@ pub fn estimate_sweep(sc: &Scenario, cfg: &SweepConfig, threads: usize) -> Estim
         par * one.bytes() + 200.0 * rows,
         s * one.flop(),
     );
+    // sweep.csv: sample, controller, the parameters, status, the metrics (5 per output, 4
+    // scalars, at most 9 criteria), detail; the partial folder holds the same rows
+    let columns = 4.0 + cfg.params.len() as f64 + 5.0 * dims(sc).ny + 13.0;
+    e.files.push(FileItem {
+        key: "sweep.samples".into(),
+        what: format!(
+            "sweep.csv and its partial rows: 2 x {} rows x {} columns x {} bytes",
+            num(rows + 1.0),
+            num(columns),
+            num(BYTES_PER_VALUE)
+        ),
+        bytes: 2.0 * (rows + 1.0) * columns * BYTES_PER_VALUE,
+    });
     e
 }
 
@@ -424,8 +634,10 @@ pub fn check_run(sc: &Scenario) -> Result<(), ConfigError> {
 ///
 /// # Errors
 /// As [`check_run`].
-pub fn check_run_duration(sc: &Scenario, duration: f64) -> Result<(), ConfigError> {
-    estimate_run(sc, Some(duration)).check(&sc.limits)
+pub fn check_run_duration(sc: &Scenario, duration: f64) -> Result<Estimate, ConfigError> {
+    let e = estimate_run(sc, Some(duration));
+    e.check(&sc.limits)?;
+    Ok(e)
 }
 
 /// Refuses a sweep beyond the limits: first one sample's runs (naming their key), then the
@@ -434,8 +646,25 @@ pub fn check_run_duration(sc: &Scenario, duration: f64) -> Result<(), ConfigErro
 /// # Errors
 /// A [`ConfigError`] naming the key that drives the estimate.
 pub fn check_sweep(sc: &Scenario, cfg: &SweepConfig, threads: usize) -> Result<(), ConfigError> {
-    run_estimate(sc, sc.signal.duration(), false).check(&sc.limits)?;
-    estimate_sweep(sc, cfg, threads).check(&sc.limits)
+    check_sweep_duration(sc, cfg, threads, sc.signal.duration()).map(|_| ())
+}
+
+/// As [`check_sweep`] for samples of `duration` s (the built signal's: a record sets it),
+/// returning the whole sweep's estimate (for [`Estimate::check_disk`] against the free
+/// space and [`Estimate::wall_note`]).
+///
+/// # Errors
+/// As [`check_sweep`].
+pub fn check_sweep_duration(
+    sc: &Scenario,
+    cfg: &SweepConfig,
+    threads: usize,
+    duration: Option<f64>,
+) -> Result<Estimate, ConfigError> {
+    run_estimate(sc, duration, false).check(&sc.limits)?;
+    let e = estimate_sweep_of(sc, cfg, threads, duration);
+    e.check(&sc.limits)?;
+    Ok(e)
 }
 
 /// Worker threads a sweep uses by default: one per core.

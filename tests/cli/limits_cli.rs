@@ -265,8 +265,206 @@ fn a_road_file_that_sets_a_huge_duration_is_refused_before_the_run() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("`sample_time`") && err.contains("limits.work"),
+        // the file sets the duration: its key is named
+        err.contains("`signal.path`") && err.contains("limits.work"),
         "{err}"
     );
     assert!(!out.exists());
+}
+
+fn config(name: &str) -> String {
+    format!("{}/configs/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `dss-nn <args> --out <tmp>/out --quiet`: (exit code, stderr, output folder created).
+fn invoke(name: &str, args: &[&str]) -> (Option<i32>, String, bool, PathBuf) {
+    let out = tmp(name).join("out");
+    let o = Command::new(BIN)
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        out.exists(),
+        out,
+    )
+}
+
+#[test]
+fn an_output_beyond_the_disk_limit_is_refused_with_the_key_that_sets_its_rows() {
+    // review case (a): a component scenario at 1e-7 s used to write gigabytes of temporaries;
+    // 4.12e8 rows x 13 columns (as the real file) x 24 bytes per controller
+    let (code, err, out, _) = invoke(
+        "disk-ts",
+        &[
+            "run",
+            &config("vrths-case1.toml"),
+            "--set",
+            "sample_time=1e-7",
+        ],
+    );
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("`sample_time`: estimated output")
+            && err.contains("4.12e8 rows x 13 columns x 24 bytes")
+            && err.contains("exceeds the limit of 2000 MB")
+            && err.contains("raise `limits.disk_mb`"),
+        "{err}"
+    );
+    assert!(!out, "output folder created");
+    // review case (b): a record with its time column in ms, a 20 000 s test at 4096 Hz
+    let dir = tmp("disk-ms");
+    let mut csv = String::from("t,ag\n");
+    for i in 0..2000 {
+        csv.push_str(&format!(
+            "{},{}\n",
+            i as f64 * 10.0,
+            0.1 * f64::from(i % 7 - 3)
+        ));
+    }
+    std::fs::write(dir.join("ms.csv"), csv).unwrap();
+    let text = std::fs::read_to_string(config("vrths-case1.toml"))
+        .unwrap()
+        .replace("../data/vrths/el-centro-1940-ns.csv", "ms.csv");
+    assert!(text.contains("path = \"ms.csv\""));
+    let file = dir.join("s.toml");
+    std::fs::write(&file, text).unwrap();
+    let (code, err, out, _) = invoke("disk-ms-run", &["run", file.to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{err}");
+    // 19990 s x 4096 Hz + 1 = 8.19e7 samples
+    assert!(
+        err.contains("`signal.path`: estimated output")
+            && err.contains("8.19e7 rows")
+            && err.contains("raise `limits.disk_mb`"),
+        "{err}"
+    );
+    assert!(!out, "output folder created");
+    // raising the limit moves the refusal to the next bound: a wall-time limit
+    let (code, err, out, _) = invoke(
+        "disk-ms-raised",
+        &[
+            "run",
+            file.to_str().unwrap(),
+            "--set",
+            "limits.disk_mb=1e9",
+            "--set",
+            "limits.wall_s=60",
+        ],
+    );
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("`signal.path`: estimated wall time") && err.contains("`limits.wall_s`"),
+        "{err}"
+    );
+    assert!(!out);
+}
+
+#[test]
+fn a_sweep_beyond_the_wall_limit_is_refused_and_a_long_one_is_announced() {
+    // review case (c): 1e5 samples of the vRTHS sweep (its record sets the duration, which
+    // the sweep's estimate used to leave out): 9.55e13 flop, about 38 h at 7e8 flop/s
+    let sweep = config("vrths-case1-sweep.toml");
+    let (code, err, out, _) = invoke(
+        "wall-sweep",
+        &[
+            "sweep",
+            &sweep,
+            "--samples",
+            "100000",
+            "--set",
+            "limits.wall_s=36000",
+        ],
+    );
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("`sweep.samples`: estimated wall time 38 h (9.55e13 flop at 7.00e8 flop/s)")
+            && err.contains("exceeds the limit of 36000 s")
+            && err.contains("raise `limits.wall_s`"),
+        "{err}"
+    );
+    assert!(!out, "output folder created");
+    // its sweep.csv: 2 x (1e5 x 5 rows) x 26 columns x 24 bytes + 50 MB of other files =
+    // 674 MB, refused below that
+    let (code, err, out, _) = invoke(
+        "disk-sweep",
+        &[
+            "sweep",
+            &sweep,
+            "--samples",
+            "100000",
+            "--set",
+            "limits.disk_mb=500",
+        ],
+    );
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("`sweep.samples`: estimated output 674 MB")
+            && err.contains("`limits.disk_mb`"),
+        "{err}"
+    );
+    assert!(!out);
+    // a short wall limit refuses a run too, with the key of its largest item
+    let (code, err, out, _) = invoke(
+        "wall-run",
+        &["run", &config("paper.toml"), "--set", "limits.wall_s=0.1"],
+    );
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("`nn.composite.taps`: estimated wall time 2 s (1.12e9 flop")
+            && err.contains("exceeds the limit of 0.1 s"),
+        "{err}"
+    );
+    assert!(!out);
+}
+
+#[test]
+fn the_paper_run_is_within_the_limits_and_prints_no_wall_time() {
+    let (code, err, out, dir) = invoke("paper", &["run", &config("paper.toml"), "--no-plots"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out);
+    assert!(!err.contains("estimated wall time"), "{err}");
+    // the estimate bounds what was written: 20002 rows x 15 columns x 24 bytes per series
+    for c in [
+        "lqr",
+        "lqr-nn-emod",
+        "lqr-nn-param-error",
+        "lqr-nn-composite",
+    ] {
+        let len = std::fs::metadata(dir.join(format!("timeseries-{c}.csv")))
+            .unwrap()
+            .len() as f64;
+        assert!(len > 3e6 && len < 20002.0 * 15.0 * 24.0, "{c}: {len} bytes");
+    }
+    // a run of more than a minute is announced on one line of stderr (here refused right
+    // after by --strict, for an amplitude beyond the stroke): 1e6 samples, 5.6e10 flop
+    let (code, err, out, _) = invoke(
+        "long",
+        &[
+            "run",
+            &config("paper.toml"),
+            "--set",
+            "signal.duration=1000",
+            "--set",
+            "signal.ramp_time=1000",
+            "--set",
+            "signal.amplitude=1",
+            "--strict",
+        ],
+    );
+    assert_eq!(code, Some(1), "{err}");
+    let notes: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("estimated wall time"))
+        .collect();
+    assert_eq!(notes.len(), 1, "{err}");
+    assert!(
+        notes[0].contains("note: ")
+            && notes[0].contains("about 80 s (5.60e10 flop at 7.00e8 flop/s"),
+        "{err}"
+    );
+    assert!(!out);
 }
