@@ -139,3 +139,105 @@ fn the_checks_name_the_key_and_the_limit() {
             .contains("x.toml, line 2: `limits.memory_mb`: must be > 0")
     );
 }
+
+#[test]
+fn the_output_is_counted_per_file_and_refused_beyond_the_limit_or_the_free_space() {
+    let sc = paper();
+    let e = estimate_run(&sc, Some(20.0));
+    // one time series per controller: a header and 20001 rows of t, d1, d2, z1, z2, y, ise
+    // (2 each), u, uf (2 each): 15 columns of at most 24 bytes
+    assert_eq!(e.files.len(), 4);
+    let f = e
+        .files
+        .iter()
+        .find(|f| f.what.starts_with("timeseries-lqr.csv"))
+        .unwrap();
+    assert_eq!(f.key, "sample_time");
+    assert_eq!(f.bytes, 20002.0 * 15.0 * 24.0);
+    assert_eq!(
+        e.disk_bytes(),
+        4.0 * 20002.0 * 15.0 * 24.0 + limits::OTHER_FILES_BYTES
+    );
+    assert!(e.check_disk(&sc.limits, None).is_ok());
+    // 78.8 MB against 50 MB free
+    let dir = std::path::Path::new("/some/out");
+    let err = e.check_disk(&sc.limits, Some((50e6, dir))).unwrap_err();
+    assert_eq!(err.field, "sample_time");
+    assert!(
+        err.problem.contains("78.8 MB")
+            && err.problem.contains("50 MB free")
+            && err.problem.contains("/some/out"),
+        "{err}"
+    );
+    // beyond the limit: a longer test names the duration
+    let mut small = sc.limits.clone();
+    small.disk_mb = 70.0;
+    let err = e.check_disk(&small, None).unwrap_err();
+    assert!(err.problem.contains("exceeds the limit of 70 MB"), "{err}");
+    let long = estimate_run(&sc, Some(2000.0));
+    let err = long.check(&sc.limits).unwrap_err();
+    assert_eq!(err.field, "signal.duration");
+    assert!(err.problem.contains("raise `limits.disk_mb`"), "{err}");
+    // a sweep writes no time series, only its table: rows of 4 + 3 parameters + 10 + 13
+    let sw = Scenario::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper-sweep.toml"),
+    )
+    .unwrap();
+    let cfg = sw.sweep.clone().unwrap();
+    let e = estimate_sweep(&sw, &cfg, 1);
+    assert_eq!(e.files.len(), 1);
+    let rows = cfg.samples as f64 * sw.controllers.len() as f64 + 1.0;
+    let cols = 4.0 + cfg.params.len() as f64 + 10.0 + 13.0;
+    assert_eq!(e.files[0].bytes, 2.0 * rows * cols * 24.0);
+    assert_eq!(e.files[0].key, "sweep.samples");
+}
+
+#[test]
+fn the_wall_time_is_the_work_at_the_measured_rate() {
+    let mut sc = paper();
+    let e = estimate_run(&sc, Some(20.0));
+    assert_eq!(e.wall_s(), e.flop() / limits::FLOP_PER_S);
+    // 1.12e9 flop: under a minute, no note, no refusal without a limit
+    assert!(e.wall_s() > 1.0 && e.wall_s() < 2.0, "{}", e.wall_s());
+    assert_eq!(e.wall_note(), None);
+    assert!(limits::check_run(&sc).is_ok());
+    let long = estimate_run(&sc, Some(1000.0));
+    let note = long.wall_note().unwrap();
+    assert!(
+        note.contains("about 80 s (5.60e10 flop at 7.00e8 flop/s"),
+        "{note}"
+    );
+    sc.limits.wall_s = Some(1.0);
+    let err = limits::check_run(&sc).unwrap_err();
+    assert_eq!(err.field, "nn.composite.taps");
+    assert!(
+        err.problem.contains("estimated wall time 2 s")
+            && err.problem.contains("raise `limits.wall_s`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_new_limits_are_validated_and_serialized_only_when_set() {
+    let e = Scenario::from_toml_str("[limits]\ndisk_mb = 0\n", "x.toml").unwrap_err();
+    assert!(
+        e.to_string().contains("`limits.disk_mb`: must be > 0"),
+        "{e}"
+    );
+    let e = Scenario::from_toml_str("[limits]\nwall_s = -1\n", "x.toml").unwrap_err();
+    assert!(
+        e.to_string().contains("`limits.wall_s`: must be > 0"),
+        "{e}"
+    );
+    // a non-default section serializes as before unless the new keys are set
+    let sc = Scenario::from_toml_str("[limits]\nmemory_mb = 9000\n", "x.toml").unwrap();
+    let text = toml::to_string(&sc.limits).unwrap();
+    assert!(text.contains("memory_mb") && !text.contains("disk_mb") && !text.contains("wall_s"));
+    let sc = Scenario::from_toml_str("[limits]\ndisk_mb = 9000\nwall_s = 60\n", "x.toml").unwrap();
+    assert_eq!((sc.limits.disk_mb, sc.limits.wall_s), (9000.0, Some(60.0)));
+    let text = toml::to_string(&sc.limits).unwrap();
+    assert!(
+        text.contains("disk_mb = 9000") && text.contains("wall_s = 60"),
+        "{text}"
+    );
+}
