@@ -2,6 +2,7 @@
 //! statistics, the scenario parser and validation under proptest, atomic file writes and exact
 //! CSV round trips, in-memory rendering of figures, and the layering of the crate itself.
 
+mod api_surface;
 mod kinds;
 mod layering;
 mod limits_estimate;
