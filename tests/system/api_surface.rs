@@ -16,14 +16,20 @@ const LIST: &str = "tests/system/api_surface.txt";
 
 /// The file of module `name` declared in the module file `parent`.
 fn module_file(parent: &Path, name: &str) -> Option<PathBuf> {
-    let dir = if parent.file_name().is_some_and(|f| f == "mod.rs" || f == "lib.rs") {
+    let dir = if parent
+        .file_name()
+        .is_some_and(|f| f == "mod.rs" || f == "lib.rs")
+    {
         parent.parent().unwrap().to_path_buf()
     } else {
         parent.with_extension("")
     };
-    [dir.join(format!("{name}.rs")), dir.join(name).join("mod.rs")]
-        .into_iter()
-        .find(|p| p.exists())
+    [
+        dir.join(format!("{name}.rs")),
+        dir.join(name).join("mod.rs"),
+    ]
+    .into_iter()
+    .find(|p| p.exists())
 }
 
 /// The code lines of a file: comments and `#[cfg(test)]` modules left out, continuation
@@ -124,7 +130,10 @@ fn public_surface_is_the_maintained_list() {
     }
     let listed = std::fs::read_to_string(&path).unwrap_or_default();
     let listed: Vec<&str> = listed.lines().collect();
-    let added: Vec<&String> = now.iter().filter(|i| !listed.contains(&i.as_str())).collect();
+    let added: Vec<&String> = now
+        .iter()
+        .filter(|i| !listed.contains(&i.as_str()))
+        .collect();
     let removed: Vec<&&str> = listed
         .iter()
         .filter(|i| !now.iter().any(|n| n == **i))
@@ -133,7 +142,11 @@ fn public_surface_is_the_maintained_list() {
         added.is_empty() && removed.is_empty(),
         "the public surface changed (review, then rerun with DSS_NN_BLESS_API=1):\n\
          added:\n  {}\nremoved:\n  {}",
-        added.iter().map(|s| s.as_str()).collect::<Vec<_>>().join("\n  "),
+        added
+            .iter()
+            .map(|s| s.as_str())
+            .collect::<Vec<_>>()
+            .join("\n  "),
         removed.iter().map(|s| **s).collect::<Vec<_>>().join("\n  ")
     );
 }
@@ -141,21 +154,31 @@ fn public_surface_is_the_maintained_list() {
 #[test]
 fn the_scanner_reads_declarations() {
     assert_eq!(item("pub fn dare(a: &M) -> R {"), Some("fn dare".into()));
-    assert_eq!(item("pub const fn id(self) -> &'static str {"), Some("fn id".into()));
+    assert_eq!(
+        item("pub const fn id(self) -> &'static str {"),
+        Some("fn id".into())
+    );
     assert_eq!(item("pub const ALL: &[K] = &[];"), Some("const ALL".into()));
     assert_eq!(item("pub struct Setup {"), Some("struct Setup".into()));
-    assert_eq!(item("pub weight_bound: f64,"), Some("field weight_bound".into()));
+    assert_eq!(
+        item("pub weight_bound: f64,"),
+        Some("field weight_bound".into())
+    );
     assert_eq!(item("pub(crate) fn hidden() {}"), None);
     assert_eq!(
         item("pub use kinds::{ControllerKind, LoopKind};"),
         Some("use kinds::{ControllerKind, LoopKind}".into())
     );
-    let lines = code_lines("pub use a::{\n    b,\n    c,\n};\n// pub fn no()\npub fn yes() {}\n#[cfg(test)]\nmod tests {\n    pub fn t() {}\n}\n");
+    let lines = code_lines(
+        "pub use a::{\n    b,\n    c,\n};\n// pub fn no()\npub fn yes() {}\n#[cfg(test)]\nmod tests {\n    pub fn t() {}\n}\n",
+    );
     assert_eq!(lines, ["pub use a::{ b, c, };", "pub fn yes() {}"]);
     // the counts per kind of item, as docs/architecture.md quotes them
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     for i in surface() {
-        *counts.entry(i.split(' ').nth(1).unwrap().to_string()).or_default() += 1;
+        *counts
+            .entry(i.split(' ').nth(1).unwrap().to_string())
+            .or_default() += 1;
     }
     eprintln!("public items: {counts:?}");
     assert!(counts["fn"] > 100 && counts["struct"] > 20, "{counts:?}");
