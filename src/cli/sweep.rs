@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use dss_nn::io::lock::FolderLock;
 use dss_nn::io::manifest::OutputFiles;
 use dss_nn::sweep::resume::sweep_files;
 use dss_nn::sweep::{
@@ -116,6 +117,8 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     pool.install(|| dss_nn::scenario::limits::check_sweep(&sc, &cfg, rayon::current_num_threads()))
         .map_err(dss_nn::sweep::SweepError::Config)
         .with_context(|| format!("{}", args.scenario.display()))?;
+    // the folder is this command's until it ends: its finished samples, then its files
+    let lock = FolderLock::acquire(&dir)?;
     let (partial, done) = Partial::open(&dir, &manifest, &layout, shard, args.resume)?;
     let done_samples: std::collections::BTreeSet<usize> = done.iter().map(|r| r.sample).collect();
     let todo: Vec<usize> = shard
@@ -146,6 +149,8 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
                 }
                 pb.inc(1);
                 if super::interrupt::requested() {
+                    // no unwinding past exit: the lock file goes now
+                    lock.remove_file();
                     eprintln!(
                         "Error: interrupted: the finished samples are kept in {}; rerun the same \
                          command with --resume to run only the others (no sweep file was written)",
@@ -167,7 +172,7 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     table.sort();
     let manifest = Manifest::new(&sc, &cfg, shard, &table);
     write_sweep_dir(
-        &dir,
+        &lock,
         &table,
         &manifest,
         Some((&args.scenario, &sc)),
@@ -202,7 +207,7 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
 /// Writes a sweep folder under its manifest: the sweep's files, the resolved scenario (of a
 /// sweep, not of a merge) and `run.json`.
 fn write_sweep_dir(
-    dir: &Path,
+    lock: &FolderLock,
     table: &SweepTable,
     manifest: &Manifest,
     scenario: Option<(&Path, &dss_nn::scenario::Scenario)>,
@@ -220,7 +225,8 @@ fn write_sweep_dir(
         .map(|s| s.to_string())
         .chain(extra.iter().map(|(n, _)| n.clone()))
         .collect();
-    let files = OutputFiles::begin(dir, names)?;
+    let dir = lock.dir();
+    let files = OutputFiles::begin_locked(lock, names)?;
     let fig = dss_nn::plot::sweep::ise_cdf_figure(table);
     let plots = PlotFiles {
         png: fig.render_png().context("plot sweep-ise-cdf")?,
@@ -237,7 +243,8 @@ fn write_sweep_dir(
 /// Merges shard directories into the files of the whole sweep.
 pub fn cmd_merge(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<()> {
     let (table, manifest) = merge_dirs(dirs)?;
-    write_sweep_dir(out, &table, &manifest, None, "merge")?;
+    let lock = FolderLock::acquire(out)?;
+    write_sweep_dir(&lock, &table, &manifest, None, "merge")?;
     if !quiet {
         println!(
             "merged {} shards of scenario {}",

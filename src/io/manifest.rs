@@ -18,6 +18,9 @@
 //! manifest is ever removed. A listed name is removed only when it is a plain file name
 //! (no directory part, not `.`/`..`, not hidden) and a regular file or a symbolic link.
 //!
+//! The folder is locked ([`super::lock`]) from [`OutputFiles::begin`] to the end, so a
+//! second command into the same folder is refused instead of interleaving its files.
+//!
 //! Format: UTF-8 text, `#` comment lines, then one file name per line.
 
 use std::collections::BTreeSet;
@@ -26,6 +29,7 @@ use std::path::{Path, PathBuf};
 
 use super::OutputError;
 use super::atomic::write_atomic;
+use super::lock::FolderLock;
 
 /// The manifest's file name.
 pub const MANIFEST: &str = "manifest.txt";
@@ -122,21 +126,44 @@ pub struct OutputFiles {
     created_dir: bool,
     /// `dir` had a manifest before.
     had_manifest: bool,
+    /// The folder's lock, when [`OutputFiles::begin`] took it (released last).
+    lock: Option<FolderLock>,
 }
 
 impl OutputFiles {
-    /// Creates `dir` if needed and writes the manifest of the earlier files and of `new`.
+    /// Creates `dir` if needed, takes its lock ([`FolderLock`], held until
+    /// [`finish`](Self::finish) or [`abandon`](Self::abandon)) and writes the manifest of the
+    /// earlier files and of `new`.
     ///
     /// # Errors
+    /// [`OutputError::Busy`] when another command is writing the folder;
     /// [`OutputError::Io`] naming the folder or the manifest; a name of `new` that is not a
     /// plain file name is an [`io::ErrorKind::InvalidInput`].
     pub fn begin(dir: &Path, new: impl IntoIterator<Item = String>) -> Result<Self, OutputError> {
-        let created_dir = !dir.exists();
+        let lock = FolderLock::acquire(dir)?;
+        let created_dir = lock.created_dir();
+        Self::start(dir, new, created_dir, Some(lock))
+    }
+
+    /// As [`begin`](Self::begin) in a folder whose lock the caller holds (a command that
+    /// writes other files there first, e.g. a sweep's finished samples).
+    ///
+    /// # Errors
+    /// As [`begin`](Self::begin), the lock aside.
+    pub fn begin_locked(
+        lock: &FolderLock,
+        new: impl IntoIterator<Item = String>,
+    ) -> Result<Self, OutputError> {
+        Self::start(lock.dir(), new, lock.created_dir(), None)
+    }
+
+    fn start(
+        dir: &Path,
+        new: impl IntoIterator<Item = String>,
+        created_dir: bool,
+        lock: Option<FolderLock>,
+    ) -> Result<Self, OutputError> {
         let had_manifest = dir.join(MANIFEST).is_file();
-        std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
-            path: dir.to_path_buf(),
-            source,
-        })?;
         let new: BTreeSet<String> = new.into_iter().collect();
         check_plain(dir, &new)?;
         let files = Self {
@@ -145,6 +172,7 @@ impl OutputFiles {
             new,
             created_dir,
             had_manifest,
+            lock,
         };
         remove_orphan_temporaries(dir, &files.union());
         files.write_in_progress()?;
@@ -197,6 +225,8 @@ impl OutputFiles {
             );
         } else {
             let _ = std::fs::remove_file(&path);
+            // the lock file goes with the lock (when this command made it)
+            drop(self.lock);
             if self.created_dir {
                 // only when empty: remove_dir refuses a folder with anything in it
                 let _ = std::fs::remove_dir(&self.dir);

@@ -5,6 +5,7 @@
 //! - [`atomic`]: a file appears complete under its final name or not at all (temporary file
 //!   in the same directory, `fsync`, rename).
 //! - [`float`]: shortest round-trip formatting of `f64`, so a CSV round trip is exact.
+//! - [`lock`]: one command at a time writes an output folder (an advisory lock).
 //! - [`table`]: a CSV table built row by row that refuses a NaN or infinite value with an
 //!   [`OutputError`] naming the file, the column and the row, before any file exists.
 //!
@@ -12,6 +13,7 @@
 
 pub mod atomic;
 pub mod float;
+pub mod lock;
 pub mod manifest;
 pub mod table;
 
@@ -29,6 +31,17 @@ pub enum OutputError {
         /// The underlying error.
         #[source]
         source: io::Error,
+    },
+    /// Another command holds the folder's lock ([`lock`]): it is writing there now.
+    #[error(
+        "{}: another dss-nn command is writing this folder (it holds {}); wait for it to \
+         finish or choose another output folder",
+        dir.display(),
+        dir.join(lock::LOCK_FILE).display()
+    )]
+    Busy {
+        /// The output folder.
+        dir: PathBuf,
     },
     /// A value to be written is NaN or infinite.
     #[error("{}: non-finite value {value} in column '{column}' at data row {row}", path.display())]

@@ -149,3 +149,65 @@ fn temporaries_of_a_killed_command_are_removed_and_no_other_file() {
     assert!(d.join(&ours).is_file() && d.join(other).is_file() && d.join("t.csv").is_file());
     run.finish().unwrap();
 }
+
+#[test]
+fn one_command_at_a_time_writes_a_folder_and_the_lock_file_is_never_an_output() {
+    use dss_nn::io::OutputError;
+    use dss_nn::io::lock::{FolderLock, LOCK_FILE};
+    let d = tmp("lock");
+    let run = OutputFiles::begin(&d, strings(&["a.csv"])).unwrap();
+    assert!(d.join(LOCK_FILE).is_file());
+    // a second writer, through the manifest or the lock, is refused naming the folder
+    let e = OutputFiles::begin(&d, strings(&["b.csv"])).unwrap_err();
+    assert!(matches!(&e, OutputError::Busy { dir } if dir == &d), "{e}");
+    assert!(
+        e.to_string().starts_with(&format!(
+            "{}: another dss-nn command is writing this folder",
+            d.display()
+        )),
+        "{e}"
+    );
+    assert!(matches!(
+        FolderLock::acquire(&d),
+        Err(OutputError::Busy { .. })
+    ));
+    // the refused writer changed nothing
+    assert_eq!(read_manifest(&d), strings(&["a.csv"]));
+    write(&d, &["a.csv"]);
+    run.finish().unwrap();
+    // released, and removed by the command that made it
+    assert!(!d.join(LOCK_FILE).exists());
+    // a lock file left by a killed command: reused, never listed nor removed
+    std::fs::write(d.join(LOCK_FILE), "").unwrap();
+    let run = OutputFiles::begin(&d, strings(&["b.csv"])).unwrap();
+    write(&d, &["b.csv"]);
+    assert_eq!(run.finish().unwrap(), strings(&["a.csv"]));
+    assert_eq!(read_manifest(&d), strings(&["b.csv"]));
+    assert!(d.join(LOCK_FILE).is_file());
+    // a command that made the folder and gives up leaves no folder, lock file included
+    let d = tmp("lock-abandon");
+    let run = OutputFiles::begin(&d, strings(&["t.csv"])).unwrap();
+    run.abandon();
+    assert!(!d.exists());
+    // a lock held by the caller (a sweep) covers its manifest; released, the folder is free
+    let d = tmp("lock-held");
+    let lock = FolderLock::acquire(&d).unwrap();
+    let run = OutputFiles::begin_locked(&lock, strings(&["s.csv"])).unwrap();
+    assert!(matches!(
+        OutputFiles::begin(&d, strings(&["x.csv"])),
+        Err(OutputError::Busy { .. })
+    ));
+    write(&d, &["s.csv"]);
+    run.finish().unwrap();
+    drop(lock);
+    let mut left: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, strings(&[MANIFEST, "s.csv"]));
+    OutputFiles::begin(&d, strings(&["s.csv"]))
+        .unwrap()
+        .finish()
+        .unwrap();
+}
