@@ -118,6 +118,22 @@ fn check_interrupt(dir: &Path, written: &[String]) -> Result<()> {
     Ok(())
 }
 
+/// The fault-injection hook of the tests: with `DSS_NN_FAULT_DISK_FULL_AFTER=<bytes>` in
+/// the environment the time series are written to a disk that fills up after that many
+/// bytes of each file ([`dss_nn::io::atomic::full_disk_after`], `ENOSPC`), to test what a
+/// full disk leaves behind without a small file system.
+fn fault_sink() -> Result<Option<dss_nn::io::atomic::SinkFactory>> {
+    const VAR: &str = "DSS_NN_FAULT_DISK_FULL_AFTER";
+    let Some(v) = std::env::var_os(VAR) else {
+        return Ok(None);
+    };
+    let n: u64 = v
+        .to_str()
+        .and_then(|v| v.trim().parse().ok())
+        .with_context(|| format!("{VAR}={v:?}: expected a number of bytes"))?;
+    Ok(Some(dss_nn::io::atomic::full_disk_after(n)))
+}
+
 /// Options of `dss-nn run`.
 pub struct RunArgs {
     /// Output directory (default `output.dir`, else `out/<name>`).
@@ -166,12 +182,13 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         .iter()
         .map(|c| format!("timeseries-{}.csv", c.id()))
         .collect();
+    let sink = fault_sink()?;
     let mut manifest = OutputFiles::begin(&dir, series.iter().cloned())?;
     let dims = setup.closed_loop.channels();
     let streams = match sc
         .controllers
         .iter()
-        .map(|&c| files::TimeseriesStream::create(&dir, c, ts, dims))
+        .map(|&c| files::TimeseriesStream::create_with(&dir, c, ts, dims, sink.as_ref()))
         .collect::<Result<Vec<_>, _>>()
     {
         Ok(s) => s,
@@ -220,7 +237,12 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
     }
     let mut done = Vec::new();
     for (r, &c) in runs.into_iter().zip(&sc.controllers) {
-        let (r, file) = r?;
+        let (r, mut file) = r?;
+        // every byte on the disk before any file is in place (a full disk fails here)
+        if let Err(e) = file.sync() {
+            manifest.abandon();
+            return Err(e).with_context(|| format!("writing the time series of {}", c.id()));
+        }
         if let dss_nn::sim::run::RunStatus::Diverged { .. } = &r.status {
             eprintln!("warning: {}: {}", c.id(), r.status);
         }

@@ -9,24 +9,98 @@
 //!
 //! On any error, and when an [`AtomicWriter`] is dropped without [`AtomicWriter::commit`]
 //! (e.g. an interrupted run unwinding), the temporary file is removed.
+//!
+//! The bytes may go through a wrapper of the temporary file ([`SinkFactory`],
+//! [`AtomicWriter::create_with`]): the hook by which tests inject a failing device, e.g.
+//! [`full_disk_after`], a disk that fills up after `n` bytes (`ENOSPC`).
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Makes the writer an [`AtomicWriter`] writes its bytes through from its temporary file
+/// (a test hook: a failing device). The wrapper must write to that file; the writer syncs
+/// the file itself on [`AtomicWriter::commit`].
+pub type SinkFactory = Arc<dyn Fn(File) -> Box<dyn Write + Send> + Send + Sync>;
+
+/// A disk that is full after `n` bytes of each file: the write that would pass `n` writes
+/// what fits and the next one fails with `ENOSPC` (`No space left on device`), as a real
+/// full file system does.
+pub fn full_disk_after(n: u64) -> SinkFactory {
+    Arc::new(move |file| Box::new(FullDisk { file, left: n }))
+}
+
+struct FullDisk {
+    file: File,
+    left: u64,
+}
+
+impl Write for FullDisk {
+    fn write(&mut self, data: &[u8]) -> io::Result<usize> {
+        if self.left == 0 && !data.is_empty() {
+            return Err(io::Error::from_raw_os_error(28)); // ENOSPC
+        }
+        let fits = data
+            .len()
+            .min(usize::try_from(self.left).unwrap_or(usize::MAX));
+        let n = self.file.write(&data[..fits])?;
+        self.left -= n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.file.flush()
+    }
+}
+
+/// What the buffer writes to: the temporary file, or a wrapper of it.
+enum Sink {
+    File(File),
+    Wrapped(Box<dyn Write + Send>),
+}
+
+impl Write for Sink {
+    fn write(&mut self, data: &[u8]) -> io::Result<usize> {
+        match self {
+            Sink::File(f) => f.write(data),
+            Sink::Wrapped(w) => w.write(data),
+        }
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        match self {
+            Sink::File(f) => f.flush(),
+            Sink::Wrapped(w) => w.flush(),
+        }
+    }
+}
 
 /// Streaming writer to a temporary file that becomes `path` only on [`commit`](Self::commit).
 ///
 /// Dropping it uncommitted removes the temporary file, leaving any previous `path`
 /// untouched. Writes are buffered.
-#[derive(Debug)]
 pub struct AtomicWriter {
-    inner: Option<BufWriter<File>>,
+    inner: Option<BufWriter<Sink>>,
+    /// The temporary file, to sync, when the bytes go through a wrapper.
+    wrapped_file: Option<File>,
     tmp: PathBuf,
     target: PathBuf,
     committed: bool,
+}
+
+impl std::fmt::Debug for AtomicWriter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AtomicWriter")
+            .field("tmp", &self.tmp)
+            .field("target", &self.target)
+            .field("wrapped", &self.wrapped_file.is_some())
+            .field("committed", &self.committed)
+            .finish()
+    }
 }
 
 fn split_target(path: &Path) -> io::Result<(PathBuf, String)> {
@@ -49,6 +123,15 @@ impl AtomicWriter {
     /// # Errors
     /// `path` without a file name, or the directory is missing / not writable.
     pub fn create(path: &Path) -> io::Result<Self> {
+        Self::create_with(path, None)
+    }
+
+    /// As [`create`](Self::create), the bytes written through `sink`'s wrapper of the
+    /// temporary file when given.
+    ///
+    /// # Errors
+    /// As [`create`](Self::create); the temporary file's handle cannot be duplicated.
+    pub fn create_with(path: &Path, sink: Option<&SinkFactory>) -> io::Result<Self> {
         let (dir, name) = split_target(path)?;
         let pid = std::process::id();
         loop {
@@ -56,8 +139,19 @@ impl AtomicWriter {
             let tmp = dir.join(format!(".{name}.tmp-{pid}-{n}"));
             match OpenOptions::new().write(true).create_new(true).open(&tmp) {
                 Ok(file) => {
+                    let (sink, wrapped_file) = match sink {
+                        None => (Sink::File(file), None),
+                        Some(make) => match file.try_clone() {
+                            Ok(sync) => (Sink::Wrapped(make(file)), Some(sync)),
+                            Err(e) => {
+                                let _ = fs::remove_file(&tmp);
+                                return Err(e);
+                            }
+                        },
+                    };
                     return Ok(Self {
-                        inner: Some(BufWriter::new(file)),
+                        inner: Some(BufWriter::new(sink)),
+                        wrapped_file,
                         tmp,
                         target: path.to_path_buf(),
                         committed: false,
@@ -91,9 +185,16 @@ impl AtomicWriter {
             .inner
             .take()
             .ok_or_else(|| io::Error::other("atomic writer already finished"))?;
-        let file = buf.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        drop(file);
+        match buf.into_inner().map_err(|e| e.into_error())? {
+            Sink::File(file) => file.sync_all()?,
+            Sink::Wrapped(mut w) => {
+                w.flush()?;
+                drop(w);
+                if let Some(file) = self.wrapped_file.take() {
+                    file.sync_all()?;
+                }
+            }
+        }
         fs::rename(&self.tmp, &self.target)?;
         self.committed = true;
         #[cfg(unix)]
@@ -104,7 +205,24 @@ impl AtomicWriter {
         Ok(())
     }
 
-    fn buf(&mut self) -> io::Result<&mut BufWriter<File>> {
+    /// Writes the buffered bytes and `fsync`s the temporary file, not yet renamed: after
+    /// it, [`commit`](Self::commit) needs no more room on the disk.
+    ///
+    /// # Errors
+    /// A failing write (e.g. a full disk) or sync; the target is untouched.
+    pub fn sync(&mut self) -> io::Result<()> {
+        let buf = self.buf()?;
+        buf.flush()?;
+        match buf.get_ref() {
+            Sink::File(f) => f.sync_all(),
+            Sink::Wrapped(_) => match &self.wrapped_file {
+                Some(f) => f.sync_all(),
+                None => Ok(()),
+            },
+        }
+    }
+
+    fn buf(&mut self) -> io::Result<&mut BufWriter<Sink>> {
         self.inner
             .as_mut()
             .ok_or_else(|| io::Error::other("atomic writer already finished"))
@@ -130,6 +248,7 @@ impl Drop for AtomicWriter {
         if !self.committed {
             // close before removing (needed on Windows); errors cannot be reported here
             drop(self.inner.take());
+            drop(self.wrapped_file.take());
             let _ = fs::remove_file(&self.tmp);
         }
     }

@@ -273,6 +273,18 @@ impl CsvStream {
         Ok(())
     }
 
+    /// Writes the rest and syncs the temporary file, not yet in place: after it,
+    /// [`commit`](Self::commit) needs no more room on the disk.
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming the file (e.g. a full disk).
+    pub fn sync(&mut self) -> Result<(), OutputError> {
+        let r = self.table.drain_into(&mut self.writer);
+        r.map_err(self.io_err())?;
+        let r = self.writer.sync();
+        r.map_err(self.io_err())
+    }
+
     /// Writes the rest, flushes, syncs and renames the file into place.
     ///
     /// # Errors

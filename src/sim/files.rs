@@ -33,7 +33,7 @@ use super::trace::{RunningIse, flat_row};
 use crate::controller::ControllerKind;
 use crate::design::{BreakPoint, LoopMargins};
 use crate::io::OutputError;
-use crate::io::atomic::{AtomicWriter, write_atomic};
+use crate::io::atomic::{AtomicWriter, SinkFactory, write_atomic};
 use crate::io::table::{CsvStream, CsvTable};
 
 /// The metrics of a run could not be computed.
@@ -137,9 +137,24 @@ impl TimeseriesStream {
         ts: f64,
         dims: (usize, usize, usize),
     ) -> Result<Self, OutputError> {
+        Self::create_with(dir, controller, ts, dims, None)
+    }
+
+    /// As [`create`](Self::create), the bytes written through `sink` when given (a test
+    /// hook: [`crate::io::atomic::full_disk_after`], a disk that fills up).
+    ///
+    /// # Errors
+    /// As [`create`](Self::create).
+    pub fn create_with(
+        dir: &Path,
+        controller: ControllerKind,
+        ts: f64,
+        dims: (usize, usize, usize),
+        sink: Option<&SinkFactory>,
+    ) -> Result<Self, OutputError> {
         let path = dir.join(format!("timeseries-{}.csv", controller.id()));
-        let writer =
-            AtomicWriter::create(&path).map_err(|source| OutputError::Io { path, source })?;
+        let writer = AtomicWriter::create_with(&path, sink)
+            .map_err(|source| OutputError::Io { path, source })?;
         Ok(Self {
             dims,
             writer: Some(writer),

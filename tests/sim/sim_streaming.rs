@@ -188,3 +188,66 @@ fn a_bounded_trace_keeps_the_envelope_and_the_running_ise() {
         Err(dss_nn::io::OutputError::Decimated { decimation: 61, .. })
     ));
 }
+
+#[test]
+fn a_disk_that_fills_up_stops_the_run_with_an_error_naming_the_file_and_leaves_nothing() {
+    let setup = Setup::new(&short(1.5, 1 << 18)).unwrap();
+    let dir = std::env::temp_dir().join(format!("dss-nn-stream-full-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let cl = &setup.closed_loop;
+    let dims = (cl.b_d.ncols(), cl.c.nrows(), cl.b_u.ncols());
+    let kind = ControllerKind::Lqr;
+    let file = dir.join("timeseries-lqr.csv");
+    let signal = dss_nn::signal::build_signal(&setup.scenario.signal, Path::new(".")).unwrap();
+    let stream_with = |full: Option<u64>| {
+        let sink = full.map(dss_nn::io::atomic::full_disk_after);
+        let mut stream =
+            TimeseriesStream::create_with(&dir, kind, 1e-3, dims, sink.as_ref()).unwrap();
+        let mut truth = setup.truth().unwrap();
+        let r = run_controller(&setup, kind, truth.as_mut(), signal.as_ref(), &mut stream);
+        (r, stream)
+    };
+    // the size of the file on a disk with room
+    let (r, stream) = stream_with(None);
+    assert!(r.is_ok());
+    stream.finish().unwrap().commit().unwrap();
+    let size = std::fs::metadata(&file).unwrap().len();
+    std::fs::remove_file(&file).unwrap();
+    assert!(
+        size > 140_000,
+        "{size} bytes: two chunks of 64 KiB and a rest needed"
+    );
+    // full after 70 kB: the second chunk does not fit, the stream stops the run
+    let (r, stream) = stream_with(Some(70_000));
+    assert!(r.is_err(), "the run went on after the disk was full");
+    let e = stream.finish().unwrap_err();
+    match &e {
+        dss_nn::io::OutputError::Io { path, source } => {
+            assert_eq!(path, &file);
+            assert_eq!(source.raw_os_error(), Some(28), "{source}");
+        }
+        other => panic!("{other}"),
+    }
+    assert!(
+        e.to_string().starts_with(&format!(
+            "writing {}: No space left on device",
+            file.display()
+        )),
+        "{e}"
+    );
+    // the stream is gone with its temporary file
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    // room for all but the last 10 bytes: the run completes, the sync before the commit fails
+    let (r, stream) = stream_with(Some(size - 10));
+    assert!(r.is_ok());
+    let mut pending = stream.finish().unwrap();
+    let e = pending.sync().unwrap_err();
+    assert!(
+        e.to_string().contains("timeseries-lqr.csv: No space left"),
+        "{e}"
+    );
+    drop(pending);
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
