@@ -112,7 +112,7 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     let pool = builder.build().context("starting the worker threads")?;
     let dir = args.out.unwrap_or_else(|| sc.output_dir().join("sweep"));
     let layout = empty_table(&setup, &cfg);
-    let manifest = Manifest::new(&sc, &cfg, shard, &layout);
+    let manifest = Manifest::new(&sc, &cfg, shard, &layout)?;
     // refuse a sweep beyond the limits before the partial folder is touched
     pool.install(|| dss_nn::scenario::limits::check_sweep(&sc, &cfg, rayon::current_num_threads()))
         .map_err(dss_nn::sweep::SweepError::Config)
@@ -170,7 +170,14 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
         ..layout
     };
     table.sort();
-    let manifest = Manifest::new(&sc, &cfg, shard, &table);
+    let started = manifest;
+    let manifest = Manifest::new(&sc, &cfg, shard, &table)?;
+    if let Some(why) = dss_nn::sweep::shards::input_mismatch(&started, &manifest) {
+        bail!(
+            "the file {why} while the sweep ran: its samples were run on different data; \
+             rerun without --resume to start over (no sweep file was written)"
+        );
+    }
     write_sweep_dir(
         &lock,
         &table,

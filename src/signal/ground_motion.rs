@@ -276,6 +276,9 @@ impl SignalSpec for GroundMotionConfig {
     fn resolve(&mut self, base_dir: &Path) {
         self.path = absolute(base_dir, &self.path);
     }
+    fn input_file(&self) -> Option<(&'static str, &Path)> {
+        Some(("signal.path", &self.path))
+    }
     fn sweep_paths(&self) -> &'static [&'static str] {
         &["signal.scale"]
     }

@@ -304,6 +304,9 @@ impl SignalSpec for RoadCsvConfig {
     fn resolve(&mut self, base_dir: &Path) {
         self.path = absolute(base_dir, &self.path);
     }
+    fn input_file(&self) -> Option<(&'static str, &Path)> {
+        Some(("signal.path", &self.path))
+    }
     fn sweep_paths(&self) -> &'static [&'static str] {
         &["signal.wheelbase", "signal.speed", "signal.duration"]
     }

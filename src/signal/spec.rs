@@ -86,6 +86,11 @@ pub trait SignalSpec {
     /// Resolves what the run used for `scenario.resolved.toml`: default delays written out,
     /// a file path made absolute against `base_dir`.
     fn resolve(&mut self, _base_dir: &Path) {}
+    /// The file the signal reads at every build, relative to the scenario's directory as
+    /// the scenario names it, with its key (a road profile, a ground-motion record).
+    fn input_file(&self) -> Option<(&'static str, &Path)> {
+        None
+    }
 
     /// Keys left out of the serialized form at their defaults (scenario hashes), with the
     /// value the resolved scenario writes.

@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 
 use super::dir::read_manifest;
 use super::error::SweepError;
-use super::shards::{MANIFEST_JSON, Manifest, Shard};
+use super::shards::{MANIFEST_JSON, Manifest, Shard, input_mismatch};
 use super::table::{SWEEP_CSV, SweepRow, SweepTable};
 use crate::io::atomic::write_atomic;
 
@@ -60,6 +60,7 @@ fn same_sweep(a: &Manifest, b: &Manifest) -> bool {
         && a.shard == b.shard
         && a.controllers == b.controllers
         && a.columns == b.columns
+        && a.input_files == b.input_files
 }
 
 /// The completed samples of a sweep being run into one output folder.
@@ -99,6 +100,19 @@ impl Partial {
         let mut done: BTreeMap<usize, Vec<SweepRow>> = BTreeMap::new();
         if resume {
             if let Some(found) = partial.read_manifest()? {
+                let same_but_files = Manifest {
+                    input_files: mine.input_files.clone(),
+                    ..found.clone()
+                };
+                if let Some(why) = input_mismatch(&found, &mine)
+                    && same_sweep(&same_but_files, &mine)
+                {
+                    return Err(SweepError::Merge(format!(
+                        "cannot resume in {}: the file {why} since its samples were run; \
+                         rerun without --resume to start over",
+                        partial.dir.display()
+                    )));
+                }
                 if !same_sweep(&found, &mine) {
                     return Err(SweepError::Merge(format!(
                         "cannot resume in {}: its partial results are of another sweep \

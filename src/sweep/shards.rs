@@ -6,6 +6,11 @@
 //! sweep row for row. The manifest (`sweep-manifest.json`) holds the scenario name and hash,
 //! sample count, seed, shard `i/n`, controllers, parameter columns and row count; the
 //! scenario hash is FNV-1a 64 of the scenario's JSON with the effective `[sweep]` section.
+//! The files the scenario reads at every sample (a road profile, a ground-motion record:
+//! [`crate::signal::SignalSpec::input_file`]) are another part of the sweep's identity, the
+//! FNV-1a 64 of their bytes in `input_files` (absent when the scenario reads none, so the
+//! manifests of those sweeps are those of earlier versions, byte for byte): shards, or a
+//! resumed sweep, run on a file that changed in between are refused, naming the file.
 
 use std::collections::BTreeSet;
 use std::fmt;
@@ -102,6 +107,76 @@ pub struct Manifest {
     pub columns: Vec<String>,
     /// Rows in `sweep.csv`.
     pub rows: usize,
+    /// The files the scenario reads, with the hash of their bytes (empty when it reads
+    /// none, and in the manifests of earlier versions).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub input_files: Vec<InputFile>,
+}
+
+/// A file a sweep's scenario reads, as its manifest records it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputFile {
+    /// The scenario key naming it (`signal.path`).
+    pub key: String,
+    /// The file as the scenario names it (relative to the scenario's directory).
+    pub path: String,
+    /// FNV-1a 64 of its bytes, `fnv1a64:<hex>`.
+    pub hash: String,
+}
+
+/// The files `sc` reads (resolved against [`Scenario::base_dir`]) with their hashes.
+///
+/// # Errors
+/// [`SweepError::Io`] naming a file that cannot be read.
+pub fn input_files(sc: &Scenario) -> Result<Vec<InputFile>, SweepError> {
+    let mut files = Vec::new();
+    if let Some((key, path)) = sc.signal.spec().input_file() {
+        let full = sc.base_dir().join(path);
+        let bytes = std::fs::read(&full).map_err(|source| SweepError::Io {
+            path: full.clone(),
+            source,
+        })?;
+        files.push(InputFile {
+            key: key.to_string(),
+            path: path.display().to_string(),
+            hash: format!("fnv1a64:{:016x}", fnv1a64(&bytes)),
+        });
+    }
+    Ok(files)
+}
+
+/// How the files of two manifests differ, naming the first file that does (`None`: same
+/// files, same bytes).
+pub fn input_mismatch(a: &Manifest, b: &Manifest) -> Option<String> {
+    let keys: BTreeSet<&str> = a
+        .input_files
+        .iter()
+        .chain(&b.input_files)
+        .map(|f| f.key.as_str())
+        .collect();
+    let find = |m: &'_ Manifest, k: &str| m.input_files.iter().find(|f| f.key == k).cloned();
+    keys.into_iter()
+        .find_map(|k| match (find(a, k), find(b, k)) {
+            (Some(x), Some(y)) if x.hash == y.hash => None,
+            (Some(x), Some(y)) => Some(format!(
+                "{} (`{k}`) changed: {} vs {}{}",
+                y.path,
+                x.hash,
+                y.hash,
+                if x.path == y.path {
+                    String::new()
+                } else {
+                    format!(" (named {} before)", x.path)
+                }
+            )),
+            (Some(f), None) | (None, Some(f)) => Some(format!(
+                "{} (`{k}`) has its hash recorded on one side only (a sweep of an earlier \
+             dss-nn version records none)",
+                f.path
+            )),
+            (None, None) => None,
+        })
 }
 
 /// FNV-1a 64-bit hash.
@@ -125,9 +200,18 @@ pub fn scenario_hash(sc: &Scenario, cfg: &SweepConfig) -> String {
 }
 
 impl Manifest {
-    /// The manifest of `table`, the result of `shard` of the sweep `cfg` of `sc`.
-    pub fn new(sc: &Scenario, cfg: &SweepConfig, shard: Shard, table: &SweepTable) -> Self {
-        Self {
+    /// The manifest of `table`, the result of `shard` of the sweep `cfg` of `sc`, with the
+    /// hashes of the files `sc` reads ([`input_files`]).
+    ///
+    /// # Errors
+    /// [`SweepError::Io`] naming a file of the scenario that cannot be read.
+    pub fn new(
+        sc: &Scenario,
+        cfg: &SweepConfig,
+        shard: Shard,
+        table: &SweepTable,
+    ) -> Result<Self, SweepError> {
+        Ok(Self {
             format: MANIFEST_FORMAT,
             scenario: sc.name.clone(),
             scenario_hash: scenario_hash(sc, cfg),
@@ -137,7 +221,8 @@ impl Manifest {
             controllers: table.controllers.clone(),
             columns: table.columns.clone(),
             rows: table.rows.len(),
-        }
+            input_files: input_files(sc)?,
+        })
     }
 }
 
@@ -196,6 +281,13 @@ impl<'a> ShardSet<'a> {
                 &first.scenario_hash,
                 &m.scenario_hash,
             ));
+        }
+        if let Some(why) = input_mismatch(first, m) {
+            return Err(SweepError::Merge(format!(
+                "{} and {} are not shards of the same sweep: the file {why}",
+                self.first_dir.display(),
+                dir.display()
+            )));
         }
         if m.samples != first.samples {
             return Err(mismatch("sample count", &first.samples, &m.samples));

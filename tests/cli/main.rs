@@ -18,3 +18,4 @@ mod provenance_cli;
 mod resume_cli;
 mod sanity_cli;
 mod sweep_cli;
+mod sweep_inputs_cli;

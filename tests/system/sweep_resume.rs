@@ -34,7 +34,7 @@ fn saved_samples_read_back_exactly_and_only_complete_ones_count() {
     let setup = Setup::new(&sc).unwrap();
     let cfg = sc.sweep.clone().unwrap();
     let layout = empty_table(&setup, &cfg);
-    let manifest = Manifest::new(&sc, &cfg, Shard::ALL, &layout);
+    let manifest = Manifest::new(&sc, &cfg, Shard::ALL, &layout).unwrap();
     let out = tmp("exact");
     let all = run_samples(&setup, &cfg, &[0, 1, 2, 3, 4, 5], &|_, _| {}).unwrap();
     // some samples fail (a negative stiffness scale): their rows carry a detail text
@@ -93,7 +93,7 @@ fn partial_results_of_another_sweep_are_refused_and_a_fresh_start_clears_them() 
         let setup = Setup::new(&sc).unwrap();
         let cfg = sc.sweep.clone().unwrap();
         let layout = empty_table(&setup, &cfg);
-        let m = Manifest::new(&sc, &cfg, Shard::ALL, &layout);
+        let m = Manifest::new(&sc, &cfg, Shard::ALL, &layout).unwrap();
         let rows = run_samples(&setup, &cfg, &[0], &|_, _| {}).unwrap();
         (Partial::open(&out, &m, &layout, Shard::ALL, resume), rows)
     };
@@ -116,4 +116,47 @@ fn partial_results_of_another_sweep_are_refused_and_a_fresh_start_clears_them() 
     assert!(!out.join("sweep-partial/sample-0.csv").exists());
     p.finish().unwrap();
     assert!(out.join("sweep-partial/notes.txt").is_file());
+}
+
+#[test]
+fn manifests_of_earlier_versions_are_read_and_file_hashes_compare_by_key() {
+    use dss_nn::sweep::shards::{InputFile, input_mismatch};
+    // a manifest of an earlier version: no input_files
+    let old = r#"{"format": 1, "scenario": "r", "scenario_hash": "fnv1a64:9a1e8352e6029fb6",
+        "samples": 2, "seed": 1, "shard": "1/1", "controllers": ["lqr"],
+        "columns": ["truth.body.mass_scale"], "rows": 2}"#;
+    let old: Manifest = serde_json::from_str(old).unwrap();
+    assert!(old.input_files.is_empty());
+    assert_eq!(input_mismatch(&old, &old), None);
+    // written back without the field: the bytes of an earlier version
+    assert!(!serde_json::to_string(&old).unwrap().contains("input_files"));
+    let file = |path: &str, hash: &str| InputFile {
+        key: "signal.path".into(),
+        path: path.into(),
+        hash: hash.into(),
+    };
+    let new = Manifest {
+        input_files: vec![file("road.csv", "fnv1a64:0000000000000001")],
+        ..old.clone()
+    };
+    assert_eq!(input_mismatch(&new, &new), None);
+    assert_eq!(
+        input_mismatch(&old, &new).unwrap(),
+        "road.csv (`signal.path`) has its hash recorded on one side only (a sweep of an \
+         earlier dss-nn version records none)"
+    );
+    // the same bytes under another name (a shard run from another directory) are the same
+    let moved = Manifest {
+        input_files: vec![file("../x/road.csv", "fnv1a64:0000000000000001")],
+        ..old.clone()
+    };
+    assert_eq!(input_mismatch(&new, &moved), None);
+    let edited = Manifest {
+        input_files: vec![file("road.csv", "fnv1a64:0000000000000002")],
+        ..old.clone()
+    };
+    assert_eq!(
+        input_mismatch(&new, &edited).unwrap(),
+        "road.csv (`signal.path`) changed: fnv1a64:0000000000000001 vs fnv1a64:0000000000000002"
+    );
 }
