@@ -55,7 +55,7 @@ pub fn read_manifest(dir: &Path) -> Vec<String> {
 }
 
 /// Removes the temporary files `.<name>.tmp-<pid>-<n>` ([`super::atomic`]) of the listed
-/// names that a process no longer running left behind (killed while it wrote, e.g. the
+/// names (and of the manifest itself) that a process no longer running left behind (killed while it wrote, e.g. the
 /// streamed time series of a long run): on Linux, `/proc/<pid>` tells whether it runs;
 /// elsewhere nothing is removed. Best effort: errors are ignored.
 fn remove_orphan_temporaries(dir: &Path, names: &BTreeSet<String>) {
@@ -72,7 +72,7 @@ fn remove_orphan_temporaries(dir: &Path, names: &BTreeSet<String>) {
         let Some((name, pid)) = orphan_of(file) else {
             continue;
         };
-        if names.contains(name)
+        if (names.contains(name) || name == MANIFEST)
             && pid != std::process::id()
             && !Path::new(&format!("/proc/{pid}")).exists()
             && e.file_type().is_ok_and(|t| t.is_file())

@@ -9,6 +9,7 @@ mod diverged_cli;
 mod export_cli;
 mod export_fuzz_cli;
 mod first_scenario_cli;
+mod kill_cli;
 mod limits_cli;
 mod lock_cli;
 mod memory_cli;

@@ -140,11 +140,12 @@ fn temporaries_of_a_killed_command_are_removed_and_no_other_file() {
     let dead = ".t.csv.tmp-2147483632-0";
     let ours = format!(".t.csv.tmp-{}-9", std::process::id());
     let other = ".other.csv.tmp-2147483632-0"; // not a listed name
-    write(&d, &[dead, &ours, other, "t.csv"]);
+    let manifest = ".manifest.txt.tmp-2147483632-1"; // killed while it wrote the manifest
+    write(&d, &[dead, &ours, other, manifest, "t.csv"]);
     let run = OutputFiles::begin(&d, strings(&["t.csv"])).unwrap();
     assert!(
-        !d.join(dead).exists(),
-        "the dead command's temporary file stays"
+        !d.join(dead).exists() && !d.join(manifest).exists(),
+        "the dead command's temporary files stay"
     );
     assert!(d.join(&ours).is_file() && d.join(other).is_file() && d.join("t.csv").is_file());
     run.finish().unwrap();
