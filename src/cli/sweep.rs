@@ -173,9 +173,11 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     let started = manifest;
     let manifest = Manifest::new(&sc, &cfg, shard, &table)?;
     if let Some(why) = dss_nn::sweep::shards::input_mismatch(&started, &manifest) {
+        // its samples were run on two different files: none of them is kept for a resume
+        partial.finish()?;
         bail!(
-            "the file {why} while the sweep ran: its samples were run on different data; \
-             rerun without --resume to start over (no sweep file was written)"
+            "the file {why} while the sweep ran: its samples were run on different data and \
+             were removed; run the sweep again (no sweep file was written)"
         );
     }
     write_sweep_dir(

@@ -149,3 +149,48 @@ fn a_sweep_that_reads_no_file_records_none_and_its_shards_merge() {
     // the manifest of earlier versions, byte for byte (`input_files` absent): it merges
     ok(&["merge", "--out", s(&m), s(&a), s(&b), "--quiet"]);
 }
+
+#[test]
+fn a_road_file_changed_while_the_sweep_runs_writes_no_sweep_file() {
+    let d = tmp("during");
+    road(&d, 0.01);
+    let sc = scenario(&d);
+    std::fs::write(
+        &sc,
+        std::fs::read_to_string(&sc)
+            .unwrap()
+            .replace("samples = 4", "samples = 400"),
+    )
+    .unwrap();
+    let out = d.join("out");
+    let child = Command::new(BIN)
+        .args([
+            "sweep",
+            s(&sc),
+            "--threads",
+            "1",
+            "--quiet",
+            "--out",
+            s(&out),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !out.join("sweep-partial/sample-0.csv").exists() {
+        assert!(t0.elapsed().as_secs() < 60, "no sample finished");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    road(&d, 0.02);
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("the file road.csv (`signal.path`) changed: fnv1a64:")
+            && err.contains("while the sweep ran"),
+        "{err}"
+    );
+    assert!(!out.join("sweep.csv").exists() && !out.join("sweep-manifest.json").exists());
+    // its samples were run on two different files: none is kept for a resume
+    assert!(!out.join("sweep-partial").exists());
+}
