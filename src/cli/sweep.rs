@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use dss_nn::io::lock::FolderLock;
 use dss_nn::io::manifest::OutputFiles;
 use dss_nn::sweep::resume::sweep_files;
 use dss_nn::sweep::{
@@ -113,7 +114,7 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     let pool = builder.build().context("starting the worker threads")?;
     let dir = args.out.unwrap_or_else(|| sc.output_dir().join("sweep"));
     let layout = empty_table(&setup, &cfg);
-    let manifest = Manifest::new(&sc, &cfg, shard, &layout);
+    let manifest = Manifest::new(&sc, &cfg, shard, &layout)?;
     // refuse a sweep beyond the limits before the partial folder is touched
     let estimate = pool
         .install(|| {
@@ -127,6 +128,8 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
         .map_err(dss_nn::sweep::SweepError::Config)
         .with_context(|| format!("{}", args.scenario.display()))?;
     outputs::check_disk_and_note(&estimate, &sc, &args.scenario, &dir)?;
+    // the folder is this command's until it ends: its finished samples, then its files
+    let lock = FolderLock::acquire(&dir)?;
     let (partial, done) = Partial::open(&dir, &manifest, &layout, shard, args.resume)?;
     let done_samples: std::collections::BTreeSet<usize> = done.iter().map(|r| r.sample).collect();
     let todo: Vec<usize> = shard
@@ -170,6 +173,8 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
         .with_context(|| format!("{}", args.scenario.display()))?;
     pb.finish_and_clear();
     if interrupted() {
+        // no unwinding past exit: the lock file goes now
+        lock.remove_file();
         eprintln!(
             "Error: interrupted: the finished samples are kept in {}; rerun the same command \
              with --resume to run only the others (no sweep file was written)",
@@ -185,9 +190,18 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
         ..layout
     };
     table.sort();
-    let manifest = Manifest::new(&sc, &cfg, shard, &table);
+    let started = manifest;
+    let manifest = Manifest::new(&sc, &cfg, shard, &table)?;
+    if let Some(why) = dss_nn::sweep::shards::input_mismatch(&started, &manifest) {
+        // its samples were run on two different files: none of them is kept for a resume
+        partial.finish()?;
+        bail!(
+            "the file {why} while the sweep ran: its samples were run on different data and \
+             were removed; run the sweep again (no sweep file was written)"
+        );
+    }
     write_sweep_dir(
-        &dir,
+        &lock,
         &table,
         &manifest,
         Some((&args.scenario, &sc)),
@@ -222,7 +236,7 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
 /// Writes a sweep folder under its manifest: the sweep's files, the resolved scenario (of a
 /// sweep, not of a merge) and `run.json`.
 fn write_sweep_dir(
-    dir: &Path,
+    lock: &FolderLock,
     table: &SweepTable,
     manifest: &Manifest,
     scenario: Option<(&Path, &dss_nn::scenario::Scenario)>,
@@ -240,7 +254,8 @@ fn write_sweep_dir(
         .map(|s| s.to_string())
         .chain(extra.iter().map(|(n, _)| n.clone()))
         .collect();
-    let files = OutputFiles::begin(dir, names)?;
+    let dir = lock.dir();
+    let files = OutputFiles::begin_locked(lock, names)?;
     let fig = dss_nn::plot::sweep::ise_cdf_figure(table);
     let plots = PlotFiles {
         png: fig.render_png().context("plot sweep-ise-cdf")?,
@@ -257,7 +272,8 @@ fn write_sweep_dir(
 /// Merges shard directories into the files of the whole sweep.
 pub fn cmd_merge(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<()> {
     let (table, manifest) = merge_dirs(dirs)?;
-    write_sweep_dir(out, &table, &manifest, None, "merge")?;
+    let lock = FolderLock::acquire(out)?;
+    write_sweep_dir(&lock, &table, &manifest, None, "merge")?;
     if !quiet {
         println!(
             "merged {} shards of scenario {}",

@@ -4,11 +4,14 @@
 
 mod cli;
 mod cli_interrupt;
+mod disk_full_cli;
 mod diverged_cli;
 mod export_cli;
 mod export_fuzz_cli;
 mod first_scenario_cli;
+mod kill_cli;
 mod limits_cli;
+mod lock_cli;
 mod memory_cli;
 mod overrides_cli;
 mod plots_cli;
@@ -16,3 +19,4 @@ mod provenance_cli;
 mod resume_cli;
 mod sanity_cli;
 mod sweep_cli;
+mod sweep_inputs_cli;
