@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""compare.py A B: every CSV cell equal by parsed value, JSON equal by value, md/other text equal."""
+"""compare.py A B: every CSV cell equal by parsed value, JSON equal by value (run.json without
+its command line, working directory and memory peak), md/other text equal."""
 import csv, json, os, sys
 a, b = sys.argv[1], sys.argv[2]
 def files(root):
@@ -26,7 +27,13 @@ for f in sorted(fa & fb):
                 print(f, "row", i, x[:6], y[:6]); bad += 1; break
         n += 1
     elif f.endswith('.json'):
-        if json.load(open(pa)) != json.load(open(pb)): print(f, "json differs"); bad += 1
+        ja, jb = json.load(open(pa)), json.load(open(pb))
+        if os.path.basename(f) == 'run.json':
+            # the invocation, not the outputs: binary path, output folder, memory peak
+            for j in (ja, jb):
+                for k in ('command_line', 'peak_rss_mb', 'working_directory'):
+                    j.pop(k, None)
+        if ja != jb: print(f, "json differs"); bad += 1
         n += 1
     elif f.endswith('.md') or f.endswith('.txt') or f.endswith('.toml'):
         if open(pa).read() != open(pb).read(): print(f, "text differs"); bad += 1
