@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Reruns the commands behind README.md's tables of numbers and compares (issue 30, item 5).
+"""Reruns the commands behind the tables of numbers in README.md (and docs/*.md) and compares.
 
     python3 tools/check_readme.py                 # the fast tables (CI, .ci/run): ~25 s
     python3 tools/check_readme.py --slow          # also the law-(32) study, sweeps, vRTHS
@@ -35,7 +35,7 @@ The mapping, README table -> command -> file and column (`CHECKS` below):
                  law32_study -> its markdown tables on stdout, row by row
     sweep        "Robustness sweep": sweep configs/paper-sweep.toml -> sweep-summary.csv
                  (median, p90, worst, wins, median ratio) and sweep.csv (worst ratio per rig)
-    sweep-holdout "Hold-out: a fresh seed": the same with --set sweep.seed=7
+    sweep-holdout "Hold-out: a fresh seed" (docs/sweeps.md): the same with --set sweep.seed=7
     vrths-*      "The RTHS benchmark" (three tables): run configs/vrths-case<i>.toml and
                  sweep configs/vrths-case<i>-sweep.toml -> summary.csv j1_ms..j9, status;
                  sweep-summary.csv median_j2, worst_j2, median_j4, worst_j4, diverged + failed
@@ -46,6 +46,7 @@ timings (Performance, C API), and tables without numbers. The numbers quoted in 
 that tests assert are asserted there (tests/design/design_margins.rs, tests/nn/, tests/lti/).
 """
 import argparse
+import glob
 import csv
 import json
 import math
@@ -505,7 +506,9 @@ def main():
         sys.exit(f"error: unknown check ids {sorted(only - {c[0] for c in CHECKS})}")
     out = args.out or tempfile.mkdtemp(prefix="check-readme-")
     os.makedirs(out, exist_ok=True)
-    tables = parse_tables(open(args.readme, encoding="utf-8").read())
+    # the README's tables and those of the pages under docs/ it links to
+    pages = [args.readme] + sorted(glob.glob(os.path.join(ROOT, "docs", "*.md")))
+    tables = [t for p in pages for t in parse_tables(open(p, encoding="utf-8").read())]
     run, rep = Runner(binary, out, args.reuse), Report()
     start = time.monotonic()
     try:

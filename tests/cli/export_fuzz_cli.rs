@@ -262,7 +262,7 @@ proptest! {
     }
 }
 
-/// The sizes the review found (rows and cols of 1e9) and law parameters with no file to
+/// Declared sizes of 1e9 rows and columns and law parameters with no file to
 /// check against are refused in this process, with the field named.
 #[test]
 fn huge_declared_sizes_are_refused_before_allocating() {
@@ -270,7 +270,7 @@ fn huge_declared_sizes_are_refused_before_allocating() {
     let from = pristine()[0].join(id);
     type Edit = (&'static [&'static str], &'static str);
     let cases: [(Vec<Edit>, &str); 6] = [
-        // the review's case: every size of A consistent with n_states, 1e9 each
+        // every size of A consistent with n_states, 1e9 each
         (
             vec![
                 (&["n_states"], "1000000000"),

@@ -1,4 +1,4 @@
-//! `dare` with an `R` that is not positive definite (issue #30, item 4): the DAREX examples 3
+//! `dare` with an `R` that is not positive definite: the DAREX examples 3
 //! (`R = 0`) and 4 (`R` of rank 1) and seeded random systems with `R = 0`, `R ≥ 0` singular
 //! and `R` indefinite, against scipy 1.14.1's `solve_discrete_are`
 //! (`tools/golden/lti_darex_golden.py` -> `tests/golden/lti_darex.json`), the exact solutions

@@ -21,7 +21,7 @@ Accuracy, as scipy's tests check it:
         (scipy's `max_tol`, with the two relaxations scipy applies).
 A case scipy marks as a known failure (`xfail`) has no required accuracy here.
 
-Accuracy of X (issue 30, item 5; riccati_conditioning.py): per solved case the relative
+Accuracy of X (riccati_conditioning.py): per solved case the relative
 condition numbers `kappa` (data) and `kappa_residual` (rounding of the equation's terms,
 ||L^-1|| with L the Lyapunov / Stein operator of the closed loop), `sep_inv` = ||L^-1||_2,
 scipy's own first-order error `scipy_error` = ||L^-1 F(X)||_F / ||X||_F with the residual

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Golden values for `dare` with an R that is not positive definite (issue #30, item 4).
+"""Golden values for `dare` with an R that is not positive definite.
 
 Writes tests/golden/lti_darex.json: scipy.linalg.solve_discrete_are(a, b, q, r) (versions
 pinned in tools/golden/requirements.txt: numpy 2.1.3, scipy 1.14.1) for

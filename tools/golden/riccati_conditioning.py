@@ -1,4 +1,4 @@
-"""Condition estimates and a Newton refinement for CARE / DARE solutions (issue 30, item 5).
+"""Condition estimates and a Newton refinement for CARE / DARE solutions.
 
 Used by lti_carex_golden.py. For a solution X of F(X) = 0 with
 
