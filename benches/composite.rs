@@ -19,7 +19,7 @@ fn bench(c: &mut Criterion) {
     let sc =
         Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml")).unwrap();
     let setup = Setup::new(&sc).unwrap();
-    let cl = &setup.closed_loop;
+    let cl = &setup.closed_loop();
     let mut law = sc.nn.composite.clone();
     if let Ok(k) = std::env::var("COMPOSITE_SLICES") {
         law.newton_slices = k.parse().unwrap();

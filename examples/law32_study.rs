@@ -138,7 +138,7 @@ fn residuals(name: &str) -> Result<()> {
     let sc = load(name)?;
     let setup = Setup::new(&sc)?;
     for realization in [Realization::Physical, Realization::Balanced] {
-        let lc = setup.closed_loop.law_coordinates(realization)?;
+        let lc = setup.closed_loop().law_coordinates(realization)?;
         let (_, f_id) = lc.matching(&FChoice::Identity { gain: 1.0 })?;
         let (_, f_ls) = lc.matching(&FChoice::LeastSquares)?;
         let cond = match &lc.t {

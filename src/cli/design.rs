@@ -50,10 +50,10 @@ pub fn cmd_design(
         sys.freq_response(&omega)
             .with_context(|| format!("frequency response of {name}"))
     };
-    let ky = resp("K_y", &setup.design.k_y())?;
-    let kd = resp("K_d", &setup.design.k_d())?;
-    let g1 = resp("G1", setup.plant.g1())?;
-    let gu = resp("Gu", &setup.plant.gu()?)?;
+    let ky = resp("K_y", &setup.design().k_y())?;
+    let kd = resp("K_d", &setup.design().k_d())?;
+    let g1 = resp("G1", setup.plant().g1())?;
+    let gu = resp("Gu", &setup.plant().gu()?)?;
     let bode = files::bode_csv(
         &freqs,
         &[
@@ -75,16 +75,16 @@ pub fn cmd_design(
             },
         ],
     )?;
-    let margins = dss_nn::design::LoopMargins::new(&setup.plant, &setup.design)
+    let margins = dss_nn::design::LoopMargins::new(setup.plant(), setup.design())
         .context("stability margins of the design")?;
-    let discrete_margins = match &setup.discrete {
+    let discrete_margins = match &setup.discrete() {
         Some(dd) => Some(
             dss_nn::design::LoopMargins::of_discrete(dd)
                 .context("stability margins of the discrete design")?,
         ),
         None => None,
     };
-    let comparison = match &setup.discrete {
+    let comparison = match &setup.discrete() {
         Some(dd) => Some(sampled_comparison(&setup, dd)?),
         None => None,
     };
@@ -116,12 +116,12 @@ pub fn cmd_design(
             .map(|f| 2.0 * std::f64::consts::PI * f)
             .collect();
         let ky = setup
-            .design
+            .design()
             .k_y()
             .freq_response(&omega)
             .context("frequency response of K_y")?;
         let kd = setup
-            .design
+            .design()
             .k_d()
             .freq_response(&omega)
             .context("frequency response of K_d")?;
@@ -153,11 +153,11 @@ pub fn cmd_design(
         return Ok(());
     }
 
-    let cl = &setup.closed_loop;
+    let cl = &setup.closed_loop();
     let poles = cl.poles();
     let slow = poles.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
     let fast = poles.iter().map(|p| p.re).fold(f64::INFINITY, f64::min);
-    let aug = setup.design.augmented();
+    let aug = setup.design().augmented();
     println!("scenario {} -> {}", sc.name, dir.display());
     println!(
         "augmented system (36): {} states (x0 {}, x1 {}, x2 {}); closed loop (12): {} states",
@@ -167,7 +167,7 @@ pub fn cmd_design(
         aug.block_sizes[2],
         cl.n_states()
     );
-    match &setup.discrete {
+    match &setup.discrete() {
         None => println!(
             "closed-loop poles: slowest real part {slow:.4} rad/s, fastest {fast:.4} rad/s (Assumption 1 holds)"
         ),
@@ -182,8 +182,8 @@ pub fn cmd_design(
     }
     println!(
         "matching condition P B_u = C^T F^T: relative residual {:.3e}{}",
-        setup.f.residual,
-        if setup.f.residual > 0.1 {
+        setup.f().residual,
+        if setup.f().residual > 0.1 {
             " (large: the condition is not met; F only sets the gradient direction of (18))"
         } else {
             ""
@@ -198,7 +198,7 @@ pub fn cmd_design(
             print!("{}", files::margins_summary(m));
         }
     }
-    if let (Some(c), Some(dd)) = (&comparison, &setup.discrete) {
+    if let (Some(c), Some(dd)) = (&comparison, &setup.discrete()) {
         print!("{}", comparison_summary(c));
         // y[k + 1] = C Φ^k Γ_d d[0] for k <= delay: before any control reaches the plant
         let pb = dd.lq_problem();
@@ -239,7 +239,7 @@ fn sampled_comparison(
 ) -> Result<Vec<Evaluated>> {
     let pb = dd.lq_problem();
     let cont = setup
-        .design
+        .design()
         .discretize(dd.ts())
         .context("ZOH of the continuous design")?;
     let omega: Vec<f64> = GAIN_FREQS_HZ
@@ -309,13 +309,13 @@ fn design_json(
     discrete_margins: Option<&dss_nn::design::LoopMargins>,
     comparison: Option<&Vec<Evaluated>>,
 ) -> Result<String> {
-    let aug = setup.design.augmented();
-    let cl = &setup.closed_loop;
+    let aug = setup.design().augmented();
+    let cl = &setup.closed_loop();
     let mut poles = cl.poles().to_vec();
     poles.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
     let v = serde_json::json!({
-        "scenario": setup.scenario.name,
-        "sample_time_s": setup.scenario.sample_time,
+        "scenario": setup.scenario().name,
+        "sample_time_s": setup.scenario().sample_time,
         "dimensions": {
             "augmented_states": aug.n_states(),
             "block_states": {"x0": aug.block_sizes[0], "x1": aug.block_sizes[1], "x2": aug.block_sizes[2]},
@@ -323,18 +323,18 @@ fn design_json(
             "inputs_u": aug.n_inputs(), "excitations_d": aug.n_excitations(), "outputs_y": aug.n_outputs(),
         },
         "closed_loop_poles": cplx(&poles),
-        "lqr_poles": cplx(setup.design.lqr_poles()),
-        "kalman_poles": cplx(setup.design.kalman_poles()),
-        "matching_residual": setup.f.residual,
+        "lqr_poles": cplx(setup.design().lqr_poles()),
+        "kalman_poles": cplx(setup.design().kalman_poles()),
+        "matching_residual": setup.f().residual,
         "realization_dependent": {
             "note": "K, L and F depend on the state coordinates of the blocks; the frequency responses of K_y, K_d and the poles do not",
-            "K": mat(setup.design.k()),
-            "L": mat(setup.design.l()),
-            "F": mat(&setup.f.f),
+            "K": mat(setup.design().k()),
+            "L": mat(setup.design().l()),
+            "F": mat(&setup.f().f),
         },
     });
     let mut v = v;
-    if let Some(dd) = &setup.discrete {
+    if let Some(dd) = &setup.discrete() {
         // the design that runs; the keys above stay those of the continuous reference
         // design, except `closed_loop_poles`, which are the z-plane poles of the loop that runs
         v["discrete_design"] = serde_json::json!({

@@ -186,7 +186,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         .collect();
     let sink = fault_sink()?;
     let mut manifest = OutputFiles::begin(&dir, series.iter().cloned())?;
-    let dims = setup.closed_loop.channels();
+    let dims = setup.closed_loop().channels();
     let streams = match sc
         .controllers
         .iter()

@@ -55,37 +55,96 @@ pub enum SetupError {
 #[derive(Debug, Clone)]
 pub struct Setup {
     /// The scenario (validated).
-    pub scenario: Scenario,
+    pub(crate) scenario: Scenario,
     /// The DSS blocks.
-    pub plant: DssPlant,
+    pub(crate) plant: DssPlant,
     /// The continuous LQR/Kalman design (the paper's; with `method = "discrete"` it is kept
     /// as the reference the discrete design is compared with).
-    pub design: LqgDesign,
+    pub(crate) design: LqgDesign,
     /// The discrete, delay-aware design (`[design] method = "discrete"`).
-    pub discrete: Option<DiscreteLqgDesign>,
+    pub(crate) discrete: Option<DiscreteLqgDesign>,
     /// The closed loop (12): continuous for the paper's design, discrete (sampled at the
     /// sample time, with the design's delay) for the discrete one.
-    pub closed_loop: ClosedLoop,
+    pub(crate) closed_loop: ClosedLoop,
     /// `P` of `Aᵀ P + P A = -I` (discrete loop: `Aᵀ P A - P = -I`).
-    pub p: DMatrix<f64>,
+    pub(crate) p: DMatrix<f64>,
     /// The matching matrix `F` and its residual.
-    pub f: MatchingF,
+    pub(crate) f: MatchingF,
     /// The controller (39) that runs: the ZOH-discretized continuous design, or the discrete
     /// design's own.
-    pub controller: DiscreteController,
+    pub(crate) controller: DiscreteController,
     /// The numerical substructure, ZOH-discretized; inputs `[d; m]` with `m` the measured
     /// interface force (QM) or the control `u` (`tf` plants: `z1 = G1 d - G0 u`).
-    pub numerical: DiscreteBlock,
+    pub(crate) numerical: DiscreteBlock,
     /// Observer of (12) for law (32): `x̃' = A x̃ + B_d d + B_u (-u_f) + L_o (y - C x̃)`,
     /// ZOH-discretized with inputs `[d; -u_f; y]` (the discrete loop's Kalman predictor for
     /// the discrete design).
-    pub observer: DiscreteBlock,
+    pub(crate) observer: DiscreteBlock,
     /// The design model (36) driven by `[u; d]`, ZOH-discretized (the discrete design's
     /// delay-augmented plant): the `model-state` option.
-    pub design_model: DiscreteBlock,
+    pub(crate) design_model: DiscreteBlock,
     /// The rig-side parts of a component plant (`plant = "components"`): the numerical
     /// substructure as the scenario integrates it, the force delay, the reference structure.
-    pub components: Option<ComponentRig>,
+    pub(crate) components: Option<ComponentRig>,
+}
+
+impl Setup {
+    /// The scenario (validated).
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    /// The DSS blocks.
+    pub fn plant(&self) -> &DssPlant {
+        &self.plant
+    }
+    /// The continuous LQR/Kalman design (the paper's; with `method = "discrete"` it is kept
+    /// as the reference the discrete design is compared with).
+    pub fn design(&self) -> &LqgDesign {
+        &self.design
+    }
+    /// The discrete, delay-aware design (`[design] method = "discrete"`).
+    pub fn discrete(&self) -> Option<&DiscreteLqgDesign> {
+        self.discrete.as_ref()
+    }
+    /// The closed loop (12): continuous for the paper's design, discrete (sampled at the
+    /// sample time, with the design's delay) for the discrete one.
+    pub fn closed_loop(&self) -> &ClosedLoop {
+        &self.closed_loop
+    }
+    /// `P` of `Aᵀ P + P A = -I` (discrete loop: `Aᵀ P A - P = -I`).
+    pub fn p(&self) -> &DMatrix<f64> {
+        &self.p
+    }
+    /// The matching matrix `F` and its residual.
+    pub fn f(&self) -> &MatchingF {
+        &self.f
+    }
+    /// The controller (39) that runs: the ZOH-discretized continuous design, or the discrete
+    /// design's own.
+    pub fn discrete_controller(&self) -> &DiscreteController {
+        &self.controller
+    }
+    /// The numerical substructure, ZOH-discretized; inputs `[d; m]` with `m` the measured
+    /// interface force (QM) or the control `u` (`tf` plants: `z1 = G1 d - G0 u`).
+    pub fn numerical(&self) -> &DiscreteBlock {
+        &self.numerical
+    }
+    /// Observer of (12) for law (32): `x̃' = A x̃ + B_d d + B_u (-u_f) + L_o (y - C x̃)`,
+    /// ZOH-discretized with inputs `[d; -u_f; y]` (the discrete loop's Kalman predictor for
+    /// the discrete design).
+    pub fn observer(&self) -> &DiscreteBlock {
+        &self.observer
+    }
+    /// The design model (36) driven by `[u; d]`, ZOH-discretized (the discrete design's
+    /// delay-augmented plant): the `model-state` option.
+    pub fn design_model(&self) -> &DiscreteBlock {
+        &self.design_model
+    }
+    /// The rig-side parts of a component plant (`plant = "components"`): the numerical
+    /// substructure as the scenario integrates it, the force delay, the reference structure.
+    pub fn components(&self) -> Option<&ComponentRig> {
+        self.components.as_ref()
+    }
 }
 
 fn tf_matrix(name: &str, m: &[Vec<TfEntry>]) -> Result<StateSpace, SetupError> {

@@ -15,7 +15,7 @@ pub fn composite_step_does_not_allocate() {
     let sc =
         Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml")).unwrap();
     let setup = Setup::new(&sc).unwrap();
-    let cl = &setup.closed_loop;
+    let cl = &setup.closed_loop();
     // the default law: velocity channels (strut-velocity model), low-passed learning signals;
     // and with the Newton factorization sliced over 3 samples
     let velocity = sc.rig.strut_velocity_model().unwrap();

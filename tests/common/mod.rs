@@ -27,7 +27,7 @@ pub fn scenario(name: &str) -> Scenario {
 /// Discrete `G_yu` (Ad, Bd, C) at `ts` through the lti path: `-(A, B_u, C)` then ZOH.
 pub fn g_yu(setup: &Setup, ts: f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let g = setup
-        .closed_loop
+        .closed_loop()
         .g_y_neg_uf()
         .negate()
         .c2d(ts, Discretization::Zoh)
@@ -40,8 +40,8 @@ pub fn g_yu(setup: &Setup, ts: f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>
 /// The composite compensator as the controller builds it: with the scenario rig's
 /// strut-velocity model.
 pub fn composite(setup: &Setup, law: &CompositeLaw, ts: f64) -> CompositeCompensator {
-    let cl = &setup.closed_loop;
-    let velocity = setup.scenario.rig.strut_velocity_model().unwrap();
+    let cl = &setup.closed_loop();
+    let velocity = setup.scenario().rig.strut_velocity_model().unwrap();
     CompositeCompensator::with_velocity_model(
         law,
         2,
@@ -118,13 +118,13 @@ pub struct Composition {
 }
 
 pub fn composition(setup: &Setup) -> Composition {
-    let sc = &setup.scenario;
+    let sc = &setup.scenario();
     let ts = sc.sample_time;
     let (ap, bp, cp, dp) = sc.rig.physical_linear().unwrap().into_parts();
     let (php, gap) = zoh_matrices(&ap, &bp, ts).unwrap();
     let (aw, bw, cw, _) = sc.rig.wheels().unwrap().into_parts();
     let (phw, gaw) = zoh_matrices(&aw, &bw, ts).unwrap();
-    let c = &setup.controller;
+    let c = &setup.discrete_controller();
     let nc = c.a.nrows();
     let (ip, iu, iw, ic) = (0, 6, 8, 12);
     let nx = ic + nc;

@@ -132,7 +132,7 @@ fn siso_input_and_output_margins_agree() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/msd.toml");
     let sc = dss_nn::scenario::Scenario::load(path.as_ref()).unwrap();
     let setup = dss_nn::sim::setup::Setup::new(&sc).unwrap();
-    let m = LoopMargins::new(&setup.plant, &setup.design).unwrap();
+    let m = LoopMargins::new(setup.plant(), setup.design()).unwrap();
     assert_eq!((m.input.len(), m.output.len()), (1, 1));
     let (a, b) = (&m.input[0], &m.output[0]);
     assert_eq!(a.gain_crossovers.len(), b.gain_crossovers.len());

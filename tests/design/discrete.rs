@@ -213,22 +213,25 @@ fn the_discrete_scenario_runs_through_setup_and_the_continuous_one_is_unchanged(
     let sc = Scenario::load(&root.join("configs/paper-discrete.toml")).unwrap();
     assert_eq!(sc.design.method, DesignMethod::Discrete);
     let setup = Setup::new(&sc).unwrap();
-    let dd = setup.discrete.as_ref().unwrap();
+    let dd = setup.discrete().unwrap();
     assert_eq!(dd.delay_samples(), 1);
-    assert_eq!(setup.closed_loop.time_base, TimeBase::Discrete { ts: 1e-3 });
-    assert_eq!(setup.controller, dd.controller());
-    // the state sources have the discrete loop's dimensions
-    assert_eq!(setup.observer.n_states(), setup.closed_loop.n_states());
     assert_eq!(
-        setup.design_model.n_states() + setup.controller.a.nrows(),
-        setup.closed_loop.n_states()
+        setup.closed_loop().time_base,
+        TimeBase::Discrete { ts: 1e-3 }
+    );
+    assert_eq!(setup.discrete_controller(), &dd.controller());
+    // the state sources have the discrete loop's dimensions
+    assert_eq!(setup.observer().n_states(), setup.closed_loop().n_states());
+    assert_eq!(
+        setup.design_model().n_states() + setup.discrete_controller().a.nrows(),
+        setup.closed_loop().n_states()
     );
     // the paper scenario keeps the continuous design
     let paper = Setup::new(&Scenario::load(&root.join("configs/paper.toml")).unwrap()).unwrap();
-    assert!(paper.discrete.is_none());
-    assert_eq!(paper.closed_loop.time_base, TimeBase::Continuous);
-    let cl = ClosedLoop::new(&paper.design).unwrap();
-    assert_eq!(cl.a, paper.closed_loop.a);
+    assert!(paper.discrete().is_none());
+    assert_eq!(paper.closed_loop().time_base, TimeBase::Continuous);
+    let cl = ClosedLoop::new(paper.design()).unwrap();
+    assert_eq!(cl.a, paper.closed_loop().a);
 }
 
 #[test]

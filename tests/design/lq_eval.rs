@@ -313,9 +313,9 @@ fn the_numbers_readme_quotes() {
             .max()
     };
     let setup = load("paper-discrete.toml");
-    let dd = setup.discrete.as_ref().unwrap();
+    let dd = setup.discrete().unwrap();
     let pb = dd.lq_problem();
-    let (a, b) = (dd.controller(), setup.design.discretize(1e-3).unwrap());
+    let (a, b) = (dd.controller(), setup.design().discretize(1e-3).unwrap());
     let quoted = [
         (pb.lq_cost(&a).unwrap().total, 4.210034e-2),
         (pb.lq_cost(&b).unwrap().total, 4.269636e-2),
@@ -351,12 +351,12 @@ fn the_numbers_readme_quotes() {
     let mut cheap = Scenario::load(&root.join("configs/paper-discrete.toml")).unwrap();
     cheap.design.lqr_r = 1e-8;
     let cheap = Setup::new(&cheap).unwrap();
-    let cd = cheap.discrete.as_ref().unwrap();
+    let cd = cheap.discrete().unwrap();
     let g = dc(cd.lq_problem(), &cd.controller());
     assert!(rel(g, 0.1432) < 1e-3, "cheap quasi-static gain {g}");
     let tuned = load("paper-discrete-ise.toml");
-    let td = tuned.discrete.as_ref().unwrap();
-    assert_eq!(tuned.scenario.design.lqr_r, 1e-3);
+    let td = tuned.discrete().unwrap();
+    assert_eq!(tuned.scenario().design.lqr_r, 1e-3);
     let g = dc(td.lq_problem(), &td.controller());
     assert!(
         rel(g, 0.1969) < 1e-3 && g < dc(pb, &b),

@@ -56,7 +56,7 @@ fn residuals_of_the_matched_scenario_by_an_independent_route() {
     for name in ["matched", "paper"] {
         let s = setup(name);
         for realization in [Realization::Physical, Realization::Balanced] {
-            let lc = s.closed_loop.law_coordinates(realization).unwrap();
+            let lc = s.closed_loop().law_coordinates(realization).unwrap();
             let r_d = lc.disturbance_residual();
             let r_d_ne = residual_by_normal_equations(&lc.b_d, &lc.b_u);
             let (_, f_ls) = lc.matching(&FChoice::LeastSquares).unwrap();
@@ -80,7 +80,7 @@ fn residuals_of_the_matched_scenario_by_an_independent_route() {
         }
         // physical coordinates: d and u_f act on disjoint states, exactly
         let lc = s
-            .closed_loop
+            .closed_loop()
             .law_coordinates(Realization::Physical)
             .unwrap();
         assert!((lc.b_u.transpose() * &lc.b_d).iter().all(|&v| v == 0.0));
@@ -92,7 +92,7 @@ fn residuals_of_the_matched_scenario_by_an_independent_route() {
 fn balanced_realization_of_the_minimal_part_of_12() {
     for name in ["matched", "paper"] {
         let s = setup(name);
-        let cl = &s.closed_loop;
+        let cl = &s.closed_loop();
         let lc = cl.law_coordinates(Realization::Balanced).unwrap();
         let (t, hsv) = (lc.t.as_ref().unwrap(), lc.hsv.as_ref().unwrap());
         let r = lc.n_states();

@@ -132,11 +132,11 @@ fn run_loop(
     truth: &mut dyn PhysicalSubstructure,
     signal: &dyn Excitation,
 ) -> (DssController, Vec<Vec<f64>>, Vec<Vec<f64>>) {
-    let ts = setup.scenario.sample_time;
+    let ts = setup.scenario().sample_time;
     let n_samples = (signal.duration() / ts).round() as usize;
     truth.reset();
     let mut ctrl = setup.controller(ControllerKind::LqrNnComposite).unwrap();
-    let mut numerical = setup.numerical.clone();
+    let mut numerical = setup.numerical().clone();
     numerical.reset();
     let mut d = DVector::zeros(2);
     let mut z1 = DVector::zeros(2);
@@ -177,7 +177,7 @@ struct Learned {
 }
 
 fn learn(setup: &Setup) -> Learned {
-    let sc = &setup.scenario;
+    let sc = &setup.scenario();
     let mut truth = setup.truth().unwrap();
     let mut run = |kind| {
         let r = run_controller(setup, kind, truth.as_mut(), &TwoSines, &mut Quiet).unwrap();
@@ -218,8 +218,8 @@ fn sampled_inverse(comp: &Composition, omega: f64) -> DMatrix<C64> {
 /// `H* = G_y,-uf(j w)^{-1} G_yd(j w)` of the continuous closed loop (12).
 fn continuous_inverse(setup: &Setup, omega: f64) -> DMatrix<C64> {
     let s = C64::new(0.0, omega);
-    let g_yd = setup.closed_loop.g_yd().eval(s).unwrap();
-    let g_neg_uf = setup.closed_loop.g_y_neg_uf().eval(s).unwrap();
+    let g_yd = setup.closed_loop().g_yd().eval(s).unwrap();
+    let g_neg_uf = setup.closed_loop().g_y_neg_uf().eval(s).unwrap();
     g_neg_uf.lu().solve(&g_yd).unwrap()
 }
 

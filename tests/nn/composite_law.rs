@@ -147,7 +147,7 @@ fn rate_channel_regressor_matches_independent_simulation() {
 fn rate_parameters_are_validated() {
     let sc = scenario("nominal.toml");
     let setup = Setup::new(&sc).unwrap();
-    let cl = &setup.closed_loop;
+    let cl = &setup.closed_loop();
     for (law, field) in [
         (
             CompositeLaw {
@@ -349,7 +349,7 @@ fn composite_reset_repeats_a_fresh_compensator_bit_for_bit() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let sc = Scenario::load(&root.join("configs/paper.toml")).unwrap();
     let setup = Setup::new(&sc).unwrap();
-    let cl = &setup.closed_loop;
+    let cl = &setup.closed_loop();
     let velocity = sc.rig.strut_velocity_model().unwrap();
     let signal = build_signal(&sc.signal, root).unwrap();
     let build = |law: &CompositeLaw| {

@@ -278,7 +278,7 @@ fn sliced_newton_step_converges_to_known_weights() {
 fn velocity_channels_need_a_model() {
     let sc = scenario("paper.toml");
     let setup = Setup::new(&sc).unwrap();
-    let cl = &setup.closed_loop;
+    let cl = &setup.closed_loop();
     let err = CompositeCompensator::new(&sc.nn.composite, 2, &cl.a, &cl.b_u, &cl.c, TS, 1e6)
         .unwrap_err()
         .to_string();

@@ -273,7 +273,7 @@ fn controller_parts_are_checked_once_at_build() {
         .nn()
         .cloned()
         .unwrap();
-    let lin = &setup.controller;
+    let lin = &setup.discrete_controller();
     let (kind, problem) =
         parts(DssController::new(ControllerKind::Lqr, lin, Some(emod.clone()), None).unwrap_err());
     assert_eq!(kind, "lqr");
@@ -287,7 +287,7 @@ fn controller_parts_are_checked_once_at_build() {
             .unwrap_err(),
     );
     assert!(problem.contains("needs a state source"), "{problem}");
-    let observer = StateSource::new(&SourceParts::Observer(setup.observer.clone()));
+    let observer = StateSource::new(&SourceParts::Observer(setup.observer().clone()));
     let (_, problem) = parts(
         DssController::new(
             ControllerKind::LqrNnEmod,
@@ -299,7 +299,7 @@ fn controller_parts_are_checked_once_at_build() {
     );
     assert!(problem.contains("only used by law (32)"), "{problem}");
     // the design model takes [u; d] (4 inputs), the observer [d; -u_f; y] (6)
-    let wrong = StateSource::new(&SourceParts::Observer(setup.design_model.clone()));
+    let wrong = StateSource::new(&SourceParts::Observer(setup.design_model().clone()));
     let (_, problem) = parts(
         DssController::new(
             ControllerKind::LqrNnParamError,

@@ -26,7 +26,7 @@ fn short(mut sc: Scenario, seconds: f64) -> Scenario {
 }
 
 fn run(setup: &Setup, kind: ControllerKind) -> RunResult {
-    let sc = &setup.scenario;
+    let sc = &setup.scenario();
     let signal = dss_nn::signal::build_signal(&sc.signal, Path::new(".")).unwrap();
     let mut truth = setup.truth().unwrap();
     run_controller(setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap()
@@ -71,7 +71,7 @@ fn emod_run_is_invariant_to_the_design_realization() {
     let sc = short(scenario("paper.toml"), 5.0);
     let a = Setup::new(&sc).unwrap();
     let b = Setup::with_plant(&sc, transformed(&dss_plant(&sc).unwrap(), 11)).unwrap();
-    assert!((a.design.k() - b.design.k()).norm() > 1e-3 * a.design.k().norm());
+    assert!((a.design().k() - b.design().k()).norm() > 1e-3 * a.design().k().norm());
     let ra = run(&a, ControllerKind::LqrNnEmod);
     let rb = run(&b, ControllerKind::LqrNnEmod);
     let scale = ra

@@ -104,7 +104,7 @@ fn compensator_sign_matches_closed_loop_12() {
             .lu()
             .solve(&comp.n_f)
             .unwrap();
-    let dc_12 = -setup.closed_loop.g_y_neg_uf().dc_gain().unwrap();
+    let dc_12 = -setup.closed_loop().g_y_neg_uf().dc_gain().unwrap();
     let err = (&dc_sampled - &dc_12).norm() / dc_12.norm();
     assert!(
         err <= 1e-8,

@@ -24,7 +24,7 @@ fn short(seconds: f64, trace_rows: usize) -> Scenario {
 }
 
 fn run(setup: &Setup, kind: ControllerKind, obs: &mut dyn RunObserver) -> RunResult {
-    let signal = dss_nn::signal::build_signal(&setup.scenario.signal, Path::new(".")).unwrap();
+    let signal = dss_nn::signal::build_signal(&setup.scenario().signal, Path::new(".")).unwrap();
     let mut truth = setup.truth().unwrap();
     run_controller(setup, kind, truth.as_mut(), signal.as_ref(), obs).unwrap()
 }
@@ -34,7 +34,7 @@ fn the_streamed_time_series_is_the_in_memory_one_byte_for_byte() {
     let setup = Setup::new(&short(1.5, 1 << 18)).unwrap();
     let dir = std::env::temp_dir().join(format!("dss-nn-stream-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let cl = &setup.closed_loop;
+    let cl = &setup.closed_loop();
     let dims = (cl.b_d.ncols(), cl.c.nrows(), cl.b_u.ncols());
     let kind = ControllerKind::LqrNnComposite;
     let mut stream = TimeseriesStream::create(&dir, kind, 1e-3, dims).unwrap();
@@ -195,11 +195,11 @@ fn a_disk_that_fills_up_stops_the_run_with_an_error_naming_the_file_and_leaves_n
     let dir = std::env::temp_dir().join(format!("dss-nn-stream-full-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let cl = &setup.closed_loop;
+    let cl = &setup.closed_loop();
     let dims = (cl.b_d.ncols(), cl.c.nrows(), cl.b_u.ncols());
     let kind = ControllerKind::Lqr;
     let file = dir.join("timeseries-lqr.csv");
-    let signal = dss_nn::signal::build_signal(&setup.scenario.signal, Path::new(".")).unwrap();
+    let signal = dss_nn::signal::build_signal(&setup.scenario().signal, Path::new(".")).unwrap();
     let stream_with = |full: Option<u64>| {
         let sink = full.map(dss_nn::io::atomic::full_disk_after);
         let mut stream =

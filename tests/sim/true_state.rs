@@ -45,13 +45,13 @@ fn true_state_is_the_rigs_state_in_the_coordinates_of_36() {
     let mut truth = setup.truth().unwrap();
     let mut rig = SimRig::new(&setup, truth.as_mut(), signal.as_ref());
     let mut ctrl = setup.controller(ControllerKind::LqrNnParamError).unwrap();
-    let n_p = setup.design_model.n_states();
+    let n_p = setup.design_model().n_states();
     assert_eq!(ctrl.n_plant_state(), n_p);
     assert_eq!(n_p, 7, "x0 (3) + x1 (3) + x2 (1)");
     // the independent route: (36) on [u; d]
-    let mut model = setup.design_model.clone();
+    let mut model = setup.design_model().clone();
     model.reset();
-    let cbar = setup.plant.augmented().c;
+    let cbar = setup.plant().augmented().c;
     let (mut d, mut z1, mut z2) = ([0.0], [0.0], [0.0]);
     let (mut u, mut uf) = ([0.0], [0.0]);
     let mut x_p = vec![0.0; n_p];
@@ -111,7 +111,7 @@ fn true_state_is_refused_where_the_rig_does_not_determine_it() {
         let signal = setup.signal().unwrap();
         let mut truth = setup.truth().unwrap();
         let rig = SimRig::new(&setup, truth.as_mut(), signal.as_ref());
-        let mut x_p = vec![0.0; setup.design_model.n_states()];
+        let mut x_p = vec![0.0; setup.design_model().n_states()];
         assert!(rig.plant_state(&mut x_p).is_err());
     }
     // a design that models a delay the truth does not have
