@@ -6,7 +6,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use dss_nn::design::{ClosedLoop, DssPlant, LqgDesign};
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use std::hint::black_box;
 
 fn paper() -> Scenario {

@@ -4,7 +4,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use dss_nn::lti::discretize::Discretization;
+use dss_nn::lti::Discretization;
 use dss_nn::lti::{StateSpace, TimeBase};
 use nalgebra::DMatrix;
 use rand::rngs::StdRng;

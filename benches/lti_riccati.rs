@@ -5,7 +5,7 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use dss_nn::lti::lyapunov::lyap;
+use dss_nn::lti::lyap;
 use dss_nn::lti::riccati::care;
 use nalgebra::DMatrix;
 use rand::SeedableRng;

@@ -11,11 +11,12 @@
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use dss_nn::scenario::{ControllerKind, Scenario};
-use dss_nn::sim::executor::{RunObserver, Sample};
+use dss_nn::controller::ControllerKind;
+use dss_nn::scenario::Scenario;
+use dss_nn::sim::Setup;
 use dss_nn::sim::files::{TimeseriesStream, timeseries_csv, write_file};
-use dss_nn::sim::run::{Quiet, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::{Quiet, run_controller};
+use dss_nn::sim::{RunObserver, Sample};
 
 fn bench(c: &mut Criterion) {
     let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/paper.toml"));

@@ -20,10 +20,11 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use dss_nn::controller::ControllerKind;
 use dss_nn::controller::DssController;
 use dss_nn::nn::{BasisConfig, LawConfig, NnCompensator, ParamErrorLaw, SigmoidBasis};
-use dss_nn::scenario::{ControllerKind, Scenario};
-use dss_nn::sim::setup::Setup;
+use dss_nn::scenario::Scenario;
+use dss_nn::sim::Setup;
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 const KINDS: [ControllerKind; 4] = [

@@ -15,7 +15,7 @@ use std::path::Path;
 use criterion::Criterion;
 use dss_nn::scenario::Scenario;
 use dss_nn::signal::SignalConfig;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use dss_nn::sweep::{Shard, run_sweep};
 
 fn bench(c: &mut Criterion) {

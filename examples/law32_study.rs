@@ -18,13 +18,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use rayon::prelude::*;
 
+use dss_nn::controller::ControllerKind;
 use dss_nn::controller::StateEstimate;
 use dss_nn::design::{FChoice, Realization};
 use dss_nn::nn::{EModLaw, MatrixFilter, ParamErrorLaw};
-use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::scenario::Scenario;
+use dss_nn::sim::Setup;
 use dss_nn::sim::metrics::{ise, learning_time};
-use dss_nn::sim::run::{Quiet, RunResult, RunStatus, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::{Quiet, RunResult, RunStatus, run_controller};
 
 fn config(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

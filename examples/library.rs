@@ -9,12 +9,13 @@
 use std::path::Path;
 
 use anyhow::Result;
-use dss_nn::scenario::{ControllerKind, Scenario};
-use dss_nn::sim::executor::{Executor, RunObserver, Sample};
+use dss_nn::controller::ControllerKind;
+use dss_nn::scenario::Scenario;
+use dss_nn::sim::Recorder;
+use dss_nn::sim::Setup;
+use dss_nn::sim::SimRig;
 use dss_nn::sim::metrics::ise;
-use dss_nn::sim::rig::SimRig;
-use dss_nn::sim::setup::Setup;
-use dss_nn::sim::trace::Recorder;
+use dss_nn::sim::{Executor, RunObserver, Sample};
 
 /// An observer of your own: the largest |y| seen.
 #[derive(Default)]

@@ -13,9 +13,9 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use dss_nn::realtime::{FixedRateRunner, RunnerConfig};
 use dss_nn::scenario::Scenario;
+use dss_nn::sim::Setup;
+use dss_nn::sim::SimRig;
 use dss_nn::sim::metrics::{ise, rms};
-use dss_nn::sim::rig::SimRig;
-use dss_nn::sim::setup::Setup;
 
 fn main() -> Result<()> {
     let mut args = std::env::args().skip(1);

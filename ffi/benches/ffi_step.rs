@@ -17,7 +17,7 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use dss_nn::controller::ControllerKind;
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use dss_nn_ffi::{dss_nn_controller_free, dss_nn_controller_from_export, dss_nn_controller_step};
 
 fn inputs() -> Vec<([f64; 2], [f64; 2])> {

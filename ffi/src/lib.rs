@@ -20,7 +20,7 @@ use std::path::Path;
 
 use dss_nn::controller::{ControllerKind, DssController, Fault, StepStatus};
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 
 /// Return codes of [`dss_nn_controller_step`] and [`dss_nn_controller_reset`]: 0 success,
 /// positive: the controller's own status (the state is kept consistent), negative: an

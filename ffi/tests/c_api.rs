@@ -17,10 +17,10 @@ use std::process::Command;
 use dss_nn::controller::ControllerKind;
 use dss_nn::export::write_export;
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::executor::Quiet;
+use dss_nn::sim::Quiet;
+use dss_nn::sim::Setup;
 use dss_nn::sim::files::timeseries_csv;
-use dss_nn::sim::run::run_controller;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::run_controller;
 
 fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)

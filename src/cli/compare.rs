@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 
-use dss_nn::plot::compare;
+use dss_nn::plot;
 
 use super::outputs;
 
@@ -17,10 +17,10 @@ pub fn cmd_compare(dirs: &[PathBuf], out: Option<PathBuf>, quiet: bool, plots: b
     if dirs.len() < 2 {
         bail!("compare needs at least two run folders, got {}", dirs.len());
     }
-    let runs = compare::read_runs(dirs).context("reading the run folders")?;
-    let rows = compare::compare_rows(&runs);
+    let runs = plot::read_runs(dirs).context("reading the run folders")?;
+    let rows = plot::compare_rows(&runs);
     let figs = if plots {
-        compare::compare_figures(&runs)
+        plot::compare_figures(&runs)
     } else {
         Vec::new()
     };
@@ -28,11 +28,11 @@ pub fn cmd_compare(dirs: &[PathBuf], out: Option<PathBuf>, quiet: bool, plots: b
     let mut texts: Vec<(String, Vec<u8>)> = vec![
         (
             "compare.csv".into(),
-            compare::compare_csv(&runs, &rows)?.into_bytes(),
+            plot::compare_csv(&runs, &rows)?.into_bytes(),
         ),
         (
             "compare.md".into(),
-            compare::compare_markdown(&runs, &rows, &figs).into_bytes(),
+            plot::compare_markdown(&runs, &rows, &figs).into_bytes(),
         ),
     ];
     for f in &figs {
@@ -71,7 +71,7 @@ pub fn cmd_compare(dirs: &[PathBuf], out: Option<PathBuf>, quiet: bool, plots: b
             dir.display(),
             runs[0].label
         );
-        print!("{}", compare::compare_text(&runs, &rows));
+        print!("{}", plot::compare_text(&runs, &rows));
     }
     Ok(())
 }

@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use nalgebra::Complex;
 
+use dss_nn::sim::Setup;
 use dss_nn::sim::files::{self, BodeEntry};
-use dss_nn::sim::setup::Setup;
 
 use super::outputs;
 use super::run::load;
@@ -125,7 +125,7 @@ pub fn cmd_design(
             .k_d()
             .freq_response(&omega)
             .context("frequency response of K_d")?;
-        let fig = dss_nn::plot::figures::bode_figure(&dense, &ky, &kd)?;
+        let fig = dss_nn::plot::bode_figure(&dense, &ky, &kd)?;
         texts.push((
             "bode-K.png".into(),
             fig.render_png().context("plot bode-K")?,

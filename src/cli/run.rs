@@ -1,7 +1,7 @@
 //! `dss-nn run`: the closed-loop DSS test of a scenario, one run per listed controller.
 //!
 //! Writes, into the output directory, every file atomically: `timeseries-<id>.csv`,
-//! `summary.csv`, the plots of [`dss_nn::plot::figures::run_figures`] as PNG and SVG
+//! `summary.csv`, the plots of [`dss_nn::plot::run_figures`] as PNG and SVG
 //! (unless `--no-plots`), `report.md`, `scenario.resolved.toml`, `run.json` and the
 //! folder's `manifest.txt` ([`super::outputs`]). A progress bar per controller is drawn on stderr
 //! when it is a terminal and `--quiet` is not given.
@@ -14,13 +14,13 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use dss_nn::io::manifest::OutputFiles;
-use dss_nn::plot::{figures, report, views};
+use dss_nn::plot;
 use dss_nn::scenario::Scenario;
 use dss_nn::scenario::overrides::Override;
 use dss_nn::signal::Chirp;
+use dss_nn::sim::Setup;
 use dss_nn::sim::files;
-use dss_nn::sim::run::{RunObserver, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::{RunObserver, run_controller};
 
 use super::outputs;
 
@@ -210,7 +210,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         .iter()
         .map(|c| multi.add(progress_bar(progress, c.id(), "samples")))
         .collect();
-    type Done = (dss_nn::sim::run::RunResult, dss_nn::io::table::CsvStream);
+    type Done = (dss_nn::sim::RunResult, dss_nn::io::table::CsvStream);
     let runs: Vec<Result<Done>> = sc
         .controllers
         .par_iter()
@@ -245,7 +245,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
             manifest.abandon();
             return Err(e).with_context(|| format!("writing the time series of {}", c.id()));
         }
-        if let dss_nn::sim::run::RunStatus::Diverged { .. } = &r.status {
+        if let dss_nn::sim::RunStatus::Diverged { .. } = &r.status {
             eprintln!("warning: {}: {}", c.id(), r.status);
         }
         rows.push(files::summarize(&r)?);
@@ -285,8 +285,8 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
                 None
             }
         };
-        figs = figures::run_figures(&results, ts, chirp.as_ref(), sc.signal.quantity());
-        notes.extend(views::spectrum_note(&results));
+        figs = plot::run_figures(&results, ts, chirp.as_ref(), sc.signal.quantity());
+        notes.extend(plot::spectrum_note(&results));
     } else {
         notes.push("Plots were not written (--no-plots).".to_string());
     }
@@ -296,14 +296,14 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         .cloned()
         .collect();
     let test = dss_nn::scenario::describe::test_lines(&sc, signal.duration());
-    let control = report::control_unit(sc.plant);
-    let head = report::ReportHead {
+    let control = plot::control_unit(sc.plant);
+    let head = plot::ReportHead {
         name: &sc.name,
         description: &sc.description,
         test: &test,
         control,
     };
-    let md = report::run_report(&head, &rows, &figs, &data, &notes);
+    let md = plot::run_report(&head, &rows, &figs, &data, &notes);
     // written last: the report, and what made the run
     let last: Vec<(String, String)> = vec![
         ("report.md".into(), md),
@@ -343,7 +343,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
 
     if !quiet {
         println!("scenario {} -> {}", sc.name, dir.display());
-        print!("{}", report::summary_text(&rows, control));
+        print!("{}", plot::summary_text(&rows, control));
     }
     Ok(())
 }

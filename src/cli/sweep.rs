@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use dss_nn::io::lock::FolderLock;
 use dss_nn::io::manifest::OutputFiles;
-use dss_nn::sweep::resume::sweep_files;
+use dss_nn::sweep::sweep_files;
 use dss_nn::sweep::{
     Manifest, Partial, PlotFiles, Shard, SweepTable, empty_table, merge_dirs, run_samples_until,
     write_dir,
@@ -192,7 +192,7 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     table.sort();
     let started = manifest;
     let manifest = Manifest::new(&sc, &cfg, shard, &table)?;
-    if let Some(why) = dss_nn::sweep::shards::input_mismatch(&started, &manifest) {
+    if let Some(why) = dss_nn::sweep::input_mismatch(&started, &manifest) {
         // its samples were run on two different files: none of them is kept for a resume
         partial.finish()?;
         bail!(
@@ -256,7 +256,7 @@ fn write_sweep_dir(
         .collect();
     let dir = lock.dir();
     let files = OutputFiles::begin_locked(lock, names)?;
-    let fig = dss_nn::plot::sweep::ise_cdf_figure(table);
+    let fig = dss_nn::plot::ise_cdf_figure(table);
     let plots = PlotFiles {
         png: fig.render_png().context("plot sweep-ise-cdf")?,
         svg: fig.render_svg().context("plot sweep-ise-cdf")?,

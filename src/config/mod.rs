@@ -76,11 +76,12 @@ pub fn finite(field: &str, value: f64) -> Result<(), ConfigError> {
     Ok(())
 }
 
-pub mod human;
-pub mod slot;
-pub mod tagged;
+pub(crate) mod human;
+pub(crate) mod slot;
+pub(crate) mod tagged;
 
-pub use human::human;
+pub use human::{DIGITS, Human, human};
+pub use slot::{Slot, SlotResult};
 
 /// Serde helpers for per-channel arrays (`[front, rear]`): a TOML array with more or fewer
 /// values than the rig has channels is refused with "invalid length", never truncated.
@@ -89,7 +90,7 @@ pub use human::human;
 /// `[f64; N]` reads `N` values and stops, so `k3 = [a, b, c]` would silently drop `c`.
 /// Use with `#[serde(deserialize_with = "crate::config::channels::exact")]` (or
 /// `channels::optional` for an `Option<[f64; N]>` field).
-pub mod channels {
+pub(crate) mod channels {
     use std::fmt;
     use std::marker::PhantomData;
 

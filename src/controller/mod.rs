@@ -58,7 +58,7 @@ use crate::nn::{Compensator, NnStatus};
 ///    observer `x̃[k+1] = A_o x̃[k] + B_o [d[k]; -u_f[k]; y[k]]`, or design model
 ///    `x_m[k+1] = A_m x_m[k] + B_m [u[k]; d[k]]` (nothing for `true-state`).
 ///
-/// The matrices are the ZOH discretizations of the design ([`crate::sim::setup::Setup`]
+/// The matrices are the ZOH discretizations of the design ([`crate::sim::Setup`]
 /// builds every part from a scenario). Everything is preallocated at
 /// construction: `step` does not allocate, lock, or do I/O, and is deterministic (the same
 /// inputs give bit-identical outputs). The state source is only stepped for law (32), the

@@ -1,5 +1,5 @@
 //! The design parts of a [`DssController`] as plain data: what
-//! [`Setup::controller`](crate::sim::setup::Setup::controller) assembles from a design and
+//! [`Setup::controller`](crate::sim::Setup::controller) assembles from a design and
 //! what an exported controller ([`crate::export`]) holds, so that a controller can be rebuilt
 //! from them without any design step (no Riccati equation, no balanced truncation, no
 //! discretization).

@@ -18,6 +18,6 @@ pub enum StateEstimate {
     /// state determines the state of (36): a `plant = "tf"` DSS with the `dss-linear`
     /// truth, whose numerical substructure holds the realizations of `G1` and `G0` as
     /// separate states and whose truth is the realization of `G2` (see
-    /// [`crate::sim::rig::SimRig::plant_state`]). Refused elsewhere (`nn.state_estimate`).
+    /// [`crate::sim::SimRig::plant_state`]). Refused elsewhere (`nn.state_estimate`).
     TrueState,
 }

@@ -20,8 +20,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{DesignError, LqgDesign};
 use crate::config::human;
-use crate::lti::lyapunov::{dlyap, lyap};
 use crate::lti::{StateSpace, TimeBase};
+use crate::lti::{dlyap, lyap};
 
 /// The closed loop (12).
 #[derive(Debug, Clone)]

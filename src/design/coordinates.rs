@@ -37,8 +37,8 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use super::{ClosedLoop, DesignError, FChoice, MatchingF};
-use crate::lti::balred::balred;
-use crate::lti::lyapunov::lyap;
+use crate::lti::balred;
+use crate::lti::lyap;
 use crate::lti::{StateSpace, TimeBase};
 
 /// Hankel singular values at or below this fraction of `σ_1` are dropped by the `balanced`
@@ -138,7 +138,7 @@ impl ClosedLoop {
                     TimeBase::Continuous,
                 )
                 .map_err(lti)?;
-                let hsv = crate::lti::balred::hsvd(&sys)
+                let hsv = crate::lti::hsvd(&sys)
                     .map_err(DesignError::lti("Hankel singular values of (12)"))?;
                 let order = hsv
                     .iter()

@@ -22,13 +22,13 @@
 //! - LQR: the continuous cost `J = ∫ (q yᵀ y + r u_pᵀ u_p) dt` of the plant with its input
 //!   `u_p` held over each sample is, sample by sample, exactly
 //!   `Σ_k [x_p; u_p]ᵀ [[Q_d, N], [Nᵀ, R_q + ts r I]] [x_p; u_p]` (Van Loan,
-//!   [`crate::lti::sampled::sampled_cost`], with `R_q = ∫ Γ_u(t)ᵀ q Cbarᵀ Cbar Γ_u(t) dt`).
+//!   [`crate::lti::sampled_cost`], with `R_q = ∫ Γ_u(t)ᵀ q Cbarᵀ Cbar Γ_u(t) dt`).
 //!   Without delay this is the discrete LQR with the cross term `N`; with delay `u_p[k] =
 //!   ξ_nd[k]` is a state, so `N` and `R_q` weight the buffer state and `ts r I` weights
 //!   `u[k]` itself (`Σ_k u_p[k]ᵀ R u_p[k] = Σ_k u[k]ᵀ R u[k]` over the horizon).
 //! - Kalman: the process noise, white with intensity `qn I` at the plant input, gives the
 //!   discrete covariance `Q_w = ∫ e^(Abar t) Bbar_u qn Bbar_uᵀ e^(Abarᵀ t) dt`
-//!   ([`crate::lti::sampled::sampled_noise`]) on the plant states; the measurement noise,
+//!   ([`crate::lti::sampled_noise`]) on the plant states; the measurement noise,
 //!   white with intensity `rn I` and averaged over a sample, has covariance `(rn / ts) I`.
 //!
 //! So the discrete design minimizes the paper's continuous cost for the sampled, delayed
@@ -60,10 +60,10 @@ use nalgebra::{Complex, DMatrix};
 use super::{
     ClosedLoop, DesignError, DesignWeights, DiscreteController, DssPlant, SampledLqProblem,
 };
-use crate::lti::discretize::zoh_matrices;
 use crate::lti::riccati::{dlqe, dlqr};
-use crate::lti::sampled::{sampled_cost, sampled_noise};
+use crate::lti::zoh_matrices;
 use crate::lti::{StateSpace, TimeBase};
+use crate::lti::{sampled_cost, sampled_noise};
 
 /// The discrete, delay-aware LQG design (module docs).
 #[derive(Debug, Clone)]

@@ -1,6 +1,6 @@
 //! A strictly proper discrete controller evaluated on the sampled LQG problem of the
 //! discrete design ([`DiscreteLqgDesign::lq_problem`](super::DiscreteLqgDesign::lq_problem)),
-//! by Stein equations (discrete Lyapunov, [`crate::lti::lyapunov::dlyap`]), not by
+//! by Stein equations (discrete Lyapunov, [`crate::lti::dlyap`]), not by
 //! simulation: the stationary expected value of the design's own cost, and the H2 norm of
 //! the `d -> y` channel.
 //!
@@ -69,7 +69,7 @@
 use nalgebra::DMatrix;
 
 use super::{DesignError, DiscreteController};
-use crate::lti::lyapunov::dlyap;
+use crate::lti::dlyap;
 use crate::lti::{StateSpace, TimeBase};
 
 /// The sampled LQG problem of the discrete design (module docs): model, cost, noise.

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Augmented, DesignError, DssPlant};
 use crate::config::{ConfigError, positive};
-use crate::lti::discretize::Discretization;
+use crate::lti::Discretization;
 use crate::lti::riccati::{lqe, lqr};
 use crate::lti::{StateSpace, TimeBase};
 

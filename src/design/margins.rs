@@ -24,9 +24,9 @@
 use nalgebra::DMatrix;
 
 use super::{DiscreteLqgDesign, DssPlant, LqgDesign};
-use crate::lti::margins::{MarginError, Margins, margins};
-use crate::lti::statespace::FeedbackSign;
+use crate::lti::FeedbackSign;
 use crate::lti::{LtiError, StateSpace, TimeBase};
+use crate::lti::{MarginError, Margins, margins};
 
 /// Where the loop is broken.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -3,7 +3,7 @@
 //! design step ([`write_export`], [`from_export`]).
 //!
 //! A real-time target (a C loop through the `dss-nn-ffi` library, or MATLAB / Python
-//! without dss-nn) needs exactly what [`Setup::controller`](crate::sim::setup::Setup::controller)
+//! without dss-nn) needs exactly what [`Setup::controller`](crate::sim::Setup::controller)
 //! builds: the ZOH-discretized controller (39) (`x̂[k+1] = A x̂[k] + B_d d[k] + B_y y[k]`,
 //! `u_lin[k] = C x̂[k]`, `C = -K`), for the NN kinds the compensator (16) with law (18), (32)
 //! or the composite law, and for law (32) the state source (the ZOH-discretized observer of

@@ -13,7 +13,7 @@ use crate::controller::{CompensatorParts, ControllerKind, ControllerParts, Sourc
 use crate::io::atomic::write_atomic;
 use crate::io::float::format_f64;
 use crate::lti::DiscreteBlock;
-use crate::sim::setup::Setup;
+use crate::sim::Setup;
 
 /// The files of one controller folder being assembled: `(name, content)`.
 struct Folder {

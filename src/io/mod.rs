@@ -11,10 +11,15 @@
 //!
 //! This module is a leaf of the crate: it knows files and numbers, not DSS.
 
+#[doc(hidden)]
 pub mod atomic;
+#[doc(hidden)]
 pub mod float;
+#[doc(hidden)]
 pub mod lock;
+#[doc(hidden)]
 pub mod manifest;
+#[doc(hidden)]
 pub mod table;
 
 use std::io;

@@ -62,7 +62,7 @@
 //! ```
 //! use nalgebra::DMatrix;
 //! use dss_nn::lti::{StateSpace, TimeBase};
-//! use dss_nn::lti::balred::{balred, hsvd};
+//! use dss_nn::lti::{balred, hsvd};
 //! // G(s) = 1/(s+1) + 0.001/(s+10): two decoupled modes.
 //! let sys = StateSpace::new(
 //!     DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, -10.0]),

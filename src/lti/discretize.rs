@@ -105,7 +105,7 @@ impl StateSpace {
     /// `Bd = (1 - e^(-0.2)) / 2`.
     /// ```
     /// use nalgebra::DMatrix;
-    /// use dss_nn::lti::discretize::Discretization;
+    /// use dss_nn::lti::Discretization;
     /// use dss_nn::lti::{StateSpace, TimeBase};
     ///
     /// let m = |v: f64| DMatrix::from_element(1, 1, v);

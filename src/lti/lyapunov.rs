@@ -220,7 +220,7 @@ fn symmetrize(x: &mut DMatrix<f64>) {
 /// # Example
 /// ```
 /// use nalgebra::DMatrix;
-/// use dss_nn::lti::lyapunov::sylvester;
+/// use dss_nn::lti::sylvester;
 /// let a = DMatrix::from_row_slice(1, 1, &[2.0]);
 /// let b = DMatrix::from_row_slice(1, 1, &[3.0]);
 /// let c = DMatrix::from_row_slice(1, 1, &[10.0]);
@@ -282,7 +282,7 @@ pub fn sylvester(
 /// # Example
 /// ```
 /// use nalgebra::DMatrix;
-/// use dss_nn::lti::lyapunov::lyap;
+/// use dss_nn::lti::lyap;
 /// // x' = -2 x + w, E[w w'] = 4: steady-state variance X = 4 / (2 * 2) = 1.
 /// let a = DMatrix::from_row_slice(1, 1, &[-2.0]);
 /// let q = DMatrix::from_row_slice(1, 1, &[4.0]);
@@ -351,7 +351,7 @@ fn lyap_impl(a: &DMatrix<f64>, q: &DMatrix<f64>, checked: bool) -> Result<DMatri
 /// # Example
 /// ```
 /// use nalgebra::DMatrix;
-/// use dss_nn::lti::lyapunov::dlyap;
+/// use dss_nn::lti::dlyap;
 /// // x[k+1] = 0.5 x[k] + w[k], E[w²] = 3: variance X = 3 / (1 - 0.25) = 4.
 /// let a = DMatrix::from_row_slice(1, 1, &[0.5]);
 /// let q = DMatrix::from_row_slice(1, 1, &[3.0]);

@@ -3,9 +3,15 @@
 //! (`structure`); the servo-hydraulic transfer system of the virtual RTHS benchmark
 //! (`servo_hydraulic`); [`PlantKind`], which of them a scenario's DSS is built on.
 
-pub mod qm;
+mod qm;
 pub mod servo_hydraulic;
-pub mod structure;
+mod structure;
+
+pub use qm::{QmBlocks, QmParams};
+pub(crate) use structure::matrix as structure_matrix;
+pub use structure::{
+    InterfaceKinematics, PartitionedStructure, SpecimenShare, StructureConfig, dss_blocks_of,
+};
 
 use serde::{Deserialize, Serialize};
 

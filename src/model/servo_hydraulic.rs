@@ -46,7 +46,7 @@ use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{ConfigError, positive};
-use crate::lti::poly::TransferFunction;
+use crate::lti::TransferFunction;
 use crate::lti::{LtiError, StateSpace, TimeBase};
 
 /// Number of states of [`state_space`]: `[v, v', F, x, ẋ]`.

@@ -26,7 +26,7 @@ use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use super::figures::NamedFigure;
 use crate::io::OutputError;
 use crate::io::table::CsvTable;
-use crate::sim::trace::M4Bucket;
+use crate::sim::M4Bucket;
 
 /// Why run folders could not be compared.
 #[derive(Debug, thiserror::Error)]

@@ -25,10 +25,10 @@ use nalgebra::{Complex, DMatrix};
 
 use super::PlotError;
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
-use crate::scenario::ControllerKind;
+use crate::controller::ControllerKind;
 use crate::signal::ExcitationQuantity;
 use crate::signal::{Chirp, Excitation};
-use crate::sim::run::{RunResult, RunStatus};
+use crate::sim::{RunResult, RunStatus};
 
 /// A figure with the file stem it is written under and a caption for the report.
 #[derive(Debug, Clone, PartialEq)]
@@ -401,8 +401,8 @@ pub fn error_vs_frequency_figure(results: &[RunResult], ts: f64, chirp: &Chirp) 
 }
 
 /// All figures of a run: `dss-error-y<i>` per channel, `compensation-<id>` per NN
-/// controller, `ise`, a reference structure's figures ([`super::structure`]), the views of
-/// [`super::views`] (`sync-<id>`, `excitation`, `error-spectrum`; `excitation` tells the unit
+/// controller, `ise`, a reference structure's figures (`super::structure`), the views of
+/// `super::views` (`sync-<id>`, `excitation`, `error-spectrum`; `excitation` tells the unit
 /// of `d`), and `error-vs-frequency` when `chirp` is given (chirp excitation).
 pub fn run_figures(
     results: &[RunResult],

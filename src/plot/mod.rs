@@ -1,31 +1,50 @@
 //! Plots of a DSS test and of a design, after the paper's Figs. 6-11, and the run report.
 //!
-//! - [`chart`]: a figure description (grid of panels of curves) rendered to PNG and SVG
+//! - `chart`: a figure description (grid of panels of curves) rendered to PNG and SVG
 //!   with plotters, decimated per pixel column, written atomically.
-//! - [`figures`]: the DSS figures: DSS errors per controller (Figs. 7, 8), NN compensation
+//! - `figures`: the DSS figures: DSS errors per controller (Figs. 7, 8), NN compensation
 //!   signals (Figs. 9, 10), running ISE (Fig. 11), error amplitude against the chirp's
 //!   instantaneous frequency (the low/high-frequency claim of Sec. IV-B), and the Bode
 //!   plots of `K_y`, `K_d` (Fig. 6).
-//! - [`views`]: per controller the synchronization (`z2` against `z1`), the excitation `d`
+//! - `views`: per controller the synchronization (`z2` against `z1`), the excitation `d`
 //!   and the error spectrum (Welch PSD of `y`), for any signal.
-//! - [`sweep`]: the ISE distribution of a sweep (empirical CDF per controller).
-//! - [`report`]: `report.md`, the summary table and the plots of a run as one document.
-//! - [`compare`]: several run folders side by side (`dss-nn compare`): their summaries with
+//! - `sweep`: the ISE distribution of a sweep (empirical CDF per controller).
+//! - `report`: `report.md`, the summary table and the plots of a run as one document.
+//! - `compare`: several run folders side by side (`dss-nn compare`): their summaries with
 //!   ratios, overlays of their DSS errors and running ISE.
-//! - `ticks` (private): the axis ticks and labels of [`chart`].
+//! - `ticks` (private): the axis ticks and labels of `chart`.
 //!
 //! Text is drawn with DejaVu Sans, bundled in the crate (`assets/fonts/DejaVuSans.ttf`,
 //! Bitstream Vera licence in `assets/fonts/LICENSE-DejaVu.txt`) and registered with
 //! plotters' `register_font` on first use, so rendering needs no system font or fontconfig.
 
-pub mod chart;
-pub mod compare;
-pub mod figures;
-pub mod report;
-pub mod structure;
-pub mod sweep;
+mod chart;
+mod compare;
+mod figures;
+mod report;
+mod structure;
+mod sweep;
 mod ticks;
-pub mod views;
+mod views;
+
+pub use compare::{
+    COMPARE_ROWS, CompareError, CompareRow, RunDir, Series, SummaryLine, compare_csv,
+    compare_figures, compare_markdown, compare_rows, compare_text, read_run, read_runs,
+};
+pub use figures::{
+    NamedFigure, bode_figure, compensation_figure, controller_legend, controller_style,
+    controller_title, dss_error_figure, error_vs_frequency_figure, ise_figure, run_figures,
+    sliding_rms, unwrap_degrees,
+};
+pub use report::{
+    ControlUnit, ReportHead, control_unit, run_report, summary_markdown, summary_text,
+};
+pub use structure::{floor_figure, structure_figures, tracking_figure};
+pub use sweep::ise_cdf_figure;
+pub use views::{
+    MAX_PATH_POINTS, error_spectrum_figure, excitation_figure, spectrum_note, sync_figure,
+    thinned_path, view_figures,
+};
 
 use std::path::PathBuf;
 use std::sync::OnceLock;

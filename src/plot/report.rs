@@ -11,8 +11,8 @@
 use std::fmt::Write as _;
 
 use super::figures::NamedFigure;
-use crate::scenario::PlantKind;
-use crate::sim::summary::SummaryRow;
+use crate::model::PlantKind;
+use crate::sim::SummaryRow;
 
 /// The units of the control `u` of a plant, and so of `u_f` (added to `u`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

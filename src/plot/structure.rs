@@ -10,7 +10,7 @@
 
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use super::figures::{NamedFigure, controller_style, controller_title, max_abs, time_axis};
-use crate::sim::run::RunResult;
+use crate::sim::RunResult;
 
 const REFERENCE_COLOR: (u8, u8, u8) = (60, 60, 60);
 

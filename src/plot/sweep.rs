@@ -10,15 +10,15 @@
 
 use super::chart::{Axis, Curve, Figure, LegendPosition, Panel};
 use super::figures::{controller_style, controller_title};
-use crate::scenario::ControllerKind;
+use crate::controller::ControllerKind;
 use crate::sweep::SweepTable;
-use crate::sweep::cdf::ise_cdfs;
+use crate::sweep::ise_cdfs;
 
 /// Colours of controller ids that are no kind of this version (a `sweep.csv` written by
 /// another one).
 const OTHER: [(u8, u8, u8); 2] = [(140, 86, 75), (23, 190, 207)];
 
-/// The ISE distribution figure of `table` (stem [`crate::sweep::cdf::CDF_STEM`]).
+/// The ISE distribution figure of `table` (stem [`crate::sweep::CDF_STEM`]).
 pub fn ise_cdf_figure(table: &SweepTable) -> Figure {
     let (cdfs, lo, hi) = ise_cdfs(table);
     let n = table.sample_indices().len();

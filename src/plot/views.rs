@@ -22,7 +22,7 @@
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use super::figures::{NamedFigure, controller_style, controller_title, max_abs, time_axis};
 use crate::signal::ExcitationQuantity;
-use crate::sim::run::{RunResult, RunStatus};
+use crate::sim::{RunResult, RunStatus};
 
 /// The target `z1` and the 45° line: dark grey, dashed (as the references of
 /// [`super::structure`]).
@@ -298,7 +298,7 @@ pub fn spectrum_note(results: &[RunResult]) -> Option<String> {
     } else if missing.len() == results.len() {
         Some(format!(
             "No error-spectrum plot: the run is shorter than one Welch segment ({} samples).",
-            crate::sim::spectrum::MIN_NPERSEG
+            crate::sim::MIN_NPERSEG
         ))
     } else {
         Some(format!(

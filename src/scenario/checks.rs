@@ -3,9 +3,10 @@
 //! excitation input of the plant (`d1, d2` of the QM rig; the columns of `G1` of a
 //! transfer-function plant; the excitations of a component plant's numerical substructure).
 
+use super::Scenario;
 use super::components::NumericalConfig;
-use super::{PlantKind, Scenario};
 use crate::config::ConfigError;
+use crate::model::PlantKind;
 
 /// The number of excitation channels `d` of the scenario's plant.
 pub fn plant_excitations(sc: &Scenario) -> usize {

@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::ConfigError;
 use crate::lti::{LtiError, StateSpace, TimeBase};
 use crate::model::servo_hydraulic::{ServoHydraulicParams, SpecimenParams, state_space};
-use crate::model::structure::{SpecimenShare, StructureConfig};
+use crate::model::{SpecimenShare, StructureConfig};
 
 /// Most samples of interface-force delay a scenario may ask for.
 pub const MAX_FORCE_DELAY_SAMPLES: usize = 1000;
@@ -86,7 +86,7 @@ fn dense(name: &str, rows: &[Vec<f64>]) -> Result<nalgebra::DMatrix<f64>, Config
     if rows.is_empty() || ncols == 0 {
         return Err(ConfigError::new(name, "must be a non-empty matrix"));
     }
-    crate::model::structure::matrix(name, rows, rows.len(), ncols)
+    crate::model::structure_matrix(name, rows, rows.len(), ncols)
 }
 
 /// The validated parts of a component plant.

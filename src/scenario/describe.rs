@@ -1,8 +1,9 @@
 //! One-line descriptions of a scenario's test for report headings and `run.json`, made from
 //! its values (the actual signal, rig and truth), not from the paper's text.
 
+use super::Scenario;
 use super::components::NumericalConfig;
-use super::{PlantKind, Scenario};
+use crate::model::PlantKind;
 
 /// A number with at most 4 significant digits, without trailing zeros.
 use crate::config::human::{pair4 as pair, sig4 as sig};

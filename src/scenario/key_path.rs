@@ -196,7 +196,7 @@ fn slot<'a>(sc: &'a mut Scenario, path: &ParamPath) -> SlotResult<'a> {
 /// # Errors
 /// A message naming the path: unknown (with the known paths listed), malformed, an index
 /// out of range, or an optional value the scenario does not set.
-pub fn resolve(sc: &Scenario, path: &str) -> Result<ParamKind, String> {
+pub fn param_kind(sc: &Scenario, path: &str) -> Result<ParamKind, String> {
     let parsed: ParamPath = path.parse()?;
     let mut probe = sc.clone();
     Ok(match slot(&mut probe, &parsed)? {
@@ -210,7 +210,7 @@ pub fn resolve(sc: &Scenario, path: &str) -> Result<ParamKind, String> {
 /// path takes `x` truncated to an integer.
 ///
 /// # Errors
-/// As [`resolve`].
+/// As [`param_kind`].
 pub fn set_value(
     sc: &mut Scenario,
     path: &ParamPath,

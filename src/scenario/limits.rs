@@ -53,14 +53,15 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::Scenario;
 use super::checks::plant_excitations;
 use super::components::NumericalConfig;
 use super::sweep::SweepConfig;
-use super::{PlantKind, Scenario};
 use crate::config::human::rounded as num;
 use crate::config::{ConfigError, positive};
 use crate::controller::WorkDims;
 use crate::design::DesignMethod;
+use crate::model::PlantKind;
 
 /// `[limits]`: the largest memory and work a command may be estimated to need.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

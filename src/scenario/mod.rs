@@ -2,33 +2,43 @@
 //! controllers and outputs. Every section has paper defaults (Table II, Sec. IV).
 
 mod checks;
-pub mod components;
+mod components;
+#[doc(hidden)]
 pub mod describe;
-pub mod include;
-pub mod key_path;
+mod include;
+mod key_path;
 pub mod limits;
+#[doc(hidden)]
 pub mod lint;
+#[doc(hidden)]
 pub mod overrides;
 mod parse;
+#[doc(hidden)]
 pub mod resolved;
-pub mod sweep;
+mod sweep;
+
+pub use components::{
+    ComponentModels, ComponentsPlant, MAX_FORCE_DELAY_SAMPLES, NumericalConfig,
+    NumericalIntegration, StateSpaceConfig,
+};
+pub use key_path::{ParamKind, ParamPath, is_integer_path, known_paths, param_kind, set_value};
+pub use sweep::{NormalDist, ParamSpec, SweepConfig, UniformDist};
 
 pub use parse::name_from_origin;
-
-pub use crate::config::{ConfigError, finite, non_negative, positive};
-pub use crate::controller::{ControllerKind, NnSection, StateEstimate};
-pub use crate::model::PlantKind;
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::config::{ConfigError, finite, positive};
+use crate::controller::{ControllerKind, NnSection, StateEstimate};
+use crate::model::PlantKind;
+
 use crate::config::human;
 use crate::design::{DesignWeights, FChoice};
-use crate::model::qm::QmParams;
+use crate::model::QmParams;
 use crate::signal::SignalConfig;
 use crate::truth::{SensorConfig, TruthConfig};
-use sweep::SweepConfig;
 
 /// Why a scenario could not be loaded. Messages name the file, the key and the problem.
 #[derive(Debug, thiserror::Error)]
@@ -273,7 +283,7 @@ impl Scenario {
     /// The directory the scenario's relative paths are relative to: the scenario file's
     /// directory for [`Scenario::load`], the current directory (`.`) for a scenario parsed
     /// from a string or built in code, unless [`Scenario::with_base_dir`] set another.
-    /// [`crate::sim::setup::Setup::signal`] and [`resolved::resolved_toml`] resolve against it.
+    /// [`crate::sim::Setup::signal`] and [`resolved::resolved_toml`] resolve against it.
     pub fn base_dir(&self) -> &Path {
         if self.base_dir.as_os_str().is_empty() {
             Path::new(".")

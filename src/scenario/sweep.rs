@@ -42,7 +42,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::Scenario;
-use super::key_path::{ParamKind, ParamPath, resolve};
+use super::key_path::{ParamKind, ParamPath, param_kind};
 use crate::config::ConfigError;
 
 /// `U(lo, hi)`; for an integer parameter, every integer in `[lo, hi]` equally likely.
@@ -139,7 +139,7 @@ impl SweepConfig {
         let mut seen: Vec<ParamPath> = Vec::new();
         for (i, p) in self.params.iter().enumerate() {
             let at = |field: &str| format!("params[{i}].{field}");
-            let kind = resolve(sc, &p.path).map_err(|e| ConfigError::new(at("path"), e))?;
+            let kind = param_kind(sc, &p.path).map_err(|e| ConfigError::new(at("path"), e))?;
             let parsed: ParamPath = p
                 .path
                 .parse()

@@ -6,8 +6,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::lti::{DiscreteBlock, LtiError, Rk4Block, StateSpace};
-use crate::model::structure::{InterfaceKinematics, SpecimenShare};
-use crate::scenario::components::{ComponentModels, ComponentsPlant, NumericalIntegration};
+use crate::model::{InterfaceKinematics, SpecimenShare};
+use crate::scenario::{ComponentModels, ComponentsPlant, NumericalIntegration};
 
 /// A continuous block stepped once per sample: exactly for held inputs (ZOH) or by RK4 with
 /// the inputs at the stage times.

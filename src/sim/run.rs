@@ -10,12 +10,12 @@ use crate::truth::SensorModel;
 
 use super::components::ComponentRig;
 use super::executor::Executor;
-pub use super::executor::{Quiet, RunObserver};
+use super::executor::RunObserver;
 use super::rig::SimRig;
 use super::setup::Setup;
 use super::spectrum::{ErrorSpectrum, WelchAccumulator};
 use super::trace::{MetricsRecorder, Recorder};
-pub use super::trace::{RunMetrics, Trace};
+use super::trace::{RunMetrics, Trace};
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,7 +69,7 @@ pub struct RunResult {
     /// NN monitors (None for `lqr`).
     pub nn: Option<NnSummary>,
     /// Welch PSD of each DSS error channel, accumulated during the run
-    /// ([`super::spectrum`]); None when the run was too short for one segment.
+    /// (`super::spectrum`); None when the run was too short for one segment.
     pub spectrum: Option<ErrorSpectrum>,
 }
 

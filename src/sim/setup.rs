@@ -16,9 +16,10 @@ use crate::design::DiscreteController;
 use crate::design::{
     ClosedLoop, DesignError, DesignMethod, DiscreteLqgDesign, DssPlant, LqgDesign, MatchingF,
 };
-use crate::lti::poly::TransferFunction;
+use crate::lti::TransferFunction;
 use crate::lti::{DiscreteBlock, LtiError, StateSpace, TimeBase};
-use crate::scenario::{PlantKind, Scenario, TfEntry};
+use crate::model::PlantKind;
+use crate::scenario::{Scenario, TfEntry};
 use crate::signal::{Excitation, build_signal};
 use crate::truth::{PhysicalSubstructure, TruthPlant, build_truth};
 
@@ -195,7 +196,7 @@ pub fn dss_plant(sc: &Scenario) -> Result<DssPlant, SetupError> {
         }
         PlantKind::Components => {
             let models = component_models(sc)?;
-            let (g0, g1, g2) = crate::model::structure::dss_blocks_of(
+            let (g0, g1, g2) = crate::model::dss_blocks_of(
                 &models.numerical,
                 models.n_excitations,
                 &models.physical,
@@ -209,9 +210,7 @@ pub fn dss_plant(sc: &Scenario) -> Result<DssPlant, SetupError> {
     }
 }
 
-fn component_models(
-    sc: &Scenario,
-) -> Result<crate::scenario::components::ComponentModels, SetupError> {
+fn component_models(sc: &Scenario) -> Result<crate::scenario::ComponentModels, SetupError> {
     let c = sc.components.as_ref().ok_or_else(|| {
         SetupError::Truth("`components` is required when plant = \"components\"".into())
     })?;
@@ -231,8 +230,9 @@ impl Setup {
     /// ```
     /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
     /// use dss_nn::controller::StepStatus;
-    /// use dss_nn::scenario::{ControllerKind, Scenario};
-    /// use dss_nn::sim::setup::Setup;
+    /// use dss_nn::scenario::Scenario;
+    /// use dss_nn::controller::ControllerKind;
+    /// use dss_nn::sim::Setup;
     ///
     /// let sc = Scenario::from_toml_str("[design]\nlqr_r = 0.02\n", "my.toml")?;
     /// assert_eq!(sc.name, "my"); // named after the origin's file stem

@@ -15,8 +15,8 @@
 
 use crate::config::ConfigError;
 use crate::scenario::Scenario;
-use crate::scenario::key_path::{ParamPath, is_integer_path, set_value};
-use crate::scenario::sweep::{ParamSpec, SweepConfig};
+use crate::scenario::{ParamPath, is_integer_path, set_value};
+use crate::scenario::{ParamSpec, SweepConfig};
 
 /// Tries of the rejection sampler of a truncated normal before it falls back to the mean.
 pub const MAX_REJECTIONS: usize = 10_000;

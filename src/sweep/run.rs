@@ -4,7 +4,7 @@
 //! (rig, design weights, sample time, NN settings), so one setup serves every sample; each
 //! sample builds its own truth model and signal from its sampled scenario and runs the
 //! controllers one after the other on them, exactly as `dss-nn run` does
-//! ([`crate::sim::run::run_controller`], then [`crate::sim::files::summarize`]); draws come
+//! ([`crate::sim::run_controller`], then [`crate::sim::files::summarize`]); draws come
 //! from [`super::draws`].
 //!
 //! Samples are distributed over the current rayon thread pool (install a pool with the wanted
@@ -22,12 +22,12 @@ use super::error::SweepError;
 use super::shards::Shard;
 use super::table::{SampleStatus, SweepRow, SweepTable};
 use crate::scenario::Scenario;
-use crate::scenario::sweep::SweepConfig;
+use crate::scenario::SweepConfig;
 use crate::signal::build_signal;
+use crate::sim::Setup;
+use crate::sim::SummaryRow;
 use crate::sim::files::summarize;
-use crate::sim::run::{RunObserver, RunStatus, run_with_parts};
-use crate::sim::setup::Setup;
-use crate::sim::summary::SummaryRow;
+use crate::sim::{RunObserver, RunStatus, run_with_parts};
 
 fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
@@ -200,7 +200,7 @@ pub fn empty_table(setup: &Setup, cfg: &SweepConfig) -> SweepTable {
 
 /// Runs the samples `samples` of the sweep `cfg` on the current rayon pool and returns their
 /// rows in the order of `samples`; `done` is called with each finished sample's index and
-/// rows, from worker threads (e.g. to keep them on disk, [`super::resume`]).
+/// rows, from worker threads (e.g. to keep them on disk, `super::resume`).
 ///
 /// # Errors
 /// As [`run_sweep`].

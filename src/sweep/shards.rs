@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use super::error::SweepError;
 use super::table::SweepTable;
 use crate::scenario::Scenario;
-use crate::scenario::sweep::SweepConfig;
+use crate::scenario::SweepConfig;
 
 /// The manifest of a sweep directory.
 pub const MANIFEST_JSON: &str = "sweep-manifest.json";

@@ -28,7 +28,7 @@ use std::path::Path;
 
 use super::error::SweepError;
 use crate::io::table::CsvTable;
-use crate::sim::summary::{CRITERIA_COLUMNS, SummaryRow};
+use crate::sim::{CRITERIA_COLUMNS, SummaryRow};
 
 /// The per-sample table of a sweep directory.
 pub const SWEEP_CSV: &str = "sweep.csv";

@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{PhysicalSubstructure, SensorConfig, SensorModel, TruthError};
-use crate::lti::discretize::zoh_matrices;
+use crate::lti::zoh_matrices;
 use crate::lti::{DiscreteBlock, LtiError, StateSpace};
 use serde::{Deserialize, Serialize};
 

@@ -39,18 +39,18 @@
 //! All add the sensor model of [`SensorConfig`] (seeded Gaussian noise and quantisation) to
 //! the measured outputs only.
 
-pub mod dss_linear;
+mod dss_linear;
 mod models;
-pub mod paper_linear;
-pub mod rigid_body;
-pub mod sensor;
-pub mod servo_hydraulic;
+mod paper_linear;
+mod rigid_body;
+mod sensor;
+mod servo_hydraulic;
 mod spec;
 
 use crate::config::{ConfigError, positive};
 use crate::lti::StateSpace;
 use crate::model::PlantKind;
-use crate::model::qm::QmParams;
+use crate::model::QmParams;
 use crate::model::servo_hydraulic::{ServoHydraulicParams, SpecimenParams};
 
 pub use dss_linear::{DssLinearConfig, LinearTruth};

@@ -26,7 +26,7 @@ use super::{
 use crate::config::human::rounded;
 use crate::config::{ConfigError, positive};
 use crate::model::PlantKind;
-use crate::model::qm::QmParams;
+use crate::model::QmParams;
 
 const NX: usize = 6;
 

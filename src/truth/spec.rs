@@ -7,7 +7,7 @@
 use crate::config::ConfigError;
 use crate::config::slot::SlotResult;
 use crate::model::PlantKind;
-use crate::model::qm::QmParams;
+use crate::model::QmParams;
 
 use super::{PhysicalSubstructure, SensorConfig, TruthConfig, TruthError, TruthPlant};
 

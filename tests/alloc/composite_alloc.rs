@@ -6,7 +6,7 @@ use std::path::Path;
 
 use dss_nn::nn::{CompositeCompensator, NnStatus};
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 
 use crate::counting_alloc::allocations;
 

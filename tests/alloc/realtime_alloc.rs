@@ -7,8 +7,9 @@
 use std::path::Path;
 
 use dss_nn::controller::DssController;
-use dss_nn::scenario::{ControllerKind, Scenario, StateEstimate};
-use dss_nn::sim::setup::Setup;
+use dss_nn::controller::{ControllerKind, StateEstimate};
+use dss_nn::scenario::Scenario;
+use dss_nn::sim::Setup;
 
 use crate::counting_alloc::allocations;
 
@@ -83,7 +84,7 @@ pub fn step_does_not_allocate() {
 /// coordinates (the map `T` applied in the step) neither.
 pub fn true_state_and_balanced_steps_do_not_allocate() {
     use dss_nn::realtime::RigIo;
-    use dss_nn::sim::rig::SimRig;
+    use dss_nn::sim::SimRig;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut sc = Scenario::load(&root.join("configs/matched.toml")).unwrap();
     sc.nn.state_estimate = StateEstimate::TrueState;

@@ -262,7 +262,7 @@ fn design_of_a_discrete_scenario_prints_and_writes_both_controllers_on_its_sampl
     let ctrls = c["controllers"].as_array().unwrap();
     assert_eq!(ctrls.len(), 2);
     let sc = dss_nn::scenario::Scenario::load(&repo("configs/paper-discrete.toml")).unwrap();
-    let setup = dss_nn::sim::setup::Setup::new(&sc).unwrap();
+    let setup = dss_nn::sim::Setup::new(&sc).unwrap();
     let dd = setup.discrete().unwrap();
     let pb = dd.lq_problem();
     let want = [dd.controller(), setup.design().discretize(1e-3).unwrap()];

@@ -9,7 +9,7 @@ use dss_nn::controller::{CompensatorParts, ControllerKind, DssController, StateE
 use dss_nn::export::{from_export, read_parts, write_export};
 use dss_nn::nalgebra::DMatrix;
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("dss-nn-export-{}-{name}", std::process::id()));

@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 use dss_nn::controller::ControllerKind;
 use dss_nn::export::{from_export, write_export};
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use proptest::prelude::*;
 use serde_json::Value;
 

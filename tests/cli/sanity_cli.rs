@@ -292,7 +292,7 @@ fn probable_mistakes_warn_and_strict_refuses_them() {
             .join("configs")
             .join(cfg);
         let sc = dss_nn::scenario::Scenario::load(&p).unwrap();
-        let setup = dss_nn::sim::setup::Setup::new(&sc).unwrap();
+        let setup = dss_nn::sim::Setup::new(&sc).unwrap();
         let signal = setup.signal().unwrap();
         let stats = dss_nn::scenario::lint::SignalStats::of(signal.as_ref(), sc.sample_time);
         let w = dss_nn::scenario::lint::warnings(&sc, &stats);

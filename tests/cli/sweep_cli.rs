@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use dss_nn::scenario::Scenario;
-use dss_nn::sweep::table::SweepTable;
+use dss_nn::sweep::SweepTable;
 
 const BIN: &str = env!("CARGO_BIN_EXE_dss-nn");
 

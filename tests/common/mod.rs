@@ -7,11 +7,11 @@
 use std::ops::AddAssign;
 use std::path::Path;
 
-use dss_nn::lti::discretize::{Discretization, zoh_matrices};
+use dss_nn::lti::{Discretization, zoh_matrices};
 use dss_nn::nn::{CompositeCompensator, CompositeLaw, NnStatus};
 use dss_nn::scenario::Scenario;
 use dss_nn::signal::{Excitation, RoadIso8608, RoadIso8608Config};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use nalgebra::{DMatrix, DVector};
 
 /// `configs/<name>` of the crate.

@@ -8,7 +8,7 @@ use nalgebra::Complex;
 use serde_json::Value;
 
 use dss_nn::model::servo_hydraulic::{ServoHydraulicParams, SpecimenParams, state_space};
-use dss_nn::model::structure::{SpecimenShare, StructureConfig};
+use dss_nn::model::{SpecimenShare, StructureConfig};
 
 fn golden() -> Value {
     let path = concat!(

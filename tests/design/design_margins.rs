@@ -5,10 +5,10 @@
 //! output margins.
 
 use dss_nn::design::{BreakPoint, ClosedLoop, DssPlant, LoopMargins, LqgDesign, broken_loop};
+use dss_nn::lti::FeedbackSign;
 use dss_nn::lti::StateSpace;
-use dss_nn::lti::margins::closed_loop_poles;
-use dss_nn::lti::statespace::FeedbackSign;
-use dss_nn::model::qm::QmParams;
+use dss_nn::lti::closed_loop_poles;
+use dss_nn::model::QmParams;
 use nalgebra::{Complex, DMatrix};
 
 use super::design_qm::same_poles;
@@ -131,7 +131,7 @@ fn gain_margins_bound_the_stability_of_the_mimo_loop() {
 fn siso_input_and_output_margins_agree() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/msd.toml");
     let sc = dss_nn::scenario::Scenario::load(path.as_ref()).unwrap();
-    let setup = dss_nn::sim::setup::Setup::new(&sc).unwrap();
+    let setup = dss_nn::sim::Setup::new(&sc).unwrap();
     let m = LoopMargins::new(setup.plant(), setup.design()).unwrap();
     assert_eq!((m.input.len(), m.output.len()), (1, 1));
     let (a, b) = (&m.input[0], &m.output[0]);
@@ -193,9 +193,9 @@ fn margins_json_and_summary() {
 /// ±81.7° -> ±63.9° (`u1`).
 #[test]
 fn sampled_loop_with_delay_and_valve_lag_keeps_its_margins() {
+    use dss_nn::lti::Discretization;
     use dss_nn::lti::TimeBase;
-    use dss_nn::lti::discretize::Discretization;
-    use dss_nn::lti::margins::margins;
+    use dss_nn::lti::margins;
     let (plant, d, _) = design();
     let ts = 1e-3;
     let lag = StateSpace::new(

@@ -4,7 +4,7 @@
 
 use dss_nn::design::{ClosedLoop, DssPlant, FChoice, LqgDesign};
 use dss_nn::lti::{StateSpace, TimeBase};
-use dss_nn::model::qm::QmParams;
+use dss_nn::model::QmParams;
 use nalgebra::{Complex, DMatrix};
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 use serde_json::Value;
@@ -235,7 +235,7 @@ fn matching_f_residuals_are_reported() {
 
 #[test]
 fn msd_design_from_transfer_functions_matches_golden() {
-    use dss_nn::lti::poly::TransferFunction;
+    use dss_nn::lti::TransferFunction;
     let g = golden();
     let m = &g["msd"];
     let tf = |name: &str| {

@@ -10,11 +10,11 @@ use std::path::Path;
 use dss_nn::design::{
     ClosedLoop, DesignMethod, DesignWeights, DiscreteLqgDesign, DssPlant, LqgDesign,
 };
-use dss_nn::lti::discretize::Discretization;
-use dss_nn::lti::statespace::FeedbackSign;
+use dss_nn::lti::Discretization;
+use dss_nn::lti::FeedbackSign;
 use dss_nn::lti::{StateSpace, TimeBase};
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use nalgebra::{Complex, DMatrix};
 
 fn paper_plant() -> DssPlant {
@@ -162,7 +162,7 @@ fn the_delay_buffer_applies_u_delay_samples_late() {
     let mut b = DMatrix::zeros(n, nu + nd);
     b.view_mut((0, 0), (n, nu)).copy_from(&aug.b_u);
     b.view_mut((0, nu), (n, nd)).copy_from(&aug.b_d);
-    let (phi, gamma) = dss_nn::lti::discretize::zoh_matrices(&aug.a, &b, ts).unwrap();
+    let (phi, gamma) = dss_nn::lti::zoh_matrices(&aug.a, &b, ts).unwrap();
     let u = |k: usize| DMatrix::from_fn(nu, 1, |i, _| ((k * (i + 2)) as f64 * 0.37).sin());
     let d = |k: usize| DMatrix::from_fn(nd, 1, |i, _| 1e-3 * ((k + i) as f64 * 0.11).cos());
     let mut xp = DMatrix::zeros(n, 1);

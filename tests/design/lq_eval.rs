@@ -18,7 +18,7 @@ use dss_nn::design::{
     SampledLqProblem,
 };
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use nalgebra::DMatrix;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -148,7 +148,7 @@ fn the_discrete_design_is_optimal_for_its_own_sampled_cost() {
         noise
             .view_mut((n, n), (nk, nk))
             .copy_from(&(&b.b_y * &pb.v * b.b_y.transpose()));
-        let x = dss_nn::lti::lyapunov::dlyap(&ab, &noise).unwrap();
+        let x = dss_nn::lti::dlyap(&ab, &noise).unwrap();
         let mut e = DMatrix::zeros(k.nrows(), n + nk);
         e.view_mut((0, 0), (k.nrows(), n)).copy_from(k);
         e.view_mut((0, n), (k.nrows(), nk)).copy_from(&b.c);

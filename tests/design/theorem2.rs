@@ -12,7 +12,7 @@ use std::path::Path;
 use dss_nn::design::{FChoice, LawCoordinates, Realization};
 use dss_nn::lti::{StateSpace, TimeBase};
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use nalgebra::{Complex, DMatrix};
 
 fn setup(name: &str) -> Setup {
@@ -126,9 +126,8 @@ fn balanced_realization_of_the_minimal_part_of_12() {
             assert!(gap < 1e-8 * peak, "{name} at {w} rad/s: {gap:e}");
         }
         // both Gramians of the balanced realization are diag(sigma_1..sigma_r)
-        let wc = dss_nn::lti::lyapunov::lyap(&lc.a, &(bal.b() * bal.b().transpose())).unwrap();
-        let wo =
-            dss_nn::lti::lyapunov::lyap(&lc.a.transpose(), &(lc.c.transpose() * &lc.c)).unwrap();
+        let wc = dss_nn::lti::lyap(&lc.a, &(bal.b() * bal.b().transpose())).unwrap();
+        let wo = dss_nn::lti::lyap(&lc.a.transpose(), &(lc.c.transpose() * &lc.c)).unwrap();
         for (i, j) in (0..r).flat_map(|i| (0..r).map(move |j| (i, j))) {
             let want = if i == j { hsv[i] } else { 0.0 };
             assert!(

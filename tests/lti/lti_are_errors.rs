@@ -1,9 +1,9 @@
 //! Bad input and unsolvable problems: typed errors, never panics, never a wrong answer.
 
 use dss_nn::lti::LtiError;
-use dss_nn::lti::lyapunov::{dlyap, lyap, sylvester};
+use dss_nn::lti::real_schur;
 use dss_nn::lti::riccati::{care, lqe, lqr};
-use dss_nn::lti::schur::real_schur;
+use dss_nn::lti::{dlyap, lyap, sylvester};
 use nalgebra::DMatrix;
 
 fn m(r: usize, c: usize, v: &[f64]) -> DMatrix<f64> {

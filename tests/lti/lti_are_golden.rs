@@ -7,8 +7,8 @@
 //! eigenvalue condition number stored with the golden data: a pole of a non-normal closed
 //! loop (κ up to ~6e5 here) is only determined to about `κ ε ‖A_cl‖`, by any eigensolver.
 
-use dss_nn::lti::lyapunov::{dlyap, lyap, sylvester};
 use dss_nn::lti::riccati::{care, lqe, lqr};
+use dss_nn::lti::{dlyap, lyap, sylvester};
 use nalgebra::{Complex, DMatrix};
 use serde_json::Value;
 

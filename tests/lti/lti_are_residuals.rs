@@ -6,9 +6,9 @@
 //! ≤ 1e-11 (CARE, random systems with ‖X‖ up to ~1e8); solutions exactly symmetric;
 //! `X ≥ 0` up to `-1e-12 ‖X‖`; closed loops strictly Hurwitz.
 
-use dss_nn::lti::lyapunov::{dlyap, lyap, sylvester};
+use dss_nn::lti::real_schur;
 use dss_nn::lti::riccati::{care, lqe, lqr};
-use dss_nn::lti::schur::real_schur;
+use dss_nn::lti::{dlyap, lyap, sylvester};
 use nalgebra::{Complex, DMatrix};
 use proptest::prelude::*;
 use rand::SeedableRng;

@@ -3,9 +3,9 @@
 //! (`tools/golden/lti_balred_golden.py` -> `tests/golden/lti_balred.json`) and error cases.
 
 use dss_nn::lti::LtiError;
-use dss_nn::lti::balred::{HSV_ZERO_TOL, balred, hsvd, order_for_tolerance};
-use dss_nn::lti::lyapunov::{dlyap, lyap};
+use dss_nn::lti::{HSV_ZERO_TOL, balred, hsvd, order_for_tolerance};
 use dss_nn::lti::{StateSpace, TimeBase};
+use dss_nn::lti::{dlyap, lyap};
 use nalgebra::{Complex, DMatrix, DVector};
 use rand::SeedableRng;
 use rand::rngs::StdRng;

@@ -108,8 +108,8 @@ fn care_regression_huge_input_weight_returns() {
 fn lyap_beyond_the_balancing_limit_returns() {
     let a = DMatrix::from_row_slice(2, 2, &[-1.0, 1e200, 0.0, -2.0]);
     let q = DMatrix::identity(2, 2);
-    if let Ok(x) = dss_nn::lti::lyapunov::lyap(&a, &q) {
-        let r = dss_nn::lti::lyapunov::lyap_residual(&a, &q, &x);
+    if let Ok(x) = dss_nn::lti::lyap(&a, &q) {
+        let r = dss_nn::lti::lyap_residual(&a, &q, &x);
         assert!(r < 1e-10, "relative residual {r:e}");
     }
 }

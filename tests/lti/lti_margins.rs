@@ -4,8 +4,8 @@
 //! (the classic margins bound the disk margin, gain margins flip closed-loop stability,
 //! realization independence) and typed errors.
 
-use dss_nn::lti::margins::{MarginError, closed_loop_poles, disk_margin, margins};
-use dss_nn::lti::poly::TransferFunction;
+use dss_nn::lti::TransferFunction;
+use dss_nn::lti::{MarginError, closed_loop_poles, disk_margin, margins};
 use dss_nn::lti::{StateSpace, TimeBase};
 use nalgebra::DMatrix;
 use serde_json::Value;

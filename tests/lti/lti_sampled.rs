@@ -2,7 +2,7 @@
 //! composite Simpson quadrature of the integrands (each point through nalgebra's `exp`), and
 //! the small-`ts` limits stated in the module docs.
 
-use dss_nn::lti::sampled::{sampled_cost, sampled_noise};
+use dss_nn::lti::{sampled_cost, sampled_noise};
 use nalgebra::DMatrix;
 
 fn m1(v: f64) -> DMatrix<f64> {

@@ -1,9 +1,9 @@
 //! Bad input gives typed errors, never panics.
 
-use dss_nn::lti::discretize::{Discretization, zoh_matrices};
-use dss_nn::lti::poly::{Poly, TransferFunction};
-use dss_nn::lti::statespace::FeedbackSign;
+use dss_nn::lti::FeedbackSign;
+use dss_nn::lti::{Discretization, zoh_matrices};
 use dss_nn::lti::{LtiError, StateSpace, TimeBase};
+use dss_nn::lti::{Poly, TransferFunction};
 use nalgebra::{Complex, DMatrix};
 use proptest::prelude::*;
 

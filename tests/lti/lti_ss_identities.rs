@@ -2,9 +2,9 @@
 //! integrator systems, Tustin of 1/(s+a), lightly damped resonance, interconnections checked
 //! through frequency responses, similarity/balance invariance, minreal, TF realization.
 
-use dss_nn::lti::discretize::{Discretization, zoh_matrices};
-use dss_nn::lti::poly::{Poly, TransferFunction};
-use dss_nn::lti::statespace::FeedbackSign;
+use dss_nn::lti::FeedbackSign;
+use dss_nn::lti::{Discretization, zoh_matrices};
+use dss_nn::lti::{Poly, TransferFunction};
 use dss_nn::lti::{StateSpace, TimeBase};
 use nalgebra::{Complex, DMatrix};
 use rand::rngs::StdRng;

@@ -47,13 +47,15 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use crate::common::{Composition, composition};
+use dss_nn::controller::ControllerKind;
 use dss_nn::controller::DssController;
+use dss_nn::model::PlantKind;
 use dss_nn::nn::{BasisShape, CompositeLaw};
-use dss_nn::scenario::{ControllerKind, PlantKind, Scenario};
+use dss_nn::scenario::Scenario;
 use dss_nn::signal::Excitation;
+use dss_nn::sim::Setup;
 use dss_nn::sim::metrics::ise;
-use dss_nn::sim::run::{Quiet, RunStatus, Trace, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::{Quiet, RunStatus, Trace, run_controller};
 use dss_nn::truth::PhysicalSubstructure;
 use nalgebra::{Complex, DMatrix, DVector};
 

@@ -6,11 +6,12 @@
 use std::path::Path;
 
 use crate::common::scenario;
+use dss_nn::controller::ControllerKind;
 use dss_nn::nn::{BasisShape, CompositeCompensator, CompositeLaw, NnStatus};
-use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::scenario::Scenario;
 use dss_nn::signal::{Excitation, RoadIso8608, RoadIso8608Config, build_signal};
-use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
+use dss_nn::sim::{Quiet, RunStatus, run_controller};
 use nalgebra::{DMatrix, DVector};
 
 const TS: f64 = 1e-3;

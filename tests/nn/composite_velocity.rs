@@ -8,12 +8,12 @@
 use std::path::Path;
 
 use crate::common::scenario;
-use dss_nn::lti::discretize::Discretization;
-use dss_nn::model::qm::QmParams;
+use dss_nn::lti::Discretization;
+use dss_nn::model::QmParams;
 use dss_nn::nn::{BasisShape, CompositeCompensator, CompositeLaw, NnStatus};
 use dss_nn::scenario::Scenario;
 use dss_nn::signal::build_signal;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use nalgebra::Complex;
 use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 
@@ -314,9 +314,9 @@ fn velocity_channels_need_a_model() {
 /// 0.02 % (the README's "ISE unchanged to 0.02 %"; measured 0.005 %).
 #[test]
 fn balanced_truncation_of_the_regressor_filter_keeps_results() {
-    use dss_nn::scenario::ControllerKind;
+    use dss_nn::controller::ControllerKind;
     use dss_nn::sim::metrics::ise;
-    use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
+    use dss_nn::sim::{Quiet, RunStatus, run_controller};
 
     let sc = scenario("paper.toml");
     let setup = Setup::new(&sc).unwrap();

@@ -6,14 +6,15 @@
 use std::path::Path;
 use std::time::Duration;
 
+use dss_nn::controller::{ControllerKind, StateEstimate};
 use dss_nn::controller::{DssController, Fault, StepStatus};
 use dss_nn::nn::Divergence;
 use dss_nn::realtime::{FixedRateRunner, RigIo, RunnerConfig};
-use dss_nn::scenario::{ControllerKind, Scenario, StateEstimate};
+use dss_nn::scenario::Scenario;
 use dss_nn::signal::{SignalConfig, build_signal};
-use dss_nn::sim::rig::SimRig;
-use dss_nn::sim::run::{Quiet, RunResult, RunStatus, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
+use dss_nn::sim::SimRig;
+use dss_nn::sim::{Quiet, RunResult, RunStatus, run_controller};
 
 const KINDS: [ControllerKind; 4] = [
     ControllerKind::Lqr,

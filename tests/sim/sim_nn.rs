@@ -2,11 +2,12 @@
 
 use std::path::Path;
 
+use dss_nn::controller::ControllerKind;
 use dss_nn::design::DssPlant;
-use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::scenario::Scenario;
 use dss_nn::sim::files::{summarize, summary_csv};
-use dss_nn::sim::run::{Quiet, RunResult, RunStatus, run_controller};
-use dss_nn::sim::setup::{Setup, dss_plant};
+use dss_nn::sim::{Quiet, RunResult, RunStatus, run_controller};
+use dss_nn::sim::{Setup, dss_plant};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 

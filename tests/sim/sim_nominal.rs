@@ -6,9 +6,11 @@
 
 use std::path::Path;
 
-use dss_nn::scenario::{ControllerKind, Scenario};
-use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::scenario::Scenario;
+
+use dss_nn::controller::ControllerKind;
+use dss_nn::sim::Setup;
+use dss_nn::sim::{Quiet, RunStatus, run_controller};
 
 use crate::common::{Composition, composition};
 use nalgebra::{DMatrix, DVector};
@@ -20,7 +22,7 @@ fn nominal() -> Scenario {
 
 /// Max |y_sim - y_comp| and max |y_comp| over the trace, the composition driven by the
 /// recorded d and u_f.
-fn compare(comp: &Composition, trace: &dss_nn::sim::run::Trace) -> (f64, f64) {
+fn compare(comp: &Composition, trace: &dss_nn::sim::Trace) -> (f64, f64) {
     let mut x = DVector::zeros(comp.m.nrows());
     let (mut worst, mut scale) = (0.0_f64, 0.0_f64);
     for k in 0..trace.len() {

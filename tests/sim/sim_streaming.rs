@@ -5,11 +5,13 @@
 
 use std::path::Path;
 
-use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::scenario::Scenario;
+
+use dss_nn::controller::ControllerKind;
+use dss_nn::sim::Setup;
 use dss_nn::sim::files::{TimeseriesStream, timeseries_csv};
 use dss_nn::sim::metrics::{DelayCorrelator, SyncAccumulator, sync_delay, sync_metrics};
-use dss_nn::sim::run::{Quiet, RunMetrics, RunObserver, RunResult, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::{Quiet, RunMetrics, RunObserver, RunResult, run_controller};
 
 use crate::common;
 

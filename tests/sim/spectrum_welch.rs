@@ -6,10 +6,12 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use dss_nn::scenario::{ControllerKind, Scenario};
-use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
-use dss_nn::sim::setup::Setup;
-use dss_nn::sim::spectrum::{WelchAccumulator, frequencies, nperseg_for, welch};
+use dss_nn::scenario::Scenario;
+
+use dss_nn::controller::ControllerKind;
+use dss_nn::sim::Setup;
+use dss_nn::sim::{Quiet, RunStatus, run_controller};
+use dss_nn::sim::{WelchAccumulator, frequencies, nperseg_for, welch};
 
 fn floats(v: &Value) -> Vec<f64> {
     v.as_array()

@@ -16,8 +16,8 @@ use dss_nn::export::write_export;
 use dss_nn::realtime::RigIo;
 use dss_nn::scenario::Scenario;
 use dss_nn::signal::SignalConfig;
-use dss_nn::sim::rig::SimRig;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
+use dss_nn::sim::SimRig;
 use nalgebra::DVector;
 
 fn repo(p: &str) -> std::path::PathBuf {
@@ -158,15 +158,15 @@ fn model_state_equals_true_state_on_the_dss_linear_truth() {
         let setup = Setup::new(&sc).unwrap();
         let signal = setup.signal().unwrap();
         let mut truth = setup.truth().unwrap();
-        let r = dss_nn::sim::run::run_controller(
+        let r = dss_nn::sim::run_controller(
             &setup,
             ControllerKind::LqrNnParamError,
             truth.as_mut(),
             signal.as_ref(),
-            &mut dss_nn::sim::run::Quiet,
+            &mut dss_nn::sim::Quiet,
         )
         .unwrap();
-        assert_eq!(r.status, dss_nn::sim::run::RunStatus::Completed);
+        assert_eq!(r.status, dss_nn::sim::RunStatus::Completed);
         ise.push(dss_nn::sim::metrics::ise(&r.trace.y[0], r.trace.ts));
     }
     println!(

@@ -12,7 +12,7 @@
 
 #![allow(clippy::needless_range_loop)] // channel-indexed formulas read better with j
 
-use dss_nn::model::qm::QmParams;
+use dss_nn::model::QmParams;
 use dss_nn::truth::{
     BodyState, LinearIntegrator, PaperLinearConfig, PaperLinearTruth, PhysicalSubstructure,
     RigidBodyConfig, RigidBodyTruth, SensorConfig, paper_linear_matrices,

@@ -7,7 +7,7 @@
 //! `exp` of the augmented matrix) computed here; RK4's order (global error `O(h⁴)`: halving the
 //! step divides it by 2⁴ = 16); reference runs without the limit or converter under test.
 
-use dss_nn::lti::discretize::zoh_matrices;
+use dss_nn::lti::zoh_matrices;
 use dss_nn::model::servo_hydraulic::{ServoHydraulicParams, SpecimenParams, state_space};
 use dss_nn::truth::{
     OnLimit, PhysicalSubstructure, SensorConfig, ServoHydraulicTruth, ServoHydraulicTruthConfig,
@@ -442,7 +442,7 @@ fn servo_build_truth_checks_plant_and_keys() {
         m.contains("servo-hydraulic") && m.contains("rigid-body"),
         "{m}"
     );
-    let qm = dss_nn::model::qm::QmParams::default();
+    let qm = dss_nn::model::QmParams::default();
     let m = plant_error(build_truth(&servo, &sensors, TruthPlant::Qm(&qm), TS));
     assert!(m.contains("servo-hydraulic") && m.contains("QM"), "{m}");
     let g2 = state_space(&p, &s).unwrap().select_outputs(&[0]).unwrap();

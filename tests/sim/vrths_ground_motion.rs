@@ -256,15 +256,15 @@ fn vrths_ground_motion_config_keys() {
 
 #[test]
 fn vrths_ground_motion_scale_is_a_sweep_path() {
-    use dss_nn::scenario::key_path::{ParamKind, known_paths, resolve, set_value};
+    use dss_nn::scenario::{ParamKind, known_paths, param_kind, set_value};
     let mut sc = crate::common::scenario("nominal.toml");
     sc.signal = SignalConfig::GroundMotion(GroundMotionConfig {
         scale: 0.4,
         ..cfg("el-centro-1940-ns.csv")
     });
     assert!(known_paths(&sc).contains(&"signal.scale"));
-    assert_eq!(resolve(&sc, "signal.scale"), Ok(ParamKind::Real));
-    assert!(resolve(&sc, "signal.channels").is_err());
+    assert_eq!(param_kind(&sc, "signal.scale"), Ok(ParamKind::Real));
+    assert!(param_kind(&sc, "signal.channels").is_err());
     set_value(&mut sc, &"signal.scale".parse().unwrap(), true, 0.5).unwrap();
     let SignalConfig::GroundMotion(c) = &sc.signal else {
         unreachable!()

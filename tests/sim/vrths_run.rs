@@ -9,9 +9,9 @@ use std::path::Path;
 use dss_nn::controller::ControllerKind;
 use dss_nn::lti::DiscreteBlock;
 use dss_nn::scenario::Scenario;
+use dss_nn::sim::Setup;
 use dss_nn::sim::criteria::Criteria;
-use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::{Quiet, RunStatus, run_controller};
 
 use super::common::scenario;
 
@@ -19,7 +19,7 @@ fn configs() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/configs"))
 }
 
-fn run(sc: &Scenario, kind: ControllerKind) -> dss_nn::sim::run::RunResult {
+fn run(sc: &Scenario, kind: ControllerKind) -> dss_nn::sim::RunResult {
     let setup = Setup::new(sc).unwrap();
     let signal = setup.signal().unwrap();
     let mut truth = setup.truth().unwrap();
@@ -28,7 +28,7 @@ fn run(sc: &Scenario, kind: ControllerKind) -> dss_nn::sim::run::RunResult {
     r
 }
 
-fn criteria(r: &dss_nn::sim::run::RunResult) -> Criteria {
+fn criteria(r: &dss_nn::sim::RunResult) -> Criteria {
     let refs: Vec<&[f64]> = r.trace.reference.iter().map(Vec::as_slice).collect();
     Criteria::from_series(r.trace.ts, &r.trace.z2[0], &r.trace.floors(), &refs).unwrap()
 }

@@ -6,9 +6,9 @@
 use std::collections::BTreeSet;
 
 use dss_nn::controller::{ControllerKind, LoopKind};
-use dss_nn::plot::figures::{controller_style, controller_title};
+use dss_nn::plot::{controller_style, controller_title};
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 
 #[test]
 fn every_kind_has_a_distinct_id_title_and_style() {

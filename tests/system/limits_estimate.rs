@@ -87,7 +87,7 @@ fn items_scale_with_the_size_that_sets_them() {
 }
 
 /// A `[sweep]` section of `samples` samples over the body mass.
-fn sweep_cfg(samples: usize) -> dss_nn::scenario::sweep::SweepConfig {
+fn sweep_cfg(samples: usize) -> dss_nn::scenario::SweepConfig {
     let text = format!(
         "[sweep]\nsamples = {samples}\n[[sweep.params]]\npath = \"truth.body.mass_scale\"\n\
          uniform = {{ lo = 0.9, hi = 1.1 }}\n"

@@ -1,8 +1,8 @@
 //! Rendering of [`dss_nn::plot::Figure`] in memory: PNG size and content, peaks kept by the
 //! per-column decimation, SVG text, and typed errors for inconsistent figures.
 
-use dss_nn::plot::figures::{bode_figure, sliding_rms, unwrap_degrees};
 use dss_nn::plot::{Axis, Curve, Figure, LegendPosition, PlotError, register_fonts};
+use dss_nn::plot::{bode_figure, sliding_rms, unwrap_degrees};
 use nalgebra::{Complex, DMatrix};
 
 const RED: (u8, u8, u8) = (214, 39, 40);

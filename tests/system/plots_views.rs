@@ -2,15 +2,15 @@
 //! from synthetic runs with known signals and rendered to SVG: titles, axis labels and units,
 //! curve counts and colours, axis ranges, the spectral peak at the known frequency.
 
-use dss_nn::plot::figures::controller_style;
-use dss_nn::plot::views::{
+use dss_nn::controller::ControllerKind;
+use dss_nn::plot::controller_style;
+use dss_nn::plot::{
     MAX_PATH_POINTS, error_spectrum_figure, excitation_figure, spectrum_note, sync_figure,
     thinned_path, view_figures,
 };
-use dss_nn::scenario::ControllerKind;
 use dss_nn::signal::ExcitationQuantity;
-use dss_nn::sim::run::{RunMetrics, RunResult, RunStatus, Trace};
-use dss_nn::sim::spectrum::WelchAccumulator;
+use dss_nn::sim::WelchAccumulator;
+use dss_nn::sim::{RunMetrics, RunResult, RunStatus, Trace};
 
 const TS: f64 = 1e-3;
 
@@ -272,7 +272,7 @@ fn views_figures_of_a_run() {
 
 #[test]
 fn views_sweep_cdf_in_the_run_style() {
-    use dss_nn::plot::sweep::ise_cdf_figure;
+    use dss_nn::plot::ise_cdf_figure;
     use dss_nn::sweep::{SampleStatus, SweepRow, SweepTable};
     // 1 output: metrics [ise_y1, ise_total, ...]; lqr ISE totals 1e-6..4e-6, emod 2e-7,
     // 5e-7, 8e-7 and one diverged sample

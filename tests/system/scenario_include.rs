@@ -4,8 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
+use dss_nn::controller::ControllerKind;
 use dss_nn::design::DesignMethod;
-use dss_nn::scenario::{ControllerKind, PlantKind, Scenario};
+use dss_nn::model::PlantKind;
+use dss_nn::scenario::Scenario;
 use dss_nn::signal::SignalConfig;
 
 fn dir(name: &str) -> PathBuf {

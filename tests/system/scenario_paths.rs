@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use dss_nn::scenario::{Scenario, resolved};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("dss-nn-paths-{name}-{}", std::process::id()));

@@ -3,7 +3,7 @@
 //! rejected with a message that names the origin.
 
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use proptest::prelude::*;
 
 const PAPER: &str = include_str!("../../configs/paper.toml");

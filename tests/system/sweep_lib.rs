@@ -4,14 +4,14 @@
 
 use std::path::Path;
 
-use dss_nn::scenario::sweep::{NormalDist, SweepConfig};
+use dss_nn::scenario::{NormalDist, SweepConfig};
 use dss_nn::scenario::{Scenario, ScenarioError};
 use dss_nn::signal::{SignalConfig, build_signal};
+use dss_nn::sim::Setup;
+use dss_nn::sim::SummaryRow;
 use dss_nn::sim::files::summarize;
-use dss_nn::sim::run::{Quiet, run_controller};
-use dss_nn::sim::setup::Setup;
-use dss_nn::sim::summary::SummaryRow;
-use dss_nn::sweep::table::{SampleStatus, SweepRow, SweepTable};
+use dss_nn::sim::{Quiet, run_controller};
+use dss_nn::sweep::{SampleStatus, SweepRow, SweepTable};
 use dss_nn::sweep::{Shard, run_sweep};
 use dss_nn::truth::TruthConfig;
 

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use dss_nn::sweep::{Manifest, Partial, Shard, SweepTable, empty_table, run_samples};
 
 fn tmp(name: &str) -> PathBuf {
@@ -120,7 +120,7 @@ fn partial_results_of_another_sweep_are_refused_and_a_fresh_start_clears_them() 
 
 #[test]
 fn manifests_of_earlier_versions_are_read_and_file_hashes_compare_by_key() {
-    use dss_nn::sweep::shards::{InputFile, input_mismatch};
+    use dss_nn::sweep::{InputFile, input_mismatch};
     // a manifest of an earlier version: no input_files
     let old = r#"{"format": 1, "scenario": "r", "scenario_hash": "fnv1a64:9a1e8352e6029fb6",
         "samples": 2, "seed": 1, "shard": "1/1", "controllers": ["lqr"],

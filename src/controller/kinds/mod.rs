@@ -27,7 +27,7 @@ use crate::config::ConfigError;
 use crate::design::{ClosedLoop, DesignError, DiscreteController};
 use crate::lti::DiscreteBlock;
 use crate::model::PlantKind;
-use crate::model::qm::QmParams;
+use crate::model::QmParams;
 
 use super::NnSection;
 
@@ -72,7 +72,7 @@ pub struct WorkItem {
     pub flop: f64,
 }
 
-/// What a kind's design parts are made from: the design of a [`Setup`](crate::sim::setup::Setup)
+/// What a kind's design parts are made from: the design of a [`Setup`](crate::sim::Setup)
 /// and the scenario's `[nn]` section.
 #[derive(Debug, Clone)]
 pub struct DesignContext<'a> {

@@ -11,10 +11,10 @@
 use nalgebra::DMatrix;
 
 use crate::config::ConfigError;
-use crate::lti::balred::{balred, hsvd, order_for_tolerance};
-use crate::lti::discretize::Discretization;
-use crate::lti::schur::real_schur;
+use crate::lti::Discretization;
+use crate::lti::real_schur;
 use crate::lti::{StateSpace, TimeBase};
+use crate::lti::{balred, hsvd, order_for_tolerance};
 use crate::nn::NnError;
 use crate::nn::status::{check_finite, dim_err};
 

@@ -28,7 +28,7 @@
 //! - velocity, per excitation channel (`velocity_taps > 0`, spaced `velocity_tap_spacing`,
 //!   0 = `tap_spacing`): `phi = S0(s_w w_c[k])`, `s_w = velocity_scale` (s/m), where `w_c` is
 //!   the strut velocity that a model of the emulated system predicts from `d` (for the QM rig
-//!   [`QmParams::strut_velocity_model`](crate::model::qm::QmParams::strut_velocity_model): the
+//!   [`QmParams::strut_velocity_model`](crate::model::QmParams::strut_velocity_model): the
 //!   Table II body as one rigid body on the two struts, ZOH-discretized here:
 //!   `w[k] = C x[k] + D d[k]`, `x[k+1] = A x[k] + B d[k]`). The rig's strut friction
 //!   `F_c tanh(w / w_f)` and its compression/rebound damping switch with the sign of the
@@ -349,7 +349,7 @@ impl CompositeCompensator {
     ///
     /// This constructor has no strut-velocity model, so it refuses `law.velocity_taps > 0`,
     /// which the default law has: use [`with_velocity_model`](Self::with_velocity_model)
-    /// (as [`Setup::controller`](crate::sim::setup::Setup::controller) does for the QM plant) or set
+    /// (as [`Setup::controller`](crate::sim::Setup::controller) does for the QM plant) or set
     /// `velocity_taps = 0`.
     ///
     /// # Errors
@@ -372,7 +372,7 @@ impl CompositeCompensator {
 
     /// As [`new`](Self::new), with the strut-velocity model of the velocity channels: a
     /// continuous-time [`StateSpace`] from the `nd` excitations to `nd` strut velocities
-    /// (m/s), e.g. [`QmParams::strut_velocity_model`](crate::model::qm::QmParams::strut_velocity_model).
+    /// (m/s), e.g. [`QmParams::strut_velocity_model`](crate::model::QmParams::strut_velocity_model).
     ///
     /// # Errors
     /// As [`new`](Self::new); a [`NnError::Config`] on `law.velocity_taps` when

@@ -32,7 +32,7 @@ use super::{
     check_outputs,
 };
 use crate::config::{ConfigError, non_negative, positive};
-use crate::model::qm::QmParams;
+use crate::model::QmParams;
 
 mod spec;
 

@@ -6,7 +6,7 @@ use crate::config::ConfigError;
 use crate::config::human::{pair4 as pair, rounded, sig4 as sig};
 use crate::config::slot::{Slot, SlotResult, channels, integer, scalar};
 use crate::model::PlantKind;
-use crate::model::qm::QmParams;
+use crate::model::QmParams;
 use crate::truth::{PhysicalSubstructure, SensorConfig, TruthError, TruthPlant, TruthSpec};
 
 /// One RK4 substep of the rigid-body truth (4 derivative evaluations with 4 `tanh` each),
