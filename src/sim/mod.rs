@@ -7,7 +7,7 @@
 //! sample loop with observers, of which `trace`'s recorder fills the (bounded) [`Trace`]
 //! and its metrics recorder accumulates the metrics from every sample; `run` puts these
 //! together for one controller; [`metrics`] computes synchronization measures, on slices and
-//! sample by sample ([`metrics::running`]); `spectrum` the Welch PSD of the DSS error
+//! sample by sample (`metrics::running`); `spectrum` the Welch PSD of the DSS error
 //! (streamed during the run); [`criteria`] the vRTHS benchmark's evaluation
 //! criteria J1-J9;
 //! `summary` holds a run's per-controller metrics (a `summary.csv` row) and [`files`]

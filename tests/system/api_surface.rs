@@ -95,28 +95,251 @@ fn item(line: &str) -> Option<String> {
         .then(|| format!("field {name}"))
 }
 
-/// Every public declaration, `module kind name`, sorted.
-fn surface() -> Vec<String> {
+/// A module of the crate: its file and whether users reach it (`pub` on every step of its
+/// path) and see it in the docs (no `#[doc(hidden)]` on the path).
+#[derive(Debug, Clone)]
+struct Module {
+    file: PathBuf,
+    public: bool,
+    hidden: bool,
+}
+
+/// Every module of the crate by path (`dss_nn::sim`), private ones included.
+fn modules() -> BTreeMap<String, Module> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut todo = vec![(root.join("lib.rs"), "dss_nn".to_string())];
-    let mut items = Vec::new();
-    while let Some((file, module)) = todo.pop() {
-        let text = std::fs::read_to_string(&file).unwrap();
+    let mut out = BTreeMap::new();
+    let mut todo = vec![(
+        "dss_nn".to_string(),
+        Module {
+            file: root.join("lib.rs"),
+            public: true,
+            hidden: false,
+        },
+    )];
+    while let Some((path, m)) = todo.pop() {
+        let text = std::fs::read_to_string(&m.file).unwrap();
+        let mut hidden_next = false;
         for line in code_lines(&text) {
-            let Some(it) = item(&line) else { continue };
-            if let Some(name) = it.strip_prefix("mod ") {
-                // an inline `pub mod x { .. }` stays in this file
-                if !line.trim_end().ends_with('{')
-                    && let Some(f) = module_file(&file, name)
-                {
-                    todo.push((f, format!("{module}::{name}")));
+            if line == "#[doc(hidden)]" {
+                hidden_next = true;
+                continue;
+            }
+            let hidden = std::mem::take(&mut hidden_next);
+            let (public, rest) = if let Some(r) = line.strip_prefix("pub mod ") {
+                (true, r)
+            } else if let Some(r) = line
+                .strip_prefix("mod ")
+                .or_else(|| line.strip_prefix("pub(crate) mod "))
+                .or_else(|| line.strip_prefix("pub(super) mod "))
+            {
+                (false, r)
+            } else {
+                continue;
+            };
+            let Some(name) = rest.strip_suffix(';') else {
+                continue; // inline modules stay in their file
+            };
+            if let Some(f) = module_file(&m.file, name) {
+                todo.push((
+                    format!("{path}::{name}"),
+                    Module {
+                        file: f,
+                        public: m.public && public,
+                        hidden: m.hidden || hidden,
+                    },
+                ));
+            }
+        }
+        out.insert(path, m);
+    }
+    out
+}
+
+/// The names a `pub use` tree brings in: `(source path, exported name)`, e.g.
+/// `a::{B, c::D as E}` gives `("a::B", "B")`, `("a::c::D", "E")`.
+fn use_names(tree: &str) -> Vec<(String, String)> {
+    fn walk(prefix: &str, t: &str, out: &mut Vec<(String, String)>) {
+        let t = t.trim();
+        if let Some(i) = t.find('{') {
+            let head = t[..i].trim_end_matches("::");
+            let inner = &t[i + 1..t.rfind('}').unwrap()];
+            let prefix = join(prefix, head);
+            let mut depth = 0;
+            let mut start = 0;
+            for (k, c) in inner.char_indices() {
+                match c {
+                    '{' => depth += 1,
+                    '}' => depth -= 1,
+                    ',' if depth == 0 => {
+                        walk(&prefix, &inner[start..k], out);
+                        start = k + 1;
+                    }
+                    _ => {}
                 }
             }
-            items.push(format!("{module} {it}"));
+            walk(&prefix, &inner[start..], out);
+        } else if !t.is_empty() {
+            let (src, name) = match t.split_once(" as ") {
+                Some((s, n)) => (s.trim(), n.trim()),
+                None => (t, t.rsplit("::").next().unwrap()),
+            };
+            out.push((join(prefix, src), name.to_string()));
+        }
+    }
+    fn join(a: &str, b: &str) -> String {
+        match (a.is_empty(), b.is_empty()) {
+            (true, _) => b.to_string(),
+            (_, true) => a.to_string(),
+            _ => format!("{a}::{b}"),
+        }
+    }
+    let mut out = Vec::new();
+    walk("", tree, &mut out);
+    out
+}
+
+/// The lines of a file's top-level item `kind name` (from its declaration to the closing
+/// brace in column 0) and of its inherent `impl` blocks.
+fn item_blocks<'a>(text: &'a str, kind: &str, name: &str) -> Vec<&'a str> {
+    let text = text.split("\n#[cfg(test)]").next().unwrap();
+    let mut out = Vec::new();
+    let mut inside = false;
+    let decl = format!("pub {kind} {name}");
+    for line in text.lines() {
+        if !inside {
+            let is_impl = line.starts_with("impl")
+                && !line.contains(" for ")
+                && line
+                    .split(|c: char| !c.is_alphanumeric() && c != '_')
+                    .any(|w| w == name);
+            let is_decl = line.starts_with(&decl)
+                && !line[decl.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '_');
+            inside = (is_impl || is_decl) && !line.ends_with(';') && !line.ends_with("}");
+        } else if line == "}" {
+            inside = false;
+        } else {
+            out.push(line);
+        }
+    }
+    out
+}
+
+/// What a re-exported path is: `(declaring file, kind)`, following re-exports; `None` for
+/// an item outside the crate.
+fn resolve(
+    mods: &BTreeMap<String, Module>,
+    here: &str,
+    path: &str,
+    depth: usize,
+) -> Option<(PathBuf, String, String)> {
+    let mut segs: Vec<&str> = path.split("::").collect();
+    let name = segs.pop()?;
+    let mut module = here.to_string();
+    for (i, s) in segs.iter().enumerate() {
+        match *s {
+            "crate" if i == 0 => module = "dss_nn".into(),
+            "self" => {}
+            "super" => module = module.rsplit_once("::")?.0.to_string(),
+            s => module = format!("{module}::{s}"),
+        }
+    }
+    if let Some(m) = mods.get(&format!("{module}::{name}")) {
+        return Some((m.file.clone(), "mod".into(), name.into()));
+    }
+    let m = mods.get(&module)?;
+    let text = std::fs::read_to_string(&m.file).unwrap();
+    for line in code_lines(&text) {
+        let Some(it) = item(&line) else { continue };
+        if let Some(tree) = it.strip_prefix("use ") {
+            if depth < 8
+                && let Some((src, _)) = use_names(tree).into_iter().find(|(_, n)| n == name)
+            {
+                return resolve(mods, &module, &src, depth + 1);
+            }
+        } else if let Some((kind, n)) = it.split_once(' ')
+            && n == name
+            && kind != "field"
+        {
+            return Some((m.file.clone(), kind.into(), name.into()));
+        }
+    }
+    None
+}
+
+/// Every public declaration, `module kind name` (with `[hidden]` after the module of a
+/// `#[doc(hidden)]` path), sorted: the items declared in public modules, and the items
+/// re-exported from private files under the path a user names them by (with the methods
+/// and fields of a re-exported type).
+fn surface() -> Vec<String> {
+    let mods = modules();
+    let mut items = Vec::new();
+    for (path, m) in mods.iter().filter(|(_, m)| m.public) {
+        let module = if m.hidden {
+            format!("{path}[hidden]")
+        } else {
+            path.clone()
+        };
+        let text = std::fs::read_to_string(&m.file).unwrap();
+        for line in code_lines(&text) {
+            let Some(it) = item(&line) else { continue };
+            let Some(tree) = it.strip_prefix("use ") else {
+                items.push(format!("{module} {it}"));
+                continue;
+            };
+            for (src, name) in use_names(tree) {
+                match resolve(&mods, path, &src, 0) {
+                    None => items.push(format!("{module} use {src}")),
+                    Some((file, kind, n)) => {
+                        items.push(format!("{module} {kind} {name}"));
+                        // a type from a private file brings its fields and methods along
+                        let declared_in_public = mods.values().any(|m| m.public && m.file == file);
+                        if matches!(kind.as_str(), "struct" | "enum" | "trait")
+                            && !declared_in_public
+                        {
+                            let text = std::fs::read_to_string(&file).unwrap();
+                            for l in item_blocks(&text, &kind, &n) {
+                                if let Some(it) = item(l.trim()) {
+                                    items.push(format!("{module}::{name} {it}"));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
         }
     }
     items.sort();
     items
+}
+
+/// Every item a user can name, by the file that declares it: `(file, name)` -> its public
+/// paths (declared in a public module, or re-exported by one).
+fn paths_of_items() -> BTreeMap<(PathBuf, String), Vec<String>> {
+    let mods = modules();
+    let mut out: BTreeMap<(PathBuf, String), Vec<String>> = BTreeMap::new();
+    for (path, m) in mods.iter().filter(|(_, m)| m.public) {
+        let text = std::fs::read_to_string(&m.file).unwrap();
+        for line in code_lines(&text) {
+            let Some(it) = item(&line) else { continue };
+            if let Some(tree) = it.strip_prefix("use ") {
+                for (src, name) in use_names(tree) {
+                    if let Some((file, _, n)) = resolve(&mods, path, &src, 0) {
+                        out.entry((file, n))
+                            .or_default()
+                            .push(format!("{path}::{name}"));
+                    }
+                }
+            } else if let Some((kind, n)) = it.split_once(' ')
+                && !matches!(kind, "field" | "fn" | "mod")
+            {
+                // functions are left out: a method and a free function share the word
+                out.entry((m.file.clone(), n.to_string()))
+                    .or_default()
+                    .push(format!("{path}::{n}"));
+            }
+        }
+    }
+    out
 }
 
 #[test]
@@ -152,6 +375,20 @@ fn public_surface_is_the_maintained_list() {
 }
 
 #[test]
+fn every_item_has_one_path() {
+    let twice: Vec<String> = paths_of_items()
+        .into_iter()
+        .filter(|(_, p)| p.len() > 1)
+        .map(|((f, n), p)| format!("{n} ({}): {}", f.display(), p.join(", ")))
+        .collect();
+    assert!(
+        twice.is_empty(),
+        "items reachable by more than one path:\n  {}",
+        twice.join("\n  ")
+    );
+}
+
+#[test]
 fn the_scanner_reads_declarations() {
     assert_eq!(item("pub fn dare(a: &M) -> R {"), Some("fn dare".into()));
     assert_eq!(
@@ -180,6 +417,15 @@ fn the_scanner_reads_declarations() {
             .entry(i.split(' ').nth(1).unwrap().to_string())
             .or_default() += 1;
     }
-    eprintln!("public items: {counts:?}");
+    let hidden = surface().iter().filter(|i| i.contains("[hidden]")).count();
+    eprintln!("public items: {counts:?}; of them in #[doc(hidden)] modules: {hidden}");
+    assert_eq!(
+        use_names("a::{B, c::{D as E, F}}"),
+        [
+            ("a::B".to_string(), "B".to_string()),
+            ("a::c::D".into(), "E".into()),
+            ("a::c::F".into(), "F".into())
+        ]
+    );
     assert!(counts["fn"] > 100 && counts["struct"] > 20, "{counts:?}");
 }

@@ -22,7 +22,7 @@
 //! numerical substructure output and `z2` the physical one; `z1` is the reference of the
 //! normalised metrics in [`sync_metrics`]. A positive delay means `z2` lags `z1`.
 
-pub mod running;
+mod running;
 
 pub use running::{DelayCorrelator, IseAccumulator, RmsAccumulator, SyncAccumulator};
 

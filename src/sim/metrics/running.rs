@@ -272,7 +272,7 @@ pub struct SyncAccumulator {
 
 impl SyncAccumulator {
     /// An accumulator of `ny` channels sampled at `ts` (s), searching the delay over
-    /// [`DEFAULT_SYNC_MAX_LAG_S`] (at most [`MAX_STREAMING_LAGS`] lags).
+    /// [`DEFAULT_SYNC_MAX_LAG_S`] (at most `MAX_STREAMING_LAGS` lags).
     pub fn new(ts: f64, ny: usize) -> Self {
         Self::with_lags(ts, ny, default_lags(ts).min(MAX_STREAMING_LAGS))
     }
