@@ -40,6 +40,7 @@ pub mod io;
 pub mod lti;
 pub mod model;
 pub mod nn;
+#[cfg(feature = "plot")]
 pub mod plot;
 pub mod realtime;
 pub mod scenario;

@@ -53,12 +53,16 @@ impl SignalStats {
     /// Samples `signal` at `t_k = k ts`, `k = 0..=round(duration / ts)` (as a run does), in
     /// blocks on the rayon pool (the maxima do not depend on the order).
     pub fn of(signal: &dyn Excitation, ts: f64) -> Self {
+        #[cfg(feature = "parallel")]
         use rayon::prelude::*;
         const BLOCK: usize = 4096;
         let nd = signal.n_channels();
         let n = (signal.duration() / ts).round() as usize;
-        let blocks: Vec<(Vec<f64>, Vec<f64>)> = (0..n / BLOCK + 1)
-            .into_par_iter()
+        #[cfg(feature = "parallel")]
+        let blocks = (0..n / BLOCK + 1).into_par_iter();
+        #[cfg(not(feature = "parallel"))]
+        let blocks = 0..n / BLOCK + 1;
+        let blocks: Vec<(Vec<f64>, Vec<f64>)> = blocks
             .map(|b| {
                 let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n + 1));
                 let (mut max_abs, mut max_rate) = (vec![0.0_f64; nd], vec![0.0_f64; nd]);

@@ -5,6 +5,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::setup::SetupError;
 use crate::lti::{DiscreteBlock, LtiError, Rk4Block, StateSpace};
 use crate::model::{InterfaceKinematics, SpecimenShare};
 use crate::scenario::{ComponentModels, ComponentsPlant, NumericalIntegration};
@@ -159,26 +160,27 @@ impl ComponentRig {
     /// The rig parts of `plant` at the sample time `ts`.
     ///
     /// # Errors
-    /// A message naming the part that failed.
-    pub fn new(plant: &ComponentsPlant, ts: f64) -> Result<Self, String> {
+    /// [`SetupError::Components`] naming the invalid key, [`SetupError::ComponentBlock`]
+    /// naming the block that cannot be discretized.
+    pub fn new(plant: &ComponentsPlant, ts: f64) -> Result<Self, SetupError> {
         let models = plant
             .models()
-            .map_err(|e| e.within("components").to_string())?;
+            .map_err(|e| SetupError::Components(e.within("components")))?;
         Self::from_models(plant, &models, ts)
     }
 
     /// The rig parts of `plant` from its validated `models` (formed once by the caller).
     ///
     /// # Errors
-    /// A message naming the part that failed.
+    /// [`SetupError::ComponentBlock`] naming the block that cannot be discretized.
     pub fn from_models(
         plant: &ComponentsPlant,
         models: &ComponentModels,
         ts: f64,
-    ) -> Result<Self, String> {
-        let block = |what: &str, sys: &StateSpace| {
+    ) -> Result<Self, SetupError> {
+        let block = |block: &'static str, sys: &StateSpace| {
             NumericalBlock::new(sys, ts, plant.integration)
-                .map_err(|e| format!("components: {what}: {e}"))
+                .map_err(|source| SetupError::ComponentBlock { block, source })
         };
         let numerical = block("numerical substructure", &models.numerical)?;
         let reference = match &models.reference {

@@ -42,11 +42,24 @@ pub enum SetupError {
     #[error(transparent)]
     Design(#[from] DesignError),
     /// The truth model does not fit the plant or is invalid.
-    #[error("truth: {0}")]
-    Truth(String),
+    #[error(transparent)]
+    Truth(#[from] crate::truth::TruthError),
     /// The excitation could not be built (e.g. a road CSV that cannot be read).
-    #[error("signal: {0}")]
-    Signal(String),
+    #[error(transparent)]
+    Signal(#[from] crate::signal::SignalError),
+    /// `plant = "components"` without a valid `[components]` section (the key path named).
+    #[error(transparent)]
+    Components(crate::config::ConfigError),
+    /// A block of a component plant (numerical substructure, reference structure) could
+    /// not be discretized.
+    #[error("components: {block}: {source}")]
+    ComponentBlock {
+        /// Which block.
+        block: &'static str,
+        /// Why.
+        #[source]
+        source: LtiError,
+    },
     /// The controller could not be built from the design parts.
     #[error(transparent)]
     Controller(#[from] crate::controller::ControllerError),
@@ -210,12 +223,17 @@ pub fn dss_plant(sc: &Scenario) -> Result<DssPlant, SetupError> {
     }
 }
 
+fn components_missing() -> SetupError {
+    SetupError::Components(crate::config::ConfigError::new(
+        "components",
+        "is required when plant = \"components\"",
+    ))
+}
+
 fn component_models(sc: &Scenario) -> Result<crate::scenario::ComponentModels, SetupError> {
-    let c = sc.components.as_ref().ok_or_else(|| {
-        SetupError::Truth("`components` is required when plant = \"components\"".into())
-    })?;
+    let c = sc.components.as_ref().ok_or_else(components_missing)?;
     c.models()
-        .map_err(|e| SetupError::Truth(e.within("components").to_string()))
+        .map_err(|e| SetupError::Components(e.within("components")))
 }
 
 impl Setup {
@@ -308,9 +326,7 @@ impl Setup {
             (PlantKind::Components, c) => {
                 let models = component_models(sc)?;
                 let rig = match c {
-                    Some(c) => {
-                        Some(ComponentRig::from_models(c, &models, ts).map_err(SetupError::Truth)?)
-                    }
+                    Some(c) => Some(ComponentRig::from_models(c, &models, ts)?),
                     None => None,
                 };
                 (models.numerical, rig)
@@ -408,15 +424,10 @@ impl Setup {
                     params: &c.transfer,
                     specimen: &c.specimen,
                 },
-                None => {
-                    return Err(SetupError::Truth(
-                        "`components` is required when plant = \"components\"".into(),
-                    ));
-                }
+                None => return Err(components_missing()),
             },
         };
-        build_truth(&sc.truth, &sc.sensors, plant, sc.sample_time)
-            .map_err(|e| SetupError::Truth(e.to_string()))
+        Ok(build_truth(&sc.truth, &sc.sensors, plant, sc.sample_time)?)
     }
 
     /// The excitation of the scenario; a relative path (a road CSV, a ground-motion record)
@@ -427,8 +438,10 @@ impl Setup {
     /// [`SetupError::Signal`] when the signal cannot be built (e.g. a missing road file,
     /// named with the path it was looked for at).
     pub fn signal(&self) -> Result<Box<dyn Excitation>, SetupError> {
-        build_signal(&self.scenario.signal, self.scenario.base_dir())
-            .map_err(|e| SetupError::Signal(e.to_string()))
+        Ok(build_signal(
+            &self.scenario.signal,
+            self.scenario.base_dir(),
+        )?)
     }
 
     /// What the numerical substructure receives besides `d`: the measured interface force
@@ -452,12 +465,11 @@ impl Setup {
     /// nominal); `None` for the other plants.
     ///
     /// # Errors
-    /// [`SetupError::Truth`] naming the `components` key that is invalid.
+    /// [`SetupError::Components`] naming the `components` key that is invalid,
+    /// [`SetupError::ComponentBlock`] when a block cannot be discretized.
     pub fn component_rig_of(&self, sc: &Scenario) -> Result<Option<ComponentRig>, SetupError> {
         match (&sc.components, sc.plant) {
-            (Some(c), PlantKind::Components) => Ok(Some(
-                ComponentRig::new(c, sc.sample_time).map_err(SetupError::Truth)?,
-            )),
+            (Some(c), PlantKind::Components) => Ok(Some(ComponentRig::new(c, sc.sample_time)?)),
             _ => Ok(None),
         }
     }

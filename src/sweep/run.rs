@@ -7,8 +7,9 @@
 //! ([`crate::sim::run_controller`], then [`crate::sim::files::summarize`]); draws come
 //! from [`super::draws`].
 //!
-//! Samples are distributed over the current rayon thread pool (install a pool with the wanted
-//! thread count around the call). A sample's rows depend only on the setup, the scenario and
+//! Samples are distributed over the current rayon thread pool (install a pool with the
+//! wanted thread count around the call; without the default feature `parallel` they run in
+//! order). A sample's rows depend only on the setup, the scenario and
 //! its index, and the rows are collected in sample order, so the result is the same for any
 //! thread count. A sample that fails (invalid sampled scenario, truth or signal that cannot
 //! be built, a metric that cannot be computed, even a panic) becomes `failed` rows; a run that
@@ -16,6 +17,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
+#[cfg(feature = "parallel")]
 use rayon::prelude::*;
 
 use super::error::SweepError;
@@ -229,9 +231,12 @@ pub fn run_samples_until(
 ) -> Result<Vec<SweepRow>, SweepError> {
     let sc: &Scenario = &setup.scenario;
     cfg.validate(sc).map_err(|e| e.within("sweep"))?;
-    crate::scenario::limits::check_sweep(sc, cfg, rayon::current_num_threads())?;
+    #[cfg(feature = "parallel")]
+    let (threads, samples) = (rayon::current_num_threads(), samples.par_iter());
+    #[cfg(not(feature = "parallel"))]
+    let (threads, samples) = (1, samples.iter());
+    crate::scenario::limits::check_sweep(sc, cfg, threads)?;
     let rows: Vec<Vec<SweepRow>> = samples
-        .par_iter()
         .filter_map(|&k| {
             if stop() {
                 return None;
