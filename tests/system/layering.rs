@@ -134,3 +134,88 @@ fn the_path_reader_sees_groups_and_skips_comments() {
     let used: Vec<String> = used_modules(text).into_iter().collect();
     assert_eq!(used, ["config", "lti", "nn", "sim"]);
 }
+
+/// The text of the registration list `name! { ... }` in `file`.
+fn registry(file: &str, name: &str) -> String {
+    let text = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(file)).unwrap();
+    let start = text
+        .find(&format!("\n{name}! {{"))
+        .unwrap_or_else(|| panic!("{file} has no `{name}!` list"));
+    let end = text[start..].find("\n}").unwrap() + start;
+    text[start..end].to_string()
+}
+
+/// Every type of `src/` that implements `trait_name`, with its file.
+fn implementors(trait_name: &str) -> Vec<(String, PathBuf)> {
+    let mut files = Vec::new();
+    rust_files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
+        &mut files,
+    );
+    let needle = format!("{trait_name} for ");
+    let mut out = Vec::new();
+    for f in files {
+        for line in fs::read_to_string(&f).unwrap().lines() {
+            // `impl Spec for T` or `impl super::Spec for T`
+            let head = line
+                .strip_prefix("impl ")
+                .map(|r| r.rsplit("::").next().unwrap_or(r));
+            if let Some(rest) = head.and_then(|h| h.strip_prefix(&needle)) {
+                let ty: String = rest
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_')
+                    .collect();
+                out.push((ty, f.clone()));
+            }
+        }
+    }
+    out
+}
+
+/// A kind is one unit: every implementation of a kind's trait is registered on its line of
+/// the kind's list (a kind file without its registration line is a failing test, not a
+/// kind that silently never runs), and the list names nothing else.
+#[test]
+fn every_kind_is_registered_once() {
+    for (trait_name, file, list, arrow) in [
+        (
+            "ControllerSpec",
+            "src/controller/kinds/mod.rs",
+            "kinds",
+            false,
+        ),
+        ("SignalSpec", "src/signal/kinds.rs", "signals", true),
+        ("TruthSpec", "src/truth/models.rs", "truths", true),
+    ] {
+        let reg = registry(file, list);
+        let kinds = implementors(trait_name);
+        assert!(kinds.len() >= 4, "{trait_name}: {kinds:?}");
+        let lines: Vec<&str> = reg
+            .lines()
+            .map(str::trim)
+            .filter(|l| l.contains("=>"))
+            .collect();
+        assert_eq!(
+            lines.len(),
+            kinds.len(),
+            "{file}: the `{list}!` list has {} kinds, {} types implement {trait_name}: {kinds:?}",
+            lines.len(),
+            kinds.len()
+        );
+        for (ty, f) in &kinds {
+            // signals and truths are registered by their configuration type, controller
+            // kinds by their file
+            let key = if arrow {
+                format!("({ty})")
+            } else {
+                format!("=> {},", f.file_stem().unwrap().to_string_lossy())
+            };
+            assert_eq!(
+                lines.iter().filter(|l| l.contains(&key)).count(),
+                1,
+                "{ty} ({}) is not registered once in the `{list}!` list of {file}",
+                f.display()
+            );
+        }
+    }
+}
