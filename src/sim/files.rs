@@ -47,28 +47,6 @@ pub struct SummaryError {
     pub source: MetricsError,
 }
 
-/// The header of `timeseries-*.csv` for `nd` excitations, `ny` errors, `nu` controls,
-/// `n_others` other floors and `n_reference` reference outputs.
-pub fn timeseries_header(
-    (nd, ny, nu): (usize, usize, usize),
-    n_others: usize,
-    n_reference: usize,
-) -> Vec<String> {
-    let mut h = vec!["t".to_string()];
-    let mut group = |n: usize, name: &dyn Fn(usize) -> String| h.extend((1..=n).map(name));
-    group(nd, &|i| format!("d{i}"));
-    group(ny, &|i| format!("z1_{i}"));
-    group(ny, &|i| format!("z2_{i}"));
-    group(ny, &|i| format!("y{i}"));
-    group(nu, &|i| format!("u{i}"));
-    group(nu, &|i| format!("uf{i}"));
-    group(ny, &|i| format!("ise_y{i}"));
-    // a structure's other floors y_n2.. (z1 is y_n1) and the reference structure's x_r1..
-    group(n_others, &|i| format!("yn_{}", ny + i));
-    group(n_reference, &|i| format!("xr_{i}"));
-    h
-}
-
 /// The CSV text of a run's time series, from a full-rate trace (the CLI streams the file
 /// while the run runs instead, [`TimeseriesStream`], with the same bytes).
 ///
@@ -85,7 +63,7 @@ pub fn timeseries_csv(r: &RunResult) -> Result<String, OutputError> {
         });
     }
     let dims = (tr.d.len(), tr.y.len(), tr.u.len());
-    let header = timeseries_header(dims, tr.others.len(), tr.reference.len());
+    let header = super::summary::timeseries_columns(dims, tr.others.len(), tr.reference.len());
     let cols: Vec<&[f64]> = std::iter::once(&tr.t)
         .chain(&tr.d)
         .chain(&tr.z1)
@@ -169,7 +147,7 @@ impl TimeseriesStream {
     /// columns.
     fn open(&mut self, n_others: usize, n_reference: usize) {
         if let Some(w) = self.writer.take() {
-            let header = timeseries_header(self.dims, n_others, n_reference);
+            let header = super::summary::timeseries_columns(self.dims, n_others, n_reference);
             self.stream = Some(CsvStream::with_writer(w, header));
         }
     }

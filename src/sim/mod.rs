@@ -45,7 +45,7 @@ pub use spectrum::{
     ErrorSpectrum, MAX_NPERSEG, MIN_NPERSEG, NpersegError, WelchAccumulator, frequencies,
     nperseg_for, welch,
 };
-pub use summary::{CRITERIA_COLUMNS, SummaryRow};
+pub use summary::{CRITERIA_COLUMNS, SummaryRow, timeseries_columns};
 pub use trace::{M4Bucket, MetricsRecorder, Recorder, RunMetrics, RunningIse, flat_row};
 
 pub use trace::Trace;

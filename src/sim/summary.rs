@@ -1,5 +1,13 @@
-//! The per-controller summary of a run: one row of `summary.csv`, and the metric columns
-//! a sweep repeats in `sweep.csv`.
+//! The output schema of a run, defined here once: the per-controller summary (one row of
+//! `summary.csv`, [`SummaryRow`], whose metric columns a sweep repeats in `sweep.csv`) and the
+//! columns of `timeseries-<controller>.csv` ([`timeseries_columns`]); every writer and reader
+//! uses them.
+//!
+//! The time-series columns, in file order: `t` (s), `d1..` (the excitation, in its
+//! quantity's units), `z1_1..`, `z2_1..`, `y1..` (m, `y = z1 - z2`), `u1..` (the control),
+//! `uf1..` (the compensator's part of it), `ise_y1..` (the running ISE, m² s), and for a
+//! component plant `yn_<k>..` (the numerical substructure's other floors) and `xr_1..` (the
+//! reference structure).
 //!
 //! The metric columns for `n` DSS outputs `y = z1 - z2` (eq. 1), in file order:
 //! `ise_y1..ise_yn` (m^2 s), `ise_total` (their sum), `rms_y1..` (m), `nrms_percent_y1..`
@@ -13,6 +21,28 @@
 //! ([`crate::sim::criteria`]): `5 n + 13` columns. An undefined metric (zero reference, no
 //! correlation peak, no `L`) is an empty field. `METRIC_COLUMNS` here is the only statement of this layout: the `summary.csv`
 //! writer ([`crate::sim::files::summary_csv`]), the sweep table and its reader use it.
+
+/// The header of `timeseries-*.csv` for `nd` excitations, `ny` errors, `nu` controls,
+/// `n_others` other floors and `n_reference` reference outputs.
+pub fn timeseries_columns(
+    (nd, ny, nu): (usize, usize, usize),
+    n_others: usize,
+    n_reference: usize,
+) -> Vec<String> {
+    let mut h = vec!["t".to_string()];
+    let mut group = |n: usize, name: &dyn Fn(usize) -> String| h.extend((1..=n).map(name));
+    group(nd, &|i| format!("d{i}"));
+    group(ny, &|i| format!("z1_{i}"));
+    group(ny, &|i| format!("z2_{i}"));
+    group(ny, &|i| format!("y{i}"));
+    group(nu, &|i| format!("u{i}"));
+    group(nu, &|i| format!("uf{i}"));
+    group(ny, &|i| format!("ise_y{i}"));
+    // a structure's other floors y_n2.. (z1 is y_n1) and the reference structure's x_r1..
+    group(n_others, &|i| format!("yn_{}", ny + i));
+    group(n_reference, &|i| format!("xr_{i}"));
+    h
+}
 
 /// Per-controller summary numbers (one `summary.csv` row).
 #[derive(Debug, Clone, PartialEq)]
