@@ -19,6 +19,8 @@ use std::fmt;
 
 use super::Scenario;
 use crate::config::human;
+use crate::design::DesignWeights;
+use crate::model::PlantKind;
 use crate::signal::Excitation;
 
 /// A probable mistake: the key and what is wrong.
@@ -194,6 +196,24 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
                 );
             }
         }
+    }
+    // a component plant designed with the QM rig's weights (the section left out)
+    if sc.plant == PlantKind::Components
+        && sc.design == DesignWeights::default()
+        && sc.controllers.iter().any(|c| c.is_dss())
+    {
+        let d = DesignWeights::default();
+        warn(
+            "design",
+            format!(
+                "the design weights are the QM rig's defaults (lqr_r = {}, kalman_rn = {}), \
+                 not tuned for a component plant: set `design.lqr_r` and `design.kalman_rn` \
+                 (the vRTHS cases use lqr_r = 1e-5, kalman_rn = 3; \
+                 configs/components-template.toml)",
+                human(d.lqr_r),
+                human(d.kalman_rn)
+            ),
+        );
     }
     let peak = stats.peak();
     // each kind's own warnings (controller/kinds/)

@@ -8,7 +8,7 @@
 //! are the rig's when not given; a road CSV's or a ground-motion record's path is made absolute (the resolved file lives
 //! in the output folder, not next to the road file); keys whose absence means "none" (a
 //! velocity or stroke limit, `output.dir`, a road file's own duration) stay absent, as
-//! said in the header.
+//! said in the header. The QM rig's `[rig]` section is written for `plant = "qm"` only.
 
 use super::Scenario;
 
@@ -25,6 +25,10 @@ pub fn resolved_toml(sc: &Scenario) -> Result<String, String> {
     let rig = sc.rig.clone();
     sc.truth.spec_mut().resolve(&rig);
     let mut table = toml::Table::try_from(&sc).map_err(|e| e.to_string())?;
+    // only the sections the plant uses: `[rig]` is the QM rig's
+    if sc.plant != crate::model::PlantKind::Qm {
+        table.remove("rig");
+    }
     // keys left out of the serialized form at their defaults (scenario hashes), written here
     let put = |t: &mut toml::Table, section: &str, key: &str, v: toml::Value| {
         if let Some(toml::Value::Table(s)) = t.get_mut(section)

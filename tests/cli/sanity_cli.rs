@@ -287,7 +287,14 @@ fn probable_mistakes_warn_and_strict_refuses_them() {
     );
     assert!(warnings_of(&err).is_empty(), "{err}");
     // the shipped scenarios warn about nothing
-    for cfg in ["paper.toml", "road.toml", "msd.toml", "nominal.toml"] {
+    for cfg in [
+        "paper.toml",
+        "road.toml",
+        "msd.toml",
+        "nominal.toml",
+        "vrths-case1.toml",
+        "components-template.toml",
+    ] {
         let p = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("configs")
             .join(cfg);
@@ -380,4 +387,28 @@ fn road_csv_with_front_and_rear_columns_drives_each_wheel_with_its_own_profile()
     assert_eq!(row[0], 0.1);
     assert!((row[1] - 0.0005).abs() < 1e-15, "{}", row[1]);
     assert!((row[2] + 0.001).abs() < 1e-15, "{}", row[2]);
+}
+
+#[test]
+fn a_component_plant_on_the_qm_rigs_design_weights_is_warned_about() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/vrths-case1.toml");
+    let mut sc = dss_nn::scenario::Scenario::load(&p).unwrap();
+    sc.design = dss_nn::design::DesignWeights::default();
+    let setup = dss_nn::sim::Setup::new(&sc).unwrap();
+    let signal = setup.signal().unwrap();
+    let stats = dss_nn::scenario::lint::SignalStats::of(signal.as_ref(), sc.sample_time);
+    let w = dss_nn::scenario::lint::warnings(&sc, &stats);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w[0].key, "design");
+    for part in [
+        "lqr_r = 0.01",
+        "kalman_rn = 0.25",
+        "`design.lqr_r`",
+        "`design.kalman_rn`",
+    ] {
+        assert!(w[0].message.contains(part), "{}", w[0].message);
+    }
+    // the same weights on a row that is not a DSS controller: nothing to warn about
+    sc.controllers = vec![dss_nn::controller::ControllerKind::PiLead];
+    assert!(dss_nn::scenario::lint::warnings(&sc, &stats).is_empty());
 }

@@ -2,6 +2,9 @@
 //! statistics, the scenario parser and validation under proptest, atomic file writes and exact
 //! CSV round trips, in-memory rendering of figures, and the layering of the crate itself.
 
+#[path = "../common/mod.rs"]
+mod common;
+
 mod api_surface;
 mod kinds;
 mod layering;
@@ -15,3 +18,4 @@ mod scenario_paths;
 mod scenario_proptest;
 mod sweep_lib;
 mod sweep_resume;
+mod templates;
