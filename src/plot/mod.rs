@@ -11,7 +11,7 @@
 //! - `sweep`: the ISE distribution of a sweep (empirical CDF per controller).
 //! - `report`: `report.md`, the summary table and the plots of a run as one document.
 //! - `compare`: several run folders side by side (`dss-nn compare`): their summaries with
-//!   ratios, overlays of their DSS errors and running ISE.
+//!   ratios; `compare_figures`: the overlays of their DSS errors and running ISE.
 //! - `ticks` (private): the axis ticks and labels of `chart`.
 //!
 //! Text is drawn with DejaVu Sans, bundled in the crate (`assets/fonts/DejaVuSans.ttf`,
@@ -20,6 +20,7 @@
 
 mod chart;
 mod compare;
+mod compare_figures;
 mod figures;
 mod report;
 mod structure;
@@ -29,8 +30,9 @@ mod views;
 
 pub use compare::{
     COMPARE_ROWS, CompareError, CompareRow, RunDir, Series, SummaryLine, compare_csv,
-    compare_figures, compare_markdown, compare_rows, compare_text, read_run, read_runs,
+    compare_markdown, compare_rows, compare_text, read_run, read_runs,
 };
+pub use compare_figures::compare_figures;
 pub use figures::{
     NamedFigure, bode_figure, compensation_figure, controller_legend, controller_style,
     controller_title, dss_error_figure, error_vs_frequency_figure, ise_figure, run_figures,

@@ -77,6 +77,12 @@ fn table(rows: &[SummaryRow], full: bool, u: ControlUnit) -> (Vec<String>, Vec<V
     if full {
         h.push("final ‖W‖".into());
     }
+    // the vRTHS criteria where the scenario has a reference structure
+    let criteria = rows.iter().any(|r| r.criteria.is_some());
+    if criteria {
+        h.push("J1 (ms)".into());
+        h.extend((2..=9).map(|j| format!("J{j} (%)")));
+    }
     h.push("status".into());
     let cells = rows
         .iter()
@@ -114,6 +120,11 @@ fn table(rows: &[SummaryRow], full: bool, u: ControlUnit) -> (Vec<String>, Vec<V
             if full {
                 c.push(format!("{:.3e}", r.weight_norm));
             }
+            if criteria {
+                let j = r.criteria.unwrap_or([None; 9]);
+                c.push(opt(j[0], |v| format!("{v:.1}")));
+                c.extend(j[1..].iter().map(|&v| opt(v, |v| format!("{v:.2}"))));
+            }
             c.push(r.status.clone());
             c
         })
@@ -121,9 +132,23 @@ fn table(rows: &[SummaryRow], full: bool, u: ControlUnit) -> (Vec<String>, Vec<V
     (h, cells)
 }
 
+/// The vRTHS benchmark's criteria, one line each (`data/vrths/README.md`): `x_m` the
+/// measured displacement, `y_n1..` the numerical substructure's floors, `x_r1..` the
+/// reference structure's, `σ` the standard deviation.
+const CRITERIA_DEFINITIONS: &str = "\nThe vRTHS benchmark's criteria (x_m the measured \
+displacement, y_n the numerical substructure's floors, x_r the reference structure's, σ the \
+standard deviation):\n\n\
+- J1: the delay of x_m behind y_n1 at the correlation peak (ms);\n\
+- J2: 100 σ(x_m - y_n1) / σ(y_n1), the tracking error (%);\n\
+- J3: 100 max|x_m - y_n1| / max|y_n1|, its peak (%);\n\
+- J4: 100 σ(x_m - x_r1) / σ(x_r1), floor 1 against the reference (%);\n\
+- J5: 100 max|x_m - x_r1| / max|x_r1|, its peak (%);\n\
+- J6, J7: the J4 measure of floors 2 and 3 (%);\n\
+- J8, J9: the J5 measure of floors 2 and 3 (%).\n";
+
 /// The fixed-width summary table printed by `dss-nn run` (one line per controller):
-/// ISE per channel and total, NRMS and peak error per channel, `max |u_f|` (in `u`'s units)
-/// and status.
+/// ISE per channel and total, NRMS and peak error per channel, `max |u_f|` (in `u`'s units),
+/// J1-J9 where the scenario has a reference structure, and status.
 pub fn summary_text(rows: &[SummaryRow], u: ControlUnit) -> String {
     let (h, cells) = table(rows, false, u);
     let ncol = h.len();
@@ -237,6 +262,9 @@ pub fn run_report(
         " u_f is added to the control u, so it has u's units ({}): {}.",
         control.unit, control.meaning
     );
+    if rows.iter().any(|r| r.criteria.is_some()) {
+        out.push_str(CRITERIA_DEFINITIONS);
+    }
     if !figures.is_empty() {
         let _ = writeln!(out, "\n## Plots\n");
         for f in figures {

@@ -1,0 +1,175 @@
+//! The overlays of `dss-nn compare` ([`super::compare`]): per controller, the DSS error
+//! `y_i(t)` and the running ISE of every run in one panel, each run in its own colour and
+//! dash, named in the legend.
+
+use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
+use super::compare::{RunDir, Series};
+use super::figures::NamedFigure;
+
+/// The colour of run `i` (a 10-colour palette) and its dash: every second run dashed, so a
+/// run drawn over another lets it show through.
+fn run_style(i: usize) -> ((u8, u8, u8), bool) {
+    const PALETTE: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    (PALETTE[i % 10], i % 2 == 1)
+}
+
+fn legend(runs: &[RunDir]) -> Vec<LegendEntry> {
+    runs.iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let (color, dashed) = run_style(i);
+            LegendEntry {
+                label: r.label.clone(),
+                color,
+                dashed,
+            }
+        })
+        .collect()
+}
+
+/// One panel per controller with one curve per run, `value(series)` in the given unit.
+fn overlay(
+    runs: &[RunDir],
+    title: String,
+    y_label: &str,
+    symmetric: bool,
+    value: impl Fn(&Series) -> Option<Vec<f64>>,
+) -> Figure {
+    let mut controllers: Vec<&str> = Vec::new();
+    for r in runs {
+        for s in &r.series {
+            if !controllers.contains(&s.controller.as_str()) {
+                controllers.push(&s.controller);
+            }
+        }
+    }
+    let end = runs
+        .iter()
+        .flat_map(|r| r.series.iter().filter_map(|s| s.t.last().copied()))
+        .fold(0.0, f64::max);
+    let x = Axis::linear(0.0, if end > 0.0 { end } else { 1.0 });
+    let mut panels: Vec<Panel> = controllers
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let curves: Vec<Curve> = runs
+                .iter()
+                .enumerate()
+                .filter_map(|(i, r)| {
+                    let s = r.series.iter().find(|s| s.controller == *c)?;
+                    let v = value(s)?;
+                    let (color, dashed) = run_style(i);
+                    Some(Curve {
+                        label: None,
+                        points: s.t.iter().copied().zip(v).collect(),
+                        color,
+                        dashed,
+                    })
+                })
+                .collect();
+            let ys = curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1));
+            let y = if symmetric {
+                Axis::symmetric(ys.fold(0.0_f64, |m, v| m.max(v.abs())))
+            } else {
+                Axis::covering(ys, true)
+            };
+            Panel {
+                title: format!("({}) {c}", (b'a' + (k % 26) as u8) as char),
+                x_label: "time t (s)".into(),
+                y_label: y_label.into(),
+                x,
+                y,
+                curves,
+                legend: LegendPosition::UpperLeft,
+            }
+        })
+        .collect();
+    if panels.is_empty() {
+        panels.push(Panel {
+            title: "(no time series)".into(),
+            x_label: "time t (s)".into(),
+            y_label: y_label.into(),
+            x,
+            y: Axis::linear(0.0, 1.0),
+            curves: Vec::new(),
+            legend: LegendPosition::UpperLeft,
+        });
+    }
+    let rows = panels.len();
+    Figure {
+        title,
+        rows,
+        cols: 1,
+        panels,
+        size: (1200, 150 + 260 * rows as u32),
+        legend: legend(runs),
+    }
+}
+
+/// The overlay figures: `compare-dss-error-y<i>` per channel and `compare-ise`.
+pub fn compare_figures(runs: &[RunDir]) -> Vec<NamedFigure> {
+    let ny = runs
+        .iter()
+        .flat_map(|r| r.series.iter().map(|s| s.y.len()))
+        .max()
+        .unwrap_or(0);
+    let names = runs
+        .iter()
+        .map(|r| r.label.as_str())
+        .collect::<Vec<_>>()
+        .join(" vs ");
+    let mut out = Vec::new();
+    for i in 0..ny {
+        out.push(NamedFigure {
+            stem: format!("compare-dss-error-y{}", i + 1),
+            caption: format!(
+                "DSS error y{} of each controller, one curve per run ({names}).",
+                i + 1
+            ),
+            figure: overlay(
+                runs,
+                format!("DSS error y{} per controller: {names}", i + 1),
+                &format!("y{} (mm)", i + 1),
+                true,
+                |s| s.y.get(i).map(|v| v.iter().map(|x| x * 1e3).collect()),
+            ),
+        });
+    }
+    out.push(NamedFigure {
+        stem: "compare-ise".into(),
+        caption: format!(
+            "Total running ISE (sum over the channels) of each controller, one curve per run \
+             ({names})."
+        ),
+        figure: overlay(
+            runs,
+            format!("Running ISE per controller: {names}"),
+            "Σ ISE (mm² s)",
+            false,
+            |s| {
+                if s.ise.is_empty() {
+                    return None;
+                }
+                let mut tot = vec![0.0; s.t.len()];
+                for c in &s.ise {
+                    for (t, v) in tot.iter_mut().zip(c) {
+                        *t += v * 1e6;
+                    }
+                }
+                Some(tot)
+            },
+        ),
+    });
+    out
+}
