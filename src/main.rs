@@ -28,7 +28,7 @@ enum Command {
         /// Scenario file (TOML), e.g. configs/paper.toml.
         scenario: PathBuf,
         #[command(flatten)]
-        overrides: cli::run::OverrideArgs,
+        overrides: cli::scenario::OverrideArgs,
         /// Output directory (default: `output.dir` of the scenario, else out/<name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -50,7 +50,7 @@ enum Command {
         /// Scenario file (TOML).
         scenario: PathBuf,
         #[command(flatten)]
-        overrides: cli::run::OverrideArgs,
+        overrides: cli::scenario::OverrideArgs,
         /// Output directory (default: out/<name>/design).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -74,7 +74,7 @@ enum Command {
         /// Scenario file (TOML) with a `[sweep]` section, e.g. configs/paper-sweep.toml.
         scenario: PathBuf,
         #[command(flatten)]
-        overrides: cli::run::OverrideArgs,
+        overrides: cli::scenario::OverrideArgs,
         /// Output directory (default: out/<name>/sweep).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -140,9 +140,10 @@ fn main() -> ExitCode {
             quiet,
             no_plots,
             strict,
-        } => cli::run::set_overrides(overrides).and_then(|()| {
+        } => cli::scenario::Overrides::parse(&overrides).and_then(|overrides| {
             cli::run::cmd_run(
                 &scenario,
+                &overrides,
                 cli::run::RunArgs {
                     out,
                     quiet,
@@ -159,8 +160,10 @@ fn main() -> ExitCode {
             quiet,
             no_plots,
             export,
-        } => cli::run::set_overrides(overrides).and_then(|()| {
-            cli::design::cmd_design(&scenario, out, freq_hz, quiet, !no_plots, export)
+        } => cli::scenario::Overrides::parse(&overrides).and_then(|overrides| {
+            cli::design::cmd_design(
+                &scenario, &overrides, out, freq_hz, quiet, !no_plots, export,
+            )
         }),
         Command::Sweep {
             scenario,
@@ -172,19 +175,22 @@ fn main() -> ExitCode {
             quiet,
             resume,
             strict,
-        } => cli::run::set_overrides(overrides).and_then(|()| {
-            cli::sweep::cmd_sweep(cli::sweep::SweepArgs {
-                scenario,
-                out,
-                samples,
-                shard,
-                threads,
-                quiet,
-                resume,
-                strict,
-            })
+        } => cli::scenario::Overrides::parse(&overrides).and_then(|overrides| {
+            cli::sweep::cmd_sweep(
+                cli::sweep::SweepArgs {
+                    scenario,
+                    out,
+                    samples,
+                    shard,
+                    threads,
+                    quiet,
+                    resume,
+                    strict,
+                },
+                &overrides,
+            )
         }),
-        Command::Merge { dirs, out, quiet } => cli::sweep::cmd_merge(&dirs, &out, quiet),
+        Command::Merge { dirs, out, quiet } => cli::merge::cmd_merge(&dirs, &out, quiet),
         Command::Compare {
             dirs,
             out,

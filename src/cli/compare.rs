@@ -1,7 +1,9 @@
 //! `dss-nn compare DIR DIR...`: the summaries of run folders side by side with the ratios
 //! to the first (on stdout and in `compare.md`, `compare.csv`) and overlays of their DSS
 //! errors and running ISE (`compare-dss-error-y<i>`, `compare-ise`, PNG and SVG), written
-//! into the output folder under its manifest ([`super::outputs`]).
+//! into the output folder through the one write path ([`super::write`]). Each run folder is
+//! settled before it is read (a commit a killed command left there completed,
+//! [`dss_nn::plot::compare::read_run`]).
 
 use std::path::{Path, PathBuf};
 
@@ -9,7 +11,8 @@ use anyhow::{Context, Result, bail};
 
 use dss_nn::plot::compare;
 
-use super::outputs;
+use super::provenance;
+use super::write::Outputs;
 
 /// Compares the run folders `dirs` (at least two) and writes the comparison into `out`
 /// (default `out/compare`).
@@ -25,45 +28,28 @@ pub fn cmd_compare(dirs: &[PathBuf], out: Option<PathBuf>, quiet: bool, plots: b
         Vec::new()
     };
     let dir = out.unwrap_or_else(|| Path::new("out").join("compare"));
-    let mut texts: Vec<(String, Vec<u8>)> = vec![
-        (
-            "compare.csv".into(),
-            compare::compare_csv(&runs, &rows)?.into_bytes(),
-        ),
-        (
-            "compare.md".into(),
-            compare::compare_markdown(&runs, &rows, &figs).into_bytes(),
-        ),
-    ];
+    let mut out = Outputs::open(&dir)?;
+    out.put("compare.csv", compare::compare_csv(&runs, &rows)?)?;
+    out.put(
+        "compare.md",
+        compare::compare_markdown(&runs, &rows, &figs),
+    )?;
     for f in &figs {
-        texts.push((
-            format!("{}.png", f.stem),
-            f.figure
-                .render_png()
-                .with_context(|| format!("plot {}", f.stem))?,
-        ));
-        texts.push((
-            format!("{}.svg", f.stem),
-            f.figure
-                .render_svg()
-                .with_context(|| format!("plot {}", f.stem))?
-                .into_bytes(),
-        ));
+        let what = || format!("plot {}", f.stem);
+        out.put(
+            &format!("{}.png", f.stem),
+            f.figure.render_png().with_context(what)?,
+        )?;
+        out.put(
+            &format!("{}.svg", f.stem),
+            f.figure.render_svg().with_context(what)?,
+        )?;
     }
-    texts.push((
-        outputs::RUN_JSON.into(),
-        outputs::run_json("compare", None)?.into_bytes(),
-    ));
-    outputs::write_all(&dir, &texts, |written| {
-        if super::interrupt::requested() {
-            bail!(
-                "interrupted: {} complete file(s) written to {}",
-                written.len(),
-                dir.display()
-            );
-        }
-        Ok(())
-    })?;
+    out.put(
+        provenance::RUN_JSON,
+        provenance::run_json("compare", None)?,
+    )?;
+    out.commit()?;
     if !quiet {
         println!(
             "{} runs compared -> {} (ratios to `{}`)",

@@ -1,8 +1,8 @@
 //! `dss-nn design`: the LQR/Kalman design of a scenario, `bode.csv`, `design.json` and
 //! (unless `--no-plots`) the Bode plots of `K_y`, `K_d` (`bode-K.png`, `bode-K.svg`, Fig. 6)
 //! on a dense log grid of 400 points over the requested frequency span; with
-//! `scenario.resolved.toml`, `run.json` and the folder's `manifest.txt`
-//! ([`super::outputs`]).
+//! `scenario.resolved.toml`, `run.json` ([`super::provenance`]) and the folder's
+//! `manifest.txt`, committed together through the one write path ([`super::write`]).
 
 use std::path::{Path, PathBuf};
 
@@ -12,8 +12,9 @@ use nalgebra::Complex;
 use dss_nn::sim::files::{self, BodeEntry};
 use dss_nn::sim::setup::Setup;
 
-use super::outputs;
-use super::run::load;
+use super::provenance;
+use super::scenario::{Overrides, load};
+use super::write::Outputs;
 
 fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (0..n)
@@ -26,6 +27,7 @@ fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 /// `quiet`, a summary on stdout.
 pub fn cmd_design(
     path: &Path,
+    overrides: &Overrides,
     out: Option<PathBuf>,
     freq_hz: Option<Vec<f64>>,
     quiet: bool,
@@ -41,7 +43,7 @@ pub fn cmd_design(
         }
         None => log_grid(0.1, 100.0, 61),
     };
-    let (sc, setup) = load(path)?;
+    let (sc, setup) = load(path, overrides)?;
     let omega: Vec<f64> = freqs
         .iter()
         .map(|f| 2.0 * std::f64::consts::PI * f)
@@ -95,10 +97,9 @@ pub fn cmd_design(
         comparison.as_ref(),
     )?;
     let dir = out.unwrap_or_else(|| sc.output_dir().join("design"));
-    let mut texts: Vec<(String, Vec<u8>)> = vec![
-        ("bode.csv".into(), bode.into_bytes()),
-        ("design.json".into(), json.into_bytes()),
-    ];
+    let mut out = Outputs::open(&dir)?;
+    out.put("bode.csv", bode)?;
+    out.put("design.json", json)?;
     if plots {
         let (lo, hi) = freqs
             .iter()
@@ -126,24 +127,15 @@ pub fn cmd_design(
             .freq_response(&omega)
             .context("frequency response of K_d")?;
         let fig = dss_nn::plot::figures::bode_figure(&dense, &ky, &kd)?;
-        texts.push((
-            "bode-K.png".into(),
-            fig.render_png().context("plot bode-K")?,
-        ));
-        texts.push((
-            "bode-K.svg".into(),
-            fig.render_svg().context("plot bode-K")?.into_bytes(),
-        ));
+        out.put("bode-K.png", fig.render_png().context("plot bode-K")?)?;
+        out.put("bode-K.svg", fig.render_svg().context("plot bode-K")?)?;
     }
-    texts.push((
-        outputs::RESOLVED.into(),
-        outputs::resolved_text(&sc)?.into_bytes(),
-    ));
-    texts.push((
-        outputs::RUN_JSON.into(),
-        outputs::run_json("design", Some((path, &sc)))?.into_bytes(),
-    ));
-    outputs::write_all(&dir, &texts, |_| Ok(()))?;
+    out.put(provenance::RESOLVED, provenance::resolved_text(&sc)?)?;
+    out.put(
+        provenance::RUN_JSON,
+        provenance::run_json("design", Some((path, &sc)))?,
+    )?;
+    out.commit()?;
     if let Some(export) = &export {
         // the controllers that run (src/export: JSON + CSVs, read back by from_export)
         dss_nn::export::write_export(&setup, &sc.controllers, export)

@@ -1,22 +1,21 @@
-//! `dss-nn sweep` (a robustness sweep, or one shard of it; `--resume` after an
-//! interruption) and `dss-nn merge` (shards into the files of the whole sweep). See
+//! `dss-nn sweep`: a robustness sweep, or one shard of it; `--resume` after an
+//! interruption. Its files go through the one write path ([`super::write`]) in the folder
+//! it locked when it began (its finished samples are kept there meanwhile). See
 //! `docs/sweeps.md`.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use dss_nn::io::lock::FolderLock;
-use dss_nn::io::manifest::OutputFiles;
-use dss_nn::sweep::resume::sweep_files;
 use dss_nn::sweep::{
-    Manifest, Partial, PlotFiles, Shard, SweepTable, empty_table, merge_dirs, run_samples_until,
-    write_dir,
+    Manifest, Partial, PlotFiles, Shard, SweepTable, empty_table, run_samples_until, write_dir,
 };
 
-use super::outputs;
+use super::progress::samples_bar;
+use super::provenance;
+use super::scenario::{Overrides, check_warnings, load};
+use super::write::{Outputs, check_room};
 
 /// Options of `dss-nn sweep`.
 pub struct SweepArgs {
@@ -38,20 +37,8 @@ pub struct SweepArgs {
     pub strict: bool,
 }
 
-fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
-    let pb = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
-    if quiet || !std::io::stderr().is_terminal() {
-        pb.set_draw_target(ProgressDrawTarget::hidden());
-    }
-    if let Ok(style) =
-        ProgressStyle::with_template("{bar:40} {pos}/{len} samples  {elapsed_precise} (eta {eta})")
-    {
-        pb.set_style(style);
-    }
-    pb
-}
-
-fn print_summary(dir: &Path, table: &SweepTable) {
+/// The sweep's table on stdout: per controller, the counts and the ISE statistics.
+pub fn print_summary(dir: &Path, table: &SweepTable) {
     println!("{} rows -> {}", table.rows.len(), dir.display());
     println!(
         "{:<20} {:>4} {:>4} {:>13} {:>13} {:>13} {:>9} {:>9}",
@@ -78,7 +65,7 @@ fn print_summary(dir: &Path, table: &SweepTable) {
 /// Runs a sweep (or one shard) and writes its directory. Every finished sample is kept in
 /// `<out>/sweep-partial/` until the sweep's files are written ([`dss_nn::sweep::resume`]),
 /// so an interrupted sweep resumes with `--resume`.
-pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
+pub fn cmd_sweep(args: SweepArgs, overrides: &Overrides) -> Result<()> {
     let shard: Shard = match &args.shard {
         Some(s) => s.parse().map_err(anyhow::Error::msg).context("--shard")?,
         None => Shard::ALL,
@@ -89,7 +76,7 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     if args.samples == Some(0) {
         bail!("--samples must be >= 1");
     }
-    let (sc, setup) = super::run::load(&args.scenario)?;
+    let (sc, setup) = load(&args.scenario, overrides)?;
     let Some(mut cfg) = sc.sweep.clone() else {
         bail!(
             "{}: no [sweep] section: add one (see configs/paper-sweep.toml)",
@@ -104,7 +91,7 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
         let signal = setup
             .signal()
             .with_context(|| format!("{}", args.scenario.display()))?;
-        outputs::check_warnings(&sc, &args.scenario, signal.as_ref(), args.strict)?;
+        check_warnings(&sc, &args.scenario, signal.as_ref(), args.strict)?;
         signal.duration()
     };
     let mut builder = rayon::ThreadPoolBuilder::new();
@@ -127,7 +114,7 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
         })
         .map_err(dss_nn::sweep::SweepError::Config)
         .with_context(|| format!("{}", args.scenario.display()))?;
-    outputs::check_disk_and_note(&estimate, &sc, &args.scenario, &dir)?;
+    check_room(&estimate, &sc, &args.scenario, &dir)?;
     // the folder is this command's until it ends: its finished samples, then its files
     let lock = FolderLock::acquire(&dir)?;
     let (partial, done) = Partial::open(&dir, &manifest, &layout, shard, args.resume)?;
@@ -146,7 +133,7 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
             todo.len()
         );
     }
-    let pb = progress_bar(todo.len() as u64, args.quiet);
+    let pb = samples_bar(todo.len() as u64, args.quiet);
     // one sample file at a time: a Ctrl-C exits between two files, never during one
     let save_error = std::sync::Mutex::new(None);
     // the samples poll the Ctrl-C flag while they simulate: an interrupted sample stops
@@ -200,13 +187,9 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
              were removed; run the sweep again (no sweep file was written)"
         );
     }
-    write_sweep_dir(
-        &lock,
-        &table,
-        &manifest,
-        Some((&args.scenario, &sc)),
-        "sweep",
-    )?;
+    let mut out = Outputs::open_locked(&lock)?;
+    stage_sweep_dir(&mut out, &table, &manifest, Some((&args.scenario, &sc)), "sweep")?;
+    out.commit()?;
     partial.finish()?;
     let bad: Vec<_> = table.rows.iter().filter(|r| !r.detail.is_empty()).collect();
     for r in bad.iter().take(10) {
@@ -233,54 +216,27 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     Ok(())
 }
 
-/// Writes a sweep folder under its manifest: the sweep's files, the resolved scenario (of a
+/// Stages a sweep folder's files: the sweep's ([`write_dir`]), the resolved scenario (of a
 /// sweep, not of a merge) and `run.json`.
-fn write_sweep_dir(
-    lock: &FolderLock,
+pub fn stage_sweep_dir(
+    out: &mut Outputs,
     table: &SweepTable,
     manifest: &Manifest,
     scenario: Option<(&Path, &dss_nn::scenario::Scenario)>,
     command: &str,
 ) -> Result<()> {
-    let mut extra = vec![(
-        outputs::RUN_JSON.to_string(),
-        outputs::run_json(command, scenario)?,
-    )];
-    if let Some((_, sc)) = scenario {
-        extra.push((outputs::RESOLVED.into(), outputs::resolved_text(sc)?));
-    }
-    let names: Vec<String> = sweep_files()
-        .iter()
-        .map(|s| s.to_string())
-        .chain(extra.iter().map(|(n, _)| n.clone()))
-        .collect();
-    let dir = lock.dir();
-    let files = OutputFiles::begin_locked(lock, names)?;
     let fig = dss_nn::plot::sweep::ise_cdf_figure(table);
     let plots = PlotFiles {
         png: fig.render_png().context("plot sweep-ise-cdf")?,
         svg: fig.render_svg().context("plot sweep-ise-cdf")?,
     };
-    write_dir(dir, table, manifest, &plots)?;
-    for (name, text) in &extra {
-        dss_nn::sim::files::write_file(dir, name, text)?;
+    write_dir(out.files(), table, manifest, &plots)?;
+    if let Some((_, sc)) = scenario {
+        out.put(provenance::RESOLVED, provenance::resolved_text(sc)?)?;
     }
-    files.finish()?;
-    Ok(())
-}
-
-/// Merges shard directories into the files of the whole sweep.
-pub fn cmd_merge(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<()> {
-    let (table, manifest) = merge_dirs(dirs)?;
-    let lock = FolderLock::acquire(out)?;
-    write_sweep_dir(&lock, &table, &manifest, None, "merge")?;
-    if !quiet {
-        println!(
-            "merged {} shards of scenario {}",
-            dirs.len(),
-            manifest.scenario
-        );
-        print_summary(out, &table);
-    }
+    out.put(
+        provenance::RUN_JSON,
+        provenance::run_json(command, scenario)?,
+    )?;
     Ok(())
 }

@@ -205,6 +205,22 @@ impl AtomicWriter {
         Ok(())
     }
 
+    /// Writes the buffered bytes, `fsync`s the temporary file and hands it over without
+    /// renaming it: the returned path is the complete file under its temporary name, which
+    /// the caller now owns (it renames or removes it; dropping the writer no longer does).
+    /// This is how a folder's files are staged for one journalled commit
+    /// ([`super::manifest::OutputFiles`]).
+    ///
+    /// # Errors
+    /// A failing write (e.g. a full disk) or sync; the temporary file is then removed.
+    pub fn into_temp(mut self) -> io::Result<PathBuf> {
+        self.sync()?;
+        drop(self.inner.take());
+        drop(self.wrapped_file.take());
+        self.committed = true;
+        Ok(std::mem::take(&mut self.tmp))
+    }
+
     /// Writes the buffered bytes and `fsync`s the temporary file, not yet renamed: after
     /// it, [`commit`](Self::commit) needs no more room on the disk.
     ///

@@ -10,14 +10,21 @@
 //!    [`OutputError::Busy`];
 //! 3. check that the path still names the file that was locked (same device and inode):
 //!    a holder removes the lock file before it releases the lock, so a command that opened
-//!    the file just before its removal locks a file no one else can see, and starts over.
+//!    the file just before its removal locks a file no one else can see, and starts over;
+//! 4. finish what a command killed while it wrote the folder left there
+//!    ([`super::journal`]: its commit rolled forward or dropped, its temporaries removed),
+//!    so the folder is a complete state before this command reads or writes it.
 //!
 //! The lock is released when the [`FolderLock`] is dropped (or the process ends, even by
 //! `kill -9`: the kernel drops `flock` locks with the file). Before that, the lock file is
 //! removed when this command created it, and the folder when this command created it and
-//! it is then empty: a command that gave up leaves the folder as it was. A lock file left by
-//! a killed command is an unlocked, empty hidden file that the next command reuses; a hidden
-//! name is never listed in, nor removed through, a manifest ([`super::manifest`]).
+//! it is then empty: a command that gave up leaves the folder as it was.
+//!
+//! A lock file left by a killed command (`kill -9` runs no clean-up) stays: it is an
+//! unlocked, empty hidden file that the next command opens and locks again (it is not
+//! removed by that command either, since that command did not make it). Its presence means
+//! nothing; only a held `flock` does. A hidden name is never listed in, nor removed
+//! through, a manifest ([`super::manifest`]).
 
 use std::fs::{File, OpenOptions, TryLockError};
 use std::path::{Path, PathBuf};
@@ -93,12 +100,16 @@ impl FolderLock {
                 Err(TryLockError::Error(e)) => return Err(io_err(&path)(e)),
             }
             if same_file(&file, &path) {
-                return Ok(Self {
+                let lock = Self {
                     dir: dir.to_path_buf(),
                     file: Some(file),
                     created_file,
                     created_dir,
-                });
+                };
+                // what a command killed while it wrote here left: its commit completed or
+                // dropped, its temporaries removed, before this one reads anything
+                super::journal::recover(dir)?;
+                return Ok(lock);
             }
             // the holder removed it between our open and our lock: start over
         }

@@ -1,34 +1,37 @@
-//! The manifest of an output folder (`manifest.txt`): the names of the files dss-nn wrote
-//! there, so that a rerun into the same folder leaves no file of an earlier run behind and
-//! never deletes a file that dss-nn did not write.
+//! The manifest of an output folder (`manifest.txt`) and the one way files are written
+//! into a folder ([`OutputFiles`]): the names of the files dss-nn wrote there, so that a
+//! rerun into the same folder leaves no file of an earlier run behind and never deletes a
+//! file that dss-nn did not write, and a commit that replaces the folder's files in one
+//! step.
 //!
-//! Protocol of a command that writes the files `new` into `dir`:
-//! 1. [`OutputFiles::begin`] reads the folder's manifest (`old`; none, or an unreadable one,
-//!    is the empty list) and writes, before any output file, the manifest `old ∪ new`: if
-//!    the command is interrupted, the manifest still names every file either run wrote;
-//! 2. the command writes its files (each atomically, [`super::atomic`]);
-//! 3. [`OutputFiles::finish`] writes the manifest `new` and only then removes the files of
-//!    `old` that are not in `new` (stale files of the earlier run).
+//! Protocol of a command that writes the files `new` into `dir` (the journal's steps,
+//! [`super::journal`]):
+//! 1. [`OutputFiles::begin`] takes the folder's lock ([`super::lock`]; it rolls a killed
+//!    command's commit forward, [`super::journal`]), reads the folder's manifest (`old`;
+//!    none, or an unreadable one, is the empty list) and writes the staging journal;
+//! 2. the command stages its files, each complete and `fsync`ed under a temporary name
+//!    ([`OutputFiles::put`], [`OutputFiles::create`] and [`OutputFiles::stage`] for a file
+//!    streamed while the command runs); no file of the folder has changed yet;
+//! 3. [`OutputFiles::commit`] stages the manifest `new`, writes the commit journal (every
+//!    rename, and the files of `old` not in `new`), renames every file into place, removes
+//!    the stale ones and then the journal.
 //!
-//! A temporary file of a listed name left by a process that no longer runs (a command
-//! killed while it wrote) is removed at [`OutputFiles::begin`].
-//!
-//! So an interrupted command leaves complete files only, the stale ones of the earlier run
-//! are removed only once the new ones are in place, and nothing but a name listed in a
-//! manifest is ever removed. A listed name is removed only when it is a plain file name
-//! (no directory part, not `.`/`..`, not hidden) and a regular file or a symbolic link.
-//!
-//! The folder is locked ([`super::lock`]) from [`OutputFiles::begin`] to the end, so a
-//! second command into the same folder is refused instead of interleaving its files.
+//! So the folder is the earlier run's or the new one's, whole: a command that fails, is
+//! interrupted or is dropped before its commit leaves the folder as it was (its
+//! temporaries removed); one killed during its commit is completed by the next command
+//! into the folder. Nothing but a name listed in a manifest is ever removed, and a listed
+//! name only when it is a plain file name (no directory part, not `.`/`..`, not hidden) and
+//! a regular file or a symbolic link.
 //!
 //! Format: UTF-8 text, `#` comment lines, then one file name per line.
 
 use std::collections::BTreeSet;
-use std::io;
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use super::OutputError;
-use super::atomic::write_atomic;
+use super::atomic::{AtomicWriter, SinkFactory};
+use super::journal;
 use super::lock::FolderLock;
 
 /// The manifest's file name.
@@ -54,44 +57,6 @@ pub fn read_manifest(dir: &Path) -> Vec<String> {
         .collect()
 }
 
-/// Removes the temporary files `.<name>.tmp-<pid>-<n>` ([`super::atomic`]) of the listed
-/// names (and of the manifest itself) that a process no longer running left behind (killed while it wrote, e.g. the
-/// streamed time series of a long run): on Linux, `/proc/<pid>` tells whether it runs;
-/// elsewhere nothing is removed. Best effort: errors are ignored.
-fn remove_orphan_temporaries(dir: &Path, names: &BTreeSet<String>) {
-    let proc = Path::new("/proc/self");
-    if !proc.exists() {
-        return;
-    }
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for e in entries.flatten() {
-        let file = e.file_name();
-        let Some(file) = file.to_str() else { continue };
-        let Some((name, pid)) = orphan_of(file) else {
-            continue;
-        };
-        if (names.contains(name) || name == MANIFEST)
-            && pid != std::process::id()
-            && !Path::new(&format!("/proc/{pid}")).exists()
-            && e.file_type().is_ok_and(|t| t.is_file())
-        {
-            let _ = std::fs::remove_file(e.path());
-        }
-    }
-}
-
-/// `(name, pid)` of a temporary file name `.<name>.tmp-<pid>-<n>`.
-fn orphan_of(file: &str) -> Option<(&str, u32)> {
-    let rest = file.strip_prefix('.')?;
-    let at = rest.rfind(".tmp-")?;
-    let (name, tail) = (&rest[..at], &rest[at + 5..]);
-    let (pid, n) = tail.split_once('-')?;
-    n.parse::<u64>().ok()?;
-    Some((name, pid.parse().ok()?))
-}
-
 fn manifest_text(names: &BTreeSet<String>, note: &str) -> String {
     let mut s = format!(
         "# The files dss-nn {} wrote into this folder ({note}). A rerun removes the listed\n\
@@ -106,43 +71,41 @@ fn manifest_text(names: &BTreeSet<String>, note: &str) -> String {
 }
 
 /// Refuses a name that is not a plain file name ([`is_plain_name`]).
-fn check_plain(dir: &Path, names: &BTreeSet<String>) -> Result<(), OutputError> {
-    match names.iter().find(|n| !is_plain_name(n)) {
-        Some(bad) => Err(OutputError::Io {
-            path: dir.join(bad),
-            source: io::Error::new(io::ErrorKind::InvalidInput, "not a plain file name"),
-        }),
-        None => Ok(()),
+fn check_plain(dir: &Path, name: &str) -> Result<(), OutputError> {
+    if is_plain_name(name) {
+        return Ok(());
     }
+    Err(OutputError::Io {
+        path: dir.join(name),
+        source: io::Error::new(io::ErrorKind::InvalidInput, "not a plain file name"),
+    })
 }
 
-/// The files a command is writing into a folder (see the module documentation).
+/// The files a command is writing into a folder (see the module documentation). Dropped
+/// before [`commit`](Self::commit) (an error, an interruption), it removes its temporaries
+/// and its journal: the folder is left as it was.
 #[derive(Debug)]
 pub struct OutputFiles {
     dir: PathBuf,
     old: Vec<String>,
-    new: BTreeSet<String>,
-    /// `dir` did not exist before [`OutputFiles::begin`].
-    created_dir: bool,
-    /// `dir` had a manifest before.
-    had_manifest: bool,
+    /// Final name and temporary file name of every staged file, in the order staged.
+    staged: Vec<(String, String)>,
     /// The folder's lock, when [`OutputFiles::begin`] took it (released last).
     lock: Option<FolderLock>,
+    /// The commit journal is written: the temporaries are the journal's now.
+    committed: bool,
 }
 
 impl OutputFiles {
-    /// Creates `dir` if needed, takes its lock ([`FolderLock`], held until
-    /// [`finish`](Self::finish) or [`abandon`](Self::abandon)) and writes the manifest of the
-    /// earlier files and of `new`.
+    /// Creates `dir` if needed, takes its lock ([`FolderLock`], held until this value is
+    /// committed or dropped) and writes the staging journal.
     ///
     /// # Errors
     /// [`OutputError::Busy`] when another command is writing the folder;
-    /// [`OutputError::Io`] naming the folder or the manifest; a name of `new` that is not a
-    /// plain file name is an [`io::ErrorKind::InvalidInput`].
-    pub fn begin(dir: &Path, new: impl IntoIterator<Item = String>) -> Result<Self, OutputError> {
+    /// [`OutputError::Io`] naming the folder or the journal.
+    pub fn begin(dir: &Path) -> Result<Self, OutputError> {
         let lock = FolderLock::acquire(dir)?;
-        let created_dir = lock.created_dir();
-        Self::start(dir, new, created_dir, Some(lock))
+        Self::start(dir, Some(lock))
     }
 
     /// As [`begin`](Self::begin) in a folder whose lock the caller holds (a command that
@@ -150,88 +113,19 @@ impl OutputFiles {
     ///
     /// # Errors
     /// As [`begin`](Self::begin), the lock aside.
-    pub fn begin_locked(
-        lock: &FolderLock,
-        new: impl IntoIterator<Item = String>,
-    ) -> Result<Self, OutputError> {
-        Self::start(lock.dir(), new, lock.created_dir(), None)
+    pub fn begin_locked(lock: &FolderLock) -> Result<Self, OutputError> {
+        Self::start(lock.dir(), None)
     }
 
-    fn start(
-        dir: &Path,
-        new: impl IntoIterator<Item = String>,
-        created_dir: bool,
-        lock: Option<FolderLock>,
-    ) -> Result<Self, OutputError> {
-        let had_manifest = dir.join(MANIFEST).is_file();
-        let new: BTreeSet<String> = new.into_iter().collect();
-        check_plain(dir, &new)?;
-        let files = Self {
+    fn start(dir: &Path, lock: Option<FolderLock>) -> Result<Self, OutputError> {
+        journal::write_staging(dir)?;
+        Ok(Self {
             dir: dir.to_path_buf(),
             old: read_manifest(dir),
-            new,
-            created_dir,
-            had_manifest,
+            staged: Vec::new(),
             lock,
-        };
-        remove_orphan_temporaries(dir, &files.union());
-        files.write_in_progress()?;
-        Ok(files)
-    }
-
-    /// Adds `names` to the files of this run (known only once it ran, e.g. its figures)
-    /// and rewrites the in-progress manifest, before any of them is written.
-    ///
-    /// # Errors
-    /// As [`begin`](Self::begin); a refused name is not added.
-    pub fn add(&mut self, names: impl IntoIterator<Item = String>) -> Result<(), OutputError> {
-        let names: BTreeSet<String> = names
-            .into_iter()
-            .filter(|n| !self.new.contains(n))
-            .collect();
-        if names.is_empty() {
-            return Ok(());
-        }
-        check_plain(&self.dir, &names)?;
-        self.new.extend(names);
-        self.write_in_progress()
-    }
-
-    /// The earlier run's files and this run's.
-    fn union(&self) -> BTreeSet<String> {
-        self.old.iter().chain(&self.new).cloned().collect()
-    }
-
-    /// The manifest of a run in progress: [`union`](Self::union).
-    fn write_in_progress(&self) -> Result<(), OutputError> {
-        let path = self.dir.join(MANIFEST);
-        let text = manifest_text(
-            &self.union(),
-            "a run in progress: the earlier run's and this run's files",
-        );
-        write_atomic(&path, text.as_bytes()).map_err(|source| OutputError::Io { path, source })
-    }
-
-    /// Gives up before any new file was written (a run that failed or was interrupted):
-    /// the folder is left as it was, its earlier manifest back in place, or no manifest and
-    /// no folder when [`begin`](Self::begin) made them. Best effort: errors are ignored.
-    pub fn abandon(self) {
-        let path = self.dir.join(MANIFEST);
-        if self.had_manifest {
-            let old: BTreeSet<String> = self.old.iter().cloned().collect();
-            let _ = write_atomic(
-                &path,
-                manifest_text(&old, "the last complete run").as_bytes(),
-            );
-        } else {
-            let _ = std::fs::remove_file(&path);
-            // the lock file goes with the lock (when this command made it)
-            drop(self.lock);
-            if self.created_dir {
-                // only when empty: remove_dir refuses a folder with anything in it
-                let _ = std::fs::remove_dir(&self.dir);
-            }
-        }
+            committed: false,
+        })
     }
 
     /// The folder.
@@ -239,33 +133,152 @@ impl OutputFiles {
         &self.dir
     }
 
-    /// Writes the manifest of the new files, then removes the earlier run's files that this
-    /// run did not write. Returns the names removed.
+    /// The names staged so far, in order.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.staged.iter().map(|(n, _)| n.as_str())
+    }
+
+    /// A writer of the folder's file `name`, to be handed to [`stage`](Self::stage) once
+    /// complete (a file streamed while the command runs); with `sink`, its bytes go
+    /// through that wrapper ([`super::atomic::full_disk_after`] in tests).
     ///
     /// # Errors
-    /// [`OutputError::Io`] naming the manifest or a file that could not be removed.
-    pub fn finish(self) -> Result<Vec<String>, OutputError> {
-        let path = self.dir.join(MANIFEST);
-        write_atomic(
-            &path,
-            manifest_text(&self.new, "the last complete run").as_bytes(),
-        )
-        .map_err(|source| OutputError::Io { path, source })?;
-        let mut removed = Vec::new();
-        for name in self.old.iter().filter(|n| !self.new.contains(*n)) {
-            let p = self.dir.join(name);
-            let Ok(meta) = std::fs::symlink_metadata(&p) else {
-                continue; // already gone
-            };
-            if !(meta.is_file() || meta.file_type().is_symlink()) {
-                continue; // a directory of that name is not ours
+    /// `name` not a plain file name ([`std::io::ErrorKind::InvalidInput`]); the temporary
+    /// file cannot be created.
+    pub fn create(
+        &self,
+        name: &str,
+        sink: Option<&SinkFactory>,
+    ) -> Result<AtomicWriter, OutputError> {
+        let path = self.dir.join(name);
+        check_plain(&self.dir, name)?;
+        AtomicWriter::create_with(&path, sink).map_err(|source| OutputError::Io { path, source })
+    }
+
+    /// Stages the complete file of `writer` (its target a plain name in this folder):
+    /// flushed and `fsync`ed under its temporary name, renamed at [`commit`](Self::commit).
+    /// A name staged twice keeps the later file.
+    ///
+    /// # Errors
+    /// A target outside the folder or not a plain name
+    /// ([`std::io::ErrorKind::InvalidInput`]); a failing write or sync (e.g. a full disk).
+    pub fn stage(&mut self, writer: AtomicWriter) -> Result<(), OutputError> {
+        let target = writer.target().to_path_buf();
+        let name = match (target.parent(), target.file_name().and_then(|n| n.to_str())) {
+            (Some(parent), Some(name)) if parent == self.dir => name.to_string(),
+            _ => {
+                return Err(OutputError::Io {
+                    path: target,
+                    source: io::Error::new(
+                        io::ErrorKind::InvalidInput,
+                        "not a file of the folder being written",
+                    ),
+                });
             }
-            std::fs::remove_file(&p).map_err(|source| OutputError::Io {
-                path: p.clone(),
+        };
+        check_plain(&self.dir, &name)?;
+        let tmp = writer.into_temp().map_err(|source| OutputError::Io {
+            path: target.clone(),
+            source,
+        })?;
+        let tmp = tmp
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if let Some(at) = self.staged.iter().position(|(n, _)| *n == name) {
+            let (_, earlier) = self.staged.remove(at);
+            let _ = std::fs::remove_file(self.dir.join(earlier));
+        }
+        self.staged.push((name, tmp));
+        Ok(())
+    }
+
+    /// Stages the file `name` with the content `bytes` (see [`stage`](Self::stage)).
+    ///
+    /// # Errors
+    /// As [`create`](Self::create) and [`stage`](Self::stage).
+    pub fn put(&mut self, name: &str, bytes: &[u8]) -> Result<(), OutputError> {
+        let mut w = self.create(name, None)?;
+        w.write_all(bytes).map_err(|source| OutputError::Io {
+            path: self.dir.join(name),
+            source,
+        })?;
+        self.stage(w)
+    }
+
+    /// Commits the staged files as the folder's new state: the manifest of the staged
+    /// names, the commit journal, the renames, the removal of the earlier run's files that
+    /// this run did not write, and of the journal. Returns the names removed.
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming the manifest, the journal or a file that could not be
+    /// renamed or removed. Before the commit journal is written the folder is left as it
+    /// was; after, the next command into the folder completes the commit.
+    pub fn commit(self) -> Result<Vec<String>, OutputError> {
+        self.commit_with(|_| {})
+    }
+
+    /// As [`commit`](Self::commit), calling `after_rename` with each final name once it is
+    /// in place (the manifest last; a test hook that slows the renames down).
+    ///
+    /// # Errors
+    /// As [`commit`](Self::commit).
+    pub fn commit_with(
+        mut self,
+        mut after_rename: impl FnMut(&str),
+    ) -> Result<Vec<String>, OutputError> {
+        let new: BTreeSet<String> = self.names().map(str::to_string).collect();
+        let path = self.dir.join(MANIFEST);
+        let text = manifest_text(&new, "the last complete run");
+        let mut w = AtomicWriter::create(&path).map_err(|source| OutputError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        w.write_all(text.as_bytes())
+            .map_err(|source| OutputError::Io {
+                path: path.clone(),
                 source,
             })?;
-            removed.push(name.clone());
+        let tmp = w
+            .into_temp()
+            .map_err(|source| OutputError::Io { path, source })?;
+        let tmp = tmp
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        self.staged.push((MANIFEST.to_string(), tmp));
+        let renames: Vec<(String, String)> = self
+            .staged
+            .iter()
+            .map(|(name, tmp)| (tmp.clone(), name.clone()))
+            .collect();
+        let remove: Vec<String> = self
+            .old
+            .iter()
+            .filter(|n| !new.contains(*n))
+            .cloned()
+            .collect();
+        journal::write_commit(&self.dir, &renames, &remove)?;
+        self.committed = true;
+        journal::apply(&self.dir, &renames, &remove, &mut after_rename)
+    }
+
+    /// Gives up before the commit (a run that failed or was interrupted): the temporaries
+    /// and the journal are removed, the folder is left as it was (no folder when
+    /// [`begin`](Self::begin) made it). The same as dropping it. Best effort.
+    pub fn abandon(self) {}
+}
+
+impl Drop for OutputFiles {
+    fn drop(&mut self) {
+        if self.committed {
+            return;
         }
-        Ok(removed)
+        for (_, tmp) in self.staged.drain(..) {
+            let _ = std::fs::remove_file(self.dir.join(tmp));
+        }
+        journal::remove_journal(&self.dir);
+        // then the lock (and the lock file and the folder, when this command made them)
+        drop(self.lock.take());
     }
 }

@@ -5,7 +5,11 @@
 //! - [`atomic`]: a file appears complete under its final name or not at all (temporary file
 //!   in the same directory, `fsync`, rename).
 //! - [`float`]: shortest round-trip formatting of `f64`, so a CSV round trip is exact.
+//! - [`journal`]: a folder's files replaced in one step, even under `kill -9` (a journal of
+//!   the renames, rolled forward by the next command).
 //! - [`lock`]: one command at a time writes an output folder (an advisory lock).
+//! - [`manifest`]: the files dss-nn wrote into a folder, and [`manifest::OutputFiles`], the
+//!   one way a command writes them (staged, then committed through the journal).
 //! - [`table`]: a CSV table built row by row that refuses a NaN or infinite value with an
 //!   [`OutputError`] naming the file, the column and the row, before any file exists.
 //!
@@ -13,6 +17,7 @@
 
 pub mod atomic;
 pub mod float;
+pub mod journal;
 pub mod lock;
 pub mod manifest;
 pub mod table;
@@ -23,8 +28,8 @@ use std::path::PathBuf;
 /// Failure while producing an output file. Messages name the file and the problem.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
-    /// An I/O operation on `path` failed.
-    #[error("writing {}: {source}", path.display())]
+    /// An I/O operation on `path` failed (the cause is the error's source).
+    #[error("writing {}", path.display())]
     Io {
         /// The final (target) path.
         path: PathBuf,

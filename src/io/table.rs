@@ -285,6 +285,17 @@ impl CsvStream {
         r.map_err(self.io_err())
     }
 
+    /// Writes the rest into the temporary file and returns its writer, to be staged with
+    /// the folder's other files ([`super::manifest::OutputFiles::stage`]).
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming the file (e.g. a full disk).
+    pub fn into_writer(mut self) -> Result<AtomicWriter, OutputError> {
+        let r = self.table.drain_into(&mut self.writer);
+        r.map_err(self.io_err())?;
+        Ok(self.writer)
+    }
+
     /// Writes the rest, flushes, syncs and renames the file into place.
     ///
     /// # Errors

@@ -31,8 +31,8 @@ use crate::sim::trace::M4Bucket;
 /// Why run folders could not be compared.
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
-    /// A file could not be read.
-    #[error("{}: {source}", path.display())]
+    /// A file could not be read (the cause is the error's source).
+    #[error("{}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
@@ -246,12 +246,18 @@ fn label_of(dir: &Path) -> String {
     })
 }
 
-/// Reads the `summary.csv` and the time series of the run folder `dir`.
+/// Reads the `summary.csv` and the time series of the run folder `dir`, once it is
+/// settled ([`crate::io::journal::settle`]: a commit that a killed command left there is
+/// rolled forward first, so the files read are those of one run).
 ///
 /// # Errors
 /// [`CompareError`] naming the file: missing, not a `summary.csv`, a time series without
-/// `t` or `y1`, a non-numeric value.
+/// `t` or `y1`, a non-numeric value; [`CompareError::Output`] when the folder cannot be
+/// settled.
 pub fn read_run(dir: &Path) -> Result<RunDir, CompareError> {
+    if dir.is_dir() {
+        crate::io::journal::settle(dir)?;
+    }
     let path = dir.join("summary.csv");
     let text = read(&path)?;
     let (header, rows) = records(&path, &text)?;

@@ -68,8 +68,8 @@ pub enum PlotError {
         /// The encoder's message.
         message: String,
     },
-    /// Writing a file failed.
-    #[error("writing {}: {source}", path.display())]
+    /// Writing a file failed (the cause is the error's source).
+    #[error("writing {}", path.display())]
     Io {
         /// The target file.
         path: PathBuf,

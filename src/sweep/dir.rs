@@ -3,8 +3,10 @@
 //! Files: `sweep.csv` and `sweep-summary.csv` ([`super::table`]), `sweep-ise-cdf.png` /
 //! `.svg` (the empirical CDF of the ISE totals per controller, [`super::cdf`], rendered by the
 //! caller with [`crate::plot::sweep`] and handed over as [`PlotFiles`]) and
-//! `sweep-manifest.json` ([`super::shards`]). Every file is written atomically, the manifest
-//! last: a directory with a manifest holds a finished run.
+//! `sweep-manifest.json` ([`super::shards`]). The files are staged into the folder's commit
+//! ([`OutputFiles`]), which replaces them all in one step: a directory with a manifest
+//! holds a finished run. A shard directory is settled ([`settle`]: a commit that a killed
+//! command left there rolled forward) before it is read.
 
 use std::path::{Path, PathBuf};
 
@@ -12,7 +14,8 @@ use super::cdf::{CDF_PNG, CDF_SVG};
 use super::error::SweepError;
 use super::shards::{MANIFEST_JSON, Manifest, ShardSet};
 use super::table::{SUMMARY_CSV, SWEEP_CSV, SweepTable, summary_csv};
-use crate::io::atomic::write_atomic;
+use crate::io::journal::settle;
+use crate::io::manifest::OutputFiles;
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
     move |source| SweepError::Io {
@@ -45,37 +48,29 @@ pub struct PlotFiles {
     pub svg: String,
 }
 
-/// Writes the files of a sweep directory atomically, the manifest last (a stale manifest
-/// is removed first, so an interrupted rewrite never looks finished).
+/// Stages the files of a sweep directory into the folder's commit `files` (each complete
+/// under a temporary name; they replace the folder's files together at
+/// [`OutputFiles::commit`]).
 ///
 /// # Errors
 /// I/O failures with the path, non-finite values.
 pub fn write_dir(
-    dir: &Path,
+    files: &mut OutputFiles,
     table: &SweepTable,
     manifest: &Manifest,
     plots: &PlotFiles,
 ) -> Result<(), SweepError> {
-    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
-    let mpath = dir.join(MANIFEST_JSON);
-    match std::fs::remove_file(&mpath) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io_err(&mpath)(e)),
-        _ => {}
-    }
     let csv = table.to_csv()?;
     let summary = summary_csv(&table.summary())?;
-    let put = |name: &str, bytes: &[u8]| -> Result<(), SweepError> {
-        let p = dir.join(name);
-        write_atomic(&p, bytes).map_err(io_err(&p))
-    };
-    put(SWEEP_CSV, csv.as_bytes())?;
-    put(SUMMARY_CSV, summary.as_bytes())?;
-    put(CDF_SVG, plots.svg.as_bytes())?;
-    put(CDF_PNG, &plots.png)?;
     let mut json = serde_json::to_string_pretty(manifest)
         .map_err(|e| SweepError::Merge(format!("manifest: {e}")))?;
     json.push('\n');
-    put(MANIFEST_JSON, json.as_bytes())
+    files.put(SWEEP_CSV, csv.as_bytes())?;
+    files.put(SUMMARY_CSV, summary.as_bytes())?;
+    files.put(CDF_SVG, plots.svg.as_bytes())?;
+    files.put(CDF_PNG, &plots.png)?;
+    files.put(MANIFEST_JSON, json.as_bytes())?;
+    Ok(())
 }
 
 /// Reads shard directories and combines them into the table and manifest of the whole
@@ -89,6 +84,12 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<(SweepTable, Manifest), SweepError
     let Some(first_dir) = dirs.first() else {
         return Err(SweepError::Merge("no shard directories given".into()));
     };
+    for dir in dirs {
+        // a folder without a journal (or a missing one, refused below) is not touched
+        if dir.is_dir() {
+            settle(dir)?;
+        }
+    }
     let mut set = ShardSet::new(read_manifest(first_dir)?, first_dir)?;
     for dir in dirs {
         let m = read_manifest(dir)?;

@@ -12,8 +12,8 @@ pub enum SweepError {
     /// The scenario has no `[sweep]` section or an invalid one.
     #[error("sweep configuration: {0}")]
     Config(#[from] ConfigError),
-    /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
+    /// A file could not be read or written (the cause is the error's source).
+    #[error("{}", path.display())]
     Io {
         /// The file.
         path: PathBuf,

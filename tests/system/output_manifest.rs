@@ -1,9 +1,13 @@
-//! The manifest protocol of an output folder (`io::manifest`): the union of the old and the
-//! new files is recorded before anything is written, the stale files are removed only at
-//! the end, and nothing but a plain name a manifest lists is ever removed.
+//! The write protocol of an output folder (`io::manifest::OutputFiles`, `io::journal`):
+//! files are staged under temporary names and committed together (the manifest with them,
+//! the stale files removed at the end), a run given up changes nothing, a commit cut short
+//! is rolled forward by the next command, and nothing but a plain name a manifest lists is
+//! ever removed.
 
 use std::path::{Path, PathBuf};
 
+use dss_nn::io::journal::{JOURNAL, settle};
+use dss_nn::io::lock::{FolderLock, LOCK_FILE};
 use dss_nn::io::manifest::{MANIFEST, OutputFiles, is_plain_name, read_manifest};
 
 fn tmp(name: &str) -> PathBuf {
@@ -22,39 +26,63 @@ fn strings(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()
 }
 
-#[test]
-fn stale_files_go_only_after_the_new_ones_and_an_interruption_keeps_them_listed() {
-    let d = tmp("protocol");
-    // first run: a, b, c
-    let run = OutputFiles::begin(&d, strings(&["a.csv", "b.csv", "c.png"])).unwrap();
-    write(&d, &["a.csv", "b.csv", "c.png"]);
-    assert_eq!(run.finish().unwrap(), Vec::<String>::new());
-    assert_eq!(read_manifest(&d), strings(&["a.csv", "b.csv", "c.png"]));
-    // second run, interrupted after one file: nothing removed, both runs' files listed
-    let run = OutputFiles::begin(&d, strings(&["a.csv", "d.csv"])).unwrap();
-    assert_eq!(
-        read_manifest(&d),
-        strings(&["a.csv", "b.csv", "c.png", "d.csv"])
-    );
-    write(&d, &["d.csv"]);
-    drop(run);
-    for n in ["a.csv", "b.csv", "c.png", "d.csv"] {
-        assert!(d.join(n).is_file(), "{n} removed by an interrupted run");
-    }
-    // third run completes: the files of both earlier runs it does not write are removed
-    let run = OutputFiles::begin(&d, strings(&["a.csv"])).unwrap();
-    write(&d, &["a.csv"]);
-    let mut removed = run.finish().unwrap();
-    removed.sort();
-    assert_eq!(removed, strings(&["b.csv", "c.png", "d.csv"]));
-    assert_eq!(read_manifest(&d), strings(&["a.csv"]));
-    let left: Vec<String> = std::fs::read_dir(&d)
+/// The folder's entries, sorted.
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    let mut left = left;
-    left.sort();
-    assert_eq!(left, strings(&["a.csv", MANIFEST]));
+    v.sort();
+    v
+}
+
+/// A run that stages `names` (each with its name plus `tag` as content) and commits.
+fn commit(dir: &Path, names: &[&str], tag: &str) -> Vec<String> {
+    let mut run = OutputFiles::begin(dir).unwrap();
+    for n in names {
+        run.put(n, format!("{n}{tag}").as_bytes()).unwrap();
+    }
+    let mut removed = run.commit().unwrap();
+    removed.sort();
+    removed
+}
+
+#[test]
+fn files_change_only_at_the_commit_and_a_run_given_up_changes_nothing() {
+    let d = tmp("protocol");
+    assert!(commit(&d, &["a.csv", "b.csv", "c.png"], "1").is_empty());
+    assert_eq!(read_manifest(&d), strings(&["a.csv", "b.csv", "c.png"]));
+    assert_eq!(entries(&d), strings(&["a.csv", "b.csv", "c.png", MANIFEST]));
+    // a second run stages files and gives up: nothing of the folder changed
+    let mut run = OutputFiles::begin(&d).unwrap();
+    run.put("a.csv", b"new").unwrap();
+    run.put("d.csv", b"new").unwrap();
+    assert!(d.join(JOURNAL).is_file(), "the staging journal");
+    assert_eq!(std::fs::read(d.join("a.csv")).unwrap(), b"a.csv1");
+    assert!(!d.join("d.csv").exists());
+    assert_eq!(read_manifest(&d), strings(&["a.csv", "b.csv", "c.png"]));
+    drop(run);
+    assert_eq!(entries(&d), strings(&["a.csv", "b.csv", "c.png", MANIFEST]));
+    // a run that completes: its files, its manifest, the earlier run's others removed
+    assert_eq!(commit(&d, &["a.csv", "d.csv"], "2"), strings(&["b.csv", "c.png"]));
+    assert_eq!(read_manifest(&d), strings(&["a.csv", "d.csv"]));
+    assert_eq!(entries(&d), strings(&["a.csv", "d.csv", MANIFEST]));
+    assert_eq!(std::fs::read(d.join("a.csv")).unwrap(), b"a.csv2");
+    // a new folder given up: no folder
+    let d = tmp("abandon-new");
+    let mut run = OutputFiles::begin(&d).unwrap();
+    run.put("t.csv", b"x").unwrap();
+    run.abandon();
+    assert!(!d.exists());
+    // a name staged twice keeps the later file, and one temporary only
+    let d = tmp("twice");
+    let mut run = OutputFiles::begin(&d).unwrap();
+    run.put("t.csv", b"first").unwrap();
+    run.put("t.csv", b"second").unwrap();
+    assert_eq!(run.names().collect::<Vec<_>>(), ["t.csv"]);
+    run.commit().unwrap();
+    assert_eq!(std::fs::read(d.join("t.csv")).unwrap(), b"second");
+    assert_eq!(entries(&d), strings(&[MANIFEST, "t.csv"]));
 }
 
 #[test]
@@ -79,15 +107,17 @@ fn nothing_but_a_listed_plain_file_is_ever_removed() {
     )
     .unwrap();
     assert_eq!(read_manifest(&d), strings(&["adir", "old.csv"]));
-    let run = OutputFiles::begin(&d, strings(&["new.csv"])).unwrap();
-    write(&d, &["new.csv"]);
-    assert_eq!(run.finish().unwrap(), Vec::<String>::new()); // old.csv was already gone
+    assert!(commit(&d, &["new.csv"], "").is_empty()); // old.csv was already gone
     assert!(outside.join("precious.txt").is_file());
     assert!(d.join("sub/x.csv").is_file() && d.join("adir").is_dir());
     assert!(d.join("mine.txt").is_file() && d.join(".hidden").is_file());
     // a new name that is not plain is refused before anything is written
-    let e = OutputFiles::begin(&d, strings(&["../x.csv"])).unwrap_err();
-    assert!(e.to_string().contains("not a plain file name"), "{e}");
+    let mut run = OutputFiles::begin(&d).unwrap();
+    let e = run.put("../x.csv", b"x").unwrap_err();
+    assert!(format!("{:?}", e).contains("not a plain file name"), "{e:?}");
+    assert!(run.put(MANIFEST, b"x").is_err());
+    drop(run);
+    assert!(!outside.join("x.csv").exists());
     for (name, ok) in [
         ("summary.csv", true),
         ("a/b", false),
@@ -102,64 +132,76 @@ fn nothing_but_a_listed_plain_file_is_ever_removed() {
 }
 
 #[test]
-fn names_added_later_are_listed_before_they_are_written_and_abandon_restores_the_folder() {
-    // a new folder: abandon removes the manifest and the folder it made
-    let d = tmp("abandon-new");
-    let run = OutputFiles::begin(&d, strings(&["t.csv"])).unwrap();
-    assert!(d.join(MANIFEST).is_file());
-    run.abandon();
-    assert!(!d.exists());
-    // a folder of an earlier run: abandon puts its manifest back, its files untouched
-    let d = tmp("abandon-old");
-    let run = OutputFiles::begin(&d, strings(&["a.csv", "b.csv"])).unwrap();
-    write(&d, &["a.csv", "b.csv"]);
-    run.finish().unwrap();
-    let mut run = OutputFiles::begin(&d, strings(&["t.csv"])).unwrap();
-    run.add(strings(&["fig.svg"])).unwrap();
-    assert_eq!(
-        read_manifest(&d),
-        strings(&["a.csv", "b.csv", "fig.svg", "t.csv"])
-    );
-    assert!(run.add(strings(&["../x", "ok.csv"])).is_err());
-    // a refused batch adds nothing
-    assert_eq!(
-        read_manifest(&d),
-        strings(&["a.csv", "b.csv", "fig.svg", "t.csv"])
-    );
-    run.abandon();
-    assert_eq!(read_manifest(&d), strings(&["a.csv", "b.csv"]));
-    assert!(d.join("a.csv").is_file() && d.join("b.csv").is_file());
+fn a_commit_cut_short_is_rolled_forward_by_the_next_command() {
+    let d = tmp("roll-forward");
+    commit(&d, &["a.csv", "b.csv", "c.csv"], "1");
+    // the new run dies after its first rename (a panic stands for the kill: nothing of the
+    // commit's own clean-up runs)
+    let cut = std::panic::catch_unwind(|| {
+        let mut run = OutputFiles::begin(&d).unwrap();
+        for n in ["a.csv", "b.csv", "e.csv"] {
+            run.put(n, format!("{n}2").as_bytes()).unwrap();
+        }
+        let mut renamed = 0;
+        let _ = run.commit_with(|_| {
+            renamed += 1;
+            if renamed == 1 {
+                panic!("killed");
+            }
+        });
+    });
+    assert!(cut.is_err());
+    assert!(d.join(JOURNAL).is_file(), "the commit journal stays");
+    let torn = [b"a.csv2".as_slice(), b"b.csv1"];
+    assert_eq!(std::fs::read(d.join("a.csv")).unwrap(), torn[0]);
+    assert_eq!(std::fs::read(d.join("b.csv")).unwrap(), torn[1]);
+    // a reader settles the folder: the new run, whole
+    settle(&d).unwrap();
+    assert_eq!(entries(&d), strings(&["a.csv", "b.csv", "e.csv", MANIFEST]));
+    for n in ["a.csv", "b.csv", "e.csv"] {
+        assert_eq!(std::fs::read(d.join(n)).unwrap(), format!("{n}2").as_bytes());
+    }
+    assert_eq!(read_manifest(&d), strings(&["a.csv", "b.csv", "e.csv"]));
+    // a run that dies while it stages: the next command drops its journal and temporaries
+    let lock = FolderLock::acquire(&d).unwrap();
+    let mut run = OutputFiles::begin_locked(&lock).unwrap();
+    run.put("a.csv", b"3").unwrap();
+    std::mem::forget(run); // no clean-up, as a kill
+    drop(lock);
+    assert!(d.join(JOURNAL).is_file());
+    assert!(entries(&d).iter().any(|n| n.starts_with(".a.csv.tmp-")));
+    drop(FolderLock::acquire(&d).unwrap());
+    assert_eq!(entries(&d), strings(&["a.csv", "b.csv", "e.csv", MANIFEST]));
+    assert_eq!(std::fs::read(d.join("a.csv")).unwrap(), b"a.csv2");
 }
 
 #[test]
 fn temporaries_of_a_killed_command_are_removed_and_no_other_file() {
     let d = tmp("orphans");
-    let run = OutputFiles::begin(&d, strings(&["t.csv"])).unwrap();
-    run.finish().unwrap();
+    commit(&d, &["t.csv"], "");
     // pid 0x7fff_fff0 does not run (above Linux's pid_max); ours does
     let dead = ".t.csv.tmp-2147483632-0";
     let ours = format!(".t.csv.tmp-{}-9", std::process::id());
-    let other = ".other.csv.tmp-2147483632-0"; // not a listed name
+    let other = ".other.csv.tmp-2147483632-0"; // not a listed name, no journal of that pid
     let manifest = ".manifest.txt.tmp-2147483632-1"; // killed while it wrote the manifest
-    write(&d, &[dead, &ours, other, manifest, "t.csv"]);
-    let run = OutputFiles::begin(&d, strings(&["t.csv"])).unwrap();
+    write(&d, &[dead, &ours, other, manifest]);
+    let run = OutputFiles::begin(&d).unwrap();
     assert!(
         !d.join(dead).exists() && !d.join(manifest).exists(),
         "the dead command's temporary files stay"
     );
     assert!(d.join(&ours).is_file() && d.join(other).is_file() && d.join("t.csv").is_file());
-    run.finish().unwrap();
+    drop(run);
 }
 
 #[test]
 fn one_command_at_a_time_writes_a_folder_and_the_lock_file_is_never_an_output() {
     use dss_nn::io::OutputError;
-    use dss_nn::io::lock::{FolderLock, LOCK_FILE};
     let d = tmp("lock");
-    let run = OutputFiles::begin(&d, strings(&["a.csv"])).unwrap();
+    let mut run = OutputFiles::begin(&d).unwrap();
     assert!(d.join(LOCK_FILE).is_file());
     // a second writer, through the manifest or the lock, is refused naming the folder
-    let e = OutputFiles::begin(&d, strings(&["b.csv"])).unwrap_err();
+    let e = OutputFiles::begin(&d).unwrap_err();
     assert!(matches!(&e, OutputError::Busy { dir } if dir == &d), "{e}");
     assert!(
         e.to_string().starts_with(&format!(
@@ -172,43 +214,32 @@ fn one_command_at_a_time_writes_a_folder_and_the_lock_file_is_never_an_output() 
         FolderLock::acquire(&d),
         Err(OutputError::Busy { .. })
     ));
-    // the refused writer changed nothing
-    assert_eq!(read_manifest(&d), strings(&["a.csv"]));
-    write(&d, &["a.csv"]);
-    run.finish().unwrap();
+    // a reader does not wait for a writer that is staging
+    settle(&d).unwrap();
+    run.put("a.csv", b"a").unwrap();
+    run.commit().unwrap();
     // released, and removed by the command that made it
     assert!(!d.join(LOCK_FILE).exists());
     // a lock file left by a killed command: reused, never listed nor removed
     std::fs::write(d.join(LOCK_FILE), "").unwrap();
-    let run = OutputFiles::begin(&d, strings(&["b.csv"])).unwrap();
-    write(&d, &["b.csv"]);
-    assert_eq!(run.finish().unwrap(), strings(&["a.csv"]));
+    assert_eq!(commit(&d, &["b.csv"], ""), strings(&["a.csv"]));
     assert_eq!(read_manifest(&d), strings(&["b.csv"]));
     assert!(d.join(LOCK_FILE).is_file());
     // a command that made the folder and gives up leaves no folder, lock file included
     let d = tmp("lock-abandon");
-    let run = OutputFiles::begin(&d, strings(&["t.csv"])).unwrap();
-    run.abandon();
+    OutputFiles::begin(&d).unwrap().abandon();
     assert!(!d.exists());
-    // a lock held by the caller (a sweep) covers its manifest; released, the folder is free
+    // a lock held by the caller (a sweep) covers its commit; released, the folder is free
     let d = tmp("lock-held");
     let lock = FolderLock::acquire(&d).unwrap();
-    let run = OutputFiles::begin_locked(&lock, strings(&["s.csv"])).unwrap();
+    let mut run = OutputFiles::begin_locked(&lock).unwrap();
     assert!(matches!(
-        OutputFiles::begin(&d, strings(&["x.csv"])),
+        OutputFiles::begin(&d),
         Err(OutputError::Busy { .. })
     ));
-    write(&d, &["s.csv"]);
-    run.finish().unwrap();
+    run.put("s.csv", b"s").unwrap();
+    run.commit().unwrap();
     drop(lock);
-    let mut left: Vec<String> = std::fs::read_dir(&d)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    left.sort();
-    assert_eq!(left, strings(&[MANIFEST, "s.csv"]));
-    OutputFiles::begin(&d, strings(&["s.csv"]))
-        .unwrap()
-        .finish()
-        .unwrap();
+    assert_eq!(entries(&d), strings(&[MANIFEST, "s.csv"]));
+    commit(&d, &["s.csv"], "");
 }
