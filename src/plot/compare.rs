@@ -246,14 +246,12 @@ fn label_of(dir: &Path) -> String {
     })
 }
 
-/// Reads the `summary.csv` and the time series of the run folder `dir`, once it is
-/// settled ([`crate::io::journal::settle`]: a commit that a killed command left there is
-/// rolled forward first, so the files read are those of one run).
+/// Reads the `summary.csv` and the time series of the run folder `dir`, once settled
+/// ([`crate::io::journal::settle`]: the files of one run).
 ///
 /// # Errors
 /// [`CompareError`] naming the file: missing, not a `summary.csv`, a time series without
-/// `t` or `y1`, a non-numeric value; [`CompareError::Output`] when the folder cannot be
-/// settled.
+/// `t` or `y1`, a non-numeric value; the folder cannot be settled.
 pub fn read_run(dir: &Path) -> Result<RunDir, CompareError> {
     if dir.is_dir() {
         crate::io::journal::settle(dir)?;
@@ -304,10 +302,7 @@ pub fn read_run(dir: &Path) -> Result<RunDir, CompareError> {
     })
 }
 
-/// Reads every folder and makes the labels unique.
-///
-/// # Errors
-/// As [`read_run`].
+/// Reads every folder and makes the labels unique. Errors: as [`read_run`].
 pub fn read_runs(dirs: &[PathBuf]) -> Result<Vec<RunDir>, CompareError> {
     let mut runs: Vec<RunDir> = dirs.iter().map(|d| read_run(d)).collect::<Result<_, _>>()?;
     for i in 1..runs.len() {

@@ -1,6 +1,7 @@
 //! Two commands writing into the same output folder at once: the folder's lock
 //! (`io::lock`) refuses the second at once, naming the folder, and the first completes with
-//! its manifest intact; the lock file is gone after it, so the folder holds only its files.
+//! its manifest intact; the lock file and the journal are gone after it, so the folder
+//! holds only its files.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -35,9 +36,9 @@ fn a_second_command_into_a_folder_being_written_is_refused_and_the_first_complet
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // the lock is taken with the manifest, before the time series start streaming
+    // the lock is taken, and the staging journal written, before the time series stream
     let t0 = Instant::now();
-    while !(dir.join(".dss-nn.lock").is_file() && dir.join("manifest.txt").is_file()) {
+    while !(dir.join(".dss-nn.lock").is_file() && dir.join(".dss-nn.journal").is_file()) {
         assert!(
             t0.elapsed() < Duration::from_secs(30),
             "the run never started"
