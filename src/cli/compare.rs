@@ -30,10 +30,7 @@ pub fn cmd_compare(dirs: &[PathBuf], out: Option<PathBuf>, quiet: bool, plots: b
     let dir = out.unwrap_or_else(|| Path::new("out").join("compare"));
     let mut out = Outputs::open(&dir)?;
     out.put("compare.csv", compare::compare_csv(&runs, &rows)?)?;
-    out.put(
-        "compare.md",
-        compare::compare_markdown(&runs, &rows, &figs),
-    )?;
+    out.put("compare.md", compare::compare_markdown(&runs, &rows, &figs))?;
     for f in &figs {
         let what = || format!("plot {}", f.stem);
         out.put(
@@ -45,10 +42,7 @@ pub fn cmd_compare(dirs: &[PathBuf], out: Option<PathBuf>, quiet: bool, plots: b
             f.figure.render_svg().with_context(what)?,
         )?;
     }
-    out.put(
-        provenance::RUN_JSON,
-        provenance::run_json("compare", None)?,
-    )?;
+    out.put(provenance::RUN_JSON, provenance::run_json("compare", None)?)?;
     out.commit()?;
     if !quiet {
         println!(

@@ -24,9 +24,9 @@ use dss_nn::sim::setup::Setup;
 use dss_nn::sim::summary::SummaryRow;
 
 use super::progress::{BarObserver, progress_bar, show_progress};
+use super::provenance;
 use super::scenario::{Overrides, check_warnings, load};
 use super::write::{Outputs, check_room};
-use super::provenance;
 
 /// Options of `dss-nn run`.
 pub struct RunArgs {
@@ -210,8 +210,12 @@ fn run_figures(sc: &Scenario, results: &[RunResult]) -> Result<(Vec<NamedFigure>
             None
         }
     };
-    let figs =
-        figures::run_figures(results, sc.sample_time, chirp.as_ref(), sc.signal.quantity());
+    let figs = figures::run_figures(
+        results,
+        sc.sample_time,
+        chirp.as_ref(),
+        sc.signal.quantity(),
+    );
     notes.extend(views::spectrum_note(results));
     Ok((figs, notes))
 }

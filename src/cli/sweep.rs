@@ -188,7 +188,13 @@ pub fn cmd_sweep(args: SweepArgs, overrides: &Overrides) -> Result<()> {
         );
     }
     let mut out = Outputs::open_locked(&lock)?;
-    stage_sweep_dir(&mut out, &table, &manifest, Some((&args.scenario, &sc)), "sweep")?;
+    stage_sweep_dir(
+        &mut out,
+        &table,
+        &manifest,
+        Some((&args.scenario, &sc)),
+        "sweep",
+    )?;
     out.commit()?;
     partial.finish()?;
     let bad: Vec<_> = table.rows.iter().filter(|r| !r.detail.is_empty()).collect();

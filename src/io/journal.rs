@@ -15,7 +15,7 @@
 //! 3. the renames, an `fsync` of the folder, the removals, an `fsync`; the journal is
 //!    removed last.
 //!
-//! [`recover`] runs in every command that takes the folder's lock
+//! The recovery runs in every command that takes the folder's lock
 //! ([`super::lock::FolderLock::acquire`]) before it reads or writes anything there, and
 //! finishes what a killed command left:
 //! - a commit journal is rolled forward: the renames whose temporary is still there (the

@@ -91,7 +91,13 @@ fn run_cmd(out: &Path, seed: usize, pause: bool) -> Command {
     let mut c = Command::new(BIN);
     c.arg("run")
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml"))
-        .args(["--quiet", "--no-plots", "--controllers", "lqr,lqr-nn-emod", "--set"])
+        .args([
+            "--quiet",
+            "--no-plots",
+            "--controllers",
+            "lqr,lqr-nn-emod",
+            "--set",
+        ])
         .arg(format!("sensors.seed={seed}"))
         .arg("--out")
         .arg(out)
@@ -252,7 +258,12 @@ fn a_sweep_killed_anywhere_and_resumed_again_and_again_ends_with_the_uninterrupt
     .unwrap();
     let full = d.join("full");
     let t = Instant::now();
-    assert!(sweep_cmd(&sc, &full, false, false).status().unwrap().success());
+    assert!(
+        sweep_cmd(&sc, &full, false, false)
+            .status()
+            .unwrap()
+            .success()
+    );
     let span = (t.elapsed().as_millis() as u64 * 3 / 2).max(50);
     let mut want = state(&full);
     want.remove("run.json");

@@ -64,7 +64,10 @@ fn files_change_only_at_the_commit_and_a_run_given_up_changes_nothing() {
     drop(run);
     assert_eq!(entries(&d), strings(&["a.csv", "b.csv", "c.png", MANIFEST]));
     // a run that completes: its files, its manifest, the earlier run's others removed
-    assert_eq!(commit(&d, &["a.csv", "d.csv"], "2"), strings(&["b.csv", "c.png"]));
+    assert_eq!(
+        commit(&d, &["a.csv", "d.csv"], "2"),
+        strings(&["b.csv", "c.png"])
+    );
     assert_eq!(read_manifest(&d), strings(&["a.csv", "d.csv"]));
     assert_eq!(entries(&d), strings(&["a.csv", "d.csv", MANIFEST]));
     assert_eq!(std::fs::read(d.join("a.csv")).unwrap(), b"a.csv2");
@@ -114,7 +117,10 @@ fn nothing_but_a_listed_plain_file_is_ever_removed() {
     // a new name that is not plain is refused before anything is written
     let mut run = OutputFiles::begin(&d).unwrap();
     let e = run.put("../x.csv", b"x").unwrap_err();
-    assert!(format!("{:?}", e).contains("not a plain file name"), "{e:?}");
+    assert!(
+        format!("{:?}", e).contains("not a plain file name"),
+        "{e:?}"
+    );
     assert!(run.put(MANIFEST, b"x").is_err());
     drop(run);
     assert!(!outside.join("x.csv").exists());
@@ -159,7 +165,10 @@ fn a_commit_cut_short_is_rolled_forward_by_the_next_command() {
     settle(&d).unwrap();
     assert_eq!(entries(&d), strings(&["a.csv", "b.csv", "e.csv", MANIFEST]));
     for n in ["a.csv", "b.csv", "e.csv"] {
-        assert_eq!(std::fs::read(d.join(n)).unwrap(), format!("{n}2").as_bytes());
+        assert_eq!(
+            std::fs::read(d.join(n)).unwrap(),
+            format!("{n}2").as_bytes()
+        );
     }
     assert_eq!(read_manifest(&d), strings(&["a.csv", "b.csv", "e.csv"]));
     // a run that dies while it stages: the next command drops its journal and temporaries
