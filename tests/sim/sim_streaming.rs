@@ -229,12 +229,14 @@ fn a_disk_that_fills_up_stops_the_run_with_an_error_naming_the_file_and_leaves_n
         }
         other => panic!("{other}"),
     }
+    // the message names the file, the cause is the source (printed once in a chain)
+    assert_eq!(e.to_string(), format!("writing {}", file.display()));
+    let cause = std::error::Error::source(&e).map(|c| c.to_string());
     assert!(
-        e.to_string().starts_with(&format!(
-            "writing {}: No space left on device",
-            file.display()
-        )),
-        "{e}"
+        cause
+            .as_deref()
+            .is_some_and(|c| c.starts_with("No space left on device")),
+        "{cause:?}"
     );
     // the stream is gone with its temporary file
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
@@ -244,8 +246,9 @@ fn a_disk_that_fills_up_stops_the_run_with_an_error_naming_the_file_and_leaves_n
     let mut pending = stream.finish().unwrap();
     let e = pending.sync().unwrap_err();
     assert!(
-        e.to_string().contains("timeseries-lqr.csv: No space left"),
-        "{e}"
+        matches!(&e, dss_nn::io::OutputError::Io { path, source }
+            if path == &file && source.raw_os_error() == Some(28)),
+        "{e:?}"
     );
     drop(pending);
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
