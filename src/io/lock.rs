@@ -72,11 +72,12 @@ fn same_file(_file: &File, path: &Path) -> bool {
 }
 
 impl FolderLock {
-    /// Creates `dir` if needed and takes its lock.
+    /// Creates `dir` if needed, takes its lock and completes or drops what a killed command
+    /// left there ([`super::journal`]).
     ///
     /// # Errors
     /// [`OutputError::Busy`] when another command holds the lock; [`OutputError::Io`]
-    /// naming the folder or the lock file.
+    /// naming the folder, the lock file or a file of the roll-forward.
     pub fn acquire(dir: &Path) -> Result<Self, OutputError> {
         let created_dir = !dir.exists();
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;

@@ -1,13 +1,13 @@
 //! SIGKILL at pseudo-random points of a `run` and of a `sweep`, repeated for a bounded time:
 //! nothing of the command's own clean-up runs, yet the folder is always one run's complete
 //! output. A `run` killed over a folder that holds a complete earlier run leaves, once the
-//! next command opened the folder (which rolls a commit cut short forward, `io::journal`),
-//! exactly the earlier run's files or exactly the new run's, manifest included, byte for
-//! byte; before that, nothing visible has changed unless the kill fell in the commit's
-//! renames. Half the kills fall at random points of the whole run, half in its commit,
-//! whose renames the test hook `DSS_NN_FAULT_COMMIT_PAUSE_MS` slows down. A killed sweep
-//! (some kills in its slowed commit) always resumes to the files of the uninterrupted one,
-//! byte for byte.
+//! next command opened the folder (one that writes it, or a `compare` that reads it: either
+//! rolls a commit cut short forward, `io::journal`), exactly the earlier run's files or
+//! exactly the new run's, manifest included, byte for byte; before that, nothing visible
+//! has changed unless the kill fell in the commit's renames. Half the kills fall at random
+//! points of the whole run, half in its commit, whose renames the test hook
+//! `DSS_NN_FAULT_COMMIT_PAUSE_MS` slows down. A killed sweep (some kills in its slowed
+//! commit) always resumes to the files of the uninterrupted one, byte for byte.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -191,8 +191,25 @@ fn a_run_killed_anywhere_leaves_exactly_the_earlier_or_the_new_run() {
         } else if !finished {
             assert_eq!(now, refs[cur], "{ctx}: changed before its commit");
         }
-        // the next command opens the folder: one run's files, whole, and nothing else
-        open(&x);
+        // the next command opens the folder: one run's files, whole, and nothing else;
+        // every other commit cut short is completed by a `compare` that reads the folder
+        if committing && mid_commit % 2 == 0 {
+            let o = Command::new(BIN)
+                .arg("compare")
+                .arg(&x)
+                .arg(d.join("ref-1"))
+                .args(["--quiet", "--no-plots", "--out"])
+                .arg(d.join("compare"))
+                .output()
+                .unwrap();
+            assert!(
+                o.status.success(),
+                "{ctx}: compare: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        } else {
+            open(&x);
+        }
         let now = state(&x);
         let matched = if now == refs[target] {
             target
