@@ -30,8 +30,8 @@ use crate::sim::M4Bucket;
 /// Why run folders could not be compared.
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
-    /// A file could not be read.
-    #[error("{}: {source}", path.display())]
+    /// A file could not be read (the cause is the error's source).
+    #[error("{}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
@@ -245,12 +245,16 @@ fn label_of(dir: &Path) -> String {
     })
 }
 
-/// Reads the `summary.csv` and the time series of the run folder `dir`.
+/// Reads the `summary.csv` and the time series of the run folder `dir`, once settled
+/// ([`crate::io::journal::settle`]: the files of one run).
 ///
 /// # Errors
 /// [`CompareError`] naming the file: missing, not a `summary.csv`, a time series without
-/// `t` or `y1`, a non-numeric value.
+/// `t` or `y1`, a non-numeric value; the folder cannot be settled.
 pub fn read_run(dir: &Path) -> Result<RunDir, CompareError> {
+    if dir.is_dir() {
+        crate::io::journal::settle(dir)?;
+    }
     let path = dir.join("summary.csv");
     let text = read(&path)?;
     let (header, rows) = records(&path, &text)?;
@@ -297,10 +301,7 @@ pub fn read_run(dir: &Path) -> Result<RunDir, CompareError> {
     })
 }
 
-/// Reads every folder and makes the labels unique.
-///
-/// # Errors
-/// As [`read_run`].
+/// Reads every folder and makes the labels unique. Errors: as [`read_run`].
 pub fn read_runs(dirs: &[PathBuf]) -> Result<Vec<RunDir>, CompareError> {
     let mut runs: Vec<RunDir> = dirs.iter().map(|d| read_run(d)).collect::<Result<_, _>>()?;
     for i in 1..runs.len() {
