@@ -15,11 +15,15 @@
 //!   controller holds).
 //! - [`PiLead`] ([`PiLeadConfig`]): the vRTHS benchmark's baseline, a PI controller on the
 //!   tracking error with a phase lead on the target (Tustin), per channel; not a DSS design.
+//! - [`Ats`] ([`AtsConfig`]): the adaptive time series compensator (Chae et al. 2013), an
+//!   inverse model of the transfer system on the target's state whose coefficients are
+//!   identified online by least squares; simulation only, not a DSS design.
 //!
 //! Sign conventions are those of [`crate::nn`]: `u_f` is *added* to the linear control and
 //! enters the closed loop (12) as `-u_f`. `y = z1 - z2` (numerical minus physical output, m).
 //! Time in seconds.
 
+mod ats;
 mod kinds;
 mod nn_section;
 mod parts;
@@ -28,6 +32,7 @@ mod source;
 mod state_estimate;
 mod status;
 
+pub use ats::{Ats, AtsConfig, TargetState, solve_window};
 pub use kinds::{
     ControllerKind, ControllerSpec, DesignContext, LoopKind, PartsError, WorkDims, WorkItem,
 };

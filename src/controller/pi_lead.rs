@@ -170,14 +170,14 @@ impl PiLeadConfig {
 }
 
 /// `converters = false` (none) | `true` (the benchmark's) | `{ span = .., quantum = .. }`.
-mod converters_serde {
+pub(super) mod converters_serde {
     use std::fmt;
 
     use serde::de::{self, MapAccess, Visitor, value::MapAccessDeserializer};
 
     use super::{ConverterConfig, Deserialize, Deserializer, Serialize, Serializer};
 
-    pub(super) fn serialize<S: Serializer>(
+    pub(crate) fn serialize<S: Serializer>(
         c: &Option<ConverterConfig>,
         s: S,
     ) -> Result<S::Ok, S::Error> {
@@ -205,7 +205,7 @@ mod converters_serde {
         }
     }
 
-    pub(super) fn deserialize<'de, D: Deserializer<'de>>(
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(
         d: D,
     ) -> Result<Option<ConverterConfig>, D::Error> {
         d.deserialize_any(ConvertersVisitor)

@@ -6,6 +6,7 @@
 //!   (the evaluation in `freq.rs`; small dense-matrix routines in `dense.rs`).
 //! - [`minreal`]: removal of uncontrollable / unobservable parts.
 //! - [`discretize`]: zero-order hold (augmented matrix exponential) and Tustin.
+//! - [`butterworth`]: digital Butterworth low-pass filters as second-order sections (scipy's `butter`).
 //! - [`rk4`]: a continuous block stepped by fixed-step RK4 with inputs at the stage times.
 //! - [`lyapunov`]: Sylvester and Lyapunov equations (Bartels-Stewart).
 //! - [`balred`]: Hankel singular values and square-root balanced truncation.
@@ -17,6 +18,7 @@
 
 pub mod balred;
 pub mod block;
+pub mod butterworth;
 pub(crate) mod dense;
 pub mod discretize;
 pub(crate) mod error;

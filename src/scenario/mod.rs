@@ -150,6 +150,13 @@ pub struct Scenario {
     /// The PI-lead baseline's gains (`pi-lead`; the vRTHS benchmark's values by default).
     #[serde(default)]
     pub pi_lead: crate::controller::PiLeadConfig,
+    /// The adaptive time series compensator's settings (`ats`; the published values by
+    /// default; left out of the serialized form at its defaults).
+    #[serde(
+        default,
+        skip_serializing_if = "crate::controller::AtsConfig::is_default"
+    )]
+    pub ats: crate::controller::AtsConfig,
     /// Controllers to run, each on the same truth and signal.
     #[serde(default = "default_controllers")]
     pub controllers: Vec<ControllerKind>,
@@ -383,6 +390,20 @@ impl Scenario {
         self.check_state_estimate()?;
         positive("nn.weight_bound", self.nn.weight_bound)?;
         self.pi_lead.validate()?;
+        self.ats.validate()?;
+        if self.controllers.contains(&ControllerKind::Ats) {
+            self.ats.decimation(self.sample_time)?;
+            if self.ats.filter_cutoff >= 0.5 / self.sample_time {
+                return Err(ConfigError::new(
+                    "ats.filter_cutoff",
+                    format!(
+                        "must be below the Nyquist frequency {} Hz, got {}",
+                        0.5 / self.sample_time,
+                        self.ats.filter_cutoff
+                    ),
+                ));
+            }
+        }
         if let FChoice::Identity { gain } = self.nn.f {
             finite("nn.f.gain", gain)?;
         }

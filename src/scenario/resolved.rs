@@ -4,7 +4,8 @@
 //!
 //! What is resolved beyond the file as written: defaults are written out; a name derived
 //! from the file stem is written; `input_scale = "auto"` is the number it became; the
-//! paper's default channel delays are written as `delays`; the truth's actuator gain and pole
+//! paper's default channel delays are written as `delays`; the `[ats]` section is written
+//! when the `ats` row runs; the truth's actuator gain and pole
 //! are the rig's when not given; a road CSV's or a ground-motion record's path is made absolute (the resolved file lives
 //! in the output folder, not next to the road file); keys whose absence means "none" (a
 //! velocity or stroke limit, `output.dir`, a road file's own duration) stay absent, as
@@ -48,6 +49,14 @@ pub fn resolved_toml(sc: &Scenario) -> Result<String, String> {
         "delay_samples",
         toml::Value::Integer(0),
     );
+    if sc
+        .controllers
+        .contains(&crate::controller::ControllerKind::Ats)
+        && !table.contains_key("ats")
+    {
+        let ats = toml::Table::try_from(sc.ats).map_err(|e| e.to_string())?;
+        table.insert("ats".into(), toml::Value::Table(ats));
+    }
     if !table.contains_key("limits") {
         let limits = toml::Table::try_from(&sc.limits).map_err(|e| e.to_string())?;
         table.insert("limits".into(), toml::Value::Table(limits));

@@ -17,7 +17,7 @@
 //! overflowing (beyond `1e100`) error or control, a failing truth model or a non-finite
 //! controller or numerical-substructure state. The loop does no I/O.
 
-use crate::controller::{DssController, Fault, PiLead, StepStatus};
+use crate::controller::{Ats, DssController, Fault, PiLead, StepStatus, TargetState};
 use crate::realtime::RigIo;
 
 use super::rig::{RigError, SimRig};
@@ -114,6 +114,9 @@ enum LoopController<'r> {
     Dss(&'r mut DssController),
     /// The PI-lead baseline on the target `z1` and the measurement `z2`.
     PiLead(&'r mut PiLead),
+    /// The adaptive time series compensator on the target's state (from the rig) and the
+    /// measurement `z2`.
+    Ats(&'r mut Ats),
     /// The ideal transfer system's row: the command is the target `z1` (the rig's ideal
     /// physical side follows `z1` itself and ignores it).
     Ideal,
@@ -148,6 +151,17 @@ impl<'r, 'a> Executor<'r, 'a> {
         }
     }
 
+    /// The loop of the adaptive time series compensator: `u = a0 x_t + a1 ẋ_t + a2 ẍ_t` of
+    /// the target's state, which the rig gives ([`SimRig::target_state`]).
+    pub fn ats(rig: &'r mut SimRig<'a>, ctrl: &'r mut Ats, n_samples: usize) -> Self {
+        Self {
+            rig,
+            ctrl: LoopController::Ats(ctrl),
+            n_samples,
+            observers: Vec::new(),
+        }
+    }
+
     /// The loop of the ideal transfer system's row on a rig made by [`SimRig::ideal`]: `u = z1`.
     pub fn ideal(rig: &'r mut SimRig<'a>, n_samples: usize) -> Self {
         Self {
@@ -177,6 +191,7 @@ impl<'r, 'a> Executor<'r, 'a> {
         let sizes = match &self.ctrl {
             LoopController::Dss(c) => (c.n_excitation(), c.n_error(), c.n_control()),
             LoopController::PiLead(c) => (nd, c.n_channels(), c.n_channels()),
+            LoopController::Ats(c) => (nd, c.n_channels(), c.n_channels()),
             LoopController::Ideal => (nd, ny, ny),
         };
         for (what, c, r) in [
@@ -198,10 +213,17 @@ impl<'r, 'a> Executor<'r, 'a> {
             LoopController::Dss(c) => vec![0.0; c.n_plant_state()],
             _ => Vec::new(),
         };
+        // the target's velocity and acceleration for the ATS row (empty otherwise)
+        let nt = if matches!(self.ctrl, LoopController::Ats(_)) {
+            ny
+        } else {
+            0
+        };
+        let (mut xt, mut vt, mut at) = (vec![0.0; nt], vec![0.0; nt], vec![0.0; nt]);
         let mut status = RunStatus::Completed;
         let nn_of = |c: &LoopController<'_>| match c {
             LoopController::Dss(c) => c.nn().map(|nn| (nn.weight_norm(), nn.monitor().min_eig_l)),
-            LoopController::PiLead(_) | LoopController::Ideal => None,
+            LoopController::PiLead(_) | LoopController::Ats(_) | LoopController::Ideal => None,
         };
         let mut summary = nn_of(&self.ctrl).map(|_| NnSummary::default());
         let mut done = 0;
@@ -237,6 +259,16 @@ impl<'r, 'a> Executor<'r, 'a> {
                     c.step_with_plant_state(&d, &y, &x_p, &mut u, &mut uf)
                 }
                 LoopController::PiLead(c) => c.step(&z1, &z2, &mut u),
+                LoopController::Ats(c) => {
+                    rig.target_state(k as u64, &mut xt, &mut vt, &mut at)
+                        .map_err(|e| RunError::Channels(format!("ats: {e}")))?;
+                    let target = TargetState {
+                        x: &xt,
+                        v: &vt,
+                        a: &at,
+                    };
+                    c.step(target, &z2, &mut u)
+                }
                 LoopController::Ideal => {
                     u.copy_from_slice(&z1);
                     StepStatus::Ok

@@ -29,6 +29,7 @@ use crate::truth::{PhysicalSubstructure, SensorModel, TruthError};
 
 use super::components::{ComponentRig, IdealSpec, NumericalBlock};
 use super::setup::Setup;
+use crate::model::structure::InterfaceKinematics;
 
 /// What the numerical substructure receives besides the excitation `d`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,6 +93,10 @@ pub struct SimRig<'a> {
     capacity: usize,
     /// States of `x0`, `x1`, `x2` in (36).
     block_sizes: [usize; 3],
+    /// The interface kinematics of a component plant's numerical substructure (the target's
+    /// state, [`SimRig::target_state`]), and the inputs it is evaluated with.
+    kinematics: Option<InterfaceKinematics>,
+    target_in: Vec<f64>,
 }
 
 impl<'a> SimRig<'a> {
@@ -171,6 +176,9 @@ impl<'a> SimRig<'a> {
     ) -> Self {
         let cl = &setup.closed_loop;
         let (nd, ny, nu) = cl.channels();
+        let kinematics = parts
+            .and_then(|p| p.ideal.as_ref())
+            .map(|i| i.kinematics.clone());
         let (mut numerical, mut reference, force_delay) = match parts {
             Some(p) => (p.numerical.clone(), p.reference.clone(), p.force_delay),
             None => (NumericalBlock::Zoh(setup.numerical.clone()), None, 0),
@@ -208,7 +216,52 @@ impl<'a> SimRig<'a> {
             u_rec: cols(nu),
             capacity,
             block_sizes: setup.plant.augmented().block_sizes,
+            kinematics,
+            target_in: vec![0.0; n_in],
         }
+    }
+
+    /// The target's state at `t_k` (after [`RigIo::read`] of sample `k`, before its
+    /// [`RigIo::write`]): the interface displacements `x` (`= z1[k]`), velocities `v` and
+    /// accelerations `a` of a component plant's numerical substructure, from its state and
+    /// the inputs acting at `t_k` (`d[k]` and the force reading the delay line releases now),
+    /// as the RTHS integrator has them: `C_i x`, `C_i A x`, `C_i A² x + C_i A B v`.
+    ///
+    /// # Errors
+    /// [`NoPlantState`] when the rig has no interface kinematics (not a component plant, or
+    /// interface outputs that are not displacements) or a slice has the wrong length.
+    /// Allocation-free.
+    pub fn target_state(
+        &mut self,
+        k: u64,
+        x: &mut [f64],
+        v: &mut [f64],
+        a: &mut [f64],
+    ) -> Result<(), NoPlantState> {
+        let (nd, ny) = (self.nd, self.ny);
+        if self.kinematics.is_none() {
+            return Err(NoPlantState(
+                "the target's velocity and acceleration need a component plant whose interface outputs are displacements",
+            ));
+        }
+        if x.len() != ny || v.len() != ny || a.len() != ny {
+            return Err(NoPlantState("target state: channel counts differ"));
+        }
+        self.target_in[..nd].copy_from_slice(self.d.as_slice());
+        match self.ring_slot(k, self.force_delay) {
+            Some(slot) => {
+                self.target_in[nd..nd + ny].copy_from_slice(&self.f_ring[slot..slot + ny])
+            }
+            None => self.target_in[nd..nd + ny].fill(0.0),
+        }
+        let Some(kin) = self.kinematics.as_ref() else {
+            return Err(NoPlantState("no interface kinematics"));
+        };
+        let state = self.numerical.state();
+        for i in 0..ny {
+            (x[i], v[i], a[i]) = kin.at(i, state, &self.target_in);
+        }
+        Ok(())
     }
 
     /// The state `x_p[k] = [x0; x1; x2]` of the design model (36) that the simulated rig is

@@ -3,7 +3,7 @@
 //! [`WelchAccumulator`] (the error spectrum) and
 //! returns the [`RunResult`] that writers and metrics read afterwards.
 
-use crate::controller::{ControllerKind, LoopKind, PiLead};
+use crate::controller::{Ats, ControllerKind, LoopKind, PiLead};
 use crate::signal::Excitation;
 use crate::truth::PhysicalSubstructure;
 use crate::truth::SensorModel;
@@ -182,6 +182,17 @@ pub fn run_with_parts(
             let mut ctrl = PiLead::new(&setup.scenario.pi_lead, ny, ts)
                 .map_err(|e| RunError::Nn(e.to_string()))?;
             Executor::pi_lead(&mut rig, &mut ctrl, n_samples)
+                .observe(observer)
+                .observe(&mut recorder)
+                .observe(&mut metrics)
+                .observe(&mut welch)
+                .run()?
+        }
+        LoopKind::Ats => {
+            let mut rig = SimRig::with_parts(setup, parts, truth, signal);
+            let mut ctrl =
+                Ats::new(&setup.scenario.ats, ny, ts).map_err(|e| RunError::Nn(e.to_string()))?;
+            Executor::ats(&mut rig, &mut ctrl, n_samples)
                 .observe(observer)
                 .observe(&mut recorder)
                 .observe(&mut metrics)

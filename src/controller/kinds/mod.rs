@@ -11,6 +11,7 @@
 //! (the trait's required methods) or a failing test (`tests/system/kinds.rs` and the unit tests here), never a
 //! wildcard match arm.
 
+mod ats;
 mod composite;
 mod emod;
 mod ideal;
@@ -40,6 +41,9 @@ pub enum LoopKind {
     PiLead,
     /// A perfect transfer system (no controller): the reference row of a component plant.
     Ideal,
+    /// The adaptive time series compensator ([`Ats`](super::Ats)) on the target's state,
+    /// which the simulated rig of a component plant gives.
+    Ats,
 }
 
 /// The channel and state counts a kind's work estimate scales with (as `f64`: the
@@ -219,6 +223,10 @@ kinds! {
     /// A reference row, simulation only: a perfect transfer system (the specimen follows the
     /// numerical substructure's interface displacement exactly), component plants only.
     Ideal => ideal,
+    /// The adaptive time series compensator (Chae et al. 2013), the field's adaptive
+    /// baseline: an inverse model of the transfer system on the target's state, identified
+    /// online ([`crate::controller::Ats`]); simulation only, component plants only.
+    Ats => ats,
 }
 
 const fn dss_count() -> usize {
@@ -257,7 +265,7 @@ impl ControllerKind {
     ///
     /// # Errors
     /// A message naming `id` and the DSS ids for an unknown id or a kind that is not a DSS
-    /// controller (`pi-lead`, `ideal`).
+    /// controller (`pi-lead`, `ideal`, `ats`).
     pub fn dss_from_id(id: &str) -> Result<Self, String> {
         Self::from_id(id).filter(|k| k.is_dss()).ok_or_else(|| {
             let ids: Vec<_> = Self::DSS.iter().map(|k| k.id()).collect();
