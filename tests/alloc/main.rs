@@ -1,5 +1,5 @@
 //! The per-sample `step` of `NnCompensator`, `CompositeCompensator`, `DssController` and
-//! `PiLead`, `CriteriaAccumulator::push`, and the servo-hydraulic truth's `measure`/`advance`,
+//! `PiLead`, `Ats`, `CriteriaAccumulator::push`, and the servo-hydraulic truth's `measure`/`advance`,
 //! perform no heap allocation, measured with a counting global allocator. The allocator counts
 //! the allocations of every thread of the process, so the checks run one after another in the
 //! binary's only test: a second test running concurrently would be counted too.
@@ -22,4 +22,5 @@ fn steps_do_not_allocate() {
     composite_alloc::composite_step_does_not_allocate();
     truth_alloc::servo_truth_does_not_allocate();
     vrths_alloc::vrths_steps_do_not_allocate();
+    vrths_alloc::ats_step_does_not_allocate();
 }

@@ -43,3 +43,37 @@ pub fn vrths_steps_do_not_allocate() {
     assert_eq!(allocations() - before, 0);
     assert!(acc.finish().is_err());
 }
+
+/// `Ats::step` (filters, window, least-squares updates, converters, a rejected input).
+pub fn ats_step_does_not_allocate() {
+    use dss_nn::controller::{Ats, AtsConfig, TargetState};
+    let ts = 1.0 / 4096.0;
+    let mut c = Ats::new(&AtsConfig::default(), 1, ts).unwrap();
+    let (mut u, mut xm, mut not_ok) = ([0.0], 0.0, 0);
+    let before = allocations();
+    for k in 0..20_000 {
+        let t = k as f64 * ts;
+        let w = 2.0 * std::f64::consts::PI * 1.7;
+        let mut x = [2e-3 * (w * t).sin() + 5e-4 * (7.0 * w * t).sin()];
+        if k % 4999 == 0 {
+            x[0] = f64::NAN;
+        }
+        let v = [2e-3 * w * (w * t).cos()];
+        let a = [-2e-3 * w * w * (w * t).sin()];
+        let st = c.step(
+            TargetState {
+                x: &x,
+                v: &v,
+                a: &a,
+            },
+            &[xm],
+            &mut u,
+        );
+        not_ok += usize::from(!st.is_ok());
+        xm = 0.9 * u[0];
+        std::hint::black_box(&u);
+    }
+    assert_eq!(allocations() - before, 0, "Ats::step allocated");
+    assert_eq!(not_ok, 5);
+    assert!(c.adapting(0) && c.updates(0).0 > 0, "{:?}", c.updates(0));
+}

@@ -9,6 +9,7 @@ mod lti_are_errors;
 mod lti_are_golden;
 mod lti_are_residuals;
 mod lti_balred;
+mod lti_butterworth;
 mod lti_care_regressions;
 mod lti_dare;
 mod lti_dare_singular_r;

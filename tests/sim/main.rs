@@ -19,6 +19,7 @@ mod truth_models;
 mod truth_sensors;
 mod truth_servo;
 mod truth_signal;
+mod vrths_ats;
 mod vrths_criteria;
 mod vrths_ground_motion;
 mod vrths_pi_lead;

@@ -13,11 +13,11 @@ use dss_nn::sim::setup::Setup;
 #[test]
 fn every_kind_has_a_distinct_id_title_and_style() {
     let all = ControllerKind::ALL;
-    assert_eq!(all.len(), 6);
+    assert_eq!(all.len(), 7);
     let ids: BTreeSet<_> = all.iter().map(|k| k.id()).collect();
     let titles: BTreeSet<_> = all.iter().map(|&k| controller_title(k)).collect();
     let colours: BTreeSet<_> = all.iter().map(|&k| controller_style(k).0).collect();
-    assert_eq!((ids.len(), titles.len(), colours.len()), (6, 6, 6));
+    assert_eq!((ids.len(), titles.len(), colours.len()), (7, 7, 7));
     for &k in all {
         assert_eq!(ControllerKind::from_id(k.id()), Some(k));
         assert_eq!(controller_title(k), k.spec().title());
@@ -41,7 +41,7 @@ fn dss_kinds_make_parts_and_row_kinds_refuse() {
                 );
                 assert_eq!(setup.controller(k).unwrap().kind(), k);
             }
-            LoopKind::PiLead | LoopKind::Ideal => {
+            LoopKind::PiLead | LoopKind::Ideal | LoopKind::Ats => {
                 assert!(!k.is_dss() && !ControllerKind::DSS.contains(&k));
                 let e = setup.controller_parts(k).unwrap_err().to_string();
                 assert!(e.contains(k.id()) && e.contains("no design parts"), "{e}");
@@ -57,7 +57,7 @@ fn every_id_reads_from_a_scenario_and_the_plant_checks_hold() {
         .iter()
         .map(|k| format!("\"{}\"", k.id()))
         .collect();
-    // every kind on the QM rig: `ideal` needs a component plant
+    // every kind on the QM rig: `ideal` and `ats` need a component plant
     let e = Scenario::from_toml_str(&format!("controllers = [{}]", ids.join(", ")), "<string>")
         .unwrap_err()
         .to_string();
@@ -75,7 +75,7 @@ fn every_id_reads_from_a_scenario_and_the_plant_checks_hold() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("unknown variant `pid`, expected one of `lqr`, `lqr-nn-emod`, `lqr-nn-param-error`, `lqr-nn-composite`, `pi-lead`, `ideal`"),
+        e.contains("unknown variant `pid`, expected one of `lqr`, `lqr-nn-emod`, `lqr-nn-param-error`, `lqr-nn-composite`, `pi-lead`, `ideal`, `ats`"),
         "{e}"
     );
 }
