@@ -97,6 +97,15 @@ enum Command {
         /// Refuse the scenario's warnings instead of printing them (see `run --strict`).
         #[arg(long)]
         strict: bool,
+        /// Run only sample K (0-based, as in sweep.csv) as a run: every controller on that
+        /// draw's rig under the nominal design, exactly as the sweep runs it, writing the
+        /// run's files (timeseries-<id>.csv, summary.csv, figures, report.md) into --out
+        /// (default: out/<name>/sweep-sample-K).
+        #[arg(long, value_name = "K", conflicts_with_all = ["shard", "resume"])]
+        sample: Option<usize>,
+        /// With --sample: do not write the PNG/SVG plots.
+        #[arg(long, requires = "sample")]
+        no_plots: bool,
     },
     /// Compare run folders: their summary.csv side by side with the ratios to the first,
     /// and overlays of the DSS errors and running ISE (compare.md, compare.csv, plots).
@@ -172,6 +181,8 @@ fn main() -> ExitCode {
             quiet,
             resume,
             strict,
+            sample,
+            no_plots,
         } => cli::run::set_overrides(overrides).and_then(|()| {
             cli::sweep::cmd_sweep(cli::sweep::SweepArgs {
                 scenario,
@@ -182,6 +193,8 @@ fn main() -> ExitCode {
                 quiet,
                 resume,
                 strict,
+                sample,
+                plots: !no_plots,
             })
         }),
         Command::Merge { dirs, out, quiet } => cli::sweep::cmd_merge(&dirs, &out, quiet),

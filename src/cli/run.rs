@@ -19,7 +19,7 @@ use dss_nn::scenario::Scenario;
 use dss_nn::scenario::overrides::Override;
 use dss_nn::signal::Chirp;
 use dss_nn::sim::files;
-use dss_nn::sim::run::{RunObserver, run_controller};
+use dss_nn::sim::run::{RunObserver, run_with_parts};
 use dss_nn::sim::setup::Setup;
 
 use super::outputs;
@@ -150,26 +150,60 @@ pub struct RunArgs {
 /// `report.md`, `scenario.resolved.toml` and `run.json`, each atomically, under the folder's
 /// manifest (stale files of an earlier run removed once the new ones are in place).
 pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
+    let (sc, setup) = load(path)?;
+    run_and_write(path, &sc, &setup, None, args)
+}
+
+/// Draw `k` of a sweep as the rig of a run ([`run_and_write`]): the sampled scenario (its
+/// truth, sensors and signal) and its component rig (the drawn specimen changes the numerical
+/// substructure too), under the nominal design, exactly as the sweep runs the sample.
+pub struct SweepDraw {
+    /// The sample index.
+    pub k: usize,
+    /// The sampled scenario (without its `[sweep]`).
+    pub scenario: Scenario,
+    /// Its component rig (`None` for the other plants).
+    pub parts: Option<dss_nn::sim::components::ComponentRig>,
+    /// What was drawn, for the report and the terminal.
+    pub note: String,
+}
+
+/// Runs every controller of `sc` (designed as `setup`) on the scenario's rig, or on the rig of
+/// a sweep's draw, and writes the run's folder (module docs).
+pub fn run_and_write(
+    path: &Path,
+    sc: &Scenario,
+    setup: &Setup,
+    draw: Option<&SweepDraw>,
+    args: RunArgs,
+) -> Result<()> {
     let RunArgs {
         out,
         quiet,
         plots,
         strict,
     } = args;
-    let (sc, setup) = load(path)?;
-    let signal = setup
-        .signal()
-        .with_context(|| format!("{}", path.display()))?;
+    let rig_sc = draw.map_or(sc, |d| &d.scenario);
+    let parts = match draw {
+        Some(d) => d.parts.as_ref(),
+        None => setup.components.as_ref(),
+    };
+    let signal = match draw {
+        None => setup.signal(),
+        Some(d) => dss_nn::signal::build_signal(&d.scenario.signal, sc.base_dir())
+            .map_err(|e| dss_nn::sim::setup::SetupError::Signal(e.to_string())),
+    }
+    .with_context(|| format!("{}", path.display()))?;
     let dir = out.unwrap_or_else(|| sc.output_dir());
     // a road file sets the duration: the limits once more, before anything runs, and the
     // output against the free space of the folder's file system
-    let estimate = dss_nn::scenario::limits::check_run_duration(&sc, signal.duration())
+    let estimate = dss_nn::scenario::limits::check_run_duration(sc, signal.duration())
         .with_context(|| format!("{}", path.display()))?;
-    outputs::check_disk_and_note(&estimate, &sc, path, &dir)?;
-    outputs::check_warnings(&sc, path, signal.as_ref(), strict)?;
+    outputs::check_disk_and_note(&estimate, sc, path, &dir)?;
+    outputs::check_warnings(sc, path, signal.as_ref(), strict)?;
     // Fail early on a truth that does not fit the plant, before any run starts.
     setup
-        .truth()
+        .truth_of(rig_sc)
         .with_context(|| format!("{}", path.display()))?;
     let ts = sc.sample_time;
     let progress = show_progress(quiet);
@@ -218,10 +252,10 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         .zip(streams.into_par_iter())
         .map(|((&c, bar), mut stream)| {
             let mut truth = setup
-                .truth()
+                .truth_of(rig_sc)
                 .with_context(|| format!("{}", path.display()))?;
             let mut obs = (BarObserver(bar.clone()), &mut stream);
-            let r = run_controller(&setup, c, truth.as_mut(), signal.as_ref(), &mut obs);
+            let r = run_with_parts(setup, parts, c, truth.as_mut(), signal.as_ref(), &mut obs);
             obs.0.0.finish();
             // a file error stops the run: report it rather than the stop
             let file = stream
@@ -260,7 +294,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
     }
     texts.push(("summary.csv".into(), files::summary_csv(&rows)?));
 
-    let mut notes = Vec::new();
+    let mut notes: Vec<String> = draw.map(|d| d.note.clone()).into_iter().collect();
     let mut figs = Vec::new();
     if plots {
         let full_rate = results.iter().all(|r| r.trace.is_full_rate());
@@ -295,7 +329,7 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
         .chain(texts.iter().map(|(n, _)| n))
         .cloned()
         .collect();
-    let test = dss_nn::scenario::describe::test_lines(&sc, signal.duration());
+    let test = dss_nn::scenario::describe::test_lines(sc, signal.duration());
     let control = report::control_unit(sc.plant);
     let head = report::ReportHead {
         name: &sc.name,
@@ -307,10 +341,17 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
     // written last: the report, and what made the run
     let last: Vec<(String, String)> = vec![
         ("report.md".into(), md),
-        (outputs::RESOLVED.into(), outputs::resolved_text(&sc)?),
+        (outputs::RESOLVED.into(), outputs::resolved_text(sc)?),
         (
             outputs::RUN_JSON.into(),
-            outputs::run_json("run", Some((path, &sc)))?,
+            outputs::run_json(
+                if draw.is_some() {
+                    "sweep --sample"
+                } else {
+                    "run"
+                },
+                Some((path, sc)),
+            )?,
         ),
     ];
     let names = texts.iter().chain(&last).map(|(n, _)| n.clone()).chain(
@@ -343,6 +384,9 @@ pub fn cmd_run(path: &Path, args: RunArgs) -> Result<()> {
 
     if !quiet {
         println!("scenario {} -> {}", sc.name, dir.display());
+        if let Some(d) = draw {
+            println!("{}", d.note);
+        }
         print!("{}", report::summary_text(&rows, control));
     }
     Ok(())

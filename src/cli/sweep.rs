@@ -36,6 +36,10 @@ pub struct SweepArgs {
     pub resume: bool,
     /// Refuse the nominal scenario's warnings.
     pub strict: bool,
+    /// Run only draw `k`, as a run: its time series, summary and figures.
+    pub sample: Option<usize>,
+    /// With `sample`: write the PNG/SVG plots.
+    pub plots: bool,
 }
 
 fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
@@ -98,6 +102,9 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
     };
     if let Some(n) = args.samples {
         cfg.samples = n;
+    }
+    if let Some(k) = args.sample {
+        return sweep_sample(&args, &sc, &setup, &cfg, k);
     }
     // the built signal's duration (a record sets it) for the limits
     let duration = {
@@ -231,6 +238,70 @@ pub fn cmd_sweep(args: SweepArgs) -> Result<()> {
         print_summary(&dir, &table);
     }
     Ok(())
+}
+
+/// `sweep --sample k`: draw `k` run as `dss-nn run` runs a scenario (every controller, the
+/// time series, `summary.csv`, the figures, `report.md`) on the sample's rig under the
+/// nominal design, exactly as the sweep runs it; its summary rows equal the sample's rows of
+/// `sweep.csv`. Default folder `<output dir>/sweep-sample-<k>`.
+fn sweep_sample(
+    args: &SweepArgs,
+    sc: &dss_nn::scenario::Scenario,
+    setup: &dss_nn::sim::setup::Setup,
+    cfg: &dss_nn::scenario::sweep::SweepConfig,
+    k: usize,
+) -> Result<()> {
+    if k >= cfg.samples {
+        bail!(
+            "--sample {k}: the sweep has {} samples (0 .. {})",
+            cfg.samples,
+            cfg.samples - 1
+        );
+    }
+    cfg.validate(sc)
+        .map_err(|e| e.within("sweep"))
+        .with_context(|| format!("{}", args.scenario.display()))?;
+    let (values, sampled) = cfg.sample(sc, k);
+    let sampled = sampled
+        .map_err(anyhow::Error::msg)
+        .with_context(|| format!("sample {k} of {}", args.scenario.display()))?;
+    let parts = setup
+        .component_rig_of(&sampled)
+        .with_context(|| format!("sample {k} of {}", args.scenario.display()))?;
+    let drawn: Vec<String> = cfg
+        .columns()
+        .iter()
+        .zip(&values)
+        .map(|(c, v)| format!("{c} = {v}"))
+        .collect();
+    let note = format!(
+        "Sample {k} of the sweep (seed {}): {}; the controllers are designed on the nominal \
+         scenario, as in the sweep.",
+        cfg.seed,
+        drawn.join(", ")
+    );
+    let draw = super::run::SweepDraw {
+        k,
+        scenario: sampled,
+        parts,
+        note,
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| sc.output_dir().join(format!("sweep-sample-{}", draw.k)));
+    super::run::run_and_write(
+        &args.scenario,
+        sc,
+        setup,
+        Some(&draw),
+        super::run::RunArgs {
+            out: Some(out),
+            quiet: args.quiet,
+            plots: args.plots,
+            strict: args.strict,
+        },
+    )
 }
 
 /// Writes a sweep folder under its manifest: the sweep's files, the resolved scenario (of a

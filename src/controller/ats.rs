@@ -202,7 +202,7 @@ impl AtsConfig {
     /// [`ConfigError`] on `ats.window_points` when the spacing is below one sample.
     pub fn decimation(&self, ts: f64) -> Result<usize, ConfigError> {
         let d = (self.window / (self.window_points as f64 * ts)).round();
-        if !(d >= 1.0) {
+        if d.is_nan() || d < 1.0 {
             return Err(ConfigError::new(
                 "ats.window_points",
                 format!(
@@ -514,12 +514,10 @@ pub fn solve_window(points: &[[f64; 4]]) -> Option<[f64; 3]> {
     let mut l = [[0.0; 3]; 3];
     for i in 0..3 {
         for j in 0..=i {
-            let mut s = m[i][j] / (d[i] * d[j]);
-            for k in 0..j {
-                s -= l[i][k] * l[j][k];
-            }
+            let dot: f64 = l[i][..j].iter().zip(&l[j][..j]).map(|(a, b)| a * b).sum();
+            let s = m[i][j] / (d[i] * d[j]) - dot;
             if i == j {
-                if !(s > MIN_PIVOT) {
+                if s.is_nan() || s <= MIN_PIVOT {
                     return None;
                 }
                 l[i][i] = s.sqrt();

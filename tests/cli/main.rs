@@ -20,3 +20,4 @@ mod resume_cli;
 mod sanity_cli;
 mod sweep_cli;
 mod sweep_inputs_cli;
+mod sweep_sample_cli;
