@@ -105,6 +105,26 @@ velocity_taps = 0
 shape = "linear"
 input_scale = 1.0
 bias = false
+
+# The adaptive time series compensator `ats` (Chae, Kazemibidokhti, Ricles 2013; docs/ats.md),
+# the field's adaptive baseline, at its published values (the defaults). It is not among the rows
+# above (their outputs stay as they were): run it with --controllers pi-lead,lqr,ats,ideal.
+# Command u = a0 x_t + a1 x_t' + a2 x_t'' of the target x_t = y_n1 (its state from the numerical
+# substructure); a0..a2 by least squares over the last `window` s (`window_points` points) of the
+# measured displacement and the command, both through the same Butterworth low-pass; adaptation
+# starts once the filtered displacement exceeds `start_threshold`; each update moves a_i by at most
+# max_change[i] and keeps it in [lower[i], upper[i]].
+[ats]
+window = 1.0                     # s
+window_points = 64               # a point every 64 samples at 4096 Hz
+filter_order = 6                 # Butterworth, on x_m and on the command alike
+filter_cutoff = 20.0             # Hz
+start_threshold = 2.5e-4         # m of filtered displacement
+initial = [1.0, 5e-3, 1.25e-5]   # a0, a1 (s), a2 = a1^2/2 (s^2)
+max_change = [0.2, 5e-3, 1e-4]   # per update
+lower = [0.7, 0.0, 0.0]
+upper = [1.3, 0.08, 3.2e-3]
+converters = true                # A/D on x_m, D/A on the command: span 3.8, quantum 2^-18
 """
 
 SWEEP = """

@@ -20,6 +20,7 @@ mod truth_sensors;
 mod truth_servo;
 mod truth_signal;
 mod vrths_ats;
+mod vrths_ats_run;
 mod vrths_criteria;
 mod vrths_ground_motion;
 mod vrths_pi_lead;
