@@ -321,12 +321,17 @@ fn ats_configuration_is_validated_with_key_paths() {
         "/configs/vrths-case1.toml"
     ))
     .unwrap();
+    // the config's own [ats] section (its defaults) is its last: replaced by the one tested
+    let head = &vrths[..vrths.find("\n[ats]").unwrap()];
     let with = |extra: &str| {
         format!(
             "{}\n[ats]\n{extra}\n",
-            vrths.replace("\"lqr-nn-composite\", \"ideal\"]", "\"ats\"]")
+            head.replace("\"lqr-nn-composite\", \"ideal\"]", "\"ats\"]")
         )
     };
+    // as written, the section is the defaults
+    let sc = Scenario::from_toml_str(&vrths, "<s>").unwrap();
+    assert!(sc.ats.is_default(), "{:?}", sc.ats);
     for (extra, key, what) in [
         ("window = 0.0", "ats.window", "> 0"),
         ("window_points = 2", "ats.window_points", ">= 3"),
