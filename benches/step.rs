@@ -14,13 +14,16 @@
 //! - `kernel/ctrl16/{dmatrix,smatrix}`, `kernel/obs32/{dmatrix,smatrix}`: preallocated
 //!   DMatrix + gemv against fixed-size SMatrix for the paper's controller and observer sizes.
 //!
-//! Run: `cargo bench --bench step -- step/` (the four paper-size ids only).
+//! - `step/vrths-case1/ats`: [`Ats::step`] with the published settings at 4096 Hz on a 1.7 Hz
+//!   target of 2 mm (a window update every 64 samples, in the average).
+//!
+//! Run: `cargo bench --bench step -- step/` (the paper-size ids and the ATS row).
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use dss_nn::controller::DssController;
+use dss_nn::controller::{Ats, AtsConfig, DssController, TargetState};
 use dss_nn::nn::{BasisConfig, LawConfig, NnCompensator, ParamErrorLaw, SigmoidBasis};
 use dss_nn::scenario::{ControllerKind, Scenario};
 use dss_nn::sim::setup::Setup;
@@ -78,6 +81,43 @@ fn step(c: &mut Criterion) {
         let mut ctrl = setup.controller(kind).expect("controller");
         bench_controller(c, &format!("step/{}", kind.id()), &mut ctrl);
     }
+}
+
+/// The ATS row's step on the vRTHS sample rate: a target of 2 mm at 1.7 Hz (with its exact
+/// derivatives) and a measurement that follows it at 0.9 of the command, cycling over 1 s.
+fn step_ats(c: &mut Criterion) {
+    let ts = 1.0 / 4096.0;
+    let w = 2.0 * std::f64::consts::PI * 1.7;
+    let target: Vec<[f64; 3]> = (0..4096)
+        .map(|k| {
+            let ph = w * k as f64 * ts;
+            [
+                2e-3 * ph.sin(),
+                2e-3 * w * ph.cos(),
+                -2e-3 * w * w * ph.sin(),
+            ]
+        })
+        .collect();
+    let mut ats = Ats::new(&AtsConfig::default(), 1, ts).expect("ats");
+    let (mut u, mut xm, mut k) = ([0.0], 0.0, 0usize);
+    c.bench_function("step/vrths-case1/ats", |b| {
+        b.iter(|| {
+            let [x, v, a] = &target[k & 4095];
+            k += 1;
+            let st = ats.step(
+                TargetState {
+                    x: std::slice::from_ref(x),
+                    v: std::slice::from_ref(v),
+                    a: std::slice::from_ref(a),
+                },
+                black_box(&[xm]),
+                &mut u,
+            );
+            debug_assert!(st.is_ok());
+            xm = 0.9 * u[0];
+            black_box(&u);
+        })
+    });
 }
 
 fn scaling(c: &mut Criterion) {
@@ -209,6 +249,6 @@ criterion_group! {
     name = benches;
     // no plots: criterion's plotters backend needs system fonts this machine does not have
     config = Criterion::default().without_plots();
-    targets = step, scaling, kernel
+    targets = step, step_ats, scaling, kernel
 }
 criterion_main!(benches);
