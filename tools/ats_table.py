@@ -53,7 +53,7 @@ for i in range(1, 5):
         print(f"| {i} | `{c}` | {r['j1_ms']} | " + " | ".join(cells) + " |")
 
 print("\nPerturbed plants, 20 draws each: median / worst, as ratios to the nominal `ideal` row:\n")
-print("| case | row | J2 | J4 | J6 | J7 | failed |")
+print("| case | row | J2 median / worst | J4 median / worst | J6 median / worst | J7 median / worst | failed |")
 print("|---|---|---|---|---|---|---|")
 per_draw = {}
 for i in range(1, 5):
@@ -82,7 +82,7 @@ for i in range(1, 5):
 
 print("\n`ats` against `lqr` on the same draw: draws where `ats` is at most `lqr`, "
       "and the range of `ats` / `lqr`:\n")
-print("| case | J2 | J4 | J6 | J7 |")
+print("| case | J2: draws (ratios) | J4: draws (ratios) | J6: draws (ratios) | J7: draws (ratios) |")
 print("|---|---|---|---|---|")
 for i, d in per_draw.items():
     cells = [f"{d[j][0]} of {d[j][1]} ({d[j][3]:.2f} ... {d[j][2]:.2f})" for j in JS]

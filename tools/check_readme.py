@@ -39,6 +39,11 @@ The mapping, README table -> command -> file and column (`CHECKS` below):
     vrths-*      "The RTHS benchmark" (three tables): run configs/vrths-case<i>.toml and
                  sweep configs/vrths-case<i>-sweep.toml -> summary.csv j1_ms..j9, status;
                  sweep-summary.csv median_j2, worst_j2, median_j4, worst_j4, diverged + failed
+    ats-*        "Results on the vRTHS benchmark" (docs/ats.md, three tables): run and sweep
+                 of configs/vrths-case<i>*.toml with --controllers pi-lead,lqr,ats,ideal ->
+                 summary.csv j1_ms, j2, j4, j6, j7 and their ratios to `ideal`; sweep.csv:
+                 median / worst ratios to the nominal `ideal`, failed draws, and `ats` against
+                 `lqr` draw by draw (draws with `ats` <= `lqr`, min ... max of the ratio)
 
 Not checked: the tables of "A discrete, delay-aware design" (being revised separately), the
 tuning history ("What each part buys", measured while tuning: no command reproduces it),
@@ -464,6 +469,61 @@ def check_vrths_perturbed(t, run, rep):
                  [f(s["diverged"]) + f(s["failed"])])
 
 
+ATS_ROWS = "pi-lead,lqr,ats,ideal"
+ATS_J = ["j2", "j4", "j6", "j7"]
+
+
+def ats_nominal(run, i):
+    folder = run.dss(f"ats-case{i}", ["run", f"configs/vrths-case{i}.toml", "--controllers",
+                                      ATS_ROWS, "--no-plots"], "summary.csv")
+    return {r["controller"]: r for r in csv.DictReader(open(os.path.join(folder,
+                                                                          "summary.csv")))}
+
+
+def ats_sweep(run, i):
+    folder = run.dss(f"ats-case{i}-sweep", ["sweep", f"configs/vrths-case{i}-sweep.toml",
+                                            "--controllers", ATS_ROWS], "sweep-summary.csv")
+    return list(csv.DictReader(open(os.path.join(folder, "sweep.csv"))))
+
+
+def check_ats_nominal(t, run, rep):
+    for row in t["rows"]:
+        case, c = int(row[0]), tick(row[1])
+        s = ats_nominal(run, case)
+        ideal = s["ideal"]
+        rep.cell(f"ats-nominal {case} {c} / j1_ms", row[2], [f(s[c]["j1_ms"])])
+        for j, cell in zip(ATS_J, row[3:]):
+            rep.cell(f"ats-nominal {case} {c} / {j}", cell,
+                     [f(s[c][j]), f(s[c][j]) / f(ideal[j])])
+
+
+def check_ats_perturbed(t, run, rep):
+    for row in t["rows"]:
+        case, c = int(row[0]), tick(row[1])
+        ideal = ats_nominal(run, case)["ideal"]
+        mine = [r for r in ats_sweep(run, case) if r["controller"] == c]
+        good = [r for r in mine if r["status"] == "ok"]
+        for j, cell in zip(ATS_J, row[2:]):
+            v = sorted(f(r[j]) / f(ideal[j]) for r in good)
+            med = v[len(v) // 2] if len(v) % 2 else 0.5 * (v[len(v) // 2 - 1] + v[len(v) // 2])
+            rep.cell(f"ats-perturbed {case} {c} / {j}", cell, [med, v[-1]])
+        if len(row) > 6:
+            rep.cell(f"ats-perturbed {case} {c} / failed", row[6], [len(mine) - len(good)])
+
+
+def check_ats_per_draw(t, run, rep):
+    for row in t["rows"]:
+        case = int(row[0])
+        table = ats_sweep(run, case)
+        by = {c: {r["sample"]: r for r in table if r["controller"] == c and r["status"] == "ok"}
+              for c in ("lqr", "ats")}
+        common = sorted(set(by["lqr"]) & set(by["ats"]), key=int)
+        for j, cell in zip(ATS_J, row[1:]):
+            ratios = [f(by["ats"][k][j]) / f(by["lqr"][k][j]) for k in common]
+            rep.cell(f"ats-per-draw {case} / {j}", cell,
+                     [sum(r <= 1.0 for r in ratios), len(common), min(ratios), max(ratios)])
+
+
 # id, slow, README heading (prefix), header cells the table must have, check
 CHECKS = [
     ("paper-ise", False, "Reproducing the paper", ["`paper.toml` ISE y1", "`nominal.toml`"],
@@ -485,6 +545,12 @@ CHECKS = [
     ("vrths-nominal", True, "The RTHS benchmark", ["case", "row", "J9"], check_vrths_nominal),
     ("vrths-perturbed", True, "The RTHS benchmark", ["J2 median", "failed"],
      check_vrths_perturbed),
+    ("ats-nominal", True, "Results on the vRTHS benchmark", ["row", "J1 (ms)", "J7"],
+     check_ats_nominal),
+    ("ats-perturbed", True, "Results on the vRTHS benchmark", ["row", "J2 median / worst"],
+     check_ats_perturbed),
+    ("ats-per-draw", True, "Results on the vRTHS benchmark", ["J2: draws (ratios)"],
+     check_ats_per_draw),
 ]
 
 
