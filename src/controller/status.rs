@@ -5,7 +5,8 @@ use std::fmt;
 use crate::config::ConfigError;
 use crate::nn::{Divergence, NnError};
 
-/// Failure to build a [`DssController`](super::DssController) or a [`PiLead`](super::PiLead).
+/// Failure to build a [`DssController`](super::DssController), a [`PiLead`](super::PiLead) or
+/// an [`Ats`](super::Ats).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ControllerError {
     /// An invalid configuration value (the key path is named).
@@ -56,7 +57,8 @@ pub enum StepStatus {
     /// and `u_f` hold the last good output (zero before the first good step).
     NonFiniteInput {
         /// `"d"`, `"y"`, `"z1"` or `"z2"` (`"target"` or `"measured"` for
-        /// [`PiLead`](super::PiLead)).
+        /// [`PiLead`](super::PiLead); also `"target velocity"`, `"target acceleration"` for
+        /// [`Ats`](super::Ats)).
         signal: &'static str,
         /// Index of the first offending entry.
         index: usize,
@@ -74,7 +76,8 @@ pub enum StepStatus {
     /// A slice has the wrong length (programmer error): nothing was done, outputs untouched.
     LengthMismatch {
         /// `"d"`, `"y"`, `"z1"`, `"z2"`, `"u"` or `"uf"` (`"target"`, `"measured"`,
-        /// `"u"` for [`PiLead`](super::PiLead)).
+        /// `"u"` for [`PiLead`](super::PiLead); also `"target velocity"`,
+        /// `"target acceleration"` for [`Ats`](super::Ats)).
         what: &'static str,
         /// Required length.
         expected: usize,
