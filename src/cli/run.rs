@@ -1,7 +1,7 @@
 //! `dss-nn run`: the closed-loop DSS test of a scenario, one run per listed controller.
 //!
 //! Writes, into the output directory, every file atomically: `timeseries-<id>.csv`,
-//! `summary.csv`, the plots of [`dss_nn::plot::figures::run_figures`] as PNG and SVG
+//! `summary.csv`, the plots of [`dss_nn::plot::run_figures`] as PNG and SVG
 //! (unless `--no-plots`), `report.md`, `scenario.resolved.toml`, `run.json` and the
 //! folder's `manifest.txt` ([`super::outputs`]). A progress bar per controller is drawn on stderr
 //! when it is a terminal and `--quiet` is not given.
@@ -14,13 +14,13 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use dss_nn::io::manifest::OutputFiles;
-use dss_nn::plot::{figures, report, views};
+use dss_nn::plot;
 use dss_nn::scenario::Scenario;
 use dss_nn::scenario::overrides::Override;
 use dss_nn::signal::Chirp;
+use dss_nn::sim::Setup;
 use dss_nn::sim::files;
-use dss_nn::sim::run::{RunObserver, run_with_parts};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::{RunObserver, run_with_parts};
 
 use super::outputs;
 
@@ -163,7 +163,7 @@ pub struct SweepDraw {
     /// The sampled scenario (without its `[sweep]`).
     pub scenario: Scenario,
     /// Its component rig (`None` for the other plants).
-    pub parts: Option<dss_nn::sim::components::ComponentRig>,
+    pub parts: Option<dss_nn::sim::ComponentRig>,
     /// What was drawn, for the report and the terminal.
     pub note: String,
 }
@@ -186,12 +186,12 @@ pub fn run_and_write(
     let rig_sc = draw.map_or(sc, |d| &d.scenario);
     let parts = match draw {
         Some(d) => d.parts.as_ref(),
-        None => setup.components.as_ref(),
+        None => setup.components(),
     };
     let signal = match draw {
         None => setup.signal(),
         Some(d) => dss_nn::signal::build_signal(&d.scenario.signal, sc.base_dir())
-            .map_err(|e| dss_nn::sim::setup::SetupError::Signal(e.to_string())),
+            .map_err(dss_nn::sim::SetupError::Signal),
     }
     .with_context(|| format!("{}", path.display()))?;
     let dir = out.unwrap_or_else(|| sc.output_dir());
@@ -220,7 +220,7 @@ pub fn run_and_write(
         .collect();
     let sink = fault_sink()?;
     let mut manifest = OutputFiles::begin(&dir, series.iter().cloned())?;
-    let dims = setup.closed_loop.channels();
+    let dims = setup.closed_loop().channels();
     let streams = match sc
         .controllers
         .iter()
@@ -244,7 +244,7 @@ pub fn run_and_write(
         .iter()
         .map(|c| multi.add(progress_bar(progress, c.id(), "samples")))
         .collect();
-    type Done = (dss_nn::sim::run::RunResult, dss_nn::io::table::CsvStream);
+    type Done = (dss_nn::sim::RunResult, dss_nn::io::table::CsvStream);
     let runs: Vec<Result<Done>> = sc
         .controllers
         .par_iter()
@@ -279,7 +279,7 @@ pub fn run_and_write(
             manifest.abandon();
             return Err(e).with_context(|| format!("writing the time series of {}", c.id()));
         }
-        if let dss_nn::sim::run::RunStatus::Diverged { .. } = &r.status {
+        if let dss_nn::sim::RunStatus::Diverged { .. } = &r.status {
             eprintln!("warning: {}: {}", c.id(), r.status);
         }
         rows.push(files::summarize(&r)?);
@@ -319,8 +319,8 @@ pub fn run_and_write(
                 None
             }
         };
-        figs = figures::run_figures(&results, ts, chirp.as_ref(), sc.signal.quantity());
-        notes.extend(views::spectrum_note(&results));
+        figs = plot::run_figures(&results, ts, chirp.as_ref(), sc.signal.quantity());
+        notes.extend(plot::spectrum_note(&results));
     } else {
         notes.push("Plots were not written (--no-plots).".to_string());
     }
@@ -330,14 +330,14 @@ pub fn run_and_write(
         .cloned()
         .collect();
     let test = dss_nn::scenario::describe::test_lines(sc, signal.duration());
-    let control = report::control_unit(sc.plant);
-    let head = report::ReportHead {
+    let control = plot::control_unit(sc.plant);
+    let head = plot::ReportHead {
         name: &sc.name,
         description: &sc.description,
         test: &test,
         control,
     };
-    let md = report::run_report(&head, &rows, &figs, &data, &notes);
+    let md = plot::run_report(&head, &rows, &figs, &data, &notes);
     // written last: the report, and what made the run
     let last: Vec<(String, String)> = vec![
         ("report.md".into(), md),
@@ -387,7 +387,7 @@ pub fn run_and_write(
         if let Some(d) = draw {
             println!("{}", d.note);
         }
-        print!("{}", report::summary_text(&rows, control));
+        print!("{}", plot::summary_text(&rows, control));
     }
     Ok(())
 }

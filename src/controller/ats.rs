@@ -45,7 +45,7 @@ use serde::{Deserialize, Serialize};
 use super::pi_lead::converters_serde;
 use super::{ControllerError, ConverterConfig, Fault, StepStatus};
 use crate::config::{ConfigError, finite, non_negative, positive};
-use crate::lti::butterworth::{Sos, SosState};
+use crate::lti::{Sos, SosState};
 
 /// The smallest Cholesky pivot (squared) of the scaled `XᵀX` an update accepts.
 const MIN_PIVOT: f64 = 1e-12;

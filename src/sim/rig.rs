@@ -29,7 +29,7 @@ use crate::truth::{PhysicalSubstructure, SensorModel, TruthError};
 
 use super::components::{ComponentRig, IdealSpec, NumericalBlock};
 use super::setup::Setup;
-use crate::model::structure::InterfaceKinematics;
+use crate::model::InterfaceKinematics;
 
 /// What the numerical substructure receives besides the excitation `d`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -10,11 +10,11 @@ use std::path::Path;
 use dss_nn::design::{
     ClosedLoop, DesignMethod, DesignWeights, DiscreteLqgDesign, DssPlant, LqgDesign,
 };
-use dss_nn::lti::discretize::Discretization;
-use dss_nn::lti::statespace::FeedbackSign;
+use dss_nn::lti::Discretization;
+use dss_nn::lti::FeedbackSign;
 use dss_nn::lti::{StateSpace, TimeBase};
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use nalgebra::{Complex, DMatrix};
 
 fn paper_plant() -> DssPlant {
@@ -162,7 +162,7 @@ fn the_delay_buffer_applies_u_delay_samples_late() {
     let mut b = DMatrix::zeros(n, nu + nd);
     b.view_mut((0, 0), (n, nu)).copy_from(&aug.b_u);
     b.view_mut((0, nu), (n, nd)).copy_from(&aug.b_d);
-    let (phi, gamma) = dss_nn::lti::discretize::zoh_matrices(&aug.a, &b, ts).unwrap();
+    let (phi, gamma) = dss_nn::lti::zoh_matrices(&aug.a, &b, ts).unwrap();
     let u = |k: usize| DMatrix::from_fn(nu, 1, |i, _| ((k * (i + 2)) as f64 * 0.37).sin());
     let d = |k: usize| DMatrix::from_fn(nd, 1, |i, _| 1e-3 * ((k + i) as f64 * 0.11).cos());
     let mut xp = DMatrix::zeros(n, 1);
@@ -213,22 +213,25 @@ fn the_discrete_scenario_runs_through_setup_and_the_continuous_one_is_unchanged(
     let sc = Scenario::load(&root.join("configs/paper-discrete.toml")).unwrap();
     assert_eq!(sc.design.method, DesignMethod::Discrete);
     let setup = Setup::new(&sc).unwrap();
-    let dd = setup.discrete.as_ref().unwrap();
+    let dd = setup.discrete().unwrap();
     assert_eq!(dd.delay_samples(), 1);
-    assert_eq!(setup.closed_loop.time_base, TimeBase::Discrete { ts: 1e-3 });
-    assert_eq!(setup.controller, dd.controller());
-    // the state sources have the discrete loop's dimensions
-    assert_eq!(setup.observer.n_states(), setup.closed_loop.n_states());
     assert_eq!(
-        setup.design_model.n_states() + setup.controller.a.nrows(),
-        setup.closed_loop.n_states()
+        setup.closed_loop().time_base,
+        TimeBase::Discrete { ts: 1e-3 }
+    );
+    assert_eq!(setup.discrete_controller(), &dd.controller());
+    // the state sources have the discrete loop's dimensions
+    assert_eq!(setup.observer().n_states(), setup.closed_loop().n_states());
+    assert_eq!(
+        setup.design_model().n_states() + setup.discrete_controller().a.nrows(),
+        setup.closed_loop().n_states()
     );
     // the paper scenario keeps the continuous design
     let paper = Setup::new(&Scenario::load(&root.join("configs/paper.toml")).unwrap()).unwrap();
-    assert!(paper.discrete.is_none());
-    assert_eq!(paper.closed_loop.time_base, TimeBase::Continuous);
-    let cl = ClosedLoop::new(&paper.design).unwrap();
-    assert_eq!(cl.a, paper.closed_loop.a);
+    assert!(paper.discrete().is_none());
+    assert_eq!(paper.closed_loop().time_base, TimeBase::Continuous);
+    let cl = ClosedLoop::new(paper.design()).unwrap();
+    assert_eq!(cl.a, paper.closed_loop().a);
 }
 
 #[test]

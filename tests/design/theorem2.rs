@@ -12,7 +12,7 @@ use std::path::Path;
 use dss_nn::design::{FChoice, LawCoordinates, Realization};
 use dss_nn::lti::{StateSpace, TimeBase};
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 use nalgebra::{Complex, DMatrix};
 
 fn setup(name: &str) -> Setup {
@@ -56,7 +56,7 @@ fn residuals_of_the_matched_scenario_by_an_independent_route() {
     for name in ["matched", "paper"] {
         let s = setup(name);
         for realization in [Realization::Physical, Realization::Balanced] {
-            let lc = s.closed_loop.law_coordinates(realization).unwrap();
+            let lc = s.closed_loop().law_coordinates(realization).unwrap();
             let r_d = lc.disturbance_residual();
             let r_d_ne = residual_by_normal_equations(&lc.b_d, &lc.b_u);
             let (_, f_ls) = lc.matching(&FChoice::LeastSquares).unwrap();
@@ -80,7 +80,7 @@ fn residuals_of_the_matched_scenario_by_an_independent_route() {
         }
         // physical coordinates: d and u_f act on disjoint states, exactly
         let lc = s
-            .closed_loop
+            .closed_loop()
             .law_coordinates(Realization::Physical)
             .unwrap();
         assert!((lc.b_u.transpose() * &lc.b_d).iter().all(|&v| v == 0.0));
@@ -92,7 +92,7 @@ fn residuals_of_the_matched_scenario_by_an_independent_route() {
 fn balanced_realization_of_the_minimal_part_of_12() {
     for name in ["matched", "paper"] {
         let s = setup(name);
-        let cl = &s.closed_loop;
+        let cl = &s.closed_loop();
         let lc = cl.law_coordinates(Realization::Balanced).unwrap();
         let (t, hsv) = (lc.t.as_ref().unwrap(), lc.hsv.as_ref().unwrap());
         let r = lc.n_states();
@@ -126,9 +126,8 @@ fn balanced_realization_of_the_minimal_part_of_12() {
             assert!(gap < 1e-8 * peak, "{name} at {w} rad/s: {gap:e}");
         }
         // both Gramians of the balanced realization are diag(sigma_1..sigma_r)
-        let wc = dss_nn::lti::lyapunov::lyap(&lc.a, &(bal.b() * bal.b().transpose())).unwrap();
-        let wo =
-            dss_nn::lti::lyapunov::lyap(&lc.a.transpose(), &(lc.c.transpose() * &lc.c)).unwrap();
+        let wc = dss_nn::lti::lyap(&lc.a, &(bal.b() * bal.b().transpose())).unwrap();
+        let wo = dss_nn::lti::lyap(&lc.a.transpose(), &(lc.c.transpose() * &lc.c)).unwrap();
         for (i, j) in (0..r).flat_map(|i| (0..r).map(move |j| (i, j))) {
             let want = if i == j { hsv[i] } else { 0.0 };
             assert!(

@@ -4,7 +4,7 @@
 //! the gain at the cutoff is `1/√2` and at DC 1; bad arguments are refused.
 
 use dss_nn::lti::LtiError;
-use dss_nn::lti::butterworth::Sos;
+use dss_nn::lti::Sos;
 use serde_json::Value;
 
 fn floats(v: &Value) -> Vec<f64> {

@@ -47,13 +47,15 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use crate::common::{Composition, composition};
+use dss_nn::controller::ControllerKind;
 use dss_nn::controller::DssController;
+use dss_nn::model::PlantKind;
 use dss_nn::nn::{BasisShape, CompositeLaw};
-use dss_nn::scenario::{ControllerKind, PlantKind, Scenario};
+use dss_nn::scenario::Scenario;
 use dss_nn::signal::Excitation;
+use dss_nn::sim::Setup;
 use dss_nn::sim::metrics::ise;
-use dss_nn::sim::run::{Quiet, RunStatus, Trace, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::{Quiet, RunStatus, Trace, run_controller};
 use dss_nn::truth::PhysicalSubstructure;
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -132,11 +134,11 @@ fn run_loop(
     truth: &mut dyn PhysicalSubstructure,
     signal: &dyn Excitation,
 ) -> (DssController, Vec<Vec<f64>>, Vec<Vec<f64>>) {
-    let ts = setup.scenario.sample_time;
+    let ts = setup.scenario().sample_time;
     let n_samples = (signal.duration() / ts).round() as usize;
     truth.reset();
     let mut ctrl = setup.controller(ControllerKind::LqrNnComposite).unwrap();
-    let mut numerical = setup.numerical.clone();
+    let mut numerical = setup.numerical().clone();
     numerical.reset();
     let mut d = DVector::zeros(2);
     let mut z1 = DVector::zeros(2);
@@ -177,7 +179,7 @@ struct Learned {
 }
 
 fn learn(setup: &Setup) -> Learned {
-    let sc = &setup.scenario;
+    let sc = &setup.scenario();
     let mut truth = setup.truth().unwrap();
     let mut run = |kind| {
         let r = run_controller(setup, kind, truth.as_mut(), &TwoSines, &mut Quiet).unwrap();
@@ -218,8 +220,8 @@ fn sampled_inverse(comp: &Composition, omega: f64) -> DMatrix<C64> {
 /// `H* = G_y,-uf(j w)^{-1} G_yd(j w)` of the continuous closed loop (12).
 fn continuous_inverse(setup: &Setup, omega: f64) -> DMatrix<C64> {
     let s = C64::new(0.0, omega);
-    let g_yd = setup.closed_loop.g_yd().eval(s).unwrap();
-    let g_neg_uf = setup.closed_loop.g_y_neg_uf().eval(s).unwrap();
+    let g_yd = setup.closed_loop().g_yd().eval(s).unwrap();
+    let g_neg_uf = setup.closed_loop().g_y_neg_uf().eval(s).unwrap();
     g_neg_uf.lu().solve(&g_yd).unwrap()
 }
 

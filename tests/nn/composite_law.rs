@@ -6,11 +6,12 @@
 use std::path::Path;
 
 use crate::common::scenario;
+use dss_nn::controller::ControllerKind;
 use dss_nn::nn::{BasisShape, CompositeCompensator, CompositeLaw, NnStatus};
-use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::scenario::Scenario;
 use dss_nn::signal::{Excitation, RoadIso8608, RoadIso8608Config, build_signal};
-use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
+use dss_nn::sim::{Quiet, RunStatus, run_controller};
 use nalgebra::{DMatrix, DVector};
 
 const TS: f64 = 1e-3;
@@ -147,7 +148,7 @@ fn rate_channel_regressor_matches_independent_simulation() {
 fn rate_parameters_are_validated() {
     let sc = scenario("nominal.toml");
     let setup = Setup::new(&sc).unwrap();
-    let cl = &setup.closed_loop;
+    let cl = &setup.closed_loop();
     for (law, field) in [
         (
             CompositeLaw {
@@ -349,7 +350,7 @@ fn composite_reset_repeats_a_fresh_compensator_bit_for_bit() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let sc = Scenario::load(&root.join("configs/paper.toml")).unwrap();
     let setup = Setup::new(&sc).unwrap();
-    let cl = &setup.closed_loop;
+    let cl = &setup.closed_loop();
     let velocity = sc.rig.strut_velocity_model().unwrap();
     let signal = build_signal(&sc.signal, root).unwrap();
     let build = |law: &CompositeLaw| {

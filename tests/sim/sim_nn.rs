@@ -2,11 +2,12 @@
 
 use std::path::Path;
 
+use dss_nn::controller::ControllerKind;
 use dss_nn::design::DssPlant;
-use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::scenario::Scenario;
 use dss_nn::sim::files::{summarize, summary_csv};
-use dss_nn::sim::run::{Quiet, RunResult, RunStatus, run_controller};
-use dss_nn::sim::setup::{Setup, dss_plant};
+use dss_nn::sim::{Quiet, RunResult, RunStatus, run_controller};
+use dss_nn::sim::{Setup, dss_plant};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 
@@ -26,7 +27,7 @@ fn short(mut sc: Scenario, seconds: f64) -> Scenario {
 }
 
 fn run(setup: &Setup, kind: ControllerKind) -> RunResult {
-    let sc = &setup.scenario;
+    let sc = &setup.scenario();
     let signal = dss_nn::signal::build_signal(&sc.signal, Path::new(".")).unwrap();
     let mut truth = setup.truth().unwrap();
     run_controller(setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap()
@@ -71,7 +72,7 @@ fn emod_run_is_invariant_to_the_design_realization() {
     let sc = short(scenario("paper.toml"), 5.0);
     let a = Setup::new(&sc).unwrap();
     let b = Setup::with_plant(&sc, transformed(&dss_plant(&sc).unwrap(), 11)).unwrap();
-    assert!((a.design.k() - b.design.k()).norm() > 1e-3 * a.design.k().norm());
+    assert!((a.design().k() - b.design().k()).norm() > 1e-3 * a.design().k().norm());
     let ra = run(&a, ControllerKind::LqrNnEmod);
     let rb = run(&b, ControllerKind::LqrNnEmod);
     let scale = ra

@@ -16,8 +16,8 @@ use dss_nn::export::write_export;
 use dss_nn::realtime::RigIo;
 use dss_nn::scenario::Scenario;
 use dss_nn::signal::SignalConfig;
-use dss_nn::sim::rig::SimRig;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
+use dss_nn::sim::SimRig;
 use nalgebra::DVector;
 
 fn repo(p: &str) -> std::path::PathBuf {
@@ -45,13 +45,13 @@ fn true_state_is_the_rigs_state_in_the_coordinates_of_36() {
     let mut truth = setup.truth().unwrap();
     let mut rig = SimRig::new(&setup, truth.as_mut(), signal.as_ref());
     let mut ctrl = setup.controller(ControllerKind::LqrNnParamError).unwrap();
-    let n_p = setup.design_model.n_states();
+    let n_p = setup.design_model().n_states();
     assert_eq!(ctrl.n_plant_state(), n_p);
     assert_eq!(n_p, 7, "x0 (3) + x1 (3) + x2 (1)");
     // the independent route: (36) on [u; d]
-    let mut model = setup.design_model.clone();
+    let mut model = setup.design_model().clone();
     model.reset();
-    let cbar = setup.plant.augmented().c;
+    let cbar = setup.plant().augmented().c;
     let (mut d, mut z1, mut z2) = ([0.0], [0.0], [0.0]);
     let (mut u, mut uf) = ([0.0], [0.0]);
     let mut x_p = vec![0.0; n_p];
@@ -111,7 +111,7 @@ fn true_state_is_refused_where_the_rig_does_not_determine_it() {
         let signal = setup.signal().unwrap();
         let mut truth = setup.truth().unwrap();
         let rig = SimRig::new(&setup, truth.as_mut(), signal.as_ref());
-        let mut x_p = vec![0.0; setup.design_model.n_states()];
+        let mut x_p = vec![0.0; setup.design_model().n_states()];
         assert!(rig.plant_state(&mut x_p).is_err());
     }
     // a design that models a delay the truth does not have
@@ -158,15 +158,15 @@ fn model_state_equals_true_state_on_the_dss_linear_truth() {
         let setup = Setup::new(&sc).unwrap();
         let signal = setup.signal().unwrap();
         let mut truth = setup.truth().unwrap();
-        let r = dss_nn::sim::run::run_controller(
+        let r = dss_nn::sim::run_controller(
             &setup,
             ControllerKind::LqrNnParamError,
             truth.as_mut(),
             signal.as_ref(),
-            &mut dss_nn::sim::run::Quiet,
+            &mut dss_nn::sim::Quiet,
         )
         .unwrap();
-        assert_eq!(r.status, dss_nn::sim::run::RunStatus::Completed);
+        assert_eq!(r.status, dss_nn::sim::RunStatus::Completed);
         ise.push(dss_nn::sim::metrics::ise(&r.trace.y[0], r.trace.ts));
     }
     println!(

@@ -8,7 +8,7 @@
 use dss_nn::controller::{
     Ats, AtsConfig, ControllerError, ConverterConfig, StepStatus, TargetState, solve_window,
 };
-use dss_nn::lti::butterworth::Sos;
+use dss_nn::lti::Sos;
 use dss_nn::scenario::Scenario;
 
 const TS: f64 = 1.0 / 4096.0;

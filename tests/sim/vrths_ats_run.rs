@@ -6,11 +6,7 @@
 use dss_nn::controller::{Ats, ControllerKind};
 use dss_nn::realtime::RigIo;
 use dss_nn::sim::criteria::Criteria;
-use dss_nn::sim::executor::Executor;
-use dss_nn::sim::rig::SimRig;
-use dss_nn::sim::run::{Quiet, RunStatus, run_controller};
-use dss_nn::sim::setup::Setup;
-use dss_nn::sim::trace::Recorder;
+use dss_nn::sim::{Executor, Quiet, Recorder, RunStatus, Setup, SimRig, run_controller};
 
 use super::common::scenario;
 
@@ -20,12 +16,7 @@ fn rig_target_state_is_the_interface_motion_of_the_numerical_substructure() {
     let setup = Setup::new(&sc).unwrap();
     let signal = setup.signal().unwrap();
     let mut truth = setup.truth().unwrap();
-    let mut rig = SimRig::with_parts(
-        &setup,
-        setup.components.as_ref(),
-        truth.as_mut(),
-        signal.as_ref(),
-    );
+    let mut rig = SimRig::with_parts(&setup, setup.components(), truth.as_mut(), signal.as_ref());
     let ts = sc.sample_time;
     // 4 s of the record from 5 s on (the motion starts at 5 s), the command = the target
     let n = (9.0 / ts) as usize;
@@ -99,12 +90,7 @@ fn ats_case_1_row_and_coefficients() {
     let ts = sc.sample_time;
     let n = (signal.duration() / ts).round() as usize;
     let mut ats = Ats::new(&sc.ats, 1, ts).unwrap();
-    let mut rig = SimRig::with_parts(
-        &setup,
-        setup.components.as_ref(),
-        truth.as_mut(),
-        signal.as_ref(),
-    );
+    let mut rig = SimRig::with_parts(&setup, setup.components(), truth.as_mut(), signal.as_ref());
     let mut rec = Recorder::bounded(ts, (1, 1, 1), n, sc.limits.trace_rows);
     let out = Executor::ats(&mut rig, &mut ats, n)
         .observe(&mut rec)
