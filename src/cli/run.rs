@@ -21,7 +21,7 @@ use dss_nn::signal::{Chirp, Excitation};
 use dss_nn::sim::Setup;
 use dss_nn::sim::SummaryRow;
 use dss_nn::sim::files;
-use dss_nn::sim::{RunResult, RunStatus, run_controller};
+use dss_nn::sim::{ComponentRig, RunResult, RunStatus, run_with_parts};
 
 use super::progress::{BarObserver, progress_bar, show_progress};
 use super::provenance;
@@ -44,29 +44,65 @@ pub struct RunArgs {
 /// plots (if `plots`), `report.md`, `scenario.resolved.toml` and `run.json` as one commit
 /// of the output folder (see [`super::write`]).
 pub fn cmd_run(path: &Path, overrides: &Overrides, args: RunArgs) -> Result<()> {
+    let (sc, setup) = load(path, overrides)?;
+    run_and_write(path, &sc, &setup, None, args)
+}
+
+/// Draw `k` of a sweep as the rig of a run ([`run_and_write`]): the sampled scenario (its
+/// truth, sensors and signal) and its component rig (the drawn specimen changes the numerical
+/// substructure too), under the nominal design, exactly as the sweep runs the sample.
+pub struct SweepDraw {
+    /// The sample index.
+    pub k: usize,
+    /// The sampled scenario (without its `[sweep]`).
+    pub scenario: Scenario,
+    /// Its component rig (`None` for the other plants).
+    pub parts: Option<ComponentRig>,
+    /// What was drawn, for the report and the terminal.
+    pub note: String,
+}
+
+/// Runs every controller of `sc` (designed as `setup`) on the scenario's rig, or on the rig
+/// of a sweep's draw, and writes the run's folder as one commit (module docs).
+pub fn run_and_write(
+    path: &Path,
+    sc: &Scenario,
+    setup: &Setup,
+    draw: Option<&SweepDraw>,
+    args: RunArgs,
+) -> Result<()> {
     let RunArgs {
         out,
         quiet,
         plots,
         strict,
     } = args;
-    let (sc, setup) = load(path, overrides)?;
-    let signal = setup
-        .signal()
-        .with_context(|| format!("{}", path.display()))?;
+    let rig = Rig {
+        scenario: draw.map_or(sc, |d| &d.scenario),
+        parts: match draw {
+            Some(d) => d.parts.as_ref(),
+            None => setup.components(),
+        },
+    };
+    let signal = match draw {
+        None => setup.signal(),
+        Some(d) => dss_nn::signal::build_signal(&d.scenario.signal, sc.base_dir())
+            .map_err(dss_nn::sim::SetupError::Signal),
+    }
+    .with_context(|| format!("{}", path.display()))?;
     let dir = out.unwrap_or_else(|| sc.output_dir());
     // a road file sets the duration: the limits once more, before anything runs, and the
     // output against the free space of the folder's file system
-    let estimate = dss_nn::scenario::limits::check_run_duration(&sc, signal.duration())
+    let estimate = dss_nn::scenario::limits::check_run_duration(sc, signal.duration())
         .with_context(|| format!("{}", path.display()))?;
-    check_room(&estimate, &sc, path, &dir)?;
-    check_warnings(&sc, path, signal.as_ref(), strict)?;
+    check_room(&estimate, sc, path, &dir)?;
+    check_warnings(sc, path, signal.as_ref(), strict)?;
     // Fail early on a truth that does not fit the plant, before any run starts.
     setup
-        .truth()
+        .truth_of(rig.scenario)
         .with_context(|| format!("{}", path.display()))?;
     let mut out = Outputs::open(&dir)?;
-    let (results, series) = simulate(path, &sc, &setup, signal.as_ref(), &out, quiet)?;
+    let (results, series) = simulate(path, sc, setup, &rig, signal.as_ref(), &out, quiet)?;
     // every byte of every time series on the disk before any file is in place (a full
     // disk fails here and leaves the folder as it was)
     for (file, &c) in series.into_iter().zip(&sc.controllers) {
@@ -84,8 +120,8 @@ pub fn cmd_run(path: &Path, overrides: &Overrides, args: RunArgs) -> Result<()> 
         rows.push(files::summarize(r)?);
     }
     out.put("summary.csv", files::summary_csv(&rows)?)?;
-    let (figs, notes) = if plots {
-        run_figures(&sc, &results)?
+    let (figs, mut notes) = if plots {
+        run_figures(sc, &results)?
     } else {
         (
             Vec::new(),
@@ -108,17 +144,30 @@ pub fn cmd_run(path: &Path, overrides: &Overrides, args: RunArgs) -> Result<()> 
     }
     bar.finish_and_clear();
     let control = dss_nn::plot::control_unit(sc.plant);
-    let md = run_report(&sc, signal.duration(), &rows, &figs, &notes);
+    if let Some(d) = draw {
+        notes.insert(0, d.note.clone());
+    }
+    let md = run_report(sc, signal.duration(), &rows, &figs, &notes);
     out.put("report.md", md)?;
-    out.put(provenance::RESOLVED, provenance::resolved_text(&sc)?)?;
+    out.put(provenance::RESOLVED, provenance::resolved_text(sc)?)?;
     out.put(
         provenance::RUN_JSON,
-        provenance::run_json("run", Some((path, &sc)))?,
+        provenance::run_json(
+            if draw.is_some() {
+                "sweep --sample"
+            } else {
+                "run"
+            },
+            Some((path, sc)),
+        )?,
     )?;
     out.commit()?;
 
     if !quiet {
         println!("scenario {} -> {}", sc.name, dir.display());
+        if let Some(d) = draw {
+            println!("{}", d.note);
+        }
         print!("{}", dss_nn::plot::summary_text(&rows, control));
     }
     Ok(())
@@ -128,10 +177,19 @@ pub fn cmd_run(path: &Path, overrides: &Overrides, args: RunArgs) -> Result<()> 
 /// parallel: the runs are independent, so the results are those of sequential runs, bit
 /// for bit. The time series stream into temporary files of the folder as the samples come
 /// (bounded memory); an error or Ctrl-C in any run removes them all.
+/// The rig the controllers run on: the scenario's own, or a sweep draw's.
+struct Rig<'a> {
+    /// The scenario whose truth, sensors and signal the rig has.
+    scenario: &'a Scenario,
+    /// Its component parts (numerical substructure, reference structure).
+    parts: Option<&'a ComponentRig>,
+}
+
 fn simulate(
     path: &Path,
     sc: &Scenario,
     setup: &Setup,
+    rig: &Rig<'_>,
     signal: &dyn Excitation,
     out: &Outputs,
     quiet: bool,
@@ -161,10 +219,10 @@ fn simulate(
         .zip(streams.into_par_iter())
         .map(|((&c, bar), mut stream)| {
             let mut truth = setup
-                .truth()
+                .truth_of(rig.scenario)
                 .with_context(|| format!("{}", path.display()))?;
             let mut obs = (BarObserver(bar.clone()), &mut stream);
-            let r = run_controller(setup, c, truth.as_mut(), signal, &mut obs);
+            let r = run_with_parts(setup, rig.parts, c, truth.as_mut(), signal, &mut obs);
             obs.0.0.finish();
             // a file error stops the run: report it rather than the stop
             let file = stream

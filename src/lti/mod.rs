@@ -6,6 +6,7 @@
 //!   (the evaluation in `freq.rs`; small dense-matrix routines in `dense.rs`).
 //! - `minreal`: removal of uncontrollable / unobservable parts.
 //! - `discretize`: zero-order hold (augmented matrix exponential) and Tustin.
+//! - `butterworth`: digital Butterworth low-pass filters as second-order sections (scipy's `butter`).
 //! - `rk4`: a continuous block stepped by fixed-step RK4 with inputs at the stage times.
 //! - `lyapunov`: Sylvester and Lyapunov equations (Bartels-Stewart).
 //! - [`balred`]: Hankel singular values and square-root balanced truncation.
@@ -17,6 +18,7 @@
 
 mod balred;
 mod block;
+mod butterworth;
 pub(crate) mod dense;
 mod discretize;
 pub(crate) mod error;
@@ -47,6 +49,7 @@ pub use schur::real_schur;
 pub use statespace::FeedbackSign;
 
 pub use block::DiscreteBlock;
+pub use butterworth::{Section, Sos, SosState};
 pub use error::LtiError;
 pub use rk4::Rk4Block;
 pub use statespace::{StateSpace, TimeBase};
