@@ -42,7 +42,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::design::DiscreteController;
 use crate::lti::kernel::gemv_acc;
-use crate::nn::{Compensator, NnStatus};
+use crate::nn::{Compensator, Guard, NnStatus};
 
 /// The DSS controller of one [`ControllerKind`], stepped once per sample.
 ///
@@ -77,6 +77,9 @@ pub struct DssController {
     c: DMatrix<f64>,
     nn: Option<Compensator>,
     source: Option<StateSource>,
+    guard: Option<Guard>,
+    /// Length of the target state the compensator reads (0: none).
+    n_target: usize,
     // state
     xh: DVector<f64>,
     u_last: DVector<f64>,
@@ -88,6 +91,7 @@ pub struct DssController {
     uf: DVector<f64>,
     x_est: DVector<f64>,
     y_buf: Vec<f64>,
+    uf_raw: DVector<f64>,
 }
 
 impl DssController {
@@ -161,6 +165,7 @@ impl DssController {
                 };
             }
         }
+        let n_target = nn.as_ref().map_or(0, Compensator::n_target);
         Ok(Self {
             kind,
             ts: linear.ts,
@@ -173,6 +178,8 @@ impl DssController {
             c: linear.c.clone(),
             nn,
             source,
+            guard: None,
+            n_target,
             xh: DVector::zeros(nc),
             u_last: DVector::zeros(nu),
             uf_last: DVector::zeros(nu),
@@ -182,7 +189,36 @@ impl DssController {
             uf: DVector::zeros(nu),
             x_est: DVector::zeros(n_x),
             y_buf: vec![0.0; ny],
+            uf_raw: DVector::zeros(nu),
         })
+    }
+
+    /// The controller behind the guard `guard` ([`crate::nn::Guard`]: bounded `u_f`, dead
+    /// zone, excitation test, supervisor fading `u_f` out when adaptation hurts).
+    ///
+    /// # Errors
+    /// [`ControllerError::Parts`] for a controller without compensator or a guard whose
+    /// channel counts differ from the controller's.
+    pub fn with_guard(mut self, guard: Guard) -> Result<Self, ControllerError> {
+        let parts = |problem: String| ControllerError::Parts {
+            kind: self.kind.id(),
+            problem,
+        };
+        if self.nn.is_none() {
+            return Err(parts("a guard needs an adaptive compensator".into()));
+        }
+        let (_, bd, c) = &guard.parts().filter;
+        if bd.ncols() != self.nu || c.nrows() != self.ny {
+            return Err(parts(format!(
+                "the guard's G_yu is {}x{}, the controller has {} outputs and {} controls",
+                c.nrows(),
+                bd.ncols(),
+                self.ny,
+                self.nu
+            )));
+        }
+        self.guard = Some(guard);
+        Ok(self)
     }
 
     /// One sample: writes `u[k] = -K x̂[k] + u_f[k]` into `u` and `u_f[k]` into `uf` (0 for
@@ -210,6 +246,37 @@ impl DssController {
         u: &mut [f64],
         uf: &mut [f64],
     ) -> StepStatus {
+        self.step_with_inputs(d, y, x_p, &[], u, uf)
+    }
+
+    /// [`step`](Self::step) with the target state `target[k]`: the numerical substructure's
+    /// interface displacements, then velocities, at sample `k` (`2 ny` entries, m and m/s),
+    /// which the adaptive inverse compensator (`lqr-nn-inverse`) reads; `target` must be empty
+    /// for every other controller ([`n_target`](Self::n_target) entries).
+    pub fn step_with_target(
+        &mut self,
+        d: &[f64],
+        y: &[f64],
+        target: &[f64],
+        u: &mut [f64],
+        uf: &mut [f64],
+    ) -> StepStatus {
+        self.step_with_inputs(d, y, &[], target, u, uf)
+    }
+
+    /// [`step`](Self::step) with every named input: the plant state `x_p` of the `true-state`
+    /// source ([`n_plant_state`](Self::n_plant_state) entries) and the target state
+    /// ([`n_target`](Self::n_target) entries); each empty where the controller has no use
+    /// for it.
+    pub fn step_with_inputs(
+        &mut self,
+        d: &[f64],
+        y: &[f64],
+        x_p: &[f64],
+        target: &[f64],
+        u: &mut [f64],
+        uf: &mut [f64],
+    ) -> StepStatus {
         let n_plant = self.n_plant_state();
         for (what, got, expected) in [
             ("d", d.len(), self.nd),
@@ -217,6 +284,7 @@ impl DssController {
             ("u", u.len(), self.nu),
             ("uf", uf.len(), self.nu),
             ("x_p", x_p.len(), n_plant),
+            ("target", target.len(), self.n_target),
         ] {
             if got != expected {
                 return StepStatus::LengthMismatch {
@@ -226,7 +294,7 @@ impl DssController {
                 };
             }
         }
-        for (signal, values) in [("d", d), ("y", y), ("x_p", x_p)] {
+        for (signal, values) in [("d", d), ("y", y), ("x_p", x_p), ("target", target)] {
             if let Some(index) = values.iter().position(|v| !v.is_finite()) {
                 self.hold(u, uf);
                 return StepStatus::NonFiniteInput { signal, index };
@@ -235,7 +303,7 @@ impl DssController {
         if let Some(src) = self.source.as_mut() {
             src.plant.as_mut_slice().copy_from_slice(x_p);
         }
-        self.step_checked(d, y, u, uf)
+        self.step_checked(d, y, target, u, uf)
     }
 
     /// [`step`](Self::step) from the measured outputs: `y = z1 - z2` (`z1` numerical,
@@ -245,6 +313,20 @@ impl DssController {
         d: &[f64],
         z1: &[f64],
         z2: &[f64],
+        u: &mut [f64],
+        uf: &mut [f64],
+    ) -> StepStatus {
+        self.step_measured_with_target(d, z1, z2, &[], u, uf)
+    }
+
+    /// [`step_measured`](Self::step_measured) with the target state (see
+    /// [`step_with_target`](Self::step_with_target)).
+    pub fn step_measured_with_target(
+        &mut self,
+        d: &[f64],
+        z1: &[f64],
+        z2: &[f64],
+        target: &[f64],
         u: &mut [f64],
         uf: &mut [f64],
     ) -> StepStatus {
@@ -269,7 +351,7 @@ impl DssController {
         for ((yi, a), b) in y.iter_mut().zip(z1).zip(z2) {
             *yi = a - b;
         }
-        let st = self.step(d, &y, u, uf);
+        let st = self.step_with_inputs(d, &y, &[], target, u, uf);
         self.y_buf = y;
         st
     }
@@ -283,7 +365,14 @@ impl DssController {
     ///
     /// The products run over the column-major slices ([`gemv_acc`]) in the same order as
     /// nalgebra's `gemv` (term by term, column by column), so the results are bit-identical to it.
-    fn step_checked(&mut self, d: &[f64], y: &[f64], u: &mut [f64], uf: &mut [f64]) -> StepStatus {
+    fn step_checked(
+        &mut self,
+        d: &[f64],
+        y: &[f64],
+        target: &[f64],
+        u: &mut [f64],
+        uf: &mut [f64],
+    ) -> StepStatus {
         // 1. u = -K x̂[k]
         let u_s = self.u.as_mut_slice();
         u_s.fill(0.0);
@@ -304,7 +393,26 @@ impl DssController {
                     }
                 }
             }
-            match nn.step(d, y, self.x_est.as_slice(), self.uf.as_mut_slice()) {
+            // behind a guard the law learns from its prediction of the error with its
+            // whole output applied, and only when the guard lets it
+            let guarded = self.guard.is_some();
+            let y_law = match self.guard.as_mut() {
+                Some(g) => {
+                    nn.set_learning(g.before(d, y));
+                    g.y_law()
+                }
+                None => y,
+            };
+            let out = if guarded {
+                self.uf_raw.as_mut_slice()
+            } else {
+                self.uf.as_mut_slice()
+            };
+            let status = nn.step_with_target(d, y_law, self.x_est.as_slice(), target, out);
+            if let Some(g) = self.guard.as_mut() {
+                g.after(self.uf_raw.as_slice(), self.uf.as_mut_slice());
+            }
+            match status {
                 NnStatus::Ok => {}
                 NnStatus::Diverged { reason } => fault = Some(Fault::Nn(reason)),
                 // Lengths are consistent by construction; keep the state if not.
@@ -391,6 +499,10 @@ impl DssController {
         if let Some(nn) = self.nn.as_mut() {
             nn.reset();
         }
+        if let Some(g) = self.guard.as_mut() {
+            g.reset();
+        }
+        self.uf_raw.fill(0.0);
         self.u_last.fill(0.0);
         self.uf_last.fill(0.0);
         self.steps = 0;
@@ -433,6 +545,26 @@ impl DssController {
     /// needs: the states of (36) for the `true-state` source of law (32), else 0.
     pub fn n_plant_state(&self) -> usize {
         self.source.as_ref().map_or(0, |s| s.plant.len())
+    }
+    /// Length of the target state [`step_with_target`](Self::step_with_target) needs: `2 ny`
+    /// for the adaptive inverse compensator, else 0.
+    pub fn n_target(&self) -> usize {
+        self.n_target
+    }
+    /// The guard's fade factor of the last step (0..1; 1 without a guard).
+    pub fn uf_active(&self) -> f64 {
+        self.guard.as_ref().map_or(1.0, Guard::fade)
+    }
+    /// The guard's fallbacks so far (entries into "adaptation hurts"): 0 for an unguarded
+    /// adaptive controller, `None` without a compensator.
+    pub fn fallbacks(&self) -> Option<u64> {
+        self.nn
+            .as_ref()
+            .map(|_| self.guard.as_ref().map_or(0, Guard::fallbacks))
+    }
+    /// The guard, if any.
+    pub fn guard(&self) -> Option<&Guard> {
+        self.guard.as_ref()
     }
     /// The state `x[k]` law (32) was given in the last step (in (12)'s coordinates; empty
     /// for the other controllers).

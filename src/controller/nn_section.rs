@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::StateEstimate;
 use crate::design::{FChoice, Realization};
-use crate::nn::{BasisConfig, CompositeLaw, EModLaw, ParamErrorLaw};
+use crate::nn::{BasisConfig, CompositeLaw, EModLaw, GuardConfig, InverseLaw, ParamErrorLaw};
 
 /// NN compensator settings shared by both laws.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -31,6 +31,22 @@ pub struct NnSection {
     /// Basis and gains of the composite law (`lqr-nn-composite`).
     #[serde(default)]
     pub composite: CompositeLaw,
+    /// Basis and gains of the adaptive inverse compensator (`lqr-nn-inverse`); left out of
+    /// the serialized form at its defaults, so that scenario hashes do not change with it.
+    #[serde(skip_serializing_if = "is_default_inverse")]
+    pub inverse: InverseLaw,
+    /// The guard of every adaptive row; left out of the serialized form when it is the
+    /// default (off).
+    #[serde(skip_serializing_if = "is_default_guard")]
+    pub guard: GuardConfig,
+}
+
+fn is_default_inverse(l: &InverseLaw) -> bool {
+    *l == InverseLaw::default()
+}
+
+fn is_default_guard(g: &GuardConfig) -> bool {
+    *g == GuardConfig::default()
 }
 
 impl Default for NnSection {
@@ -44,6 +60,8 @@ impl Default for NnSection {
             emod: EModLaw::default(),
             param_error: ParamErrorLaw::default(),
             composite: CompositeLaw::default(),
+            inverse: InverseLaw::default(),
+            guard: GuardConfig::default(),
         }
     }
 }

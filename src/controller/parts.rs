@@ -17,8 +17,8 @@ use super::{ControllerError, ControllerKind, DssController, SourceParts, StateSo
 use crate::design::DiscreteController;
 use crate::lti::DiscreteBlock;
 use crate::nn::{
-    BasisConfig, Compensator, CompositeCompensator, CompositeLaw, LawConfig, NnCompensator,
-    NnError, SigmoidBasis,
+    BasisConfig, Compensator, CompositeCompensator, CompositeLaw, Guard, GuardParts,
+    InverseCompensator, InverseLaw, LawConfig, NnCompensator, NnError, SigmoidBasis,
 };
 
 /// The compensator of an NN controller kind, as data.
@@ -56,6 +56,15 @@ pub enum CompensatorParts {
         /// Initial weights `W(0)`, `N x nu`.
         w0: DMatrix<f64>,
     },
+    /// The adaptive inverse compensator on the target state ([`InverseCompensator`]).
+    Inverse {
+        /// Basis and gains.
+        law: InverseLaw,
+        /// The discrete regressor filter `(A_d, B_d, C)` of `G_yu` in real Schur coordinates.
+        filter: (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
+        /// Initial weights `W(0)`, `N x nu`.
+        w0: DMatrix<f64>,
+    },
 }
 
 /// Everything a [`DssController`] is built from.
@@ -71,6 +80,8 @@ pub struct ControllerParts {
     pub weight_bound: f64,
     /// The state source of law (32).
     pub source: Option<SourceParts>,
+    /// The guard of an adaptive kind (`[nn.guard] enabled`; `None`: unguarded).
+    pub guard: Option<GuardParts>,
 }
 
 impl ControllerParts {
@@ -144,8 +155,24 @@ impl ControllerParts {
                 }
                 Some(Compensator::Composite(Box::new(c)))
             }
+            Some(CompensatorParts::Inverse { law, filter, w0 }) => {
+                let mut c = InverseCompensator::from_filter(
+                    law,
+                    (&filter.0, &filter.1, &filter.2),
+                    ts,
+                    self.weight_bound,
+                )?;
+                if w0.iter().any(|&v| v != 0.0) || w0.shape() != (c.n_basis(), c.n_outputs()) {
+                    c.set_weights(w0)?;
+                }
+                Some(Compensator::Inverse(Box::new(c)))
+            }
         };
         let source = self.source.as_ref().map(StateSource::new);
-        DssController::new(self.kind, &self.linear, nn, source)
+        let ctrl = DssController::new(self.kind, &self.linear, nn, source)?;
+        match &self.guard {
+            None => Ok(ctrl),
+            Some(g) => ctrl.with_guard(Guard::new(g, ts)?),
+        }
     }
 }

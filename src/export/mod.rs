@@ -48,6 +48,14 @@
 //!     discrete regressor filter `G_yu` in real Schur coordinates: `z[k+1] = A z[k] + B v[k]`,
 //!     output `C z[k]`), `velocity_model` (`A`, `B`, `C`, `D` of the discrete strut-velocity
 //!     model, or `null` without velocity channels), `W0` (`N x nu`);
+//!   - `"inverse"` (the adaptive inverse compensator on the target state): `law` (the
+//!     `[nn.inverse]` keys), `filter` (as the composite law's), `W0` (`N x nu`); the
+//!     controller then reads the target state `[x_t; ẋ_t]` (`2 ny` values) every sample
+//!     (`dss_nn_controller_step_target` in the C API);
+//! - `guard` (absent for an unguarded controller): `config` (the `[nn.guard]` keys),
+//!   `uf_max` (the bound on `|u_f|`, `null`: none), `l1_gains`, `noise_sigma` (m), `filter`
+//!   (`A`, `B`, `C` of the discrete `G_yu` its predictions run); an addition within version
+//!   2 (a file without it reads as before);
 //! - `state_source`: `null` except for law (32): `estimate` (`"observer"`: inputs
 //!   `[d; -u_f; y]`, state `x̃` of (12); `"model-state"`: the design model (36), inputs
 //!   `[u; d]`), and its discrete `A`, `B`, `C`, `D`. The simulation-only `true-state`
@@ -78,7 +86,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use crate::controller::ControllerError;
-use crate::nn::{BasisConfig, CompositeLaw, LawConfig};
+use crate::nn::{BasisConfig, CompositeLaw, GuardConfig, InverseLaw, LawConfig};
 
 /// The `format` of `export.json`.
 pub const MANIFEST_FORMAT: &str = "dss-nn-export";
@@ -243,6 +251,31 @@ pub enum CompensatorFile {
         /// Initial weights (`N x nu`).
         W0: MatrixFile,
     },
+    /// The adaptive inverse compensator on the target state.
+    Inverse {
+        /// Basis and gains.
+        law: InverseLaw,
+        /// The discrete regressor filter `G_yu` (no `D`).
+        filter: BlockFile,
+        /// Initial weights (`N x nu`).
+        W0: MatrixFile,
+    },
+}
+
+/// The guard of an adaptive controller (`[nn.guard]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuardFile {
+    /// The settings.
+    pub config: GuardConfig,
+    /// The bound on `|u_f|` (`null`: none).
+    pub uf_max: Option<f64>,
+    /// The l1 gains of the nominal `u_f -> x` and `u_f -> ẋ`.
+    pub l1_gains: [f64; 2],
+    /// Standard deviation of the sensor noise on `y`, m.
+    pub noise_sigma: f64,
+    /// The discrete `G_yu` of the predictions (no `D`).
+    pub filter: BlockFile,
 }
 
 /// The state source of law (32).
@@ -290,4 +323,7 @@ pub struct ControllerFile {
     pub compensator: Option<CompensatorFile>,
     /// The state source (law (32) only).
     pub state_source: Option<SourceFile>,
+    /// The guard (absent: unguarded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guard: Option<GuardFile>,
 }

@@ -331,6 +331,52 @@ pub fn read_parts(dir: &Path, id: &str) -> Result<ControllerParts, ExportError> 
                 w0: rd("compensator.W0", W0, None, Some(nu))?,
             })
         }
+        Some(CompensatorFile::Inverse { law, filter, W0 }) => {
+            let nx = filter.A.rows;
+            caps(
+                crate::nn::composite_sizes(
+                    &law.composite(),
+                    2 * ny,
+                    ny,
+                    nu,
+                    nx.min(super::MAX_DIMENSION),
+                ),
+                "compensator.law",
+            )?;
+            if filter.D.is_some() {
+                return Err(invalid(&json_path, "compensator.filter: has no D"));
+            }
+            let filter = (
+                rd("compensator.filter.A", &filter.A, Some(nx), Some(nx))?,
+                rd("compensator.filter.B", &filter.B, Some(nx), Some(nu))?,
+                rd("compensator.filter.C", &filter.C, Some(ny), Some(nx))?,
+            );
+            Some(CompensatorParts::Inverse {
+                law: law.clone(),
+                filter,
+                w0: rd("compensator.W0", W0, None, Some(nu))?,
+            })
+        }
+    };
+    let guard = match &file.guard {
+        None => None,
+        Some(g) => {
+            let nx = g.filter.A.rows;
+            if g.filter.D.is_some() {
+                return Err(invalid(&json_path, "guard.filter: has no D"));
+            }
+            Some(crate::nn::GuardParts {
+                config: g.config.clone(),
+                uf_max: g.uf_max.unwrap_or(f64::INFINITY),
+                l1_gains: (g.l1_gains[0], g.l1_gains[1]),
+                noise_sigma: g.noise_sigma,
+                filter: (
+                    rd("guard.filter.A", &g.filter.A, Some(nx), Some(nx))?,
+                    rd("guard.filter.B", &g.filter.B, Some(nx), Some(nu))?,
+                    rd("guard.filter.C", &g.filter.C, Some(ny), Some(nx))?,
+                ),
+            })
+        }
     };
     let source = match &file.state_source {
         None => None,
@@ -360,6 +406,7 @@ pub fn read_parts(dir: &Path, id: &str) -> Result<ControllerParts, ExportError> 
         compensator,
         weight_bound,
         source,
+        guard,
     })
 }
 

@@ -7,7 +7,7 @@ use nalgebra::DMatrix;
 
 use super::{
     BlockFile, CONTROLLER_FILE, CONTROLLER_FORMAT, CompensatorFile, ControllerFile, ExportError,
-    FORMAT_VERSION, LinearFile, MANIFEST_FILE, MANIFEST_FORMAT, Manifest, MatrixFile, SourceFile,
+    FORMAT_VERSION, GuardFile, LinearFile, MANIFEST_FILE, MANIFEST_FORMAT, Manifest, MatrixFile, SourceFile,
 };
 use crate::controller::{CompensatorParts, ControllerKind, ControllerParts, SourceParts};
 use crate::io::atomic::write_atomic;
@@ -145,6 +145,31 @@ pub fn export_files(parts: &ControllerParts) -> Result<Vec<(String, String)>, Ex
             },
             W0: f.matrix(id, "W0", w0)?,
         }),
+        Some(CompensatorParts::Inverse { law, filter, w0 }) => Some(CompensatorFile::Inverse {
+            law: law.clone(),
+            filter: BlockFile {
+                A: f.matrix(id, "filter_A", &filter.0)?,
+                B: f.matrix(id, "filter_B", &filter.1)?,
+                C: f.matrix(id, "filter_C", &filter.2)?,
+                D: None,
+            },
+            W0: f.matrix(id, "W0", w0)?,
+        }),
+    };
+    let guard = match &parts.guard {
+        None => None,
+        Some(g) => Some(GuardFile {
+            config: g.config.clone(),
+            uf_max: g.uf_max.is_finite().then_some(g.uf_max),
+            l1_gains: [g.l1_gains.0, g.l1_gains.1],
+            noise_sigma: g.noise_sigma,
+            filter: BlockFile {
+                A: f.matrix(id, "guard_A", &g.filter.0)?,
+                B: f.matrix(id, "guard_B", &g.filter.1)?,
+                C: f.matrix(id, "guard_C", &g.filter.2)?,
+                D: None,
+            },
+        }),
     };
     let state_source = match &parts.source {
         None => None,
@@ -180,6 +205,7 @@ pub fn export_files(parts: &ControllerParts) -> Result<Vec<(String, String)>, Ex
         weight_bound: parts.weight_bound.is_finite().then_some(parts.weight_bound),
         compensator,
         state_source,
+        guard,
     };
     let mut files = vec![(CONTROLLER_FILE.to_string(), json(&file))];
     files.append(&mut f.files);

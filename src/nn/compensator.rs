@@ -47,6 +47,8 @@ pub struct NnCompensator {
     w_new: DMatrix<f64>,
     // law-specific config, state and scratch
     law: LawParts,
+    /// Whether the weights are updated ([`NnCompensator::set_learning`]).
+    learn: bool,
 }
 
 impl NnCompensator {
@@ -118,6 +120,7 @@ impl NnCompensator {
             uf: DVector::zeros(nu),
             w_new: DMatrix::zeros(n, nu),
             law: law_parts,
+            learn: true,
         })
     }
 
@@ -198,6 +201,8 @@ impl NnCompensator {
         let g = self.ts * self.gamma;
         self.w_new.copy_from(&self.w);
         match &mut self.law {
+            // frozen (a guard's dead zone or excitation test): W stays, the filters go on
+            _ if !self.learn => {}
             LawParts::EMod { sigma } => {
                 // (18): W' = gamma (Phi (F y)^T - sigma ||y|| W)
                 let decay = 1.0 - g * *sigma * self.y.norm();
@@ -333,6 +338,12 @@ impl NnCompensator {
             LawParts::ParamError(p) => p.config.x_map.as_ref(),
             LawParts::EMod { .. } => None,
         }
+    }
+
+    /// Freezes (`false`) or resumes (`true`, the default) the weight update; frozen, `W`
+    /// stays while law (32)'s filters go on ([`crate::nn::Guard`]).
+    pub fn set_learning(&mut self, on: bool) {
+        self.learn = on;
     }
 
     /// `true` if [`step`](Self::step) needs the closed-loop state `x` (law (32)).

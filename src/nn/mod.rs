@@ -76,7 +76,9 @@
 //! The divergence check in [`NnCompensator::step`] catches an unstable update.
 //!
 //! A third law beyond the paper, the filtered-regressor composite law, lives in
-//! [`CompositeCompensator`] (see its module docs).
+//! [`CompositeCompensator`] (see its module docs); the adaptive inverse compensator on the
+//! target state in [`InverseCompensator`]; the guard every adaptive row may run behind
+//! (`[nn.guard]`: bounded `u_f`, dead zone, excitation test, supervisor) in [`Guard`].
 //!
 //! # Safety
 //! [`NnCompensator::step`] does not allocate and never panics on data. Non-finite inputs,
@@ -86,6 +88,8 @@
 mod basis;
 mod compensator;
 mod composite;
+mod guard;
+mod inverse;
 mod law;
 mod param_error;
 mod sizes;
@@ -94,26 +98,53 @@ mod status;
 pub use basis::{BasisConfig, SigmoidBasis, TapHistory};
 pub use compensator::NnCompensator;
 pub use composite::{BasisShape, CompositeCompensator, CompositeLaw};
+pub use guard::{Guard, GuardConfig, GuardParts, l1_gain};
+pub use inverse::{InverseCompensator, InverseLaw};
 pub use law::{EModLaw, LawConfig, MatrixFilter, ParamErrorLaw, WeightIntegrator};
 pub use sizes::{LawSizes, MAX_STATE_VALUES, MAX_TAP_SPAN, composite_sizes, paper_sizes};
 pub use status::{Divergence, NnError, NnMonitor, NnStatus};
 
-/// A feedforward compensator of any law: the paper's (18)/(32) or the composite
-/// filtered-regressor law. All share the per-sample contract of [`NnCompensator::step`].
+/// A feedforward compensator of any law: the paper's (18)/(32), the composite
+/// filtered-regressor law or the adaptive inverse compensator. All share the per-sample
+/// contract of [`NnCompensator::step`].
 #[derive(Debug, Clone)]
 pub enum Compensator {
     /// Law (18) or (32).
     Paper(Box<NnCompensator>),
     /// The composite filtered-regressor law ([`CompositeCompensator`]).
     Composite(Box<CompositeCompensator>),
+    /// The adaptive inverse compensator on the target state ([`InverseCompensator`]).
+    Inverse(Box<InverseCompensator>),
 }
 
 impl Compensator {
-    /// One sample (see [`NnCompensator::step`]); `x` is used by law (32) only.
+    /// One sample (see [`NnCompensator::step`]); `x` is used by law (32) only. The inverse
+    /// compensator needs the target: [`step_with_target`](Self::step_with_target).
     pub fn step(&mut self, d: &[f64], y: &[f64], x: &[f64], uf: &mut [f64]) -> NnStatus {
+        self.step_with_target(d, y, x, &[], uf)
+    }
+    /// One sample with the target state `target` (`2 ny`: the numerical substructure's
+    /// interface displacements, then velocities), read by the inverse compensator only.
+    pub fn step_with_target(
+        &mut self,
+        d: &[f64],
+        y: &[f64],
+        x: &[f64],
+        target: &[f64],
+        uf: &mut [f64],
+    ) -> NnStatus {
         match self {
             Self::Paper(c) => c.step(d, y, x, uf),
             Self::Composite(c) => c.step(d, y, x, uf),
+            Self::Inverse(c) => c.step(target, y, uf),
+        }
+    }
+    /// Freezes (`false`) or resumes the weight update (the filters go on).
+    pub fn set_learning(&mut self, on: bool) {
+        match self {
+            Self::Paper(c) => c.set_learning(on),
+            Self::Composite(c) => c.set_learning(on),
+            Self::Inverse(c) => c.set_learning(on),
         }
     }
     /// True when [`Compensator::step`] needs the closed-loop state `x` (law (32)).
@@ -121,6 +152,14 @@ impl Compensator {
         match self {
             Self::Paper(c) => c.needs_state(),
             Self::Composite(c) => c.needs_state(),
+            Self::Inverse(_) => false,
+        }
+    }
+    /// Length of the target state the compensator reads (0 but for the inverse one).
+    pub fn n_target(&self) -> usize {
+        match self {
+            Self::Inverse(c) => c.n_target(),
+            Self::Paper(_) | Self::Composite(_) => 0,
         }
     }
     /// Back to `W = 0` and zero filters.
@@ -128,6 +167,7 @@ impl Compensator {
         match self {
             Self::Paper(c) => c.reset(),
             Self::Composite(c) => c.reset(),
+            Self::Inverse(c) => c.reset(),
         }
     }
     /// `‖W‖_F` (cheap).
@@ -135,6 +175,7 @@ impl Compensator {
         match self {
             Self::Paper(c) => c.weights().norm(),
             Self::Composite(c) => c.weight_vector().norm(),
+            Self::Inverse(c) => c.inner().weight_vector().norm(),
         }
     }
     /// Monitors, including the smallest eigenvalue of `L` (allocates; not for the hot path).
@@ -142,20 +183,28 @@ impl Compensator {
         match self {
             Self::Paper(c) => c.monitor(),
             Self::Composite(c) => c.monitor(),
+            Self::Inverse(c) => c.monitor(),
         }
     }
     /// The paper-law compensator, if this is one.
     pub fn paper(&self) -> Option<&NnCompensator> {
         match self {
             Self::Paper(c) => Some(c),
-            Self::Composite(_) => None,
+            Self::Composite(_) | Self::Inverse(_) => None,
         }
     }
     /// The composite compensator, if this is one.
     pub fn composite(&self) -> Option<&CompositeCompensator> {
         match self {
-            Self::Paper(_) => None,
             Self::Composite(c) => Some(c),
+            Self::Paper(_) | Self::Inverse(_) => None,
+        }
+    }
+    /// The inverse compensator, if this is one.
+    pub fn inverse(&self) -> Option<&InverseCompensator> {
+        match self {
+            Self::Inverse(c) => Some(c),
+            Self::Paper(_) | Self::Composite(_) => None,
         }
     }
 }

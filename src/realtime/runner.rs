@@ -46,6 +46,19 @@ pub trait RigIo {
     ) -> Result<(), Self::Error>;
     /// Writes the control `u[k]`, to be held until the next write.
     fn write(&mut self, k: u64, u: &[f64]) -> Result<(), Self::Error>;
+    /// Number of entries of the target state the rig provides: `2 ny` (the numerical
+    /// substructure's interface displacements, then velocities), or 0 (the default) for a
+    /// rig that provides none. An RTHS target computes the numerical substructure itself,
+    /// so it has this state exactly at every sample.
+    fn n_target(&self) -> usize {
+        0
+    }
+    /// Reads the target state of sample `k` (after [`read`](Self::read), before
+    /// [`write`](Self::write)) into `target` ([`n_target`](Self::n_target) entries, m and
+    /// m/s). The default provides none and leaves `target` alone.
+    fn read_target(&mut self, _k: u64, _target: &mut [f64]) -> Result<(), Self::Error> {
+        Ok(())
+    }
 }
 
 /// Loop settings.
@@ -79,7 +92,7 @@ pub enum RunnerError<E: std::error::Error> {
     /// Rig and controller channel counts differ.
     #[error("rig {what} channels: controller has {controller}, rig has {rig}")]
     Channels {
-        /// `"excitation"`, `"error"` or `"control"`.
+        /// `"excitation"`, `"error"`, `"control"` or `"target-state"`.
         what: &'static str,
         /// The controller's count.
         controller: usize,
@@ -161,6 +174,7 @@ pub struct FixedRateRunner {
     z2: Vec<f64>,
     u: Vec<f64>,
     uf: Vec<f64>,
+    target: Vec<f64>,
 }
 
 fn nanos(d: Duration) -> u64 {
@@ -182,6 +196,7 @@ impl FixedRateRunner {
             z2: vec![0.0; ny],
             u: vec![0.0; nu],
             uf: vec![0.0; nu],
+            target: Vec::new(),
         }
     }
 
@@ -214,6 +229,14 @@ impl FixedRateRunner {
                 });
             }
         }
+        // a controller that reads the target state needs a rig that provides it
+        if ctrl.n_target() > 0 && rig.n_target() != ctrl.n_target() {
+            return Err(RunnerError::Channels {
+                what: "target-state",
+                controller: ctrl.n_target(),
+                rig: rig.n_target(),
+            });
+        }
         let period = self.config.period;
         if period.is_zero() {
             return Err(RunnerError::ZeroPeriod);
@@ -223,6 +246,7 @@ impl FixedRateRunner {
         self.z2.resize(ctrl.n_error(), 0.0);
         self.u.resize(ctrl.n_control(), 0.0);
         self.uf.resize(ctrl.n_control(), 0.0);
+        self.target.resize(ctrl.n_target(), 0.0);
         self.lateness_ns.clear();
         self.step_ns.clear();
         self.cycle_ns.clear();
@@ -235,8 +259,19 @@ impl FixedRateRunner {
             let start = Instant::now();
             rig.read(k, &mut self.d, &mut self.z1, &mut self.z2)
                 .map_err(|source| RunnerError::Rig { k, source })?;
+            if !self.target.is_empty() {
+                rig.read_target(k, &mut self.target)
+                    .map_err(|source| RunnerError::Rig { k, source })?;
+            }
             let s0 = Instant::now();
-            let st = ctrl.step_measured(&self.d, &self.z1, &self.z2, &mut self.u, &mut self.uf);
+            let st = ctrl.step_measured_with_target(
+                &self.d,
+                &self.z1,
+                &self.z2,
+                &self.target,
+                &mut self.u,
+                &mut self.uf,
+            );
             let s1 = Instant::now();
             rig.write(k, &self.u)
                 .map_err(|source| RunnerError::Rig { k, source })?;

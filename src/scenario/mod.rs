@@ -376,6 +376,11 @@ impl Scenario {
             .composite
             .validate()
             .map_err(|e| e.within("nn.composite"))?;
+        self.nn
+            .inverse
+            .validate()
+            .map_err(|e| e.within("nn.inverse"))?;
+        self.nn.guard.validate().map_err(|e| e.within("nn.guard"))?;
         // each kind's fit to the plant and the [nn] section (controller/kinds/)
         for c in &self.controllers {
             c.spec().check(self.plant, &self.nn)?;

@@ -149,6 +149,10 @@ pub struct ComponentRig {
     pub ideal: Option<IdealSpec>,
     /// Samples between a load-cell reading and its use by the numerical substructure.
     pub force_delay: usize,
+    /// The interface kinematics of the numerical substructure (the target state
+    /// `[x_t; ẋ_t]` an adaptive inverse compensator reads); `None` when its interface
+    /// outputs are not displacements.
+    pub kinematics: Option<InterfaceKinematics>,
     /// Number of excitations.
     pub n_excitations: usize,
     /// Number of interface DOFs.
@@ -186,8 +190,9 @@ impl ComponentRig {
             None => None,
         };
         let (ne, ni) = (models.n_excitations, models.n_interface);
-        let ideal = InterfaceKinematics::new(&models.numerical, ni)
-            .ok()
+        let kinematics = InterfaceKinematics::new(&models.numerical, ni).ok();
+        let ideal = kinematics
+            .clone()
             .filter(|_| ni <= 8)
             .and_then(|kinematics| {
                 let specimen = plant.specimen_share();
@@ -211,6 +216,7 @@ impl ComponentRig {
             reference,
             ideal,
             force_delay: plant.force_delay_samples,
+            kinematics,
             n_excitations: models.n_excitations,
             n_interface: models.n_interface,
         })

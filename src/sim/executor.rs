@@ -40,8 +40,10 @@ pub struct Sample<'a> {
     pub y: &'a [f64],
     /// Control `u[k]`.
     pub u: &'a [f64],
-    /// NN compensation `u_f[k]`.
+    /// NN compensation `u_f[k]` (as applied).
     pub uf: &'a [f64],
+    /// The guard's fade factor of `u_f[k]` (0..1; 1 without a guard).
+    pub uf_active: f64,
     /// All outputs of the numerical substructure (`z1` first; a component plant's structure
     /// adds its other floors).
     pub outputs: &'a [f64],
@@ -198,6 +200,11 @@ impl<'r, 'a> Executor<'r, 'a> {
             LoopController::Dss(c) => vec![0.0; c.n_plant_state()],
             _ => Vec::new(),
         };
+        // the target state of the adaptive inverse compensator (empty otherwise)
+        let mut target = match &self.ctrl {
+            LoopController::Dss(c) => vec![0.0; c.n_target()],
+            _ => Vec::new(),
+        };
         let mut status = RunStatus::Completed;
         let nn_of = |c: &LoopController<'_>| match c {
             LoopController::Dss(c) => c.nn().map(|nn| (nn.weight_norm(), nn.monitor().min_eig_l)),
@@ -234,7 +241,12 @@ impl<'r, 'a> Executor<'r, 'a> {
                         rig.plant_state(&mut x_p)
                             .map_err(|e| RunError::Channels(format!("true-state source: {e}")))?;
                     }
-                    c.step_with_plant_state(&d, &y, &x_p, &mut u, &mut uf)
+                    if !target.is_empty() && !rig.target_state(&mut target) {
+                        return Err(RunError::Channels(
+                            "the controller reads the target state, the rig has none".into(),
+                        ));
+                    }
+                    c.step_with_inputs(&d, &y, &x_p, &target, &mut u, &mut uf)
                 }
                 LoopController::PiLead(c) => c.step(&z1, &z2, &mut u),
                 LoopController::Ideal => {
@@ -285,9 +297,14 @@ impl<'r, 'a> Executor<'r, 'a> {
             if status != RunStatus::Completed {
                 break;
             }
+            let uf_active = match &self.ctrl {
+                LoopController::Dss(c) => c.uf_active(),
+                LoopController::PiLead(_) | LoopController::Ideal => 1.0,
+            };
             let sample = Sample {
                 k,
                 t,
+                uf_active,
                 d: &d,
                 z1: &z1,
                 z2: &z2,
@@ -314,6 +331,9 @@ impl<'r, 'a> Executor<'r, 'a> {
                     break;
                 }
                 Err(RigError::NonFiniteNumerical) => state_fault = true,
+                Err(e @ RigError::NoTarget) => {
+                    return Err(RunError::Channels(e.to_string()));
+                }
                 Ok(()) => {}
             }
             if state_fault {
@@ -329,6 +349,9 @@ impl<'r, 'a> Executor<'r, 'a> {
         }
         if let (Some((_, min_eig_l)), Some(s)) = (nn_of(&self.ctrl), summary.as_mut()) {
             s.min_eig_l = min_eig_l;
+            if let LoopController::Dss(c) = &self.ctrl {
+                s.fallbacks = c.fallbacks();
+            }
         }
         Ok(Outcome {
             status,

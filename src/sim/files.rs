@@ -1,8 +1,9 @@
 //! The files a run or a design writes (CSV and JSON), each written atomically.
 //!
-//! - `timeseries-<controller>.csv`: `t,d1,d2,z1_1,z1_2,z2_1,z2_2,y1,y2,u1,u2,uf1,uf2,ise_y1,ise_y2`
+//! - `timeseries-<controller>.csv`: `t,d1,d2,z1_1,z1_2,z2_1,z2_2,y1,y2,u1,u2,uf1,uf2,uf_active,ise_y1,ise_y2`
 //!   (SI units; channel counts follow the plant; `u_f` is the NN compensation added to the
-//!   control; `ise_*` is the running ISE, [`RunningIse`]); a component plant's
+//!   control, as applied; `uf_active` the guard's fade factor of it, 0..1, 1 for a row
+//!   without a guard; `ise_*` is the running ISE, [`RunningIse`]); a component plant's
 //!   structure adds its other floors `yn_2,yn_3,...` (`z1_1` is floor 1, `y_n1`) and the
 //!   reference structure's response `xr_1,xr_2,...`.
 //! - `summary.csv`: one row per controller, `controller,status,diverged_at_s,<metric
@@ -62,6 +63,7 @@ pub fn timeseries_header(
     group(ny, &|i| format!("y{i}"));
     group(nu, &|i| format!("u{i}"));
     group(nu, &|i| format!("uf{i}"));
+    group(1, &|_| "uf_active".into());
     group(ny, &|i| format!("ise_y{i}"));
     // a structure's other floors y_n2.. (z1 is y_n1) and the reference structure's x_r1..
     group(n_others, &|i| format!("yn_{}", ny + i));
@@ -93,6 +95,7 @@ pub fn timeseries_csv(r: &RunResult) -> Result<String, OutputError> {
         .chain(&tr.y)
         .chain(&tr.u)
         .chain(&tr.uf)
+        .chain(std::iter::once(&tr.uf_active))
         .chain(&tr.ise)
         .chain(&tr.others)
         .chain(&tr.reference)
@@ -231,6 +234,7 @@ pub fn summarize(r: &RunResult) -> Result<SummaryRow, SummaryError> {
         max_abs_uf: r.nn.as_ref().map_or(0.0, |n| n.max_abs_uf),
         weight_norm: r.nn.as_ref().map_or(0.0, |n| n.final_weight_norm),
         min_eig_l: r.nn.as_ref().and_then(|n| n.min_eig_l),
+        fallbacks: r.nn.as_ref().and_then(|n| n.fallbacks),
         criteria: None,
     };
     // the benchmark's criteria, over a completed run with a reference structure; undefined

@@ -48,6 +48,9 @@ pub enum RigError {
     /// The numerical substructure's state became non-finite.
     #[error("non-finite numerical-substructure state")]
     NonFiniteNumerical,
+    /// The target state was asked of a rig that has none (or with the wrong length).
+    #[error("no target state: the numerical substructure's interface outputs are not displacements, or not a component plant")]
+    NoTarget,
 }
 
 /// The physical side of the rig: a truth model, or the ideal transfer system.
@@ -92,6 +95,8 @@ pub struct SimRig<'a> {
     capacity: usize,
     /// States of `x0`, `x1`, `x2` in (36).
     block_sizes: [usize; 3],
+    /// The numerical substructure's interface kinematics (the target state).
+    kinematics: Option<crate::model::structure::InterfaceKinematics>,
 }
 
 impl<'a> SimRig<'a> {
@@ -175,6 +180,7 @@ impl<'a> SimRig<'a> {
             Some(p) => (p.numerical.clone(), p.reference.clone(), p.force_delay),
             None => (NumericalBlock::Zoh(setup.numerical.clone()), None, 0),
         };
+        let kinematics = parts.and_then(|p| p.kinematics.clone());
         numerical.reset();
         if let Some(r) = reference.as_mut() {
             r.reset();
@@ -208,7 +214,32 @@ impl<'a> SimRig<'a> {
             u_rec: cols(nu),
             capacity,
             block_sizes: setup.plant.augmented().block_sizes,
+            kinematics,
         }
+    }
+
+    /// The target state `r[k] = [x_t; ẋ_t]` at `t_k` (after [`RigIo::read`] of sample `k`):
+    /// the numerical substructure's interface displacements `C_i x_n[k]`, then velocities
+    /// `C_i A x_n[k]`, exact (no sensor), `2 ny` entries. `false` (and `target` untouched)
+    /// when the rig has no such state (not a component plant, interface outputs that are not
+    /// displacements) or `target` has the wrong length. Allocation-free.
+    pub fn target_state(&self, target: &mut [f64]) -> bool {
+        let Some(k) = &self.kinematics else {
+            return false;
+        };
+        let ni = k.disp.nrows();
+        if target.len() != 2 * ni {
+            return false;
+        }
+        let x = self.numerical.state().as_slice();
+        for i in 0..ni {
+            let row = |m: &nalgebra::DMatrix<f64>| -> f64 {
+                x.iter().enumerate().map(|(j, xj)| m[(i, j)] * xj).sum()
+            };
+            target[i] = row(&k.disp);
+            target[ni + i] = row(&k.vel);
+        }
+        true
     }
 
     /// The state `x_p[k] = [x0; x1; x2]` of the design model (36) that the simulated rig is
@@ -315,6 +346,16 @@ impl RigIo for SimRig<'_> {
     }
     fn n_control(&self) -> usize {
         self.nu
+    }
+    fn n_target(&self) -> usize {
+        self.kinematics.as_ref().map_or(0, |k| 2 * k.disp.nrows())
+    }
+    fn read_target(&mut self, _k: u64, target: &mut [f64]) -> Result<(), RigError> {
+        if self.target_state(target) {
+            Ok(())
+        } else {
+            Err(RigError::NoTarget)
+        }
     }
 
     fn read(

@@ -52,6 +52,8 @@ pub struct NnSummary {
     pub max_abs_uf: f64,
     /// Smallest eigenvalue of L(t) at the end (law (32) PE monitor), if the law has one.
     pub min_eig_l: Option<f64>,
+    /// The guard's fallbacks (entries into "adaptation hurts"; 0 unguarded).
+    pub fallbacks: Option<u64>,
 }
 
 /// The result of one controller run.

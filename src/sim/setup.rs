@@ -318,11 +318,86 @@ impl Setup {
             qm_rig: (sc.plant == PlantKind::Qm).then_some(&sc.rig),
             ts: sc.sample_time,
             true_state: sc.check_state_estimate(),
+            guard: self.guard_parts()?,
         };
         kind.spec().parts(&ctx).map_err(|e| match e {
             PartsError::Design(e) => SetupError::Design(e),
             PartsError::Controller(e) => SetupError::Controller(e),
         })
+    }
+
+    /// The guard of the adaptive kinds (`[nn.guard]`, `None` when it is off): the l1 gains of
+    /// the nominal closed-loop channels from `u_f` to the actuator's displacement `x = C_2 x_2`
+    /// and velocity `ẋ = C_2 A_2 x_2 + C_2 B_2 u` (`G2`'s realization in (36),
+    /// `u = -K x̂ + u_f`), ZOH-sampled, with the truth's stroke and velocity limits and the
+    /// LVDT's noise.
+    ///
+    /// # Errors
+    /// [`SetupError::Design`] for a discrete design (the channels are formed on the
+    /// continuous loop) or a failed discretization; [`SetupError::Controller`] from the
+    /// guard's filter.
+    pub fn guard_parts(&self) -> Result<Option<crate::nn::GuardParts>, SetupError> {
+        let sc = &self.scenario;
+        if !sc.nn.guard.enabled {
+            return Ok(None);
+        }
+        let cl = &self.closed_loop;
+        if cl.time_base != TimeBase::Continuous {
+            return Err(SetupError::Controller(
+                crate::controller::ControllerError::Nn(crate::nn::NnError::Config(
+                    crate::config::ConfigError::new(
+                        "nn.guard.enabled",
+                        "the l1 gains of u_f -> x are formed on the continuous design's loop \
+                         (design.method = \"continuous\")",
+                    ),
+                )),
+            ));
+        }
+        let ts = sc.sample_time;
+        let g2 = self.plant.g2();
+        let [n0, n1, n2] = self.plant.augmented().block_sizes;
+        let (n, nx) = (cl.n_plant, cl.n_states());
+        let (ny, nu) = (g2.n_outputs(), g2.n_inputs());
+        let (c2, a2, b2) = (g2.c(), g2.a(), g2.b());
+        let c2b2 = c2 * b2;
+        let mut c = DMatrix::zeros(2 * ny, nx);
+        c.view_mut((0, n0 + n1), (ny, n2)).copy_from(c2);
+        c.view_mut((ny, n0 + n1), (ny, n2)).copy_from(&(c2 * a2));
+        c.view_mut((ny, n), (ny, nx - n))
+            .copy_from(&(-(&c2b2 * self.design.k())));
+        let mut d = DMatrix::zeros(2 * ny, nu);
+        d.view_mut((ny, 0), (ny, nu)).copy_from(&c2b2);
+        let sys = StateSpace::new(cl.a.clone(), -&cl.b_u, c, d, TimeBase::Continuous)
+            .and_then(|s| s.c2d(ts, crate::lti::discretize::Discretization::Zoh))
+            .map_err(DesignError::lti("nn.guard: channels u_f -> x, ẋ"))?;
+        let (ad, bd, cd, dd) = sys.into_parts();
+        let samples = (30.0 / ts).ceil() as usize;
+        let gain = |rows: std::ops::Range<usize>| {
+            let c = cd.rows(rows.start, rows.len()).into_owned();
+            let d = dd.rows(rows.start, rows.len()).into_owned();
+            crate::nn::l1_gain(&ad, &bd, &c, &d, samples)
+        };
+        let gains = (gain(0..ny), gain(ny..2 * ny));
+        let limits = match &sc.truth {
+            crate::truth::TruthConfig::ServoHydraulic(t) => (t.stroke_limit, t.velocity_limit),
+            other => {
+                let (s, v) = other.spec().actuator_limits(0);
+                (s.unwrap_or(f64::INFINITY), v.unwrap_or(f64::INFINITY))
+            }
+        };
+        let parts = crate::nn::GuardParts::new(
+            &sc.nn.guard,
+            &cl.a,
+            &cl.b_u,
+            &cl.c,
+            cl.time_base,
+            ts,
+            gains,
+            limits,
+            sc.sensors.lvdt_std(ts),
+        )
+        .map_err(crate::controller::ControllerError::Nn)?;
+        Ok(Some(parts))
     }
 
     /// The truth model of the scenario: `paper-linear` / `rigid-body` for the QM rig,

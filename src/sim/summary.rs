@@ -7,10 +7,11 @@
 //! `z2` behind `z1`), `max_abs_uf` (largest `|u_f|`, in the units of the control `u` it is added
 //! to: m of actuator demand for the QM rig and a component plant's servo command, the input
 //! units of `G0`, `G2` for a `tf` plant), `weight_norm` (final `‖W‖_F`),
-//! `min_eig_l` (smallest eigenvalue of the filtered regressor matrix `L`, Remark 4): `5 n + 4`
-//! columns; a scenario with a reference structure (a component plant's structural model)
+//! `min_eig_l` (smallest eigenvalue of the filtered regressor matrix `L`, Remark 4),
+//! `fallbacks` (the guard's count of fallbacks, `[nn.guard]`; 0 for an unguarded adaptive row,
+//! empty for a row without adaptation): `5 n + 5` columns; a scenario with a reference structure (a component plant's structural model)
 //! appends the vRTHS benchmark's criteria [`CRITERIA_COLUMNS`] `j1_ms,j2,...,j9`
-//! ([`crate::sim::criteria`]): `5 n + 13` columns. An undefined metric (zero reference, no
+//! ([`crate::sim::criteria`]): `5 n + 14` columns. An undefined metric (zero reference, no
 //! correlation peak, no `L`) is an empty field. `METRIC_COLUMNS` here is the only statement of this layout: the `summary.csv`
 //! writer ([`crate::sim::files::summary_csv`]), the sweep table and its reader use it.
 
@@ -46,6 +47,9 @@ pub struct SummaryRow {
     /// Smallest eigenvalue of the filtered regressor matrix `L` at the end (the persistent
     /// excitation monitor of Remark 4; None for `lqr` and law (18), which have no `L`).
     pub min_eig_l: Option<f64>,
+    /// The guard's fallbacks (entries into "adaptation hurts", `[nn.guard]`): 0 for an
+    /// unguarded adaptive row, `None` (an empty field) for a row without adaptation.
+    pub fallbacks: Option<u64>,
     /// The benchmark's criteria J1 (ms), J2-J9 (%) when the scenario has a reference
     /// structure (J6-J9 need three floors; all `None` when the run stopped early or a
     /// criterion is undefined), `None` without one: the columns follow the scenario, not the
@@ -113,6 +117,11 @@ const METRIC_COLUMNS: &[MetricColumn] = &[
         per_channel: false,
         value: |r, _| r.min_eig_l,
     },
+    MetricColumn {
+        name: "fallbacks",
+        per_channel: false,
+        value: |r, _| r.fallbacks.map(|n| n as f64),
+    },
 ];
 
 /// Calls `f(metric, channel)` for every metric column for `n_outputs` channels, in file
@@ -147,7 +156,7 @@ impl SummaryRow {
     }
 
     /// The number of outputs `n` of `count` metric columns and whether they end with the
-    /// criteria columns: `None` unless `count` is `5 n + 4` or `5 n + 13` for some `n`
+    /// criteria columns: `None` unless `count` is `5 n + 5` or `5 n + 14` for some `n`
     /// (per-channel metrics times `n` plus the scalar ones; the two forms never coincide).
     pub fn n_outputs_of(count: usize) -> Option<(usize, bool)> {
         let per = METRIC_COLUMNS.iter().filter(|m| m.per_channel).count();
@@ -206,23 +215,23 @@ mod tests {
             SummaryRow::metric_columns(2, false).join(","),
             "ise_y1,ise_y2,ise_total,rms_y1,rms_y2,nrms_percent_y1,nrms_percent_y2,\
              peak_percent_y1,peak_percent_y2,delay_s_y1,delay_s_y2,max_abs_uf,weight_norm,\
-             min_eig_l"
+             min_eig_l,fallbacks"
         );
         for n in 0..4 {
             let count = SummaryRow::metric_columns(n, false).len();
-            assert_eq!(count, 5 * n + 4);
+            assert_eq!(count, 5 * n + 5);
             assert_eq!(SummaryRow::n_outputs_of(count), Some((n, false)));
             let count = SummaryRow::metric_columns(n, true).len();
-            assert_eq!(count, 5 * n + 13);
+            assert_eq!(count, 5 * n + 14);
             assert_eq!(SummaryRow::n_outputs_of(count), Some((n, true)));
         }
         assert!(
             SummaryRow::metric_columns(1, true)
                 .join(",")
-                .ends_with("min_eig_l,j1_ms,j2,j3,j4,j5,j6,j7,j8,j9")
+                .ends_with("min_eig_l,fallbacks,j1_ms,j2,j3,j4,j5,j6,j7,j8,j9")
         );
-        assert_eq!(SummaryRow::n_outputs_of(3), None);
-        assert_eq!(SummaryRow::n_outputs_of(12), None);
+        assert_eq!(SummaryRow::n_outputs_of(4), None);
+        assert_eq!(SummaryRow::n_outputs_of(13), None);
     }
 
     #[test]
@@ -240,6 +249,7 @@ mod tests {
             max_abs_uf: 10.0,
             weight_norm: 11.0,
             min_eig_l: None,
+            fallbacks: Some(2),
             criteria: None,
         };
         let s = Some;
@@ -259,7 +269,8 @@ mod tests {
                 s(9.0),
                 s(10.0),
                 s(11.0),
-                None
+                None,
+                s(2.0)
             ]
         );
         let diverged = SummaryRow {
@@ -267,6 +278,6 @@ mod tests {
             criteria: Some([Some(1.0); 9]),
             ..r
         };
-        assert_eq!(diverged.metrics(), vec![None; 14 + 9]);
+        assert_eq!(diverged.metrics(), vec![None; 15 + 9]);
     }
 }

@@ -37,6 +37,8 @@ pub struct Trace {
     pub u: Vec<Vec<f64>>,
     /// NN compensation `u_f[k]` (0 without a compensator).
     pub uf: Vec<Vec<f64>>,
+    /// The guard's fade factor of `u_f[k]` (0..1; 1 for a row without a guard).
+    pub uf_active: Vec<f64>,
     /// Running ISE `∫_0^{t_k} y_i² dt` per channel (m² s; trapezoid rule at the full rate,
     /// as [`super::metrics::running_ise`]).
     pub ise: Vec<Vec<f64>>,
@@ -64,6 +66,7 @@ impl Trace {
             y: cols(ny),
             u: cols(nu),
             uf: cols(nu),
+            uf_active: Vec::with_capacity(cap),
             ise: cols(ny),
             others: Vec::new(),
             reference: Vec::new(),
@@ -93,8 +96,8 @@ impl Trace {
             .collect()
     }
 
-    /// The columns in the order of a flat row ([`flat_row`]): `d, z1, z2, y, u, uf, ise,
-    /// others, reference`.
+    /// The columns in the order of a flat row ([`flat_row`]): `d, z1, z2, y, u, uf,
+    /// uf_active, ise, others, reference`.
     fn columns_mut(&mut self) -> impl Iterator<Item = &mut Vec<f64>> {
         self.d
             .iter_mut()
@@ -103,6 +106,7 @@ impl Trace {
             .chain(self.y.iter_mut())
             .chain(self.u.iter_mut())
             .chain(self.uf.iter_mut())
+            .chain(std::iter::once(&mut self.uf_active))
             .chain(self.ise.iter_mut())
             .chain(self.others.iter_mut())
             .chain(self.reference.iter_mut())
@@ -159,7 +163,7 @@ impl RunningIse {
 }
 
 /// Appends the values of one sample in the column order of a trace and of
-/// `timeseries-*.csv` after `t`: `d, z1, z2, y, u, uf, ise, others, reference`.
+/// `timeseries-*.csv` after `t`: `d, z1, z2, y, u, uf, uf_active, ise, others, reference`.
 pub fn flat_row(s: &Sample<'_>, ise: &[f64], row: &mut Vec<f64>) {
     row.extend_from_slice(s.d);
     row.extend_from_slice(s.z1);
@@ -167,6 +171,7 @@ pub fn flat_row(s: &Sample<'_>, ise: &[f64], row: &mut Vec<f64>) {
     row.extend_from_slice(s.y);
     row.extend_from_slice(s.u);
     row.extend_from_slice(s.uf);
+    row.push(s.uf_active);
     row.extend_from_slice(ise);
     row.extend_from_slice(s.outputs.get(s.y.len()..).unwrap_or(&[]));
     row.extend_from_slice(s.reference);

@@ -14,6 +14,7 @@
 mod composite;
 mod emod;
 mod ideal;
+mod inverse;
 mod lqr;
 mod paper;
 mod param_error;
@@ -96,6 +97,8 @@ pub struct DesignContext<'a> {
     /// Whether the simulation-only `true-state` source may be used here (the scenario's
     /// check of `nn.state_estimate`).
     pub true_state: Result<(), ConfigError>,
+    /// The guard of the adaptive kinds (`[nn.guard] enabled`), designed for this loop.
+    pub guard: Option<crate::nn::GuardParts>,
 }
 
 /// Why a kind's design parts could not be made.
@@ -213,6 +216,9 @@ kinds! {
     /// LQR plus the filtered-regressor composite law (beyond the paper,
     /// [`crate::nn::CompositeCompensator`]).
     LqrNnComposite => composite,
+    /// LQR plus the adaptive inverse compensator on the target state (beyond the paper,
+    /// [`crate::nn::InverseCompensator`]), component plants only.
+    LqrNnInverse => inverse,
     /// The vRTHS benchmark's baseline: PI on the tracking error plus a phase lead on the
     /// target, Tustin ([`crate::controller::PiLead`]); not a [`crate::controller::DssController`].
     PiLead => pi_lead,
@@ -315,11 +321,13 @@ fn parts_of(
     compensator: Option<super::CompensatorParts>,
     source: Option<super::SourceParts>,
 ) -> ControllerParts {
+    let compensated = compensator.is_some();
     ControllerParts {
         kind,
         linear: ctx.linear.clone(),
         compensator,
         weight_bound: ctx.nn.weight_bound,
+        guard: if compensated { ctx.guard.clone() } else { None },
         source,
     }
 }
@@ -342,7 +350,8 @@ mod tests {
                 "lqr",
                 "lqr-nn-emod",
                 "lqr-nn-param-error",
-                "lqr-nn-composite"
+                "lqr-nn-composite",
+                "lqr-nn-inverse"
             ]
         );
         assert!(ControllerKind::dss_from_id("pi-lead").is_err());

@@ -22,10 +22,10 @@ use crate::nn::status::{check_finite, dim_err};
 /// upper quasi-triangular (zero below the first subdiagonal), so `A_d z` costs about half a
 /// dense product.
 #[derive(Debug, Clone)]
-pub(super) struct Channel {
-    pub(super) ad: DMatrix<f64>,
-    pub(super) bd: DMatrix<f64>,
-    pub(super) c: DMatrix<f64>,
+pub(in crate::nn) struct Channel {
+    pub(in crate::nn) ad: DMatrix<f64>,
+    pub(in crate::nn) bd: DMatrix<f64>,
+    pub(in crate::nn) c: DMatrix<f64>,
 }
 
 impl Channel {
@@ -38,7 +38,7 @@ impl Channel {
     /// entries, a [`NnError::Config`] on `law.filter_tol` if the balanced truncation fails,
     /// and on `ts` if the minimal realization, the ZOH discretization or the Schur form
     /// fails.
-    pub(super) fn from_closed_loop(
+    pub(in crate::nn) fn from_closed_loop(
         a_cl: &DMatrix<f64>,
         b_u_cl: &DMatrix<f64>,
         c_cl: &DMatrix<f64>,
@@ -123,7 +123,7 @@ impl Channel {
     /// [`NnError::Dimension`] for inconsistent sizes or a nonzero entry below the first
     /// subdiagonal of `A_d` (the product in [`advance`](Self::advance) skips those),
     /// [`NnError::NonFinite`] for NaN/inf entries.
-    pub(super) fn from_matrices(
+    pub(in crate::nn) fn from_matrices(
         ad: &DMatrix<f64>,
         bd: &DMatrix<f64>,
         c: &DMatrix<f64>,

@@ -136,7 +136,7 @@ use crate::lti::{DiscreteBlock, StateSpace, TimeBase};
 
 mod config;
 mod features;
-mod filter;
+pub(super) mod filter;
 mod step;
 
 pub use config::{BasisShape, CompositeLaw};
@@ -332,6 +332,8 @@ pub struct CompositeCompensator {
     config: Config,
     state: State,
     scratch: Scratch,
+    /// Whether the weights are updated ([`set_learning`](Self::set_learning)).
+    learn: bool,
 }
 
 impl CompositeCompensator {
@@ -528,7 +530,15 @@ impl CompositeCompensator {
             state: State::new(&config),
             scratch: Scratch::new(&config),
             config,
+            learn: true,
         }
+    }
+
+    /// Freezes (`false`) or resumes (`true`, the default) the weight update: frozen, the
+    /// weights stay while `L`, `Q` and the filters go on (a guard's dead zone and excitation
+    /// test, [`crate::nn::Guard`]).
+    pub fn set_learning(&mut self, on: bool) {
+        self.learn = on;
     }
 
     /// `false`: the composite law does not use the closed-loop state.

@@ -52,9 +52,14 @@ impl CompositeCompensator {
         self.regressor_stage(y);
         self.learning_signals_stage();
         let tr = self.window_stage();
-        self.gradient_stage(tr);
-        if let Err(status) = self.newton_stage(tr) {
-            return status;
+        if self.learn {
+            self.gradient_stage(tr);
+            if let Err(status) = self.newton_stage(tr) {
+                return status;
+            }
+        } else {
+            // frozen: the weights stay, L, Q and the filters go on
+            self.scratch.w_new.copy_from(&self.state.w);
         }
         let norm = match self.checked_norm() {
             Ok(norm) => norm,
