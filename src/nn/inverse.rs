@@ -100,8 +100,8 @@ impl Default for InverseLaw {
             gamma: 0.0,
             rate: 20.0,
             l: 0.5,
-            delta: 1e-4,
-            eps: 1e-18,
+            delta: 1e-3,
+            eps: 1e-3,
         }
     }
 }
