@@ -14,7 +14,11 @@
 //! - `kernel/ctrl16/{dmatrix,smatrix}`, `kernel/obs32/{dmatrix,smatrix}`: preallocated
 //!   DMatrix + gemv against fixed-size SMatrix for the paper's controller and observer sizes.
 //!
-//! Run: `cargo bench --bench step -- step/` (the four paper-size ids only).
+//! - `step/vrths-case1/<id>`: the whole step of `lqr` and `lqr-nn-inverse` (with its target
+//!   state, behind the guard of `[nn.guard]`) on vRTHS case 1 (`configs/vrths-case1.toml`,
+//!   4096 Hz), fed a 2 Hz target of 1 mm with a 20 µm error.
+//!
+//! Run: `cargo bench --bench step -- step/` (the paper-size ids and the vRTHS ones).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -77,6 +81,39 @@ fn step(c: &mut Criterion) {
     for kind in KINDS {
         let mut ctrl = setup.controller(kind).expect("controller");
         bench_controller(c, &format!("step/{}", kind.id()), &mut ctrl);
+    }
+}
+
+fn vrths(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/vrths-case1.toml");
+    let mut sc = Scenario::load(&path).expect("configs/vrths-case1.toml loads");
+    sc.nn.guard.enabled = true;
+    let setup = Setup::new(&sc).expect("vRTHS case 1 design");
+    let ts = sc.sample_time;
+    let inp: Vec<([f64; 1], [f64; 1], [f64; 2])> = (0..4096)
+        .map(|k| {
+            let t = k as f64 * ts;
+            let w = 2.0 * std::f64::consts::PI * 2.0;
+            (
+                [(w * t).sin()],
+                [2e-5 * (w * t + 0.4).sin()],
+                [1e-3 * (w * t).sin(), 1e-3 * w * (w * t).cos()],
+            )
+        })
+        .collect();
+    for kind in [ControllerKind::Lqr, ControllerKind::LqrNnInverse] {
+        let mut ctrl = setup.controller(kind).expect("controller");
+        let nt = ctrl.n_target();
+        let (mut u, mut uf) = ([0.0; 1], [0.0; 1]);
+        let mut k = 0;
+        c.bench_function(&format!("step/vrths-case1/{}", kind.id()), |b| {
+            b.iter(|| {
+                let (d, y, r) = &inp[k & 4095];
+                k += 1;
+                let st = ctrl.step_with_target(black_box(d), black_box(y), &r[..nt], &mut u, &mut uf);
+                black_box((&u, st.is_ok()));
+            })
+        });
     }
 }
 
@@ -209,6 +246,6 @@ criterion_group! {
     name = benches;
     // no plots: criterion's plotters backend needs system fonts this machine does not have
     config = Criterion::default().without_plots();
-    targets = step, scaling, kernel
+    targets = step, vrths, scaling, kernel
 }
 criterion_main!(benches);

@@ -7,7 +7,9 @@
 //! signatures disagree. Every function catches panics (none is expected) and reports them as
 //! [`DssNnStatus::DSS_NN_ERR_INTERNAL`] or `NULL`; nothing unwinds into the host.
 //!
-//! [`dss_nn_controller_step`] wraps [`DssController::step`]: it checks the pointers and
+//! [`dss_nn_controller_step`] wraps [`DssController::step`] ([`dss_nn_controller_step_target`]
+//! [`DssController::step_with_target`], for `lqr-nn-inverse`, which reads the numerical
+//! substructure's interface state): it checks the pointers and
 //! lengths, forms slices of the inputs, steps into preallocated outputs and copies them out,
 //! so it allocates nothing and the outputs may alias the inputs. Error messages are written
 //! into a fixed thread-local buffer (no allocation on the step's error path either).
@@ -288,11 +290,91 @@ pub unsafe extern "C" fn dss_nn_controller_step(
     uf: *mut f64,
     nuf: usize,
 ) -> c_int {
-    const NAME: &str = "dss_nn_controller_step";
-    guard(NAME, DssNnStatus::DSS_NN_ERR_INTERNAL as c_int, || {
+    // SAFETY: forwarded contract; no target.
+    unsafe {
+        step_impl(
+            "dss_nn_controller_step",
+            c,
+            d,
+            nd,
+            y,
+            ny,
+            std::ptr::null(),
+            0,
+            u,
+            nu,
+            uf,
+            nuf,
+        )
+    }
+}
+
+/// One sample with the target state: as [`dss_nn_controller_step`], and reads
+/// `target[0..nt]`, the numerical substructure's interface displacements then velocities at
+/// this sample (m, m/s; `nt` must equal [`dss_nn_controller_n_target`]: `2 ny` for
+/// `lqr-nn-inverse`, 0 for the other controllers, which may pass NULL). An RTHS target
+/// computes the numerical substructure itself, so it has this state exactly.
+///
+/// # Safety
+/// As [`dss_nn_controller_step`]; `target` is NULL (only with `nt = 0`) or valid for `nt`
+/// reads.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn dss_nn_controller_step_target(
+    c: *mut DssNnController,
+    d: *const f64,
+    nd: usize,
+    y: *const f64,
+    ny: usize,
+    target: *const f64,
+    nt: usize,
+    u: *mut f64,
+    nu: usize,
+    uf: *mut f64,
+    nuf: usize,
+) -> c_int {
+    // SAFETY: forwarded contract.
+    unsafe {
+        step_impl(
+            "dss_nn_controller_step_target",
+            c,
+            d,
+            nd,
+            y,
+            ny,
+            target,
+            nt,
+            u,
+            nu,
+            uf,
+            nuf,
+        )
+    }
+}
+
+/// The body of the step functions.
+///
+/// # Safety
+/// As [`dss_nn_controller_step_target`].
+#[allow(clippy::too_many_arguments)]
+unsafe fn step_impl(
+    name: &'static str,
+    c: *mut DssNnController,
+    d: *const f64,
+    nd: usize,
+    y: *const f64,
+    ny: usize,
+    target: *const f64,
+    nt: usize,
+    u: *mut f64,
+    nu: usize,
+    uf: *mut f64,
+    nuf: usize,
+) -> c_int {
+    guard(name, DssNnStatus::DSS_NN_ERR_INTERNAL as c_int, || {
         // SAFETY: NULL or a live controller, exclusively ours during the call (contract).
         let Some(c) = (unsafe { c.as_mut() }) else {
-            set_error(format_args!("{NAME}: controller is NULL"));
+            set_error(format_args!("{name}: controller is NULL"));
             return DssNnStatus::DSS_NN_ERR_NULL_CONTROLLER as c_int;
         };
         for (what, null) in [
@@ -300,9 +382,10 @@ pub unsafe extern "C" fn dss_nn_controller_step(
             ("y", y.is_null()),
             ("u", u.is_null()),
             ("uf", uf.is_null()),
+            ("target", target.is_null() && nt > 0),
         ] {
             if null {
-                set_error(format_args!("{NAME}: {what} is NULL"));
+                set_error(format_args!("{name}: {what} is NULL"));
                 return DssNnStatus::DSS_NN_ERR_NULL_POINTER as c_int;
             }
         }
@@ -312,10 +395,11 @@ pub unsafe extern "C" fn dss_nn_controller_step(
             ("ny", ny, ctrl.n_error()),
             ("nu", nu, ctrl.n_control()),
             ("nuf", nuf, ctrl.n_control()),
+            ("nt", nt, ctrl.n_target()),
         ] {
             if got != expected {
                 set_error(format_args!(
-                    "{NAME}: {what} = {got}, the controller has {expected}"
+                    "{name}: {what} = {got}, the controller has {expected}"
                 ));
                 return DssNnStatus::DSS_NN_ERR_LENGTH as c_int;
             }
@@ -327,10 +411,16 @@ pub unsafe extern "C" fn dss_nn_controller_step(
                 std::slice::from_raw_parts(y, ny),
             )
         };
-        let st = ctrl.step(d, y, &mut c.u, &mut c.uf);
+        let target: &[f64] = if nt == 0 {
+            &[]
+        } else {
+            // SAFETY: non-NULL and valid for nt reads (contract).
+            unsafe { std::slice::from_raw_parts(target, nt) }
+        };
+        let st = ctrl.step_with_target(d, y, target, &mut c.u, &mut c.uf);
         let code = status_code(st);
         if (code as c_int) < 0 {
-            set_error(format_args!("{NAME}: {st}"));
+            set_error(format_args!("{name}: {st}"));
             return code as c_int;
         }
         // SAFETY: valid for nu / nuf writes (contract); copy handles overlap with d, y.
@@ -339,7 +429,7 @@ pub unsafe extern "C" fn dss_nn_controller_step(
             std::ptr::copy(c.uf.as_ptr(), uf, nuf);
         }
         if code != DssNnStatus::DSS_NN_OK {
-            set_error(format_args!("{NAME}: {st}"));
+            set_error(format_args!("{name}: {st}"));
         }
         code as c_int
     })
@@ -389,6 +479,17 @@ unsafe fn count(c: *const DssNnController, f: impl Fn(&DssController) -> usize) 
 pub unsafe extern "C" fn dss_nn_controller_n_excitations(c: *const DssNnController) -> usize {
     // SAFETY: contract.
     unsafe { count(c, DssController::n_excitation) }
+}
+
+/// Length of the target state [`dss_nn_controller_step_target`] reads: `2 ny` for
+/// `lqr-nn-inverse`, else 0 (also for NULL).
+///
+/// # Safety
+/// `c` is NULL or a live controller.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dss_nn_controller_n_target(c: *const DssNnController) -> usize {
+    // SAFETY: contract.
+    unsafe { count(c, DssController::n_target) }
 }
 
 /// Number of DSS error channels `ny` (length of `y`); 0 for NULL.

@@ -33,6 +33,8 @@ fn committed_header_matches_the_rust_signatures() {
         "dss_nn_controller_new(",
         "dss_nn_controller_from_export(",
         "dss_nn_controller_step(",
+        "dss_nn_controller_step_target(",
+        "dss_nn_controller_n_target(",
         "dss_nn_controller_reset(",
         "dss_nn_controller_n_excitations(",
         "dss_nn_controller_n_outputs(",

@@ -22,4 +22,5 @@ fn steps_do_not_allocate() {
     composite_alloc::composite_step_does_not_allocate();
     truth_alloc::servo_truth_does_not_allocate();
     vrths_alloc::vrths_steps_do_not_allocate();
+    vrths_alloc::guarded_inverse_steps_do_not_allocate();
 }

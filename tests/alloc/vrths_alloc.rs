@@ -43,3 +43,42 @@ pub fn vrths_steps_do_not_allocate() {
     assert_eq!(allocations() - before, 0);
     assert!(acc.finish().is_err());
 }
+
+/// `lqr-nn-inverse` behind the guard (`[nn.guard] enabled`) on vRTHS case 1, and the
+/// guarded law (18): `DssController::step_with_target` / `step` allocate nothing, including
+/// a rejected (non-finite) target.
+pub fn guarded_inverse_steps_do_not_allocate() {
+    use dss_nn::controller::ControllerKind;
+    use dss_nn::scenario::Scenario;
+    use dss_nn::sim::setup::Setup;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/vrths-case1.toml");
+    let mut sc = Scenario::load(&path).unwrap();
+    sc.nn.guard.enabled = true;
+    let setup = Setup::new(&sc).unwrap();
+    let mut inv = setup.controller(ControllerKind::LqrNnInverse).unwrap();
+    let mut emod = setup.controller(ControllerKind::LqrNnEmod).unwrap();
+    assert_eq!(inv.n_target(), 2);
+    let ts = 1.0 / 4096.0;
+    let (mut u, mut uf) = ([0.0; 1], [0.0; 1]);
+    let mut not_ok = 0;
+    let before = allocations();
+    for k in 0..20_000 {
+        let t = k as f64 * ts;
+        let w = 2.0 * std::f64::consts::PI * 2.0;
+        let mut r = [1e-3 * (w * t).sin(), 1e-3 * w * (w * t).cos()];
+        if k % 997 == 0 {
+            r[1] = f64::NAN;
+        }
+        let d = [(w * t).sin()];
+        let y = [2e-5 * (w * t + 0.4).sin()];
+        not_ok += usize::from(!inv.step_with_target(&d, &y, &r, &mut u, &mut uf).is_ok());
+        not_ok += usize::from(!emod.step(&d, &y, &mut u, &mut uf).is_ok());
+        std::hint::black_box(&u);
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "the guarded lqr-nn-inverse / lqr-nn-emod step allocated"
+    );
+    assert_eq!(not_ok, 21);
+}
