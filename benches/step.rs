@@ -110,7 +110,8 @@ fn vrths(c: &mut Criterion) {
             b.iter(|| {
                 let (d, y, r) = &inp[k & 4095];
                 k += 1;
-                let st = ctrl.step_with_target(black_box(d), black_box(y), &r[..nt], &mut u, &mut uf);
+                let st =
+                    ctrl.step_with_target(black_box(d), black_box(y), &r[..nt], &mut u, &mut uf);
                 black_box((&u, st.is_ok()));
             })
         });

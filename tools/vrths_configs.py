@@ -35,7 +35,7 @@ name = "vrths-case{n}{suffix}"
 description = "vRTHS benchmark case {n} (zeta = {zeta}), El Centro 1940 NS at 40 %, 4096 Hz{desc}"
 sample_time = 0.000244140625   # 1/4096 s
 plant = "components"
-controllers = ["pi-lead", "lqr", "lqr-nn-emod", "lqr-nn-composite", "ideal"]
+controllers = ["pi-lead", "lqr", "lqr-nn-emod", "lqr-nn-composite", "lqr-nn-inverse", "ideal"]
 
 [components]
 integration = "rk4"            # the benchmark's: one RK4 step per sample, a_g interpolated, force held
@@ -105,6 +105,14 @@ velocity_taps = 0
 shape = "linear"
 input_scale = 1.0
 bias = false
+
+# every adaptive row behind the guard (docs/inverse-compensator.md): u_f bounded through the
+# l1 gains of the nominal u_f -> x, xdot and the stroke / velocity limits, learning frozen below
+# the noise floor and without excitation, u_f faded out when adaptation does worse than the
+# fixed loop would; lqr-nn-inverse (the adaptive inverse compensator on the target state) with
+# its defaults ([nn.inverse])
+[nn.guard]
+enabled = true
 """
 
 SWEEP = """

@@ -20,6 +20,15 @@ use dss_nn::scenario::Scenario;
 use dss_nn::sim::setup::Setup;
 use dss_nn_ffi::{dss_nn_controller_free, dss_nn_controller_from_export, dss_nn_controller_step};
 
+/// The DSS controllers of `configs/paper.toml` (the QM rig: `lqr-nn-inverse` reads a
+/// component plant's target state).
+const PAPER_KINDS: [ControllerKind; 4] = [
+    ControllerKind::Lqr,
+    ControllerKind::LqrNnEmod,
+    ControllerKind::LqrNnParamError,
+    ControllerKind::LqrNnComposite,
+];
+
 fn inputs() -> Vec<([f64; 2], [f64; 2])> {
     (0..4096)
         .map(|k| {
@@ -38,10 +47,10 @@ fn benches(c: &mut Criterion) {
     let sc = Scenario::load(&root.join("configs/paper.toml")).unwrap();
     let setup = Setup::new(&sc).unwrap();
     let export = std::env::temp_dir().join(format!("dss-nn-ffi-bench-{}", std::process::id()));
-    dss_nn::export::write_export(&setup, &ControllerKind::DSS, &export).unwrap();
+    dss_nn::export::write_export(&setup, &PAPER_KINDS, &export).unwrap();
     let dir = CString::new(export.to_str().unwrap()).unwrap();
     let inp = inputs();
-    for kind in ControllerKind::DSS {
+    for kind in PAPER_KINDS {
         let id = CString::new(kind.id()).unwrap();
         // SAFETY: NUL-terminated strings.
         let ctrl = unsafe { dss_nn_controller_from_export(dir.as_ptr(), id.as_ptr()) };

@@ -22,6 +22,15 @@ use dss_nn::sim::files::timeseries_csv;
 use dss_nn::sim::run::run_controller;
 use dss_nn::sim::setup::Setup;
 
+/// The DSS controllers of `configs/paper.toml` (the QM rig: `lqr-nn-inverse` reads a
+/// component plant's target state).
+const PAPER_KINDS: [ControllerKind; 4] = [
+    ControllerKind::Lqr,
+    ControllerKind::LqrNnEmod,
+    ControllerKind::LqrNnParamError,
+    ControllerKind::LqrNnComposite,
+];
+
 fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
 }
@@ -105,13 +114,13 @@ fn c_replay_is_bit_identical_to_the_rust_controller_for_every_dss_controller() {
     let sc = Scenario::load(&scenario).unwrap();
     let setup = Setup::new(&sc).unwrap();
     let export = dir.join("export");
-    write_export(&setup, &ControllerKind::DSS, &export).unwrap();
+    write_export(&setup, &PAPER_KINDS, &export).unwrap();
     let replay = dir.join("replay");
     compile(&repo("ffi/examples/replay.c"), &replay);
 
     let mut truth = setup.truth().unwrap();
     let signal = setup.signal().unwrap();
-    for kind in ControllerKind::DSS {
+    for kind in PAPER_KINDS {
         let id = kind.id();
         // the recorded run, as `dss-nn run` writes it
         let r = run_controller(&setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap();

@@ -7,7 +7,8 @@ use nalgebra::DMatrix;
 
 use super::{
     BlockFile, CONTROLLER_FILE, CONTROLLER_FORMAT, CompensatorFile, ControllerFile, ExportError,
-    FORMAT_VERSION, GuardFile, LinearFile, MANIFEST_FILE, MANIFEST_FORMAT, Manifest, MatrixFile, SourceFile,
+    FORMAT_VERSION, GuardFile, LinearFile, MANIFEST_FILE, MANIFEST_FORMAT, Manifest, MatrixFile,
+    SourceFile,
 };
 use crate::controller::{CompensatorParts, ControllerKind, ControllerParts, SourceParts};
 use crate::io::atomic::write_atomic;

@@ -360,7 +360,8 @@ impl Guard {
         let ex: f64 = d.iter().map(|v| v * v).sum();
         mix(&mut self.ex_ms, self.alpha_ex, ex);
         self.ex_peak = self.ex_peak.max(self.ex_ms);
-        let excited = self.ex_ms > 0.0 && self.ex_ms >= self.parts.config.excitation_floor * self.ex_peak;
+        let excited =
+            self.ex_ms > 0.0 && self.ex_ms >= self.parts.config.excitation_floor * self.ex_peak;
         self.learning = excited && self.ms_dz > self.dz2;
         if !self.hurting && self.ms_law > self.hurt2 * self.ms_fix + self.dz2 {
             self.hurting = true;

@@ -214,8 +214,14 @@ impl InverseCompensator {
     ) -> Result<Self, NnError> {
         law.validate().map_err(|e| e.within("law"))?;
         let ny = filter.2.nrows();
-        let inner =
-            CompositeCompensator::from_filter(&law.composite(), 2 * ny, filter, None, ts, weight_bound)?;
+        let inner = CompositeCompensator::from_filter(
+            &law.composite(),
+            2 * ny,
+            filter,
+            None,
+            ts,
+            weight_bound,
+        )?;
         Ok(Self::wrap(law, inner, ny))
     }
 

@@ -49,7 +49,9 @@ pub enum RigError {
     #[error("non-finite numerical-substructure state")]
     NonFiniteNumerical,
     /// The target state was asked of a rig that has none (or with the wrong length).
-    #[error("no target state: the numerical substructure's interface outputs are not displacements, or not a component plant")]
+    #[error(
+        "no target state: the numerical substructure's interface outputs are not displacements, or not a component plant"
+    )]
     NoTarget,
 }
 

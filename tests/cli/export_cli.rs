@@ -11,6 +11,15 @@ use dss_nn::nalgebra::DMatrix;
 use dss_nn::scenario::Scenario;
 use dss_nn::sim::setup::Setup;
 
+/// The DSS controllers of `configs/paper.toml` (the QM rig: `lqr-nn-inverse` reads a
+/// component plant's target state).
+const PAPER_KINDS: [ControllerKind; 4] = [
+    ControllerKind::Lqr,
+    ControllerKind::LqrNnEmod,
+    ControllerKind::LqrNnParamError,
+    ControllerKind::LqrNnComposite,
+];
+
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("dss-nn-export-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -93,8 +102,8 @@ fn cli_export_steps_bit_identically_to_the_designed_controller_for_every_kind() 
     assert_eq!(manifest["sample_time_s"], 1e-3);
     let sc = Scenario::load(&repo("configs/paper.toml")).unwrap();
     let setup = Setup::new(&sc).unwrap();
-    assert_eq!(sc.controllers, ControllerKind::DSS.to_vec());
-    for kind in ControllerKind::DSS {
+    assert_eq!(sc.controllers, PAPER_KINDS.to_vec());
+    for kind in PAPER_KINDS {
         let mut designed = setup.controller(kind).unwrap();
         let mut loaded = from_export(&exp, kind.id()).unwrap();
         assert_eq!(loaded.kind(), kind);
@@ -122,8 +131,8 @@ fn parts_read_back_bit_exactly_and_model_state_source_round_trips() {
     sc.nn.state_estimate = StateEstimate::ModelState;
     let setup = Setup::new(&sc).unwrap();
     let exp = tmp("model-state");
-    write_export(&setup, &ControllerKind::DSS, &exp).unwrap();
-    for kind in ControllerKind::DSS {
+    write_export(&setup, &PAPER_KINDS, &exp).unwrap();
+    for kind in PAPER_KINDS {
         let written = setup.controller_parts(kind).unwrap();
         let read = read_parts(&exp, kind.id()).unwrap();
         let (lw, lr) = (&written.linear, &read.linear);
@@ -325,11 +334,11 @@ fn discrete_delay_aware_design_exports_bit_identically() {
     // configs/paper-discrete.toml: the discrete closed loop (12) with input delay; laws (18),
     // (32) take its rate model, the composite law its discrete G_yu
     let mut sc = Scenario::load(&repo("configs/paper-discrete.toml")).unwrap();
-    sc.controllers = ControllerKind::DSS.to_vec();
+    sc.controllers = PAPER_KINDS.to_vec();
     let setup = Setup::new(&sc).unwrap();
     let exp = tmp("discrete");
-    write_export(&setup, &ControllerKind::DSS, &exp).unwrap();
-    for kind in ControllerKind::DSS {
+    write_export(&setup, &PAPER_KINDS, &exp).unwrap();
+    for kind in PAPER_KINDS {
         let mut designed = setup.controller(kind).unwrap();
         let mut loaded = from_export(&exp, kind.id()).unwrap();
         let max_uf = assert_same_steps(&mut designed, &mut loaded, 2000, kind.id());

@@ -16,6 +16,15 @@ use dss_nn::sim::setup::Setup;
 use proptest::prelude::*;
 use serde_json::Value;
 
+/// The DSS controllers of `configs/paper.toml` (the QM rig: `lqr-nn-inverse` reads a
+/// component plant's target state).
+const PAPER_KINDS: [ControllerKind; 4] = [
+    ControllerKind::Lqr,
+    ControllerKind::LqrNnEmod,
+    ControllerKind::LqrNnParamError,
+    ControllerKind::LqrNnComposite,
+];
+
 const DIR_VAR: &str = "DSS_NN_EXPORT_FUZZ_DIR";
 const ID_VAR: &str = "DSS_NN_EXPORT_FUZZ_ID";
 
@@ -35,7 +44,7 @@ fn pristine() -> &'static [PathBuf; 2] {
             .unwrap();
             let setup = Setup::new(&sc).unwrap();
             let dir = root.join(name);
-            write_export(&setup, &ControllerKind::DSS, &dir).unwrap();
+            write_export(&setup, &PAPER_KINDS, &dir).unwrap();
             dir
         })
     })
@@ -245,11 +254,11 @@ proptest! {
     #[test]
     fn damaged_exports_are_refused_never_aborted(
         base in 0..2usize,
-        kind in 0..ControllerKind::DSS.len(),
+        kind in 0..PAPER_KINDS.len(),
         mutations in proptest::collection::vec(mutation(), 1..4),
         case in any::<u64>(),
     ) {
-        let id = ControllerKind::DSS[kind].id();
+        let id = PAPER_KINDS[kind].id();
         let from = pristine()[base].join(id);
         let dir = pristine()[base].parent().unwrap().join(format!("case-{case:016x}"));
         copy_dir(&from, &dir.join(id));

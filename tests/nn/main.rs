@@ -10,6 +10,7 @@ mod common;
 mod composite_inverse;
 mod composite_law;
 mod composite_velocity;
+mod guard;
 mod nn_filters;
 mod nn_laws;
 mod nn_learning;

@@ -21,5 +21,6 @@ mod truth_servo;
 mod truth_signal;
 mod vrths_criteria;
 mod vrths_ground_motion;
+mod vrths_inverse;
 mod vrths_pi_lead;
 mod vrths_run;

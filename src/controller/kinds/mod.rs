@@ -216,15 +216,15 @@ kinds! {
     /// LQR plus the filtered-regressor composite law (beyond the paper,
     /// [`crate::nn::CompositeCompensator`]).
     LqrNnComposite => composite,
-    /// LQR plus the adaptive inverse compensator on the target state (beyond the paper,
-    /// [`crate::nn::InverseCompensator`]), component plants only.
-    LqrNnInverse => inverse,
     /// The vRTHS benchmark's baseline: PI on the tracking error plus a phase lead on the
     /// target, Tustin ([`crate::controller::PiLead`]); not a [`crate::controller::DssController`].
     PiLead => pi_lead,
     /// A reference row, simulation only: a perfect transfer system (the specimen follows the
     /// numerical substructure's interface displacement exactly), component plants only.
     Ideal => ideal,
+    /// LQR plus the adaptive inverse compensator on the target state (beyond the paper,
+    /// [`crate::nn::InverseCompensator`]), component plants only.
+    LqrNnInverse => inverse,
 }
 
 const fn dss_count() -> usize {
