@@ -318,7 +318,7 @@ fn msd_tf_scenario_designs_and_runs() {
     assert_eq!(summary.lines().count(), 3);
     let ts = std::fs::read_to_string(dir.join("timeseries-lqr.csv")).unwrap();
     assert!(
-        ts.starts_with("t,d1,z1_1,z2_1,y1,u1,uf1,ise_y1\n"),
+        ts.starts_with("t,d1,z1_1,z2_1,y1,u1,uf1,uf_active,ise_y1\n"),
         "{}",
         &ts[..80]
     );

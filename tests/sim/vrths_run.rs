@@ -181,7 +181,7 @@ fn bad_component_input_is_refused_with_the_key() {
     );
     refused(
         &t.replace(
-            "controllers = [\"pi-lead\", \"lqr\", \"lqr-nn-emod\", \"lqr-nn-composite\", \"ideal\"]",
+            "controllers = [\"pi-lead\", \"lqr\", \"lqr-nn-emod\", \"lqr-nn-composite\", \"lqr-nn-inverse\", \"ideal\"]",
             "controllers = [\"ideal\"]\nplant2 = 1",
         ),
         "plant2",

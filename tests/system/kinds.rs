@@ -13,11 +13,11 @@ use dss_nn::sim::setup::Setup;
 #[test]
 fn every_kind_has_a_distinct_id_title_and_style() {
     let all = ControllerKind::ALL;
-    assert_eq!(all.len(), 6);
+    assert_eq!(all.len(), 7);
     let ids: BTreeSet<_> = all.iter().map(|k| k.id()).collect();
     let titles: BTreeSet<_> = all.iter().map(|&k| controller_title(k)).collect();
     let colours: BTreeSet<_> = all.iter().map(|&k| controller_style(k).0).collect();
-    assert_eq!((ids.len(), titles.len(), colours.len()), (6, 6, 6));
+    assert_eq!((ids.len(), titles.len(), colours.len()), (7, 7, 7));
     for &k in all {
         assert_eq!(ControllerKind::from_id(k.id()), Some(k));
         assert_eq!(controller_title(k), k.spec().title());
