@@ -64,6 +64,7 @@ fn bench(c: &mut Criterion) {
                     y: &y,
                     u: &u,
                     uf: &uf,
+                    uf_active: tr.uf_active[k],
                     outputs: &z1,
                     reference: &[],
                 });

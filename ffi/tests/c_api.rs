@@ -238,3 +238,67 @@ fn c_misuse_returns_codes_and_messages() {
     assert!(stdout.contains("0 failure(s)"), "{stdout}");
     assert!(stdout.matches("ok  ").count() >= 30, "{stdout}");
 }
+
+/// `lqr-nn-inverse` through the C API: `dss_nn_controller_n_target` is 2, the plain step is
+/// refused with `DSS_NN_ERR_LENGTH` (nothing written), and `dss_nn_controller_step_target`
+/// steps bit-identically to the Rust controller.
+#[test]
+fn the_target_step_of_the_inverse_compensator() {
+    use dss_nn_ffi::{
+        DssNnStatus, dss_nn_controller_free, dss_nn_controller_from_export,
+        dss_nn_controller_n_target, dss_nn_controller_step, dss_nn_controller_step_target,
+    };
+    use std::ffi::CString;
+    let sc = Scenario::load(&repo("configs/vrths-case1.toml")).unwrap();
+    let setup = Setup::new(&sc).unwrap();
+    let export = tmp("inverse-export");
+    let kind = ControllerKind::LqrNnInverse;
+    write_export(&setup, &[kind], &export).unwrap();
+    let dir = CString::new(export.to_str().unwrap()).unwrap();
+    let id = CString::new(kind.id()).unwrap();
+    // SAFETY: NUL-terminated strings.
+    let c = unsafe { dss_nn_controller_from_export(dir.as_ptr(), id.as_ptr()) };
+    assert!(!c.is_null());
+    // SAFETY: a live controller.
+    assert_eq!(unsafe { dss_nn_controller_n_target(c) }, 2);
+    let (mut u, mut uf) = ([7.0], [7.0]);
+    // SAFETY: a live controller and arrays of its lengths.
+    let code = unsafe {
+        dss_nn_controller_step(c, [0.0].as_ptr(), 1, [0.0].as_ptr(), 1, u.as_mut_ptr(), 1, uf.as_mut_ptr(), 1)
+    };
+    assert_eq!(code, DssNnStatus::DSS_NN_ERR_LENGTH as i32);
+    assert_eq!((u, uf), ([7.0], [7.0]));
+    let mut rust = setup.controller(kind).unwrap();
+    let (mut ur, mut ufr) = ([0.0], [0.0]);
+    let ts = sc.sample_time;
+    for k in 0..5000 {
+        let t = k as f64 * ts;
+        let w = 2.0 * std::f64::consts::PI * 3.0;
+        let d = [2.0 * (w * t).sin()];
+        let y = [3e-5 * (w * t + 0.5).sin()];
+        let r = [1e-3 * (w * t).sin(), 1e-3 * w * (w * t).cos()];
+        // SAFETY: a live controller and arrays of its lengths.
+        let code = unsafe {
+            dss_nn_controller_step_target(
+                c,
+                d.as_ptr(),
+                1,
+                y.as_ptr(),
+                1,
+                r.as_ptr(),
+                2,
+                u.as_mut_ptr(),
+                1,
+                uf.as_mut_ptr(),
+                1,
+            )
+        };
+        assert_eq!(code, 0, "at {k}");
+        assert!(rust.step_with_target(&d, &y, &r, &mut ur, &mut ufr).is_ok());
+        assert_eq!((u[0].to_bits(), uf[0].to_bits()), (ur[0].to_bits(), ufr[0].to_bits()));
+    }
+    assert!(uf[0] != 0.0);
+    // SAFETY: the controller is not used afterwards.
+    unsafe { dss_nn_controller_free(c) };
+    std::fs::remove_dir_all(&export).ok();
+}

@@ -84,3 +84,48 @@ fn guarded_law_18_stays_within_the_stroke_in_case_4() {
     assert!(!a.is_empty() && a.iter().all(|v| (0.0..=1.0).contains(v)));
     assert!(guarded.nn.as_ref().unwrap().fallbacks.is_some());
 }
+
+#[test]
+fn guarded_inverse_export_steps_bit_identically() {
+    use dss_nn::export::{from_export, write_export};
+    let sc = scenario("vrths-case1.toml");
+    assert!(sc.nn.guard.enabled);
+    let setup = Setup::new(&sc).unwrap();
+    let dir = std::env::temp_dir().join(format!("dss-nn-inverse-export-{}", std::process::id()));
+    let kinds = [ControllerKind::LqrNnInverse, ControllerKind::LqrNnEmod];
+    write_export(&setup, &kinds, &dir).unwrap();
+    for kind in kinds {
+        let mut designed = setup.controller(kind).unwrap();
+        let mut loaded = from_export(&dir, kind.id()).unwrap();
+        assert!(loaded.guard().is_some(), "{}: the guard was exported", kind.id());
+        assert_eq!(loaded.n_target(), designed.n_target());
+        let nt = designed.n_target();
+        let ts = sc.sample_time;
+        let (mut u1, mut f1, mut u2, mut f2) = ([0.0], [0.0], [0.0], [0.0]);
+        let mut max_uf = 0.0_f64;
+        for k in 0..8000 {
+            let t = k as f64 * ts;
+            let w = 2.0 * std::f64::consts::PI * 3.0;
+            let d = [2.0 * (w * t).sin()];
+            let y = [3e-5 * (w * t + 0.5).sin() + 1e-5 * (7.0 * w * t).cos()];
+            let r = [1e-3 * (w * t).sin(), 1e-3 * w * (w * t).cos()];
+            let s1 = designed.step_with_target(&d, &y, &r[..nt], &mut u1, &mut f1);
+            let s2 = loaded.step_with_target(&d, &y, &r[..nt], &mut u2, &mut f2);
+            assert_eq!(s1, s2);
+            assert_eq!(
+                (u1[0].to_bits(), f1[0].to_bits()),
+                (u2[0].to_bits(), f2[0].to_bits()),
+                "{} at {k}",
+                kind.id()
+            );
+            max_uf = max_uf.max(f1[0].abs());
+        }
+        assert!(max_uf > 1e-7, "{}: the compensator did not act", kind.id());
+        assert_eq!(designed.uf_active().to_bits(), loaded.uf_active().to_bits());
+    }
+    // the inverse controller refuses a step without its target
+    let mut ctrl = from_export(&dir, "lqr-nn-inverse").unwrap();
+    let st = ctrl.step(&[0.0], &[0.0], &mut [0.0], &mut [0.0]);
+    assert!(matches!(st, dss_nn::controller::StepStatus::LengthMismatch { what: "target", .. }), "{st:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}
