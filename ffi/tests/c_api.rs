@@ -264,7 +264,17 @@ fn the_target_step_of_the_inverse_compensator() {
     let (mut u, mut uf) = ([7.0], [7.0]);
     // SAFETY: a live controller and arrays of its lengths.
     let code = unsafe {
-        dss_nn_controller_step(c, [0.0].as_ptr(), 1, [0.0].as_ptr(), 1, u.as_mut_ptr(), 1, uf.as_mut_ptr(), 1)
+        dss_nn_controller_step(
+            c,
+            [0.0].as_ptr(),
+            1,
+            [0.0].as_ptr(),
+            1,
+            u.as_mut_ptr(),
+            1,
+            uf.as_mut_ptr(),
+            1,
+        )
     };
     assert_eq!(code, DssNnStatus::DSS_NN_ERR_LENGTH as i32);
     assert_eq!((u, uf), ([7.0], [7.0]));
@@ -295,7 +305,10 @@ fn the_target_step_of_the_inverse_compensator() {
         };
         assert_eq!(code, 0, "at {k}");
         assert!(rust.step_with_target(&d, &y, &r, &mut ur, &mut ufr).is_ok());
-        assert_eq!((u[0].to_bits(), uf[0].to_bits()), (ur[0].to_bits(), ufr[0].to_bits()));
+        assert_eq!(
+            (u[0].to_bits(), uf[0].to_bits()),
+            (ur[0].to_bits(), ufr[0].to_bits())
+        );
     }
     assert!(uf[0] != 0.0);
     // SAFETY: the controller is not used afterwards.

@@ -97,7 +97,11 @@ fn guarded_inverse_export_steps_bit_identically() {
     for kind in kinds {
         let mut designed = setup.controller(kind).unwrap();
         let mut loaded = from_export(&dir, kind.id()).unwrap();
-        assert!(loaded.guard().is_some(), "{}: the guard was exported", kind.id());
+        assert!(
+            loaded.guard().is_some(),
+            "{}: the guard was exported",
+            kind.id()
+        );
         assert_eq!(loaded.n_target(), designed.n_target());
         let nt = designed.n_target();
         let ts = sc.sample_time;
@@ -126,6 +130,12 @@ fn guarded_inverse_export_steps_bit_identically() {
     // the inverse controller refuses a step without its target
     let mut ctrl = from_export(&dir, "lqr-nn-inverse").unwrap();
     let st = ctrl.step(&[0.0], &[0.0], &mut [0.0], &mut [0.0]);
-    assert!(matches!(st, dss_nn::controller::StepStatus::LengthMismatch { what: "target", .. }), "{st:?}");
+    assert!(
+        matches!(
+            st,
+            dss_nn::controller::StepStatus::LengthMismatch { what: "target", .. }
+        ),
+        "{st:?}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
