@@ -114,6 +114,27 @@ int dss_nn_controller_step(DssNnController *c,
                            double *uf,
                            size_t nuf);
 
+// One sample with the target state: as [`dss_nn_controller_step`], and reads
+// `target[0..nt]`, the numerical substructure's interface displacements then velocities at
+// this sample (m, m/s; `nt` must equal [`dss_nn_controller_n_target`]: `2 ny` for
+// `lqr-nn-inverse`, 0 for the other controllers, which may pass NULL). An RTHS target
+// computes the numerical substructure itself, so it has this state exactly.
+//
+// # Safety
+// As [`dss_nn_controller_step`]; `target` is NULL (only with `nt = 0`) or valid for `nt`
+// reads.
+int dss_nn_controller_step_target(DssNnController *c,
+                                  const double *d,
+                                  size_t nd,
+                                  const double *y,
+                                  size_t ny,
+                                  const double *target,
+                                  size_t nt,
+                                  double *u,
+                                  size_t nu,
+                                  double *uf,
+                                  size_t nuf);
+
 // Back to the state after construction (controller state, observer, NN weights and
 // filters zero; an exported `W0` is not restored). Allocates for `lqr-nn-composite`: call
 // it between runs, not in the real-time loop. Returns 0, or
@@ -128,6 +149,13 @@ int dss_nn_controller_reset(DssNnController *c);
 // # Safety
 // `c` is NULL or a live controller.
 size_t dss_nn_controller_n_excitations(const DssNnController *c);
+
+// Length of the target state [`dss_nn_controller_step_target`] reads: `2 ny` for
+// `lqr-nn-inverse`, else 0 (also for NULL).
+//
+// # Safety
+// `c` is NULL or a live controller.
+size_t dss_nn_controller_n_target(const DssNnController *c);
 
 // Number of DSS error channels `ny` (length of `y`); 0 for NULL.
 //
