@@ -363,6 +363,10 @@ fn an_output_beyond_the_disk_limit_is_refused_with_the_key_that_sets_its_rows() 
     assert!(!out);
 }
 
+/// The vRTHS sweep's rows before `lqr-nn-inverse` (the numbers below were measured with them).
+const FIVE_ROWS: &str =
+    "controllers=[\"pi-lead\", \"lqr\", \"lqr-nn-emod\", \"lqr-nn-composite\", \"ideal\"]";
+
 #[test]
 fn a_sweep_beyond_the_wall_limit_is_refused_and_a_long_one_is_announced() {
     // review case (c): 1e5 samples of the vRTHS sweep (its record sets the duration, which
@@ -377,6 +381,8 @@ fn a_sweep_beyond_the_wall_limit_is_refused_and_a_long_one_is_announced() {
             "100000",
             "--set",
             "limits.wall_s=36000",
+            "--set",
+            FIVE_ROWS,
         ],
     );
     assert_eq!(code, Some(1), "{err}");
@@ -398,6 +404,8 @@ fn a_sweep_beyond_the_wall_limit_is_refused_and_a_long_one_is_announced() {
             "100000",
             "--set",
             "limits.disk_mb=500",
+            "--set",
+            FIVE_ROWS,
         ],
     );
     assert_eq!(code, Some(1), "{err}");
