@@ -13,13 +13,13 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use dss_nn::nn::CompositeCompensator;
 use dss_nn::scenario::Scenario;
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
 
 fn bench(c: &mut Criterion) {
     let sc =
         Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml")).unwrap();
     let setup = Setup::new(&sc).unwrap();
-    let cl = &setup.closed_loop;
+    let cl = &setup.closed_loop();
     let mut law = sc.nn.composite.clone();
     if let Ok(k) = std::env::var("COMPOSITE_SLICES") {
         law.newton_slices = k.parse().unwrap();

@@ -18,13 +18,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use rayon::prelude::*;
 
+use dss_nn::controller::ControllerKind;
 use dss_nn::controller::StateEstimate;
 use dss_nn::design::{FChoice, Realization};
 use dss_nn::nn::{EModLaw, MatrixFilter, ParamErrorLaw};
-use dss_nn::scenario::{ControllerKind, Scenario};
+use dss_nn::scenario::Scenario;
+use dss_nn::sim::Setup;
 use dss_nn::sim::metrics::{ise, learning_time};
-use dss_nn::sim::run::{Quiet, RunResult, RunStatus, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::{Quiet, RunResult, RunStatus, run_controller};
 
 fn config(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -138,7 +139,7 @@ fn residuals(name: &str) -> Result<()> {
     let sc = load(name)?;
     let setup = Setup::new(&sc)?;
     for realization in [Realization::Physical, Realization::Balanced] {
-        let lc = setup.closed_loop.law_coordinates(realization)?;
+        let lc = setup.closed_loop().law_coordinates(realization)?;
         let (_, f_id) = lc.matching(&FChoice::Identity { gain: 1.0 })?;
         let (_, f_ls) = lc.matching(&FChoice::LeastSquares)?;
         let cond = match &lc.t {

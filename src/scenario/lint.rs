@@ -19,6 +19,8 @@ use std::fmt;
 
 use super::Scenario;
 use crate::config::human;
+use crate::design::DesignWeights;
+use crate::model::PlantKind;
 use crate::signal::Excitation;
 
 /// A probable mistake: the key and what is wrong.
@@ -53,12 +55,16 @@ impl SignalStats {
     /// Samples `signal` at `t_k = k ts`, `k = 0..=round(duration / ts)` (as a run does), in
     /// blocks on the rayon pool (the maxima do not depend on the order).
     pub fn of(signal: &dyn Excitation, ts: f64) -> Self {
+        #[cfg(feature = "parallel")]
         use rayon::prelude::*;
         const BLOCK: usize = 4096;
         let nd = signal.n_channels();
         let n = (signal.duration() / ts).round() as usize;
-        let blocks: Vec<(Vec<f64>, Vec<f64>)> = (0..n / BLOCK + 1)
-            .into_par_iter()
+        #[cfg(feature = "parallel")]
+        let blocks = (0..n / BLOCK + 1).into_par_iter();
+        #[cfg(not(feature = "parallel"))]
+        let blocks = 0..n / BLOCK + 1;
+        let blocks: Vec<(Vec<f64>, Vec<f64>)> = blocks
             .map(|b| {
                 let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n + 1));
                 let (mut max_abs, mut max_rate) = (vec![0.0_f64; nd], vec![0.0_f64; nd]);
@@ -190,6 +196,24 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
                 );
             }
         }
+    }
+    // a component plant designed with the QM rig's weights (the section left out)
+    if sc.plant == PlantKind::Components
+        && sc.design == DesignWeights::default()
+        && sc.controllers.iter().any(|c| c.is_dss())
+    {
+        let d = DesignWeights::default();
+        warn(
+            "design",
+            format!(
+                "the design weights are the QM rig's defaults (lqr_r = {}, kalman_rn = {}), \
+                 not tuned for a component plant: set `design.lqr_r` and `design.kalman_rn` \
+                 (the vRTHS cases use lqr_r = 1e-5, kalman_rn = 3; \
+                 configs/components-template.toml)",
+                human(d.lqr_r),
+                human(d.kalman_rn)
+            ),
+        );
     }
     let peak = stats.peak();
     // each kind's own warnings (controller/kinds/)

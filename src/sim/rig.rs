@@ -98,7 +98,7 @@ pub struct SimRig<'a> {
     /// States of `x0`, `x1`, `x2` in (36).
     block_sizes: [usize; 3],
     /// The numerical substructure's interface kinematics (the target state).
-    kinematics: Option<crate::model::structure::InterfaceKinematics>,
+    kinematics: Option<crate::model::InterfaceKinematics>,
 }
 
 impl<'a> SimRig<'a> {

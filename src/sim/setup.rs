@@ -16,9 +16,10 @@ use crate::design::DiscreteController;
 use crate::design::{
     ClosedLoop, DesignError, DesignMethod, DiscreteLqgDesign, DssPlant, LqgDesign, MatchingF,
 };
-use crate::lti::poly::TransferFunction;
+use crate::lti::TransferFunction;
 use crate::lti::{DiscreteBlock, LtiError, StateSpace, TimeBase};
-use crate::scenario::{PlantKind, Scenario, TfEntry};
+use crate::model::PlantKind;
+use crate::scenario::{Scenario, TfEntry};
 use crate::signal::{Excitation, build_signal};
 use crate::truth::{PhysicalSubstructure, TruthPlant, build_truth};
 
@@ -41,11 +42,24 @@ pub enum SetupError {
     #[error(transparent)]
     Design(#[from] DesignError),
     /// The truth model does not fit the plant or is invalid.
-    #[error("truth: {0}")]
-    Truth(String),
+    #[error(transparent)]
+    Truth(#[from] crate::truth::TruthError),
     /// The excitation could not be built (e.g. a road CSV that cannot be read).
-    #[error("signal: {0}")]
-    Signal(String),
+    #[error(transparent)]
+    Signal(#[from] crate::signal::SignalError),
+    /// `plant = "components"` without a valid `[components]` section (the key path named).
+    #[error(transparent)]
+    Components(crate::config::ConfigError),
+    /// A block of a component plant (numerical substructure, reference structure) could
+    /// not be discretized.
+    #[error("components: {block}: {source}")]
+    ComponentBlock {
+        /// Which block.
+        block: &'static str,
+        /// Why.
+        #[source]
+        source: LtiError,
+    },
     /// The controller could not be built from the design parts.
     #[error(transparent)]
     Controller(#[from] crate::controller::ControllerError),
@@ -55,37 +69,96 @@ pub enum SetupError {
 #[derive(Debug, Clone)]
 pub struct Setup {
     /// The scenario (validated).
-    pub scenario: Scenario,
+    pub(crate) scenario: Scenario,
     /// The DSS blocks.
-    pub plant: DssPlant,
+    pub(crate) plant: DssPlant,
     /// The continuous LQR/Kalman design (the paper's; with `method = "discrete"` it is kept
     /// as the reference the discrete design is compared with).
-    pub design: LqgDesign,
+    pub(crate) design: LqgDesign,
     /// The discrete, delay-aware design (`[design] method = "discrete"`).
-    pub discrete: Option<DiscreteLqgDesign>,
+    pub(crate) discrete: Option<DiscreteLqgDesign>,
     /// The closed loop (12): continuous for the paper's design, discrete (sampled at the
     /// sample time, with the design's delay) for the discrete one.
-    pub closed_loop: ClosedLoop,
+    pub(crate) closed_loop: ClosedLoop,
     /// `P` of `Aᵀ P + P A = -I` (discrete loop: `Aᵀ P A - P = -I`).
-    pub p: DMatrix<f64>,
+    pub(crate) p: DMatrix<f64>,
     /// The matching matrix `F` and its residual.
-    pub f: MatchingF,
+    pub(crate) f: MatchingF,
     /// The controller (39) that runs: the ZOH-discretized continuous design, or the discrete
     /// design's own.
-    pub controller: DiscreteController,
+    pub(crate) controller: DiscreteController,
     /// The numerical substructure, ZOH-discretized; inputs `[d; m]` with `m` the measured
     /// interface force (QM) or the control `u` (`tf` plants: `z1 = G1 d - G0 u`).
-    pub numerical: DiscreteBlock,
+    pub(crate) numerical: DiscreteBlock,
     /// Observer of (12) for law (32): `x̃' = A x̃ + B_d d + B_u (-u_f) + L_o (y - C x̃)`,
     /// ZOH-discretized with inputs `[d; -u_f; y]` (the discrete loop's Kalman predictor for
     /// the discrete design).
-    pub observer: DiscreteBlock,
+    pub(crate) observer: DiscreteBlock,
     /// The design model (36) driven by `[u; d]`, ZOH-discretized (the discrete design's
     /// delay-augmented plant): the `model-state` option.
-    pub design_model: DiscreteBlock,
+    pub(crate) design_model: DiscreteBlock,
     /// The rig-side parts of a component plant (`plant = "components"`): the numerical
     /// substructure as the scenario integrates it, the force delay, the reference structure.
-    pub components: Option<ComponentRig>,
+    pub(crate) components: Option<ComponentRig>,
+}
+
+impl Setup {
+    /// The scenario (validated).
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    /// The DSS blocks.
+    pub fn plant(&self) -> &DssPlant {
+        &self.plant
+    }
+    /// The continuous LQR/Kalman design (the paper's; with `method = "discrete"` it is kept
+    /// as the reference the discrete design is compared with).
+    pub fn design(&self) -> &LqgDesign {
+        &self.design
+    }
+    /// The discrete, delay-aware design (`[design] method = "discrete"`).
+    pub fn discrete(&self) -> Option<&DiscreteLqgDesign> {
+        self.discrete.as_ref()
+    }
+    /// The closed loop (12): continuous for the paper's design, discrete (sampled at the
+    /// sample time, with the design's delay) for the discrete one.
+    pub fn closed_loop(&self) -> &ClosedLoop {
+        &self.closed_loop
+    }
+    /// `P` of `Aᵀ P + P A = -I` (discrete loop: `Aᵀ P A - P = -I`).
+    pub fn p(&self) -> &DMatrix<f64> {
+        &self.p
+    }
+    /// The matching matrix `F` and its residual.
+    pub fn f(&self) -> &MatchingF {
+        &self.f
+    }
+    /// The controller (39) that runs: the ZOH-discretized continuous design, or the discrete
+    /// design's own.
+    pub fn discrete_controller(&self) -> &DiscreteController {
+        &self.controller
+    }
+    /// The numerical substructure, ZOH-discretized; inputs `[d; m]` with `m` the measured
+    /// interface force (QM) or the control `u` (`tf` plants: `z1 = G1 d - G0 u`).
+    pub fn numerical(&self) -> &DiscreteBlock {
+        &self.numerical
+    }
+    /// Observer of (12) for law (32): `x̃' = A x̃ + B_d d + B_u (-u_f) + L_o (y - C x̃)`,
+    /// ZOH-discretized with inputs `[d; -u_f; y]` (the discrete loop's Kalman predictor for
+    /// the discrete design).
+    pub fn observer(&self) -> &DiscreteBlock {
+        &self.observer
+    }
+    /// The design model (36) driven by `[u; d]`, ZOH-discretized (the discrete design's
+    /// delay-augmented plant): the `model-state` option.
+    pub fn design_model(&self) -> &DiscreteBlock {
+        &self.design_model
+    }
+    /// The rig-side parts of a component plant (`plant = "components"`): the numerical
+    /// substructure as the scenario integrates it, the force delay, the reference structure.
+    pub fn components(&self) -> Option<&ComponentRig> {
+        self.components.as_ref()
+    }
 }
 
 fn tf_matrix(name: &str, m: &[Vec<TfEntry>]) -> Result<StateSpace, SetupError> {
@@ -136,7 +209,7 @@ pub fn dss_plant(sc: &Scenario) -> Result<DssPlant, SetupError> {
         }
         PlantKind::Components => {
             let models = component_models(sc)?;
-            let (g0, g1, g2) = crate::model::structure::dss_blocks_of(
+            let (g0, g1, g2) = crate::model::dss_blocks_of(
                 &models.numerical,
                 models.n_excitations,
                 &models.physical,
@@ -150,14 +223,17 @@ pub fn dss_plant(sc: &Scenario) -> Result<DssPlant, SetupError> {
     }
 }
 
-fn component_models(
-    sc: &Scenario,
-) -> Result<crate::scenario::components::ComponentModels, SetupError> {
-    let c = sc.components.as_ref().ok_or_else(|| {
-        SetupError::Truth("`components` is required when plant = \"components\"".into())
-    })?;
+fn components_missing() -> SetupError {
+    SetupError::Components(crate::config::ConfigError::new(
+        "components",
+        "is required when plant = \"components\"",
+    ))
+}
+
+fn component_models(sc: &Scenario) -> Result<crate::scenario::ComponentModels, SetupError> {
+    let c = sc.components.as_ref().ok_or_else(components_missing)?;
     c.models()
-        .map_err(|e| SetupError::Truth(e.within("components").to_string()))
+        .map_err(|e| SetupError::Components(e.within("components")))
 }
 
 impl Setup {
@@ -172,8 +248,9 @@ impl Setup {
     /// ```
     /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
     /// use dss_nn::controller::StepStatus;
-    /// use dss_nn::scenario::{ControllerKind, Scenario};
-    /// use dss_nn::sim::setup::Setup;
+    /// use dss_nn::scenario::Scenario;
+    /// use dss_nn::controller::ControllerKind;
+    /// use dss_nn::sim::Setup;
     ///
     /// let sc = Scenario::from_toml_str("[design]\nlqr_r = 0.02\n", "my.toml")?;
     /// assert_eq!(sc.name, "my"); // named after the origin's file stem
@@ -249,9 +326,7 @@ impl Setup {
             (PlantKind::Components, c) => {
                 let models = component_models(sc)?;
                 let rig = match c {
-                    Some(c) => {
-                        Some(ComponentRig::from_models(c, &models, ts).map_err(SetupError::Truth)?)
-                    }
+                    Some(c) => Some(ComponentRig::from_models(c, &models, ts)?),
                     None => None,
                 };
                 (models.numerical, rig)
@@ -368,7 +443,7 @@ impl Setup {
         let mut d = DMatrix::zeros(2 * ny, nu);
         d.view_mut((ny, 0), (ny, nu)).copy_from(&c2b2);
         let sys = StateSpace::new(cl.a.clone(), -&cl.b_u, c, d, TimeBase::Continuous)
-            .and_then(|s| s.c2d(ts, crate::lti::discretize::Discretization::Zoh))
+            .and_then(|s| s.c2d(ts, crate::lti::Discretization::Zoh))
             .map_err(DesignError::lti("nn.guard: channels u_f -> x, ẋ"))?;
         let (ad, bd, cd, dd) = sys.into_parts();
         let samples = (30.0 / ts).ceil() as usize;
@@ -424,15 +499,10 @@ impl Setup {
                     params: &c.transfer,
                     specimen: &c.specimen,
                 },
-                None => {
-                    return Err(SetupError::Truth(
-                        "`components` is required when plant = \"components\"".into(),
-                    ));
-                }
+                None => return Err(components_missing()),
             },
         };
-        build_truth(&sc.truth, &sc.sensors, plant, sc.sample_time)
-            .map_err(|e| SetupError::Truth(e.to_string()))
+        Ok(build_truth(&sc.truth, &sc.sensors, plant, sc.sample_time)?)
     }
 
     /// The excitation of the scenario; a relative path (a road CSV, a ground-motion record)
@@ -443,8 +513,10 @@ impl Setup {
     /// [`SetupError::Signal`] when the signal cannot be built (e.g. a missing road file,
     /// named with the path it was looked for at).
     pub fn signal(&self) -> Result<Box<dyn Excitation>, SetupError> {
-        build_signal(&self.scenario.signal, self.scenario.base_dir())
-            .map_err(|e| SetupError::Signal(e.to_string()))
+        Ok(build_signal(
+            &self.scenario.signal,
+            self.scenario.base_dir(),
+        )?)
     }
 
     /// What the numerical substructure receives besides `d`: the measured interface force
@@ -468,12 +540,11 @@ impl Setup {
     /// nominal); `None` for the other plants.
     ///
     /// # Errors
-    /// [`SetupError::Truth`] naming the `components` key that is invalid.
+    /// [`SetupError::Components`] naming the `components` key that is invalid,
+    /// [`SetupError::ComponentBlock`] when a block cannot be discretized.
     pub fn component_rig_of(&self, sc: &Scenario) -> Result<Option<ComponentRig>, SetupError> {
         match (&sc.components, sc.plant) {
-            (Some(c), PlantKind::Components) => Ok(Some(
-                ComponentRig::new(c, sc.sample_time).map_err(SetupError::Truth)?,
-            )),
+            (Some(c), PlantKind::Components) => Ok(Some(ComponentRig::new(c, sc.sample_time)?)),
             _ => Ok(None),
         }
     }

@@ -4,11 +4,12 @@
 //! (rig, design weights, sample time, NN settings), so one setup serves every sample; each
 //! sample builds its own truth model and signal from its sampled scenario and runs the
 //! controllers one after the other on them, exactly as `dss-nn run` does
-//! ([`crate::sim::run::run_controller`], then [`crate::sim::files::summarize`]); draws come
+//! ([`crate::sim::run_controller`], then [`crate::sim::files::summarize`]); draws come
 //! from [`super::draws`].
 //!
-//! Samples are distributed over the current rayon thread pool (install a pool with the wanted
-//! thread count around the call). A sample's rows depend only on the setup, the scenario and
+//! Samples are distributed over the current rayon thread pool (install a pool with the
+//! wanted thread count around the call; without the default feature `parallel` they run in
+//! order). A sample's rows depend only on the setup, the scenario and
 //! its index, and the rows are collected in sample order, so the result is the same for any
 //! thread count. A sample that fails (invalid sampled scenario, truth or signal that cannot
 //! be built, a metric that cannot be computed, even a panic) becomes `failed` rows; a run that
@@ -16,18 +17,19 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
+#[cfg(feature = "parallel")]
 use rayon::prelude::*;
 
 use super::error::SweepError;
 use super::shards::Shard;
 use super::table::{SampleStatus, SweepRow, SweepTable};
 use crate::scenario::Scenario;
-use crate::scenario::sweep::SweepConfig;
+use crate::scenario::SweepConfig;
 use crate::signal::build_signal;
+use crate::sim::Setup;
+use crate::sim::SummaryRow;
 use crate::sim::files::summarize;
-use crate::sim::run::{RunObserver, RunStatus, run_with_parts};
-use crate::sim::setup::Setup;
-use crate::sim::summary::SummaryRow;
+use crate::sim::{RunObserver, RunStatus, run_with_parts};
 
 fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
@@ -200,7 +202,7 @@ pub fn empty_table(setup: &Setup, cfg: &SweepConfig) -> SweepTable {
 
 /// Runs the samples `samples` of the sweep `cfg` on the current rayon pool and returns their
 /// rows in the order of `samples`; `done` is called with each finished sample's index and
-/// rows, from worker threads (e.g. to keep them on disk, [`super::resume`]).
+/// rows, from worker threads (e.g. to keep them on disk, `super::resume`).
 ///
 /// # Errors
 /// As [`run_sweep`].
@@ -229,9 +231,12 @@ pub fn run_samples_until(
 ) -> Result<Vec<SweepRow>, SweepError> {
     let sc: &Scenario = &setup.scenario;
     cfg.validate(sc).map_err(|e| e.within("sweep"))?;
-    crate::scenario::limits::check_sweep(sc, cfg, rayon::current_num_threads())?;
+    #[cfg(feature = "parallel")]
+    let (threads, samples) = (rayon::current_num_threads(), samples.par_iter());
+    #[cfg(not(feature = "parallel"))]
+    let (threads, samples) = (1, samples.iter());
+    crate::scenario::limits::check_sweep(sc, cfg, threads)?;
     let rows: Vec<Vec<SweepRow>> = samples
-        .par_iter()
         .filter_map(|&k| {
             if stop() {
                 return None;

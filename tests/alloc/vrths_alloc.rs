@@ -50,7 +50,7 @@ pub fn vrths_steps_do_not_allocate() {
 pub fn guarded_inverse_steps_do_not_allocate() {
     use dss_nn::controller::ControllerKind;
     use dss_nn::scenario::Scenario;
-    use dss_nn::sim::setup::Setup;
+    use dss_nn::sim::Setup;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/vrths-case1.toml");
     let mut sc = Scenario::load(&path).unwrap();
     sc.nn.guard.enabled = true;

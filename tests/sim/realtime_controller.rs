@@ -6,14 +6,15 @@
 use std::path::Path;
 use std::time::Duration;
 
+use dss_nn::controller::{ControllerKind, StateEstimate};
 use dss_nn::controller::{DssController, Fault, StepStatus};
 use dss_nn::nn::Divergence;
 use dss_nn::realtime::{FixedRateRunner, RigIo, RunnerConfig};
-use dss_nn::scenario::{ControllerKind, Scenario, StateEstimate};
+use dss_nn::scenario::Scenario;
 use dss_nn::signal::{SignalConfig, build_signal};
-use dss_nn::sim::rig::SimRig;
-use dss_nn::sim::run::{Quiet, RunResult, RunStatus, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::Setup;
+use dss_nn::sim::SimRig;
+use dss_nn::sim::{Quiet, RunResult, RunStatus, run_controller};
 
 const KINDS: [ControllerKind; 4] = [
     ControllerKind::Lqr,
@@ -273,7 +274,7 @@ fn controller_parts_are_checked_once_at_build() {
         .nn()
         .cloned()
         .unwrap();
-    let lin = &setup.controller;
+    let lin = &setup.discrete_controller();
     let (kind, problem) =
         parts(DssController::new(ControllerKind::Lqr, lin, Some(emod.clone()), None).unwrap_err());
     assert_eq!(kind, "lqr");
@@ -287,7 +288,7 @@ fn controller_parts_are_checked_once_at_build() {
             .unwrap_err(),
     );
     assert!(problem.contains("needs a state source"), "{problem}");
-    let observer = StateSource::new(&SourceParts::Observer(setup.observer.clone()));
+    let observer = StateSource::new(&SourceParts::Observer(setup.observer().clone()));
     let (_, problem) = parts(
         DssController::new(
             ControllerKind::LqrNnEmod,
@@ -299,7 +300,7 @@ fn controller_parts_are_checked_once_at_build() {
     );
     assert!(problem.contains("only used by law (32)"), "{problem}");
     // the design model takes [u; d] (4 inputs), the observer [d; -u_f; y] (6)
-    let wrong = StateSource::new(&SourceParts::Observer(setup.design_model.clone()));
+    let wrong = StateSource::new(&SourceParts::Observer(setup.design_model().clone()));
     let (_, problem) = parts(
         DssController::new(
             ControllerKind::LqrNnParamError,

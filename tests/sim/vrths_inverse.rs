@@ -3,9 +3,9 @@
 //! the stroke in case 4 by the guard.
 
 use dss_nn::controller::ControllerKind;
+use dss_nn::sim::Setup;
 use dss_nn::sim::criteria::Criteria;
-use dss_nn::sim::run::{Quiet, RunResult, RunStatus, run_controller};
-use dss_nn::sim::setup::Setup;
+use dss_nn::sim::{Quiet, RunResult, RunStatus, run_controller};
 
 use super::common::scenario;
 
