@@ -5,7 +5,8 @@
 //!
 //! The time-series columns, in file order: `t` (s), `d1..` (the excitation, in its
 //! quantity's units), `z1_1..`, `z2_1..`, `y1..` (m, `y = z1 - z2`), `u1..` (the control),
-//! `uf1..` (the compensator's part of it), `ise_y1..` (the running ISE, m² s), and for a
+//! `uf1..` (the compensator's part of it, as applied), `uf_active` (the guard's fade
+//! factor of it, 0..1; 1 for a row without a guard), `ise_y1..` (the running ISE, m² s), and for a
 //! component plant `yn_<k>..` (the numerical substructure's other floors) and `xr_1..` (the
 //! reference structure).
 //!
