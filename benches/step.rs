@@ -17,7 +17,11 @@
 //! - `step/vrths-case1/ats`: [`Ats::step`] with the published settings at 4096 Hz on a 1.7 Hz
 //!   target of 2 mm (a window update every 64 samples, in the average).
 //!
-//! Run: `cargo bench --bench step -- step/` (the paper-size ids and the ATS row).
+//! - `step/vrths-case1/<id>`: the whole step of `lqr` and `lqr-nn-inverse` (with its target
+//!   state, behind the guard of `[nn.guard]`) on vRTHS case 1 (`configs/vrths-case1.toml`,
+//!   4096 Hz), fed a 2 Hz target of 1 mm with a 20 µm error.
+//!
+//! Run: `cargo bench --bench step -- step/` (the paper-size ids and the vRTHS ones).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -119,6 +123,40 @@ fn step_ats(c: &mut Criterion) {
             black_box(&u);
         })
     });
+}
+
+fn vrths(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/vrths-case1.toml");
+    let mut sc = Scenario::load(&path).expect("configs/vrths-case1.toml loads");
+    sc.nn.guard.enabled = true;
+    let setup = Setup::new(&sc).expect("vRTHS case 1 design");
+    let ts = sc.sample_time;
+    let inp: Vec<([f64; 1], [f64; 1], [f64; 2])> = (0..4096)
+        .map(|k| {
+            let t = k as f64 * ts;
+            let w = 2.0 * std::f64::consts::PI * 2.0;
+            (
+                [(w * t).sin()],
+                [2e-5 * (w * t + 0.4).sin()],
+                [1e-3 * (w * t).sin(), 1e-3 * w * (w * t).cos()],
+            )
+        })
+        .collect();
+    for kind in [ControllerKind::Lqr, ControllerKind::LqrNnInverse] {
+        let mut ctrl = setup.controller(kind).expect("controller");
+        let nt = ctrl.n_target();
+        let (mut u, mut uf) = ([0.0; 1], [0.0; 1]);
+        let mut k = 0;
+        c.bench_function(&format!("step/vrths-case1/{}", kind.id()), |b| {
+            b.iter(|| {
+                let (d, y, r) = &inp[k & 4095];
+                k += 1;
+                let st =
+                    ctrl.step_with_target(black_box(d), black_box(y), &r[..nt], &mut u, &mut uf);
+                black_box((&u, st.is_ok()));
+            })
+        });
+    }
 }
 
 fn scaling(c: &mut Criterion) {
@@ -250,6 +288,6 @@ criterion_group! {
     name = benches;
     // no plots: criterion's plotters backend needs system fonts this machine does not have
     config = Criterion::default().without_plots();
-    targets = step, step_ats, scaling, kernel
+    targets = step, step_ats, vrths, scaling, kernel
 }
 criterion_main!(benches);

@@ -23,5 +23,6 @@ mod vrths_ats;
 mod vrths_ats_run;
 mod vrths_criteria;
 mod vrths_ground_motion;
+mod vrths_inverse;
 mod vrths_pi_lead;
 mod vrths_run;

@@ -15,6 +15,7 @@ mod ats;
 mod composite;
 mod emod;
 mod ideal;
+mod inverse;
 mod lqr;
 mod paper;
 mod param_error;
@@ -100,6 +101,8 @@ pub struct DesignContext<'a> {
     /// Whether the simulation-only `true-state` source may be used here (the scenario's
     /// check of `nn.state_estimate`).
     pub true_state: Result<(), ConfigError>,
+    /// The guard of the adaptive kinds (`[nn.guard] enabled`), designed for this loop.
+    pub guard: Option<crate::nn::GuardParts>,
 }
 
 /// Why a kind's design parts could not be made.
@@ -227,6 +230,9 @@ kinds! {
     /// baseline: an inverse model of the transfer system on the target's state, identified
     /// online ([`crate::controller::Ats`]); simulation only, component plants only.
     Ats => ats,
+    /// LQR plus the adaptive inverse compensator on the target state (beyond the paper,
+    /// [`crate::nn::InverseCompensator`]), component plants only.
+    LqrNnInverse => inverse,
 }
 
 const fn dss_count() -> usize {
@@ -323,11 +329,13 @@ fn parts_of(
     compensator: Option<super::CompensatorParts>,
     source: Option<super::SourceParts>,
 ) -> ControllerParts {
+    let compensated = compensator.is_some();
     ControllerParts {
         kind,
         linear: ctx.linear.clone(),
         compensator,
         weight_bound: ctx.nn.weight_bound,
+        guard: if compensated { ctx.guard.clone() } else { None },
         source,
     }
 }
@@ -350,7 +358,8 @@ mod tests {
                 "lqr",
                 "lqr-nn-emod",
                 "lqr-nn-param-error",
-                "lqr-nn-composite"
+                "lqr-nn-composite",
+                "lqr-nn-inverse"
             ]
         );
         assert!(ControllerKind::dss_from_id("pi-lead").is_err());
