@@ -48,13 +48,18 @@ fn scenario_file(dir: &Path) -> PathBuf {
     }
     std::fs::write(dir.join("gm.csv"), csv).unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let case = std::fs::read_to_string(root.join("configs/vrths-case1.toml"))
+    let case: String = std::fs::read_to_string(root.join("configs/vrths-case1.toml"))
         .unwrap()
         .replace("../data/vrths/el-centro-1940-ns.csv", "gm.csv")
-        .replace(
-            "controllers = [\"pi-lead\", \"lqr\", \"lqr-nn-emod\", \"lqr-nn-composite\", \"ideal\"]",
-            "controllers = [\"pi-lead\", \"lqr\", \"ats\", \"ideal\"]",
-        );
+        .lines()
+        .map(|l| {
+            if l.starts_with("controllers = ") {
+                "controllers = [\"pi-lead\", \"lqr\", \"ats\", \"ideal\"]\n".to_string()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
     assert!(case.contains("path = \"gm.csv\"") && case.contains("\"ats\""));
     std::fs::write(dir.join("vrths-case1.toml"), case).unwrap();
     let sweep = std::fs::read_to_string(root.join("configs/vrths-case1-sweep.toml")).unwrap();
