@@ -326,7 +326,14 @@ fn ats_configuration_is_validated_with_key_paths() {
     let with = |extra: &str| {
         format!(
             "{}\n[ats]\n{extra}\n",
-            head.replace("\"lqr-nn-composite\", \"ideal\"]", "\"ats\"]")
+            head.lines()
+                .map(|l| if l.starts_with("controllers = ") {
+                    "controllers = [\"pi-lead\", \"lqr\", \"ats\"]"
+                } else {
+                    l
+                })
+                .collect::<Vec<_>>()
+                .join("\n")
         )
     };
     // as written, the section is the defaults
