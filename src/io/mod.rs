@@ -31,6 +31,33 @@ pub mod table;
 use std::io;
 use std::path::PathBuf;
 
+/// A file a command reads back or prepares (a sweep's `sweep.csv`, a run folder's
+/// `summary.csv`, a sweep's partial folder) that failed: the path named, with the line for
+/// bad content. The sweep and compare errors hold it ([`crate::sweep::SweepError::File`],
+/// `CompareError::File`).
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    /// An I/O operation on `path` failed (the cause is the error's source).
+    #[error("{}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        #[source]
+        source: io::Error,
+    },
+    /// The file's content is not what it should be.
+    #[error("{}, line {line}: {problem}", path.display())]
+    Content {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
 /// Failure while producing an output file. Messages name the file and the problem.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {

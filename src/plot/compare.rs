@@ -23,6 +23,7 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
 use super::figures::NamedFigure;
+use crate::io::FileError;
 use crate::io::OutputError;
 use crate::io::table::CsvTable;
 use crate::sim::M4Bucket;
@@ -30,25 +31,9 @@ use crate::sim::M4Bucket;
 /// Why run folders could not be compared.
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
-    /// A file could not be read (the cause is the error's source).
-    #[error("{}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A file does not have the expected content.
-    #[error("{}, line {line}: {problem}", path.display())]
-    Csv {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: u64,
-        /// What is wrong.
-        problem: String,
-    },
+    /// A file could not be read or does not have the expected content.
+    #[error(transparent)]
+    File(#[from] FileError),
     /// The output could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -94,17 +79,21 @@ pub struct RunDir {
 }
 
 fn read(path: &Path) -> Result<String, CompareError> {
-    std::fs::read_to_string(path).map_err(|source| CompareError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    Ok(
+        std::fs::read_to_string(path).map_err(|source| FileError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?,
+    )
 }
 
 fn records(path: &Path, text: &str) -> Result<(Vec<String>, Vec<csv::StringRecord>), CompareError> {
-    let err = |line: u64, problem: String| CompareError::Csv {
-        path: path.to_path_buf(),
-        line,
-        problem,
+    let err = |line: u64, problem: String| {
+        CompareError::File(FileError::Content {
+            path: path.to_path_buf(),
+            line,
+            problem,
+        })
     };
     let mut rd = csv::ReaderBuilder::new()
         .has_headers(true)
@@ -137,14 +126,18 @@ pub const COMPARE_ROWS: usize = 1 << 16;
 /// Reads the `t`, `y<i>` and `ise_y<i>` columns of a time series, streaming: one pass
 /// counts the rows, the second keeps at most [`COMPARE_ROWS`] of them.
 fn read_series(path: &Path, controller: &str) -> Result<Series, CompareError> {
-    let io_err = |source| CompareError::Io {
-        path: path.to_path_buf(),
-        source,
+    let io_err = |source| {
+        CompareError::File(FileError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
     };
-    let csv_err = |line: u64, problem: String| CompareError::Csv {
-        path: path.to_path_buf(),
-        line,
-        problem,
+    let csv_err = |line: u64, problem: String| {
+        CompareError::File(FileError::Content {
+            path: path.to_path_buf(),
+            line,
+            problem,
+        })
     };
     let open = || File::open(path).map(BufReader::new).map_err(io_err);
     let mut lines = 0usize;
@@ -224,10 +217,12 @@ fn number(path: &Path, line: u64, column: &str, s: &str) -> Result<f64, CompareE
     s.parse::<f64>()
         .ok()
         .filter(|v| v.is_finite())
-        .ok_or_else(|| CompareError::Csv {
-            path: path.to_path_buf(),
-            line,
-            problem: format!("column `{column}`: not a finite number: {s:?}"),
+        .ok_or_else(|| {
+            CompareError::File(FileError::Content {
+                path: path.to_path_buf(),
+                line,
+                problem: format!("column `{column}`: not a finite number: {s:?}"),
+            })
         })
 }
 
@@ -259,11 +254,12 @@ pub fn read_run(dir: &Path) -> Result<RunDir, CompareError> {
     let text = read(&path)?;
     let (header, rows) = records(&path, &text)?;
     if header.len() < 2 || header[0] != "controller" || header[1] != "status" {
-        return Err(CompareError::Csv {
+        return Err(FileError::Content {
             path,
             line: 1,
             problem: "not a summary.csv of dss-nn run (controller,status,...)".into(),
-        });
+        }
+        .into());
     }
     let metrics = header[2..].to_vec();
     let mut summary = Vec::new();

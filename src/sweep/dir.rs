@@ -14,13 +14,16 @@ use super::cdf::{CDF_PNG, CDF_SVG};
 use super::error::SweepError;
 use super::shards::{MANIFEST_JSON, Manifest, ShardSet};
 use super::table::{SUMMARY_CSV, SWEEP_CSV, SweepTable, summary_csv};
+use crate::io::FileError;
 use crate::io::journal::settle;
 use crate::io::manifest::OutputFiles;
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
-    move |source| SweepError::Io {
-        path: path.to_path_buf(),
-        source,
+    move |source| {
+        SweepError::File(FileError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 }
 

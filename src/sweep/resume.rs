@@ -26,6 +26,7 @@ use super::dir::read_manifest;
 use super::error::SweepError;
 use super::shards::{MANIFEST_JSON, Manifest, Shard, input_mismatch};
 use super::table::{SWEEP_CSV, SweepRow, SweepTable};
+use crate::io::FileError;
 use crate::io::atomic::write_atomic;
 
 /// The folder of the completed samples, inside the sweep's output folder.
@@ -33,9 +34,11 @@ pub const PARTIAL_DIR: &str = "sweep-partial";
 const PARTIAL_JSON: &str = "partial.json";
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
-    move |source| SweepError::Io {
-        path: path.to_path_buf(),
-        source,
+    move |source| {
+        SweepError::File(FileError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 }
 
@@ -79,7 +82,7 @@ impl Partial {
     ///
     /// # Errors
     /// [`SweepError::Merge`] when `resume` finds the partial results of another sweep;
-    /// [`SweepError::Io`] for a folder that cannot be created or read.
+    /// [`SweepError::File`] for a folder that cannot be created or read.
     pub fn open(
         out: &Path,
         manifest: &Manifest,
@@ -210,7 +213,7 @@ impl Partial {
     /// Keeps the rows of the finished sample `k` (written atomically).
     ///
     /// # Errors
-    /// [`SweepError::Io`] naming the file; a non-finite value.
+    /// [`SweepError::File`] naming the file; a non-finite value.
     pub fn save(&self, k: usize, rows: &[SweepRow]) -> Result<(), SweepError> {
         let t = SweepTable {
             rows: rows.to_vec(),
@@ -256,7 +259,7 @@ impl Partial {
     /// Done: the sweep's files are in place, the completed samples are no longer needed.
     ///
     /// # Errors
-    /// [`SweepError::Io`] for a file that cannot be removed.
+    /// [`SweepError::File`] for a file that cannot be removed.
     pub fn finish(self) -> Result<(), SweepError> {
         self.clear()
     }

@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::SweepError;
 use super::table::SweepTable;
+use crate::io::FileError;
 use crate::scenario::Scenario;
 use crate::scenario::SweepConfig;
 
@@ -128,12 +129,12 @@ pub struct InputFile {
 /// The files `sc` reads (resolved against [`Scenario::base_dir`]) with their hashes.
 ///
 /// # Errors
-/// [`SweepError::Io`] naming a file that cannot be read.
+/// [`SweepError::File`] naming a file that cannot be read.
 pub fn input_files(sc: &Scenario) -> Result<Vec<InputFile>, SweepError> {
     let mut files = Vec::new();
     if let Some((key, path)) = sc.signal.spec().input_file() {
         let full = sc.base_dir().join(path);
-        let bytes = std::fs::read(&full).map_err(|source| SweepError::Io {
+        let bytes = std::fs::read(&full).map_err(|source| FileError::Io {
             path: full.clone(),
             source,
         })?;
@@ -204,7 +205,7 @@ impl Manifest {
     /// hashes of the files `sc` reads ([`input_files`]).
     ///
     /// # Errors
-    /// [`SweepError::Io`] naming a file of the scenario that cannot be read.
+    /// [`SweepError::File`] naming a file of the scenario that cannot be read.
     pub fn new(
         sc: &Scenario,
         cfg: &SweepConfig,

@@ -27,6 +27,7 @@ use std::collections::BTreeSet;
 use std::path::Path;
 
 use super::error::SweepError;
+use crate::io::FileError;
 use crate::io::table::CsvTable;
 use crate::sim::{CRITERIA_COLUMNS, SummaryRow};
 
@@ -175,12 +176,14 @@ impl SweepTable {
     /// row order (from the manifest); `origin` names the file in messages.
     ///
     /// # Errors
-    /// [`SweepError::Csv`] naming the line and problem.
+    /// [`SweepError::File`] naming the line and problem.
     pub fn from_csv(text: &str, controllers: &[String], origin: &Path) -> Result<Self, SweepError> {
-        let err = |line: u64, problem: String| SweepError::Csv {
-            path: origin.to_path_buf(),
-            line,
-            problem,
+        let err = |line: u64, problem: String| {
+            SweepError::File(FileError::Content {
+                path: origin.to_path_buf(),
+                line,
+                problem,
+            })
         };
         let mut rd = csv::ReaderBuilder::new()
             .has_headers(false)
