@@ -43,6 +43,10 @@ enum Command {
         /// composite law's input_scale far from 1/max|d|) instead of printing them.
         #[arg(long)]
         strict: bool,
+        /// Exit with code 3 when any row stopped early (diverged or tripped a limit), not
+        /// only when every row did; the files are written either way.
+        #[arg(long)]
+        fail_on_row_failure: bool,
     },
     /// Design the LQR/Kalman controller of a scenario; write bode.csv, design.json and
     /// the Bode plots of K_y, K_d.
@@ -149,6 +153,7 @@ fn main() -> ExitCode {
             quiet,
             no_plots,
             strict,
+            fail_on_row_failure,
         } => cli::scenario::Overrides::parse(&overrides).and_then(|overrides| {
             cli::run::cmd_run(
                 &scenario,
@@ -158,6 +163,7 @@ fn main() -> ExitCode {
                     quiet,
                     plots: !no_plots,
                     strict,
+                    fail_on_row_failure,
                 },
             )
         }),
@@ -217,6 +223,8 @@ fn main() -> ExitCode {
             eprintln!("Error: {e:#}");
             if cli::interrupt::requested() {
                 ExitCode::from(cli::interrupt::EXIT_CODE)
+            } else if e.downcast_ref::<cli::run::RowsFailed>().is_some() {
+                ExitCode::from(cli::run::RowsFailed::EXIT_CODE)
             } else {
                 ExitCode::FAILURE
             }

@@ -38,6 +38,31 @@ pub struct RunArgs {
     pub plots: bool,
     /// Refuse the scenario's warnings.
     pub strict: bool,
+    /// Fail ([`RowsFailed`]) when any row stopped early, not only when every row did.
+    pub fail_on_row_failure: bool,
+}
+
+/// Rows of a run that stopped early (diverged, or tripped a limit of the rig): an error when
+/// every row did (the test produced nothing), or any with `--fail-on-row-failure`. The run's
+/// files are written first; the binary exits with [`RowsFailed::EXIT_CODE`].
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "{failed} of {total} rows stopped early (see the status column of {}); the files were written",
+    summary.display()
+)]
+pub struct RowsFailed {
+    /// Rows that stopped early.
+    pub failed: usize,
+    /// Rows of the run.
+    pub total: usize,
+    /// The run's `summary.csv`.
+    pub summary: PathBuf,
+}
+
+impl RowsFailed {
+    /// The exit code of a run whose rows failed (1 is an error before or while writing,
+    /// 130 an interruption).
+    pub const EXIT_CODE: u8 = 3;
 }
 
 /// Runs every controller of the scenario `path` (with `overrides`) and writes the CSVs, the
@@ -76,6 +101,7 @@ pub fn run_and_write(
         quiet,
         plots,
         strict,
+        fail_on_row_failure,
     } = args;
     let rig = Rig {
         scenario: draw.map_or(sc, |d| &d.scenario),
@@ -169,6 +195,15 @@ pub fn run_and_write(
             println!("{}", d.note);
         }
         print!("{}", dss_nn::plot::summary_text(&rows, control));
+    }
+    let failed = rows.iter().filter(|r| !r.completed()).count();
+    if failed > 0 && (failed == rows.len() || fail_on_row_failure) {
+        return Err(RowsFailed {
+            failed,
+            total: rows.len(),
+            summary: dir.join("summary.csv"),
+        }
+        .into());
     }
     Ok(())
 }

@@ -289,6 +289,7 @@ fn sweep_sample(
             quiet: args.quiet,
             plots: args.plots,
             strict: args.strict,
+            fail_on_row_failure: false,
         },
     )
 }

@@ -392,7 +392,13 @@ fn a_truth_model_that_blows_up_is_a_per_controller_status() {
         .arg(dir.join("out"))
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // its only row stopped: exit code 3, the files written
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let summary = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
     assert!(summary.contains("lqr,\"diverged at t = "), "{summary}");
     assert!(

@@ -152,18 +152,18 @@ fn criteria_columns_stay_when_every_row_diverges() {
     let d = tmp("vrths");
     let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/vrths-case1.toml");
     let out = d.join("out");
-    dss(&[
-        "run",
-        s(&case),
-        "--out",
-        s(&out),
-        "--quiet",
-        "--no-plots",
-        "--controllers",
-        "lqr-nn-emod,lqr-nn-composite",
-        "--set",
-        "nn.weight_bound=1e-12",
-    ]);
+    // every row stopped: exit code 3, the files written
+    let (code, err) = run_code(
+        &case,
+        &out,
+        &[
+            "--controllers",
+            "lqr-nn-emod,lqr-nn-composite",
+            "--set",
+            "nn.weight_bound=1e-12",
+        ],
+    );
+    assert_eq!(code, Some(3), "{err}");
     let (h, rows) = summary(&out);
     assert!(
         h.ends_with(&["j1_ms", "j2", "j3", "j4", "j5", "j6", "j7", "j8", "j9"].map(String::from)),
@@ -175,4 +175,62 @@ fn criteria_columns_stay_when_every_row_diverges() {
         assert_eq!(f.len(), h.len() - 2);
         assert!(f[1..].iter().all(String::is_empty), "{c}: {f:?}");
     }
+}
+
+/// `dss-nn run ... --quiet --no-plots [extra]`: (exit code, stderr).
+fn run_code(scenario: &Path, out: &Path, extra: &[&str]) -> (Option<i32>, String) {
+    let o = Command::new(BIN)
+        .args(["run", s(scenario), "--out", s(out), "--quiet", "--no-plots"])
+        .args(extra)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_run_whose_rows_all_stopped_exits_with_3_and_fail_on_row_failure_makes_any_do() {
+    let d = tmp("codes");
+    let scenario = d.join("short.toml");
+    let paper = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            "include = {:?}\nname = \"short\"\n[signal]\nduration = 0.5\nramp_time = 0.5\n",
+            s(&paper)
+        ),
+    )
+    .unwrap();
+    // the NN rows exceed this weight bound with their first updates; lqr completes
+    let bound = ["--set", "nn.weight_bound=1e-12"];
+    let only_nn = ["--controllers", "lqr-nn-emod,lqr-nn-param-error"];
+    let every = [&bound[..], &only_nn[..]].concat();
+    let (code, err) = run_code(&scenario, &d.join("all"), &every);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("2 of 2 rows stopped early"), "{err}");
+    // the files are written all the same
+    let (_, rows) = summary(&d.join("all"));
+    assert_eq!(rows.len(), 2);
+    assert!(
+        rows.iter().all(|(_, st, _)| st.starts_with("diverged")),
+        "{rows:?}"
+    );
+    // one row of three stopped: a success, unless asked otherwise
+    let mixed = [&bound[..], &["--controllers", "lqr,lqr-nn-emod"][..]].concat();
+    let (code, err) = run_code(&scenario, &d.join("mixed"), &mixed);
+    assert_eq!(code, Some(0), "{err}");
+    let strict = [&mixed[..], &["--fail-on-row-failure"][..]].concat();
+    let (code, err) = run_code(&scenario, &d.join("mixed-strict"), &strict);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("1 of 2 rows stopped early"), "{err}");
+    assert!(d.join("mixed-strict").join("summary.csv").is_file());
+    // nothing stopped: --fail-on-row-failure changes nothing
+    let (code, err) = run_code(
+        &scenario,
+        &d.join("fine"),
+        &["--controllers", "lqr", "--fail-on-row-failure"],
+    );
+    assert_eq!(code, Some(0), "{err}");
 }
