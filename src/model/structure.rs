@@ -462,14 +462,22 @@ impl InterfaceKinematics {
 
     /// `(x_i, ẋ_i, ẍ_i)` of interface `i` for the state `x` and inputs `v`.
     pub fn at(&self, i: usize, x: &DVector<f64>, v: &[f64]) -> (f64, f64, f64) {
-        let row = |m: &DMatrix<f64>, z: &[f64]| -> f64 {
-            z.iter().enumerate().map(|(j, zj)| m[(i, j)] * zj).sum()
-        };
         let xs = x.as_slice();
+        let (d, vel) = self.displacement_velocity(i, xs);
         (
-            row(&self.disp, xs),
-            row(&self.vel, xs),
-            row(&self.acc_state, xs) + row(&self.acc_input, v),
+            d,
+            vel,
+            row(&self.acc_state, i, xs) + row(&self.acc_input, i, v),
         )
     }
+
+    /// `(x_i, ẋ_i)` of interface `i` for the state `x` (no input needed).
+    pub fn displacement_velocity(&self, i: usize, x: &[f64]) -> (f64, f64) {
+        (row(&self.disp, i, x), row(&self.vel, i, x))
+    }
+}
+
+/// Row `i` of `m` times `z`, summed in index order.
+fn row(m: &DMatrix<f64>, i: usize, z: &[f64]) -> f64 {
+    z.iter().enumerate().map(|(j, zj)| m[(i, j)] * zj).sum()
 }

@@ -282,11 +282,7 @@ impl<'a> SimRig<'a> {
         }
         let x = self.numerical.state().as_slice();
         for i in 0..ni {
-            let row = |m: &nalgebra::DMatrix<f64>| -> f64 {
-                x.iter().enumerate().map(|(j, xj)| m[(i, j)] * xj).sum()
-            };
-            target[i] = row(&k.disp);
-            target[ni + i] = row(&k.vel);
+            (target[i], target[ni + i]) = k.displacement_velocity(i, x);
         }
         true
     }
