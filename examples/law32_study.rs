@@ -52,11 +52,11 @@ fn run(sc: &Scenario, kind: ControllerKind) -> Result<RunResult> {
     )?)
 }
 
-/// ISE total (m² s), `inf` for a diverged run.
+/// ISE total (m² s), `inf` for a run that stopped early.
 fn ise_total(r: &RunResult) -> f64 {
     match r.status {
         RunStatus::Completed => r.trace.y.iter().map(|c| ise(c, r.trace.ts)).sum(),
-        RunStatus::Diverged { .. } => f64::INFINITY,
+        RunStatus::Diverged { .. } | RunStatus::LimitExceeded { .. } => f64::INFINITY,
     }
 }
 

@@ -110,6 +110,10 @@ enum Command {
         /// With --sample: do not write the PNG/SVG plots.
         #[arg(long, requires = "sample")]
         no_plots: bool,
+        /// Exit with code 3 when any row is not ok (diverged, limit or failed), not only
+        /// when every row is not; the files are written either way.
+        #[arg(long)]
+        fail_on_row_failure: bool,
     },
     /// Compare run folders: their summary.csv side by side with the ratios to the first,
     /// and overlays of the DSS errors and running ISE (compare.md, compare.csv, plots).
@@ -192,6 +196,7 @@ fn main() -> ExitCode {
             strict,
             sample,
             no_plots,
+            fail_on_row_failure,
         } => cli::scenario::Overrides::parse(&overrides).and_then(|overrides| {
             cli::sweep::cmd_sweep(
                 cli::sweep::SweepArgs {
@@ -205,6 +210,7 @@ fn main() -> ExitCode {
                     strict,
                     sample,
                     plots: !no_plots,
+                    fail_on_row_failure,
                 },
                 &overrides,
             )

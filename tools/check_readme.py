@@ -466,7 +466,7 @@ def check_vrths_perturbed(t, run, rep):
         for col, cell in zip(["median_j2", "worst_j2", "median_j4", "worst_j4"], row[2:6]):
             rep.cell(f"vrths-perturbed {case} {c} / {col}", cell, [f(s[col])])
         rep.cell(f"vrths-perturbed {case} {c} / failed", row[6],
-                 [f(s["diverged"]) + f(s["failed"])])
+                 [f(s["diverged"]) + f(s.get("limit", "0")) + f(s["failed"])])
 
 
 ATS_ROWS = "pi-lead,lqr,ats,ideal"

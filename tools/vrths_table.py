@@ -37,6 +37,6 @@ for i in range(1, 5):
     if not os.path.exists(p):
         continue
     for r in csv.DictReader(open(p)):
-        failed = int(r["diverged"]) + int(r["failed"])
+        failed = int(r["diverged"]) + int(r.get("limit", 0)) + int(r["failed"])
         print(f"| {i} | `{r['controller']}` | {r['median_j2']} | {r['worst_j2']} | {r['median_j4']} | "
               f"{r['worst_j4']} | {r['median_j6']} | {r['median_j7']} | {failed} |")

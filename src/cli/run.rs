@@ -42,12 +42,12 @@ pub struct RunArgs {
     pub fail_on_row_failure: bool,
 }
 
-/// Rows of a run that stopped early (diverged, or tripped a limit of the rig): an error when
-/// every row did (the test produced nothing), or any with `--fail-on-row-failure`. The run's
-/// files are written first; the binary exits with [`RowsFailed::EXIT_CODE`].
+/// Rows of a run or sweep that stopped early (diverged, or tripped a limit of the rig) or
+/// could not be run: an error when every row did (the test produced nothing), or any with
+/// `--fail-on-row-failure`. The files are written first; the binary exits with [`RowsFailed::EXIT_CODE`].
 #[derive(Debug, thiserror::Error)]
 #[error(
-    "{failed} of {total} rows stopped early (see the status column of {}); the files were written",
+    "{failed} of {total} rows stopped early or failed (see the status column of {}); the files were written",
     summary.display()
 )]
 pub struct RowsFailed {
@@ -140,7 +140,7 @@ pub fn run_and_write(
     }
     let mut rows = Vec::new();
     for (r, &c) in results.iter().zip(&sc.controllers) {
-        if let RunStatus::Diverged { .. } = &r.status {
+        if r.status != RunStatus::Completed {
             eprintln!("warning: {}: {}", c.id(), r.status);
         }
         rows.push(files::summarize(r)?);

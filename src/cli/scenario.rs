@@ -64,7 +64,8 @@ pub fn check_warnings(
     strict: bool,
 ) -> Result<()> {
     let stats = lint::SignalStats::of(signal, sc.sample_time);
-    let warnings = lint::warnings(sc, &stats);
+    let mut warnings = lint::warnings(sc, &stats);
+    warnings.extend(lint::plant_warnings(sc, signal, &stats));
     for w in &warnings {
         eprintln!("warning: {}: {w}", path.display());
     }

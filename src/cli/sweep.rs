@@ -39,9 +39,14 @@ pub struct SweepArgs {
     pub sample: Option<usize>,
     /// With `sample`: write the PNG/SVG plots.
     pub plots: bool,
+    /// Fail ([`super::run::RowsFailed`]) when any row is not `ok`, not only when every row
+    /// is not.
+    pub fail_on_row_failure: bool,
 }
 
-/// The sweep's table on stdout: per controller, the counts and the ISE statistics.
+/// The sweep's table on stdout: per controller, the counts and the ISE statistics; for a
+/// scenario with a reference structure a second table, the median and worst of the
+/// benchmark's criteria J1-J9 over the `ok` samples (J1 in ms, the others in %).
 pub fn print_summary(dir: &Path, table: &SweepTable) {
     println!("{} rows -> {}", table.rows.len(), dir.display());
     println!(
@@ -49,12 +54,13 @@ pub fn print_summary(dir: &Path, table: &SweepTable) {
         "controller", "ok", "bad", "median ISE", "p90 ISE", "worst ISE", "win/lqr", "med ratio"
     );
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4e}"));
-    for s in table.summary() {
+    let summary = table.summary();
+    for s in &summary {
         println!(
             "{:<20} {:>4} {:>4} {:>13} {:>13} {:>13} {:>9} {:>9}",
             s.controller,
             s.ok,
-            s.diverged + s.failed,
+            s.diverged + s.limit + s.failed,
             opt(s.median_ise_total),
             opt(s.p90_ise_total),
             opt(s.worst_ise_total),
@@ -64,6 +70,32 @@ pub fn print_summary(dir: &Path, table: &SweepTable) {
                 .map_or("-".into(), |r| format!("{r:.3}")),
         );
     }
+    print!("{}", criteria_text(&summary));
+}
+
+/// The J1-J9 table of a sweep's summary (median / worst of each criterion per controller),
+/// empty when the scenario has no reference structure.
+pub fn criteria_text(summary: &[dss_nn::sweep::ControllerSummary]) -> String {
+    use std::fmt::Write as _;
+    if summary.iter().all(|s| s.criteria.is_empty()) {
+        return String::new();
+    }
+    let mut out = String::from("\nJ1 (ms), J2-J9 (%): median / worst over the ok samples\n");
+    let _ = write!(out, "{:<20}", "controller");
+    for j in 1..=9 {
+        let _ = write!(out, " {:>13}", format!("J{j}"));
+    }
+    out.push('\n');
+    for s in summary {
+        let _ = write!(out, "{:<20}", s.controller);
+        for (j, &(median, worst)) in s.criteria.iter().enumerate() {
+            let digits = if j == 0 { 1 } else { 2 };
+            let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.digits$}"));
+            let _ = write!(out, " {:>13}", format!("{}/{}", f(median), f(worst)));
+        }
+        out.push('\n');
+    }
+    out
 }
 
 /// Runs a sweep (or one shard) and writes its directory. Every finished sample is kept in
@@ -226,6 +258,19 @@ pub fn cmd_sweep(args: SweepArgs, overrides: &Overrides) -> Result<()> {
         }
         print_summary(&dir, &table);
     }
+    let failed = table
+        .rows
+        .iter()
+        .filter(|r| r.status != dss_nn::sweep::SampleStatus::Ok)
+        .count();
+    if failed > 0 && (failed == table.rows.len() || args.fail_on_row_failure) {
+        return Err(super::run::RowsFailed {
+            failed,
+            total: table.rows.len(),
+            summary: dir.join(dss_nn::sweep::SWEEP_CSV),
+        }
+        .into());
+    }
     Ok(())
 }
 
@@ -289,7 +334,7 @@ fn sweep_sample(
             quiet: args.quiet,
             plots: args.plots,
             strict: args.strict,
-            fail_on_row_failure: false,
+            fail_on_row_failure: args.fail_on_row_failure,
         },
     )
 }

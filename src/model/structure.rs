@@ -179,7 +179,8 @@ impl StructureConfig {
     /// # Errors
     /// [`ConfigError`] naming the key: a non-square or non-symmetric matrix, `M` or `K` not
     /// positive definite, `C` indefinite, an interface DOF out of range or repeated, or a
-    /// specimen larger than its structure entry (`M_N` not positive definite).
+    /// specimen larger than its structure entry (`M_N` not positive definite, `k_e > K11`,
+    /// `K_N` or `C_N` indefinite).
     pub fn partition(
         &self,
         specimen: SpecimenShare,
@@ -248,10 +249,37 @@ impl StructureConfig {
                     ));
                 }
             }
+            for &i in &interface {
+                if k_n[(i, i)] < 0.0 {
+                    return Err(ConfigError::new(
+                        format!("{specimen_key}.k_e"),
+                        format!(
+                            "the specimen stiffness {} N/m is larger than the structure's k[{i}][{i}] = {} N/m: \
+                             the numerical substructure would have a negative stiffness (k_e <= K11 is required)",
+                            specimen.k,
+                            k[(i, i)]
+                        ),
+                    ));
+                }
+            }
             check_symmetric("m", &m_n, true).map_err(|e| {
                 ConfigError::new(
                     specimen_key,
                     format!("with the specimen removed, {}", e.problem),
+                )
+            })?;
+            // the partition identities M = M_N + M_e, K = K_N + K_e, C = C_N + C_e leave a
+            // numerical substructure that is a structure: K_N, C_N positive semidefinite
+            check_symmetric("k", &k_n, false).map_err(|e| {
+                ConfigError::new(
+                    format!("{specimen_key}.k_e"),
+                    format!("with the specimen removed, the stiffness {}", e.problem),
+                )
+            })?;
+            check_symmetric("c", &c_n, false).map_err(|e| {
+                ConfigError::new(
+                    specimen_key,
+                    format!("with the specimen removed, the damping {}", e.problem),
                 )
             })?;
         }

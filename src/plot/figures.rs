@@ -28,7 +28,7 @@ use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use crate::controller::ControllerKind;
 use crate::signal::ExcitationQuantity;
 use crate::signal::{Chirp, Excitation};
-use crate::sim::{RunResult, RunStatus};
+use crate::sim::RunResult;
 
 /// A figure with the file stem it is written under and a caption for the report.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,9 +55,9 @@ pub fn controller_title(c: ControllerKind) -> &'static str {
 }
 
 fn status_note(r: &RunResult) -> String {
-    match &r.status {
-        RunStatus::Completed => String::new(),
-        RunStatus::Diverged { t, .. } => format!(" - diverged at t = {t:.3} s"),
+    match (r.status.stop_label(), r.status.stopped_at()) {
+        (Some(label), Some(t)) => format!(" - {label} at t = {t:.3} s"),
+        _ => String::new(),
     }
 }
 

@@ -22,7 +22,7 @@
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use super::figures::{NamedFigure, controller_style, controller_title, max_abs, time_axis};
 use crate::signal::ExcitationQuantity;
-use crate::sim::{RunResult, RunStatus};
+use crate::sim::RunResult;
 
 /// The target `z1` and the 45° line: dark grey, dashed (as the references of
 /// [`super::structure`]).
@@ -67,9 +67,9 @@ pub fn thinned_path(a: &[f64], b: &[f64], s: f64) -> Vec<(f64, f64)> {
 }
 
 fn status_note(r: &RunResult) -> String {
-    match &r.status {
-        RunStatus::Completed => String::new(),
-        RunStatus::Diverged { t, .. } => format!(" - diverged at t = {t:.3} s"),
+    match (r.status.stop_label(), r.status.stopped_at()) {
+        (Some(label), Some(t)) => format!(" - {label} at t = {t:.3} s"),
+        _ => String::new(),
     }
 }
 

@@ -14,14 +14,37 @@
 //!   moves) or the truth's transport delay `delay_samples ts >= duration`;
 //! - the composite law's `input_scale` far from `1 / max|d|` (outside a factor of 3): its
 //!   basis saturates or is almost linear (`input_scale = "auto"` sets `1 / max|d|`).
+//!
+//! [`plant_warnings`] adds the checks of a component plant and its record, which need the
+//! plant's models and the whole excitation:
+//! - the peak ground acceleration of a ground-motion record outside `[1e-3 g, 2 g]`
+//!   (`g = 9.80665 m/s²`): a record in cm/s² (gal) is 100 times too large, one in g about
+//!   10 times too small;
+//! - a record longer than [`MAX_RECORD_S`] (a time column in ms reads 1000 times too long);
+//! - the actuator's stroke against the interface displacement the test needs, estimated by
+//!   the linear reference structure's response to the record (ZOH at `ts`, no control, no
+//!   transfer-system dynamics): `max_k |x_r,i[k]| > truth.stroke_limit`;
+//! - the numerical substructure's highest mode `ω_max = max |λ(A_N)|` against the
+//!   integrator: RK4 is stable on the imaginary axis for `ω_max ts < 2√2 ≈ 2.83`, and a mode
+//!   above the Nyquist frequency (`ω_max / 2π ≥ 1 / (2 ts)`) is not resolved by the sampled
+//!   loop (either integrator).
 
 use std::fmt;
 
-use super::Scenario;
+use super::{NumericalIntegration, Scenario};
 use crate::config::human;
 use crate::design::DesignWeights;
 use crate::model::PlantKind;
-use crate::signal::Excitation;
+use crate::lti::DiscreteBlock;
+use crate::signal::{Excitation, ExcitationQuantity};
+use crate::truth::TruthConfig;
+
+/// Standard gravity (m/s²), the unit `g` of the peak ground acceleration.
+const G: f64 = 9.80665;
+/// The longest plausible ground-motion record (s).
+pub const MAX_RECORD_S: f64 = 600.0;
+/// RK4's stability bound on the imaginary axis, `|λ ts| < 2√2`.
+const RK4_LIMIT: f64 = 2.0 * std::f64::consts::SQRT_2;
 
 /// A probable mistake: the key and what is wrong.
 #[derive(Debug, Clone, PartialEq)]
@@ -223,4 +246,142 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
         }
     }
     out
+}
+
+/// The warnings of a component plant and its record (module docs); empty for other plants.
+/// `signal` is the built excitation, sampled at `t_k = k ts` as the run samples it.
+pub fn plant_warnings(sc: &Scenario, signal: &dyn Excitation, stats: &SignalStats) -> Vec<Warning> {
+    let mut out = Vec::new();
+    let mut warn = |key: &str, message: String| {
+        out.push(Warning {
+            key: key.to_string(),
+            message,
+        })
+    };
+    let ts = sc.sample_time;
+    if sc.signal.spec().quantity() == ExcitationQuantity::Acceleration {
+        let pga = stats.peak();
+        let key = sc.signal.spec().amplitude_key();
+        if pga > 2.0 * G {
+            warn(
+                key,
+                format!(
+                    "the peak ground acceleration is {} m/s² = {} g, beyond the 2 g of the \
+                     strongest records tested: the record must be in m/s² (a record in cm/s² \
+                     needs a scale 0.01 times this one)",
+                    human(pga),
+                    human(pga / G)
+                ),
+            );
+        } else if pga > 0.0 && pga < 1e-3 * G {
+            warn(
+                key,
+                format!(
+                    "the peak ground acceleration is {} m/s² = {} g, below 0.001 g: the record \
+                     must be in m/s² (a record in g needs a scale 9.80665 times this one)",
+                    human(pga),
+                    human(pga / G)
+                ),
+            );
+        }
+        if stats.duration > MAX_RECORD_S {
+            warn(
+                "signal.path",
+                format!(
+                    "the record lasts {} s, longer than the {} s of any earthquake record: the \
+                     time column `t` must be in s (a time in ms reads 1000 times too long)",
+                    human(stats.duration),
+                    human(MAX_RECORD_S)
+                ),
+            );
+        }
+    }
+    let Some(models) = sc.components.as_ref().and_then(|c| c.models().ok()) else {
+        return out;
+    };
+    if let (Some(reference), TruthConfig::ServoHydraulic(truth)) = (&models.reference, &sc.truth)
+        && stats.duration <= MAX_RECORD_S
+        && let Ok(peaks) = linear_peaks(reference, signal, ts, models.n_interface)
+    {
+        for (i, &x) in peaks.iter().enumerate() {
+            if x > truth.stroke_limit {
+                warn(
+                    "truth.stroke_limit",
+                    format!(
+                        "the reference structure's interface displacement {} reaches {} mm \
+                         under this excitation (a linear estimate without control), beyond \
+                         the actuator's stroke of {} mm: lower `{}` or use a longer stroke",
+                        i + 1,
+                        human(x * 1e3),
+                        human(truth.stroke_limit * 1e3),
+                        sc.signal.spec().amplitude_key()
+                    ),
+                );
+            }
+        }
+    }
+    let omega = models
+        .numerical
+        .a()
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max);
+    let integration = sc.components.as_ref().map(|c| c.integration);
+    if integration == Some(NumericalIntegration::Rk4) && omega * ts >= RK4_LIMIT {
+        warn(
+            "components.integration",
+            format!(
+                "the numerical substructure's highest mode, {} rad/s ({} Hz), gives ω ts = {}, \
+                 beyond RK4's stability limit 2.83 at sample_time = {} s: its state grows \
+                 without bound (use a smaller sample_time, or integration = \"zoh\")",
+                human(omega),
+                human(omega / std::f64::consts::TAU),
+                human(omega * ts),
+                human(ts)
+            ),
+        );
+    }
+    let nyquist = 0.5 / ts;
+    if omega / std::f64::consts::TAU >= nyquist {
+        warn(
+            "components.numerical",
+            format!(
+                "the numerical substructure's highest mode, {} Hz, is not below the Nyquist \
+                 frequency {} Hz of sample_time = {} s: the sampled loop cannot follow it",
+                human(omega / std::f64::consts::TAU),
+                human(nyquist),
+                human(ts)
+            ),
+        );
+    }
+    out
+}
+
+/// The largest `|y_i[k]|` of the first `n` outputs of `sys` driven by `signal` on its first
+/// inputs (the others zero), ZOH at `ts` over the test.
+fn linear_peaks(
+    sys: &crate::lti::StateSpace,
+    signal: &dyn Excitation,
+    ts: f64,
+    n: usize,
+) -> Result<Vec<f64>, crate::lti::LtiError> {
+    let mut block = DiscreteBlock::zoh(sys, ts)?;
+    let nd = signal.n_channels();
+    let mut u = vec![0.0; block.n_inputs()];
+    let mut d = vec![0.0; nd];
+    let mut y = vec![0.0; block.n_outputs()];
+    let mut peaks = vec![0.0_f64; n.min(y.len())];
+    let steps = (signal.duration() / ts).round() as usize;
+    for k in 0..=steps {
+        signal.eval(k as f64 * ts, &mut d);
+        let m = nd.min(u.len());
+        u[..m].copy_from_slice(&d[..m]);
+        block.output(&u, &mut y);
+        for (p, v) in peaks.iter_mut().zip(&y) {
+            *p = p.max(v.abs());
+        }
+        block.advance(&u);
+    }
+    Ok(peaks)
 }

@@ -15,10 +15,12 @@
 //!
 //! A run stops early, with [`RunStatus::Diverged`], on a diverging NN, a non-finite or
 //! overflowing (beyond `1e100`) error or control, a failing truth model or a non-finite
-//! controller or numerical-substructure state. The loop does no I/O.
+//! controller or numerical-substructure state, and with [`RunStatus::LimitExceeded`] when the
+//! truth passes a limit of the set-up (stroke, velocity, force). The loop does no I/O.
 
 use crate::controller::{Ats, DssController, Fault, PiLead, StepStatus, TargetState};
 use crate::realtime::RigIo;
+use crate::truth::TruthError;
 
 use super::rig::{RigError, SimRig};
 use super::run::{NnSummary, RunError, RunStatus};
@@ -355,6 +357,22 @@ impl<'r, 'a> Executor<'r, 'a> {
             }
             // Advance the rig over [t_k, t_k+1] with inputs held.
             match rig.write(k as u64, &u) {
+                Err(RigError::Truth(TruthError::LimitExceeded {
+                    quantity,
+                    unit,
+                    value,
+                    limit,
+                    t: t_end,
+                })) => {
+                    status = RunStatus::LimitExceeded {
+                        t: t_end,
+                        quantity,
+                        unit,
+                        value,
+                        limit,
+                    };
+                    break;
+                }
                 Err(RigError::Truth(e)) => {
                     status = RunStatus::Diverged {
                         t: t + ts,

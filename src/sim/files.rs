@@ -198,10 +198,7 @@ pub fn summarize(r: &RunResult) -> Result<SummaryRow, SummaryError> {
     let mut row = SummaryRow {
         controller: r.controller.id().to_string(),
         status: r.status.to_string(),
-        diverged_at_s: match r.status {
-            super::run::RunStatus::Completed => None,
-            super::run::RunStatus::Diverged { t, .. } => Some(t),
-        },
+        diverged_at_s: r.status.stopped_at(),
         ise: Vec::with_capacity(ny),
         ise_total: 0.0,
         rms: Vec::new(),

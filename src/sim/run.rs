@@ -30,6 +30,50 @@ pub enum RunStatus {
         /// Why.
         reason: String,
     },
+    /// Stopped at time `t` (s) because the physical set-up passed one of its limits (the
+    /// actuator's stroke, velocity or force): the test failed, nothing diverged.
+    LimitExceeded {
+        /// End time of the step that passed the limit (s).
+        t: f64,
+        /// What passed its limit: `stroke`, `velocity` or `actuator force`.
+        quantity: &'static str,
+        /// SI unit of `value` and `limit` (`m`, `m/s`, `N`).
+        unit: &'static str,
+        /// The value reached (signed, SI).
+        value: f64,
+        /// The limit on its magnitude (SI).
+        limit: f64,
+    },
+}
+
+impl RunStatus {
+    /// When the run stopped early (s), `None` for a completed run.
+    pub fn stopped_at(&self) -> Option<f64> {
+        match self {
+            RunStatus::Completed => None,
+            RunStatus::Diverged { t, .. } | RunStatus::LimitExceeded { t, .. } => Some(*t),
+        }
+    }
+
+    /// The short label of a run that stopped early (`diverged`, `limit`), `None` when it
+    /// completed: what a figure's title or a sweep row says.
+    pub fn stop_label(&self) -> Option<&'static str> {
+        match self {
+            RunStatus::Completed => None,
+            RunStatus::Diverged { .. } => Some("diverged"),
+            RunStatus::LimitExceeded { .. } => Some("limit"),
+        }
+    }
+}
+
+/// A length in mm and a velocity in mm/s (a stroke of 7 mm reads better than 0.007 m);
+/// forces stay in N.
+fn display_quantity(value: f64, unit: &str) -> (f64, &str) {
+    match unit {
+        "m" => (value * 1e3, "mm"),
+        "m/s" => (value * 1e3, "mm/s"),
+        _ => (value, unit),
+    }
 }
 
 impl std::fmt::Display for RunStatus {
@@ -37,6 +81,17 @@ impl std::fmt::Display for RunStatus {
         match self {
             RunStatus::Completed => write!(f, "ok"),
             RunStatus::Diverged { t, reason } => write!(f, "diverged at t = {t:.4} s: {reason}"),
+            RunStatus::LimitExceeded {
+                t,
+                quantity,
+                unit,
+                value,
+                limit,
+            } => {
+                let (v, u) = display_quantity(value.abs(), unit);
+                let (l, _) = display_quantity(*limit, unit);
+                write!(f, "limit: {quantity} {v:.3} {u} > {l} {u} at t = {t:.4} s")
+            }
         }
     }
 }

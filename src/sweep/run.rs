@@ -29,7 +29,7 @@ use crate::signal::build_signal;
 use crate::sim::Setup;
 use crate::sim::SummaryRow;
 use crate::sim::files::summarize;
-use crate::sim::{RunObserver, RunStatus, run_with_parts};
+use crate::sim::{RunObserver, run_with_parts};
 
 fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
@@ -123,10 +123,10 @@ pub fn run_sample_until(
                     continue;
                 }
             };
-            if let RunStatus::Diverged { .. } = run.status {
+            if let Some(status) = SampleStatus::of_stopped(&run.status) {
                 rows.push(row(
                     c.id(),
-                    SampleStatus::Diverged,
+                    status,
                     vec![None; n_metrics],
                     run.status.to_string(),
                 ));

@@ -5,11 +5,11 @@
 //!   `sample,controller,<param columns>,status,<metric columns>,detail`, with the metric
 //!   columns and units of `summary.csv` ([`SummaryRow::metric_columns`]). A parameter column
 //!   is named by its path, with `/nominal` appended when it is relative (it then holds the
-//!   factor). `status` is `ok`, `diverged` (the run stopped early) or `failed` (the sample
-//!   could not be run, e.g. its scenario is invalid); the metrics of a row that is not `ok`
-//!   are empty fields (a partial run's ISE would flatter it) and `detail` says what happened.
+//!   factor). `status` is `ok`, `diverged` (the run stopped early), `limit` (it stopped on a
+//!   limit of the set-up: stroke, velocity or force) or `failed` (the sample could not be
+//!   run, e.g. its scenario is invalid); the metrics of a row that is not `ok` are empty fields (a partial run's ISE would flatter it) and `detail` says what happened.
 //! - `sweep-summary.csv`: one row per controller over the samples of the file:
-//!   `controller,samples,ok,diverged,failed,median_ise_total,p90_ise_total,worst_ise_total,
+//!   `controller,samples,ok,diverged,limit,failed,median_ise_total,p90_ise_total,worst_ise_total,
 //!   wins_vs_lqr,win_rate_vs_lqr,median_ise_ratio_vs_lqr`. The quantiles are over the `ok`
 //!   samples, linearly interpolated between order statistics (numpy's default:
 //!   `q(p) = x_(h) + (h - floor h)(x_(h+1) - x_(h))`, `h = (n - 1) p`, 0-based); `worst` is the
@@ -43,6 +43,8 @@ pub enum SampleStatus {
     Ok,
     /// The run stopped early (diverging weights, non-finite values, truth blow-up).
     Diverged,
+    /// The run stopped on a limit of the set-up (stroke, velocity, force).
+    Limit,
     /// The sample could not be run (invalid sampled scenario, truth or signal not built).
     Failed,
 }
@@ -53,7 +55,17 @@ impl SampleStatus {
         match self {
             SampleStatus::Ok => "ok",
             SampleStatus::Diverged => "diverged",
+            SampleStatus::Limit => "limit",
             SampleStatus::Failed => "failed",
+        }
+    }
+
+    /// The row status of a run that stopped early, `None` when it completed.
+    pub fn of_stopped(status: &crate::sim::RunStatus) -> Option<Self> {
+        match status {
+            crate::sim::RunStatus::Completed => None,
+            crate::sim::RunStatus::Diverged { .. } => Some(Self::Diverged),
+            crate::sim::RunStatus::LimitExceeded { .. } => Some(Self::Limit),
         }
     }
 
@@ -61,6 +73,7 @@ impl SampleStatus {
         match s {
             "ok" => Some(Self::Ok),
             "diverged" => Some(Self::Diverged),
+            "limit" => Some(Self::Limit),
             "failed" => Some(Self::Failed),
             _ => None,
         }
@@ -263,7 +276,7 @@ impl SweepTable {
             let status = SampleStatus::parse(&rec[status_at]).ok_or_else(|| {
                 err(
                     line,
-                    format!("status {:?} is not ok, diverged or failed", &rec[status_at]),
+                    format!("status {:?} is not ok, diverged, limit or failed", &rec[status_at]),
                 )
             })?;
             let mut m = Vec::with_capacity(n_metrics);
@@ -360,6 +373,7 @@ impl SweepTable {
                     samples: rows.len(),
                     ok: count(SampleStatus::Ok),
                     diverged: count(SampleStatus::Diverged),
+                    limit: count(SampleStatus::Limit),
                     failed: count(SampleStatus::Failed),
                     median_ise_total: quantile(&ok, 0.5),
                     p90_ise_total: quantile(&ok, 0.9),
@@ -402,6 +416,8 @@ pub struct ControllerSummary {
     pub ok: usize,
     /// Samples that diverged.
     pub diverged: usize,
+    /// Samples that stopped on a limit of the set-up (stroke, velocity, force).
+    pub limit: usize,
     /// Samples that could not be run.
     pub failed: usize,
     /// Median ISE total over the `ok` samples (m^2 s).
@@ -438,6 +454,7 @@ pub fn summary_csv(rows: &[ControllerSummary]) -> Result<String, SweepError> {
             "samples",
             "ok",
             "diverged",
+            "limit",
             "failed",
             "median_ise_total",
             "p90_ise_total",
@@ -455,6 +472,7 @@ pub fn summary_csv(rows: &[ControllerSummary]) -> Result<String, SweepError> {
         t.count(r.samples);
         t.count(r.ok);
         t.count(r.diverged);
+        t.count(r.limit);
         t.count(r.failed);
         t.optional(r.median_ise_total)?;
         t.optional(r.p90_ise_total)?;

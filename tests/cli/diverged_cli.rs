@@ -209,7 +209,7 @@ fn a_run_whose_rows_all_stopped_exits_with_3_and_fail_on_row_failure_makes_any_d
     let every = [&bound[..], &only_nn[..]].concat();
     let (code, err) = run_code(&scenario, &d.join("all"), &every);
     assert_eq!(code, Some(3), "{err}");
-    assert!(err.contains("2 of 2 rows stopped early"), "{err}");
+    assert!(err.contains("2 of 2 rows stopped early or failed"), "{err}");
     // the files are written all the same
     let (_, rows) = summary(&d.join("all"));
     assert_eq!(rows.len(), 2);
@@ -224,7 +224,7 @@ fn a_run_whose_rows_all_stopped_exits_with_3_and_fail_on_row_failure_makes_any_d
     let strict = [&mixed[..], &["--fail-on-row-failure"][..]].concat();
     let (code, err) = run_code(&scenario, &d.join("mixed-strict"), &strict);
     assert_eq!(code, Some(3), "{err}");
-    assert!(err.contains("1 of 2 rows stopped early"), "{err}");
+    assert!(err.contains("1 of 2 rows stopped early or failed"), "{err}");
     assert!(d.join("mixed-strict").join("summary.csv").is_file());
     // nothing stopped: --fail-on-row-failure changes nothing
     let (code, err) = run_code(

@@ -58,7 +58,7 @@ fn guarded_law_18_stays_within_the_stroke_in_case_4() {
     sc.nn.guard.enabled = false;
     let (free, _) = run(&sc, ControllerKind::LqrNnEmod);
     assert!(
-        matches!(&free.status, RunStatus::Diverged { reason, .. } if reason.contains("stroke")),
+        matches!(&free.status, RunStatus::LimitExceeded { quantity, .. } if *quantity == "stroke"),
         "unguarded: {:?}",
         free.status
     );
