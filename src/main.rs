@@ -118,9 +118,14 @@ enum Command {
     /// Compare run folders: their summary.csv side by side with the ratios to the first,
     /// and overlays of the DSS errors and running ISE (compare.md, compare.csv, plots).
     Compare {
-        /// Output folders of `dss-nn run` (two or more; the first is the reference).
+        /// Output folders of `dss-nn run` (two or more; the first is the reference), each
+        /// optionally `DIR=LABEL`.
         #[arg(required = true, num_args = 2..)]
         dirs: Vec<PathBuf>,
+        /// The runs' labels in the tables and legends, one per folder in order
+        /// (default: the scenario names, or the folder names when those are equal).
+        #[arg(long, value_delimiter = ',', value_name = "LABELS")]
+        label: Vec<String>,
         /// Output directory (default: out/compare).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -218,15 +223,25 @@ fn main() -> ExitCode {
         Command::Merge { dirs, out, quiet } => cli::merge::cmd_merge(&dirs, &out, quiet),
         Command::Compare {
             dirs,
+            label,
             out,
             quiet,
             no_plots,
-        } => cli::compare::cmd_compare(&dirs, out, quiet, !no_plots),
+        } => cli::compare::cmd_compare(&dirs, &label, out, quiet, !no_plots),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("Error: {e:#}");
+            // the chain once: a cause whose text its context already quotes is not repeated
+            let mut message = e.to_string();
+            for cause in e.chain().skip(1) {
+                let c = cause.to_string();
+                if !message.contains(&c) {
+                    message.push_str(": ");
+                    message.push_str(&c);
+                }
+            }
+            eprintln!("Error: {message}");
             if cli::interrupt::requested() {
                 ExitCode::from(cli::interrupt::EXIT_CODE)
             } else if e.downcast_ref::<cli::run::RowsFailed>().is_some() {

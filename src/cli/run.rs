@@ -116,13 +116,17 @@ pub fn run_and_write(
             .map_err(dss_nn::sim::SetupError::Signal),
     }
     .with_context(|| format!("{}", path.display()))?;
-    let dir = out.unwrap_or_else(|| sc.output_dir());
+    let dir = match out {
+        Some(dir) => dir,
+        None => run_folder(sc)?,
+    };
     // a road file sets the duration: the limits once more, before anything runs, and the
     // output against the free space of the folder's file system
+    // the probable mistakes first: a record in ms also passes the length limit
+    check_warnings(sc, path, signal.as_ref(), strict)?;
     let estimate = dss_nn::scenario::limits::check_run_duration(sc, signal.duration())
         .with_context(|| format!("{}", path.display()))?;
     check_room(&estimate, sc, path, &dir)?;
-    check_warnings(sc, path, signal.as_ref(), strict)?;
     // Fail early on a truth that does not fit the plant, before any run starts.
     setup
         .truth_of(rig.scenario)
@@ -206,6 +210,35 @@ pub fn run_and_write(
         .into());
     }
     Ok(())
+}
+
+/// The folder of a run without `--out`: the scenario's output folder, unless it holds the
+/// run of another resolved scenario (another `--set`, other controllers): then
+/// `<folder>-<8 hex digits of the FNV-1a hash of the resolved scenario>`, said on stderr,
+/// so that no run silently replaces another. A folder without a resolved scenario, or with
+/// this one, is written as it is (a rerun replaces its own results).
+fn run_folder(sc: &Scenario) -> Result<PathBuf> {
+    let dir = sc.output_dir();
+    let Ok(existing) = std::fs::read_to_string(dir.join(provenance::RESOLVED)) else {
+        return Ok(dir);
+    };
+    let resolved = provenance::resolved_text(sc)?;
+    if existing == resolved {
+        return Ok(dir);
+    }
+    let hash = dss_nn::io::fnv1a64(resolved.as_bytes());
+    let mut name = dir.file_name().unwrap_or_default().to_os_string();
+    name.push(format!("-{:08x}", hash >> 32));
+    let other = dir.with_file_name(name);
+    // on stderr even with --quiet, as the warnings: where the results went
+    eprintln!(
+        "note: {} holds a run of another scenario (its {} differs): this run goes to {} \
+         (--out chooses the folder)",
+        dir.display(),
+        provenance::RESOLVED,
+        other.display()
+    );
+    Ok(other)
 }
 
 /// Every controller of the scenario on its own copy of the same truth (same seed), in

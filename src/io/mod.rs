@@ -31,6 +31,17 @@ pub mod table;
 use std::io;
 use std::path::PathBuf;
 
+/// FNV-1a 64-bit hash of `bytes`: the fingerprint of a sweep's inputs and of a run's
+/// resolved scenario (not a cryptographic hash).
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
 /// A file a command reads back or prepares (a sweep's `sweep.csv`, a run folder's
 /// `summary.csv`, a sweep's partial folder) that failed: the path named, with the line for
 /// bad content. The sweep and compare errors hold it ([`crate::sweep::SweepError::File`],

@@ -6,7 +6,8 @@
 //! (`controller,status,<metrics>`: every numeric column is compared, an empty field is an
 //! undefined metric) and `timeseries-<controller>.csv` (the columns `t`, `y<i>` and
 //! `ise_y<i>`; the others are not read). The label of a run is the scenario name in its
-//! `run.json`, else the folder's name; equal labels get `#2`, `#3`, ... appended. A time
+//! `run.json`, else the folder's name; runs of one scenario are labelled by their folders
+//! (when those differ), else get `#2`, `#3`, ... appended; `compare --label` names them. A time
 //! series is read streaming and, beyond [`COMPARE_ROWS`] rows, kept as the M4 envelope of
 //! buckets of rows (what the overlays draw), so comparing hour-long runs needs bounded memory.
 //!
@@ -297,9 +298,27 @@ pub fn read_run(dir: &Path) -> Result<RunDir, CompareError> {
     })
 }
 
-/// Reads every folder and makes the labels unique. Errors: as [`read_run`].
+/// Reads every folder and makes the labels unique: runs of one scenario are labelled by
+/// their folder names when those differ, else `#2`, `#3`, ... is appended. Errors: as
+/// [`read_run`].
 pub fn read_runs(dirs: &[PathBuf]) -> Result<Vec<RunDir>, CompareError> {
     let mut runs: Vec<RunDir> = dirs.iter().map(|d| read_run(d)).collect::<Result<_, _>>()?;
+    let folder = |r: &RunDir| {
+        r.dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+    };
+    let unique = |labels: &[Option<String>]| {
+        labels.iter().all(Option::is_some)
+            && (1..labels.len()).all(|i| !labels[..i].contains(&labels[i]))
+    };
+    let names: Vec<Option<String>> = runs.iter().map(folder).collect();
+    let clash = (1..runs.len()).any(|i| runs[..i].iter().any(|r| r.label == runs[i].label));
+    if clash && unique(&names) {
+        for (r, n) in runs.iter_mut().zip(names) {
+            r.label = n.unwrap_or_default();
+        }
+    }
     for i in 1..runs.len() {
         let base = runs[i].label.clone();
         let mut n = 1;

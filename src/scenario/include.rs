@@ -65,14 +65,15 @@ fn merge(base: &mut Table, top: Table) {
     }
 }
 
-/// The document of `path` (whose text is `text`) with its includes resolved, or `None` when
-/// it has no `include`
-/// (the file is then parsed as it is, keeping its line numbers in messages).
+/// The document of `path` (whose text is `text`) with its includes resolved, and the files
+/// it was merged from (`path` first, then each included file in turn, as named), or `None`
+/// when it has no `include` (the file is then parsed as it is, keeping its line numbers in
+/// messages).
 ///
 /// # Errors
 /// [`ScenarioError`] naming the file: a missing or unreadable include, `include` not a
 /// string, a cycle or more than [`MAX_INCLUDE_DEPTH`] levels.
-pub fn resolve(path: &Path, text: &str) -> Result<Option<Table>, ScenarioError> {
+pub fn resolve(path: &Path, text: &str) -> Result<Option<(Table, Vec<PathBuf>)>, ScenarioError> {
     // most scenarios have no include: they are parsed once, by the loader
     if !text.contains("include") {
         return Ok(None);
@@ -85,13 +86,16 @@ pub fn resolve(path: &Path, text: &str) -> Result<Option<Table>, ScenarioError> 
         return Ok(None);
     }
     let mut chain = Vec::new();
-    resolve_in(path, table, &mut chain).map(Some)
+    let mut files = Vec::new();
+    let table = resolve_in(path, table, &mut chain, &mut files)?;
+    Ok(Some((table, files)))
 }
 
 fn resolve_in(
     path: &Path,
     mut table: Table,
     chain: &mut Vec<PathBuf>,
+    files: &mut Vec<PathBuf>,
 ) -> Result<Table, ScenarioError> {
     let err = |message: String| ScenarioError::Parse {
         path: path.display().to_string(),
@@ -112,6 +116,7 @@ fn resolve_in(
         )));
     }
     chain.push(canonical);
+    files.push(path.to_path_buf());
     let Some(inc) = table.remove("include") else {
         return Ok(table);
     };
@@ -128,7 +133,7 @@ fn resolve_in(
         },
         other => other,
     })?;
-    let mut base = resolve_in(&base_path, base, chain)?;
+    let mut base = resolve_in(&base_path, base, chain, files)?;
     // `name` is never inherited
     base.remove("name");
     merge(&mut base, table);

@@ -241,7 +241,7 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
     let peak = stats.peak();
     // each kind's own warnings (controller/kinds/)
     for c in &sc.controllers {
-        for (key, message) in c.spec().lint(&sc.nn, peak) {
+        for (key, message) in c.spec().lint(&sc.nn, peak, sc.signal.spec().quantity()) {
             warn(&key, message);
         }
     }

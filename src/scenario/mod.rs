@@ -13,6 +13,7 @@ pub mod lint;
 #[doc(hidden)]
 pub mod overrides;
 mod parse;
+mod source_map;
 #[doc(hidden)]
 pub mod resolved;
 mod sweep;
@@ -258,9 +259,9 @@ impl Scenario {
         }
         let origin = path.display().to_string();
         // `include = "..."`: the document with its includes merged, re-serialized
-        let (text, decorated) = match include::resolve(path, &text)? {
-            None => (text, false),
-            Some(table) => {
+        let (text, files) = match include::resolve(path, &text)? {
+            None => (text, vec![path.to_path_buf()]),
+            Some((table, files)) => {
                 let mut table = table;
                 if !table.contains_key("name") {
                     let name = parse::name_from_origin(&origin);
@@ -270,21 +271,17 @@ impl Scenario {
                     path: origin.clone(),
                     message: format!("`include`: {e}"),
                 })?;
-                (text, true)
+                (text, files)
             }
         };
-        if set.is_empty() && !decorated {
+        if set.is_empty() && files.len() == 1 {
             return Self::from_toml_str(&text, &origin);
         }
         let text = overrides::apply(&text, set, &origin)?;
         // a merged or overridden document is re-serialized: its line numbers are not the
-        // file's
-        let what = match (decorated, set.is_empty()) {
-            (true, true) => "with its includes",
-            (true, false) => "with its includes and --set",
-            _ => "with --set",
-        };
-        Self::from_toml_str(&text, &format!("{origin} ({what})"))
+        // file's, so messages name the key's own file and line, or its `--set`
+        let map = source_map::SourceMap::new(&files, set)?;
+        parse::from_toml_mapped(&text, &origin, Some(&map))
     }
 
     /// The directory the scenario's relative paths are relative to: the scenario file's

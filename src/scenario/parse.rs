@@ -23,6 +23,7 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use super::lint::SignalStats;
+use super::source_map::SourceMap;
 use super::{Scenario, ScenarioError};
 use crate::config::ConfigError;
 use crate::config::tagged::Tagged;
@@ -32,6 +33,17 @@ use crate::truth::TruthConfig;
 /// Parses and validates `text`; `origin` names it in messages (and, when it is a `*.toml`
 /// path, gives the name of an unnamed scenario).
 pub(super) fn from_toml(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+    from_toml_mapped(text, origin, None)
+}
+
+/// As [`from_toml`] for a rewritten document (includes merged, `--set` applied): `map` says
+/// where each key came from, so that a message names the user's file and line, or the
+/// `--set` that gave the key, never the rewritten text.
+pub(super) fn from_toml_mapped(
+    text: &str,
+    origin: &str,
+    map: Option<&SourceMap>,
+) -> Result<Scenario, ScenarioError> {
     let parse_error = |message: String| ScenarioError::Parse {
         path: origin.to_string(),
         message,
@@ -42,9 +54,23 @@ pub(super) fn from_toml(text: &str, origin: &str) -> Result<Scenario, ScenarioEr
     let auto_scale = take_auto_input_scale(doc.get_mut());
     let named = doc.get_ref().contains_key("name");
     let mut sc = Scenario::deserialize(toml::Deserializer::from(doc)).map_err(|mut e| {
+        let key = e.span().and_then(|s| key_at(text, &s));
+        if let Some(map) = map {
+            // the rewritten text's lines are nobody's: the key's own file and line
+            let key = key.unwrap_or_default();
+            let (path, line) = map.locate(&key);
+            let mut message = format!("{} (in `{key}`)", e.message().trim_end());
+            if let Some(hint) = map.hint(&key) {
+                message.push_str(&hint);
+            }
+            return ScenarioError::Parse {
+                path: line.map_or(path.clone(), |l| format!("{path}, line {l}")),
+                message,
+            };
+        }
         e.set_input(Some(text));
         let mut message = e.to_string().trim_end().to_string();
-        if let Some(key) = e.span().and_then(|s| key_at(text, &s)) {
+        if let Some(key) = key {
             message.push_str(&format!("\n(in `{key}`)"));
         }
         parse_error(message)
@@ -52,10 +78,19 @@ pub(super) fn from_toml(text: &str, origin: &str) -> Result<Scenario, ScenarioEr
     if !named {
         sc.name = name_from_origin(origin);
     }
-    let invalid = |error: ConfigError| ScenarioError::Invalid {
-        path: origin.to_string(),
-        line: line_of_key(text, &error.field),
-        error,
+    let invalid = |mut error: ConfigError| match map {
+        None => ScenarioError::Invalid {
+            path: origin.to_string(),
+            line: line_of_key(text, &error.field),
+            error,
+        },
+        Some(map) => {
+            let (path, line) = map.locate(&error.field);
+            if let Some(hint) = map.hint(&error.field) {
+                error.problem.push_str(&hint);
+            }
+            ScenarioError::Invalid { path, line, error }
+        }
     };
     sc.validate().map_err(invalid)?;
     if auto_scale {
@@ -225,7 +260,13 @@ fn search_value(
 /// e.g. `truth.actuator.gain[1]`, `tf.g1[0][0] coefficient 2`) in `text`: of the deepest part
 /// of the path present in the file, `None` when not even its section is.
 pub(super) fn line_of_key(text: &str, field: &str) -> Option<usize> {
+    locate_key(text, field).map(|(line, _)| line)
+}
+
+/// As [`line_of_key`], with the number of parts of the path (names and indices) found.
+pub(super) fn locate_key(text: &str, field: &str) -> Option<(usize, usize)> {
     let doc = DeTable::parse(text).ok()?;
+    let mut depth = 0;
     let path = field.split_whitespace().next()?;
     let mut span: Option<Range<usize>> = None;
     let mut here: Option<&DeValue<'_>> = None;
@@ -248,6 +289,7 @@ pub(super) fn line_of_key(text: &str, field: &str) -> Option<usize> {
         } else {
             v.span()
         });
+        depth += 1;
         let mut cur = v;
         for idx in indices
             .split(['[', ']'])
@@ -258,13 +300,19 @@ pub(super) fn line_of_key(text: &str, field: &str) -> Option<usize> {
                 DeValue::Array(a) if idx < a.len() => {
                     cur = &a[idx];
                     span = Some(cur.span());
+                    depth += 1;
                 }
                 _ => break,
             }
         }
         here = Some(cur.get_ref());
     }
-    span.map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count())
+    span.map(|s| {
+        (
+            1 + text[..s.start.min(text.len())].matches('\n').count(),
+            depth,
+        )
+    })
 }
 
 /// A table whose span is not on one line (a `[section]`): its key's span is the header.

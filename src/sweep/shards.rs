@@ -141,7 +141,7 @@ pub fn input_files(sc: &Scenario) -> Result<Vec<InputFile>, SweepError> {
         files.push(InputFile {
             key: key.to_string(),
             path: path.display().to_string(),
-            hash: format!("fnv1a64:{:016x}", fnv1a64(&bytes)),
+            hash: format!("fnv1a64:{:016x}", crate::io::fnv1a64(&bytes)),
         });
     }
     Ok(files)
@@ -180,16 +180,6 @@ pub fn input_mismatch(a: &Manifest, b: &Manifest) -> Option<String> {
         })
 }
 
-/// FNV-1a 64-bit hash.
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
 /// The scenario hash of the manifest: FNV-1a 64 of the scenario's JSON with `[sweep]`
 /// replaced by `cfg` (so a `--samples` override counts).
 pub fn scenario_hash(sc: &Scenario, cfg: &SweepConfig) -> String {
@@ -197,7 +187,7 @@ pub fn scenario_hash(sc: &Scenario, cfg: &SweepConfig) -> String {
     s.sweep = Some(cfg.clone());
     // Serializing plain data to a string cannot fail.
     let json = serde_json::to_string(&s).unwrap_or_default();
-    format!("fnv1a64:{:016x}", fnv1a64(json.as_bytes()))
+    format!("fnv1a64:{:016x}", crate::io::fnv1a64(json.as_bytes()))
 }
 
 impl Manifest {
@@ -429,7 +419,7 @@ mod tests {
     #[test]
     fn fnv_reference() {
         // FNV-1a 64 of "a" is 0xaf63dc4c8601ec8c (reference test vector).
-        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
-        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(crate::io::fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(crate::io::fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
     }
 }

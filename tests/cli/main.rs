@@ -17,6 +17,7 @@ mod overrides_cli;
 mod plots_cli;
 mod provenance_cli;
 mod resume_cli;
+mod rths_day_cli;
 mod sanity_cli;
 mod sweep_cli;
 mod sweep_inputs_cli;

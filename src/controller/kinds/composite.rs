@@ -48,8 +48,17 @@ impl ControllerSpec for Composite {
         Ok(())
     }
 
-    fn lint(&self, nn: &NnSection, peak: f64) -> Vec<(String, String)> {
-        let mm = |v: f64| format!("{} mm", human(v * 1e3));
+    fn lint(
+        &self,
+        nn: &NnSection,
+        peak: f64,
+        quantity: crate::signal::ExcitationQuantity,
+    ) -> Vec<(String, String)> {
+        // the excitation's own unit: a displacement in mm, a ground acceleration in m/s²
+        let (value, unit, per) = match quantity {
+            crate::signal::ExcitationQuantity::Displacement => (peak * 1e3, "mm", "/m"),
+            crate::signal::ExcitationQuantity::Acceleration => (peak, "m/s²", "s²/m"),
+        };
         let s = nn.composite.input_scale;
         let r = s * peak;
         if peak.is_nan() || peak <= 0.0 || (1.0 / 3.0..=3.0).contains(&r) {
@@ -58,11 +67,11 @@ impl ControllerSpec for Composite {
         vec![(
             "nn.composite.input_scale".into(),
             format!(
-                "input_scale x max|d| = {} (input_scale = {} /m, max|d| = {}): the basis \
-                 is {} ; 1 / max|d| = {} /m, or `input_scale = \"auto\"`",
+                "input_scale x max|d| = {} (input_scale = {} {per}, max|d| = {} {unit}): the \
+                 basis is {} ; 1 / max|d| = {} {per}, or `input_scale = \"auto\"`",
                 human(r),
                 human(s),
-                mm(peak),
+                human(value),
                 if r > 1.0 {
                     "saturated most of the time"
                 } else {

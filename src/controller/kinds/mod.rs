@@ -141,8 +141,14 @@ pub trait ControllerSpec: Sync {
     fn check(&self, _plant: PlantKind, _nn: &NnSection) -> Result<(), ConfigError> {
         Ok(())
     }
-    /// Warnings for an excitation whose peak is `peak_d` (m): `(key, message)`.
-    fn lint(&self, _nn: &NnSection, _peak_d: f64) -> Vec<(String, String)> {
+    /// Warnings for an excitation whose peak is `peak_d` (SI: m, or m/s² for a ground
+    /// acceleration, as `quantity` says): `(key, message)`.
+    fn lint(
+        &self,
+        _nn: &NnSection,
+        _peak_d: f64,
+        _quantity: crate::signal::ExcitationQuantity,
+    ) -> Vec<(String, String)> {
         Vec::new()
     }
     /// The kind's own memory and work over `n` samples (the samples themselves, the
