@@ -31,6 +31,7 @@ pub mod table;
 use std::io;
 use std::path::PathBuf;
 
+#[doc(hidden)]
 /// FNV-1a 64-bit hash of `bytes`: the fingerprint of a sweep's inputs and of a run's
 /// resolved scenario (not a cryptographic hash).
 pub fn fnv1a64(bytes: &[u8]) -> u64 {

@@ -303,11 +303,7 @@ pub fn read_run(dir: &Path) -> Result<RunDir, CompareError> {
 /// [`read_run`].
 pub fn read_runs(dirs: &[PathBuf]) -> Result<Vec<RunDir>, CompareError> {
     let mut runs: Vec<RunDir> = dirs.iter().map(|d| read_run(d)).collect::<Result<_, _>>()?;
-    let folder = |r: &RunDir| {
-        r.dir
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-    };
+    let folder = |r: &RunDir| r.dir.file_name().map(|n| n.to_string_lossy().into_owned());
     let unique = |labels: &[Option<String>]| {
         labels.iter().all(Option::is_some)
             && (1..labels.len()).all(|i| !labels[..i].contains(&labels[i]))

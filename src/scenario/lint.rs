@@ -34,8 +34,8 @@ use std::fmt;
 use super::{NumericalIntegration, Scenario};
 use crate::config::human;
 use crate::design::DesignWeights;
-use crate::model::PlantKind;
 use crate::lti::DiscreteBlock;
+use crate::model::PlantKind;
 use crate::signal::{Excitation, ExcitationQuantity};
 use crate::truth::TruthConfig;
 

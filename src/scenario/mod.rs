@@ -13,9 +13,9 @@ pub mod lint;
 #[doc(hidden)]
 pub mod overrides;
 mod parse;
-mod source_map;
 #[doc(hidden)]
 pub mod resolved;
+mod source_map;
 mod sweep;
 
 pub use components::{

@@ -276,7 +276,10 @@ impl SweepTable {
             let status = SampleStatus::parse(&rec[status_at]).ok_or_else(|| {
                 err(
                     line,
-                    format!("status {:?} is not ok, diverged, limit or failed", &rec[status_at]),
+                    format!(
+                        "status {:?} is not ok, diverged, limit or failed",
+                        &rec[status_at]
+                    ),
                 )
             })?;
             let mut m = Vec::with_capacity(n_metrics);
