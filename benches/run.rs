@@ -3,9 +3,10 @@
 //! controller of configs/paper.toml (four), sequentially.
 //!
 //! `run/vrths-case1`: the vRTHS benchmark's case 1 (41.18 s of El Centro at 4096 Hz,
-//! 168 674 samples) from the scenario to the recorded traces of all five rows (`pi-lead`,
-//! `lqr`, `lqr-nn-emod`, `lqr-nn-composite`, `ideal`), the design included, the rows run in
-//! parallel as `dss-nn run` does (rayon, each row its own truth), without files.
+//! 168 674 samples) from the scenario to the recorded traces of every row of
+//! `configs/vrths-case1.toml` (`pi-lead`, `lqr`, the adaptive rows, `ideal`), the design
+//! included, the rows run in parallel as `dss-nn run` does (rayon, each row its own truth),
+//! without files.
 //! `run/vrths-case1/<kind>` one row alone.
 //!
 //! `cargo bench --bench run`
@@ -69,7 +70,7 @@ fn vrths(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>
                         .unwrap()
                 })
                 .collect();
-            assert_eq!(runs.len(), 5);
+            assert_eq!(runs.len(), sc.controllers.len());
             runs
         })
     });

@@ -25,7 +25,7 @@ use dss_nn::sim::{ComponentRig, RunResult, RunStatus, run_with_parts};
 
 use super::progress::{BarObserver, progress_bar, show_progress};
 use super::provenance;
-use super::scenario::{Overrides, check_warnings, load};
+use super::scenario::{Overrides, check_length, check_warnings, load};
 use super::write::{Outputs, check_room};
 
 /// Options of `dss-nn run`.
@@ -122,11 +122,13 @@ pub fn run_and_write(
     };
     // a road file sets the duration: the limits once more, before anything runs, and the
     // output against the free space of the folder's file system
-    // the probable mistakes first: a record in ms also passes the length limit
-    check_warnings(sc, path, signal.as_ref(), strict)?;
+    // a record in ms is said before the size limits it trips; the warnings that sample the
+    // whole excitation after them (a road file of 1e9 s is refused, not sampled)
+    check_length(sc, path, signal.as_ref(), strict)?;
     let estimate = dss_nn::scenario::limits::check_run_duration(sc, signal.duration())
         .with_context(|| format!("{}", path.display()))?;
     check_room(&estimate, sc, path, &dir)?;
+    check_warnings(sc, path, signal.as_ref(), strict)?;
     // Fail early on a truth that does not fit the plant, before any run starts.
     setup
         .truth_of(rig.scenario)

@@ -55,8 +55,21 @@ pub fn load(path: &Path, overrides: &Overrides) -> Result<(Scenario, Setup)> {
     Ok((sc, setup))
 }
 
+/// Prints the warnings of `sc` that need its excitation's length alone
+/// ([`lint::length_warnings`]: a record in ms) on stderr, before the size limits that such a
+/// record trips; refused with `strict`.
+pub fn check_length(
+    sc: &Scenario,
+    path: &Path,
+    signal: &dyn Excitation,
+    strict: bool,
+) -> Result<()> {
+    report(path, &lint::length_warnings(sc, signal.duration()), strict)
+}
+
 /// Prints the warnings of `sc` with its built `signal` on stderr (`warning: <file>: ...`);
-/// with `strict`, refuses them.
+/// with `strict`, refuses the scenario when there is any. The excitation is sampled whole:
+/// call it after the size limits.
 pub fn check_warnings(
     sc: &Scenario,
     path: &Path,
@@ -66,7 +79,11 @@ pub fn check_warnings(
     let stats = lint::SignalStats::of(signal, sc.sample_time);
     let mut warnings = lint::warnings(sc, &stats);
     warnings.extend(lint::plant_warnings(sc, signal, &stats));
-    for w in &warnings {
+    report(path, &warnings, strict)
+}
+
+fn report(path: &Path, warnings: &[lint::Warning], strict: bool) -> Result<()> {
+    for w in warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
     if strict && !warnings.is_empty() {

@@ -14,7 +14,7 @@ use dss_nn::sweep::{
 
 use super::progress::samples_bar;
 use super::provenance;
-use super::scenario::{Overrides, check_warnings, load};
+use super::scenario::{Overrides, check_length, check_warnings, load};
 use super::write::{Outputs, check_room};
 
 /// Options of `dss-nn sweep`.
@@ -126,13 +126,11 @@ pub fn cmd_sweep(args: SweepArgs, overrides: &Overrides) -> Result<()> {
         return sweep_sample(&args, &sc, &setup, &cfg, k);
     }
     // the built signal's duration (a record sets it) for the limits
-    let duration = {
-        let signal = setup
-            .signal()
-            .with_context(|| format!("{}", args.scenario.display()))?;
-        check_warnings(&sc, &args.scenario, signal.as_ref(), args.strict)?;
-        signal.duration()
-    };
+    let signal = setup
+        .signal()
+        .with_context(|| format!("{}", args.scenario.display()))?;
+    check_length(&sc, &args.scenario, signal.as_ref(), args.strict)?;
+    let duration = signal.duration();
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = args.threads {
         builder = builder.num_threads(t);
@@ -154,6 +152,9 @@ pub fn cmd_sweep(args: SweepArgs, overrides: &Overrides) -> Result<()> {
         .map_err(dss_nn::sweep::SweepError::Config)
         .with_context(|| format!("{}", args.scenario.display()))?;
     check_room(&estimate, &sc, &args.scenario, &dir)?;
+    // the warnings that sample the whole excitation, once the limits passed
+    check_warnings(&sc, &args.scenario, signal.as_ref(), args.strict)?;
+    drop(signal);
     // the folder is this command's until it ends: its finished samples, then its files
     let lock = FolderLock::acquire(&dir)?;
     let (partial, done) = Partial::open(&dir, &manifest, &layout, shard, args.resume)?;

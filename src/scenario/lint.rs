@@ -15,12 +15,13 @@
 //! - the composite law's `input_scale` far from `1 / max|d|` (outside a factor of 3): its
 //!   basis saturates or is almost linear (`input_scale = "auto"` sets `1 / max|d|`).
 //!
-//! [`plant_warnings`] adds the checks of a component plant and its record, which need the
-//! plant's models and the whole excitation:
+//! [`length_warnings`] needs the excitation's length alone, so it can be said before the size
+//! limits: a ground-motion record longer than [`MAX_RECORD_S`] (a time column in ms reads
+//! 1000 times too long). [`plant_warnings`] adds the checks of a component plant and its
+//! record, which need the plant's models and the whole excitation:
 //! - the peak ground acceleration of a ground-motion record outside `[1e-3 g, 2 g]`
 //!   (`g = 9.80665 m/s²`): a record in cm/s² (gal) is 100 times too large, one in g about
 //!   10 times too small;
-//! - a record longer than [`MAX_RECORD_S`] (a time column in ms reads 1000 times too long);
 //! - the actuator's stroke against the interface displacement the test needs, estimated by
 //!   the linear reference structure's response to the record (ZOH at `ts`, no control, no
 //!   transfer-system dynamics): `max_k |x_r,i[k]| > truth.stroke_limit`;
@@ -248,6 +249,24 @@ pub fn warnings(sc: &Scenario, stats: &SignalStats) -> Vec<Warning> {
     out
 }
 
+/// The warnings that need the excitation's length alone (not its samples): checked before
+/// the size limits, which a record in ms would trip first (module docs).
+pub fn length_warnings(sc: &Scenario, duration: f64) -> Vec<Warning> {
+    let mut out = Vec::new();
+    if sc.signal.spec().quantity() == ExcitationQuantity::Acceleration && duration > MAX_RECORD_S {
+        out.push(Warning {
+            key: "signal.path".into(),
+            message: format!(
+                "the record lasts {} s, longer than the {} s of any earthquake record: the \
+                 time column `t` must be in s (a time in ms reads 1000 times too long)",
+                human(duration),
+                human(MAX_RECORD_S)
+            ),
+        });
+    }
+    out
+}
+
 /// The warnings of a component plant and its record (module docs); empty for other plants.
 /// `signal` is the built excitation, sampled at `t_k = k ts` as the run samples it.
 pub fn plant_warnings(sc: &Scenario, signal: &dyn Excitation, stats: &SignalStats) -> Vec<Warning> {
@@ -281,17 +300,6 @@ pub fn plant_warnings(sc: &Scenario, signal: &dyn Excitation, stats: &SignalStat
                      must be in m/s² (a record in g needs a scale 9.80665 times this one)",
                     human(pga),
                     human(pga / G)
-                ),
-            );
-        }
-        if stats.duration > MAX_RECORD_S {
-            warn(
-                "signal.path",
-                format!(
-                    "the record lasts {} s, longer than the {} s of any earthquake record: the \
-                     time column `t` must be in s (a time in ms reads 1000 times too long)",
-                    human(stats.duration),
-                    human(MAX_RECORD_S)
                 ),
             );
         }
