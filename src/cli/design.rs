@@ -137,9 +137,30 @@ pub fn cmd_design(
     )?;
     out.commit()?;
     if let Some(export) = &export {
-        // the controllers that run (src/export: JSON + CSVs, read back by from_export)
-        dss_nn::export::write_export(&setup, &sc.controllers, export)
+        // the controllers that run and a component plant's numerical substructure
+        // (src/export: JSON + CSVs, read back by from_export and the C API); the rows a
+        // target cannot run are named, not fatal
+        let report = dss_nn::export::write_export_rows(&setup, &sc.controllers, export)
             .with_context(|| format!("exporting the controllers to {}", export.display()))?;
+        for (kind, why) in &report.skipped {
+            eprintln!(
+                "note: `{}` not exported ({why}); choose the exported rows with --controllers",
+                kind.id()
+            );
+        }
+        if !quiet {
+            let ids: Vec<&str> = report.exported.iter().map(|k| k.id()).collect();
+            println!(
+                "exported {}{} -> {}",
+                ids.join(", "),
+                if report.substructure {
+                    " and the numerical substructure"
+                } else {
+                    ""
+                },
+                export.display()
+            );
+        }
     }
     if quiet {
         return Ok(());

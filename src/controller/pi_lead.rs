@@ -289,6 +289,50 @@ impl PiLead {
         })
     }
 
+    /// The controller of given Tustin coefficients (an exported `pi-lead`, no design step:
+    /// [`new`](Self::new) computes `coef` from a [`PiLeadConfig`]) on `n_channels` channels
+    /// at the sample period `ts` (s), with the converters `converter` (`None`: none). Steps
+    /// bit-identically to the controller whose [`coefficients`](Self::coefficients) and
+    /// [`converter`](Self::converter) these are.
+    ///
+    /// # Errors
+    /// [`ControllerError::Config`] for a non-finite coefficient, an invalid converter or `ts`,
+    /// [`ControllerError::Parts`] for zero channels.
+    pub fn from_coefficients(
+        coef: PiLeadCoefficients,
+        converter: Option<ConverterConfig>,
+        n_channels: usize,
+        ts: f64,
+    ) -> Result<Self, ControllerError> {
+        positive("sample_time", ts)?;
+        for (key, v) in [
+            ("b0", coef.b0),
+            ("b1", coef.b1),
+            ("a1", coef.a1),
+            ("kp", coef.kp),
+            ("ki_half_ts", coef.ki_half_ts),
+        ] {
+            crate::config::finite(key, v)?;
+        }
+        if let Some(c) = &converter {
+            c.validate().map_err(|e| e.within("converters"))?;
+        }
+        if n_channels == 0 {
+            return Err(ControllerError::Parts {
+                kind: "pi-lead",
+                problem: "needs at least one channel".into(),
+            });
+        }
+        Ok(Self {
+            ts,
+            coef,
+            converter,
+            state: vec![ChannelState::default(); n_channels],
+            next: vec![ChannelState::default(); n_channels],
+            steps: 0,
+        })
+    }
+
     /// One sample of every channel: from the target `r[k]` (the numerical substructure's
     /// interface displacement, m) and the measured displacement `x_m[k]` (m), writes the
     /// command `u[k]` (m) and advances to `k + 1`.

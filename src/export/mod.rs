@@ -17,16 +17,50 @@
 //! DIR/export.json                 manifest
 //! DIR/<controller id>/controller.json
 //! DIR/<controller id>/<matrix>.csv    one per matrix named in controller.json
+//! DIR/substructure/substructure.json  a component plant's numerical substructure
+//! DIR/substructure/<matrix>.csv
 //! ```
-//! One folder per controller id of the scenario's `controllers` (`lqr`, `lqr-nn-emod`,
-//! `lqr-nn-param-error`, `lqr-nn-composite`).
+//! One folder per exported controller id of the scenario's `controllers` (`lqr`,
+//! `lqr-nn-emod`, `lqr-nn-param-error`, `lqr-nn-composite`, `lqr-nn-inverse`, `pi-lead`);
+//! the simulation-only rows (`ideal`, `ats`, [`not_exportable`]) have none:
+//! [`write_export_rows`] (what `dss-nn design --export` calls) leaves them out and names
+//! them, [`write_export`] refuses them. [`load_controller`] reads either kind of controller
+//! back, [`substructure_from_export`] the substructure ([`Substructure`]).
 //!
 //! # `export.json`
 //! - `format`: `"dss-nn-export"`; `version`: `2` (readers refuse other values; version 1
 //!   called the `model-state` source `true-state` and had no `matrix_filter` or `T`);
 //! - `dss_nn_version`: the crate version that wrote it; `scenario`: the scenario's `name`;
 //! - `sample_time_s`: the sample period `ts` (s);
-//! - `controllers`: the controller ids, one folder each.
+//! - `controllers`: the controller ids, one folder each;
+//! - `substructure`: `"substructure"`, the folder of the numerical substructure (absent for
+//!   a plant without component parts; an addition within version 2).
+//!
+//! # `pi-lead/controller.json`
+//! The vRTHS benchmark's PI + lead baseline ([`PiLead`](crate::controller::PiLead)), no
+//! matrices: `format` `"dss-nn-controller"`, `version` `2`, `controller` `"pi-lead"`,
+//! `sample_time_s`, `n_channels` (each channel its own lead and PI, the same
+//! coefficients), `design` (the continuous `[pi_lead]` keys it was computed from, for the
+//! record), `tustin` (what runs: `b0`, `b1`, `a1` of the lead `v[k] = b0 w[k] + b1 w[k-1] -
+//! a1 v[k-1]`, `kp` and `ki_half_ts = ki ts / 2` of the PI `I[k] = I[k-1] + ki_half_ts (e[k]
+//! + e[k-1])`, `u[k] = kp e[k] + I[k]`), `converters` (`span`, `quantum` of the four A/D-D/A
+//! points, `null`: none). The files of the DSS controllers are unchanged by it (hence still
+//! version 2).
+//!
+//! # `substructure/substructure.json`
+//! The numerical substructure of a component plant as the RTHS target integrates it
+//! ([`Substructure`]: the inputs, outputs and order of one sample are stated there):
+//! `format` `"dss-nn-substructure"`, `version` `2`, `sample_time_s`, `integration` (`"rk4"`:
+//! the blocks below are the continuous `ẋ = A x + B v`, `y = C x + D v`, one classical RK4
+//! step of `ts` per sample with the excitation at `t_k`, `t_k + ts/2`, `t_k + ts` and the
+//! force held; `"zoh"`: they are the discrete `x[k+1] = A x[k] + B v[k]`), `n_excitations`
+//! (`nd`), `n_interface` (interface DOFs), `force_delay_samples` (a load-cell reading enters
+//! that many samples late), `numerical` (`A`, `B`, `C`, `D`; inputs `[d; f]` in m/s² (or the
+//! excitation's unit) and N, outputs in m, the interface displacements first), `reference`
+//! (the reference structure, inputs `d`, or `null`), `kinematics` (`disp` = `C_i`, `vel` =
+//! `C_i A`, `acc_state` = `C_i A²`, `acc_input` = `C_i A B` of the continuous model: the
+//! interface's displacement, velocity and acceleration, or `null` when the interface outputs
+//! are not displacements).
 //!
 //! # `controller.json`
 //! - `format`: `"dss-nn-controller"`; `version`: `2`; `controller`: the id (= folder name);
@@ -75,11 +109,20 @@
 //! same `f64` ([`crate::io::float`]), so any correctly rounding reader (Rust, `numpy.loadtxt`,
 //! MATLAB `readmatrix`/`jsondecode`) gets the exact bits.
 
+mod pi_lead;
 mod read;
+mod substructure;
+mod substructure_file;
 mod write;
 
-pub use read::{from_export, read_parts};
-pub use write::{export_files, write_export};
+pub use pi_lead::{PI_LEAD_ID, PiLeadFile, TustinFile, pi_lead_from_export};
+pub use read::{ExportedController, from_export, load_controller, read_parts};
+pub use substructure::{Substructure, SubstructureError};
+pub use substructure_file::{
+    KinematicsFile, MAX_FORCE_DELAY, SUBSTRUCTURE_DIR, SUBSTRUCTURE_FILE, SUBSTRUCTURE_FORMAT,
+    SubstructureFile, substructure_files, substructure_from_export,
+};
+pub use write::{ExportReport, export_files, not_exportable, write_export, write_export_rows};
 
 use std::path::PathBuf;
 
@@ -151,6 +194,20 @@ pub enum ExportError {
         /// The design failure.
         message: String,
     },
+    /// The controller kind has no export ([`not_exportable`]).
+    #[error("controller `{id}` is not exported: {reason}")]
+    NotExportable {
+        /// The controller id.
+        id: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
+    /// None of the rows asked for can be exported ([`write_export_rows`]): nothing written.
+    #[error("no controller to export: {rows}")]
+    NothingExportable {
+        /// Each row's reason, `; `-separated.
+        rows: String,
+    },
 }
 
 /// `export.json`.
@@ -169,6 +226,10 @@ pub struct Manifest {
     pub sample_time_s: f64,
     /// Controller ids, one folder each.
     pub controllers: Vec<String>,
+    /// The folder of the numerical substructure (`"substructure"`; absent for a plant
+    /// without component parts, and in exports written before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub substructure: Option<String>,
 }
 
 /// A matrix stored in a CSV file of the controller's folder.

@@ -15,7 +15,7 @@ use crate::controller::{
 use crate::design::DiscreteController;
 use crate::lti::DiscreteBlock;
 
-fn invalid(path: &Path, problem: impl Into<String>) -> ExportError {
+pub(super) fn invalid(path: &Path, problem: impl Into<String>) -> ExportError {
     ExportError::Invalid {
         path: path.to_path_buf(),
         problem: problem.into(),
@@ -30,7 +30,18 @@ fn read_matrix(
     m: &MatrixFile,
     expected: (Option<usize>, Option<usize>),
 ) -> Result<DMatrix<f64>, ExportError> {
-    let json = folder.join(super::CONTROLLER_FILE);
+    read_matrix_in(folder, super::CONTROLLER_FILE, what, m, expected)
+}
+
+/// As [`read_matrix`] for a matrix declared in the folder's JSON file `json_name`.
+pub(super) fn read_matrix_in(
+    folder: &Path,
+    json_name: &str,
+    what: &str,
+    m: &MatrixFile,
+    expected: (Option<usize>, Option<usize>),
+) -> Result<DMatrix<f64>, ExportError> {
+    let json = folder.join(json_name);
     if m.file.contains(['/', '\\']) || m.file.starts_with('.') {
         return Err(invalid(
             &json,
@@ -78,11 +89,10 @@ fn read_matrix(
         return Err(invalid(
             &path,
             format!(
-                "{} bytes cannot hold the {} x {} numbers declared for {what} in {}",
+                "{} bytes cannot hold the {} x {} numbers declared for {what} in {json_name}",
                 text.len(),
                 m.rows,
                 m.cols,
-                super::CONTROLLER_FILE
             ),
         ));
     }
@@ -423,4 +433,45 @@ pub fn from_export(dir: &Path, id: &str) -> Result<DssController, ExportError> {
         path: dir.join(id).join(CONTROLLER_FILE),
         source,
     })
+}
+
+/// A controller of an export: a DSS controller (LQR/Kalman 2-DOF, with or without a
+/// compensator) or the vRTHS benchmark's PI + lead baseline.
+// built once when a controller is loaded, never per sample: the size is immaterial
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+pub enum ExportedController {
+    /// A DSS controller: inputs `d` and `y = z1 - z2`.
+    Dss(DssController),
+    /// `pi-lead`: inputs the target `z1` and the measured `z2`.
+    PiLead(crate::controller::PiLead),
+}
+
+/// The controller `id` of the export in `dir`, whichever kind it is ([`from_export`] for a
+/// DSS controller, [`pi_lead_from_export`](super::pi_lead_from_export) for `pi-lead`).
+///
+/// # Errors
+/// [`ExportError::Invalid`] naming `dir` for an id that is no exportable controller; as the
+/// two readers otherwise.
+pub fn load_controller(dir: &Path, id: &str) -> Result<ExportedController, ExportError> {
+    match ControllerKind::from_id(id) {
+        Some(ControllerKind::PiLead) => {
+            super::pi_lead_from_export(dir).map(ExportedController::PiLead)
+        }
+        Some(k) if k.is_dss() => from_export(dir, id).map(ExportedController::Dss),
+        _ => {
+            let ids: Vec<&str> = ControllerKind::ALL
+                .iter()
+                .filter(|k| super::not_exportable(**k).is_none())
+                .map(|k| k.id())
+                .collect();
+            Err(invalid(
+                dir,
+                format!(
+                    "unknown or not exported controller id `{id}`, expected one of {}",
+                    ids.join(", ")
+                ),
+            ))
+        }
+    }
 }

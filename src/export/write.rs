@@ -5,25 +5,29 @@ use std::path::Path;
 
 use nalgebra::DMatrix;
 
+use super::pi_lead::pi_lead_json;
+use super::substructure::Substructure;
+use super::substructure_file::{SUBSTRUCTURE_DIR, substructure_files};
 use super::{
     BlockFile, CONTROLLER_FILE, CONTROLLER_FORMAT, CompensatorFile, ControllerFile, ExportError,
     FORMAT_VERSION, GuardFile, LinearFile, MANIFEST_FILE, MANIFEST_FORMAT, Manifest, MatrixFile,
     SourceFile,
 };
-use crate::controller::{CompensatorParts, ControllerKind, ControllerParts, SourceParts};
+use crate::controller::{CompensatorParts, ControllerKind, ControllerParts, LoopKind, SourceParts};
 use crate::io::atomic::write_atomic;
 use crate::io::float::format_f64;
 use crate::lti::DiscreteBlock;
 use crate::sim::Setup;
 
 /// The files of one controller folder being assembled: `(name, content)`.
-struct Folder {
-    files: Vec<(String, String)>,
+#[derive(Default)]
+pub(super) struct Folder {
+    pub(super) files: Vec<(String, String)>,
 }
 
 impl Folder {
     /// Adds `name.csv` with the rows of `m`; refuses a non-finite entry.
-    fn matrix(
+    pub(super) fn matrix(
         &mut self,
         id: &'static str,
         name: &str,
@@ -75,7 +79,7 @@ impl Folder {
     }
 }
 
-fn json<T: serde::Serialize>(v: &T) -> String {
+pub(super) fn json<T: serde::Serialize>(v: &T) -> String {
     // the schema types hold only strings, integers, finite floats and options
     serde_json::to_string_pretty(v).expect("export schema serializes") + "\n"
 }
@@ -86,7 +90,7 @@ fn json<T: serde::Serialize>(v: &T) -> String {
 /// [`ExportError::Design`] when a matrix entry is not finite.
 pub fn export_files(parts: &ControllerParts) -> Result<Vec<(String, String)>, ExportError> {
     let id = parts.kind.id();
-    let mut f = Folder { files: Vec::new() };
+    let mut f = Folder::default();
     let lin = &parts.linear;
     let linear = LinearFile {
         A: f.matrix(id, "A", &lin.a)?,
@@ -213,11 +217,61 @@ pub fn export_files(parts: &ControllerParts) -> Result<Vec<(String, String)>, Ex
     Ok(files)
 }
 
-/// Writes the export of `kinds` of `setup` into `dir` (created if missing): `export.json`
-/// and one folder per controller id. Every file is assembled first, then written atomically
-/// ([`write_atomic`]); a controller that cannot be exported writes nothing.
+/// Why a controller kind cannot be exported (`None`: it can, given a design that makes it:
+/// the DSS kinds and `pi-lead`).
+pub fn not_exportable(kind: ControllerKind) -> Option<&'static str> {
+    match kind.spec().loop_kind() {
+        LoopKind::Dss | LoopKind::PiLead => None,
+        LoopKind::Ideal => Some(
+            "simulation only: the ideal transfer system's reference row has no controller to \
+             run on a target",
+        ),
+        LoopKind::Ats => Some(
+            "simulation only: the adaptive time series compensator is not in the export format",
+        ),
+    }
+}
+
+/// The files of the folder of `kind` (`(file name, content)`, the JSON first).
+fn folder_files(setup: &Setup, kind: ControllerKind) -> Result<Vec<(String, String)>, ExportError> {
+    if let Some(reason) = not_exportable(kind) {
+        return Err(ExportError::NotExportable {
+            id: kind.id(),
+            reason,
+        });
+    }
+    if kind.spec().loop_kind() == LoopKind::PiLead {
+        let (_, ny, _) = setup.closed_loop.channels();
+        let text = pi_lead_json(&setup.scenario.pi_lead, ny, setup.scenario.sample_time)?;
+        return Ok(vec![(CONTROLLER_FILE.to_string(), text)]);
+    }
+    let parts = setup
+        .controller_parts(kind)
+        .map_err(|e| ExportError::Design {
+            id: kind.id(),
+            message: e.to_string(),
+        })?;
+    export_files(&parts)
+}
+
+/// What [`write_export_rows`] wrote and left out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportReport {
+    /// The controllers exported, one folder each.
+    pub exported: Vec<ControllerKind>,
+    /// The controllers left out, with why.
+    pub skipped: Vec<(ControllerKind, String)>,
+    /// Whether the numerical substructure was exported (a component plant).
+    pub substructure: bool,
+}
+
+/// Writes the export of `kinds` of `setup` into `dir` (created if missing): `export.json`,
+/// one folder per controller id and, for a component plant, the `substructure` folder. Every
+/// file is assembled first, then written atomically ([`write_atomic`]); a controller that
+/// cannot be exported writes nothing.
 ///
 /// # Errors
+/// [`ExportError::NotExportable`] for a simulation-only kind (`ideal`, `ats`),
 /// [`ExportError::Design`] when a controller cannot be built from the setup or has a
 /// non-finite matrix entry, [`ExportError::Io`] naming the file that could not be written.
 pub fn write_export(
@@ -227,35 +281,91 @@ pub fn write_export(
 ) -> Result<(), ExportError> {
     let mut folders = Vec::with_capacity(kinds.len());
     for &kind in kinds {
-        let parts = setup
-            .controller_parts(kind)
-            .map_err(|e| ExportError::Design {
-                id: kind.id(),
-                message: e.to_string(),
-            })?;
-        folders.push((kind.id(), export_files(&parts)?));
+        folders.push((kind, folder_files(setup, kind)?));
     }
+    write_folders(setup, &folders, dir).map(|_| ())
+}
+
+/// As [`write_export`] for the rows of a scenario: the controllers that cannot be exported
+/// (simulation-only kinds, a design the target cannot run such as the `true-state` source)
+/// are left out and named in the report with why, the others written.
+///
+/// # Errors
+/// [`ExportError::NothingExportable`] when no controller of `kinds` can be exported (nothing
+/// is written), [`ExportError::Io`] naming the file that could not be written.
+pub fn write_export_rows(
+    setup: &Setup,
+    kinds: &[ControllerKind],
+    dir: &Path,
+) -> Result<ExportReport, ExportError> {
+    let (mut folders, mut skipped) = (Vec::new(), Vec::new());
+    for &kind in kinds {
+        match folder_files(setup, kind) {
+            Ok(files) => folders.push((kind, files)),
+            Err(ExportError::NotExportable { reason, .. }) => {
+                skipped.push((kind, reason.to_string()));
+            }
+            Err(ExportError::Design { message, .. }) => skipped.push((kind, message)),
+            Err(e) => return Err(e),
+        }
+    }
+    if folders.is_empty() {
+        let rows: Vec<String> = skipped
+            .iter()
+            .map(|(k, why)| format!("`{}`: {why}", k.id()))
+            .collect();
+        return Err(ExportError::NothingExportable {
+            rows: rows.join("; "),
+        });
+    }
+    let substructure = write_folders(setup, &folders, dir)?;
+    Ok(ExportReport {
+        exported: folders.iter().map(|(k, _)| *k).collect(),
+        skipped,
+        substructure,
+    })
+}
+
+/// Writes the assembled controller folders, the substructure of a component plant and the
+/// manifest; returns whether the substructure was written.
+fn write_folders(
+    setup: &Setup,
+    folders: &[(ControllerKind, Vec<(String, String)>)],
+    dir: &Path,
+) -> Result<bool, ExportError> {
+    let substructure = match setup.components() {
+        Some(rig) => Some(substructure_files(&Substructure::from_rig(
+            rig,
+            setup.scenario.sample_time,
+        ))?),
+        None => None,
+    };
     let manifest = Manifest {
         format: MANIFEST_FORMAT.into(),
         version: FORMAT_VERSION,
         dss_nn_version: env!("CARGO_PKG_VERSION").into(),
         scenario: setup.scenario.name.clone(),
         sample_time_s: setup.scenario.sample_time,
-        controllers: kinds.iter().map(|k| k.id().to_string()).collect(),
+        controllers: folders.iter().map(|(k, _)| k.id().to_string()).collect(),
+        substructure: substructure.as_ref().map(|_| SUBSTRUCTURE_DIR.to_string()),
     };
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| ExportError::Io { path, source }
     };
-    for (id, files) in &folders {
-        let sub = dir.join(id);
+    let all = folders
+        .iter()
+        .map(|(k, files)| (k.id(), files))
+        .chain(substructure.as_ref().map(|f| (SUBSTRUCTURE_DIR, f)));
+    for (name, files) in all {
+        let sub = dir.join(name);
         std::fs::create_dir_all(&sub).map_err(io(&sub))?;
-        for (name, text) in files {
-            let path = sub.join(name);
+        for (file, text) in files {
+            let path = sub.join(file);
             write_atomic(&path, text.as_bytes()).map_err(io(&path))?;
         }
     }
     let path = dir.join(MANIFEST_FILE);
     write_atomic(&path, json(&manifest).as_bytes()).map_err(io(&path))?;
-    Ok(())
+    Ok(substructure.is_some())
 }

@@ -54,6 +54,26 @@ impl Rk4Block {
         })
     }
 
+    /// The continuous state matrix `A`.
+    pub fn a(&self) -> &DMatrix<f64> {
+        &self.a
+    }
+    /// The continuous input matrix `B`.
+    pub fn b(&self) -> &DMatrix<f64> {
+        &self.b
+    }
+    /// The output matrix `C`.
+    pub fn c(&self) -> &DMatrix<f64> {
+        &self.c
+    }
+    /// The feedthrough `D`.
+    pub fn d(&self) -> &DMatrix<f64> {
+        &self.d
+    }
+    /// The step `h` (s).
+    pub fn step_length(&self) -> f64 {
+        self.h
+    }
     /// Number of states.
     pub fn n_states(&self) -> usize {
         self.a.nrows()
