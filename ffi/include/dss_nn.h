@@ -1,29 +1,41 @@
 /*
  * dss_nn.h: C API of dss-nn, the DSS controller of Li, Na, Stoten and Ren (LQR/Kalman 2-DOF
- * controller (39) with adaptive NN feedforward compensation), for real-time targets.
+ * controller (39) with adaptive NN feedforward compensation) and the computational side of a
+ * real-time hybrid simulation (RTHS), for real-time targets.
  *
- * Life cycle:
+ * Controller life cycle:
  *   init      DssNnController *c = dss_nn_controller_from_export(dir, "lqr-nn-emod");
  *             (or dss_nn_controller_new(scenario, id)); NULL on error: dss_nn_last_error().
  *             Query dss_nn_controller_n_excitations/n_outputs/n_inputs/sample_time.
  *   each Ts   int st = dss_nn_controller_step(c, d, nd, y, ny, u, nu, uf, nuf);
+ *             (pi-lead: dss_nn_controller_step_tracking(c, z1, n, z2, n, u, n));
  *             st == DSS_NN_OK: write u to the actuators; st > 0: the controller's own status
  *             (u holds a defined value, see DssNnStatus; the state is kept); st < 0: an
  *             argument error, nothing was done.
  *   shutdown  dss_nn_controller_free(c);
  *
- * Units are SI: d (road excitation, m), y = z1 - z2 (DSS error, m), u (control), the sample
- * time in seconds. The step never allocates, takes no locks, does no I/O, never panics
- * across the boundary and never aborts the host. Creating, resetting and freeing a
- * controller allocate: do them outside the real-time loop.
+ * RTHS loop of a component plant (ffi/examples/rths_loop.c), per sample k:
+ *   measure z2[k], f[k] on the rig (off-target: dss_nn_truth_measure);
+ *   dss_nn_substructure_step(s, d(t_k), d(t_k + Ts/2), d(t_k + Ts), nd, f, nf,
+ *                            z1, nout, target, nt, ref, nr);
+ *   y = z1[0..nf] - z2; the controller's step; send u[k] (off-target: dss_nn_truth_advance).
  *
- * Threads: a controller may be used by one thread at a time (no internal locking); distinct
- * controllers may run on distinct threads. dss_nn_last_error() is per thread.
- * Using a controller after dss_nn_controller_free (or freeing it twice) is the caller's bug
- * and undefined behaviour: the library cannot detect it.
+ * Units are SI: d (road displacement, m; ground acceleration, m/s^2), y = z1 - z2 (DSS error,
+ * m), u (control: m of actuator command), forces in N, the sample time in seconds. The step
+ * functions never allocate, take no locks, do no I/O, never panic across the boundary and
+ * never abort the host. Creating, resetting and freeing an object allocate: do them outside
+ * the real-time loop.
  *
- * Only the DSS controllers (ids lqr, lqr-nn-emod, lqr-nn-param-error, lqr-nn-composite),
- * whose inputs are d and y, are available through this API.
+ * Threads: an object may be used by one thread at a time (no internal locking); distinct
+ * objects may run on distinct threads. dss_nn_last_error() is per thread.
+ * Using an object after its _free (or freeing it twice) is the caller's bug and undefined
+ * behaviour: the library cannot detect it.
+ *
+ * Controllers: the DSS controllers (ids lqr, lqr-nn-emod, lqr-nn-param-error,
+ * lqr-nn-composite, lqr-nn-inverse), whose inputs are d and y, and the vRTHS baseline
+ * pi-lead, whose inputs are z1 and z2. The simulation-only rows (ideal, ats) are not exported.
+ * The dss_nn_truth_* object (the simulated transfer system, sensors and excitation) is for
+ * testing a loop off-target.
  */
 
 #ifndef DSS_NN_H
@@ -33,14 +45,15 @@
 
 #include <stddef.h>
 
-// Return codes of [`dss_nn_controller_step`] and [`dss_nn_controller_reset`]: 0 success,
-// positive: the controller's own status (the state is kept consistent), negative: an
-// argument error (nothing was done, the outputs are untouched).
+// Return codes of the step, reset and advance functions: 0 success, positive: the object's
+// own status (the state is kept consistent unless stated), negative: an argument error
+// (nothing was done, the outputs are untouched).
 typedef enum {
-  // `u[k]` computed, the controller advanced to `k + 1`.
+  // Done: the object advanced to the next sample.
   DSS_NN_OK = 0,
-  // A `d` or `y` entry is NaN or infinite: nothing advanced; `u`, `uf` hold the last
-  // good output (0 before the first good step).
+  // An input entry is NaN or infinite: nothing advanced; a controller's `u`, `uf` hold
+  // the last good output (0 before the first good step), a substructure's outputs are
+  // untouched.
   DSS_NN_NON_FINITE_INPUT = 1,
   // The NN update was rejected (weights non-finite or beyond the weight bound, output
   // overflow): `u = -K x̂ + u_f` from the last good weights, which are kept; the linear
@@ -49,29 +62,54 @@ typedef enum {
   // `u` would be non-finite: the last good `u`, `uf` are output, the linear controller
   // did not advance.
   DSS_NN_NON_FINITE_CONTROL = 3,
-  // The next controller or observer state would be non-finite: `u[k]` is output, the
-  // state stays at sample `k`.
+  // A controller: the next controller or observer state would be non-finite, `u[k]` is
+  // output, the state stays at sample `k`. A substructure: the outputs of `t_k` are
+  // written, the state of `t_{k+1}` is not finite (reset it).
   DSS_NN_NON_FINITE_STATE = 4,
-  // The controller pointer is NULL.
+  // The simulated physical substructure failed (a limit exceeded, a non-finite state):
+  // the test stops there.
+  DSS_NN_TRUTH_FAILED = 5,
+  // The object pointer (controller, substructure, truth) is NULL.
   DSS_NN_ERR_NULL_CONTROLLER = -1,
-  // A data pointer (`d`, `y`, `u`, `uf`) is NULL.
+  // A data pointer is NULL.
   DSS_NN_ERR_NULL_POINTER = -2,
-  // A length does not match the controller (`nd`, `ny`, `nu`, `nuf`).
+  // A length does not match the object (`nd`, `ny`, `nu`, `nuf`, ...).
   DSS_NN_ERR_LENGTH = -3,
-  // An internal error (a caught panic: a bug of dss-nn); the controller should be freed.
+  // An internal error (a caught panic: a bug of dss-nn); the object should be freed.
   DSS_NN_ERR_INTERNAL = -4,
+  // The controller is stepped by another function: a DSS controller by
+  // `dss_nn_controller_step` (or `_step_target`), `pi-lead` by
+  // `dss_nn_controller_step_tracking`.
+  DSS_NN_ERR_WRONG_STEP = -5,
 } DssNnStatus;
 
 // A controller built by [`dss_nn_controller_new`] or [`dss_nn_controller_from_export`];
 // opaque to C.
 typedef struct DssNnController DssNnController;
 
+// The numerical substructure of a component plant with its force delay line and its
+// reference structure, loaded by [`dss_nn_substructure_load`]; opaque to C.
+typedef struct DssNnSubstructure DssNnSubstructure;
+
+// The simulated physical substructure and excitation of a scenario, made by
+// [`dss_nn_truth_new`]; opaque to C. For testing the loop off-target only.
+typedef struct DssNnTruth DssNnTruth;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
 
+// The message of the last failed call on this thread ("" before any failure), UTF-8,
+// NUL-terminated, at most 2047 bytes (longer messages are cut). The pointer stays valid
+// for the thread's lifetime; the text is replaced by the next failing call on this thread.
+const char *dss_nn_last_error(void);
+
+// The library version, e.g. "0.1.0" (static string).
+const char *dss_nn_version(void);
+
 // Builds the design of the scenario file `scenario_path` (TOML) and the controller
-// `controller_id` (`lqr`, `lqr-nn-emod`, `lqr-nn-param-error`, `lqr-nn-composite`).
+// `controller_id` (`lqr`, `lqr-nn-emod`, `lqr-nn-param-error`, `lqr-nn-composite`,
+// `lqr-nn-inverse`, `pi-lead`).
 // Runs the whole design (Riccati equations, discretization): not for the real-time loop.
 // Returns NULL on error (message in [`dss_nn_last_error`]).
 //
@@ -89,12 +127,15 @@ DssNnController *dss_nn_controller_new(const char *scenario_path, const char *co
 // Both arguments are NULL or NUL-terminated strings.
 DssNnController *dss_nn_controller_from_export(const char *export_dir, const char *controller_id);
 
-// One sample: reads `d[0..nd]` (excitation, m) and `y[0..ny]` (DSS error `z1 - z2`, m),
-// writes `u[0..nu]` (control `-K x̂ + u_f`) and `uf[0..nuf]` (the NN part `u_f`, 0 for
-// `lqr`), and advances the controller to the next sample. `nd`, `ny`, `nu` and `nuf` must
-// equal [`dss_nn_controller_n_excitations`], [`dss_nn_controller_n_outputs`] and
+// One sample of a DSS controller: reads `d[0..nd]` (excitation, in its unit: m of road
+// displacement on the QM rig, m/s² of ground acceleration on a component plant) and
+// `y[0..ny]` (DSS error `z1 - z2`, m), writes `u[0..nu]` (control `-K x̂ + u_f`: m of
+// actuator command) and `uf[0..nuf]` (the NN part `u_f`, 0 for `lqr`), and advances the
+// controller to the next sample. `nd`, `ny`, `nu` and `nuf` must equal
+// [`dss_nn_controller_n_excitations`], [`dss_nn_controller_n_outputs`] and
 // [`dss_nn_controller_n_inputs`] (twice). The outputs may alias the inputs or each other
-// (they are written after the inputs are read).
+// (they are written after the inputs are read). `pi-lead` is refused with
+// `DSS_NN_ERR_WRONG_STEP` ([`dss_nn_controller_step_tracking`]).
 //
 // Returns a [`DssNnStatus`]: 0 ok; > 0 the controller's status (the outputs are written as
 // the status describes, the state stays consistent, message in [`dss_nn_last_error`]); < 0
@@ -118,7 +159,8 @@ int dss_nn_controller_step(DssNnController *c,
 // `target[0..nt]`, the numerical substructure's interface displacements then velocities at
 // this sample (m, m/s; `nt` must equal [`dss_nn_controller_n_target`]: `2 ny` for
 // `lqr-nn-inverse`, 0 for the other controllers, which may pass NULL). An RTHS target
-// computes the numerical substructure itself, so it has this state exactly.
+// computes the numerical substructure itself, so it has this state exactly: the first
+// `2 ny` values of [`dss_nn_substructure_step`]'s `target`.
 //
 // # Safety
 // As [`dss_nn_controller_step`]; `target` is NULL (only with `nt = 0`) or valid for `nt`
@@ -135,16 +177,40 @@ int dss_nn_controller_step_target(DssNnController *c,
                                   double *uf,
                                   size_t nuf);
 
+// One sample of a tracking controller (`pi-lead`): reads `target[0..n]` (the numerical
+// substructure's interface displacements `z1`, m) and `measured[0..n]` (the measured
+// specimen displacements `z2`, m), writes the command `u[0..n]` (m) and advances the
+// controller to the next sample; `n` is [`dss_nn_controller_n_outputs`] (=
+// [`dss_nn_controller_n_inputs`]) and `nt`, `nm`, `nu` must equal it. The same arithmetic as
+// the simulation's `pi-lead` row: the results are bit-identical. A DSS controller is
+// refused with `DSS_NN_ERR_WRONG_STEP`. The output may alias the inputs.
+//
+// Returns 0 ok; `DSS_NN_NON_FINITE_INPUT` or `DSS_NN_NON_FINITE_CONTROL` (nothing advanced,
+// `u` holds the last output); < 0 an argument error (nothing done, `u` untouched). Never
+// allocates, never panics.
+//
+// # Safety
+// `c` is NULL or a live controller, used by no other thread during the call; each data
+// pointer is NULL or valid for its length.
+int dss_nn_controller_step_tracking(DssNnController *c,
+                                    const double *target,
+                                    size_t nt,
+                                    const double *measured,
+                                    size_t nm,
+                                    double *u,
+                                    size_t nu);
+
 // Back to the state after construction (controller state, observer, NN weights and
-// filters zero; an exported `W0` is not restored). Allocates for `lqr-nn-composite`: call
-// it between runs, not in the real-time loop. Returns 0, or
-// `DSS_NN_ERR_NULL_CONTROLLER` for NULL.
+// filters zero; an exported `W0` is not restored; `pi-lead`: every filter state zero).
+// Allocates for `lqr-nn-composite`: call it between runs, not in the real-time loop.
+// Returns 0, or `DSS_NN_ERR_NULL_CONTROLLER` for NULL.
 //
 // # Safety
 // `c` is NULL or a live controller, used by no other thread during the call.
 int dss_nn_controller_reset(DssNnController *c);
 
-// Number of excitation channels `nd` (length of `d`); 0 for NULL.
+// Number of excitation channels `nd` (length of `d`); 0 for `pi-lead` (it reads no
+// excitation) and for NULL.
 //
 // # Safety
 // `c` is NULL or a live controller.
@@ -157,7 +223,8 @@ size_t dss_nn_controller_n_excitations(const DssNnController *c);
 // `c` is NULL or a live controller.
 size_t dss_nn_controller_n_target(const DssNnController *c);
 
-// Number of DSS error channels `ny` (length of `y`); 0 for NULL.
+// Number of DSS error channels `ny` (length of `y`; for `pi-lead` the channels, the length
+// of its `target` and `measured`); 0 for NULL.
 //
 // # Safety
 // `c` is NULL or a live controller.
@@ -176,6 +243,14 @@ size_t dss_nn_controller_n_inputs(const DssNnController *c);
 // `c` is NULL or a live controller.
 double dss_nn_controller_sample_time(const DssNnController *c);
 
+// The controller's id (`lqr`, ..., `pi-lead`), NUL-terminated, valid until the controller
+// is freed; "" for NULL. `pi-lead` is stepped by [`dss_nn_controller_step_tracking`], the
+// others by [`dss_nn_controller_step`] or [`dss_nn_controller_step_target`].
+//
+// # Safety
+// `c` is NULL or a live controller.
+const char *dss_nn_controller_id(const DssNnController *c);
+
 // Frees a controller; NULL is a no-op. Using or freeing it again afterwards is the
 // caller's bug (undefined behaviour).
 //
@@ -183,13 +258,198 @@ double dss_nn_controller_sample_time(const DssNnController *c);
 // `c` is NULL or a live controller of this library, not used by another thread.
 void dss_nn_controller_free(DssNnController *c);
 
-// The message of the last failed call on this thread ("" before any failure), UTF-8,
-// NUL-terminated, at most 2047 bytes (longer messages are cut). The pointer stays valid
-// for the thread's lifetime; the text is replaced by the next failing call on this thread.
-const char *dss_nn_last_error(void);
+// Loads the numerical substructure from the export directory `export_dir` (folder
+// `DIR/substructure/`, written by `dss-nn design <scenario> --export DIR` for a component
+// plant, `plant = "components"`). No design step: the matrices are read as exported and the
+// substructure steps bit-identically to the simulation's. Reads files and allocates: not
+// for the real-time loop. Returns NULL on error (message in [`dss_nn_last_error`]: a
+// missing folder, a malformed file, a shape that does not fit, the file named).
+//
+// # Safety
+// `export_dir` is NULL or a NUL-terminated string.
+DssNnSubstructure *dss_nn_substructure_load(const char *export_dir);
 
-// The library version, e.g. "0.1.0" (static string).
-const char *dss_nn_version(void);
+// One sample `k` (`t_k = k ts`) of the numerical substructure. SI units throughout.
+//
+// In:
+// - `d0`, `dm`, `d1` (`nd` values each, [`dss_nn_substructure_n_excitations`]): the
+//   excitation at `t_k`, `t_k + ts/2` and `t_k + ts` (m/s² for a ground acceleration); the
+//   ZOH integration reads only `d0` (pass it three times), the RK4 integration all three;
+// - `f` (`nf` = [`dss_nn_substructure_n_interface`] values): the load-cell reading at `t_k`,
+//   N, the measured interface force; it enters the integration
+//   [`dss_nn_substructure_force_delay_samples`] samples later (0 before).
+//
+// Out, all at `t_k`, before the step:
+// - `outputs` (`nout` = [`dss_nn_substructure_n_outputs`]): the numerical substructure's
+//   outputs, m; the first `nf` are the interface displacements `z1[k]`, the target the
+//   transfer system must impose (the DSS error is `y = z1 - z2` with `z2` the measured
+//   specimen displacement), then the other floors;
+// - `target` (`nt` = [`dss_nn_substructure_n_target`]: `3 nf`, or 0 with NULL allowed when
+//   the interface outputs are not displacements): the interface displacements (m),
+//   velocities (m/s) and accelerations (m/s²), `nf` values each in this order; the first
+//   `2 nf` are the target state of [`dss_nn_controller_step_target`];
+// - `reference` (`nr` = [`dss_nn_substructure_n_reference`]; 0 with NULL allowed without a
+//   reference structure): the reference structure's outputs (m), the response of the whole
+//   structure the test is judged against.
+//
+// Then the state advances to `t_{k+1}`. In a loop, per sample: measure `z2[k]`, `f[k]`;
+// this step; the controller's step on `d0` and `y = outputs[0..nf] - z2`; command `u[k]`.
+//
+// Returns 0 ok; `DSS_NN_NON_FINITE_INPUT` (nothing done, outputs untouched);
+// `DSS_NN_NON_FINITE_STATE` (the outputs written, the state diverged: reset); < 0 an
+// argument error (nothing done, outputs untouched). The outputs may alias the inputs.
+// Never allocates, never panics.
+//
+// # Safety
+// `s` is NULL or a live substructure, used by no other thread during the call; each data
+// pointer is NULL or valid for its length (reads of `d0`, `dm`, `d1`, `f`, writes of the
+// others).
+int dss_nn_substructure_step(DssNnSubstructure *s,
+                             const double *d0,
+                             const double *dm,
+                             const double *d1,
+                             size_t nd,
+                             const double *f,
+                             size_t nf,
+                             double *outputs,
+                             size_t nout,
+                             double *target,
+                             size_t nt,
+                             double *reference,
+                             size_t nr);
+
+// Back to the state before the first step (every state, the force delay line zero).
+// Allocation-free. Returns 0, or `DSS_NN_ERR_NULL_CONTROLLER` for NULL.
+//
+// # Safety
+// `s` is NULL or a live substructure, used by no other thread during the call.
+int dss_nn_substructure_reset(DssNnSubstructure *s);
+
+// Excitation channels `nd` (length of `d0`, `dm`, `d1`); 0 for NULL.
+//
+// # Safety
+// `s` is NULL or a live substructure.
+size_t dss_nn_substructure_n_excitations(const DssNnSubstructure *s);
+
+// Interface DOFs `nf` (length of `f`; the first `nf` outputs are their displacements); 0 for
+// NULL.
+//
+// # Safety
+// `s` is NULL or a live substructure.
+size_t dss_nn_substructure_n_interface(const DssNnSubstructure *s);
+
+// Outputs of the numerical substructure `nout` (interface displacements first); 0 for NULL.
+//
+// # Safety
+// `s` is NULL or a live substructure.
+size_t dss_nn_substructure_n_outputs(const DssNnSubstructure *s);
+
+// Length of `target`: `3 nf` when the interface outputs are displacements, else 0 (also for
+// NULL).
+//
+// # Safety
+// `s` is NULL or a live substructure.
+size_t dss_nn_substructure_n_target(const DssNnSubstructure *s);
+
+// Outputs of the reference structure `nr` (0 without one, and for NULL).
+//
+// # Safety
+// `s` is NULL or a live substructure.
+size_t dss_nn_substructure_n_reference(const DssNnSubstructure *s);
+
+// Samples between a load-cell reading and its use by the integration; 0 for NULL.
+//
+// # Safety
+// `s` is NULL or a live substructure.
+size_t dss_nn_substructure_force_delay_samples(const DssNnSubstructure *s);
+
+// The sample period, s (NaN for NULL): step it at exactly this period.
+//
+// # Safety
+// `s` is NULL or a live substructure.
+double dss_nn_substructure_sample_time(const DssNnSubstructure *s);
+
+// Frees a substructure; NULL is a no-op. Using or freeing it again afterwards is the
+// caller's bug (undefined behaviour).
+//
+// # Safety
+// `s` is NULL or a live substructure of this library, not used by another thread.
+void dss_nn_substructure_free(DssNnSubstructure *s);
+
+// The truth model of the scenario file `scenario_path` (its `[truth]` with `[sensors]`: the
+// noise drawn from the generator seeded with `sensors.seed`, the same sequence as a
+// `dss-nn run`) and its excitation (`[signal]`), at the zero state. Runs the scenario's
+// design (the truth of a `tf` plant is its `G2`): not for the real-time loop. Returns NULL
+// on error (message in [`dss_nn_last_error`]).
+//
+// # Safety
+// `scenario_path` is NULL or a NUL-terminated string.
+DssNnTruth *dss_nn_truth_new(const char *scenario_path);
+
+// The sensors at the current sample `t_k`: writes the measured specimen displacements
+// `z2[0..nz]` (m, the LVDTs) and interface forces `f[0..nf]` (N, the load cells), computed
+// with the command held over the previous interval, with the scenario's noise (drawn
+// here: call it exactly once per sample, before the advance) and converters. `nz` and `nf`
+// must equal [`dss_nn_truth_n_channels`]. `f` is what [`dss_nn_substructure_step`] reads.
+// Returns 0, or < 0 for an argument error (nothing drawn, outputs untouched).
+//
+// # Safety
+// `t` is NULL or a live truth used by no other thread; `z2`, `f` are NULL or valid for
+// their lengths.
+int dss_nn_truth_measure(DssNnTruth *t, double *z2, size_t nz, double *f, size_t nf);
+
+// Holds the command `u[0..nu]` (m for the servo-hydraulic actuator, through its D/A) over
+// `[t_k, t_{k+1})` and advances the truth to `t_{k+1}`. Returns 0; `DSS_NN_TRUTH_FAILED`
+// (a limit exceeded, a non-finite command or state: message in [`dss_nn_last_error`], the
+// test stops there); < 0 an argument error (nothing done).
+//
+// # Safety
+// `t` is NULL or a live truth used by no other thread; `u` is NULL or valid for `nu` reads.
+int dss_nn_truth_advance(DssNnTruth *t, const double *u, size_t nu);
+
+// The scenario's excitation at the time `time` (s) into `d[0..nd]` (its unit: m/s² for a
+// ground-motion record, m for a road; 0 outside the record), `nd` =
+// [`dss_nn_truth_n_excitations`]. A loop at the sample period `ts` evaluates it at
+// `k ts`, `k ts + 0.5 ts` and `k ts + ts` for [`dss_nn_substructure_step`] (computed in
+// that way, the times are those of the simulation). Returns 0, or < 0 for an argument
+// error.
+//
+// # Safety
+// `t` is NULL or a live truth used by no other thread; `d` is NULL or valid for `nd` writes.
+int dss_nn_truth_excitation(DssNnTruth *t, double time, double *d, size_t nd);
+
+// Back to the zero state with the noise sequence started again. Returns 0, or
+// `DSS_NN_ERR_NULL_CONTROLLER` for NULL.
+//
+// # Safety
+// `t` is NULL or a live truth used by no other thread.
+int dss_nn_truth_reset(DssNnTruth *t);
+
+// Channels of the truth (length of `z2`, `f` and `u`); 0 for NULL.
+//
+// # Safety
+// `t` is NULL or a live truth.
+size_t dss_nn_truth_n_channels(const DssNnTruth *t);
+
+// Channels of the excitation (length of `d`); 0 for NULL.
+//
+// # Safety
+// `t` is NULL or a live truth.
+size_t dss_nn_truth_n_excitations(const DssNnTruth *t);
+
+// How long the excitation lasts, s (NaN for NULL): a run has the samples
+// `k = 0 ..= round(duration / ts)`.
+//
+// # Safety
+// `t` is NULL or a live truth.
+double dss_nn_truth_duration(const DssNnTruth *t);
+
+// Frees a truth; NULL is a no-op. Using or freeing it again afterwards is the caller's bug
+// (undefined behaviour).
+//
+// # Safety
+// `t` is NULL or a live truth of this library, not used by another thread.
+void dss_nn_truth_free(DssNnTruth *t);
 
 #ifdef __cplusplus
 }  // extern "C"
