@@ -8,6 +8,7 @@ mod disk_full_cli;
 mod diverged_cli;
 mod export_cli;
 mod export_fuzz_cli;
+mod export_rths_cli;
 mod first_scenario_cli;
 mod kill_cli;
 mod limits_cli;
