@@ -325,6 +325,7 @@ unsafe fn step_impl(
         };
         if let Err(code) = lengths(
             name,
+            "controller",
             &[
                 ("nd", nd, ctrl.n_excitation()),
                 ("ny", ny, ctrl.n_error()),
@@ -406,7 +407,11 @@ pub unsafe extern "C" fn dss_nn_controller_step_tracking(
             );
         };
         let n = ctrl.n_channels();
-        if let Err(code) = lengths(NAME, &[("nt", nt, n), ("nm", nm, n), ("nu", nu, n)]) {
+        if let Err(code) = lengths(
+            NAME,
+            "controller",
+            &[("nt", nt, n), ("nm", nm, n), ("nu", nu, n)],
+        ) {
             return code as c_int;
         }
         // SAFETY: non-NULL and valid for n reads (contract).

@@ -170,11 +170,18 @@ pub(crate) fn non_null(name: &str, ptrs: &[(&str, bool)]) -> Result<(), DssNnSta
     Ok(())
 }
 
-/// Checks the lengths `(name, got, expected)`.
-pub(crate) fn lengths(name: &str, lens: &[(&str, usize, usize)]) -> Result<(), DssNnStatus> {
+/// Checks the lengths `(name, got, expected)` against those of the `owner` (`controller`,
+/// `substructure`, `truth`).
+pub(crate) fn lengths(
+    name: &str,
+    owner: &str,
+    lens: &[(&str, usize, usize)],
+) -> Result<(), DssNnStatus> {
     for (what, got, expected) in lens {
         if got != expected {
-            set_error(format_args!("{name}: {what} = {got}, expected {expected}"));
+            set_error(format_args!(
+                "{name}: {what} = {got}, the {owner} has {expected}"
+            ));
             return Err(DssNnStatus::DSS_NN_ERR_LENGTH);
         }
     }

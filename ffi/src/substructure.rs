@@ -129,6 +129,7 @@ pub unsafe extern "C" fn dss_nn_substructure_step(
         let sub = &mut s.inner;
         if let Err(code) = lengths(
             NAME,
+            "substructure",
             &[
                 ("nd", nd, sub.n_excitations()),
                 ("nf", nf, sub.n_interface()),

@@ -110,7 +110,7 @@ pub unsafe extern "C" fn dss_nn_truth_measure(
             return code as c_int;
         }
         let n = t.truth.n_channels();
-        if let Err(code) = lengths(NAME, &[("nz", nz, n), ("nf", nf, n)]) {
+        if let Err(code) = lengths(NAME, "truth", &[("nz", nz, n), ("nf", nf, n)]) {
             return code as c_int;
         }
         t.truth.measure(&mut t.z2, &mut t.f);
@@ -146,7 +146,7 @@ pub unsafe extern "C" fn dss_nn_truth_advance(
         if let Err(code) = non_null(NAME, &[("u", u.is_null())]) {
             return code as c_int;
         }
-        if let Err(code) = lengths(NAME, &[("nu", nu, t.truth.n_channels())]) {
+        if let Err(code) = lengths(NAME, "truth", &[("nu", nu, t.truth.n_channels())]) {
             return code as c_int;
         }
         // SAFETY: non-NULL and valid for nu reads (contract).
@@ -186,7 +186,7 @@ pub unsafe extern "C" fn dss_nn_truth_excitation(
         if let Err(code) = non_null(NAME, &[("d", d.is_null())]) {
             return code as c_int;
         }
-        if let Err(code) = lengths(NAME, &[("nd", nd, t.signal.n_channels())]) {
+        if let Err(code) = lengths(NAME, "truth", &[("nd", nd, t.signal.n_channels())]) {
             return code as c_int;
         }
         t.signal.eval(time, &mut t.d);

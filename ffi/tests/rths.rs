@@ -189,11 +189,11 @@ fn the_new_objects_refuse_misuse_with_codes_and_messages() {
                 )
             };
         for (lens, what) in [
-            ((2, 1, 3, 3, 3), "nd = 2, expected 1"),
-            ((1, 0, 3, 3, 3), "nf = 0, expected 1"),
-            ((1, 1, 1, 3, 3), "nout = 1, expected 3"),
-            ((1, 1, 3, 2, 3), "nt = 2, expected 3"),
-            ((1, 1, 3, 3, 0), "nr = 0, expected 3"),
+            ((2, 1, 3, 3, 3), "nd = 2, the substructure has 1"),
+            ((1, 0, 3, 3, 3), "nf = 0, the substructure has 1"),
+            ((1, 1, 1, 3, 3), "nout = 1, the substructure has 3"),
+            ((1, 1, 3, 2, 3), "nt = 2, the substructure has 3"),
+            ((1, 1, 3, 3, 0), "nr = 0, the substructure has 3"),
         ] {
             let (nd, nf, nout, nt, nr) = lens;
             let code = step(s, nd, nf, nout, nt, nr, &mut out, &mut tg, &mut rf);
@@ -283,7 +283,7 @@ fn the_new_objects_refuse_misuse_with_codes_and_messages() {
         let code =
             dss_nn_controller_step_tracking(pi, d.as_ptr(), 1, d.as_ptr(), 2, u.as_mut_ptr(), 1);
         assert_eq!(code, ERR_LENGTH);
-        assert!(last_error().contains("nm = 2, expected 1"));
+        assert!(last_error().contains("nm = 2, the controller has 1"));
         assert_eq!(u, [7.0]);
         let lqr = dss_nn_controller_from_export(exp.as_ptr(), c"lqr".as_ptr());
         assert!(!lqr.is_null());
