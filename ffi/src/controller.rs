@@ -12,7 +12,9 @@ use crate::{DssNnStatus, guard, input, lengths, non_null, output, set_error, str
 #[cfg(doc)]
 use crate::{dss_nn_last_error, dss_nn_substructure_step};
 
-/// The controller inside a [`DssNnController`].
+/// The controller inside a [`DssNnController`] (itself boxed once at creation: the size of
+/// the variants is immaterial).
+#[allow(clippy::large_enum_variant)]
 enum Inner {
     Dss(DssController),
     PiLead(PiLead),

@@ -41,11 +41,11 @@
 //! matrices: `format` `"dss-nn-controller"`, `version` `2`, `controller` `"pi-lead"`,
 //! `sample_time_s`, `n_channels` (each channel its own lead and PI, the same
 //! coefficients), `design` (the continuous `[pi_lead]` keys it was computed from, for the
-//! record), `tustin` (what runs: `b0`, `b1`, `a1` of the lead `v[k] = b0 w[k] + b1 w[k-1] -
-//! a1 v[k-1]`, `kp` and `ki_half_ts = ki ts / 2` of the PI `I[k] = I[k-1] + ki_half_ts (e[k]
-//! + e[k-1])`, `u[k] = kp e[k] + I[k]`), `converters` (`span`, `quantum` of the four A/D-D/A
-//! points, `null`: none). The files of the DSS controllers are unchanged by it (hence still
-//! version 2).
+//! record), `tustin` (what runs: `b0`, `b1`, `a1` of the lead
+//! `v[k] = b0 w[k] + b1 w[k-1] - a1 v[k-1]`, `kp` and `ki_half_ts = ki ts / 2` of the PI
+//! `I[k] = I[k-1] + ki_half_ts (e[k] + e[k-1])`, `u[k] = kp e[k] + I[k]`), `converters`
+//! (`span`, `quantum` of the four A/D-D/A points, `null`: none). The files of the DSS
+//! controllers are unchanged by it (hence still version 2).
 //!
 //! # `substructure/substructure.json`
 //! The numerical substructure of a component plant as the RTHS target integrates it
