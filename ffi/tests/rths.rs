@@ -6,7 +6,8 @@
 //! `dss-nn run` writes for the same controller (the same code: `run_controller` and
 //! `timeseries_csv`), column by column, bit for bit: `lqr`, `pi-lead` (the Tustin export
 //! through `dss_nn_controller_step_tracking`) and `lqr-nn-inverse` (the target state of
-//! `dss_nn_substructure_step`).
+//! `dss_nn_substructure_step`) with the RK4 integration and the force delay of the benchmark,
+//! and `lqr` on a copy with the ZOH integration and no force delay.
 //!
 //! And the error cases of the new objects, called from Rust through the C ABI: a bad folder,
 //! wrong sizes, NULL pointers, the wrong step for a controller, none of which panics across
@@ -19,7 +20,7 @@ use std::ffi::{CStr, CString};
 use std::process::Command;
 
 use dss_nn::controller::ControllerKind;
-use dss_nn::export::{write_export, write_export_rows};
+use dss_nn::export::{substructure_from_export, write_export, write_export_rows};
 use dss_nn::scenario::Scenario;
 use dss_nn::sim::files::timeseries_csv;
 use dss_nn::sim::{Quiet, RunStatus, Setup, run_controller};
@@ -35,31 +36,71 @@ const COLUMNS: [&str; 12] = [
 #[test]
 fn rths_loop_reproduces_the_run_bit_for_bit() {
     let dir = tmp("rths-loop");
-    let scenario = repo("configs/vrths-case1.toml");
-    let sc = Scenario::load(&scenario).unwrap();
+    let exe = dir.join("rths_loop");
+    compile(&repo("ffi/examples/rths_loop.c"), &exe);
+    let case1 = repo("configs/vrths-case1.toml");
+    loop_equals_run(
+        &dir.join("rk4"),
+        &exe,
+        &case1,
+        &[
+            ControllerKind::Lqr,
+            ControllerKind::PiLead,
+            ControllerKind::LqrNnInverse,
+        ],
+    );
+    // the ZOH integration without a force delay: the same scenario otherwise (the record's
+    // path made absolute for the copy)
+    let text = std::fs::read_to_string(&case1).unwrap();
+    let record = repo("data/vrths/el-centro-1940-ns.csv");
+    let zoh = text
+        .replace("integration = \"rk4\"", "integration = \"zoh\"")
+        .replace("force_delay_samples = 1", "force_delay_samples = 0")
+        .replace(
+            "\"../data/vrths/el-centro-1940-ns.csv\"",
+            &format!("\"{}\"", record.display()),
+        );
+    assert_ne!(zoh, text);
+    std::fs::create_dir_all(dir.join("zoh")).unwrap();
+    let zoh_path = dir.join("zoh/vrths-case1-zoh.toml");
+    std::fs::write(&zoh_path, zoh).unwrap();
+    loop_equals_run(&dir.join("zoh"), &exe, &zoh_path, &[ControllerKind::Lqr]);
+    for (case, staged, delay) in [("rk4", true, 1), ("zoh", false, 0)] {
+        let s = substructure_from_export(&dir.join(case).join("export")).unwrap();
+        assert_eq!(
+            (s.uses_stage_inputs(), s.force_delay()),
+            (staged, delay),
+            "{case}"
+        );
+    }
+}
+
+/// Exports `scenario` into `dir`, runs `kinds` through the compiled loop `exe` and through
+/// `run_controller`, and compares the time series bit for bit.
+fn loop_equals_run(
+    dir: &std::path::Path,
+    exe: &std::path::Path,
+    scenario: &std::path::Path,
+    kinds: &[ControllerKind],
+) {
+    let sc = Scenario::load(scenario).unwrap();
     let setup = Setup::new(&sc).unwrap();
     let export = dir.join("export");
     let report = write_export_rows(&setup, &sc.controllers, &export).unwrap();
     assert!(report.substructure);
-    let exe = dir.join("rths_loop");
-    compile(&repo("ffi/examples/rths_loop.c"), &exe);
     let mut truth = setup.truth().unwrap();
     let signal = setup.signal().unwrap();
-    for kind in [
-        ControllerKind::Lqr,
-        ControllerKind::PiLead,
-        ControllerKind::LqrNnInverse,
-    ] {
+    for &kind in kinds {
         let id = kind.id();
         assert!(report.exported.contains(&kind), "{id} exported");
         let r = run_controller(&setup, kind, truth.as_mut(), signal.as_ref(), &mut Quiet).unwrap();
         assert_eq!(r.status, RunStatus::Completed, "{id}");
         let run = columns(&timeseries_csv(&r).unwrap(), &COLUMNS);
         let out = dir.join(format!("loop-{id}.csv"));
-        let o = Command::new(&exe)
+        let o = Command::new(exe)
             .arg(&export)
             .arg(id)
-            .arg(&scenario)
+            .arg(scenario)
             .arg(&out)
             .output()
             .unwrap();
