@@ -68,6 +68,8 @@ fn bench(c: &mut Criterion) {
                     uf_active: tr.uf_active[k],
                     outputs: &z1,
                     reference: &[],
+                    f_m: &[],
+                    u_da: &[],
                 });
             }
             stream.finish().unwrap().commit().unwrap()

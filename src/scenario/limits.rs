@@ -36,7 +36,8 @@
 //!
 //! The output on disk is estimated per file, rows x columns x [`BYTES_PER_VALUE`]:
 //! `timeseries-<controller>.csv` of a run (one row per sample, `1 + n_d + 4 n_y + 2 n_u`
-//! columns and a structure's other floors and reference outputs; keyed as the samples
+//! columns, a structure's other floors and reference outputs and a component plant's `f_m`
+//! and `u_da` (`n_y + n_u`); keyed as the samples
 //! above), a sweep's `sweep.csv` (one row per sample and controller, `4 + params + 5 n_y +
 //! 13` columns, counted twice: the partial folder's rows and the final file; keyed
 //! `sweep.samples`) and a fixed [`OTHER_FILES_BYTES`] for the figures, `summary.csv` and the
@@ -398,8 +399,8 @@ struct Dims {
     n_aug: f64,
     /// States of the closed loop (12).
     n_cl: f64,
-    /// Time-series columns besides `t, d, z1, z2, y, u, uf, ise`: a structure's other floors
-    /// and (at most) its reference structure's outputs.
+    /// Time-series columns besides `t, d, z1, z2, y, u, uf, ise`: a structure's other floors,
+    /// (at most) its reference structure's outputs, and a component plant's `f_m` and `u_da`.
     extra: f64,
 }
 
@@ -422,6 +423,8 @@ fn dims(sc: &Scenario) -> Dims {
                         as f64,
                 ),
             };
+            // the fed-back interface force `f_m` and the D/A command `u_da` of every channel
+            extra += 2.0 * n_if;
             (n_if, n_if, states + 5.0 * n_if)
         }
         (PlantKind::Tf, Some(tf), _) => {

@@ -49,6 +49,14 @@ pub struct Sample<'a> {
     pub outputs: &'a [f64],
     /// The reference structure's outputs (empty when the plant has none).
     pub reference: &'a [f64],
+    /// A component plant's measured interface force as the numerical substructure
+    /// receives it with this sample's write (N, [`SimRig::fed_force`]: the load-cell reading
+    /// `force_delay` samples before, sensor noise included); empty for the other plants.
+    pub f_m: &'a [f64],
+    /// A component plant's command after the transfer system's D/A converter
+    /// ([`SimRig::applied_command`]: saturation, quantizer), what the truth holds over the
+    /// next interval; empty for the other plants.
+    pub u_da: &'a [f64],
 }
 
 /// Observes a run without taking part in it (recording, progress bars, interruption).
@@ -210,6 +218,12 @@ impl<'r, 'a> Executor<'r, 'a> {
         let mut d = vec![0.0; nd];
         let (mut z1, mut z2, mut y) = (vec![0.0; ny], vec![0.0; ny], vec![0.0; ny]);
         let (mut u, mut uf) = (vec![0.0; nu], vec![0.0; nu]);
+        // a component plant's fed-back force and D/A command (empty otherwise)
+        let (mut f_m, mut u_da) = if rig.is_component() {
+            (vec![0.0; ny], vec![0.0; nu])
+        } else {
+            (Vec::new(), Vec::new())
+        };
         // the plant state of (36) for law (32)'s `true-state` source (empty otherwise)
         let mut x_p = match &self.ctrl {
             LoopController::Dss(c) => vec![0.0; c.n_plant_state()],
@@ -333,6 +347,10 @@ impl<'r, 'a> Executor<'r, 'a> {
                 LoopController::Dss(c) => c.uf_active(),
                 LoopController::PiLead(_) | LoopController::Ats(_) | LoopController::Ideal => 1.0,
             };
+            if !f_m.is_empty() {
+                rig.fed_force(k as u64, &mut f_m);
+                rig.applied_command(&u, &mut u_da);
+            }
             let sample = Sample {
                 k,
                 t,
@@ -345,6 +363,8 @@ impl<'r, 'a> Executor<'r, 'a> {
                 uf: &uf,
                 outputs: rig.outputs(),
                 reference: rig.reference(),
+                f_m: &f_m,
+                u_da: &u_da,
             };
             for o in self.observers.iter_mut() {
                 o.sample(&sample);

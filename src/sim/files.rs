@@ -64,7 +64,12 @@ pub fn timeseries_csv(r: &RunResult) -> Result<String, OutputError> {
         });
     }
     let dims = (tr.d.len(), tr.y.len(), tr.u.len());
-    let header = super::summary::timeseries_columns(dims, tr.others.len(), tr.reference.len());
+    let header = super::summary::timeseries_columns(
+        dims,
+        tr.others.len(),
+        tr.reference.len(),
+        (tr.f_m.len(), tr.u_da.len()),
+    );
     let cols: Vec<&[f64]> = std::iter::once(&tr.t)
         .chain(&tr.d)
         .chain(&tr.z1)
@@ -76,6 +81,8 @@ pub fn timeseries_csv(r: &RunResult) -> Result<String, OutputError> {
         .chain(&tr.ise)
         .chain(&tr.others)
         .chain(&tr.reference)
+        .chain(&tr.f_m)
+        .chain(&tr.u_da)
         .map(Vec::as_slice)
         .collect();
     let mut table = CsvTable::new(file, &header);
@@ -147,9 +154,10 @@ impl TimeseriesStream {
 
     /// Writes the header once the first sample (or the end) told the counts of the extra
     /// columns.
-    fn open(&mut self, n_others: usize, n_reference: usize) {
+    fn open(&mut self, n_others: usize, n_reference: usize, n_extra: (usize, usize)) {
         if let Some(w) = self.writer.take() {
-            let header = super::summary::timeseries_columns(self.dims, n_others, n_reference);
+            let header =
+                super::summary::timeseries_columns(self.dims, n_others, n_reference, n_extra);
             self.stream = Some(CsvStream::with_writer(w, header));
         }
     }
@@ -163,7 +171,7 @@ impl TimeseriesStream {
         if let Some(e) = self.error.take() {
             return Err(e);
         }
-        self.open(0, 0);
+        self.open(0, 0, (0, 0));
         Ok(self.stream.take().expect("opened"))
     }
 }
@@ -176,7 +184,11 @@ impl RunObserver for TimeseriesStream {
         if self.error.is_some() {
             return;
         }
-        self.open(s.outputs.len().saturating_sub(s.y.len()), s.reference.len());
+        self.open(
+            s.outputs.len().saturating_sub(s.y.len()),
+            s.reference.len(),
+            (s.f_m.len(), s.u_da.len()),
+        );
         self.row.clear();
         self.row.push(s.t);
         flat_row(s, self.ise.push(s.y), &mut self.row);

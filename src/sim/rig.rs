@@ -102,6 +102,8 @@ pub struct SimRig<'a> {
     /// state, [`SimRig::target_state`]), and the inputs it is evaluated with.
     kinematics: Option<InterfaceKinematics>,
     target_in: Vec<f64>,
+    /// A component plant's rig (its samples carry `f_m` and `u_da`).
+    component: bool,
 }
 
 impl<'a> SimRig<'a> {
@@ -221,6 +223,42 @@ impl<'a> SimRig<'a> {
             block_sizes: setup.plant.augmented().block_sizes,
             kinematics,
             target_in: vec![0.0; n_in],
+            component: parts.is_some(),
+        }
+    }
+
+    /// `true` for a component plant's rig (`plant = "components"`): its samples report the
+    /// force the numerical substructure receives ([`SimRig::fed_force`]) and the command
+    /// the transfer system applies ([`SimRig::applied_command`]).
+    pub fn is_component(&self) -> bool {
+        self.component
+    }
+
+    /// The interface force `f_m` the numerical substructure receives with
+    /// [`RigIo::write`] of sample `k` (after [`RigIo::read`] of `k`): the load-cell
+    /// reading of `force_delay` samples before, sensor noise and converter included (zero
+    /// before the first reading); `ny` entries. Allocation-free.
+    ///
+    /// # Panics
+    /// If `out` does not have `ny` entries.
+    pub fn fed_force(&self, k: u64, out: &mut [f64]) {
+        match self.ring_slot(k, self.force_delay) {
+            Some(slot) => out.copy_from_slice(&self.f_ring[slot..slot + self.ny]),
+            None => out.fill(0.0),
+        }
+    }
+
+    /// The command `u_da` the physical side applies for the command `u`: after the truth's
+    /// D/A converter ([`PhysicalSubstructure::applied_command`]: saturation at
+    /// `±command_span`, then the quantizer); `u` itself for the ideal transfer system,
+    /// which has no converter. Allocation-free.
+    ///
+    /// # Panics
+    /// If `u` and `out` differ in length.
+    pub fn applied_command(&self, u: &[f64], out: &mut [f64]) {
+        match &self.physical {
+            Physical::Truth(t) => t.applied_command(u, out),
+            Physical::Ideal(..) => out.copy_from_slice(u),
         }
     }
 

@@ -7,8 +7,13 @@
 //! quantity's units), `z1_1..`, `z2_1..`, `y1..` (m, `y = z1 - z2`), `u1..` (the control),
 //! `uf1..` (the compensator's part of it, as applied), `uf_active` (the guard's fade
 //! factor of it, 0..1; 1 for a row without a guard), `ise_y1..` (the running ISE, m² s), and for a
-//! component plant `yn_<k>..` (the numerical substructure's other floors) and `xr_1..` (the
-//! reference structure).
+//! component plant `yn_<k>..` (the numerical substructure's other floors), `xr_1..` (the
+//! reference structure), `f_m1..` (the measured interface force as the numerical
+//! substructure receives it, N: the load-cell reading `force_delay_samples` earlier, sensor
+//! noise and converter included, zero before the first reading) and `u_da1..` (the command
+//! after the transfer system's D/A converter, saturation at `±command_span` then the
+//! quantizer: what the servo-hydraulic truth holds over the next interval; the `ideal` row,
+//! which has no converter, repeats `u`).
 //!
 //! The metric columns for `n` DSS outputs `y = z1 - z2` (eq. 1), in file order:
 //! `ise_y1..ise_yn` (m^2 s), `ise_total` (their sum), `rms_y1..` (m), `nrms_percent_y1..`
@@ -25,11 +30,14 @@
 //! writer ([`crate::sim::files::summary_csv`]), the sweep table and its reader use it.
 
 /// The header of `timeseries-*.csv` for `nd` excitations, `ny` errors, `nu` controls,
-/// `n_others` other floors and `n_reference` reference outputs.
+/// `n_others` other floors, `n_reference` reference outputs, `n_force` fed-back interface
+/// forces and `n_command` D/A commands (the last two: a component plant's `ny` and `nu`,
+/// 0 for the other plants).
 pub fn timeseries_columns(
     (nd, ny, nu): (usize, usize, usize),
     n_others: usize,
     n_reference: usize,
+    (n_force, n_command): (usize, usize),
 ) -> Vec<String> {
     let mut h = vec!["t".to_string()];
     let mut group = |n: usize, name: &dyn Fn(usize) -> String| h.extend((1..=n).map(name));
@@ -44,6 +52,9 @@ pub fn timeseries_columns(
     // a structure's other floors y_n2.. (z1 is y_n1) and the reference structure's x_r1..
     group(n_others, &|i| format!("yn_{}", ny + i));
     group(n_reference, &|i| format!("xr_{i}"));
+    // a component plant's fed-back interface force and D/A command
+    group(n_force, &|i| format!("f_m{i}"));
+    group(n_command, &|i| format!("u_da{i}"));
     h
 }
 

@@ -48,6 +48,12 @@ pub struct Trace {
     /// The reference structure's outputs, `z1`'s and the others' order (m); empty without a
     /// reference structure.
     pub reference: Vec<Vec<f64>>,
+    /// A component plant's measured interface force as the numerical substructure receives
+    /// it (N, per interface channel, [`Sample::f_m`]); empty for the other plants.
+    pub f_m: Vec<Vec<f64>>,
+    /// A component plant's command after the D/A converter (per control channel,
+    /// [`Sample::u_da`]); empty for the other plants.
+    pub u_da: Vec<Vec<f64>>,
     /// Samples per bucket of a bounded trace (four rows each); 1 when every sample is a row.
     pub decimation: usize,
 }
@@ -70,6 +76,8 @@ impl Trace {
             ise: cols(ny),
             others: Vec::new(),
             reference: Vec::new(),
+            f_m: Vec::new(),
+            u_da: Vec::new(),
             decimation: 1,
         }
     }
@@ -97,7 +105,7 @@ impl Trace {
     }
 
     /// The columns in the order of a flat row ([`flat_row`]): `d, z1, z2, y, u, uf,
-    /// uf_active, ise, others, reference`.
+    /// uf_active, ise, others, reference, f_m, u_da`.
     fn columns_mut(&mut self) -> impl Iterator<Item = &mut Vec<f64>> {
         self.d
             .iter_mut()
@@ -110,6 +118,8 @@ impl Trace {
             .chain(self.ise.iter_mut())
             .chain(self.others.iter_mut())
             .chain(self.reference.iter_mut())
+            .chain(self.f_m.iter_mut())
+            .chain(self.u_da.iter_mut())
     }
 
     /// Appends one row, `values` in the order of [`flat_row`].
@@ -120,11 +130,14 @@ impl Trace {
         }
     }
 
-    /// Makes the `others` and `reference` columns for the first sample.
-    fn open_extra_columns(&mut self, n_others: usize, n_reference: usize, cap: usize) {
+    /// Makes the `others`, `reference`, `f_m` and `u_da` columns for the first sample
+    /// (each with room for `cap` rows: recording does not reallocate).
+    fn open_extra_columns(&mut self, s: &Sample<'_>, cap: usize) {
         let cols = |n: usize| (0..n).map(|_| Vec::with_capacity(cap)).collect::<Vec<_>>();
-        self.others = cols(n_others);
-        self.reference = cols(n_reference);
+        self.others = cols(s.outputs.len().saturating_sub(s.y.len()));
+        self.reference = cols(s.reference.len());
+        self.f_m = cols(s.f_m.len());
+        self.u_da = cols(s.u_da.len());
     }
 }
 
@@ -163,7 +176,8 @@ impl RunningIse {
 }
 
 /// Appends the values of one sample in the column order of a trace and of
-/// `timeseries-*.csv` after `t`: `d, z1, z2, y, u, uf, uf_active, ise, others, reference`.
+/// `timeseries-*.csv` after `t`: `d, z1, z2, y, u, uf, uf_active, ise, others, reference,
+/// f_m, u_da`.
 pub fn flat_row(s: &Sample<'_>, ise: &[f64], row: &mut Vec<f64>) {
     row.extend_from_slice(s.d);
     row.extend_from_slice(s.z1);
@@ -175,6 +189,8 @@ pub fn flat_row(s: &Sample<'_>, ise: &[f64], row: &mut Vec<f64>) {
     row.extend_from_slice(ise);
     row.extend_from_slice(s.outputs.get(s.y.len()..).unwrap_or(&[]));
     row.extend_from_slice(s.reference);
+    row.extend_from_slice(s.f_m);
+    row.extend_from_slice(s.u_da);
 }
 
 /// One bucket of the M4 decimation (module documentation): the first, smallest, largest
@@ -306,9 +322,7 @@ impl Recorder {
 impl RunObserver for Recorder {
     fn sample(&mut self, s: &Sample<'_>) {
         if self.trace.is_empty() && self.bucket.as_ref().is_none_or(M4Bucket::is_empty) {
-            let others = s.outputs.len().saturating_sub(s.y.len());
-            self.trace
-                .open_extra_columns(others, s.reference.len(), self.cap);
+            self.trace.open_extra_columns(s, self.cap);
         }
         let ise = match &mut self.ise {
             Some(i) => i.push(s.y),

@@ -170,6 +170,16 @@ pub trait PhysicalSubstructure: Send {
     fn g2_state(&self) -> Option<&[f64]> {
         None
     }
+
+    /// The command `u` as [`Self::advance`] would apply it (`out`, one entry per channel):
+    /// after the truth's D/A converter (saturation, quantizer) where it has one
+    /// (`servo-hydraulic`), else `u` unchanged. Pure: no state changes, no allocation.
+    ///
+    /// # Panics
+    /// If `u` and `out` differ in length.
+    fn applied_command(&self, u: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(u);
+    }
 }
 
 /// The plant a truth model is built for: the QM rig's parameters, or the transfer system

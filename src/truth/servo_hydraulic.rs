@@ -316,6 +316,17 @@ impl PhysicalSubstructure for ServoHydraulicTruth {
         self.check_limits()
     }
 
+    fn applied_command(&self, u: &[f64], out: &mut [f64]) {
+        assert_eq!(
+            u.len(),
+            out.len(),
+            "applied_command: u and out differ in length"
+        );
+        for (o, &v) in out.iter_mut().zip(u) {
+            *o = self.dac.convert(v);
+        }
+    }
+
     fn reset(&mut self) {
         self.x = [0.0; N_SERVO_STATES];
         self.u_held = 0.0;
