@@ -4,6 +4,7 @@
 
 mod cli;
 mod cli_interrupt;
+mod component_columns_cli;
 mod disk_full_cli;
 mod diverged_cli;
 mod export_cli;
