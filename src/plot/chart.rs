@@ -26,7 +26,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::text_anchor::{HPos, VPos};
 
 use super::ticks::{Ticked, tick_label, ticks};
 use super::{FONT, PlotError};
@@ -148,6 +148,8 @@ pub struct Curve {
     pub color: (u8, u8, u8),
     /// Dashed instead of solid.
     pub dashed: bool,
+    /// Line width in pixels (2 for most curves; 0 is drawn as 1).
+    pub width: u32,
 }
 
 /// One chart of a figure.
@@ -209,21 +211,20 @@ pub struct LegendEntry {
     pub color: (u8, u8, u8),
     /// Dashed line.
     pub dashed: bool,
+    /// Width of the curves it stands for (pixels; the sample is drawn one pixel wider).
+    pub width: u32,
 }
 
 fn draw_legend_row<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let font = TextStyle::from((FONT, 16).into_font());
     let sample = 34;
     let widths: Vec<i32> = entries
         .iter()
         .map(|e| {
-            let (w, _) = area
-                .estimate_text_size(&e.label, &font)
-                .unwrap_or((100, 16));
-            sample + 8 + w as i32
+            let (w, _) = super::text::text_size(area, &e.label, 16.0);
+            sample + 8 + w
         })
         .collect();
     let gap = 36;
@@ -232,7 +233,7 @@ fn draw_legend_row<DB: DrawingBackend>(
     let mut x = ((w as i32 - total) / 2).max(4);
     let y = h as i32 / 2;
     for (e, width) in entries.iter().zip(widths) {
-        let style = RGBColor(e.color.0, e.color.1, e.color.2).stroke_width(3);
+        let style = RGBColor(e.color.0, e.color.1, e.color.2).stroke_width(e.width.max(1) + 1);
         if e.dashed {
             for k in 0..3 {
                 let a = x + k * 13;
@@ -241,11 +242,14 @@ fn draw_legend_row<DB: DrawingBackend>(
         } else {
             area.draw(&PathElement::new(vec![(x, y), (x + sample, y)], style))?;
         }
-        area.draw(&Text::new(
-            e.label.clone(),
+        super::text::draw_text(
+            area,
+            &e.label,
             (x + sample + 8, y),
-            font.pos(Pos::new(HPos::Left, VPos::Center)),
-        ))?;
+            16.0,
+            (HPos::Left, VPos::Center),
+            false,
+        )?;
         x += width + gap;
     }
     Ok(())
@@ -311,12 +315,26 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
         .map(|v| tick_label(&p.y, yt.step, *v).chars().count())
         .max()
         .unwrap_or(4) as u32;
-    let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, (FONT, 19))
+    // the caption as plotters' `caption` places it, drawn with subscripts (`super::text`)
+    let (_, caption_h) = super::text::text_size(area, &p.title, 19.0);
+    let pad = (caption_h / 2).min(5);
+    let (w, _) = area.dim_in_pixel();
+    super::text::draw_text(
+        area,
+        &p.title,
+        (w as i32 / 2, pad),
+        19.0,
+        (HPos::Center, VPos::Top),
+        false,
+    )
+    .map_err(e)?;
+    let (_, body) = area.split_vertically(caption_h + 2 * pad);
+    let (x_area, y_area) = (44, 34 + 9 * y_label_width);
+    let mut chart = ChartBuilder::on(&body)
         .margin(8)
         .margin_right(22)
-        .x_label_area_size(44)
-        .y_label_area_size(34 + 9 * y_label_width)
+        .x_label_area_size(x_area)
+        .y_label_area_size(y_area)
         .build_cartesian_2d(
             Ticked {
                 lo: xa,
@@ -338,8 +356,6 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
     let yf = move |v: &f64| tick_label(&ys, ystep, *v);
     chart
         .configure_mesh()
-        .x_desc(p.x_label.as_str())
-        .y_desc(p.y_label.as_str())
         .x_label_formatter(&xf)
         .y_label_formatter(&yf)
         .label_style((FONT, 14))
@@ -349,6 +365,31 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
         .draw()
         .map_err(e)?;
 
+    // the axis descriptions where plotters' `x_desc` / `y_desc` put them, with subscripts
+    let (base_x, base_y) = area.get_base_pixel();
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    let (px, py) = (
+        (px.start - base_x)..(px.end - base_x),
+        (py.start - base_y)..(py.end - base_y),
+    );
+    super::text::draw_text(
+        area,
+        &p.x_label,
+        ((px.start + px.end) / 2, py.end + x_area as i32),
+        15.0,
+        (HPos::Center, VPos::Bottom),
+        false,
+    )
+    .map_err(e)?;
+    super::text::draw_text(
+        area,
+        &p.y_label,
+        (px.start - y_area as i32, (py.start + py.end) / 2),
+        15.0,
+        (HPos::Center, VPos::Top),
+        true,
+    )
+    .map_err(e)?;
     let columns = chart.plotting_area().dim_in_pixel().0;
     let mut any_label = false;
     for c in &p.curves {
@@ -359,7 +400,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
             .collect();
         let pts = decimate(&pts, xa, xb, columns);
         let color = RGBColor(c.color.0, c.color.1, c.color.2);
-        let style = color.stroke_width(2);
+        let style = color.stroke_width(c.width.max(1));
         let dashed = c.dashed;
         let anno = if dashed {
             chart
@@ -377,7 +418,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
         };
         if let Some(label) = &c.label {
             any_label = true;
-            anno.label(label.as_str()).legend(move |(x, y)| {
+            anno.label(super::text::plain(label)).legend(move |(x, y)| {
                 let gap = if dashed { 5 } else { 0 };
                 EmptyElement::at((x, y))
                     + PathElement::new(vec![(0, 0), (12 - gap, 0)], style)
@@ -442,7 +483,20 @@ impl Figure {
         };
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| fail(e.to_string());
         root.fill(&WHITE).map_err(e)?;
-        let mut body = root.titled(&self.title, (FONT, 24)).map_err(e)?;
+        // the title as plotters' `titled` places it, drawn with subscripts (`super::text`)
+        let (_, title_h) = super::text::text_size(&root, &self.title, 24.0);
+        let pad = (title_h / 2).min(5);
+        let (w, _) = root.dim_in_pixel();
+        super::text::draw_text(
+            &root,
+            &self.title,
+            (w as i32 / 2, pad),
+            24.0,
+            (HPos::Center, VPos::Top),
+            false,
+        )
+        .map_err(e)?;
+        let (_, mut body) = root.split_vertically(title_h + 2 * pad);
         if !self.legend.is_empty() {
             let (legend, rest) = body.split_vertically(34);
             draw_legend_row(&legend, &self.legend).map_err(e)?;

@@ -526,11 +526,12 @@ pub fn compare_markdown(runs: &[RunDir], rows: &[CompareRow], figures: &[NamedFi
         ));
     }
     for f in figures {
+        let title = super::text::plain(&f.figure.title);
         out.push_str(&format!(
             "\n## {}\n\n{}\n\n![{}]({}.png)\n\n[SVG]({}.svg)\n",
-            f.figure.title,
+            title,
             f.caption,
-            f.figure.title.replace(['[', ']'], ""),
+            title.replace(['[', ']'], ""),
             f.stem,
             f.stem
         ));

@@ -1,14 +1,18 @@
 //! The overlays of `dss-nn compare` ([`super::compare`]): per controller, the DSS error
-//! `y_i(t)` and the running ISE of every run in one panel, each run in its own colour and
-//! dash, named in the legend.
+//! `y_i(t)` and the running ISE of every run in one panel, each run in its own colour, dash
+//! and width ([`run_style`]), named in the figure's legend by its label.
+//!
+//! The running ISE is drawn on a log axis when the runs' final values span more than a
+//! decade ([`super::figures::ise_log_axis`]), else on a linear one from zero.
 
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use super::compare::{RunDir, Series};
 use super::figures::NamedFigure;
 
-/// The colour of run `i` (a 10-colour palette) and its dash: every second run dashed, so a
-/// run drawn over another lets it show through.
-fn run_style(i: usize) -> ((u8, u8, u8), bool) {
+/// The colour, dash and width of run `i`: a 10-colour palette; the first run solid and 4 px
+/// wide, the later ones 2 px, every second of them dashed, so that a run drawn over the
+/// first never hides it (the first stays visible on both sides of the thinner line).
+pub(super) fn run_style(i: usize) -> ((u8, u8, u8), bool, u32) {
     const PALETTE: [(u8, u8, u8); 10] = [
         (31, 119, 180),
         (255, 127, 14),
@@ -21,18 +25,19 @@ fn run_style(i: usize) -> ((u8, u8, u8), bool) {
         (188, 189, 34),
         (23, 190, 207),
     ];
-    (PALETTE[i % 10], i % 2 == 1)
+    (PALETTE[i % 10], i % 2 == 1, if i == 0 { 4 } else { 2 })
 }
 
 fn legend(runs: &[RunDir]) -> Vec<LegendEntry> {
     runs.iter()
         .enumerate()
         .map(|(i, r)| {
-            let (color, dashed) = run_style(i);
+            let (color, dashed, width) = run_style(i);
             LegendEntry {
                 label: r.label.clone(),
                 color,
                 dashed,
+                width,
             }
         })
         .collect()
@@ -69,20 +74,25 @@ fn overlay(
                 .filter_map(|(i, r)| {
                     let s = r.series.iter().find(|s| s.controller == *c)?;
                     let v = value(s)?;
-                    let (color, dashed) = run_style(i);
+                    let (color, dashed, width) = run_style(i);
                     Some(Curve {
                         label: None,
                         points: s.t.iter().copied().zip(v).collect(),
                         color,
                         dashed,
+                        width,
                     })
                 })
                 .collect();
             let ys = curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1));
+            let finals: Vec<f64> = curves
+                .iter()
+                .filter_map(|c| c.points.last().map(|p| p.1))
+                .collect();
             let y = if symmetric {
                 Axis::symmetric(ys.fold(0.0_f64, |m, v| m.max(v.abs())))
             } else {
-                Axis::covering(ys, true)
+                super::figures::ise_log_axis(&finals).unwrap_or_else(|| Axis::covering(ys, true))
             };
             Panel {
                 title: format!("({}) {c}", (b'a' + (k % 26) as u8) as char),
@@ -139,8 +149,8 @@ pub fn compare_figures(runs: &[RunDir]) -> Vec<NamedFigure> {
             ),
             figure: overlay(
                 runs,
-                format!("DSS error y{} per controller: {names}", i + 1),
-                &format!("y{} (mm)", i + 1),
+                format!("DSS error y_{{{}}} per controller: {names}", i + 1),
+                &format!("y_{{{}}} (mm)", i + 1),
                 true,
                 |s| s.y.get(i).map(|v| v.iter().map(|x| x * 1e3).collect()),
             ),

@@ -68,6 +68,7 @@ fn curve(c: ControllerKind, label: bool, points: Vec<(f64, f64)>) -> Curve {
         points,
         color,
         dashed,
+        width: 2,
     }
 }
 
@@ -87,6 +88,7 @@ pub fn controller_legend(results: &[RunResult]) -> Vec<LegendEntry> {
                 label: controller_title(r.controller).to_string(),
                 color,
                 dashed,
+                width: 2,
             }
         })
         .collect()
@@ -136,7 +138,7 @@ pub fn dss_error_figure(results: &[RunResult], channel: usize) -> Figure {
                 status_note(r)
             ),
             x_label: "time t (s)".into(),
-            y_label: format!("y{ch} (mm)"),
+            y_label: format!("y_{{{ch}}} (mm)"),
             x,
             y: y_axis,
             curves: r
@@ -157,7 +159,7 @@ pub fn dss_error_figure(results: &[RunResult], channel: usize) -> Figure {
     let rows = panels.len().max(1);
     Figure {
         title: format!(
-            "DSS error y{ch} = z1_{ch} - z2_{ch} per controller (cf. Fig. {})",
+            "DSS error y_{{{ch}}} = z_{{1}},_{{{ch}}} − z_{{2}},_{{{ch}}} per controller (paper Fig. {})",
             6 + ch.min(2)
         ),
         rows,
@@ -182,13 +184,13 @@ pub fn compensation_figure(r: &RunResult) -> Figure {
         .enumerate()
         .map(|(j, uf)| Panel {
             title: format!(
-                "({}) compensation signal u_f{} (peak {:.3} mm)",
+                "({}) compensation signal u_{{f{}}} (peak {:.3} mm)",
                 letter(j),
                 j + 1,
                 1e3 * max_abs([uf])
             ),
             x_label: "time t (s)".into(),
-            y_label: format!("u_f{} (mm demand)", j + 1),
+            y_label: format!("u_{{f{}}} (mm demand)", j + 1),
             x,
             y: axis,
             curves: vec![solid(curve(
@@ -239,9 +241,9 @@ pub fn ise_figure(results: &[RunResult]) -> Figure {
     let panels = (0..=ny)
         .map(|i| {
             let name = if i < ny {
-                format!("y{}", i + 1)
+                format!("y_{{{}}}", i + 1)
             } else {
-                "y1 + ... + y".to_string() + &ny.to_string()
+                format!("y_{{1}} + ... + y_{{{ny}}}")
             };
             let curves: Vec<Curve> = results
                 .iter()
@@ -251,10 +253,16 @@ pub fn ise_figure(results: &[RunResult]) -> Figure {
                     Some(curve(r.controller, false, scaled(&r.trace.t, v, 1.0)))
                 })
                 .collect();
-            let y = Axis::covering(
-                curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)),
-                true,
-            );
+            let finals: Vec<f64> = curves
+                .iter()
+                .filter_map(|c| c.points.last().map(|p| p.1))
+                .collect();
+            let y = ise_log_axis(&finals).unwrap_or_else(|| {
+                Axis::covering(
+                    curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)),
+                    true,
+                )
+            });
             Panel {
                 title: if i < ny {
                     format!("({}) running ISE of {name}", letter(i))
@@ -276,13 +284,36 @@ pub fn ise_figure(results: &[RunResult]) -> Figure {
         .collect::<Vec<_>>();
     let rows = panels.len().max(1);
     Figure {
-        title: "Integral squared DSS error, all controllers (cf. Fig. 11)".into(),
+        title: "Integral squared DSS error, all controllers (paper Fig. 11)".into(),
         rows,
         cols: 1,
         panels,
         size: (1200, 150 + 270 * rows as u32),
         legend: controller_legend(results),
     }
+}
+
+/// How many decades below the smallest final ISE a log ISE axis starts: the running ISE
+/// starts at 0, which a log axis cannot show, and its early growth is of no interest.
+pub const ISE_LOG_DECADES_BELOW: f64 = 2.0;
+
+/// The y axis of running ISEs whose rows (controllers, runs) end at `finals`: logarithmic
+/// when every final value is positive and finite and they span more than a decade
+/// (`max / min > 10`), from [`ISE_LOG_DECADES_BELOW`] decades below the smallest final value
+/// (rounded down to a decade) to the decade above the largest; `None` otherwise (the caller
+/// draws a linear axis from zero: rows that differ by less than a decade read better there).
+pub fn ise_log_axis(finals: &[f64]) -> Option<Axis> {
+    if finals.len() < 2 || !finals.iter().all(|v| v.is_finite() && *v > 0.0) {
+        return None;
+    }
+    let lo = finals.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = finals.iter().copied().fold(0.0, f64::max);
+    if hi <= 10.0 * lo {
+        return None;
+    }
+    let a = lo.log10().floor() - ISE_LOG_DECADES_BELOW;
+    let b = hi.log10().ceil().max(a + 1.0);
+    Some(Axis::log(10f64.powf(a), 10f64.powf(b)))
 }
 
 /// RMS of `x` over windows of `window` samples starting at `0, step, 2 step, ...` (only
@@ -352,7 +383,7 @@ pub fn error_vs_frequency_figure(results: &[RunResult], ts: f64, chirp: &Chirp) 
         }
     }
     let x = Axis::linear(fmin, fmax);
-    let x_label = |i: usize| format!("instantaneous chirp frequency f(t - τ{}) (Hz)", i + 1);
+    let x_label = |i: usize| format!("instantaneous chirp frequency f(t − τ_{{{}}}) (Hz)", i + 1);
     let mut panels = Vec::with_capacity(2 * ny);
     for (i, curves) in abs_curves.into_iter().enumerate() {
         let y = Axis::covering(
@@ -360,9 +391,13 @@ pub fn error_vs_frequency_figure(results: &[RunResult], ts: f64, chirp: &Chirp) 
             true,
         );
         panels.push(Panel {
-            title: format!("({}) RMS of y{} over {tw:.2} s windows", letter(i), i + 1),
+            title: format!(
+                "({}) RMS of y_{{{}}} over {tw:.2} s windows",
+                letter(i),
+                i + 1
+            ),
             x_label: x_label(i),
-            y_label: format!("RMS y{} (mm)", i + 1),
+            y_label: format!("RMS y_{{{}}} (mm)", i + 1),
             x,
             y,
             curves,
@@ -376,13 +411,13 @@ pub fn error_vs_frequency_figure(results: &[RunResult], ts: f64, chirp: &Chirp) 
         );
         panels.push(Panel {
             title: format!(
-                "({}) RMS of y{} relative to RMS of d{}",
+                "({}) RMS of y_{{{}}} relative to RMS of d_{{{}}}",
                 letter(ny + i),
                 i + 1,
                 i + 1
             ),
             x_label: x_label(i),
-            y_label: format!("RMS y{} / RMS d{} (%)", i + 1, i + 1),
+            y_label: format!("RMS y_{{{}}} / RMS d_{{{}}} (%)", i + 1, i + 1),
             x,
             y,
             curves,
@@ -416,7 +451,7 @@ pub fn run_figures(
         out.push(NamedFigure {
             stem: format!("dss-error-y{}", i + 1),
             caption: format!(
-                "DSS error y{} over time, one panel per controller, same y axis (cf. Fig. {}).",
+                "DSS error y{} over time, one panel per controller, same y axis (paper Fig. {}).",
                 i + 1,
                 7 + i.min(1)
             ),
@@ -435,7 +470,7 @@ pub fn run_figures(
     }
     out.push(NamedFigure {
         stem: "ise".into(),
-        caption: "Running integral squared error of each channel and in total (cf. Fig. 11)."
+        caption: "Running integral squared error of each channel and in total (paper Fig. 11)."
             .into(),
         figure: ise_figure(results),
     });
@@ -536,6 +571,7 @@ pub fn bode_figure(
                 points: pts,
                 color,
                 dashed,
+                width: 2,
             };
             let mag_curves = vec![mk(my, "y", blue, false), mk(md, "d", red, true)];
             let ph_curves = vec![mk(py, "y", blue, false), mk(pd, "d", red, true)];
@@ -550,18 +586,18 @@ pub fn bode_figure(
                 false,
             );
             panels[(2 * i) * m + j] = Some(Panel {
-                title: format!("gain of K_y{name} (solid), K_d{name} (dashed)"),
+                title: format!("gain of K_{{y,{name}}} (solid), K_{{d,{name}}} (dashed)"),
                 x_label: "frequency (Hz)".into(),
-                y_label: format!("|K_{name}| (dB)"),
+                y_label: format!("|K_{{{name}}}| (dB)"),
                 x,
                 y: mag_axis,
                 curves: mag_curves,
                 legend: LegendPosition::LowerLeft,
             });
             panels[(2 * i + 1) * m + j] = Some(Panel {
-                title: format!("phase of K_y{name}, K_d{name}"),
+                title: format!("phase of K_{{y,{name}}}, K_{{d,{name}}}"),
                 x_label: "frequency (Hz)".into(),
-                y_label: format!("phase of K_{name} (deg)"),
+                y_label: format!("phase of K_{{{name}}} (deg)"),
                 x,
                 y: ph_axis,
                 curves: ph_curves,
@@ -571,21 +607,23 @@ pub fn bode_figure(
     }
     let rows = 2 * p;
     Ok(Figure {
-        title: "Bode plots of K_y (solid) and K_d (dashed) (cf. Fig. 6)".into(),
+        title: "Bode plots of K_{y} (solid) and K_{d} (dashed) (paper Fig. 6)".into(),
         rows: rows.max(1),
         cols: m.max(1),
         panels: panels.into_iter().flatten().collect(),
         size: (700 * m.max(1) as u32, 110 + 330 * rows.max(1) as u32),
         legend: vec![
             LegendEntry {
-                label: "K_y (feedback, from y)".into(),
+                label: "K_{y} (feedback, from y)".into(),
                 color: blue,
                 dashed: false,
+                width: 2,
             },
             LegendEntry {
-                label: "K_d (feedforward, from d)".into(),
+                label: "K_{d} (feedforward, from d)".into(),
                 color: red,
                 dashed: true,
+                width: 2,
             },
         ],
     })
@@ -613,6 +651,26 @@ mod tests {
         assert_eq!(r[0], (0, 0.0));
         assert_eq!(r[16], (16, 2.0));
         assert!(sliding_rms(&s, 21, 1).is_empty());
+    }
+
+    #[test]
+    fn ise_axis_is_logarithmic_only_for_rows_spanning_more_than_a_decade() {
+        // 3e-9 ... 4.5e-8: 15 times, a log axis from 1e-11 (two decades below 1e-9) to 1e-7
+        let a = ise_log_axis(&[3e-9, 4.5e-8, 1e-8]).unwrap();
+        assert!(a.log);
+        assert!((a.lo / 1e-11 - 1.0).abs() < 1e-12 && (a.hi / 1e-7 - 1.0).abs() < 1e-12);
+        // exactly a decade, or less: linear
+        assert_eq!(ise_log_axis(&[1.0, 10.0]), None);
+        assert_eq!(ise_log_axis(&[2.0, 3.0, 19.0]), None);
+        // a zero, a negative or a non-finite row, or a single row: linear
+        assert_eq!(ise_log_axis(&[0.0, 5.0]), None);
+        assert_eq!(ise_log_axis(&[-1.0, 50.0]), None);
+        assert_eq!(ise_log_axis(&[1.0, f64::INFINITY]), None);
+        assert_eq!(ise_log_axis(&[1.0]), None);
+        assert_eq!(ise_log_axis(&[]), None);
+        // on a decade boundary: [1e-4, 1e-1] from 1e-2 and 1e-1
+        let b = ise_log_axis(&[1e-2, 1e-1 + 1e-9]).unwrap();
+        assert_eq!((b.lo, b.hi), (10f64.powf(-4.0), 1.0));
     }
 
     #[test]

@@ -25,6 +25,7 @@ mod figures;
 mod report;
 mod structure;
 mod sweep;
+mod text;
 mod ticks;
 mod views;
 
@@ -34,15 +35,18 @@ pub use compare::{
 };
 pub use compare_figures::compare_figures;
 pub use figures::{
-    NamedFigure, bode_figure, compensation_figure, controller_legend, controller_style,
-    controller_title, dss_error_figure, error_vs_frequency_figure, ise_figure, run_figures,
-    sliding_rms, unwrap_degrees,
+    ISE_LOG_DECADES_BELOW, NamedFigure, bode_figure, compensation_figure, controller_legend,
+    controller_style, controller_title, dss_error_figure, error_vs_frequency_figure, ise_figure,
+    ise_log_axis, run_figures, sliding_rms, unwrap_degrees,
 };
 pub use report::{
     ControlUnit, ReportHead, control_unit, run_report, summary_markdown, summary_text,
 };
-pub use structure::{floor_figure, structure_figures, tracking_figure};
+pub use structure::{
+    STRONG_MOTION_FRACTION, floor_figure, strong_motion_window, structure_figures, tracking_figure,
+};
 pub use sweep::ise_cdf_figure;
+pub use text::{SUB_DROP, SUB_SCALE, plain};
 pub use views::{
     MAX_PATH_POINTS, error_spectrum_figure, excitation_figure, spectrum_note, sync_figure,
     thinned_path, view_figures,

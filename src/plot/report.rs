@@ -268,12 +268,13 @@ pub fn run_report(
     if !figures.is_empty() {
         let _ = writeln!(out, "\n## Plots\n");
         for f in figures {
-            let _ = writeln!(out, "### {}\n", f.figure.title);
+            let title = super::text::plain(&f.figure.title);
+            let _ = writeln!(out, "### {title}\n");
             let _ = writeln!(out, "{}\n", f.caption);
             let _ = writeln!(
                 out,
                 "![{}]({}.png)\n\n[SVG]({}.svg)\n",
-                f.figure.title.replace(['[', ']'], ""),
+                title.replace(['[', ']'], ""),
                 f.stem,
                 f.stem
             );

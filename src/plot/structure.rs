@@ -7,6 +7,13 @@
 //!
 //! Displacements in mm, time in s. The reference curve is the same on every panel (it does
 //! not depend on the controller): grey dashed.
+//!
+//! Each controller has a row of two panels: the whole record, then a zoom on the strong
+//! motion ([`strong_motion_window`]: from the first to the last sample where the ground
+//! acceleration `|a_g|` (the excitation `d`, every channel) reaches
+//! [`STRONG_MOTION_FRACTION`] = 20 % of its peak), on a y axis of its own (the largest value
+//! inside the window, shared by the zoom panels). Without such a window (no excitation, a
+//! zero record) the row has the whole record only.
 
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use super::figures::{NamedFigure, controller_style, controller_title, max_abs, time_axis};
@@ -41,14 +48,127 @@ fn run_panel(
     }
 }
 
-fn figure(title: String, panels: Vec<Panel>, legend: Vec<LegendEntry>) -> Figure {
-    let rows = panels.len().max(1);
+/// The fraction of the peak `|a_g|` that delimits the strong-motion window.
+pub const STRONG_MOTION_FRACTION: f64 = 0.2;
+
+/// The strong-motion window `[t_a, t_b]` of the record `a` sampled at `t`: the first and the
+/// last time where `|a|` reaches `fraction` of its peak (`|a_k| >= fraction · max |a|`). A
+/// window of one sample is widened to 1 % of the record each way. `None` for an empty or
+/// all-zero (or non-finite) record, or a `fraction` outside `(0, 1]`.
+pub fn strong_motion_window(t: &[f64], a: &[f64], fraction: f64) -> Option<(f64, f64)> {
+    let n = t.len().min(a.len());
+    if n == 0 || !(fraction > 0.0 && fraction <= 1.0) {
+        return None;
+    }
+    let peak = a[..n]
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    if peak == 0.0 {
+        return None;
+    }
+    let strong = |k: &usize| a[*k].abs() >= fraction * peak;
+    let first = (0..n).find(strong)?;
+    let last = (0..n).rev().find(strong)?;
+    let (ta, tb) = (t[first], t[last]);
+    if tb > ta {
+        return Some((ta, tb));
+    }
+    let span = t[n - 1] - t[0];
+    let pad = if span > 0.0 { 0.01 * span } else { 0.5 };
+    let (lo, hi) = ((ta - pad).max(t[0]), (tb + pad).min(t[n - 1]));
+    Some(if hi > lo {
+        (lo, hi)
+    } else {
+        (ta - pad, tb + pad)
+    })
+}
+
+/// The strong-motion window of the runs' excitation (the longest run's `d`, every channel).
+fn window_of(results: &[RunResult]) -> Option<(f64, f64)> {
+    let r = results.iter().max_by_key(|r| r.trace.len())?;
+    let n = r.trace.len();
+    let peak_abs: Vec<f64> = (0..n)
+        .map(|k| r.trace.d.iter().fold(0.0_f64, |m, d| m.max(d[k].abs())))
+        .collect();
+    strong_motion_window(&r.trace.t, &peak_abs, STRONG_MOTION_FRACTION)
+}
+
+/// The points of `curve` inside `[a, b]`.
+fn clipped(curve: &Curve, (a, b): (f64, f64)) -> Curve {
+    Curve {
+        points: curve
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0 >= a && p.0 <= b)
+            .collect(),
+        ..curve.clone()
+    }
+}
+
+/// A row per run: the whole record (`full`), then its zoom on the strong-motion window.
+fn with_zoom(results: &[RunResult], full: Vec<Panel>, window: Option<(f64, f64)>) -> Vec<Panel> {
+    let Some(w) = window else {
+        return full;
+    };
+    let zoomed: Vec<Vec<Curve>> = full
+        .iter()
+        .map(|p| p.curves.iter().map(|c| clipped(c, w)).collect())
+        .collect();
+    let y = Axis::symmetric(
+        zoomed
+            .iter()
+            .flatten()
+            .flat_map(|c| c.points.iter().map(|p| p.1.abs()))
+            .fold(0.0, f64::max),
+    );
+    let mut out = Vec::with_capacity(2 * full.len());
+    for (i, (p, curves)) in full.into_iter().zip(zoomed).enumerate() {
+        let r = &results[i];
+        let zoom = Panel {
+            title: format!(
+                "({}) {}: strong motion {:.2} - {:.2} s (|a_{{g}}| ≥ {:.0} % of its peak)",
+                (b'a' + ((2 * i + 1) % 26) as u8) as char,
+                controller_title(r.controller),
+                w.0,
+                w.1,
+                100.0 * STRONG_MOTION_FRACTION
+            ),
+            x: Axis::linear(w.0, w.1),
+            y,
+            curves,
+            ..p.clone()
+        };
+        let mut p = p;
+        p.title = format!(
+            "({}) {}: whole record",
+            (b'a' + ((2 * i) % 26) as u8) as char,
+            controller_title(r.controller)
+        );
+        out.push(p);
+        out.push(zoom);
+    }
+    out
+}
+
+fn figure(
+    title: String,
+    panels: Vec<Panel>,
+    legend: Vec<LegendEntry>,
+    window: Option<(f64, f64)>,
+) -> Figure {
+    let cols = if window.is_some() { 2 } else { 1 };
+    let rows = panels.len().div_ceil(cols).max(1);
     Figure {
         title,
         rows,
-        cols: 1,
+        cols,
         panels,
-        size: (1200, 140 + 260 * rows as u32),
+        size: (
+            1200 * cols as u32 - 300 * (cols as u32 - 1),
+            140 + 260 * rows as u32,
+        ),
         legend,
     }
 }
@@ -76,32 +196,39 @@ pub fn tracking_figure(results: &[RunResult]) -> Figure {
                     points: mm(&r.trace.t, z1),
                     color: REFERENCE_COLOR,
                     dashed: true,
+                    width: 2,
                 });
                 curves.push(Curve {
                     label: None,
                     points: mm(&r.trace.t, z2),
                     color,
                     dashed: false,
+                    width: 2,
                 });
             }
-            run_panel(i, r, "x_m, y_n1 (mm)".into(), (x, y), curves)
+            run_panel(i, r, "x_{m}, y_{n1} (mm)".into(), (x, y), curves)
         })
         .collect();
+    let window = window_of(results);
+    let panels = with_zoom(results, panels, window);
     figure(
-        "Tracking: measured specimen displacement x_m (solid) against the target y_n1 (grey dashed)".into(),
+        "Tracking: measured specimen displacement x_{m} (solid) against the target y_{n1} (grey dashed)".into(),
         panels,
         vec![
             LegendEntry {
-                label: "target y_n1 (numerical substructure, floor 1)".into(),
+                label: "target y_{n1} (numerical substructure, floor 1)".into(),
                 color: REFERENCE_COLOR,
                 dashed: true,
+                width: 2,
             },
             LegendEntry {
-                label: "measured x_m (controller's colour)".into(),
+                label: "measured x_{m} (controller's colour)".into(),
                 color: (31, 119, 180),
                 dashed: false,
+                width: 2,
             },
         ],
+        window,
     )
 }
 
@@ -135,6 +262,7 @@ pub fn floor_figure(results: &[RunResult], floor: usize) -> Figure {
                     points: mm(&r.trace.t, xr),
                     color: REFERENCE_COLOR,
                     dashed: true,
+                    width: 2,
                 });
             }
             if let Some(yn) = yn {
@@ -143,14 +271,17 @@ pub fn floor_figure(results: &[RunResult], floor: usize) -> Figure {
                     points: mm(&r.trace.t, yn),
                     color,
                     dashed: false,
+                    width: 2,
                 });
             }
             run_panel(i, r, format!("floor {} (mm)", floor + 1), (x, y), curves)
         })
         .collect();
+    let window = window_of(results);
+    let panels = with_zoom(results, panels, window);
     figure(
         format!(
-            "Floor {}: numerical substructure y_n{} (solid) against the reference structure x_r{} (grey dashed)",
+            "Floor {}: numerical substructure y_{{n{}}} (solid) against the reference structure x_{{r{}}} (grey dashed)",
             floor + 1,
             floor + 1,
             floor + 1
@@ -158,16 +289,19 @@ pub fn floor_figure(results: &[RunResult], floor: usize) -> Figure {
         panels,
         vec![
             LegendEntry {
-                label: "reference structure x_r (unpartitioned)".into(),
+                label: "reference structure x_{r} (unpartitioned)".into(),
                 color: REFERENCE_COLOR,
                 dashed: true,
+                width: 2,
             },
             LegendEntry {
-                label: "numerical substructure y_n (controller's colour)".into(),
+                label: "numerical substructure y_{n} (controller's colour)".into(),
                 color: (31, 119, 180),
                 dashed: false,
+                width: 2,
             },
         ],
+        window,
     )
 }
 

@@ -4,7 +4,9 @@
 //! right, where the curves have risen), the bundled font, ticks of
 //! [`super::chart`], both files written atomically by [`Figure::write`].
 //!
-//! x: ISE total `∫ (y_1² + ... + y_n²) dt` (m² s), logarithmic; y: fraction of the samples
+//! x: ISE total `∫ (y_1² + ... + y_n²) dt` (m² s), logarithmic when the samples' ISE totals
+//! span more than a decade (the range of [`ise_cdfs`], widened by 1.5 each way, more than a
+//! factor `10 · 1.5²`), else linear; y: fraction of the samples
 //! with an ISE total `<= x` (diverged and failed samples never count, so a curve ending below
 //! 1 shows the failures, also given in the legend).
 
@@ -21,6 +23,8 @@ const OTHER: [(u8, u8, u8); 2] = [(140, 86, 75), (23, 190, 207)];
 /// The ISE distribution figure of `table` (stem [`crate::sweep::CDF_STEM`]).
 pub fn ise_cdf_figure(table: &SweepTable) -> Figure {
     let (cdfs, lo, hi) = ise_cdfs(table);
+    // the range is the positive ISE totals widened by 1.5 each way
+    let log = lo > 0.0 && hi > 10.0 * 1.5 * 1.5 * lo;
     let n = table.sample_indices().len();
     let curves: Vec<Curve> = cdfs
         .into_iter()
@@ -44,6 +48,7 @@ pub fn ise_cdf_figure(table: &SweepTable) -> Figure {
                 points: c.points,
                 color,
                 dashed,
+                width: 2,
             }
         })
         .collect();
@@ -53,9 +58,17 @@ pub fn ise_cdf_figure(table: &SweepTable) -> Figure {
         cols: 1,
         panels: vec![Panel {
             title: "fraction of the samples with ISE total ≤ x (further left is better)".into(),
-            x_label: "ISE total ∫ Σ y_i² dt (m² s), log scale".into(),
+            x_label: if log {
+                "ISE total ∫ Σ y_{i}² dt (m² s), log scale".into()
+            } else {
+                "ISE total ∫ Σ y_{i}² dt (m² s)".into()
+            },
             y_label: "fraction of samples".into(),
-            x: Axis::log(lo, hi),
+            x: if log {
+                Axis::log(lo, hi)
+            } else {
+                Axis::linear(lo, hi)
+            },
             y: Axis::linear(0.0, 1.02),
             curves,
             legend: LegendPosition::LowerRight,

@@ -90,17 +90,22 @@ pub fn sync_figure(r: &RunResult) -> Figure {
             points: series(&tr.t, &tr.z1[i], 1e3),
             color: TARGET_COLOR,
             dashed: true,
+            width: 2,
         };
         let measured = Curve {
             label: None,
             points: series(&tr.t, &tr.z2[i], 1e3),
             color,
             dashed: false,
+            width: 2,
         };
         panels.push(Panel {
-            title: format!("({}) z1_{ch} and z2_{ch} over time", letter(2 * i)),
+            title: format!(
+                "({}) z_{{1}},_{{{ch}}} and z_{{2}},_{{{ch}}} over time",
+                letter(2 * i)
+            ),
             x_label: "time t (s)".into(),
-            y_label: format!("z1_{ch}, z2_{ch} (mm)"),
+            y_label: format!("z_{{1}},_{{{ch}}}, z_{{2}},_{{{ch}}} (mm)"),
             x,
             y: v,
             curves: vec![target, measured],
@@ -111,20 +116,22 @@ pub fn sync_figure(r: &RunResult) -> Figure {
             points: vec![(v.lo, v.lo), (v.hi, v.hi)],
             color: TARGET_COLOR,
             dashed: true,
+            width: 2,
         };
         let path = Curve {
             label: None,
             points: thinned_path(&tr.z1[i], &tr.z2[i], 1e3),
             color,
             dashed: false,
+            width: 2,
         };
         panels.push(Panel {
             title: format!(
-                "({}) z2_{ch} against z1_{ch} (dashed: perfect synchronization)",
+                "({}) z_{{2}},_{{{ch}}} against z_{{1}},_{{{ch}}} (dashed: perfect synchronization)",
                 letter(2 * i + 1)
             ),
-            x_label: format!("numerical substructure z1_{ch} (mm)"),
-            y_label: format!("physical substructure z2_{ch} (mm)"),
+            x_label: format!("numerical substructure z_{{1}},_{{{ch}}} (mm)"),
+            y_label: format!("physical substructure z_{{2}},_{{{ch}}} (mm)"),
             x: v,
             y: v,
             curves: vec![diagonal, path],
@@ -144,14 +151,19 @@ pub fn sync_figure(r: &RunResult) -> Figure {
         size: (1500, 150 + 430 * rows as u32),
         legend: vec![
             LegendEntry {
-                label: "target z1 (numerical substructure); 45° line".into(),
+                label: "target z_{1} (numerical substructure); 45° line".into(),
                 color: TARGET_COLOR,
                 dashed: true,
+                width: 2,
             },
             LegendEntry {
-                label: format!("measured z2 (physical substructure), {}", r.controller.id()),
+                label: format!(
+                    "measured z_{{2}} (physical substructure), {}",
+                    r.controller.id()
+                ),
                 color,
                 dashed: false,
+                width: 2,
             },
         ],
     }
@@ -174,13 +186,13 @@ pub fn excitation_figure(results: &[RunResult], q: ExcitationQuantity) -> Option
         .enumerate()
         .map(|(j, d)| Panel {
             title: format!(
-                "({}) excitation d{} (peak {:.4} {unit})",
+                "({}) excitation d_{{{}}} (peak {:.4} {unit})",
                 letter(j),
                 j + 1,
                 s * max_abs([d])
             ),
             x_label: "time t (s)".into(),
-            y_label: format!("d{} ({unit})", j + 1),
+            y_label: format!("d_{{{}}} ({unit})", j + 1),
             x,
             y,
             curves: vec![Curve {
@@ -188,6 +200,7 @@ pub fn excitation_figure(results: &[RunResult], q: ExcitationQuantity) -> Option
                 points: series(&r.trace.t, d, s),
                 color: TARGET_COLOR,
                 dashed: false,
+                width: 2,
             }],
             legend: LegendPosition::UpperRight,
         })
@@ -246,15 +259,16 @@ pub fn error_spectrum_figure(results: &[RunResult]) -> Option<Figure> {
                         .collect(),
                     color,
                     dashed,
+                    width: 2,
                 })
             })
             .collect();
         let mut y = Axis::log_covering(curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)));
         y.lo = y.lo.max(y.hi * 10f64.powf(-PSD_DECADES));
         panels.push(Panel {
-            title: format!("({}) PSD of y{}", letter(i), i + 1),
+            title: format!("({}) PSD of y_{{{}}}", letter(i), i + 1),
             x_label: "frequency f (Hz)".into(),
-            y_label: format!("PSD of y{} (mm²/Hz)", i + 1),
+            y_label: format!("PSD of y_{{{}}} (mm²/Hz)", i + 1),
             x,
             y,
             curves,
@@ -279,6 +293,7 @@ pub fn error_spectrum_figure(results: &[RunResult]) -> Option<Figure> {
                     label: controller_title(r.controller).to_string(),
                     color,
                     dashed,
+                    width: 2,
                 }
             })
             .collect(),

@@ -70,6 +70,7 @@ fn plots_single_sample_spike_survives_decimation() {
         points: pts,
         color: RED,
         dashed: false,
+        width: 2,
     };
     let flat = |c: &Curve| Curve {
         points: c.points.iter().map(|&(x, _)| (x, 0.0)).collect(),
@@ -108,6 +109,7 @@ fn plots_out_of_range_values_stay_inside_the_panel() {
         points: vec![(0.0, -1e9), (0.5, 1e9), (1.0, f64::NAN)],
         color: RED,
         dashed: false,
+        width: 2,
     };
     let fig = figure(vec![panel(
         vec![curve],
@@ -128,6 +130,7 @@ fn plots_svg_has_titles_labels_and_legend_text() {
         points: (0..50).map(|k| (k as f64, (k as f64).sin())).collect(),
         color: RED,
         dashed: true,
+        width: 2,
     };
     let fig = figure(vec![panel(
         vec![curve],

@@ -24,7 +24,7 @@ impl ControllerSpec for EMod {
         ((214, 39, 40), true)
     }
     fn paper_figure(&self) -> &'static str {
-        " (cf. Fig. 9)"
+        " (paper Fig. 9)"
     }
     fn loop_kind(&self) -> LoopKind {
         LoopKind::Dss

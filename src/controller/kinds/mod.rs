@@ -124,7 +124,7 @@ pub trait ControllerSpec: Sync {
     fn title(&self) -> &'static str;
     /// Colour (RGB) and dash of the kind's curves, the same in every figure.
     fn style(&self) -> ((u8, u8, u8), bool);
-    /// The paper's figure the compensation figure corresponds to (`" (cf. Fig. 9)"`), or `""`.
+    /// The paper's figure the compensation figure corresponds to (`" (paper Fig. 9)"`), or `""`.
     fn paper_figure(&self) -> &'static str {
         ""
     }

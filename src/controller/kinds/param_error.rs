@@ -24,7 +24,7 @@ impl ControllerSpec for ParamError {
         ((44, 160, 44), false)
     }
     fn paper_figure(&self) -> &'static str {
-        " (cf. Fig. 10)"
+        " (paper Fig. 10)"
     }
     fn loop_kind(&self) -> LoopKind {
         LoopKind::Dss
