@@ -375,7 +375,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
     super::text::draw_text(
         area,
         &p.x_label,
-        ((px.start + px.end) / 2, py.end + x_area as i32),
+        ((px.start + px.end) / 2, py.end + x_area),
         15.0,
         (HPos::Center, VPos::Bottom),
         false,

@@ -183,3 +183,56 @@ pub fn compare_figures(runs: &[RunDir]) -> Vec<NamedFigure> {
     });
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(label: &str, scale: f64) -> RunDir {
+        let t: Vec<f64> = (0..100).map(|k| k as f64 * 0.01).collect();
+        let y: Vec<f64> = t.iter().map(|t| scale * 1e-3 * t.sin()).collect();
+        let ise: Vec<f64> = t.iter().map(|t| scale * scale * 1e-6 * t).collect();
+        RunDir {
+            label: label.into(),
+            dir: label.into(),
+            metrics: Vec::new(),
+            summary: Vec::new(),
+            series: vec![Series {
+                controller: "lqr".into(),
+                t,
+                y: vec![y],
+                ise: vec![ise],
+            }],
+        }
+    }
+
+    #[test]
+    fn overlays_name_the_runs_and_keep_the_first_visible_under_the_second() {
+        let runs = [run("rig A", 1.0), run("rig B", 1.0), run("rig C", 10.0)];
+        let figs = compare_figures(&runs);
+        let stems: Vec<&str> = figs.iter().map(|f| f.stem.as_str()).collect();
+        assert_eq!(stems, ["compare-dss-error-y1", "compare-ise"]);
+        for f in &figs {
+            let labels: Vec<&str> = f.figure.legend.iter().map(|e| e.label.as_str()).collect();
+            assert_eq!(labels, ["rig A", "rig B", "rig C"], "{}", f.stem);
+            let curves = &f.figure.panels[0].curves;
+            assert_eq!(curves.len(), 3);
+            // the first run solid and wider than the second, which is dashed, on top of it
+            assert!(!curves[0].dashed && curves[1].dashed);
+            assert!(curves[0].width > curves[1].width);
+            assert_ne!(curves[0].color, curves[1].color);
+            for (c, e) in curves.iter().zip(&f.figure.legend) {
+                assert_eq!((c.color, c.dashed, c.width), (e.color, e.dashed, e.width));
+            }
+        }
+        // the ISEs end at 0.99, 0.99 and 99 mm² s: more than a decade, a log axis
+        assert!(figs[1].figure.panels[0].y.log);
+        let close = compare_figures(&[run("a", 1.0), run("b", 2.0)]);
+        assert!(!close[1].figure.panels[0].y.log);
+        // the labels are in the SVG's text
+        let svg = figs[0].figure.render_svg().unwrap();
+        for l in ["rig A", "rig B", "rig C", "DSS error y₁ per controller"] {
+            assert!(svg.contains(l), "{l}");
+        }
+    }
+}

@@ -13,6 +13,8 @@
 //! - `compare`: several run folders side by side (`dss-nn compare`): their summaries with
 //!   ratios; `compare_figures`: the overlays of their DSS errors and running ISE.
 //! - `ticks` (private): the axis ticks and labels of `chart`.
+//! - `text`: subscripts in figure text (`_{...}`: Unicode where the bundled font has the
+//!   glyph, else a smaller, lowered run), [`plain`] for text drawn without them.
 //!
 //! Text is drawn with DejaVu Sans, bundled in the crate (`assets/fonts/DejaVuSans.ttf`,
 //! Bitstream Vera licence in `assets/fonts/LICENSE-DejaVu.txt`) and registered with

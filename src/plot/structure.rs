@@ -332,3 +332,53 @@ pub fn structure_figures(results: &[RunResult]) -> Vec<NamedFigure> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strong_motion_window_spans_the_samples_above_the_fraction_of_the_peak() {
+        // a synthetic record at 100 Hz over 10 s: quiet, a burst of peak 2 between 3 s and
+        // 5 s, a tail that stays below 20 % of the peak (0.3 < 0.4)
+        let t: Vec<f64> = (0..=1000).map(|k| k as f64 * 0.01).collect();
+        let a: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                if (3.0..=5.0).contains(&t) {
+                    2.0 * (std::f64::consts::PI * (t - 3.0) / 2.0).sin() * (20.0 * t).cos()
+                } else if t > 5.0 {
+                    0.3 * (7.0 * t).sin()
+                } else {
+                    0.01
+                }
+            })
+            .collect();
+        let peak = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let (ta, tb) = strong_motion_window(&t, &a, STRONG_MOTION_FRACTION).unwrap();
+        // the first and the last sample reaching 0.2 peak, found independently
+        let first = t
+            .iter()
+            .zip(&a)
+            .find(|(_, v)| v.abs() >= 0.2 * peak)
+            .unwrap();
+        let last = t
+            .iter()
+            .zip(&a)
+            .rev()
+            .find(|(_, v)| v.abs() >= 0.2 * peak)
+            .unwrap();
+        assert_eq!((ta, tb), (*first.0, *last.0));
+        assert!(ta > 3.0 && ta < 3.5 && tb > 4.5 && tb < 5.0, "[{ta}, {tb}]");
+        // a negative peak counts as much as a positive one
+        let neg: Vec<f64> = a.iter().map(|v| -v).collect();
+        assert_eq!(strong_motion_window(&t, &neg, 0.2), Some((ta, tb)));
+        // the whole record at fraction 0 is refused; at 1 only the peak: widened by 1 %
+        assert_eq!(strong_motion_window(&t, &a, 0.0), None);
+        let (pa, pb) = strong_motion_window(&t, &a, 1.0).unwrap();
+        assert!((pb - pa - 0.2).abs() < 1e-9, "[{pa}, {pb}]");
+        // nothing to zoom on: no samples, a zero record
+        assert_eq!(strong_motion_window(&[], &[], 0.2), None);
+        assert_eq!(strong_motion_window(&t, &vec![0.0; t.len()], 0.2), None);
+    }
+}

@@ -51,7 +51,7 @@ fn run(scenario: &Path, out: &Path, extra: &[&str]) {
             "--out",
             out.to_str().unwrap(),
         ])
-        .args(["--no-plots", "--controllers", "lqr,ideal"])
+        .args(["--controllers", "lqr,ideal"])
         .args(extra)
         .output()
         .unwrap();
@@ -174,6 +174,24 @@ fn a_component_run_writes_the_fed_back_force_and_the_d_a_command() {
     assert!(m.abs() < 0.1, "mean {m} N");
     // the ideal transfer system has no converter: its command passes unchanged
     assert_eq!(ideal["u_da1"], ideal["u1"]);
+
+    // the tracking and floor figures: per controller the whole record, then the strong
+    // motion (|a_g| >= 20 % of its peak: 5.93 s to the record's end here), in two columns
+    for stem in ["tracking", "floor-1", "floor-3"] {
+        let svg = std::fs::read_to_string(noisy.join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.contains("width=\"2100\"") && svg.contains("height=\"660\""),
+            "{stem}"
+        );
+        for text in [
+            "(a) LQR alone: whole record",
+            "(b) LQR alone: strong motion 5.93 - 9.98 s (|a",
+            "(d) ideal transfer system (reference row): strong motion",
+            "≥ 20 % of its peak)",
+        ] {
+            assert!(svg.contains(text), "{stem}: {text}");
+        }
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -297,7 +297,8 @@ fn invoke(name: &str, args: &[&str]) -> (Option<i32>, String, bool, PathBuf) {
 #[test]
 fn an_output_beyond_the_disk_limit_is_refused_with_the_key_that_sets_its_rows() {
     // review case (a): a component scenario at 1e-7 s used to write gigabytes of temporaries;
-    // 4.12e8 rows x 13 columns (as the real file) x 24 bytes per controller
+    // 4.12e8 rows x 15 columns x 24 bytes per controller (the real file has 16: `uf_active` is
+    // not counted)
     let (code, err, out, _) = invoke(
         "disk-ts",
         &[
@@ -310,7 +311,7 @@ fn an_output_beyond_the_disk_limit_is_refused_with_the_key_that_sets_its_rows() 
     assert_eq!(code, Some(1), "{err}");
     assert!(
         err.contains("`sample_time`: estimated output")
-            && err.contains("4.12e8 rows x 13 columns x 24 bytes")
+            && err.contains("4.12e8 rows x 15 columns x 24 bytes")
             && err.contains("exceeds the limit of 2000 MB")
             && err.contains("raise `limits.disk_mb`"),
         "{err}"

@@ -135,22 +135,33 @@ fn plots_run_writes_valid_png_svg_and_report() {
         (
             "dss-error-y1",
             (1200, 930),
-            &["DSS error y1", "LQR alone", "time t (s)", "y1 (mm)"],
+            &[
+                "DSS error y₁",
+                "LQR alone",
+                "time t (s)",
+                "y₁ (mm)",
+                "(paper Fig. 7)",
+            ],
         ),
         (
             "dss-error-y2",
             (1200, 930),
-            &["DSS error y2", "Theorem 2", "y2 (mm)"],
+            &["DSS error y₂", "Theorem 2", "y₂ (mm)"],
         ),
         (
             "compensation-lqr-nn-emod",
             (1200, 680),
-            &["NN compensation", "u_f1", "u_f2"],
+            &[
+                "NN compensation",
+                "compensation signal u",
+                "\nf1\n</text>",
+                "\nf2\n</text>",
+            ],
         ),
         (
             "compensation-lqr-nn-param-error",
             (1200, 680),
-            &["(cf. Fig. 10)", "u_f2"],
+            &["(paper Fig. 10)", "\nf2\n</text>"],
         ),
         (
             "ise",
@@ -160,15 +171,15 @@ fn plots_run_writes_valid_png_svg_and_report() {
         (
             "error-vs-frequency",
             (1400, 930),
-            &["instantaneous chirp frequency", "RMS y2 / RMS d2 (%)"],
+            &["instantaneous chirp frequency", "RMS y₂ / RMS d₂ (%)"],
         ),
         (
             "sync-lqr",
             (1500, 1010),
             &[
                 "Synchronization, LQR alone",
-                "z2_2 against z1_2",
-                "z1_1 (mm)",
+                "z₂,₂ against z₁,₂",
+                "z₁,₁ (mm)",
             ],
         ),
         (
@@ -179,15 +190,15 @@ fn plots_run_writes_valid_png_svg_and_report() {
         (
             "sync-lqr-nn-param-error",
             (1500, 1010),
-            &["physical substructure z2_1 (mm)"],
+            &["physical substructure z₂,₁ (mm)"],
         ),
         (
             "excitation",
             (1200, 640),
             &[
                 "Excitation d (displacement)",
-                "d2 (mm)",
-                "excitation d1 (peak",
+                "d₂ (mm)",
+                "excitation d₁ (peak",
             ],
         ),
         (
@@ -197,7 +208,7 @@ fn plots_run_writes_valid_png_svg_and_report() {
             &[
                 "128 samples per segment",
                 "30 segments",
-                "PSD of y1 (mm²/Hz)",
+                "PSD of y₁ (mm²/Hz)",
                 "frequency f (Hz)",
             ],
         ),
@@ -326,9 +337,14 @@ fn plots_design_writes_bode_figure() {
         &d.join("bode-K.svg"),
         (1400, 1430),
         &[
-            "Bode plots of K_y (solid) and K_d (dashed)",
-            "gain of K_y12",
-            "phase of K_y21",
+            "Bode plots of K",
+            "(solid) and K",
+            "\ny\n</text>",
+            "(paper Fig. 6)",
+            "gain of K",
+            "\ny,12\n</text>",
+            "phase of K",
+            "\ny,21\n</text>",
             "frequency (Hz)",
         ],
     );
@@ -388,7 +404,7 @@ fn plots_sine_has_no_frequency_plot_and_says_why() {
         &[
             "64 samples per segment",
             "30 segments",
-            "PSD of y2 (mm²/Hz)",
+            "PSD of y₂ (mm²/Hz)",
         ],
     );
     // one controller: one panel

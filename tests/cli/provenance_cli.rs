@@ -322,7 +322,7 @@ fn compare_puts_two_runs_side_by_side_with_ratios_and_overlays() {
         summary_value(&rb, "lqr", "ise_total")
     );
     let md = std::fs::read_to_string(cmp.join("compare.md")).unwrap();
-    assert!(md.contains("![DSS error y1 per controller: stiff vs soft](compare-dss-error-y1.png)"));
+    assert!(md.contains("![DSS error y₁ per controller: stiff vs soft](compare-dss-error-y1.png)"));
     // one curve per run on every controller's panel, the legend names both runs
     let svg = std::fs::read_to_string(cmp.join("compare-ise.svg")).unwrap();
     assert!(svg.contains("\nstiff\n</text>") && svg.contains("\nsoft\n</text>"));

@@ -228,7 +228,7 @@ fn plots_bode_of_an_integrator_and_a_lag() {
     }
     // the axis covers both curves: K_y from +4.0 dB (0.1 Hz) to -73.5 dB, K_d 0 dB down
     let phase = &fig.panels[2]; // row 1, col 0: phase of entry (1, 1)
-    assert!(phase.title.starts_with("phase of K_y11"));
+    assert!(phase.title.starts_with("phase of K_{y,11}"));
     for &(_, p) in &phase.curves[0].points {
         assert!((p + 90.0).abs() < 1e-9, "{p}");
     }
