@@ -115,14 +115,14 @@ fn views_sync_figure_overlays_z1_z2_and_plots_z2_against_z1() {
     let t = texts(&svg);
     for want in [
         "Synchronization, LQR + NN, law (18) (Theorem 1)",
-        "(a) z1_1 and z2_1 over time",
-        "(b) z2_1 against z1_1 (dashed: perfect synchronization)",
-        "(d) z2_2 against z1_2 (dashed: perfect synchronization)",
-        "numerical substructure z1_2 (mm)",
-        "physical substructure z2_1 (mm)",
-        "z1_2, z2_2 (mm)",
+        "(a) z₁,₁ and z₂,₁ over time",
+        "(b) z₂,₁ against z₁,₁ (dashed: perfect synchronization)",
+        "(d) z₂,₂ against z₁,₂ (dashed: perfect synchronization)",
+        "numerical substructure z₁,₂ (mm)",
+        "physical substructure z₂,₁ (mm)",
+        "z₁,₂, z₂,₂ (mm)",
         "time t (s)",
-        "measured z2 (physical substructure), lqr-nn-emod",
+        "measured z₂ (physical substructure), lqr-nn-emod",
     ] {
         assert!(t.iter().any(|s| s == want), "missing '{want}' in {t:?}");
     }
@@ -147,7 +147,7 @@ fn views_excitation_in_mm_or_m_per_s2() {
         excitation_figure(std::slice::from_ref(&r), ExcitationQuantity::Displacement).unwrap();
     assert_eq!((fig.rows, fig.panels.len()), (2, 2));
     let p = &fig.panels[1];
-    assert_eq!(p.y_label, "d2 (mm)");
+    assert_eq!(p.y_label, "d_{2} (mm)");
     assert_eq!(p.curves.len(), 1);
     let peak = p.curves[0]
         .points
@@ -155,7 +155,7 @@ fn views_excitation_in_mm_or_m_per_s2() {
         .fold(0.0f64, |m, q| m.max(q.1.abs()));
     assert!((peak - 2.0).abs() < 1e-3, "{peak}");
     assert!(
-        p.title.starts_with("(b) excitation d2 (peak 2.000"),
+        p.title.starts_with("(b) excitation d_{2} (peak 2.000"),
         "{}",
         p.title
     );
@@ -172,10 +172,10 @@ fn views_excitation_in_mm_or_m_per_s2() {
         t.iter()
             .any(|s| s == "Excitation d (displacement), the same for every controller")
     );
-    assert!(t.iter().any(|s| s == "d1 (mm)"));
+    assert!(t.iter().any(|s| s == "d₁ (mm)"));
     let acc =
         excitation_figure(std::slice::from_ref(&r), ExcitationQuantity::Acceleration).unwrap();
-    assert_eq!(acc.panels[0].y_label, "d1 (m/s²)");
+    assert_eq!(acc.panels[0].y_label, "d_{1} (m/s²)");
     assert!((acc.panels[0].y.hi - 2e-3 * 1.05).abs() < 1e-9);
     assert!(excitation_figure(&[], ExcitationQuantity::Displacement).is_none());
 }
@@ -196,7 +196,7 @@ fn views_error_spectrum_is_log_log_with_the_peak_at_the_error_frequency() {
     for (i, p) in fig.panels.iter().enumerate() {
         assert!(p.x.log && p.y.log);
         assert!((p.x.lo - df).abs() < 1e-12 && (p.x.hi - 500.0).abs() < 1e-9);
-        assert_eq!(p.y_label, format!("PSD of y{} (mm²/Hz)", i + 1));
+        assert_eq!(p.y_label, format!("PSD of y_{{{}}} (mm²/Hz)", i + 1));
         assert_eq!(p.curves.len(), 2);
         let c = &p.curves[1];
         assert_eq!(c.color, controller_style(ControllerKind::LqrNnParamError).0);
@@ -218,8 +218,8 @@ fn views_error_spectrum_is_log_log_with_the_peak_at_the_error_frequency() {
     let svg = fig.render_svg().unwrap();
     let t = texts(&svg);
     for want in [
-        "(a) PSD of y1",
-        "PSD of y2 (mm²/Hz)",
+        "(a) PSD of y₁",
+        "PSD of y₂ (mm²/Hz)",
         "frequency f (Hz)",
         "LQR alone",
     ] {
@@ -331,7 +331,7 @@ fn views_sweep_cdf_in_the_run_style() {
     let svg = fig.render_svg().unwrap();
     let t = texts(&svg);
     for want in [
-        "ISE total ∫ Σ y_i² dt (m² s), log scale",
+        "ISE total ∫ Σ yᵢ² dt (m² s), log scale",
         "fraction of samples",
         "LQR alone (lqr)",
     ] {
