@@ -70,6 +70,7 @@ fn plots_single_sample_spike_survives_decimation() {
         points: pts,
         color: RED,
         dashed: false,
+        width: 2,
     };
     let flat = |c: &Curve| Curve {
         points: c.points.iter().map(|&(x, _)| (x, 0.0)).collect(),
@@ -108,6 +109,7 @@ fn plots_out_of_range_values_stay_inside_the_panel() {
         points: vec![(0.0, -1e9), (0.5, 1e9), (1.0, f64::NAN)],
         color: RED,
         dashed: false,
+        width: 2,
     };
     let fig = figure(vec![panel(
         vec![curve],
@@ -128,6 +130,7 @@ fn plots_svg_has_titles_labels_and_legend_text() {
         points: (0..50).map(|k| (k as f64, (k as f64).sin())).collect(),
         color: RED,
         dashed: true,
+        width: 2,
     };
     let fig = figure(vec![panel(
         vec![curve],
@@ -225,7 +228,7 @@ fn plots_bode_of_an_integrator_and_a_lag() {
     }
     // the axis covers both curves: K_y from +4.0 dB (0.1 Hz) to -73.5 dB, K_d 0 dB down
     let phase = &fig.panels[2]; // row 1, col 0: phase of entry (1, 1)
-    assert!(phase.title.starts_with("phase of K_y11"));
+    assert!(phase.title.starts_with("phase of K_{y,11}"));
     for &(_, p) in &phase.curves[0].points {
         assert!((p + 90.0).abs() < 1e-9, "{p}");
     }
