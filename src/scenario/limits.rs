@@ -35,8 +35,8 @@
 //! ```
 //!
 //! The output on disk is estimated per file, rows x columns x [`BYTES_PER_VALUE`]:
-//! `timeseries-<controller>.csv` of a run (one row per sample, `1 + n_d + 4 n_y + 2 n_u`
-//! columns, a structure's other floors and reference outputs and a component plant's `f_m`
+//! `timeseries-<controller>.csv` of a run (one row per sample, `2 + n_d + 4 n_y + 2 n_u`
+//! columns with `uf_active`, a structure's other floors and reference outputs and a component plant's `f_m`
 //! and `u_da` (`n_y + n_u`); keyed as the samples
 //! above), a sweep's `sweep.csv` (one row per sample and controller, `4 + params + 5 n_y +
 //! 13` columns, counted twice: the partial folder's rows and the final file; keyed
@@ -514,7 +514,8 @@ fn run_estimate(sc: &Scenario, duration: Option<f64>, keep: bool) -> Estimate {
         );
         if keep {
             // `run` streams one time series per controller: a header and a row per sample
-            let columns = 1.0 + d.nd + 4.0 * d.ny + 2.0 * d.nu + d.extra;
+            // t, d, z1, z2, y, u, u_f, the guard's uf_active, the running ISE, the extras
+            let columns = 2.0 + d.nd + 4.0 * d.ny + 2.0 * d.nu + d.extra;
             for c in &sc.controllers {
                 e.files.push(FileItem {
                     key: samples_key.to_string(),

@@ -131,6 +131,8 @@ fn a_component_run_writes_the_fed_back_force_and_the_d_a_command() {
         ],
     );
     let (header, ts) = columns(&clean.join("timeseries-lqr.csv"));
+    // as many columns as the output estimate counts (`limits_cli`: 4.12e8 rows x 16 columns)
+    assert_eq!(header.len(), 16, "{header:?}");
     assert!(
         header.ends_with(&["xr_3".into(), "f_m1".into(), "u_da1".into()]),
         "{header:?}"

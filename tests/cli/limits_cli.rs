@@ -297,8 +297,8 @@ fn invoke(name: &str, args: &[&str]) -> (Option<i32>, String, bool, PathBuf) {
 #[test]
 fn an_output_beyond_the_disk_limit_is_refused_with_the_key_that_sets_its_rows() {
     // review case (a): a component scenario at 1e-7 s used to write gigabytes of temporaries;
-    // 4.12e8 rows x 15 columns x 24 bytes per controller (the real file has 16: `uf_active` is
-    // not counted)
+    // 4.12e8 rows x 16 columns x 24 bytes per controller (as many as the file has: the
+    // paper run below checks the count against a written header)
     let (code, err, out, _) = invoke(
         "disk-ts",
         &[
@@ -311,7 +311,7 @@ fn an_output_beyond_the_disk_limit_is_refused_with_the_key_that_sets_its_rows() 
     assert_eq!(code, Some(1), "{err}");
     assert!(
         err.contains("`sample_time`: estimated output")
-            && err.contains("4.12e8 rows x 15 columns x 24 bytes")
+            && err.contains("4.12e8 rows x 16 columns x 24 bytes")
             && err.contains("exceeds the limit of 2000 MB")
             && err.contains("raise `limits.disk_mb`"),
         "{err}"
@@ -436,7 +436,7 @@ fn the_paper_run_is_within_the_limits_and_prints_no_wall_time() {
     assert_eq!(code, Some(0), "{err}");
     assert!(out);
     assert!(!err.contains("estimated wall time"), "{err}");
-    // the estimate bounds what was written: 20002 rows x 15 columns x 24 bytes per series
+    // the estimate bounds what was written: 20002 rows x 16 columns x 24 bytes per series
     for c in [
         "lqr",
         "lqr-nn-emod",
@@ -446,7 +446,9 @@ fn the_paper_run_is_within_the_limits_and_prints_no_wall_time() {
         let len = std::fs::metadata(dir.join(format!("timeseries-{c}.csv")))
             .unwrap()
             .len() as f64;
-        assert!(len > 3e6 && len < 20002.0 * 15.0 * 24.0, "{c}: {len} bytes");
+        assert!(len > 3e6 && len < 20002.0 * 16.0 * 24.0, "{c}: {len} bytes");
+        let text = std::fs::read_to_string(dir.join(format!("timeseries-{c}.csv"))).unwrap();
+        assert_eq!(text.lines().next().unwrap().split(',').count(), 16, "{c}");
     }
     // a run of more than a minute is announced on one line of stderr (here refused right
     // after by --strict, for an amplitude beyond the stroke): 1e6 samples, 5.6e10 flop

@@ -145,7 +145,7 @@ fn the_output_is_counted_per_file_and_refused_beyond_the_limit_or_the_free_space
     let sc = paper();
     let e = estimate_run(&sc, Some(20.0));
     // one time series per controller: a header and 20001 rows of t, d1, d2, z1, z2, y, ise
-    // (2 each), u, uf (2 each): 15 columns of at most 24 bytes
+    // (2 each), u, uf (2 each), uf_active: 16 columns of at most 24 bytes
     assert_eq!(e.files.len(), 4);
     let f = e
         .files
@@ -153,10 +153,10 @@ fn the_output_is_counted_per_file_and_refused_beyond_the_limit_or_the_free_space
         .find(|f| f.what.starts_with("timeseries-lqr.csv"))
         .unwrap();
     assert_eq!(f.key, "sample_time");
-    assert_eq!(f.bytes, 20002.0 * 15.0 * 24.0);
+    assert_eq!(f.bytes, 20002.0 * 16.0 * 24.0);
     assert_eq!(
         e.disk_bytes(),
-        4.0 * 20002.0 * 15.0 * 24.0 + limits::OTHER_FILES_BYTES
+        4.0 * 20002.0 * 16.0 * 24.0 + limits::OTHER_FILES_BYTES
     );
     assert!(e.check_disk(&sc.limits, None).is_ok());
     // 78.8 MB against 50 MB free
