@@ -35,7 +35,7 @@ name = "vrths-case{n}{suffix}"
 description = "vRTHS benchmark case {n} (zeta = {zeta}), El Centro 1940 NS at 40 %, 4096 Hz{desc}"
 sample_time = 0.000244140625   # 1/4096 s
 plant = "components"
-controllers = ["pi-lead", "lqr", "lqr-nn-emod", "lqr-nn-composite", "lqr-nn-inverse", "ideal"]
+controllers = ["pi-lead", "lqr", "lqr-nn-emod", "lqr-nn-param-error", "lqr-nn-composite", "lqr-nn-inverse", "ideal"]
 
 [components]
 integration = "rk4"            # the benchmark's: one RK4 step per sample, a_g interpolated, force held
@@ -110,7 +110,9 @@ bias = false
 # l1 gains of the nominal u_f -> x, xdot and the stroke / velocity limits, learning frozen below
 # the noise floor and without excitation, u_f faded out when adaptation does worse than the
 # fixed loop would; lqr-nn-inverse (the adaptive inverse compensator on the target state) with
-# its defaults ([nn.inverse])
+# its defaults ([nn.inverse]); lqr-nn-param-error (law (32), Theorem 2) with the paper's gains
+# and filters ([nn.param_error] defaults: gamma 5.5, sigma 1, k 1 ms, l 100 /s) and the state of
+# (12) from its observer (nn.state_estimate = "observer"), untuned here
 [nn.guard]
 enabled = true
 
