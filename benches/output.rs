@@ -66,6 +66,7 @@ fn bench(c: &mut Criterion) {
                     u: &u,
                     uf: &uf,
                     uf_active: tr.uf_active[k],
+                    parameters: &[],
                     outputs: &z1,
                     reference: &[],
                 });

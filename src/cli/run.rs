@@ -1,8 +1,10 @@
 //! `dss-nn run`: the closed-loop DSS test of a scenario, one run per listed controller.
 //!
 //! Writes, into the output directory, through the one write path ([`super::write`]):
-//! `timeseries-<id>.csv` (streamed while the controllers run), `summary.csv`, the plots of
-//! [`dss_nn::plot::run_figures`] as PNG and SVG (unless `--no-plots`), `report.md`,
+//! `timeseries-<id>.csv` (streamed while the controllers run), `summary.csv`,
+//! `adaptation-<id>.csv` of every adaptive row (its learned parameters, decimated), the plots
+//! of [`dss_nn::plot::run_figures`] and [`dss_nn::plot::adaptation_figures`] as PNG and SVG
+//! (unless `--no-plots`), `report.md`,
 //! `scenario.resolved.toml`, `run.json` ([`super::provenance`]) and the folder's
 //! `manifest.txt`, all committed together once every run finished. A progress bar per
 //! controller is drawn on stderr when it is a terminal and `--quiet` is not given.
@@ -146,6 +148,13 @@ pub fn run_and_write(
         rows.push(files::summarize(r)?);
     }
     out.put("summary.csv", files::summary_csv(&rows)?)?;
+    let mut adaptation = Vec::new();
+    for r in &results {
+        if let Some((name, text)) = files::adaptation_csv(r)? {
+            out.put(&name, text)?;
+            adaptation.push(name);
+        }
+    }
     let (figs, mut notes) = if plots {
         run_figures(sc, &results)?
     } else {
@@ -173,7 +182,7 @@ pub fn run_and_write(
     if let Some(d) = draw {
         notes.insert(0, d.note.clone());
     }
-    let md = run_report(sc, signal.duration(), &rows, &figs, &notes);
+    let md = run_report(sc, signal.duration(), &rows, &figs, &adaptation, &notes);
     out.put("report.md", md)?;
     out.put(provenance::RESOLVED, provenance::resolved_text(sc)?)?;
     out.put(
@@ -310,15 +319,19 @@ fn run_figures(sc: &Scenario, results: &[RunResult]) -> Result<(Vec<NamedFigure>
         sc.signal.quantity(),
     );
     notes.extend(dss_nn::plot::spectrum_note(results));
+    let mut figs = figs;
+    figs.extend(dss_nn::plot::adaptation_figures(results));
     Ok((figs, notes))
 }
 
-/// The text of `report.md`: the test, the summary table, the figures, the data files.
+/// The text of `report.md`: the test, the summary table, the figures, the data files (the
+/// time series, `summary.csv`, then the `adaptation` files).
 fn run_report(
     sc: &Scenario,
     duration: f64,
     rows: &[SummaryRow],
     figs: &[NamedFigure],
+    adaptation: &[String],
     notes: &[String],
 ) -> String {
     let data: Vec<String> = sc
@@ -326,6 +339,7 @@ fn run_report(
         .iter()
         .map(|c| format!("timeseries-{}.csv", c.id()))
         .chain(std::iter::once("summary.csv".to_string()))
+        .chain(adaptation.iter().cloned())
         .collect();
     let test = dss_nn::scenario::describe::test_lines(sc, duration);
     let head = dss_nn::plot::ReportHead {

@@ -588,6 +588,12 @@ impl DssController {
     pub fn nn(&self) -> Option<&Compensator> {
         self.nn.as_ref()
     }
+    /// The compensator's learned parameters now, `vec(W)` column by column
+    /// ([`Compensator::parameters`]; `u_f[k]` of the next step is made with them); empty
+    /// without a compensator. Borrowed: reading them allocates nothing.
+    pub fn parameters(&self) -> &[f64] {
+        self.nn.as_ref().map_or(&[], Compensator::parameters)
+    }
     /// NN weights `W` (`N x nu`) of the paper's laws (18)/(32); `None` for `lqr` and for the
     /// composite law (use `nn()` and [`CompositeCompensator::weight_vector`](crate::nn::CompositeCompensator::weight_vector)).
     pub fn weights(&self) -> Option<&DMatrix<f64>> {

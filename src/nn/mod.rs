@@ -178,6 +178,16 @@ impl Compensator {
             Self::Inverse(c) => c.inner().weight_vector().norm(),
         }
     }
+    /// The learned parameters now: `vec(W)`, the weights `W` (`N x nu`) column by column
+    /// (entry `(i, j)` at `i + N j`), for every law. Borrowed, so reading them allocates
+    /// nothing (the simulation records their history, `sim::AdaptationHistory`).
+    pub fn parameters(&self) -> &[f64] {
+        match self {
+            Self::Paper(c) => c.weights().as_slice(),
+            Self::Composite(c) => c.weight_vector().as_slice(),
+            Self::Inverse(c) => c.inner().weight_vector().as_slice(),
+        }
+    }
     /// Monitors, including the smallest eigenvalue of `L` (allocates; not for the hot path).
     pub fn monitor(&self) -> NnMonitor {
         match self {

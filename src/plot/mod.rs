@@ -12,12 +12,15 @@
 //! - `report`: `report.md`, the summary table and the plots of a run as one document.
 //! - `compare`: several run folders side by side (`dss-nn compare`): their summaries with
 //!   ratios; `compare_figures`: the overlays of their DSS errors and running ISE.
+//! - `adaptation`: an adaptive row's learned parameters over the run (`adaptation-<id>`: the
+//!   NN weight norm and leading weights, the guard's fade factor; the ATS coefficients).
 //! - `ticks` (private): the axis ticks and labels of `chart`.
 //!
 //! Text is drawn with DejaVu Sans, bundled in the crate (`assets/fonts/DejaVuSans.ttf`,
 //! Bitstream Vera licence in `assets/fonts/LICENSE-DejaVu.txt`) and registered with
 //! plotters' `register_font` on first use, so rendering needs no system font or fontconfig.
 
+mod adaptation;
 mod chart;
 mod compare;
 mod compare_figures;
@@ -28,6 +31,7 @@ mod sweep;
 mod ticks;
 mod views;
 
+pub use adaptation::{LEADING, adaptation_figure, adaptation_figures, leading_parameters};
 pub use compare::{
     COMPARE_ROWS, CompareError, CompareRow, RunDir, Series, SummaryLine, compare_csv,
     compare_markdown, compare_rows, compare_text, read_run, read_runs,

@@ -44,6 +44,11 @@ pub struct Sample<'a> {
     pub uf: &'a [f64],
     /// The guard's fade factor of `u_f[k]` (0..1; 1 without a guard).
     pub uf_active: f64,
+    /// The learned parameters that made this sample's control, read before the step
+    /// adapted them: `vec(W_k)` of an NN compensator ([`DssController::parameters`]),
+    /// `[a0, a1, a2]` of each channel of the ATS row in channel order; empty for a row
+    /// that does not adapt.
+    pub parameters: &'a [f64],
     /// All outputs of the numerical substructure (`z1` first; a component plant's structure
     /// adds its other floors).
     pub outputs: &'a [f64],
@@ -227,6 +232,12 @@ impl<'r, 'a> Executor<'r, 'a> {
             LoopController::Dss(c) => vec![0.0; c.n_target()],
             _ => Vec::new(),
         };
+        // the learned parameters in effect at each sample (allocated here, copied per sample)
+        let mut params = match &self.ctrl {
+            LoopController::Dss(c) => vec![0.0; c.parameters().len()],
+            LoopController::Ats(c) => vec![0.0; 3 * c.n_channels()],
+            LoopController::PiLead(_) | LoopController::Ideal => Vec::new(),
+        };
         let mut status = RunStatus::Completed;
         let nn_of = |c: &LoopController<'_>| match c {
             LoopController::Dss(c) => c.nn().map(|nn| (nn.weight_norm(), nn.monitor().min_eig_l)),
@@ -255,6 +266,15 @@ impl<'r, 'a> Executor<'r, 'a> {
             }
             for i in 0..ny {
                 y[i] = z1[i] - z2[i];
+            }
+            match &self.ctrl {
+                LoopController::Dss(c) => params.copy_from_slice(c.parameters()),
+                LoopController::Ats(c) => {
+                    for (i, p) in params.chunks_exact_mut(3).enumerate() {
+                        p.copy_from_slice(&c.coefficients(i));
+                    }
+                }
+                LoopController::PiLead(_) | LoopController::Ideal => {}
             }
             // u[k] = -K x̂[k] + u_f[k]; the controller (and NN, observer) advance to k + 1.
             let st = match &mut self.ctrl {
@@ -343,6 +363,7 @@ impl<'r, 'a> Executor<'r, 'a> {
                 y: &y,
                 u: &u,
                 uf: &uf,
+                parameters: &params,
                 outputs: rig.outputs(),
                 reference: rig.reference(),
             };

@@ -10,6 +10,12 @@
 //!   columns>` with the metric columns of [`SummaryRow::metric_columns`]; the columns follow
 //!   the scenario, never the outcome. A run that stopped early has `diverged_at_s` (s, the
 //!   last completed sample) and every metric empty.
+//! - `adaptation-<controller>.csv` of an adaptive row ([`adaptation_csv`]): the learned
+//!   parameters over the run, at most [`ADAPTATION_ROWS`](super::ADAPTATION_ROWS) rows on a
+//!   regular grid plus the last sample (`super::adaptation`); an NN row
+//!   `t,weight_norm,uf_active,w1_1,...,wN_nu` (`vec(W)` column by column, the weights that made
+//!   `u_f` at `t`, the first row the initial weights), the ATS row `t,a0_1,a1_1,a2_1,...`
+//!   (1, s, s² per channel).
 //! - `bode.csv`: `system,output,input,freq_hz,magnitude,phase_deg`.
 //! - the `margins` key of `design.json` ([`margins_json`]) and its terminal summary
 //!   ([`margins_summary`]): per break point (`input_u`, `output_y`) and channel the gain,
@@ -87,6 +93,34 @@ pub fn timeseries_csv(r: &RunResult) -> Result<String, OutputError> {
         table.end_row()?;
     }
     Ok(table.into_text())
+}
+
+/// The file name and CSV text of `adaptation-<controller>.csv` (module docs), `None` for a
+/// row that does not adapt.
+///
+/// # Errors
+/// [`OutputError::NonFinite`] for a NaN or infinite parameter (a row that diverged keeps its
+/// last good parameters, so this does not happen in a run's history).
+pub fn adaptation_csv(r: &RunResult) -> Result<Option<(String, String)>, OutputError> {
+    let Some(h) = &r.adaptation else {
+        return Ok(None);
+    };
+    let file = format!("adaptation-{}.csv", r.controller.id());
+    let cols: Vec<&[f64]> = std::iter::once(&h.t)
+        .chain(h.kind.is_weights().then_some(&h.weight_norm))
+        .chain(h.kind.is_weights().then_some(&h.uf_active))
+        .chain(&h.values)
+        .map(Vec::as_slice)
+        .collect();
+    let mut table = CsvTable::new(file.clone(), h.kind.csv_columns());
+    table.reserve(h.len() * cols.len() * 24);
+    for k in 0..h.len() {
+        for c in &cols {
+            table.number(c[k])?;
+        }
+        table.end_row()?;
+    }
+    Ok(Some((file, table.into_text())))
 }
 
 /// The observer that writes `timeseries-<controller>.csv` as the run goes: one row per

@@ -5,7 +5,9 @@
 //! discretized blocks and the parts of a run (controller, truth, signal); `rig` steps the
 //! rig side of a sample (signal -> truth -> numerical substructure); `executor` runs the
 //! sample loop with observers, of which `trace`'s recorder fills the (bounded) [`Trace`]
-//! and its metrics recorder accumulates the metrics from every sample; `run` puts these
+//! and its metrics recorder accumulates the metrics from every sample, and `adaptation`'s
+//! recorder the decimated history of an adaptive row's learned parameters
+//! ([`AdaptationHistory`]); `run` puts these
 //! together for one controller; [`metrics`] computes synchronization measures, on slices and
 //! sample by sample (`metrics::running`); `spectrum` the Welch PSD of the DSS error
 //! (streamed during the run); [`criteria`] the vRTHS benchmark's evaluation
@@ -23,6 +25,7 @@
 //! assert!((ise(&[0.0, 0.5, 1.0], 0.5) - 0.375).abs() < 1e-15);
 //! ```
 
+mod adaptation;
 mod components;
 pub mod criteria;
 mod executor;
@@ -36,6 +39,9 @@ mod spectrum;
 mod summary;
 mod trace;
 
+pub use adaptation::{
+    ADAPTATION_ROWS, AdaptationHistory, AdaptationRecorder, AdaptedParameters, adaptation_stride,
+};
 pub use components::{ComponentRig, IdealSpec, NumericalBlock};
 pub use executor::{Executor, Outcome, Quiet, RunObserver, Sample};
 pub use rig::{Coupling, NoPlantState, RigError, SimRig};

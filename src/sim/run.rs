@@ -8,6 +8,7 @@ use crate::signal::Excitation;
 use crate::truth::PhysicalSubstructure;
 use crate::truth::SensorModel;
 
+use super::adaptation::{AdaptationHistory, AdaptationRecorder, AdaptedParameters};
 use super::components::ComponentRig;
 use super::executor::Executor;
 use super::executor::RunObserver;
@@ -73,6 +74,9 @@ pub struct RunResult {
     /// Welch PSD of each DSS error channel, accumulated during the run
     /// (`super::spectrum`); None when the run was too short for one segment.
     pub spectrum: Option<ErrorSpectrum>,
+    /// The learned parameters over the run, decimated (`super::adaptation`): the NN weights
+    /// of an adaptive row, the ATS coefficients; None for a row that does not adapt.
+    pub adaptation: Option<AdaptationHistory>,
 }
 
 /// Errors that prevent a run from starting at all.
@@ -102,7 +106,9 @@ pub enum RunError {
 ///
 /// The truth is reset first; the same `truth` and `signal` can serve several controllers.
 /// The trace keeps at most `limits.trace_rows` rows of the scenario (every sample of a
-/// shorter run); the metrics come from every sample.
+/// shorter run); the metrics come from every sample; an adaptive row's parameters are
+/// recorded at most [`ADAPTATION_ROWS`](super::ADAPTATION_ROWS) times (plus the last
+/// sample).
 ///
 /// # Errors
 /// [`RunError`] when the run cannot start (channel counts, the compensator) or was
@@ -162,6 +168,7 @@ pub fn run_with_parts(
     );
     let mut metrics = MetricsRecorder::new(ts, ny);
     let mut welch = WelchAccumulator::for_run(ts, ny, n_samples + 1);
+    let mut adaptation = None;
     let outcome = match controller.spec().loop_kind() {
         LoopKind::Ideal => {
             let parts = parts.ok_or_else(|| {
@@ -194,24 +201,44 @@ pub fn run_with_parts(
             let mut rig = SimRig::with_parts(setup, parts, truth, signal);
             let mut ctrl =
                 Ats::new(&setup.scenario.ats, ny, ts).map_err(|e| RunError::Nn(e.to_string()))?;
-            Executor::ats(&mut rig, &mut ctrl, n_samples)
+            let kind = AdaptedParameters::AtsCoefficients {
+                channels: ctrl.n_channels(),
+            };
+            let mut history = AdaptationRecorder::new(kind, n_samples);
+            let outcome = Executor::ats(&mut rig, &mut ctrl, n_samples)
                 .observe(observer)
                 .observe(&mut recorder)
                 .observe(&mut metrics)
                 .observe(&mut welch)
-                .run()?
+                .observe(&mut history)
+                .run()?;
+            adaptation = Some(history.finish());
+            outcome
         }
         LoopKind::Dss => {
             let mut rig = SimRig::with_parts(setup, parts, truth, signal);
             let mut ctrl = setup
                 .controller(controller)
                 .map_err(|e| RunError::Nn(e.to_string()))?;
-            Executor::new(&mut rig, &mut ctrl, n_samples)
+            let mut history = ctrl.nn().map(|_| {
+                let n_outputs = ctrl.n_control();
+                let kind = AdaptedParameters::Weights {
+                    n_basis: ctrl.parameters().len() / n_outputs.max(1),
+                    n_outputs,
+                };
+                AdaptationRecorder::new(kind, n_samples)
+            });
+            let mut exec = Executor::new(&mut rig, &mut ctrl, n_samples)
                 .observe(observer)
                 .observe(&mut recorder)
                 .observe(&mut metrics)
-                .observe(&mut welch)
-                .run()?
+                .observe(&mut welch);
+            if let Some(h) = history.as_mut() {
+                exec = exec.observe(h);
+            }
+            let outcome = exec.run()?;
+            adaptation = history.map(AdaptationRecorder::finish);
+            outcome
         }
     };
     Ok(RunResult {
@@ -221,5 +248,6 @@ pub fn run_with_parts(
         metrics: metrics.finish(),
         nn: outcome.nn,
         spectrum: welch.and_then(|w| w.spectrum()),
+        adaptation,
     })
 }

@@ -50,6 +50,7 @@ fn synthetic(controller: ControllerKind, n: usize, with_spectrum: bool) -> RunRe
         } else {
             None
         },
+        adaptation: None,
     }
 }
 
