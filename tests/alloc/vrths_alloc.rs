@@ -80,11 +80,12 @@ pub fn ats_step_does_not_allocate() {
 
 /// `lqr-nn-inverse` behind the guard (`[nn.guard] enabled`) on vRTHS case 1, and the
 /// guarded law (18): `DssController::step_with_target` / `step` allocate nothing, including
-/// a rejected (non-finite) target.
+/// a rejected (non-finite) target; nor do reading the learned parameters
+/// (`DssController::parameters`) and recording them (`AdaptationRecorder`, made before).
 pub fn guarded_inverse_steps_do_not_allocate() {
     use dss_nn::controller::ControllerKind;
     use dss_nn::scenario::Scenario;
-    use dss_nn::sim::Setup;
+    use dss_nn::sim::{AdaptationRecorder, AdaptedParameters, RunObserver, Sample, Setup};
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/vrths-case1.toml");
     let mut sc = Scenario::load(&path).unwrap();
     sc.nn.guard.enabled = true;
@@ -95,10 +96,29 @@ pub fn guarded_inverse_steps_do_not_allocate() {
     let ts = 1.0 / 4096.0;
     let (mut u, mut uf) = ([0.0; 1], [0.0; 1]);
     let mut not_ok = 0;
+    let kind = AdaptedParameters::Weights {
+        n_basis: inv.parameters().len(),
+        n_outputs: 1,
+    };
+    let mut history = AdaptationRecorder::new(kind, 19_999);
     let before = allocations();
     for k in 0..20_000 {
         let t = k as f64 * ts;
         let w = 2.0 * std::f64::consts::PI * 2.0;
+        history.sample(&Sample {
+            k,
+            t,
+            d: &[],
+            z1: &[],
+            z2: &[],
+            y: &[],
+            u: &u,
+            uf: &uf,
+            uf_active: inv.uf_active(),
+            parameters: inv.parameters(),
+            outputs: &[],
+            reference: &[],
+        });
         let mut r = [1e-3 * (w * t).sin(), 1e-3 * w * (w * t).cos()];
         if k % 997 == 0 {
             r[1] = f64::NAN;
@@ -112,7 +132,12 @@ pub fn guarded_inverse_steps_do_not_allocate() {
     assert_eq!(
         allocations() - before,
         0,
-        "the guarded lqr-nn-inverse / lqr-nn-emod step allocated"
+        "the guarded lqr-nn-inverse / lqr-nn-emod step or the adaptation record allocated"
     );
     assert_eq!(not_ok, 21);
+    let h = history.finish();
+    // every 10th sample and the last one (k = 19 999)
+    assert_eq!(h.len(), 2001);
+    assert!(h.row(0).iter().all(|&w| w == 0.0));
+    assert!(h.row(2000).iter().any(|&w| w != 0.0));
 }

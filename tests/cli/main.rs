@@ -2,6 +2,7 @@
 //! `design`, `sweep`, `merge` and `compare`, their plots and reports, clean stops on SIGINT /
 //! SIGTERM, resource limits, input sanity, self-describing outputs and resumed sweeps.
 
+mod adaptation_cli;
 mod cli;
 mod cli_interrupt;
 mod disk_full_cli;
