@@ -39,6 +39,13 @@ The mapping, README table -> command -> file and column (`CHECKS` below):
     vrths-*      "The RTHS benchmark" (three tables): run configs/vrths-case<i>.toml and
                  sweep configs/vrths-case<i>-sweep.toml -> summary.csv j1_ms..j9, status;
                  sweep-summary.csv median_j2, worst_j2, median_j4, worst_j4, diverged + failed
+    vrths-law32  "Law (32) behind the guard" (docs/inverse-compensator.md): the nominal runs
+                 above -> summary.csv j2, j4, j6, j7 of lqr, lqr-nn-param-error, lqr-nn-inverse;
+                 max_abs_uf (um) and fallbacks of lqr-nn-param-error
+    vrths-holdout "A hold-out record" (docs/inverse-compensator.md): run configs/vrths-case1,3
+                 on data/vrths/synthetic-clough-penzien-seed2024.csv (40 %, and case 3 at 27 %)
+                 with every row -> summary.csv j2, j4 (and / lqr), j6, j7, fallbacks; the rows
+                 that stopped: status (stroke) and the times
     ats-*        "Results on the vRTHS benchmark" (docs/ats.md, three tables): run and sweep
                  of configs/vrths-case<i>*.toml with --controllers pi-lead,lqr,ats,ideal ->
                  summary.csv j1_ms, j2, j4, j6, j7 and their ratios to `ideal`; sweep.csv:
@@ -524,6 +531,58 @@ def check_ats_per_draw(t, run, rep):
                      [sum(r <= 1.0 for r in ratios), len(common), min(ratios), max(ratios)])
 
 
+def check_vrths_law32(t, run, rep):
+    for row in t["rows"]:
+        case = int(row[0])
+        s = vrths(run, case)
+        rows = ["lqr", "lqr-nn-param-error", "lqr-nn-inverse"]
+        for j, cell in zip(ATS_J, row[1:5]):
+            rep.cell(f"vrths-law32 {case} / {j}", cell, [f(s[c][j]) for c in rows])
+        pe = s["lqr-nn-param-error"]
+        rep.cell(f"vrths-law32 {case} / max |u_f| (um)", row[5], [1e6 * f(pe["max_abs_uf"])])
+        rep.cell(f"vrths-law32 {case} / fallbacks", row[6], [f(pe["fallbacks"])])
+
+
+HOLDOUT_RECORD = 'signal.path="../data/vrths/synthetic-clough-penzien-seed2024.csv"'
+HOLDOUT_ROWS = ("pi-lead,lqr,lqr-nn-emod,lqr-nn-param-error,lqr-nn-composite,lqr-nn-inverse,"
+                "ats,ideal")
+
+
+def holdout(run, case, percent):
+    args = ["run", f"configs/vrths-case{case}.toml", "--no-plots", "--set", HOLDOUT_RECORD,
+            "--controllers", HOLDOUT_ROWS]
+    if percent != 40:
+        args += ["--set", f"signal.scale={percent / 100}"]
+    folder = run.dss(f"holdout-case{case}-{percent}", args, "summary.csv")
+    return {r["controller"]: r for r in csv.DictReader(open(os.path.join(folder,
+                                                                          "summary.csv")))}
+
+
+def check_vrths_holdout(t, run, rep):
+    for row in t["rows"]:
+        case, percent = (int(v) for v in re.findall(r"\d+", row[0]))
+        s = holdout(run, case, percent)
+        what = f"vrths-holdout {case} {percent} % {row[1]}"
+        if "stroke" in row[2]:
+            stopped = [c for c in s if c != "ideal"] if "every row" in row[1] else [tick(row[1])]
+            for c in stopped:
+                rep.line("stroke" in s[c]["status"], f"{what} / {c} status",
+                         f"README {row[2]!r}, measured {s[c]['status']!r}")
+            times = sorted(f(s[c]["diverged_at_s"]) for c in stopped)
+            rep.cell(f"{what} / stopped at (s)", row[2].split(" at ")[-1],
+                     [times[0], times[-1]] if len(times) > 1 else times)
+            continue
+        c, lqr = tick(row[1]), s["lqr"]
+        for j, cell in zip(["j2", "j4"], row[2:4]):
+            want = [f(s[c][j])]
+            if lqr["status"] == "ok":
+                want.append(f(s[c][j]) / f(lqr[j]))
+            rep.cell(f"{what} / {j}", cell, want)
+        for j, cell in zip(["j6", "j7"], row[4:6]):
+            rep.cell(f"{what} / {j}", cell, [f(s[c][j])])
+        rep.cell(f"{what} / fallbacks", row[6], [f(s[c]["fallbacks"])] if row[6] else [])
+
+
 # id, slow, README heading (prefix), header cells the table must have, check
 CHECKS = [
     ("paper-ise", False, "Reproducing the paper", ["`paper.toml` ISE y1", "`nominal.toml`"],
@@ -545,6 +604,10 @@ CHECKS = [
     ("vrths-nominal", True, "The RTHS benchmark", ["case", "row", "J9"], check_vrths_nominal),
     ("vrths-perturbed", True, "The RTHS benchmark", ["J2 median", "failed"],
      check_vrths_perturbed),
+    ("vrths-law32", True, "Law (32) behind the guard", ["largest", "fallbacks"],
+     check_vrths_law32),
+    ("vrths-holdout", True, "A hold-out record", ["J2 (x `lqr`)", "fallbacks"],
+     check_vrths_holdout),
     ("ats-nominal", True, "Results on the vRTHS benchmark", ["row", "J1 (ms)", "J7"],
      check_ats_nominal),
     ("ats-perturbed", True, "Results on the vRTHS benchmark", ["row", "J2 median / worst"],
