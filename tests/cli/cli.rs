@@ -357,8 +357,9 @@ fn same_scenario_and_seed_give_byte_identical_files() {
                 .collect::<Vec<_>>(),
         );
     }
-    // One time series per controller of configs/paper.toml, plus summary.csv.
-    assert_eq!(outputs[0].len(), 5);
+    // One time series per controller of configs/paper.toml, summary.csv and the adaptation
+    // history of each of its three adaptive rows.
+    assert_eq!(outputs[0].len(), 8);
     assert!(
         outputs[0] == outputs[1],
         "outputs differ between identical runs"

@@ -93,6 +93,9 @@ fn a_second_command_into_a_folder_being_written_is_refused_and_the_first_complet
     let mut expected: Vec<String> = series
         .iter()
         .chain(&[
+            "adaptation-lqr-nn-composite.csv",
+            "adaptation-lqr-nn-emod.csv",
+            "adaptation-lqr-nn-param-error.csv",
             "report.md",
             "run.json",
             "scenario.resolved.toml",

@@ -212,14 +212,15 @@ fn plots_run_writes_valid_png_svg_and_report() {
         check_svg(&out.join(format!("{stem}.svg")), size, texts);
     }
     let all = names(&out);
+    // and adaptation-<id> of its two adaptive rows
     assert_eq!(
         all.iter().filter(|n| n.ends_with(".png")).count(),
-        11,
+        13,
         "{all:?}"
     );
     assert_eq!(
         all.iter().filter(|n| n.ends_with(".svg")).count(),
-        11,
+        13,
         "{all:?}"
     );
     assert!(

@@ -84,7 +84,8 @@ fn the_resolved_scenario_reproduces_the_run_byte_for_byte() {
         .into_iter()
         .filter(|n| n.ends_with(".csv"))
         .collect();
-    assert_eq!(data.len(), 4, "{data:?}");
+    // three time series, summary.csv and two adaptation histories
+    assert_eq!(data.len(), 6, "{data:?}");
     for f in &data {
         assert!(
             std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),

@@ -179,13 +179,19 @@ fn bad_component_input_is_refused_with_the_key() {
         &t.replace("a3 = 3.3", "a3 = -1.0"),
         "components.transfer.a3",
     );
-    refused(
-        &t.replace(
-            "controllers = [\"pi-lead\", \"lqr\", \"lqr-nn-emod\", \"lqr-nn-composite\", \"lqr-nn-inverse\", \"ideal\"]",
-            "controllers = [\"ideal\"]\nplant2 = 1",
-        ),
-        "plant2",
-    );
+    // the case's row list replaced, whatever it is
+    let unknown: String = t
+        .lines()
+        .map(|l| {
+            if l.starts_with("controllers = ") {
+                "controllers = [\"ideal\"]\nplant2 = 1\n".to_string()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    assert!(unknown.contains("plant2 = 1"));
+    refused(&unknown, "plant2");
     let qm_ideal = "controllers = [\"lqr\", \"ideal\"]\n";
     refused(qm_ideal, "controllers");
 }
