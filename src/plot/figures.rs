@@ -54,7 +54,9 @@ pub fn controller_title(c: ControllerKind) -> &'static str {
     c.spec().title()
 }
 
-fn status_note(r: &RunResult) -> String {
+/// ` - diverged at t = 1.234 s` (or `limit`) for a run that stopped early, empty otherwise:
+/// the suffix of a figure's title.
+pub(crate) fn status_note(r: &RunResult) -> String {
     match (r.status.stop_label(), r.status.stopped_at()) {
         (Some(label), Some(t)) => format!(" - {label} at t = {t:.3} s"),
         _ => String::new(),

@@ -20,7 +20,9 @@
 //! [`MAX_PATH_POINTS`] points by taking every `m`-th sample (`m = ceil(N / 4000)`).
 
 use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
-use super::figures::{NamedFigure, controller_style, controller_title, max_abs, time_axis};
+use super::figures::{
+    NamedFigure, controller_style, controller_title, max_abs, status_note, time_axis,
+};
 use crate::signal::ExcitationQuantity;
 use crate::sim::RunResult;
 
@@ -64,13 +66,6 @@ pub fn thinned_path(a: &[f64], b: &[f64], s: f64) -> Vec<(f64, f64)> {
         out.push((a[n - 1] * s, b[n - 1] * s));
     }
     out
-}
-
-fn status_note(r: &RunResult) -> String {
-    match (r.status.stop_label(), r.status.stopped_at()) {
-        (Some(label), Some(t)) => format!(" - {label} at t = {t:.3} s"),
-        _ => String::new(),
-    }
 }
 
 /// The synchronization of one controller's run: per channel, `z1_i` and `z2_i` over time
