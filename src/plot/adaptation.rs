@@ -92,7 +92,7 @@ pub fn adaptation_figure(r: &RunResult) -> Option<Figure> {
         AdaptedParameters::Weights { .. } => {
             let mut panels = vec![panel(
                 format!(
-                    "(a) weight norm ‖W‖_{F} (final {:.4e})",
+                    "(a) weight norm ‖W‖_{{F}} (final {:.4e})",
                     h.weight_norm.last().copied().unwrap_or(0.0)
                 ),
                 "‖W‖_{F}",
