@@ -214,6 +214,8 @@ mod tests {
             parameters: p,
             outputs: &[],
             reference: &[],
+            f_m: &[],
+            u_da: &[],
         }
     }
 

@@ -118,6 +118,8 @@ pub fn guarded_inverse_steps_do_not_allocate() {
             parameters: inv.parameters(),
             outputs: &[],
             reference: &[],
+            f_m: &[],
+            u_da: &[],
         });
         let mut r = [1e-3 * (w * t).sin(), 1e-3 * w * (w * t).cos()];
         if k % 997 == 0 {
