@@ -159,12 +159,12 @@ fn the_output_is_counted_per_file_and_refused_beyond_the_limit_or_the_free_space
         4.0 * 20002.0 * 16.0 * 24.0 + limits::OTHER_FILES_BYTES
     );
     assert!(e.check_disk(&sc.limits, None).is_ok());
-    // 78.8 MB against 50 MB free
+    // 80.72 MB against 50 MB free
     let dir = std::path::Path::new("/some/out");
     let err = e.check_disk(&sc.limits, Some((50e6, dir))).unwrap_err();
     assert_eq!(err.field, "sample_time");
     assert!(
-        err.problem.contains("78.8 MB")
+        err.problem.contains("80.72 MB")
             && err.problem.contains("50 MB free")
             && err.problem.contains("/some/out"),
         "{err}"
