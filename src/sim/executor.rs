@@ -255,8 +255,10 @@ impl<'r, 'a> Executor<'r, 'a> {
             LoopController::PiLead(_) | LoopController::Ideal => Vec::new(),
         };
         let mut status = RunStatus::Completed;
+        // the weight norm every sample; the PE monitor (an eigenvalue solve of L that
+        // allocates) once, at the end
         let nn_of = |c: &LoopController<'_>| match c {
-            LoopController::Dss(c) => c.nn().map(|nn| (nn.weight_norm(), nn.monitor().min_eig_l)),
+            LoopController::Dss(c) => c.nn().map(|nn| nn.weight_norm()),
             LoopController::PiLead(_) | LoopController::Ats(_) | LoopController::Ideal => None,
         };
         let mut summary = nn_of(&self.ctrl).map(|_| NnSummary::default());
@@ -322,7 +324,7 @@ impl<'r, 'a> Executor<'r, 'a> {
                     StepStatus::Ok
                 }
             };
-            if let (Some((w, _)), Some(s)) = (nn_of(&self.ctrl), summary.as_mut()) {
+            if let (Some(w), Some(s)) = (nn_of(&self.ctrl), summary.as_mut()) {
                 s.max_weight_norm = s.max_weight_norm.max(w);
                 s.final_weight_norm = w;
                 s.max_abs_uf = uf.iter().fold(s.max_abs_uf, |m, v| m.max(v.abs()));
@@ -438,11 +440,9 @@ impl<'r, 'a> Executor<'r, 'a> {
         for o in self.observers.iter_mut() {
             o.progress(done, n + 1);
         }
-        if let (Some((_, min_eig_l)), Some(s)) = (nn_of(&self.ctrl), summary.as_mut()) {
-            s.min_eig_l = min_eig_l;
-            if let LoopController::Dss(c) = &self.ctrl {
-                s.fallbacks = c.fallbacks();
-            }
+        if let (LoopController::Dss(c), Some(s)) = (&self.ctrl, summary.as_mut()) {
+            s.min_eig_l = c.nn().and_then(|nn| nn.monitor().min_eig_l);
+            s.fallbacks = c.fallbacks();
         }
         Ok(Outcome {
             status,
