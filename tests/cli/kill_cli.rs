@@ -189,7 +189,13 @@ fn a_run_killed_anywhere_leaves_exactly_the_earlier_or_the_new_run() {
                 );
             }
         } else if !finished {
-            assert_eq!(now, refs[cur], "{ctx}: changed before its commit");
+            // no commit journal: the earlier run whole, or the new one whole when the kill
+            // came after its commit ended but before the process exited (its last output
+            // and teardown): never a mix
+            assert!(
+                now == refs[cur] || now == refs[target],
+                "{ctx}: changed outside its commit"
+            );
         }
         // the next command opens the folder: one run's files, whole, and nothing else;
         // every other commit cut short is completed by a `compare` that reads the folder
