@@ -16,15 +16,8 @@ use crate::sim::{AdaptationHistory, AdaptedParameters, RunResult};
 /// Number of individual weights drawn in panel (b) of an NN row.
 pub const LEADING: usize = 4;
 
-/// Distinct colours for the individual weights and channels (tab10's).
-const PALETTE: [(u8, u8, u8); 6] = [
-    (31, 119, 180),
-    (255, 127, 14),
-    (44, 160, 44),
-    (214, 39, 40),
-    (148, 103, 189),
-    (140, 86, 75),
-];
+// distinct colours for the individual weights and channels
+use super::compare_figures::TAB10 as PALETTE;
 
 fn letter(i: usize) -> char {
     (b'a' + (i % 26) as u8) as char

@@ -9,23 +9,29 @@ use super::chart::{Axis, Curve, Figure, LegendEntry, LegendPosition, Panel};
 use super::compare::{RunDir, Series};
 use super::figures::NamedFigure;
 
+/// matplotlib's tab10 colours: the runs of `compare`, an adaptive row's weights.
+pub(super) const TAB10: [(u8, u8, u8); 10] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+];
+
 /// The colour, dash and width of run `i`: a 10-colour palette; the first run solid and 4 px
 /// wide, the later ones 2 px, every second of them dashed, so that a run drawn over the
 /// first never hides it (the first stays visible on both sides of the thinner line).
 pub(super) fn run_style(i: usize) -> ((u8, u8, u8), bool, u32) {
-    const PALETTE: [(u8, u8, u8); 10] = [
-        (31, 119, 180),
-        (255, 127, 14),
-        (44, 160, 44),
-        (214, 39, 40),
-        (148, 103, 189),
-        (140, 86, 75),
-        (227, 119, 194),
-        (127, 127, 127),
-        (188, 189, 34),
-        (23, 190, 207),
-    ];
-    (PALETTE[i % 10], i % 2 == 1, if i == 0 { 4 } else { 2 })
+    (
+        TAB10[i % TAB10.len()],
+        i % 2 == 1,
+        if i == 0 { 4 } else { 2 },
+    )
 }
 
 fn legend(runs: &[RunDir]) -> Vec<LegendEntry> {
